@@ -1,0 +1,1 @@
+"""Example scenes shipped with ffcontrol (the top-level ``examples/`` folder)."""

@@ -1,0 +1,17 @@
+"""ffcontrol: feedforward control of underactuated flexible systems.
+
+The user-facing layer: trajectories, scene files, the planner, plots and
+the ``ffcontrol`` command line.  The numerics live in :mod:`flexible`.
+
+Typical use::
+
+    from ffcontrol import load_scene, plan
+    result = plan(load_scene("examples/ex4_24_string_line.toml"))
+    result.u        # applied actuation at the time nodes, shape (n_t + 1, d)
+"""
+
+from ffcontrol.scene import load_scene, scene_from_dict, SceneError
+from ffcontrol.planner import plan, PlanError, write_results
+
+__all__ = ["load_scene", "scene_from_dict", "SceneError", "plan", "PlanError", "write_results"]
+__version__ = "0.1.0"

@@ -1,0 +1,137 @@
+"""The ``ffcontrol`` command line: plan, check, examples, bench.
+
+Exit codes: 0 success, 2 invalid scene or arguments, 3 the problem cannot be
+solved as posed (failed check, slack rope, Newton failure).  Errors are one
+line on stderr; nothing is written when a command fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+EXIT_SCENE, EXIT_PLAN = 2, 3
+
+
+def examples_dir():
+    """Folder of the shipped example scenes."""
+    import ffcontrol.examples as ex
+    return Path(ex.__file__).parent
+
+
+def _cmd_plan(args):
+    from ffcontrol.planner import plan, write_results
+    from ffcontrol.scene import load_scene
+    scene = load_scene(args.scene, args.set)
+    result = plan(scene)
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    plots = args.plots or scene["output.plots"]
+    written = write_results(result, out, plots=plots, snapshots=scene["output.snapshots"])
+    st = result.stats
+    print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
+          f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
+    print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
+          f"min stretch {st['min_stretch']['value']:.4g}")
+    if "analytic_relative_error_max" in st:
+        print(f"  max relative error against the analytic bar solution (2.22): "
+              f"{st['analytic_relative_error_max']:.3e}")
+    for f in written:
+        print(f"  wrote {f}")
+    return 0
+
+
+def _cmd_check(args):
+    from ffcontrol.planner import prepare
+    from ffcontrol.scene import load_scene
+    scene = load_scene(args.scene, args.set)
+    prep = prepare(scene)
+    mesh, model = prep["mesh"], prep["model"]
+    m = model.n_fields
+    unknowns = (mesh.n_s + 1) * 2 * mesh.n_t * m + mesh.n_t * m
+    # nonzeros: per element 16 m^2 tangent entries plus the time stencils; 8-byte values,
+    # 4-byte indices, times about 3 for the residual, factors and temporaries
+    nnz = mesh.n_s * mesh.n_t * 16 * m * m + unknowns * 12
+    mem_mb = 3 * nnz * 12 / 1e6
+    c = prep["wave_speeds"]
+    print(f"scene {scene['scene.name']}: valid")
+    print(f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
+          f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
+          f"{prep['stretch0'].max():.4g}")
+    print(f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
+          f"{c[:, 0].max():.4g} m/s, fastest {c[:, -1].min():.4g} .. {c[:, -1].max():.4g} m/s")
+    w = prep["window"]
+    print(f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
+          f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
+    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, estimated memory {mem_mb:.0f} MB")
+    return 0
+
+
+def _cmd_examples(args):
+    folder = examples_dir()
+    files = sorted(folder.glob("*.toml"))
+    if args.copy:
+        dest = Path(args.copy)
+        dest.mkdir(parents=True, exist_ok=True)
+        for f in files:
+            shutil.copy(f, dest / f.name)
+        print(f"copied {len(files)} example scenes to {dest}")
+        return 0
+    import tomllib
+    for f in files:
+        desc = tomllib.loads(f.read_text()).get("scene", {}).get("description", "")
+        print(f"{f}\n    {desc}")
+    return 0
+
+
+def _cmd_bench(args):
+    from ffcontrol.bench import main as bench_main
+    return bench_main(args)
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="ffcontrol", description="Feedforward control of flexible systems by "
+                                "space-time finite elements.")
+    sub = p.add_subparsers(dest="command", required=True)
+    pp = sub.add_parser("plan", help="solve a scene and write results")
+    pp.add_argument("scene")
+    pp.add_argument("--out", help="result directory (default results/<scene name>)")
+    pp.add_argument("--plots", action="store_true", help="write PNG plots")
+    pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scene value by its dotted key (repeatable)")
+    pp.set_defaults(func=_cmd_plan)
+    pc = sub.add_parser("check", help="validate a scene; print wave speeds, travel time, unknowns")
+    pc.add_argument("scene")
+    pc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    pc.set_defaults(func=_cmd_check)
+    pe = sub.add_parser("examples", help="list (or copy) the example scenes")
+    pe.add_argument("--copy", metavar="DIR", help="copy the example scenes into DIR")
+    pe.set_defaults(func=_cmd_examples)
+    pb = sub.add_parser("bench", help="benchmark: median wall time and peak memory of the target cases")
+    pb.add_argument("--repeat", type=int, default=5, help="runs per case (median reported)")
+    pb.add_argument("--case", action="append", help="run only these cases")
+    pb.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    pb.set_defaults(func=_cmd_bench)
+    return p
+
+
+def main(argv=None):
+    from ffcontrol.scene import SceneError
+    from ffcontrol.planner import PlanError
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except SceneError as exc:
+        print(f"ffcontrol: scene error: {exc}", file=sys.stderr)
+        return EXIT_SCENE
+    except PlanError as exc:
+        print(f"ffcontrol: cannot plan: {exc}", file=sys.stderr)
+        return EXIT_PLAN
+    except ValueError as exc:  # invalid values caught below the scene layer (e.g. a non-finite trajectory)
+        print(f"ffcontrol: invalid input: {exc}", file=sys.stderr)
+        return EXIT_SCENE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

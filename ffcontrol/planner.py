@@ -1,0 +1,313 @@
+"""The planner: scene -> checks -> space-time solve -> checked plan -> result files.
+
+For a rope this is: static equilibrium (initial state and Newton's start),
+causality and hyperbolicity checks with the numbers, the space-time inverse
+solve (4.80)-(4.85), the slack check of the solution, and the results in the
+sign convention of the project (the *applied* actuation ``u = -n(0, t)``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ffcontrol import trajectories as tr
+from flexible.analytic import bar_actuation
+from flexible.models.base import EndCondition
+from flexible.models.string import String
+from flexible.semidiscrete import static_equilibrium, EquilibriumError
+from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
+from flexible.spacetime.march import SingularBlockError
+from flexible.waves import element_wave_speeds, travel_time
+
+
+class PlanError(RuntimeError):
+    """The problem cannot be solved as posed; the message says where and why."""
+
+
+@dataclass
+class RopePlan:
+    """Solved inverse dynamics of one rope.
+
+    Attributes
+    ----------
+    name, scene_name : str
+    t : ndarray (n_t + 1,)
+        Time nodes [s].
+    s : ndarray (n_s + 1,)
+        Arc-length nodes [m].
+    x, v : ndarray (n_t + 1, n_s + 1, d)
+        Nodal positions [m] and velocities [m/s].
+    u : ndarray (n_t + 1, d)
+        Actuation the actuator applies to the rope at ``s = 0`` [N]:
+        ``u = -n(0, t) = -f(t)`` of the thesis (2.10).
+    u_names : list of str
+    gamma : ndarray (n_t + 1, d)
+        Prescribed position of ``s = L`` at the time nodes [m].
+    stretch : ndarray (n_t + 1, n_s)
+        Element stretch ``v = |x_s|`` at the time nodes.
+    u_analytic : ndarray or None
+        Applied actuation of the analytic bar solution (2.22), if it applies.
+    """
+
+    name: str
+    scene_name: str
+    t: np.ndarray
+    s: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    u_names: list
+    gamma: np.ndarray
+    stretch: np.ndarray
+    u_analytic: np.ndarray | None
+    motion_window: tuple | None
+    travel_time: float
+    stats: dict = field(default_factory=dict)
+
+    def arrays(self):
+        """Arrays for ``result.npz``."""
+        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names),
+               f"{self.name}.x": self.x, f"{self.name}.v": self.v, f"{self.name}.s": self.s,
+               f"{self.name}.gamma": self.gamma, f"{self.name}.stretch": self.stretch}
+        if self.u_analytic is not None:
+            out[f"{self.name}.u_analytic"] = self.u_analytic
+        return out
+
+    def summary(self):
+        """Content of ``summary.json``."""
+        st = self.stats
+        return {"scene": self.scene_name, "runtime_s": st["runtime_s"],
+                "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
+                "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
+                "u_convention": "force applied by the actuator to the rope at s = 0, u = -n(0, t)",
+                "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}}}
+
+
+def build_trajectory(scene, prefix, start, gravity):
+    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``)."""
+    kind = scene[f"{prefix}.kind"]
+    if kind == "constant":
+        traj = tr.constant(start)
+    else:
+        common = dict(profile=scene[f"{prefix}.profile"], t0=scene[f"{prefix}.t0"], tf=scene[f"{prefix}.tf"],
+                      smoothness=scene.get(f"{prefix}.smoothness") or 3)
+        if kind == "line":
+            traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
+        else:
+            axis = scene[f"{prefix}.axis"]
+            if axis is None:
+                axis = -np.asarray(gravity) if np.linalg.norm(gravity) > 0 else [0.0, 0.0, 1.0]
+            traj = tr.helix(start, radius=scene[f"{prefix}.radius"], turns=scene[f"{prefix}.turns"],
+                            height=scene[f"{prefix}.height"], axis=axis, **common)
+    amp = scene.get(f"{prefix}.noise.amplitude", 0.0)
+    if amp:
+        traj = tr.with_noise(traj, amp, seed=scene[f"{prefix}.noise.seed"],
+                             spacing=scene[f"{prefix}.noise.spacing"])
+    return traj
+
+
+def build_model(scene):
+    """The string model of a scene."""
+    kind = scene["rope.end.kind"]
+    force = None
+    if kind == "force":
+        force = build_trajectory(scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
+    end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
+    return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
+                  law=scene["rope.law"], end=end)
+
+
+def _window(traj, scene):
+    w = traj.motion_window(scene["time.start"], scene["time.end"])
+    return None if w is None else (float(w[0]), float(w[1]))
+
+
+def prepare(scene):
+    """Everything before the solve: model, equilibrium, trajectory and checks.
+
+    Returns
+    -------
+    dict
+        ``model``, ``mesh``, ``X0``, ``f0``, ``servo`` (Trajectory),
+        ``window``, ``travel_time``, ``speeds`` and equilibrium info.
+
+    Raises
+    ------
+    PlanError
+        Initial state not hyperbolic (slack or compressed rope), or a time
+        window that violates causality.
+    """
+    name = scene["rope.name"]
+    model = build_model(scene)
+    d, ns = model.n_fields, scene["rope.elements"]
+    t_start, t_end = scene["time.start"], scene["time.end"]
+    try:
+        X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["rope.anchor"],
+                                             direction=scene["rope.direction"], t=t_start)
+    except EquilibriumError as exc:
+        raise PlanError(f"rope '{name}': {exc}") from None
+    s = np.linspace(0.0, model.length, ns + 1)
+    stretch0 = np.linalg.norm(np.diff(X0, axis=0), axis=1) / np.diff(s)
+    _check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
+    if scene["trajectory.origin"] == "absolute":
+        X0 = X0 - X0[-1] + np.asarray(scene["trajectory.start"])
+        servo = build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
+    else:
+        servo = build_trajectory(scene, "trajectory", X0[-1], scene["gravity"])
+    g0 = servo.position(np.array([t_start]))[0]
+    if np.max(np.abs(g0 - X0[-1])) > 1e-9 * (1 + np.max(np.abs(X0))):
+        raise PlanError(f"trajectory: at time.start = {t_start:g} s it is at {np.round(g0, 6).tolist()}, not at "
+                        f"the rope's end {np.round(X0[-1], 6).tolist()} (start the motion later)")
+    c2 = element_wave_speeds(model, s, X0)
+    tau = travel_time(model, s, X0)
+    window = _window(servo, scene)
+    if model.end.kind == "force":
+        wf = _window(model.end._force, scene)
+        if wf is not None:
+            window = wf if window is None else (min(window[0], wf[0]), max(window[1], wf[1]))
+    if scene["checks.causality"] and window is not None:
+        need0, need1 = window[0] - tau, window[1] + tau
+        tol = 1e-9 * (1 + abs(t_end))
+        if need0 < t_start - tol or need1 > t_end + tol:
+            key = "time.start" if need0 < t_start - tol else "time.end"
+            raise PlanError(
+                f"{key}: time window [{t_start:g}, {t_end:g}] s is too short: the motion on "
+                f"[{window[0]:g}, {window[1]:g}] s needs [{need0:.4g}, {need1:.4g}] s because waves take "
+                f"{tau:.4g} s between s = L and s = 0 (Rem. 4.9); set time.start <= {need0:.4g} and "
+                f"time.end >= {need1:.4g}")
+    mesh = SpaceTimeMesh(model.length, ns, scene["time.elements"], t_start, t_end)
+    return dict(name=name, model=model, mesh=mesh, X0=X0, f0=f0, servo=servo, window=window,
+                travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)), equilibrium=eq_info,
+                length0=float(np.sum(stretch0 * np.diff(s))), stretch0=stretch0)
+
+
+def _check_stretch(name, model, s, stretch, times, when):
+    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1)."""
+    limit = 1.0 if model.needs_tension() else 0.0
+    if not np.all(np.isfinite(stretch)):
+        raise PlanError(f"rope '{name}': the solution is not finite")
+    j, e = np.unravel_index(np.argmin(stretch), stretch.shape)
+    vmin = stretch[j, e]
+    if vmin <= limit:
+        what = "goes slack or into compression" if limit == 1.0 else "is inverted"
+        s_mid = 0.5 * (s[e] + s[e + 1])
+        raise PlanError(f"rope '{name}' {what} {when} at s = {s_mid:.4g} m, t = {times[j]:.4g} s "
+                        f"(stretch {vmin:.4g} <= {limit:g}; a string carries tension only)")
+    return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
+
+
+def plan(scene, linear_solver=None):
+    """Solve the inverse dynamics of a scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+    linear_solver : {"march", "direct"}, optional
+        Overrides ``solver.linear_solver``.
+
+    Returns
+    -------
+    RopePlan
+
+    Raises
+    ------
+    PlanError
+        Failed checks, slack solution, or Newton failure.
+    """
+    t_wall = time.perf_counter()
+    prep = prepare(scene)
+    model, mesh, name = prep["model"], prep["mesh"], prep["name"]
+    t_setup = time.perf_counter()
+    system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
+                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"])
+    which = linear_solver or scene["solver.linear_solver"]
+    solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
+    force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
+                      model.EA * mesh.h_t, 1e-300)
+    try:
+        z, info = newton(system.jacobian, system.residual, system.initial_guess(), solver,
+                         tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
+                         atol=1e-14 * force_scale)
+    except (NewtonError, SingularBlockError) as exc:
+        raise PlanError(f"rope '{name}': {exc}") from None
+    t_solved = time.perf_counter()
+    X, V, F = system.unpack(z)
+    x, v = X.transpose(1, 0, 2), V.transpose(1, 0, 2)
+    stretch = np.linalg.norm(np.diff(x, axis=1), axis=2) / mesh.h_s
+    vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
+    u = -F
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
+        raise PlanError(f"rope '{name}': the solution is not finite")
+    gamma = prep["servo"].position(mesh.t)
+    u_analytic = None
+    analytic_error = None
+    if (model.n_fields == 1 and model.law == "linear" and not np.any(model.gravity)
+            and model.end.kind == "free"):
+        u_analytic = -bar_actuation(model.EA, model.rhoA, model.length,
+                                    lambda tt: prep["servo"].velocity(tt)[:, 0], mesh.t)[:, None]
+        scale = np.max(np.abs(u_analytic))
+        if scale > 0:
+            analytic_error = float(np.max(np.abs(u - u_analytic)) / scale)
+    d = model.n_fields
+    runtime = time.perf_counter() - t_wall
+    stats = {
+        "runtime_s": runtime, "setup_s": t_setup - t_wall, "solve_s": t_solved - t_setup,
+        "unknowns": system.size, "nonzeros": int(system.nnz),
+        "mesh": {"n_s": mesh.n_s, "n_t": mesh.n_t, "h_s": mesh.h_s, "h_t": mesh.h_t,
+                 "t_start": mesh.t_start, "t_end": mesh.t_end},
+        "newton": {k: info[k] for k in ("iterations", "residual", "residual_abs", "history")},
+        "linear_solver": which,
+        "equilibrium": {"length": prep["length0"], "u0": (-prep["f0"]).tolist(),
+                        "load_steps": prep["equilibrium"]["load_steps"],
+                        "iterations": prep["equilibrium"]["iterations"],
+                        "min_stretch": float(prep["stretch0"].min()), "max_stretch": float(prep["stretch0"].max())},
+        "wave_speeds": {"min": float(prep["wave_speeds"].min()), "max": float(prep["wave_speeds"].max())},
+        "travel_time_s": prep["travel_time"], "motion_window": prep["window"],
+        "min_stretch": {"value": vmin, "s": s_min, "t": t_min},
+        "max_stretch": float(stretch.max()),
+        "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma))),
+    }
+    if analytic_error is not None:
+        stats["analytic_relative_error_max"] = analytic_error
+    return RopePlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
+                    u_names=[f"{name}.f{c}" for c in "xyz"[:d]], gamma=gamma, stretch=stretch,
+                    u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
+                    stats=stats)
+
+
+def write_results(result, directory, plots=False, snapshots=9):
+    """Write ``result.npz``, ``summary.json`` and optionally PNG plots.
+
+    Everything is written into a temporary directory first and moved into
+    ``directory`` only when complete, so a failure leaves no partial files.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    directory = Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".ffcontrol-", dir=directory.parent))
+    try:
+        np.savez(tmp / "result.npz", **result.arrays())
+        (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+        if plots:
+            from ffcontrol.viz.plots import write_plots
+            write_plots(result, tmp, snapshots=snapshots)
+        directory.mkdir(parents=True, exist_ok=True)
+        written = []
+        for f in sorted(tmp.iterdir()):
+            os.replace(f, directory / f.name)
+            written.append(directory / f.name)
+        return written
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

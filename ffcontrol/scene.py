@@ -1,0 +1,318 @@
+"""Scene files: the whole problem in one TOML file, validated key by key.
+
+A scene is flattened into dotted keys (``rope.EA``, ``time.end`` ...).  The
+schema below is the single source of truth for keys, types, units,
+defaults and which keys apply to which kinds; ``docs/scenes.md`` lists it
+(``python -m ffcontrol.scene`` prints the table).  Every error is a
+:class:`SceneError` whose one-line message starts with the offending key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+class SceneError(ValueError):
+    """A scene file or override is invalid; the message names the key."""
+
+
+@dataclass
+class Key:
+    """One scene key: its type, default, unit and meaning."""
+
+    path: str
+    kind: str                    # float, int, bool, str, choice, vector, vector3
+    default: object = None
+    doc: str = ""
+    unit: str = ""
+    required: bool = False
+    choices: tuple = ()
+    positive: bool = False
+    nonnegative: bool = False
+    minimum: float | None = None
+    when: dict = field(default_factory=dict)   # other key -> allowed values
+
+
+def _trajectory_keys(prefix, unit, force=False):
+    what = "force" if force else "trajectory"
+    kinds = ("constant", "line") if force else ("constant", "line", "helix")
+    keys = [
+        Key(f"{prefix}.kind", "choice", "line" if not force else "constant", f"Shape of the {what}.",
+            choices=kinds),
+        Key(f"{prefix}.profile", "choice", "smooth_step",
+            "Time profile y(t) from 0 to 1: `smooth_step` (4.101, C1), `composite_step` "
+            "(4.105, C3), `polynomial` (rest-to-rest polynomial, C^smoothness).",
+            choices=("smooth_step", "composite_step", "polynomial"),
+            when={f"{prefix}.kind": ("line", "helix")}),
+        Key(f"{prefix}.t0", "float", None, "Start of the motion.", "s", required=True,
+            when={f"{prefix}.kind": ("line", "helix")}),
+        Key(f"{prefix}.tf", "float", None, "End of the motion.", "s", required=True,
+            when={f"{prefix}.kind": ("line", "helix")}),
+        Key(f"{prefix}.smoothness", "int", 3, "Vanishing derivatives at both ends (polynomial).",
+            minimum=1, when={f"{prefix}.profile": ("polynomial",)}),
+        Key(f"{prefix}.displacement", "vector", None, f"Change of the {what} from start to end (line).",
+            unit, required=True, when={f"{prefix}.kind": ("line",)}),
+    ]
+    if force:
+        keys.insert(1, Key(f"{prefix}.start", "vector", None, "Force at the start (and all along for constant).",
+                           unit, required=True))
+        return keys
+    keys += [
+        Key(f"{prefix}.origin", "choice", "equilibrium",
+            "`equilibrium`: the path starts at the equilibrium position of the tracked end (the rope "
+            "hangs from `rope.anchor`); `absolute`: it starts at `trajectory.start` and the rope hangs above it.",
+            choices=("equilibrium", "absolute")),
+        Key(f"{prefix}.start", "vector", None, "Start point of the path (origin = absolute only).", unit,
+            required=True, when={f"{prefix}.origin": ("absolute",)}),
+        Key(f"{prefix}.radius", "float", 1.0, "Helix radius (4.103).", unit, positive=True,
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.turns", "float", 1.0, "Helix turns.", positive=True, when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.height", "float", 5.0, "Rise of the helix along its axis (z_f of (4.103)).", unit,
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.axis", "vector", None, "Helix axis; default against gravity.",
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.noise.amplitude", "float", 0.0,
+            "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
+            nonnegative=True),
+        Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation."),
+        Key(f"{prefix}.noise.spacing", "float", 0.05, "Knot spacing of the perturbation spline.", "s",
+            positive=True),
+    ]
+    return keys
+
+
+SCHEMA = [
+    Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
+    Key("scene.description", "str", "", "Free text."),
+    Key("gravity", "vector", [0.0, -9.81],
+        "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
+    Key("time.start", "float", 0.0, "Start of the time window.", "s"),
+    Key("time.end", "float", None, "End of the time window.", "s", required=True),
+    Key("time.elements", "int", None, "Space-time elements along t (n_t).", required=True, minimum=1),
+    Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`)."),
+    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic or (2.8) linear.",
+        choices=("hyperelastic", "linear")),
+    Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
+    Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
+    Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
+    Key("rope.elements", "int", None, "Space-time elements along s (n_s).", required=True, minimum=1),
+    Key("rope.anchor", "vector", None, "Position of the actuated end s = 0 at t = time.start "
+        "(origin = equilibrium); default the origin.", "m"),
+    Key("rope.direction", "vector", None, "Direction of the unstretched rope that starts the "
+        "equilibrium iteration; default along the resultant load, else +x.", ""),
+    Key("rope.end.kind", "choice", "free", "Condition at s = L: `free`, point `mass` (2.13) or "
+        "prescribed `force` (Rem. 2.3).", choices=("free", "mass", "force")),
+    Key("rope.end.mass", "float", None, "Point mass at s = L.", "kg", required=True, positive=True,
+        when={"rope.end.kind": ("mass",)}),
+    *_trajectory_keys("rope.end.force", "N", force=True),
+    *_trajectory_keys("trajectory", "m"),
+    Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
+    Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1),
+    Key("solver.linear_solver", "choice", "march",
+        "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); `direct`: sparse LU "
+        "of the whole system (for checks; fills badly on large meshes).", choices=("march", "direct")),
+    Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1),
+    Key("checks.causality", "bool", True, "Refuse a time window shorter than the motion plus the wave "
+        "travel time at both ends (Rem. 4.9)."),
+    Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
+    Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2),
+]
+# the force keys of the end only apply to a force end
+for _k in SCHEMA:
+    if _k.path.startswith("rope.end.force.") and not _k.when:
+        _k.when = {"rope.end.kind": ("force",)}
+    elif _k.path.startswith("rope.end.force."):
+        _k.when = {"rope.end.kind": ("force",), **_k.when}
+KEYS = {k.path: k for k in SCHEMA}
+TABLES = {p.rsplit(".", 1)[0] for p in KEYS if "." in p} | {
+    ".".join(p.split(".")[:i]) for p in KEYS for i in range(1, p.count(".") + 1)}
+
+
+def _flatten(table, prefix=""):
+    out = {}
+    for name, value in table.items():
+        path = f"{prefix}{name}"
+        if isinstance(value, dict):
+            if path not in TABLES:
+                raise SceneError(_unknown(path, "table"))
+            out.update(_flatten(value, path + "."))
+        else:
+            out[path] = value
+    return out
+
+
+def _unknown(path, what="key"):
+    close = difflib.get_close_matches(path, list(KEYS) + sorted(TABLES), n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"{path}: unknown {what}{hint}"
+
+
+def parse_value(text):
+    """Value of ``--set KEY=VALUE``: a TOML value, else the plain string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _check(key, value, dim):
+    p = key.path
+
+    def number(v, what="a number"):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise SceneError(f"{p}: must be {what} (got {v!r})")
+        if not math.isfinite(v):
+            raise SceneError(f"{p}: must be finite (got {v!r})")
+        return float(v)
+
+    if key.kind == "float":
+        value = number(value)
+    elif key.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"{p}: must be an integer (got {value!r})")
+    elif key.kind == "bool":
+        if not isinstance(value, bool):
+            raise SceneError(f"{p}: must be true or false (got {value!r})")
+    elif key.kind == "str":
+        if not isinstance(value, str):
+            raise SceneError(f"{p}: must be a string (got {value!r})")
+        if p == "rope.name" and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
+            raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
+    elif key.kind == "choice":
+        if value not in key.choices:
+            raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "vector":
+        if not isinstance(value, list):
+            raise SceneError(f"{p}: must be a list of numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
+        n = 3 if p.endswith(".axis") else dim
+        if p == "gravity":
+            if len(value) not in (1, 2, 3):
+                raise SceneError(f"{p}: must have 1, 2 or 3 components (got {len(value)})")
+        elif len(value) != n:
+            raise SceneError(f"{p}: must have {n} components like gravity (got {len(value)})")
+    if key.kind in ("float", "int"):
+        if key.positive and not value > 0:
+            raise SceneError(f"{p}: must be > 0 (got {value!r})")
+        if key.nonnegative and not value >= 0:
+            raise SceneError(f"{p}: must be >= 0 (got {value!r})")
+        if key.minimum is not None and value < key.minimum:
+            raise SceneError(f"{p}: must be >= {key.minimum:g} (got {value!r})")
+    return value
+
+
+class Scene(dict):
+    """Validated scene: a dict of every applicable dotted key to its value.
+
+    Use :func:`load_scene` or :func:`scene_from_dict` to build one.
+    """
+
+    @property
+    def dim(self):
+        return len(self["gravity"])
+
+    def get(self, key, default=None):
+        return super().get(key, default)
+
+
+def scene_from_dict(data, overrides=(), name=None):
+    """Validate a nested dict (a parsed TOML document) and apply overrides.
+
+    Parameters
+    ----------
+    data : dict
+        Nested tables as read from TOML.
+    overrides : iterable of str
+        ``KEY=VALUE`` items; ``KEY`` is a dotted key, ``VALUE`` a TOML value.
+    name : str, optional
+        Default for ``scene.name``.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+    """
+    flat = _flatten(data)
+    for item in overrides:
+        if "=" not in item:
+            raise SceneError(f"{item}: an override must look like KEY=VALUE")
+        k, v = item.split("=", 1)
+        k = k.strip()
+        if k not in KEYS:
+            raise SceneError(_unknown(k))
+        flat[k] = parse_value(v.strip())
+    for k in flat:
+        if k not in KEYS:
+            raise SceneError(_unknown(k))
+    dim = len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2
+    scene = Scene()
+    # keys in schema order so that `when` conditions see their controlling key first
+    for key in SCHEMA:
+        applies = all(scene.get(ctrl) in allowed for ctrl, allowed in key.when.items())
+        if key.path in flat:
+            if not applies:
+                ctrl = ", ".join(f"{c} = {scene.get(c)!r}" for c in key.when)
+                raise SceneError(f"{key.path}: does not apply when {ctrl}")
+            scene[key.path] = _check(key, flat[key.path], dim)
+        elif applies:
+            if key.required:
+                raise SceneError(f"{key.path}: missing (required{', ' + key.unit if key.unit else ''})")
+            scene[key.path] = key.default
+    if scene["scene.name"] is None:
+        scene["scene.name"] = name or "scene"
+    _cross_checks(scene)
+    return scene
+
+
+def _cross_checks(scene):
+    if not scene["time.end"] > scene["time.start"]:
+        raise SceneError(f"time.end: must be greater than time.start (got {scene['time.end']!r} <= "
+                         f"{scene['time.start']!r})")
+    for prefix in ("trajectory", "rope.end.force"):
+        if scene.get(f"{prefix}.kind") in ("line", "helix") and scene.get(f"{prefix}.tf") is not None:
+            if not scene[f"{prefix}.tf"] > scene[f"{prefix}.t0"]:
+                raise SceneError(f"{prefix}.tf: must be greater than {prefix}.t0 (got {scene[prefix + '.tf']!r})")
+    if scene.get("trajectory.origin") == "absolute" and scene.get("rope.anchor") is not None:
+        raise SceneError("rope.anchor: does not apply when trajectory.origin = 'absolute' "
+                         "(the rope hangs above trajectory.start)")
+    if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("trajectory.kind") == "constant":
+        raise SceneError("trajectory.noise.amplitude: needs a moving trajectory (kind line or helix)")
+    if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
+        raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")
+
+
+def load_scene(path, overrides=()):
+    """Read, validate and return the scene in ``path`` (TOML)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read scene file ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"{path}: not valid TOML ({exc})") from None
+    return scene_from_dict(data, overrides, name=path.stem)
+
+
+def schema_markdown():
+    """The key reference as a Markdown table (used for docs/scenes.md)."""
+    rows = ["| key | type | unit | default | applies when | meaning |", "|---|---|---|---|---|---|"]
+    for k in SCHEMA:
+        kind = k.kind if k.kind != "choice" else " \\| ".join(f"`{c}`" for c in k.choices)
+        default = "required" if k.required else ("—" if k.default is None else f"`{k.default!r}`".replace("'", '"'))
+        when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
+        rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {when} | {k.doc} |")
+    return "\n".join(rows)
+
+
+if __name__ == "__main__":
+    print(schema_markdown())

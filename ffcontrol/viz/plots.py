@@ -1,0 +1,496 @@
+"""Figures of a feedforward plan: actuation, rope snapshots and stretch.
+
+The figures follow the types used in the thesis (Ströhle 2023, Ch. 4):
+actuation components over time (Fig. 4.21/4.28/4.32/4.38), configurations
+of the rope in the x-y plane or in space (Fig. 4.29/4.33/4.41) and the
+stretch over space-time (Fig. 4.31/4.35).
+
+All figures are built with :class:`matplotlib.figure.Figure` on an Agg
+canvas, so nothing touches the global state of ``pyplot`` and the module
+works on headless machines and in threads that plot concurrently.
+
+The plotted actuation ``u`` is the force the actuator applies to the rope,
+``u = -n(0, t)``, i.e. the negative of the thesis's ``f``.  Every figure of
+the actuation states this convention in its title.
+
+A plan is duck-typed; the attributes read are ``name``, ``scene_name``,
+``t``, ``s``, ``x``, ``u``, ``u_names``, ``gamma``, ``stretch`` and, if
+present, ``u_analytic``, ``motion_window`` and ``travel_time``.
+"""
+
+import pathlib
+
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+__all__ = ["DPI", "figure_size", "plot_actuation", "plot_snapshots",
+           "plot_stretch", "write_plots"]
+
+#: Resolution of every written PNG [dots per inch].
+DPI = 120
+
+_AXES = "xyz"
+_TIME_CMAP = "viridis"
+_STRETCH_CMAP = "cividis"
+# Markers on every node of a 2000-step plan would merge into a thick line
+# and hide the analytic curve they are meant to be compared with.
+_MAX_MARKERS = 60
+
+
+def figure_size(kind, dim):
+    """Size of a figure in inches.
+
+    Parameters
+    ----------
+    kind : {"actuation", "snapshots", "stretch"}
+        Which figure.
+    dim : int
+        Spatial dimension d of the plan (1, 2 or 3).
+
+    Returns
+    -------
+    tuple of float
+        (width, height) in inches; times :data:`DPI` gives the pixel size
+        of the written PNG.
+
+    Raises
+    ------
+    ValueError
+        If `kind` or `dim` is unknown.
+    """
+    if dim not in (1, 2, 3):
+        raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
+    if kind == "actuation":
+        # One panel per component; a fixed height per panel keeps the
+        # tick labels of stacked panels from colliding.
+        return (8.0, 1.0 + 2.0 * dim)
+    if kind == "snapshots":
+        return {1: (11.0, 4.5), 2: (7.5, 6.5), 3: (8.0, 7.0)}[dim]
+    if kind == "stretch":
+        return (8.0, 5.5)
+    raise ValueError(f"unknown figure kind {kind!r}")
+
+
+# ----------------------------------------------------------------- helpers
+
+def _new_figure(kind, dim):
+    fig = Figure(figsize=figure_size(kind, dim), dpi=DPI,
+                 layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig, path):
+    path = pathlib.Path(path)
+    try:
+        fig.savefig(path, dpi=DPI)
+    finally:
+        # Figures outside pyplot are freed by garbage collection, but a
+        # large plan keeps big artists alive until then; drop them now.
+        fig.clear()
+    return path
+
+
+def _arrays(plan):
+    """Read and check the array attributes of a plan.
+
+    Returns
+    -------
+    dict
+        ``t``, ``s``, ``x``, ``u``, ``gamma``, ``stretch`` as float arrays
+        with ``x`` of shape (nt+1, ns+1, d) and the others at least 2-D
+        where a component axis is expected, plus ``dim``.
+    """
+    t = np.asarray(plan.t, dtype=float).ravel()
+    s = np.asarray(plan.s, dtype=float).ravel()
+    x = np.asarray(plan.x, dtype=float)
+    nt1, ns1 = t.size, s.size
+    if x.ndim == 2:
+        x = x[:, :, None]
+    if x.ndim != 3 or x.shape[:2] != (nt1, ns1):
+        raise ValueError(f"plan.x must have shape ({nt1}, {ns1}, d), "
+                         f"got {np.shape(plan.x)}")
+    dim = x.shape[2]
+    if dim not in (1, 2, 3):
+        raise ValueError(f"plan.x has {dim} components, expected 1, 2 or 3")
+
+    def per_time(value, label):
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim == 1:
+            arr = arr[:, None]
+        if arr.shape != (nt1, dim):
+            raise ValueError(f"plan.{label} must have shape ({nt1}, {dim}),"
+                             f" got {np.shape(value)}")
+        return arr
+
+    stretch = np.asarray(plan.stretch, dtype=float)
+    if stretch.shape != (nt1, ns1 - 1):
+        raise ValueError(f"plan.stretch must have shape ({nt1}, {ns1 - 1}),"
+                         f" got {stretch.shape}")
+    return {"t": t, "s": s, "x": x, "dim": dim,
+            "u": per_time(plan.u, "u"),
+            "gamma": per_time(plan.gamma, "gamma"),
+            "stretch": stretch}
+
+
+def _phases(plan, t):
+    """Pre- and post-actuation intervals clipped to the time grid.
+
+    Returns
+    -------
+    list of (float, float, str)
+        Intervals with their label; empty if the plan has no motion window
+        or travel time, or the phases lie outside the computed horizon.
+    """
+    window = getattr(plan, "motion_window", None)
+    travel = getattr(plan, "travel_time", None)
+    if window is None or travel is None or not np.isfinite(travel):
+        return []
+    t0, tf = (float(v) for v in window)
+    lo, hi = float(np.nanmin(t)), float(np.nanmax(t))
+    phases = []
+    for a, b, label in ((t0 - travel, t0, "pre-actuation"),
+                        (tf, tf + travel, "post-actuation")):
+        a, b = max(a, lo), min(b, hi)
+        if b > a:
+            phases.append((a, b, label))
+    return phases
+
+
+def _component_label(plan, k):
+    names = list(getattr(plan, "u_names", None) or [])
+    return names[k] if k < len(names) else f"u[{k}]"
+
+
+def _finite_range(values):
+    """Data range of finite values, widened where it is degenerate.
+
+    A constant field (a rope at rest, or a rigid translation along one
+    axis) would otherwise give a zero-width colour scale or axis box.
+    """
+    finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return 0.0, 1.0
+    lo, hi = float(finite.min()), float(finite.max())
+    if hi - lo <= 1e-12 * max(1.0, abs(lo), abs(hi)):
+        pad = 1e-3 * max(1.0, abs(lo))
+        lo, hi = lo - pad, hi + pad
+    return lo, hi
+
+
+def _snapshot_indices(nt1, count):
+    count = max(1, min(int(count), nt1))
+    return np.unique(np.rint(np.linspace(0, nt1 - 1, count)).astype(int))
+
+
+def _title(plan, what):
+    return f"{plan.scene_name}: {what} ({plan.name})"
+
+
+# --------------------------------------------------------------- actuation
+
+def plot_actuation(plan, path):
+    """Plot the applied actuation components over time.
+
+    One panel per component on a shared time axis.  If the plan carries an
+    analytic actuation (the linear bar, thesis (2.22)) it is drawn as a
+    solid line with the numerical values as markers, as in thesis
+    Fig. 4.21, and the maximum relative error of each component is given
+    in its legend.  Pre- and post-actuation phases (thesis Rem. 4.9) of
+    one wave travel time before and after the motion window are shaded.
+
+    Parameters
+    ----------
+    plan : object
+        Plan with ``t``, ``u``, ``u_names``, ``name``, ``scene_name`` and
+        optionally ``u_analytic``, ``motion_window``, ``travel_time``.
+    path : str or os.PathLike
+        PNG file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+
+    Notes
+    -----
+    The relative error of a component is ``max|u - u_a| / max|u_a|``
+    over all components of ``u_a``, so a component whose analytic value is
+    nearly zero is not reported as a huge relative error.
+    """
+    data = _arrays(plan)
+    t, u, dim = data["t"], data["u"], data["dim"]
+    analytic = getattr(plan, "u_analytic", None)
+    if analytic is not None:
+        analytic = np.asarray(analytic, dtype=float).reshape(u.shape)
+        scale = float(np.nanmax(np.abs(analytic))) if analytic.size else 0.0
+    phases = _phases(plan, t)
+    fig = _new_figure("actuation", dim)
+    axes = fig.subplots(dim, 1, sharex=True, squeeze=False)[:, 0]
+    errors = []
+    for k, ax in enumerate(axes):
+        for a, b, label in phases:
+            colour = "tab:orange" if label.startswith("pre") else "tab:green"
+            ax.axvspan(a, b, color=colour, alpha=0.12, lw=0,
+                       label=label if k == 0 else None)
+        name = _component_label(plan, k)
+        if analytic is None:
+            ax.plot(t, u[:, k], color="tab:blue", lw=1.4, label=name)
+        else:
+            err = (float(np.nanmax(np.abs(u[:, k] - analytic[:, k])))
+                   / scale if scale > 0 else float("nan"))
+            errors.append(err)
+            ax.plot(t, analytic[:, k], color="black", lw=1.2,
+                    label="analytic (2.22)")
+            ax.plot(t, u[:, k], ls="none", marker="o", ms=3.5, mfc="none",
+                    color="tab:red",
+                    markevery=max(1, t.size // _MAX_MARKERS),
+                    label=f"{name}, max rel. err. {err:.2e}")
+        ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
+        ax.set_ylabel(f"applied force $u_{_AXES[k]}$ [N]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    title = _title(plan, "applied actuation u = −n(0,t)")
+    if errors and np.all(np.isfinite(errors)):
+        title += f"\nmax rel. error vs analytic: {max(errors):.2e}"
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+# --------------------------------------------------------------- snapshots
+
+def _end_marker_legend():
+    return [Line2D([], [], ls="none", marker="s", color="0.4", mec="k",
+                   label="s = 0 (actuator)"),
+            Line2D([], [], ls="none", marker="o", color="0.4", mec="k",
+                   label="s = L (end)")]
+
+
+def _snapshots_1d(fig, plan, data, idx, cmap, norm):
+    s, x, gamma = data["s"], data["x"][:, :, 0], data["gamma"][:, 0]
+    t = data["t"]
+    ax_pos, ax_disp = fig.subplots(1, 2)
+    # Positions of a stiff bar lie almost on one line; the displacement
+    # from the initial configuration makes the wave visible.
+    disp = x - x[0]
+    for k in idx:
+        c = cmap(norm(t[k]))
+        ax_pos.plot(s, x[k], color=c, lw=1.3)
+        ax_disp.plot(s, disp[k], color=c, lw=1.3)
+        for ax, vals, ref in ((ax_pos, x[k], gamma[k]),
+                              (ax_disp, disp[k], gamma[k] - x[0, -1])):
+            ax.plot(s[0], vals[0], ls="none", marker="s", color=c, mec="k",
+                    ms=5)
+            ax.plot(s[-1], vals[-1], ls="none", marker="o", color=c,
+                    mec="k", ms=5)
+            ax.plot(s[-1], ref, ls="none", marker="D", mfc="none", mec="k",
+                    ms=8)
+    handles = _end_marker_legend() + [
+        Line2D([], [], ls="none", marker="D", mfc="none", mec="k",
+               label="prescribed γ(t)")]
+    ax_pos.set(xlabel="arc length s [m]", ylabel="position x [m]",
+               title="position")
+    ax_disp.set(xlabel="arc length s [m]",
+                ylabel="displacement x(s,t) − x(s,0) [m]",
+                title="displacement from t = t$_0$")
+    for ax in (ax_pos, ax_disp):
+        ax.grid(True, alpha=0.3)
+    ax_disp.legend(handles=handles, loc="best", fontsize="small")
+    return [ax_pos, ax_disp]
+
+
+def _snapshots_2d(fig, plan, data, idx, cmap, norm):
+    x, gamma, t = data["x"], data["gamma"], data["t"]
+    ax = fig.subplots()
+    ax.plot(gamma[:, 0], gamma[:, 1], "k--", lw=1.2,
+            label="prescribed path γ")
+    ax.plot(x[:, 0, 0], x[:, 0, 1], ":", color="0.45", lw=1.2,
+            label="actuator path x(0,t)")
+    for k in idx:
+        c = cmap(norm(t[k]))
+        ax.plot(x[k, :, 0], x[k, :, 1], color=c, lw=1.5)
+        ax.plot(x[k, 0, 0], x[k, 0, 1], ls="none", marker="s", color=c,
+                mec="k", ms=5)
+        ax.plot(x[k, -1, 0], x[k, -1, 1], ls="none", marker="o", color=c,
+                mec="k", ms=5)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.grid(True, alpha=0.3)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + _end_marker_legend(), loc="best",
+              fontsize="small", framealpha=0.85)
+    return [ax]
+
+
+def _snapshots_3d(fig, plan, data, idx, cmap, norm):
+    x, gamma, t = data["x"], data["gamma"], data["t"]
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(gamma[:, 0], gamma[:, 1], gamma[:, 2], "k--", lw=1.2,
+            label="prescribed path γ")
+    ax.plot(x[:, 0, 0], x[:, 0, 1], x[:, 0, 2], ":", color="0.45", lw=1.2,
+            label="actuator path x(0,t)")
+    for k in idx:
+        c = cmap(norm(t[k]))
+        ax.plot(x[k, :, 0], x[k, :, 1], x[k, :, 2], color=c, lw=1.5)
+        ax.scatter(*x[k, 0], marker="s", color=c, edgecolors="k", s=20,
+                   depthshade=False)
+        ax.scatter(*x[k, -1], marker="o", color=c, edgecolors="k", s=20,
+                   depthshade=False)
+    # Equal scaling on all axes: a box proportional to the data ranges and
+    # limits of exactly those ranges.  Ranges get a floor so a rope moving
+    # in a plane does not collapse the box to zero thickness.
+    pts = np.concatenate([x[idx].reshape(-1, 3), gamma, x[:, 0]])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if pts.size:
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        span = hi - lo
+        floor = max(0.15 * float(span.max()), 1e-6)
+        span = np.maximum(span, floor) * 1.05
+        mid = 0.5 * (lo + hi)
+        ax.set_xlim(mid[0] - span[0] / 2, mid[0] + span[0] / 2)
+        ax.set_ylim(mid[1] - span[1] / 2, mid[1] + span[1] / 2)
+        ax.set_zlim(mid[2] - span[2] / 2, mid[2] + span[2] / 2)
+        ax.set_box_aspect(tuple(span / span.max()))
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + _end_marker_legend(), loc="upper left",
+              fontsize="small", framealpha=0.85)
+    return [ax]
+
+
+def plot_snapshots(plan, path, count=9):
+    """Plot rope configurations at equally spaced time nodes.
+
+    The configurations are coloured by time (with a colorbar), the ends
+    are marked (square: actuator at s = 0, circle: end s = L) and the
+    prescribed path of the end is drawn dashed.  For d = 2 the x-y plane
+    is shown at equal aspect, for d = 3 a 3-D view with equally scaled
+    axes.  For d = 1 the position x(s) is plotted over s, next to the
+    displacement from the initial configuration, with the prescribed end
+    position as diamonds at s = L.
+
+    Parameters
+    ----------
+    plan : object
+        Plan with ``t``, ``s``, ``x``, ``gamma``, ``name``, ``scene_name``.
+    path : str or os.PathLike
+        PNG file to write.
+    count : int, optional
+        Number of configurations; the first and last time node are always
+        included, and fewer are drawn if the plan has fewer time nodes.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    data = _arrays(plan)
+    t, dim = data["t"], data["dim"]
+    idx = _snapshot_indices(t.size, count)
+    cmap = colormaps[_TIME_CMAP]
+    norm = Normalize(*_finite_range(t))
+    fig = _new_figure("snapshots", dim)
+    draw = {1: _snapshots_1d, 2: _snapshots_2d, 3: _snapshots_3d}[dim]
+    axes = draw(fig, plan, data, idx, cmap, norm)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, label="time t [s]",
+                 shrink=0.75 if dim == 3 else 1.0)
+    fig.suptitle(_title(plan, f"{idx.size} configurations"))
+    return _save(fig, path)
+
+
+# ----------------------------------------------------------------- stretch
+
+def _edges(nodes):
+    """Cell edges around nodes, clipped to the first and last node."""
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    return np.concatenate([[nodes[0]], mid, [nodes[-1]]])
+
+
+def plot_stretch(plan, path):
+    """Plot the element stretch over space and time.
+
+    A colour map of the stretch v = |dx/ds| over arc length and time.  A
+    cell spans one element in s and reaches halfway to the neighbouring
+    time nodes in t.  For d >= 2 (a string, which cannot carry
+    compression) the contour v = 1, the slack limit, is drawn where it
+    occurs; the start and end of the motion window are marked.
+
+    Parameters
+    ----------
+    plan : object
+        Plan with ``t``, ``s``, ``x``, ``stretch``, ``name``,
+        ``scene_name`` and optionally ``motion_window``.
+    path : str or os.PathLike
+        PNG file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    data = _arrays(plan)
+    t, s, v, dim = data["t"], data["s"], data["stretch"], data["dim"]
+    fig = _new_figure("stretch", data["dim"])
+    ax = fig.subplots()
+    vmin, vmax = _finite_range(v)
+    values = np.ma.masked_invalid(v)
+    t_edges = _edges(t) if t.size > 1 else np.array([t[0], t[0] + 1.0])
+    mesh = ax.pcolormesh(s, t_edges, values, cmap=_STRETCH_CMAP,
+                         vmin=vmin, vmax=vmax, shading="flat",
+                         rasterized=True)
+    fig.colorbar(mesh, ax=ax, label="stretch v [-]")
+    handles = []
+    if dim >= 2 and vmin < 1.0 < vmax and t.size > 1 and s.size > 2:
+        s_mid = 0.5 * (s[:-1] + s[1:])
+        ax.contour(s_mid, t, values, levels=[1.0], colors="tab:red",
+                   linewidths=1.2)
+        handles.append(Line2D([], [], color="tab:red", lw=1.2,
+                              label="v = 1 (slack limit)"))
+    window = getattr(plan, "motion_window", None)
+    if window is not None:
+        for tw in window:
+            if t[0] <= tw <= t[-1]:
+                ax.axhline(tw, color="white", ls="--", lw=0.9)
+        handles.append(Line2D([], [], color="white", ls="--", lw=0.9,
+                              label="motion window"))
+    if handles:
+        leg = ax.legend(handles=handles, loc="upper right",
+                        fontsize="small", framealpha=0.6)
+        leg.get_frame().set_facecolor("0.5")
+    ax.set(xlabel="arc length s [m]", ylabel="time t [s]",
+           xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]))
+    fig.suptitle(_title(plan, "stretch v = |∂x/∂s|"))
+    return _save(fig, path)
+
+
+# -------------------------------------------------------------------- all
+
+def write_plots(plan, directory, snapshots=9):
+    """Write the actuation, snapshot and stretch figures of a plan.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as described in the module docstring.
+    directory : str or os.PathLike
+        Existing directory to write into.
+    snapshots : int, optional
+        Number of configurations in the snapshot figure.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Paths of ``actuation.png``, ``snapshots.png`` and ``stretch.png``.
+    """
+    directory = pathlib.Path(directory)
+    return [plot_actuation(plan, directory / "actuation.png"),
+            plot_snapshots(plan, directory / "snapshots.png",
+                           count=snapshots),
+            plot_stretch(plan, directory / "stretch.png")]

@@ -1,0 +1,207 @@
+"""Contract of a one-dimensional continuum that plugs into the space-time solver.
+
+A model is a stored-energy density ``W(x, p)`` per unit reference length, where
+``x`` are the ``m`` fields and ``p = d x / d s`` their derivative along the
+reference arc length ``s``, plus a constant diagonal inertia ``A`` and a
+constant body force ``C`` per unit reference length.  Internal forces and
+their tangents come from CasADi automatic differentiation of ``W``, evaluated
+for all quadrature points at once (``Function.map``), so a new model is a few
+lines of energy and nothing else.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+
+class Continuum1D:
+    """Base class of 1-D continua ``A x_tt - d/ds(dW/dp) + dW/dx = C``.
+
+    Subclasses set ``n_fields``, ``field_names``, ``inertia``, ``body_force``,
+    ``length`` and implement :meth:`energy`.
+
+    Attributes
+    ----------
+    n_fields : int
+        Number of fields ``m`` (the spatial dimension ``d`` for a string).
+    inertia : ndarray, shape (m,)
+        Diagonal of the inertia matrix ``A`` per unit reference length.
+    body_force : ndarray, shape (m,)
+        Body force ``C`` per unit reference length (gravity for a string).
+    length : float
+        Reference length ``L``.
+    space_quadrature : int
+        Gauss points per element along ``s``; one is exact when ``W`` does
+        not depend on ``x`` (strings), since ``p`` is constant along ``s``
+        in a bilinear element.
+
+    Notes
+    -----
+    With ``n = dW/dp`` and ``m = dW/dx`` the weak form of the momentum
+    balance is the thesis's (4.78) with the internal-force term generalised
+    to ``int (dw/ds . n + w . m)``; the tangent (4.85) generalises to the
+    four Hessian blocks of ``W``.
+    """
+
+    n_fields: int = 1
+    field_names: tuple = ("x",)
+    space_quadrature: int = 1
+
+    def energy(self, x, p):
+        """Stored energy per unit reference length as a CasADi SX scalar."""
+        raise NotImplementedError
+
+    # -- derived, shared machinery -------------------------------------
+    def _functions(self):
+        if getattr(self, "_fun_cache", None) is None:
+            m = self.n_fields
+            x = ca.SX.sym("x", m)
+            p = ca.SX.sym("p", m)
+            w = self.energy(x, p)
+            n = ca.gradient(w, p)
+            mx = ca.gradient(w, x)
+            # dense outputs: the buffer interface writes nonzeros only
+            d = ca.densify
+            stress = ca.Function("stress", [x, p], [d(n), d(mx)])
+            tangent = ca.Function(
+                "tangent", [x, p],
+                [d(n), d(mx), d(ca.jacobian(n, p)), d(ca.jacobian(n, x)),
+                 d(ca.jacobian(mx, p)), d(ca.jacobian(mx, x))])
+            self._fun_cache = {"stress": stress, "tangent": tangent, "maps": {}}
+        return self._fun_cache
+
+    _CHUNK = 4096
+
+    def _evaluate(self, which, x, p):
+        """Evaluate at N points through CasADi's buffer interface.
+
+        The buffer interface writes straight into numpy arrays (converting
+        ``DM`` results costs several times the evaluation).  Points go in
+        chunks of a fixed size, so a single mapped function serves every
+        mesh (building a map of a new size costs about as much as
+        evaluating it).
+        """
+        m = self.n_fields
+        x = np.ascontiguousarray(np.asarray(x, float).reshape(-1, m))
+        p = np.ascontiguousarray(np.asarray(p, float).reshape(-1, m))
+        count = len(x)
+        cache = self._functions()
+        if which not in cache["maps"]:
+            mapped = cache[which].map(self._CHUNK, "serial")
+            cache["maps"][which] = (mapped, *mapped.buffer())  # the buffer needs its Function alive
+        _, buf, run = cache["maps"][which]
+        shapes = [(m,), (m,)] + ([(m, m)] * 4 if which == "tangent" else [])
+        outs = [np.empty((count,) + sh) for sh in shapes]
+        C = self._CHUNK
+        for lo in range(0, count, C):
+            hi = min(lo + C, count)
+            if hi - lo == C:
+                xi, pi, oi = x[lo:hi], p[lo:hi], [o[lo:hi] for o in outs]
+            else:  # pad the last chunk with a harmless copy of its first point
+                pad = np.repeat(np.arange(lo, lo + 1), C - (hi - lo))
+                idx = np.concatenate([np.arange(lo, hi), pad])
+                xi, pi = x[idx], p[idx]
+                oi = [np.empty((C,) + sh) for sh in shapes]
+            buf.set_arg(0, memoryview(xi))
+            buf.set_arg(1, memoryview(pi))
+            for k, o in enumerate(oi):
+                buf.set_res(k, memoryview(o.reshape(-1)))
+            run()
+            if hi - lo != C:
+                for o, oc in zip(outs, oi):
+                    o[lo:hi] = oc[: hi - lo]
+        # a mapped (r x c) output is stored column-major, i.e. as (N, c, r)
+        return outs[:2] + [o.transpose(0, 2, 1) for o in outs[2:]]
+
+    def stress(self, x, p):
+        """Generalised stresses ``n = dW/dp`` and ``m = dW/dx``.
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (N, m)
+            Fields and their arc-length derivatives at N points.
+
+        Returns
+        -------
+        n, mx : ndarray, shape (N, m)
+        """
+        return tuple(self._evaluate("stress", x, p))
+
+    def tangent(self, x, p):
+        """Stresses and the four Hessian blocks of ``W`` at N points.
+
+        Returns
+        -------
+        n, mx : ndarray, shape (N, m)
+        n_p, n_x, m_p, m_x : ndarray, shape (N, m, m)
+            ``n_p[k, i, j] = d n_i / d p_j`` at point ``k`` (the matrix H of
+            (4.5) for a string), and likewise for the other blocks.
+        """
+        return tuple(self._evaluate("tangent", x, p))
+
+    def uses_fields(self):
+        """True if the energy depends on ``x`` itself (not only on ``p``)."""
+        x = ca.SX.sym("x", self.n_fields)
+        p = ca.SX.sym("p", self.n_fields)
+        return bool(ca.depends_on(self.energy(x, p), x))
+
+    def wave_speeds(self, x, p):
+        """Characteristic speeds ``ds/dt`` (material) at N points, ascending.
+
+        They are the square roots of the generalised eigenvalues of the
+        tangent ``dn/dp`` relative to the inertia ``A`` (thesis (4.21):
+        eigenvalues of ``D^{-1} E``).  Negative eigenvalues (loss of
+        hyperbolicity) give ``nan`` speeds; use :meth:`squared_wave_speeds`
+        to see their sign.
+        """
+        c2 = self.squared_wave_speeds(x, p)
+        with np.errstate(invalid="ignore"):
+            return np.where(c2 >= 0, np.sqrt(np.abs(c2)), np.nan)
+
+    def squared_wave_speeds(self, x, p):
+        """Eigenvalues of ``A^{-1/2} (dn/dp) A^{-1/2}`` at N points, ascending."""
+        n_p = self.tangent(x, p)[2]
+        scale = 1.0 / np.sqrt(np.asarray(self.inertia, float))
+        sym = 0.5 * (n_p + n_p.transpose(0, 2, 1)) * scale[None, :, None] * scale[None, None, :]
+        return np.linalg.eigvalsh(sym)
+
+
+class EndCondition:
+    """Boundary condition at the servo-constrained end ``s = L``.
+
+    Parameters
+    ----------
+    kind : {"free", "mass", "force"}
+        ``"free"``: ``n(L, t) = 0``.  ``"mass"``: a point mass, thesis
+        (2.13): ``n(L, t) = M (g - x_tt(L, t))``.  ``"force"``: a prescribed
+        contact force ``n(L, t) = eta(t)`` (Rem. 2.3).
+    mass : float
+        The point mass ``M`` (only for ``kind="mass"``).
+    force : callable, optional
+        ``force(times) -> (N, m)`` array; for ``kind="force"``.  Any object
+        with a ``position`` method (a :class:`ffcontrol.trajectories.Trajectory`)
+        is accepted as well.
+    """
+
+    def __init__(self, kind="free", mass=0.0, force=None):
+        if kind not in ("free", "mass", "force"):
+            raise ValueError(f"end condition kind must be free, mass or force (got {kind!r})")
+        if kind == "mass" and not (np.isfinite(mass) and mass > 0):
+            raise ValueError(f"end mass must be a positive number (got {mass!r})")
+        if kind == "force" and force is None:
+            raise ValueError("end condition 'force' needs a force function")
+        self.kind = kind
+        self.mass = float(mass) if kind == "mass" else 0.0
+        self._force = force
+
+    def force(self, times, m):
+        """Prescribed force ``eta(t)`` at the given times, shape (N, m)."""
+        times = np.atleast_1d(np.asarray(times, float))
+        if self._force is None:
+            return np.zeros((len(times), m))
+        f = self._force.position if hasattr(self._force, "position") else self._force
+        out = np.asarray(f(times), float).reshape(len(times), m)
+        if not np.all(np.isfinite(out)):
+            raise ValueError("prescribed end force is not finite")
+        return out

@@ -1,0 +1,191 @@
+"""Semi-discrete FEM in space (thesis Sec. 3.1) and the static equilibrium.
+
+The equilibrium supplies the initial line of the space-time problem and
+Newton's starting guess.  It uses the same elements, quadrature and load
+vector as the space-time assembly, so a trajectory at rest is reproduced
+exactly by the space-time solution.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from flexible.spacetime.mesh import gauss_01
+from flexible.spacetime.newton import newton, NewtonError
+
+
+class EquilibriumError(RuntimeError):
+    """The static equilibrium could not be found."""
+
+
+def internal_force(model, s, X, with_tangent=False):
+    """Semi-discrete internal force (3.7)_2 at the nodes, optionally the tangent.
+
+    Parameters
+    ----------
+    model : Continuum1D
+    s : ndarray, shape (n + 1,)
+        Nodal arc lengths (uniform).
+    X : ndarray, shape (n + 1, m)
+        Nodal fields.
+
+    Returns
+    -------
+    F : ndarray, shape (n + 1, m)
+    K : scipy.sparse.csr_matrix, shape ((n + 1) m, (n + 1) m), if requested
+    """
+    m = model.n_fields
+    n_el = len(s) - 1
+    h = s[1] - s[0]
+    xi, w = gauss_01(model.space_quadrature)
+    Ls = np.stack([1 - xi, xi])                  # (2, r)
+    dL = np.array([-1.0, 1.0]) / h               # (2,)
+    ends = np.stack([X[:-1], X[1:]], axis=1)     # (e, 2, m)
+    x = np.einsum("ar,eac->erc", Ls, ends)
+    p = np.broadcast_to(((X[1:] - X[:-1]) / h)[:, None, :], x.shape)
+    xs, ps = x.reshape(-1, m), np.ascontiguousarray(p).reshape(-1, m)
+    if with_tangent:
+        n, mx, n_p, n_x, m_p, m_x = model.tangent(xs, ps)
+    else:
+        n, mx = model.stress(xs, ps)
+    n, mx = n.reshape(n_el, -1, m), mx.reshape(n_el, -1, m)
+    wh = w * h
+    Fe = np.einsum("a,r,erc->eac", dL, wh, n) + np.einsum("ar,r,erc->eac", Ls, wh, mx)
+    F = np.zeros_like(X)
+    F[:-1] += Fe[:, 0]
+    F[1:] += Fe[:, 1]
+    if not with_tangent:
+        return F
+    sh = (n_el, -1, m, m)
+    n_p, n_x, m_p, m_x = (a.reshape(sh) for a in (n_p, n_x, m_p, m_x))
+    Ke = (np.einsum("a,b,r,ercd->eabcd", dL, dL, wh, n_p)
+          + np.einsum("a,br,r,ercd->eabcd", dL, Ls, wh, n_x)
+          + np.einsum("ar,b,r,ercd->eabcd", Ls, dL, wh, m_p)
+          + np.einsum("ar,br,r,ercd->eabcd", Ls, Ls, wh, m_x))
+    e = np.arange(n_el)[:, None, None, None, None]
+    a = np.arange(2)[None, :, None, None, None]
+    b = np.arange(2)[None, None, :, None, None]
+    c = np.arange(m)[None, None, None, :, None]
+    d = np.arange(m)[None, None, None, None, :]
+    rows = np.broadcast_to((e + a) * m + c, Ke.shape).ravel()
+    cols = np.broadcast_to((e + b) * m + d, Ke.shape).ravel()
+    size = (n_el + 1) * m
+    K = sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(size, size))
+    return F, K
+
+
+def external_force(model, s, t):
+    """Consistent nodal loads: body force (3.7)_3 plus the end load at ``s = L``."""
+    h = s[1] - s[0]
+    w = np.full(len(s), h)
+    w[[0, -1]] = h / 2
+    F = model.body_force[None, :] * w[:, None]
+    F[-1] += model.end_load(np.array([t]))[0]
+    return F
+
+
+class _RegularisedLU:
+    """Sparse LU of ``K + mu I``; ``mu`` is tiny and only keeps the first
+    step well defined when a string starts unstretched, where its transverse
+    stiffness ``N / v`` vanishes.  It does not change the converged state."""
+
+    def __init__(self, mu_rel=1e-10):
+        self.mu_rel = mu_rel
+
+    def factor(self, K):
+        mu = self.mu_rel * max(abs(K.diagonal()).max(), 1e-300)
+        self._lu = spla.splu(sp.csc_matrix(K + mu * sp.identity(K.shape[0])))
+        return self
+
+    def solve(self, rhs):
+        return self._lu.solve(rhs)
+
+
+def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12,
+                       max_load_steps=64):
+    """Static equilibrium of a continuum held at ``s = 0``, by Newton with load stepping.
+
+    Parameters
+    ----------
+    model : Continuum1D
+        Supplies internal forces, body force and the end load at ``s = L``.
+    n_elements : int
+        Elements along ``s``.
+    anchor : array_like, shape (m,), optional
+        Position of the held node ``s = 0`` (default the origin).
+    direction : array_like, shape (m,), optional
+        Direction of the straight, unstretched starting guess; default the
+        direction of the resultant load (gravity and end load), else the
+        first axis.
+    t : float
+        Time at which a prescribed end force is evaluated.
+    tol : float
+        Relative residual tolerance of each Newton solve.
+    max_load_steps : int
+        Upper bound on load increments; a failed increment is halved.
+
+    Returns
+    -------
+    X : ndarray, shape (n_elements + 1, m)
+        Nodal positions (fields).
+    f0 : ndarray, shape (m,)
+        Contact force ``n(0)`` that holds the continuum (thesis sign (2.10));
+        the holder applies ``-f0``.
+    info : dict
+        ``load_steps`` (list of load factors), ``iterations`` (total Newton
+        iterations).
+
+    Notes
+    -----
+    Large stretches (Ex. 4.24 reaches v of about 20 at the top) may defeat
+    a single Newton solve from the unstretched state; then the load factor
+    is raised in increments, each solve starting from the previous state.
+    """
+    m = model.n_fields
+    s = np.linspace(0.0, model.length, n_elements + 1)
+    anchor = np.zeros(m) if anchor is None else np.asarray(anchor, float)
+    F_ext = external_force(model, s, t)
+    if direction is None:
+        total = F_ext.sum(axis=0)
+        direction = total if np.linalg.norm(total) > 0 else np.eye(m)[0]
+    e = np.asarray(direction, float)
+    e = e / np.linalg.norm(e)
+    X = anchor[None, :] + s[:, None] * e[None, :]
+    # forces scale with the load, or with the stiffness when there is none
+    K_ref = internal_force(model, s, X, with_tangent=True)[1]
+    force_scale = max(np.abs(F_ext).max(), np.abs(K_ref.diagonal()).max() * (s[1] - s[0]))
+
+    def solve_at(lam, X_start):
+        def jac(z):
+            Xz = np.vstack([anchor, z.reshape(-1, m)])
+            F, K = internal_force(model, s, Xz, with_tangent=True)
+            return K[m:, m:].tocsr(), (F - lam * F_ext)[1:].ravel()
+
+        def res(z):
+            Xz = np.vstack([anchor, z.reshape(-1, m)])
+            with np.errstate(all="ignore"):
+                return (internal_force(model, s, Xz) - lam * F_ext)[1:].ravel()
+
+        z, info = newton(jac, res, X_start[1:].ravel(), _RegularisedLU(), tol=tol, max_iterations=40,
+                         atol=tol * force_scale)
+        return np.vstack([anchor, z.reshape(-1, m)]), info["iterations"]
+
+    lam, step, steps, iterations = 0.0, 1.0, [], 0
+    while lam < 1.0:
+        if len(steps) >= max_load_steps or step < 1e-6:
+            raise EquilibriumError(f"static equilibrium not found (load factor {lam:.3g} reached)")
+        target = min(1.0, lam + step)
+        try:
+            X_new, its = solve_at(target, X)
+        except (NewtonError, RuntimeError, FloatingPointError):
+            step *= 0.5
+            continue
+        X, lam = X_new, target
+        steps.append(lam)
+        iterations += its
+        step *= 2.0
+    F_int = internal_force(model, s, X)
+    f0 = F_ext[0] - F_int[0]
+    return X, f0, {"load_steps": steps, "iterations": iterations}

@@ -1,0 +1,303 @@
+"""Generic space-time assembly of the inverse problem (thesis (4.80)-(4.85)).
+
+Unknowns are the nodal positions ``Q`` and velocities ``V`` at every space
+node and every time node after the first, and the actuation ``f`` at
+``s = 0`` (the initial line ``t = t_start`` is given).  Velocities stay
+unknowns, so the system is sparse; the kinematic equation (4.81)_1 is
+premultiplied by the inverse of the spatial mass matrix, which is exact
+because ``A`` and ``M`` in (4.82) are tensor products ``M_s (x) C_t`` and
+``M_s (x) M_t``: it then holds line by line, ``C_t Q_i = M_t V_i``.
+
+Ordering
+--------
+Unknowns are grouped per space line, from the servo end ``s = L`` to the
+actuated end: block ``b = 0..n_s`` holds ``(Q_i, V_i)`` of line
+``i = n_s - b``, and block ``n_s + 1`` holds ``f``.  Equations are grouped
+so that block ``b`` pairs the momentum equations of line ``i + 1`` (the
+servo constraint for ``b = 0``) with the kinematic equations of line ``i``;
+the last block holds the momentum equations of line 0.  Since the momentum
+equation of line ``i + 1`` involves lines ``i .. i + 2`` only, the Jacobian
+is block *lower triangular* in this ordering: the discrete counterpart of
+marching in space from the servo end (Tab. 4.1).  See
+:mod:`flexible.spacetime.march`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+class SpaceTimeSystem:
+    """Residual and exact tangent of the discrete inverse problem (4.81).
+
+    Parameters
+    ----------
+    model : flexible.models.base.Continuum1D
+        The continuum; its ``end_inertia`` and ``end_load`` describe ``s = L``.
+    mesh : flexible.spacetime.mesh.SpaceTimeMesh
+    x0, v0 : ndarray, shape (n_s + 1, m)
+        Initial nodal positions and velocities (line ``t = t_start``).
+    f0 : ndarray, shape (m,)
+        Initial actuation ``f = n(0, t_start)`` (thesis sign, (2.10)).
+    servo : callable
+        ``servo(times) -> (N, m)`` prescribed positions ``gamma`` at ``s = L``.
+    time_quadrature : int
+        Gauss points per element along ``t`` (2 is exact for bilinear
+        products; the nonlinear stress is then integrated to O(h^4)).
+
+    Notes
+    -----
+    Equations, with ``(x)`` the Kronecker product and rows at test nodes
+    ``t_1 .. t_{n_t}``:
+
+    * kinematics, every line ``i``: ``C_t Q_i - M_t V_i = 0``
+    * momentum (4.81)_2, line ``i``:
+      ``A (M_s (x) C_t) V + F_int(Q) + delta_i0 M_t f = F_ext + delta_iN (int L_j eta dt - M_end C_t V_N)``
+    * servo (4.81)_3: ``M_t Q_N - Gamma = 0`` with ``Gamma_j = int L_j gamma dt``.
+
+    The point mass of Ex. 4.25 enters the momentum equation only; adding it
+    to the matrix of the kinematic equation as well, as the thesis's wording
+    could suggest, would break ``v = x_t`` at the end point.
+    """
+
+    def __init__(self, model, mesh, x0, v0, f0, servo, time_quadrature=2):
+        self.model, self.mesh = model, mesh
+        m = self.m = model.n_fields
+        ns, nt = mesh.n_s, mesh.n_t
+        self.x0 = np.asarray(x0, float).reshape(ns + 1, m)
+        self.v0 = np.asarray(v0, float).reshape(ns + 1, m)
+        self.f0 = np.asarray(f0, float).reshape(m)
+        self.nq_t = int(time_quadrature)
+        self.nq_s = int(model.space_quadrature)
+        self.with_fields = model.uses_fields()
+        self.N, self.G, self.W = mesh.element_basis(self.nq_s, self.nq_t)
+        self.block = 2 * nt * m
+        self.size = (ns + 1) * self.block + nt * m
+        # data that do not change between Newton steps
+        self.gamma_load = mesh.time_load(servo)
+        self.f_ext = (model.body_force[None, None, :] * mesh.space_weights()[:, None, None]
+                      * mesh.time_weights()[None, :, None])
+        self.f_ext[-1] += mesh.time_load(model.end_load)
+        self.end_inertia = model.end_inertia()
+        self._build_pattern()
+
+    # -- index maps ------------------------------------------------------
+    def _q(self, i, j, c):
+        return (self.mesh.n_s - i) * self.block + (j - 1) * self.m + c
+
+    def _v(self, i, j, c):
+        return self._q(i, j, c) + self.mesh.n_t * self.m
+
+    def _f(self, j, c):
+        return (self.mesh.n_s + 1) * self.block + (j - 1) * self.m + c
+
+    def _mom(self, i, j, c):
+        i = np.asarray(i)
+        return np.where(i >= 1, self._q(i - 1, j, c), self._f(j, c))
+
+    def _kin(self, i, j, c):
+        return self._v(i, j, c)
+
+    def _servo(self, j, c):
+        return self._q(self.mesh.n_s, j, c)
+
+    # -- packing -----------------------------------------------------------
+    def unpack(self, z):
+        """Full nodal arrays ``X, V`` (n_s+1, n_t+1, m) and ``F`` (n_t+1, m)."""
+        ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
+        lines = z[: (ns + 1) * self.block].reshape(ns + 1, 2, nt, m)[::-1]
+        X = np.empty((ns + 1, nt + 1, m))
+        V = np.empty((ns + 1, nt + 1, m))
+        X[:, 0], V[:, 0] = self.x0, self.v0
+        X[:, 1:], V[:, 1:] = lines[:, 0], lines[:, 1]
+        F = np.empty((nt + 1, m))
+        F[0] = self.f0
+        F[1:] = z[(ns + 1) * self.block:].reshape(nt, m)
+        return X, V, F
+
+    def pack(self, X, V, F):
+        ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
+        lines = np.stack([X[:, 1:], V[:, 1:]], axis=1)[::-1]
+        return np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
+
+    def initial_guess(self):
+        """The initial line repeated over the whole window (thesis Sec. 4.3)."""
+        nt = self.mesh.n_t
+        X = np.repeat(self.x0[:, None, :], nt + 1, axis=1)
+        V = np.repeat(self.v0[:, None, :], nt + 1, axis=1)
+        F = np.repeat(self.f0[None, :], nt + 1, axis=0)
+        return self.pack(X, V, F)
+
+    # -- element quadrature --------------------------------------------------
+    def _corners(self, X):
+        """Nodal values of every element, shape (n_s * n_t, 4, m)."""
+        c = np.stack([X[:-1, :-1], X[1:, :-1], X[:-1, 1:], X[1:, 1:]], axis=2)
+        return c.reshape(-1, 4, self.m)
+
+    def _scatter(self, Fe):
+        """Sum element contributions (n_s * n_t, 4, m) onto nodes."""
+        ns, nt = self.mesh.n_s, self.mesh.n_t
+        Fe = Fe.reshape(ns, nt, 4, -1)
+        out = np.zeros((ns + 1, nt + 1, Fe.shape[-1]))
+        out[:-1, :-1] += Fe[:, :, 0]
+        out[1:, :-1] += Fe[:, :, 1]
+        out[:-1, 1:] += Fe[:, :, 2]
+        out[1:, 1:] += Fe[:, :, 3]
+        return out
+
+    def internal_force(self, X, with_tangent=False):
+        """``F_int`` of (4.82)_3 at all nodes, optionally the element tangents (4.85).
+
+        Returns
+        -------
+        F : ndarray, shape (n_s + 1, n_t + 1, m)
+        Ke : ndarray, shape (n_s * n_t, 4, 4, m, m), if ``with_tangent``
+        """
+        m = self.m
+        R = self.nq_s * self.nq_t
+        N = self.N.reshape(4, R)
+        G = self.G.reshape(4, R)
+        Wt = self.W.reshape(R)
+        corners = self._corners(X)
+        # quadrature-point values as matrix products over all elements at once
+        p = np.matmul(G.T, corners)                   # (E, R, m)
+        x = np.matmul(N.T, corners) if self.with_fields else np.zeros_like(p)
+        pts = (x.reshape(-1, m), p.reshape(-1, m))
+        out = self.model.tangent(*pts) if with_tangent else self.model.stress(*pts)
+        n, mx = out[0].reshape(p.shape), out[1].reshape(p.shape)
+        Fe = np.matmul(G * Wt, n)                     # (E, 4, m)
+        if self.with_fields:
+            Fe += np.matmul(N * Wt, mx)
+        F = self._scatter(Fe)
+        if not with_tangent:
+            return F
+        E = len(corners)
+
+        def pair(A, B, H):
+            AB = (A[:, None, :] * B[None, :, :] * Wt).reshape(16, R)
+            return np.matmul(AB, H.reshape(E, R, m * m))  # (E, 16, m*m)
+
+        n_p, n_x, m_p, m_x = (o.reshape(E, R, m, m) for o in out[2:])
+        Ke = pair(G, G, n_p)
+        if self.with_fields:
+            Ke += pair(G, N, n_x)
+            Ke += pair(N, G, m_p)
+            Ke += pair(N, N, m_x)
+        return F, Ke.reshape(E, 4, 4, m, m)
+
+    # -- residual ------------------------------------------------------------
+    def residual(self, z):
+        """Residual vector of (4.81) in the block ordering of this module."""
+        return self._residual(*self.unpack(z))
+
+    def _residual(self, X, V, F, Fint=None):
+        mesh, m = self.mesh, self.m
+        if Fint is None:
+            Fint = self.internal_force(X)
+        kin = mesh.time_derivative(X) - mesh.time_mass(V)
+        mom = (self.model.inertia * mesh.time_derivative(mesh.space_mass(V))
+               + Fint[:, 1:] - self.f_ext)
+        mom[-1] += self.end_inertia * mesh.time_derivative(V[-1])
+        mom[0] += mesh.time_mass(F)
+        servo = mesh.time_mass(X[-1]) - self.gamma_load
+        # block ordering: [servo, kin_N], [mom_{i+1}, kin_i] ..., mom_0
+        first = np.concatenate([servo[None], mom[:0:-1]], axis=0)   # (n_s+1, n_t, m)
+        second = kin[::-1]
+        lines = np.stack([first, second], axis=1)
+        return np.concatenate([lines.ravel(), mom[0].ravel()])
+
+    # -- Jacobian ------------------------------------------------------------
+    def _build_pattern(self):
+        """COO index arrays of every Jacobian entry, and their CSR positions."""
+        mesh, m = self.mesh, self.m
+        ns, nt = mesh.n_s, mesh.n_t
+        c = np.arange(m)
+        rows, cols, vals = [], [], []
+
+        def add(r, cc, v):
+            r, cc, v = np.broadcast_arrays(r, cc, v)
+            rows.append(r.ravel()); cols.append(cc.ravel()); vals.append(v.ravel().astype(float))
+
+        j = np.arange(1, nt + 1)
+        # time operators as (offset, coefficient) stencils on test rows j
+        ht = mesh.h_t
+        last = j == nt
+        d_stencil = [(-1, np.full(nt, -0.5)), (0, np.where(last, 0.5, 0.0)), (1, np.where(last, 0.0, 0.5))]
+        m_stencil = [(-1, np.full(nt, ht / 6)), (0, np.where(last, 2 * ht / 6, 4 * ht / 6)),
+                     (1, np.where(last, 0.0, ht / 6))]
+
+        def time_terms(stencil, row_fn, col_fn, scale=1.0):
+            for off, coef in stencil:
+                jl = j + off
+                ok = (jl >= 1) & (jl <= nt) & (coef != 0)
+                add(row_fn(j[ok][:, None], c[None, :]), col_fn(jl[ok][:, None], c[None, :]),
+                    (scale * coef[ok])[:, None] * np.ones(m))
+
+        hs = mesh.h_s
+        for i in range(ns + 1):
+            time_terms(d_stencil, lambda jj, cc: self._kin(i, jj, cc), lambda jj, cc: self._q(i, jj, cc))
+            time_terms(m_stencil, lambda jj, cc: self._kin(i, jj, cc), lambda jj, cc: self._v(i, jj, cc), -1.0)
+            # inertia: A (M_s (x) C_t) V
+            for i2 in (i - 1, i, i + 1):
+                if not 0 <= i2 <= ns:
+                    continue
+                ms = hs / 6 * (1 if i2 != i else (2 if i in (0, ns) else 4))
+                for off, coef in d_stencil:
+                    jl = j + off
+                    ok = (jl >= 1) & (jl <= nt) & (coef != 0)
+                    add(self._mom(i, j[ok][:, None], c[None, :]), self._v(i2, jl[ok][:, None], c[None, :]),
+                        (ms * coef[ok])[:, None] * self.model.inertia[None, :])
+        for off, coef in d_stencil:  # end inertia
+            jl = j + off
+            ok = (jl >= 1) & (jl <= nt) & (coef != 0)
+            add(self._mom(ns, j[ok][:, None], c[None, :]), self._v(ns, jl[ok][:, None], c[None, :]),
+                coef[ok][:, None] * self.end_inertia[None, :])
+        time_terms(m_stencil, lambda jj, cc: self._mom(0, jj, cc), lambda jj, cc: self._f(jj, cc))
+        time_terms(m_stencil, lambda jj, cc: self._servo(jj, cc), lambda jj, cc: self._q(ns, jj, cc))
+        n_const = sum(len(r) for r in rows)
+        self._const_vals = np.concatenate(vals)
+
+        # element tangent entries: element (e, k), local nodes a, b, components c, d
+        e = np.arange(ns)[:, None, None, None, None, None]
+        k = np.arange(nt)[None, :, None, None, None, None]
+        di = np.array([0, 1, 0, 1]); dj = np.array([0, 0, 1, 1])
+        a = np.arange(4)[None, None, :, None, None, None]
+        b = np.arange(4)[None, None, None, :, None, None]
+        cc = c[None, None, None, None, :, None]
+        dd = c[None, None, None, None, None, :]
+        ia, ja = e + di[a], k + dj[a]
+        ib, jb = e + di[b], k + dj[b]
+        shape = (ns, nt, 4, 4, m, m)
+        keep = np.broadcast_to((ja >= 1) & (jb >= 1), shape)
+        r = np.broadcast_to(self._mom(ia, np.maximum(ja, 1), cc), shape)
+        q = np.broadcast_to(self._q(ib, np.maximum(jb, 1), dd), shape)
+        self._elem_keep = keep.ravel()
+        rows.append(r.ravel()[self._elem_keep]); cols.append(q.ravel()[self._elem_keep])
+
+        rows = np.concatenate(rows); cols = np.concatenate(cols)
+        key = rows.astype(np.int64) * self.size + cols
+        uniq, inverse = np.unique(key, return_inverse=True)
+        self._inverse = inverse
+        self._n_const = n_const
+        ur, uc = np.divmod(uniq, self.size)
+        indptr = np.zeros(self.size + 1, dtype=np.int64)
+        np.add.at(indptr, ur + 1, 1)
+        self._indptr = np.cumsum(indptr)
+        self._indices = uc.astype(np.int32)
+        self.nnz = len(uniq)
+
+    def jacobian(self, z):
+        """Exact tangent (4.84)/(4.85) as CSR, and the residual at ``z``."""
+        X, V, F = self.unpack(z)
+        Fint, Ke = self.internal_force(X, with_tangent=True)
+        vals = np.concatenate([self._const_vals, Ke.ravel()[self._elem_keep]])
+        data = np.bincount(self._inverse, weights=vals, minlength=self.nnz)
+        J = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.size, self.size))
+        return J, self._residual(X, V, F, Fint)
+
+    def block_ranges(self):
+        """Row/column ranges of the diagonal blocks of the block-triangular Jacobian."""
+        ns = self.mesh.n_s
+        starts = [b * self.block for b in range(ns + 2)] + [self.size]
+        return list(zip(starts[:-1], starts[1:]))

@@ -1,0 +1,117 @@
+"""Linear solvers for the Newton steps of the space-time system.
+
+:class:`BlockMarch` exploits that the Jacobian is block lower triangular
+when unknowns and equations are ordered from the servo end to the actuated
+end (see :mod:`flexible.spacetime.assembly`): block forward substitution
+solves one space line after the other, each a small sparse system that
+couples neighbouring time nodes only.  This is the linear counterpart of the
+thesis's recursive space stepping (Tab. 4.1, Rem. 4.20) and costs
+O(n_s n_t); a generic sparse LU of the whole matrix fills badly instead.
+
+:class:`DirectSolver` factorises the whole matrix with SuperLU; it serves as
+an independent check of the march and for systems without that structure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.linalg import solve_banded
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+
+class SingularBlockError(RuntimeError):
+    """A diagonal block of the march could not be factorised."""
+
+
+class BlockMarch:
+    """Block forward substitution for a block lower-triangular sparse matrix.
+
+    Each diagonal block is reordered once by reverse Cuthill-McKee, which
+    turns it into a narrow band (its rows couple neighbouring time nodes
+    only), and solved by banded LU with partial pivoting (LAPACK ``gbsv``).
+    The index maps depend on the sparsity pattern only, so they are built at
+    the first factorisation and reused for every later Newton step.
+
+    Parameters
+    ----------
+    ranges : list of (int, int)
+        Row/column ranges of the diagonal blocks, in order.
+    """
+
+    name = "march"
+
+    def __init__(self, ranges):
+        self.ranges = ranges
+        self._pattern = None
+
+    def _prepare(self, J):
+        indptr, indices = J.indptr, J.indices
+        self._blocks = []
+        for r0, r1 in self.ranges:
+            n = r1 - r0
+            seg = np.arange(indptr[r0], indptr[r1])
+            local_rows = np.repeat(np.arange(n), np.diff(indptr[r0:r1 + 1]))
+            cols = indices[seg]
+            on = cols >= r0
+            lr, lc = local_rows[on], cols[on] - r0
+            A = sp.csr_matrix((np.ones(len(lr)), (lr, lc)), shape=(n, n))
+            perm = reverse_cuthill_mckee((A + A.T).tocsr(), symmetric_mode=True)
+            inv = np.empty(n, dtype=np.int64)
+            inv[perm] = np.arange(n)
+            pr, pc = inv[lr], inv[lc]
+            kl, ku = int(max(0, (pr - pc).max())), int(max(0, (pc - pr).max()))
+            band_index = (ku + pr - pc) * n + pc
+            off = ~on
+            off_indptr = np.concatenate([[0], np.cumsum(np.bincount(local_rows[off], minlength=n))])
+            self._blocks.append(dict(r0=r0, r1=r1, n=n, perm=perm, kl=kl, ku=ku, diag_pos=seg[on],
+                                     band_index=band_index, off_pos=seg[off],
+                                     off_indices=cols[off], off_indptr=off_indptr))
+        self._pattern = (J.shape, J.nnz, indices.ctypes.data)
+
+    def factor(self, J):
+        """Take the values of ``J`` (CSR; the pattern is cached)."""
+        J = sp.csr_matrix(J)
+        if self._pattern != (J.shape, J.nnz, J.indices.ctypes.data):
+            self._prepare(J)
+        self._data = J.data
+        return self
+
+    def solve(self, rhs):
+        x = np.empty_like(rhs)
+        data = self._data
+        for k, blk in enumerate(self._blocks):
+            r0, r1, n = blk["r0"], blk["r1"], blk["n"]
+            b = rhs[r0:r1].copy()
+            if len(blk["off_pos"]):
+                lower = sp.csr_matrix((data[blk["off_pos"]], blk["off_indices"], blk["off_indptr"]),
+                                      shape=(n, r0))
+                b -= lower @ x[:r0]
+            kl, ku = blk["kl"], blk["ku"]
+            ab = np.zeros((kl + ku + 1) * n)
+            ab[blk["band_index"]] = data[blk["diag_pos"]]
+            try:
+                y = solve_banded((kl, ku), ab.reshape(kl + ku + 1, n), b[blk["perm"]],
+                                 overwrite_ab=True, overwrite_b=True, check_finite=False)
+            except np.linalg.LinAlgError as exc:
+                raise SingularBlockError(f"block {k} of the space march is singular: {exc}") from None
+            x[r0 + blk["perm"]] = y
+        return x
+
+
+class DirectSolver:
+    """Sparse LU (SuperLU, COLAMD ordering) of the whole Jacobian."""
+
+    name = "direct"
+
+    def factor(self, J):
+        self._lu = spla.splu(sp.csc_matrix(J))
+        return self
+
+    def solve(self, rhs):
+        return self._lu.solve(rhs)
+
+    @property
+    def factor_nnz(self):
+        return self._lu.L.nnz + self._lu.U.nnz

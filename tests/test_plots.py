@@ -1,0 +1,117 @@
+import time
+import types
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from ffcontrol.viz import write_plots
+from ffcontrol.viz.plots import (DPI, figure_size, plot_actuation,
+                                 plot_snapshots, plot_stretch)
+
+NAMES = ("actuation.png", "snapshots.png", "stretch.png")
+KINDS = ("actuation", "snapshots", "stretch")
+
+
+def fake_plan(dim, nt=80, ns=20, analytic=False, window=True, slack=True):
+    """Rope of length 1 hanging along -y (along x for d = 1) that
+    translates sideways by a smooth step, with a swinging lower part and
+    made-up stretch that dips below 1 in one region if `slack`."""
+    t = np.linspace(0.0, 4.0, nt + 1)
+    s = np.linspace(0.0, 1.0, ns + 1)
+    t0, tf = 1.0, 3.0
+    tau = np.clip((t - t0) / (tf - t0), 0.0, 1.0)
+    step = 0.5 - 0.5 * np.cos(np.pi * tau)
+    swing = 0.2 * np.sin(np.pi * tau)
+    T, S = np.meshgrid(t, s, indexing="ij")
+    x = np.zeros((nt + 1, ns + 1, dim))
+    if dim == 1:
+        # Bar along x: axial wave on top of a rigid translation.
+        x[..., 0] = S + step[:, None] + 0.01 * np.sin(np.pi * S) * swing[:, None]
+    else:
+        x[..., 0] = step[:, None] + swing[:, None] * S ** 2
+        x[..., 1] = -S
+        if dim == 3:
+            x[..., 2] = 0.5 * step[:, None] + 0.5 * swing[:, None] * S ** 2
+    u = np.stack([np.gradient(np.gradient(x[:, -1, k], t), t) - (k == 1) * 9.81
+                  for k in range(dim)], axis=1)
+    s_mid = 0.5 * (s[:-1] + s[1:])
+    Tm, Sm = np.meshgrid(t, s_mid, indexing="ij")
+    stretch = 1.0 + 0.01 * (1.0 - Sm)
+    if slack:
+        stretch = stretch - 0.03 * np.exp(-((Tm - 2.0) ** 2 + (Sm - 0.7) ** 2)
+                                          / 0.02)
+    return types.SimpleNamespace(
+        name="bar" if dim == 1 else "rope",
+        scene_name=f"test scene {dim}d",
+        t=t, s=s, x=x, u=u,
+        u_names=[f"rope.f{c}" for c in "xyz"[:dim]],
+        gamma=x[:, -1, :].copy(),
+        stretch=stretch,
+        u_analytic=(u + 1e-3 * np.sin(t)[:, None]) if analytic else None,
+        motion_window=(t0, tf) if window else None,
+        travel_time=0.5,
+    )
+
+
+def check_png(path, kind, dim):
+    img = mpimg.imread(path)
+    w, h = figure_size(kind, dim)
+    assert img.shape[:2] == (round(h * DPI), round(w * DPI))
+    # A blank or single-colour canvas has (near) zero spread.
+    assert img[..., :3].std() > 0.05
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_write_plots_creates_three_valid_pngs(tmp_path, dim):
+    paths = write_plots(fake_plan(dim, analytic=(dim == 1)), tmp_path,
+                        snapshots=7)
+    assert [p.name for p in paths] == list(NAMES)
+    for path, kind in zip(paths, KINDS):
+        assert path.parent == tmp_path and path.is_file()
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        check_png(path, kind, dim)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_optional_attributes_may_be_none_or_missing(tmp_path, dim):
+    plan = fake_plan(dim, analytic=False, window=False, slack=False)
+    write_plots(plan, tmp_path)
+    del plan.u_analytic, plan.motion_window, plan.travel_time
+    for path, kind in zip(write_plots(plan, str(tmp_path)), KINDS):
+        check_png(path, kind, dim)
+
+
+def test_single_functions_return_their_path(tmp_path):
+    plan = fake_plan(2, nt=10, ns=4)
+    for fn, name in zip((plot_actuation, plot_snapshots, plot_stretch),
+                        NAMES):
+        assert fn(plan, tmp_path / name) == tmp_path / name
+        assert (tmp_path / name).is_file()
+
+
+def test_more_snapshots_than_time_nodes_and_constant_stretch(tmp_path):
+    plan = fake_plan(3, nt=3, ns=2, slack=False)
+    plan.stretch = np.ones_like(plan.stretch)
+    plot_snapshots(plan, tmp_path / "a.png", count=50)
+    plot_stretch(plan, tmp_path / "b.png")
+    check_png(tmp_path / "a.png", "snapshots", 3)
+
+
+def test_wrong_shapes_raise(tmp_path):
+    plan = fake_plan(2, nt=10, ns=4)
+    plan.stretch = plan.stretch[:, :-1]
+    with pytest.raises(ValueError, match="stretch"):
+        plot_stretch(plan, tmp_path / "x.png")
+    plan = fake_plan(2, nt=10, ns=4)
+    plan.u = plan.u[:-1]
+    with pytest.raises(ValueError, match="plan.u"):
+        plot_actuation(plan, tmp_path / "x.png")
+
+
+def test_large_plan_is_fast(tmp_path):
+    plan = fake_plan(3, nt=2000, ns=200, analytic=True)
+    start = time.perf_counter()
+    write_plots(plan, tmp_path)
+    # Budget of the spec is 2 s; leave headroom for slow CI machines.
+    assert time.perf_counter() - start < 4.0
