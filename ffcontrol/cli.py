@@ -16,9 +16,18 @@ EXIT_SCENE, EXIT_PLAN = 2, 3
 
 
 def examples_dir():
-    """Folder of the shipped example scenes."""
-    import ffcontrol.examples as ex
-    return Path(ex.__file__).parent
+    """Folder of the shipped example scenes.
+
+    An installed ffcontrol carries them as the package ``ffcontrol.examples``
+    (the top-level ``examples/`` folder); a source tree used without
+    installing has them next to the package.
+    """
+    try:
+        import ffcontrol.examples as ex
+        return Path(ex.__file__).parent
+    except ModuleNotFoundError:
+        import ffcontrol
+        return Path(ffcontrol.__file__).resolve().parents[1] / "examples"
 
 
 def _cmd_plan(args):

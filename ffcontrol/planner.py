@@ -237,6 +237,11 @@ def plan(scene, linear_solver=None):
                          tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
                          atol=1e-14 * force_scale)
     except (NewtonError, SingularBlockError) as exc:
+        z_last = getattr(exc, "z", None)
+        if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
+            x_last = system.unpack(z_last)[0].transpose(1, 0, 2)
+            stretch = np.linalg.norm(np.diff(x_last, axis=1), axis=2) / mesh.h_s
+            _check_stretch(name, model, mesh.s, stretch, mesh.t, f"during the maneuver ({exc}; last iterate)")
         raise PlanError(f"rope '{name}': {exc}") from None
     t_solved = time.perf_counter()
     X, V, F = system.unpack(z)

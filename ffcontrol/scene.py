@@ -3,7 +3,7 @@
 A scene is flattened into dotted keys (``rope.EA``, ``time.end`` ...).  The
 schema below is the single source of truth for keys, types, units,
 defaults and which keys apply to which kinds; ``docs/scenes.md`` lists it
-(``python -m ffcontrol.scene`` prints the table).  Every error is a
+(:func:`schema_markdown` generates its table).  Every error is a
 :class:`SceneError` whose one-line message starts with the offending key.
 """
 
@@ -303,12 +303,22 @@ def load_scene(path, overrides=()):
     return scene_from_dict(data, overrides, name=path.stem)
 
 
+def _toml(value):
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return repr(value)
+
+
 def schema_markdown():
     """The key reference as a Markdown table (used for docs/scenes.md)."""
     rows = ["| key | type | unit | default | applies when | meaning |", "|---|---|---|---|---|---|"]
     for k in SCHEMA:
         kind = k.kind if k.kind != "choice" else " \\| ".join(f"`{c}`" for c in k.choices)
-        default = "required" if k.required else ("—" if k.default is None else f"`{k.default!r}`".replace("'", '"'))
+        default = "required" if k.required else ("—" if k.default is None else f"`{_toml(k.default)}`")
         when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
         rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {when} | {k.doc} |")
     return "\n".join(rows)

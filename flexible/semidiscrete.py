@@ -134,14 +134,18 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
         Contact force ``n(0)`` that holds the continuum (thesis sign (2.10));
         the holder applies ``-f0``.
     info : dict
-        ``load_steps`` (list of load factors), ``iterations`` (total Newton
-        iterations).
+        ``load_steps`` (list of load factors: 0..1 for the load along the
+        starting line, 1..2 while the rest of the load is blended in),
+        ``iterations`` (total Newton iterations).
 
     Notes
     -----
     Large stretches (Ex. 4.24 reaches v of about 20 at the top) may defeat
     a single Newton solve from the unstretched state; then the load factor
     is raised in increments, each solve starting from the previous state.
+    A string starts straight and unstretched, where it has no transverse
+    stiffness, so loads across the starting line (a sideways end force) are
+    blended in only after the loads along it have stretched it.
     """
     m = model.n_fields
     s = np.linspace(0.0, model.length, n_elements + 1)
@@ -157,35 +161,47 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
     K_ref = internal_force(model, s, X, with_tangent=True)[1]
     force_scale = max(np.abs(F_ext).max(), np.abs(K_ref.diagonal()).max() * (s[1] - s[0]))
 
-    def solve_at(lam, X_start):
+    # loads split into the part along the starting line and the rest: the
+    # along-part is applied first (a straight string has no transverse
+    # stiffness before it is stretched), then the rest is blended in
+    F_along = np.outer(F_ext @ e, e)
+    F_across = F_ext - F_along
+
+    def solve_at(loads, X_start):
         def jac(z):
             Xz = np.vstack([anchor, z.reshape(-1, m)])
             F, K = internal_force(model, s, Xz, with_tangent=True)
-            return K[m:, m:].tocsr(), (F - lam * F_ext)[1:].ravel()
+            return K[m:, m:].tocsr(), (F - loads)[1:].ravel()
 
         def res(z):
             Xz = np.vstack([anchor, z.reshape(-1, m)])
             with np.errstate(all="ignore"):
-                return (internal_force(model, s, Xz) - lam * F_ext)[1:].ravel()
+                return (internal_force(model, s, Xz) - loads)[1:].ravel()
 
         z, info = newton(jac, res, X_start[1:].ravel(), _RegularisedLU(), tol=tol, max_iterations=40,
                          atol=tol * force_scale)
         return np.vstack([anchor, z.reshape(-1, m)]), info["iterations"]
 
-    lam, step, steps, iterations = 0.0, 1.0, [], 0
-    while lam < 1.0:
-        if len(steps) >= max_load_steps or step < 1e-6:
-            raise EquilibriumError(f"static equilibrium not found (load factor {lam:.3g} reached)")
-        target = min(1.0, lam + step)
-        try:
-            X_new, its = solve_at(target, X)
-        except (NewtonError, RuntimeError, FloatingPointError):
-            step *= 0.5
-            continue
-        X, lam = X_new, target
-        steps.append(lam)
-        iterations += its
-        step *= 2.0
+    steps, iterations = [], 0
+    stages = [lambda lam: lam * F_along]
+    if np.abs(F_across).max() > 1e-14 * force_scale:
+        stages.append(lambda lam: F_along + lam * F_across)
+    for stage, loads_of in enumerate(stages):
+        lam, step = 0.0, 1.0
+        while lam < 1.0:
+            if len(steps) >= max_load_steps or step < 1e-6:
+                raise EquilibriumError(f"static equilibrium not found (load factor {lam:.3g} reached"
+                                       f"{' while turning the load' if stage else ''})")
+            target = min(1.0, lam + step)
+            try:
+                X_new, its = solve_at(loads_of(target), X)
+            except (NewtonError, RuntimeError, FloatingPointError):
+                step *= 0.5
+                continue
+            X, lam = X_new, target
+            steps.append(lam + stage)
+            iterations += its
+            step *= 2.0
     F_int = internal_force(model, s, X)
     f0 = F_ext[0] - F_int[0]
     return X, f0, {"load_steps": steps, "iterations": iterations}

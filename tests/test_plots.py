@@ -13,10 +13,12 @@ NAMES = ("actuation.png", "snapshots.png", "stretch.png")
 KINDS = ("actuation", "snapshots", "stretch")
 
 
-def fake_plan(dim, nt=80, ns=20, analytic=False, window=True, slack=True):
-    """Rope of length 1 hanging along -y (along x for d = 1) that
-    translates sideways by a smooth step, with a swinging lower part and
-    made-up stretch that dips below 1 in one region if `slack`."""
+def fake_plan(dim, nt=80, ns=20, analytic=False, window=True, slack=True,
+              down=None):
+    """Rope of length 1 hanging along the last axis (or axis `down`; a bar
+    along x for d = 1) that translates sideways by a smooth step, with a
+    swinging lower part and made-up stretch that dips below 1 in one
+    region if `slack`."""
     t = np.linspace(0.0, 4.0, nt + 1)
     s = np.linspace(0.0, 1.0, ns + 1)
     t0, tf = 1.0, 3.0
@@ -27,14 +29,17 @@ def fake_plan(dim, nt=80, ns=20, analytic=False, window=True, slack=True):
     x = np.zeros((nt + 1, ns + 1, dim))
     if dim == 1:
         # Bar along x: axial wave on top of a rigid translation.
-        x[..., 0] = S + step[:, None] + 0.01 * np.sin(np.pi * S) * swing[:, None]
+        x[..., 0] = (S + step[:, None]
+                     + 0.01 * np.sin(np.pi * S) * swing[:, None])
     else:
-        x[..., 0] = step[:, None] + swing[:, None] * S ** 2
-        x[..., 1] = -S
-        if dim == 3:
-            x[..., 2] = 0.5 * step[:, None] + 0.5 * swing[:, None] * S ** 2
-    u = np.stack([np.gradient(np.gradient(x[:, -1, k], t), t) - (k == 1) * 9.81
-                  for k in range(dim)], axis=1)
+        down = dim - 1 if down is None else down
+        side = [k for k in range(dim) if k != down]
+        x[..., down] = -S
+        for j, k in enumerate(side):
+            x[..., k] = (step[:, None] + swing[:, None] * S ** 2) / (1 + j)
+    # Force that accelerates a unit end mass and holds it against gravity.
+    u = np.stack([np.gradient(np.gradient(x[:, -1, k], t), t)
+                  + (k == down) * 9.81 for k in range(dim)], axis=1)
     s_mid = 0.5 * (s[:-1] + s[1:])
     Tm, Sm = np.meshgrid(t, s_mid, indexing="ij")
     stretch = 1.0 + 0.01 * (1.0 - Sm)
@@ -62,40 +67,29 @@ def check_png(path, kind, dim):
     assert img[..., :3].std() > 0.05
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_write_plots_creates_three_valid_pngs(tmp_path, dim):
-    paths = write_plots(fake_plan(dim, analytic=(dim == 1)), tmp_path,
-                        snapshots=7)
-    assert [p.name for p in paths] == list(NAMES)
+# Rendering costs about 0.3 s a figure, so each write_plots call also
+# covers one combination of the optional attributes.
+@pytest.mark.parametrize("dim, optional", [(1, "given"), (2, "none"),
+                                           (3, "missing")])
+def test_write_plots_creates_three_valid_pngs(tmp_path, dim, optional):
+    plan = fake_plan(dim, analytic=optional == "given",
+                     window=optional == "given", slack=dim != 1)
+    if optional == "missing":
+        del plan.u_analytic, plan.motion_window, plan.travel_time
+    directory = tmp_path if dim != 2 else str(tmp_path)
+    paths = write_plots(plan, directory, snapshots=7)
+    assert paths == [tmp_path / name for name in NAMES]
     for path, kind in zip(paths, KINDS):
-        assert path.parent == tmp_path and path.is_file()
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         check_png(path, kind, dim)
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
-def test_optional_attributes_may_be_none_or_missing(tmp_path, dim):
-    plan = fake_plan(dim, analytic=False, window=False, slack=False)
-    write_plots(plan, tmp_path)
-    del plan.u_analytic, plan.motion_window, plan.travel_time
-    for path, kind in zip(write_plots(plan, str(tmp_path)), KINDS):
-        check_png(path, kind, dim)
-
-
-def test_single_functions_return_their_path(tmp_path):
-    plan = fake_plan(2, nt=10, ns=4)
-    for fn, name in zip((plot_actuation, plot_snapshots, plot_stretch),
-                        NAMES):
-        assert fn(plan, tmp_path / name) == tmp_path / name
-        assert (tmp_path / name).is_file()
-
-
-def test_more_snapshots_than_time_nodes_and_constant_stretch(tmp_path):
-    plan = fake_plan(3, nt=3, ns=2, slack=False)
+def test_few_nodes_rope_along_y_and_constant_stretch(tmp_path):
+    plan = fake_plan(3, nt=3, ns=2, slack=False, down=1)
     plan.stretch = np.ones_like(plan.stretch)
-    plot_snapshots(plan, tmp_path / "a.png", count=50)
-    plot_stretch(plan, tmp_path / "b.png")
-    check_png(tmp_path / "a.png", "snapshots", 3)
+    check_png(plot_snapshots(plan, tmp_path / "a.png", count=50),
+              "snapshots", 3)
+    check_png(plot_stretch(plan, tmp_path / "b.png"), "stretch", 3)
 
 
 def test_wrong_shapes_raise(tmp_path):

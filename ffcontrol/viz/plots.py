@@ -27,6 +27,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import MaxNLocator
 
 __all__ = ["DPI", "figure_size", "plot_actuation", "plot_snapshots",
            "plot_stretch", "write_plots"]
@@ -72,7 +73,7 @@ def figure_size(kind, dim):
     if kind == "snapshots":
         return {1: (11.0, 4.5), 2: (7.5, 6.5), 3: (8.0, 7.0)}[dim]
     if kind == "stretch":
-        return (8.0, 5.5)
+        return (12.0, 5.5)
     raise ValueError(f"unknown figure kind {kind!r}")
 
 
@@ -276,16 +277,18 @@ def _end_marker_legend():
 def _snapshots_1d(fig, plan, data, idx, cmap, norm):
     s, x, gamma = data["s"], data["x"][:, :, 0], data["gamma"][:, 0]
     t = data["t"]
-    ax_pos, ax_disp = fig.subplots(1, 2)
-    # Positions of a stiff bar lie almost on one line; the displacement
-    # from the initial configuration makes the wave visible.
-    disp = x - x[0]
+    ax_pos, ax_def = fig.subplots(1, 2)
+    # Positions of a stiff bar are dominated by the rigid motion and lie
+    # almost on top of each other; measured from the actuator end and from
+    # the initial shape, only the elastic deformation (the wave) remains.
+    rel = x - x[:, :1]
+    deform = rel - rel[0]
+    end_ref = gamma - x[:, 0] - rel[0, -1]
     for k in idx:
         c = cmap(norm(t[k]))
-        ax_pos.plot(s, x[k], color=c, lw=1.3)
-        ax_disp.plot(s, disp[k], color=c, lw=1.3)
         for ax, vals, ref in ((ax_pos, x[k], gamma[k]),
-                              (ax_disp, disp[k], gamma[k] - x[0, -1])):
+                              (ax_def, deform[k], end_ref[k])):
+            ax.plot(s, vals, color=c, lw=1.3)
             ax.plot(s[0], vals[0], ls="none", marker="s", color=c, mec="k",
                     ms=5)
             ax.plot(s[-1], vals[-1], ls="none", marker="o", color=c,
@@ -296,14 +299,14 @@ def _snapshots_1d(fig, plan, data, idx, cmap, norm):
         Line2D([], [], ls="none", marker="D", mfc="none", mec="k",
                label="prescribed γ(t)")]
     ax_pos.set(xlabel="arc length s [m]", ylabel="position x [m]",
-               title="position")
-    ax_disp.set(xlabel="arc length s [m]",
-                ylabel="displacement x(s,t) − x(s,0) [m]",
-                title="displacement from t = t$_0$")
-    for ax in (ax_pos, ax_disp):
+               title="position x(s,t)")
+    ax_def.set(xlabel="arc length s [m]", ylabel="deformation [m]",
+               title=("x(s,t) − x(0,t) − "
+                      "(x(s,t$_{start}$) − x(0,t$_{start}$))"))
+    for ax in (ax_pos, ax_def):
         ax.grid(True, alpha=0.3)
-    ax_disp.legend(handles=handles, loc="best", fontsize="small")
-    return [ax_pos, ax_disp]
+    ax_def.legend(handles=handles, loc="best", fontsize="small")
+    return [ax_pos, ax_def]
 
 
 def _snapshots_2d(fig, plan, data, idx, cmap, norm):
@@ -343,6 +346,14 @@ def _snapshots_3d(fig, plan, data, idx, cmap, norm):
                    depthshade=False)
         ax.scatter(*x[k, -1], marker="o", color=c, edgecolors="k", s=20,
                    depthshade=False)
+    # Show the hanging direction of the rope upright, whichever axis the
+    # scene's gravity points along.  Set before the box aspect, which
+    # mplot3d stores relative to the current vertical axis.
+    hang = np.nanmean(x[idx, 0] - x[idx, -1], axis=0)
+    vertical = 2
+    if np.all(np.isfinite(hang)) and np.any(hang != 0):
+        vertical = int(np.argmax(np.abs(hang)))
+        ax.view_init(vertical_axis=_AXES[vertical])
     # Equal scaling on all axes: a box proportional to the data ranges and
     # limits of exactly those ranges.  Ranges get a floor so a rope moving
     # in a plane does not collapse the box to zero thickness.
@@ -357,8 +368,21 @@ def _snapshots_3d(fig, plan, data, idx, cmap, norm):
         ax.set_xlim(mid[0] - span[0] / 2, mid[0] + span[0] / 2)
         ax.set_ylim(mid[1] - span[1] / 2, mid[1] + span[1] / 2)
         ax.set_zlim(mid[2] - span[2] / 2, mid[2] + span[2] / 2)
-        ax.set_box_aspect(tuple(span / span.max()))
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+        # Zoomed out a little: constrained layout ignores the 3-D axis
+        # labels, which would otherwise be clipped at the figure edge.
+        ax.set_box_aspect(tuple(span / span.max()), zoom=0.9)
+        # The default tick count crowds the labels of a short box edge.
+        for axis, rel in zip((ax.xaxis, ax.yaxis, ax.zaxis),
+                             span / span.max()):
+            axis.set_major_locator(MaxNLocator(nbins=max(3, round(7 * rel)),
+                                               steps=[1, 2, 2.5, 5, 10]))
+    # With the default pad the label of the upright axis runs into its
+    # tick labels.
+    for k, setter in enumerate((ax.set_xlabel, ax.set_ylabel,
+                                ax.set_zlabel)):
+        setter(f"{_AXES[k]} [m]", labelpad=12 if k == vertical else 6)
+    # ... and its tick marks cover the minus signs of its tick labels.
+    ax.tick_params(axis=_AXES[vertical], pad=6)
     handles, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + _end_marker_legend(), loc="upper left",
               fontsize="small", framealpha=0.85)
@@ -372,9 +396,10 @@ def plot_snapshots(plan, path, count=9):
     are marked (square: actuator at s = 0, circle: end s = L) and the
     prescribed path of the end is drawn dashed.  For d = 2 the x-y plane
     is shown at equal aspect, for d = 3 a 3-D view with equally scaled
-    axes.  For d = 1 the position x(s) is plotted over s, next to the
-    displacement from the initial configuration, with the prescribed end
-    position as diamonds at s = L.
+    axes, the axis along which the rope hangs drawn upright.  For d = 1
+    the position x(s) is plotted over s, next to the elastic deformation
+    (position relative to the actuator end minus its initial value), with
+    the prescribed end position as diamonds at s = L.
 
     Parameters
     ----------
@@ -399,7 +424,8 @@ def plot_snapshots(plan, path, count=9):
     fig = _new_figure("snapshots", dim)
     draw = {1: _snapshots_1d, 2: _snapshots_2d, 3: _snapshots_3d}[dim]
     axes = draw(fig, plan, data, idx, cmap, norm)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, label="time t [s]",
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes,
+                 label="time t [s]",
                  shrink=0.75 if dim == 3 else 1.0)
     fig.suptitle(_title(plan, f"{idx.size} configurations"))
     return _save(fig, path)
@@ -416,11 +442,14 @@ def _edges(nodes):
 def plot_stretch(plan, path):
     """Plot the element stretch over space and time.
 
-    A colour map of the stretch v = |dx/ds| over arc length and time.  A
-    cell spans one element in s and reaches halfway to the neighbouring
-    time nodes in t.  For d >= 2 (a string, which cannot carry
-    compression) the contour v = 1, the slack limit, is drawn where it
-    occurs; the start and end of the motion window are marked.
+    Left, a colour map of the stretch v = |dx/ds| over arc length and
+    time; right, its change v(s,t) - v(s,t_start) from the initial
+    configuration, since the static stretch under gravity often dwarfs
+    the part caused by the maneuver.  A cell spans one element in s and
+    reaches halfway to the neighbouring time nodes in t.  For d >= 2 (a
+    string, which cannot carry compression) the contour v = 1, the slack
+    limit, is drawn where it occurs; the start and end of the motion
+    window are marked.
 
     Parameters
     ----------
@@ -437,15 +466,22 @@ def plot_stretch(plan, path):
     """
     data = _arrays(plan)
     t, s, v, dim = data["t"], data["s"], data["stretch"], data["dim"]
-    fig = _new_figure("stretch", data["dim"])
-    ax = fig.subplots()
-    vmin, vmax = _finite_range(v)
-    values = np.ma.masked_invalid(v)
+    fig = _new_figure("stretch", dim)
+    ax, ax_dv = fig.subplots(1, 2, sharey=True)
     t_edges = _edges(t) if t.size > 1 else np.array([t[0], t[0] + 1.0])
+    values = np.ma.masked_invalid(v)
+    vmin, vmax = _finite_range(v)
     mesh = ax.pcolormesh(s, t_edges, values, cmap=_STRETCH_CMAP,
-                         vmin=vmin, vmax=vmax, shading="flat",
-                         rasterized=True)
+                         vmin=vmin, vmax=vmax, shading="flat")
     fig.colorbar(mesh, ax=ax, label="stretch v [-]")
+    change = values - values[0]
+    # Symmetric limits so that white means "as at the start".
+    finite = np.abs(change.compressed())
+    lim = float(finite.max()) if finite.size else 0.0
+    lim = lim if lim > 0 else 1e-12
+    mesh = ax_dv.pcolormesh(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
+                            vmax=lim, shading="flat")
+    fig.colorbar(mesh, ax=ax_dv, label="change of stretch Δv [-]")
     handles = []
     if dim >= 2 and vmin < 1.0 < vmax and t.size > 1 and s.size > 2:
         s_mid = 0.5 * (s[:-1] + s[1:])
@@ -458,14 +494,19 @@ def plot_stretch(plan, path):
         for tw in window:
             if t[0] <= tw <= t[-1]:
                 ax.axhline(tw, color="white", ls="--", lw=0.9)
+                ax_dv.axhline(tw, color="0.3", ls="--", lw=0.9)
         handles.append(Line2D([], [], color="white", ls="--", lw=0.9,
                               label="motion window"))
     if handles:
         leg = ax.legend(handles=handles, loc="upper right",
                         fontsize="small", framealpha=0.6)
+        # Grey behind the white dashes, which vanish on a white frame.
         leg.get_frame().set_facecolor("0.5")
     ax.set(xlabel="arc length s [m]", ylabel="time t [s]",
-           xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]))
+           xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]),
+           title="stretch v")
+    ax_dv.set(xlabel="arc length s [m]", xlim=(s[0], s[-1]),
+              title="v(s,t) − v(s,t$_{start}$)")
     fig.suptitle(_title(plan, "stretch v = |∂x/∂s|"))
     return _save(fig, path)
 

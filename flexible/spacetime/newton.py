@@ -8,7 +8,15 @@ import numpy as np
 
 
 class NewtonError(RuntimeError):
-    """Newton's method did not reach the tolerance."""
+    """Newton's method did not reach the tolerance.
+
+    ``z`` holds the last iterate (or ``None``), so that a caller can say why:
+    a rope that goes slack makes the problem non-hyperbolic and Newton stalls.
+    """
+
+    def __init__(self, message, z=None):
+        super().__init__(message)
+        self.z = z
 
 
 def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0):
@@ -62,7 +70,7 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
     while not done(rel):
         if it >= max_iterations:
             raise NewtonError(f"Newton did not converge: relative residual {rel:.3e} after {it} iterations "
-                              f"(tolerance {tol:.1e})")
+                              f"(tolerance {tol:.1e})", z)
         it += 1
         dz = linear_solver.factor(J).solve(-R)
         if not np.all(np.isfinite(dz)):
@@ -77,7 +85,7 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
             step *= 0.5
         else:
             raise NewtonError(f"Newton step {it} found no decrease of the residual "
-                              f"(relative residual {norm_old / scale:.3e})")
+                              f"(relative residual {norm_old / scale:.3e})", z)
         z = z + step * dz
         rel = norm_new / scale
         history.append(rel)
