@@ -10,8 +10,9 @@ Typical use::
     result.u        # applied actuation at the time nodes, shape (n_t + 1, d)
 """
 
+from ffcontrol import trajectories
 from ffcontrol.scene import load_scene, scene_from_dict, SceneError
 from ffcontrol.planner import plan, PlanError, write_results
 
-__all__ = ["load_scene", "scene_from_dict", "SceneError", "plan", "PlanError", "write_results"]
+__all__ = ["trajectories", "load_scene", "scene_from_dict", "SceneError", "plan", "PlanError", "write_results"]
 __version__ = "0.1.0"

@@ -130,8 +130,29 @@ def _window(traj, scene):
     return None if w is None else (float(w[0]), float(w[1]))
 
 
-def prepare(scene):
+def _as_trajectory(trajectory, dim):
+    if isinstance(trajectory, tr.Trajectory):
+        traj = trajectory
+    elif isinstance(trajectory, tuple) and len(trajectory) == 2:
+        traj = tr.Trajectory(trajectory[0], trajectory[1], name="user trajectory")
+    else:
+        raise ValueError("trajectory must be a Trajectory or a tuple (casadi expression, time symbol)")
+    if traj.dim != dim:
+        raise ValueError(f"trajectory has {traj.dim} components, the scene has d = {dim}")
+    return traj
+
+
+def prepare(scene, trajectory=None):
     """Everything before the solve: model, equilibrium, trajectory and checks.
+
+    Parameters
+    ----------
+    scene : Scene
+    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
+        Replaces the scene's ``trajectory`` table: any CasADi expression of
+        time.  With ``trajectory.origin = "equilibrium"`` it is the
+        displacement of the tracked end from its equilibrium position (zero
+        at ``time.start``); with ``"absolute"`` it is the position itself.
 
     Returns
     -------
@@ -157,7 +178,13 @@ def prepare(scene):
     s = np.linspace(0.0, model.length, ns + 1)
     stretch0 = np.linalg.norm(np.diff(X0, axis=0), axis=1) / np.diff(s)
     _check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
-    if scene["trajectory.origin"] == "absolute":
+    if trajectory is not None:
+        servo = _as_trajectory(trajectory, d)
+        if scene["trajectory.origin"] == "absolute":
+            X0 = X0 - X0[-1] + servo.position(np.array([t_start]))[0]
+        else:
+            servo = servo.shifted(X0[-1])
+    elif scene["trajectory.origin"] == "absolute":
         X0 = X0 - X0[-1] + np.asarray(scene["trajectory.start"])
         servo = build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
     else:
@@ -204,7 +231,7 @@ def _check_stretch(name, model, s, stretch, times, when):
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
-def plan(scene, linear_solver=None):
+def plan(scene, linear_solver=None, trajectory=None):
     """Solve the inverse dynamics of a scene.
 
     Parameters
@@ -212,6 +239,9 @@ def plan(scene, linear_solver=None):
     scene : ffcontrol.scene.Scene
     linear_solver : {"march", "direct"}, optional
         Overrides ``solver.linear_solver``.
+    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
+        Prescribed motion given in Python instead of the scene's table; see
+        :func:`prepare`.
 
     Returns
     -------
@@ -223,7 +253,7 @@ def plan(scene, linear_solver=None):
         Failed checks, slack solution, or Newton failure.
     """
     t_wall = time.perf_counter()
-    prep = prepare(scene)
+    prep = prepare(scene, trajectory)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
     system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],

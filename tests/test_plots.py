@@ -67,29 +67,28 @@ def check_png(path, kind, dim):
     assert img[..., :3].std() > 0.05
 
 
-# Rendering costs about 0.3 s a figure, so each write_plots call also
-# covers one combination of the optional attributes.
+# Rendering costs about 0.3 s a figure, so each write_plots call covers
+# one combination of the optional attributes and of awkward input: the 3-D
+# case has fewer time nodes than snapshots, hangs along y instead of z and
+# has a constant stretch (a degenerate colour scale).
 @pytest.mark.parametrize("dim, optional", [(1, "given"), (2, "none"),
                                            (3, "missing")])
 def test_write_plots_creates_three_valid_pngs(tmp_path, dim, optional):
-    plan = fake_plan(dim, analytic=optional == "given",
-                     window=optional == "given", slack=dim != 1)
     if optional == "missing":
+        plan = fake_plan(dim, nt=3, ns=2, slack=False, down=1)
+        plan.stretch = np.ones_like(plan.stretch)
         del plan.u_analytic, plan.motion_window, plan.travel_time
+        count = 50
+    else:
+        plan = fake_plan(dim, analytic=optional == "given",
+                         window=optional == "given", slack=dim != 1)
+        count = 7
     directory = tmp_path if dim != 2 else str(tmp_path)
-    paths = write_plots(plan, directory, snapshots=7)
+    paths = write_plots(plan, directory, snapshots=count)
     assert paths == [tmp_path / name for name in NAMES]
     for path, kind in zip(paths, KINDS):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         check_png(path, kind, dim)
-
-
-def test_few_nodes_rope_along_y_and_constant_stretch(tmp_path):
-    plan = fake_plan(3, nt=3, ns=2, slack=False, down=1)
-    plan.stretch = np.ones_like(plan.stretch)
-    check_png(plot_snapshots(plan, tmp_path / "a.png", count=50),
-              "snapshots", 3)
-    check_png(plot_stretch(plan, tmp_path / "b.png"), "stretch", 3)
 
 
 def test_wrong_shapes_raise(tmp_path):
@@ -104,6 +103,7 @@ def test_wrong_shapes_raise(tmp_path):
 
 
 def test_large_plan_is_fast(tmp_path):
+    # Also the only 3-D case with the optional attributes given.
     plan = fake_plan(3, nt=2000, ns=200, analytic=True)
     start = time.perf_counter()
     write_plots(plan, tmp_path)

@@ -218,6 +218,11 @@ def plot_actuation(plan, path):
     pathlib.Path
         The written file.
 
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+
     Notes
     -----
     The relative error of a component is ``max|u - u_a| / max|u_a|``
@@ -415,6 +420,11 @@ def plot_snapshots(plan, path, count=9):
     -------
     pathlib.Path
         The written file.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
     """
     data = _arrays(plan)
     t, dim = data["t"], data["dim"]
@@ -463,6 +473,11 @@ def plot_stretch(plan, path):
     -------
     pathlib.Path
         The written file.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
     """
     data = _arrays(plan)
     t, s, v, dim = data["t"], data["s"], data["stretch"], data["dim"]
@@ -471,16 +486,18 @@ def plot_stretch(plan, path):
     t_edges = _edges(t) if t.size > 1 else np.array([t[0], t[0] + 1.0])
     values = np.ma.masked_invalid(v)
     vmin, vmax = _finite_range(v)
-    mesh = ax.pcolormesh(s, t_edges, values, cmap=_STRETCH_CMAP,
-                         vmin=vmin, vmax=vmax, shading="flat")
+    # pcolorfast draws a rectilinear grid as one image, several times
+    # faster than a QuadMesh of 2000 x 200 cells.
+    mesh = ax.pcolorfast(s, t_edges, values, cmap=_STRETCH_CMAP,
+                         vmin=vmin, vmax=vmax)
     fig.colorbar(mesh, ax=ax, label="stretch v [-]")
     change = values - values[0]
     # Symmetric limits so that white means "as at the start".
     finite = np.abs(change.compressed())
     lim = float(finite.max()) if finite.size else 0.0
     lim = lim if lim > 0 else 1e-12
-    mesh = ax_dv.pcolormesh(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
-                            vmax=lim, shading="flat")
+    mesh = ax_dv.pcolorfast(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
+                            vmax=lim)
     fig.colorbar(mesh, ax=ax_dv, label="change of stretch Δv [-]")
     handles = []
     if dim >= 2 and vmin < 1.0 < vmax and t.size > 1 and s.size > 2:
@@ -529,6 +546,11 @@ def write_plots(plan, directory, snapshots=9):
     -------
     list of pathlib.Path
         Paths of ``actuation.png``, ``snapshots.png`` and ``stretch.png``.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
     """
     directory = pathlib.Path(directory)
     return [plot_actuation(plan, directory / "actuation.png"),
