@@ -25,7 +25,10 @@ from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
 from flexible.spacetime.march import SingularBlockError
-from flexible.waves import element_wave_speeds, travel_time
+from flexible.waves import element_wave_speeds, march_amplification, travel_time
+
+# largest tolerated growth of high temporal frequencies from s = L to s = 0
+MAX_AMPLIFICATION = 100.0
 
 
 class PlanError(RuntimeError):
@@ -211,9 +214,25 @@ def prepare(scene, trajectory=None):
                 f"{tau:.4g} s between s = L and s = 0 (Rem. 4.9); set time.start <= {need0:.4g} and "
                 f"time.end >= {need1:.4g}")
     mesh = SpaceTimeMesh(model.length, ns, scene["time.elements"], t_start, t_end)
-    return dict(name=name, model=model, mesh=mesh, X0=X0, f0=f0, servo=servo, window=window,
+    c_slow = np.sqrt(np.clip(c2[:, 0], 0, None))
+    amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
+    if scene["checks.mesh"] and amplification > MAX_AMPLIFICATION:
+        raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
+    return dict(amplification=amplification, name=name, model=model, mesh=mesh, X0=X0, f0=f0, servo=servo, window=window,
                 travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)), equilibrium=eq_info,
                 length0=float(np.sum(stretch0 * np.diff(s))), stretch0=stretch0)
+
+
+def _mesh_message(c, mesh, amplification, where):
+    courant = c * mesh.h_t / mesh.h_s
+    bad = int(np.sum(courant < 0.5))
+    # c h_t / h_s >= 1/2 in every element makes the march neutrally stable
+    nt_max = int(np.floor(2 * c.min() * (mesh.t_end - mesh.t_start) / mesh.h_s))
+    ns_min = int(np.ceil(mesh.length / (2 * c.min() * mesh.h_t)))
+    return (f"time.elements: the {mesh.n_s} x {mesh.n_t} mesh is too fine in time: {where} the discrete problem "
+            f"amplifies the fastest temporal modes by {amplification:.1e} from s = L to s = 0 (Courant number "
+            f"c h_t / h_s = {courant.min():.3g} < 1/2 in {bad} of {mesh.n_s} elements); use at most about "
+            f"{max(nt_max, 1)} time elements, or about {ns_min} space elements, or set checks.mesh = false")
 
 
 def _check_stretch(name, model, s, stretch, times, when):
@@ -278,6 +297,17 @@ def plan(scene, linear_solver=None, trajectory=None):
     x, v = X.transpose(1, 0, 2), V.transpose(1, 0, 2)
     stretch = np.linalg.norm(np.diff(x, axis=1), axis=2) / mesh.h_s
     vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
+    # the stretch changes the wave speeds: the stability estimate on every time line of the solution
+    x_mid, p_el = 0.5 * (x[:, 1:] + x[:, :-1]), np.diff(x, axis=1) / mesh.h_s
+    c_all = np.sqrt(np.clip(model.squared_wave_speeds(x_mid.reshape(-1, model.n_fields),
+                                                      p_el.reshape(-1, model.n_fields))[:, 0], 0, None))
+    mu = march_amplification(c_all, mesh.h_s, mesh.h_t).reshape(len(mesh.t), mesh.n_s)
+    amp_t = np.prod(mu, axis=1)
+    amplification = float(amp_t.max())
+    if scene["checks.mesh"] and amplification > MAX_AMPLIFICATION:
+        j = int(np.argmax(amp_t))
+        raise PlanError(_mesh_message(c_all.reshape(len(mesh.t), -1)[j], mesh, amplification,
+                                      f"at t = {mesh.t[j]:.4g} s of the solution"))
     u = -F
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
         raise PlanError(f"rope '{name}': the solution is not finite")
@@ -306,6 +336,8 @@ def plan(scene, linear_solver=None, trajectory=None):
                         "min_stretch": float(prep["stretch0"].min()), "max_stretch": float(prep["stretch0"].max())},
         "wave_speeds": {"min": float(prep["wave_speeds"].min()), "max": float(prep["wave_speeds"].max())},
         "travel_time_s": prep["travel_time"], "motion_window": prep["window"],
+        "march_amplification": {"initial": prep["amplification"], "max_over_solution": amplification,
+                                "limit": MAX_AMPLIFICATION},
         "min_stretch": {"value": vmin, "s": s_min, "t": t_min},
         "max_stretch": float(stretch.max()),
         "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma))),

@@ -119,6 +119,9 @@ SCHEMA = [
     Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1),
     Key("checks.causality", "bool", True, "Refuse a time window shorter than the motion plus the wave "
         "travel time at both ends (Rem. 4.9)."),
+    Key("checks.mesh", "bool", True, "Refuse a mesh whose time elements are so short against the space "
+        "elements that the discrete problem amplifies high temporal frequencies along s (keep "
+        "c h_t / h_s >= 1/2; see docs/theory.md)."),
     Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
     Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2),
 ]

@@ -33,3 +33,40 @@ def travel_time(model, s, X):
     if np.any(c2 <= 0):
         return np.inf
     return float(np.sum(np.diff(s) / np.sqrt(c2)))
+
+
+def march_amplification(c, h_s, h_t):
+    """Growth per element of the fastest temporal mode when marching in ``s``.
+
+    For the linear wave equation with speed ``c``, bilinear space-time
+    elements (consistent mass along ``s``, continuous Galerkin in time) give
+    along ``s`` the three-term recursion
+    ``(1 - mu)^2 + (r^2 / 6)(1 + 4 mu + mu^2) = 0`` for a temporal mode of
+    discrete frequency ``w``, with ``r = w h_s / c``.  Its roots have
+    ``|mu| = 1`` for ``r^2 <= 12`` and one root grows beyond, and the highest
+    frequency the Galerkin time derivative represents is ``w = sqrt(3) / h_t``.
+    Hence the discrete problem is neutrally stable along ``s`` when
+    ``c h_t / h_s >= 1/2`` and amplifies high temporal frequencies otherwise
+    (a 'reverse' Courant condition: time elements must not be too short).
+    Applied element-wise with the local slowest speed this is a
+    frozen-coefficient estimate for nonlinear strings.
+
+    Parameters
+    ----------
+    c : ndarray
+        Slowest wave speed per element (material, ``ds/dt``).
+    h_s, h_t : float
+
+    Returns
+    -------
+    ndarray
+        ``max |mu|`` per element; the product over the elements estimates the
+        amplification from ``s = L`` to ``s = 0``.
+    """
+    c = np.asarray(c, float)
+    with np.errstate(divide="ignore"):
+        r2 = 3.0 * (h_s / (c * h_t)) ** 2
+    a = 1 + r2 / 6
+    b = 2 * r2 / 3 - 2
+    disc = b * b - 4 * a * a
+    return np.where(disc > 0, (np.abs(b) + np.sqrt(np.clip(disc, 0, None))) / (2 * a), 1.0)

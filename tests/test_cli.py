@@ -90,6 +90,7 @@ BAD = [
     ("ex4_24_string_line", ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=2.6"], 3, "goes slack",
      "rope 'rope'"),
     ("ex4_28_helix_noise", ["trajectory.noise.spacing=0.1"], 3, "goes slack", "rope 'rope'"),
+    ("ex4_24_string_line", ["time.elements=600"], 3, "too fine in time", "time.elements"),
 ]
 
 

@@ -182,3 +182,23 @@ def test_march_equals_direct_sparse_lu(example, stem, ns, nt):
     assert a.stats["newton"]["iterations"] == b.stats["newton"]["iterations"]
     np.testing.assert_allclose(a.u, b.u, atol=1e-9 * np.abs(a.u).max())
     np.testing.assert_allclose(a.x, b.x, atol=1e-9)
+
+
+def test_march_amplification_predicts_the_reverse_courant_limit(example):
+    """The recursion along s is neutral for c h_t / h_s >= 1/2 and amplifies the
+    fastest temporal modes below: the estimate must separate good from useless meshes."""
+    from flexible.waves import march_amplification
+    c = np.ones(4)
+    np.testing.assert_allclose(march_amplification(c, 0.1, np.array([0.05, 0.06, 0.1, 1.0])), 1.0)
+    assert march_amplification(np.array([1.0]), 0.1, 0.049)[0] > 1.0
+    ok = _bar(example, 40, 320, "composite_step")            # c h_t / h_s = 1/2 exactly
+    assert ok.stats["march_amplification"]["initial"] == pytest.approx(1.0)
+    assert ok.stats["analytic_relative_error_max"] < 2e-3
+    scene = load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200",
+                                               'trajectory.profile="composite_step"', "checks.mesh=false"])
+    bad = plan(scene)                                        # c h_t / h_s = 0.4
+    assert bad.stats["march_amplification"]["initial"] > 1e5
+    assert bad.stats["analytic_relative_error_max"] > 0.5    # the solve "converges" to garbage
+    from ffcontrol.planner import PlanError
+    with pytest.raises(PlanError, match="too fine in time"):
+        plan(load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200"]))
