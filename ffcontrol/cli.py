@@ -58,11 +58,12 @@ def _cmd_check(args):
     prep = prepare(scene)
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
-    unknowns = (mesh.n_s + 1) * 2 * mesh.n_t * m + mesh.n_t * m
-    # nonzeros: per element 16 m^2 tangent entries plus the time stencils; 8-byte values,
-    # 4-byte indices, times about 3 for the residual, factors and temporaries
-    nnz = mesh.n_s * mesh.n_t * 16 * m * m + unknowns * 12
-    mem_mb = 3 * nnz * 12 / 1e6
+    from flexible.spacetime import SpaceTimeSystem
+    system = SpaceTimeSystem(model, mesh, prep["X0"], 0 * prep["X0"], prep["f0"], prep["servo"].position)
+    unknowns = system.size
+    # peak memory grows with the Jacobian's nonzeros (pattern set-up, element tangents, the matrix
+    # and its blocks): about 130 bytes each, measured with `ffcontrol bench` on Ex. 4.24 and the bar
+    mem_mb = 130 * system.nnz / 1e6
     c = prep["wave_speeds"]
     print(f"scene {scene['scene.name']}: valid")
     print(f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
@@ -73,7 +74,9 @@ def _cmd_check(args):
     w = prep["window"]
     print(f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
           f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
-    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, estimated memory {mem_mb:.0f} MB")
+    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {system.nnz} Jacobian nonzeros, "
+          f"estimated memory {mem_mb:.0f} MB (plus about 70 MB for Python and the libraries)")
+    print(f"  march stability: amplification estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
     return 0
 
 

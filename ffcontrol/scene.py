@@ -42,7 +42,8 @@ def _trajectory_keys(prefix, unit, force=False):
     what = "force" if force else "trajectory"
     kinds = ("constant", "line") if force else ("constant", "line", "helix")
     keys = [
-        Key(f"{prefix}.kind", "choice", "line" if not force else "constant", f"Shape of the {what}.",
+        Key(f"{prefix}.kind", "choice", "constant", f"Shape of the {what}; `constant` stays at rest "
+            "(a plan given a trajectory in Python needs no table).",
             choices=kinds),
         Key(f"{prefix}.profile", "choice", "smooth_step",
             "Time profile y(t) from 0 to 1: `smooth_step` (4.101, C1), `composite_step` "
@@ -80,7 +81,7 @@ def _trajectory_keys(prefix, unit, force=False):
             "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
             nonnegative=True),
         Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation."),
-        Key(f"{prefix}.noise.spacing", "float", 0.05, "Knot spacing of the perturbation spline.", "s",
+        Key(f"{prefix}.noise.spacing", "float", 0.5, "Knot spacing of the perturbation spline.", "s",
             positive=True),
     ]
     return keys

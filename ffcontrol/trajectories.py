@@ -362,7 +362,7 @@ def constant(point, t=None):
                       name="constant")
 
 
-def with_noise(traj, amplitude, seed=0, spacing=0.05, t0=None, tf=None):
+def with_noise(traj, amplitude, seed=0, spacing=0.5, t0=None, tf=None):
     """Trajectory perturbed by smooth random noise, thesis Rem. 4.28.
 
     Parameters

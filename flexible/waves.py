@@ -24,15 +24,29 @@ def element_wave_speeds(model, s, X):
 def travel_time(model, s, X):
     """Time the slowest wave needs from ``s = L`` to ``s = 0``.
 
-    ``tau = sum_e h_e / c_min,e`` along the configuration ``X``: the delay
+    ``tau = int_0^L ds / c_min(s)`` along the configuration ``X``: the delay
     between the servo end and the actuated end that makes pre- and
-    post-actuation phases necessary (Rem. 4.9).  Returns ``inf`` if some
-    element has a vanishing or imaginary speed.
+    post-actuation phases necessary (Rem. 4.9).  The squared speeds are
+    known at the element midpoints; they are taken piecewise linear in
+    ``s`` (nodal values by averaging, linear extrapolation at both ends),
+    for which each element contributes exactly ``2 h / (c_i + c_{i+1})``.
+    This keeps the integrable singularity of a free string end, where the
+    transverse speed vanishes, instead of underestimating it as a midpoint
+    rule would.  Returns ``inf`` if some element has a vanishing or
+    imaginary speed.
     """
     c2 = element_wave_speeds(model, s, X)[:, 0]
     if np.any(c2 <= 0):
         return np.inf
-    return float(np.sum(np.diff(s) / np.sqrt(c2)))
+    h = np.diff(s)
+    if len(c2) == 1:
+        return float(h[0] / np.sqrt(c2[0]))
+    nodal = np.empty(len(c2) + 1)
+    nodal[1:-1] = 0.5 * (c2[:-1] + c2[1:])
+    nodal[0] = 1.5 * c2[0] - 0.5 * c2[1]
+    nodal[-1] = 1.5 * c2[-1] - 0.5 * c2[-2]
+    c = np.sqrt(np.clip(nodal, 0.0, None))
+    return float(np.sum(2 * h / (c[:-1] + c[1:])))
 
 
 def march_amplification(c, h_s, h_t):
