@@ -91,6 +91,7 @@ BAD = [
      "rope 'rope'"),
     ("ex4_28_helix_noise", ["trajectory.noise.spacing=0.1"], 3, "goes slack", "rope 'rope'"),
     ("ex4_24_string_line", ["time.elements=600"], 3, "too fine in time", "time.elements"),
+    ("ex4_24_string_line", ["solver.max_iterations=2"], 3, "Newton did not converge", "rope 'rope'"),
 ]
 
 
