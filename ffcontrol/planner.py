@@ -58,6 +58,14 @@ class RopePlan:
         Element stretch ``v = |x_s|`` at the time nodes.
     u_analytic : ndarray or None
         Applied actuation of the analytic bar solution (2.22), if it applies.
+    motion_window : (float, float) or None
+        Start and end of the prescribed motion [s].
+    travel_time : float
+        Wave travel time between the ends along the initial configuration [s].
+    end_mass : float
+        Point mass at ``s = L`` [kg] (0 for a free end).
+    stats : dict
+        Solver statistics and checks (the per-rope part of ``summary.json``).
     """
 
     name: str
@@ -73,6 +81,7 @@ class RopePlan:
     u_analytic: np.ndarray | None
     motion_window: tuple | None
     travel_time: float
+    end_mass: float = 0.0
     stats: dict = field(default_factory=dict)
 
     def arrays(self):
@@ -347,7 +356,7 @@ def plan(scene, linear_solver=None, trajectory=None):
     return RopePlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
                     u_names=[f"{name}.f{c}" for c in "xyz"[:d]], gamma=gamma, stretch=stretch,
                     u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
-                    stats=stats)
+                    end_mass=model.end.mass, stats=stats)
 
 
 def write_results(result, directory, plots=False, snapshots=9):
