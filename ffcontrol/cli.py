@@ -37,7 +37,15 @@ def _cmd_plan(args):
     result = plan(scene)
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
     plots = args.plots or scene["output.plots"]
-    written = write_results(result, out, plots=plots, snapshots=scene["output.snapshots"])
+    animate = args.animate or scene["output.animate"]
+    if args.verify or scene["output.verify"]:
+        from ffcontrol.planner import PlanError
+        from ffcontrol.verify import verify
+        try:
+            result.verification = verify(result, scene)
+        except RuntimeError as exc:
+            raise PlanError(f"verification failed: {exc}") from None
+    written = write_results(result, out, plots=plots, snapshots=scene["output.snapshots"], animate=animate)
     st = result.stats
     print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
           f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
@@ -46,6 +54,12 @@ def _cmd_plan(args):
     if "analytic_relative_error_max" in st:
         print(f"  max relative error against the analytic bar solution (2.22): "
               f"{st['analytic_relative_error_max']:.3e}")
+    ver = result.verification
+    if ver is not None:
+        rel = ver.summary()["max_tracking_error_relative"]
+        print(f"  verification (Exudyn, {ver.settings['elements']} segments, {ver.settings['steps']} steps, "
+              f"{ver.runtime_s:.3f} s): tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
+              + (f" ({100 * rel:.3f} % of the {ver.distance:.3g} m travelled)" if rel is not None else ""))
     for f in written:
         print(f"  wrote {f}")
     return 0
@@ -110,6 +124,9 @@ def build_parser():
     pp.add_argument("scene")
     pp.add_argument("--out", help="result directory (default results/<scene name>)")
     pp.add_argument("--plots", action="store_true", help="write PNG plots")
+    pp.add_argument("--verify", action="store_true",
+                    help="prove the plan by an Exudyn forward simulation; writes verification.npz")
+    pp.add_argument("--animate", action="store_true", help="write animation.html (self-contained, offline)")
     pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scene value by its dotted key (repeatable)")
     pp.set_defaults(func=_cmd_plan)

@@ -64,8 +64,12 @@ class RopePlan:
         Wave travel time between the ends along the initial configuration [s].
     end_mass : float
         Point mass at ``s = L`` [kg] (0 for a free end).
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed motion ``gamma(t)`` of ``s = L`` (absolute).
     stats : dict
         Solver statistics and checks (the per-rope part of ``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Set by :func:`ffcontrol.verify.verify` (``--verify``).
     """
 
     name: str
@@ -82,7 +86,9 @@ class RopePlan:
     motion_window: tuple | None
     travel_time: float
     end_mass: float = 0.0
+    trajectory: object = None
     stats: dict = field(default_factory=dict)
+    verification: object = None
 
     def arrays(self):
         """Arrays for ``result.npz``."""
@@ -96,11 +102,14 @@ class RopePlan:
     def summary(self):
         """Content of ``summary.json``."""
         st = self.stats
-        return {"scene": self.scene_name, "runtime_s": st["runtime_s"],
-                "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
-                "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
-                "u_convention": "force applied by the actuator to the rope at s = 0, u = -n(0, t)",
-                "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}}}
+        out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
+               "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
+               "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
+               "u_convention": "force applied by the actuator to the rope at s = 0, u = -n(0, t)",
+               "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}}}
+        if self.verification is not None:
+            out["verification"] = self.verification.summary()
+        return out
 
 
 def build_trajectory(scene, prefix, start, gravity):
@@ -356,11 +365,12 @@ def plan(scene, linear_solver=None, trajectory=None):
     return RopePlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
                     u_names=[f"{name}.f{c}" for c in "xyz"[:d]], gamma=gamma, stretch=stretch,
                     u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
-                    end_mass=model.end.mass, stats=stats)
+                    end_mass=model.end.mass, trajectory=prep["servo"], stats=stats)
 
 
-def write_results(result, directory, plots=False, snapshots=9):
-    """Write ``result.npz``, ``summary.json`` and optionally PNG plots.
+def write_results(result, directory, plots=False, snapshots=9, animate=False):
+    """Write ``result.npz``, ``summary.json``, and optionally ``verification.npz``
+    (if the result was verified), PNG plots and ``animation.html``.
 
     Everything is written into a temporary directory first and moved into
     ``directory`` only when complete, so a failure leaves no partial files.
@@ -376,9 +386,14 @@ def write_results(result, directory, plots=False, snapshots=9):
     try:
         np.savez(tmp / "result.npz", **result.arrays())
         (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+        if result.verification is not None:
+            np.savez(tmp / "verification.npz", **result.verification.arrays())
         if plots:
             from ffcontrol.viz.plots import write_plots
             write_plots(result, tmp, snapshots=snapshots)
+        if animate:
+            from ffcontrol.viz.animation import write_animation
+            write_animation(result, tmp / "animation.html")
         directory.mkdir(parents=True, exist_ok=True)
         written = []
         for f in sorted(tmp.iterdir()):

@@ -35,6 +35,7 @@ class Key:
     positive: bool = False
     nonnegative: bool = False
     minimum: float | None = None
+    maximum: float | None = None
     when: dict = field(default_factory=dict)   # other key -> allowed values
 
 
@@ -123,8 +124,16 @@ SCHEMA = [
     Key("checks.mesh", "bool", True, "Refuse a mesh whose time elements are so short against the space "
         "elements that the discrete problem amplifies high temporal frequencies along s (keep "
         "c h_t / h_s >= 1/2; see docs/theory.md)."),
+    Key("verify.elements", "int", None, "Point masses - 1 of the Exudyn chain that verifies the plan; "
+        "default 2 x rope.elements.", minimum=1),
+    Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements.",
+        minimum=1),
+    Key("verify.spectral_radius", "float", 1.0, "Spectral radius of the generalised-alpha integrator; "
+        "1 = no numerical damping.", minimum=0.0, maximum=1.0),
     Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
     Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2),
+    Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
+    Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
 ]
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
@@ -207,6 +216,8 @@ def _check(key, value, dim):
             raise SceneError(f"{p}: must be >= 0 (got {value!r})")
         if key.minimum is not None and value < key.minimum:
             raise SceneError(f"{p}: must be >= {key.minimum:g} (got {value!r})")
+        if key.maximum is not None and value > key.maximum:
+            raise SceneError(f"{p}: must be <= {key.maximum:g} (got {value!r})")
     return value
 
 

@@ -1,0 +1,161 @@
+"""Exudyn forward model of a rope: a chain of point masses with the rope's own law.
+
+The chain has its own mesh (``verify.elements`` segments, lumped masses
+``rhoA h``, half at the ends, plus the end mass), its segments carry the
+same tension law ``N(v)`` as the plan (hyperelastic (2.7) through a symbolic
+spring user function, linear (2.8) as a built-in spring), gravity acts on
+every mass, and the top mass is driven by the plan's reported actuation
+``u(t)``, interpolated linearly between the plan's time nodes.  The chain
+starts at rest in *its own* static equilibrium, held where the plan's rope
+is held: the same physical state in the verifier's discretisation (the
+plan's nodal positions would not be an equilibrium of the chain and would
+start waves that have nothing to do with the plan).  Integration is
+generalised-alpha with spectral radius 1, i.e. without numerical damping.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from flexible.semidiscrete import static_equilibrium
+
+
+def _pad3(v):
+    out = np.zeros(3)
+    out[: len(v)] = v
+    return out
+
+
+def path_length(traj, t0, t1, samples=4001):
+    """Distance a trajectory travels on ``[t0, t1]`` (trapezoidal rule of ``|gamma'|``)."""
+    t = np.linspace(t0, t1, samples)
+    return float(np.trapezoid(np.linalg.norm(traj.velocity(t), axis=1), t))
+
+
+def verify_rope(result, scene, elements=None, steps=None):
+    """Simulate the rope of a plan forward in Exudyn, driven by the plan's actuation.
+
+    Parameters
+    ----------
+    result : ffcontrol.planner.RopePlan
+    scene : ffcontrol.scene.Scene
+    elements, steps : int, optional
+        Override ``verify.elements`` and ``verify.steps``.
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+
+    Notes
+    -----
+    The tracking error ``|x(L, t) - gamma(t)|`` compares with the exact
+    trajectory, so it contains the plan's error, the verifier's own
+    discretisation error and the small difference between the two
+    discretisations' equilibria (visible at ``t = t_start``); all of them
+    vanish as both meshes are refined.
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (LoadForceVector, LoadMassProportional, MarkerBodyMass,
+                                      MarkerBodyPosition, MassPoint, MassPoint2D, NodePoint, NodePoint2D,
+                                      ObjectConnectorSpringDamper, SensorNode)
+    from exudyn.utilities import CreateSymbolicUserFunction
+
+    from ffcontrol.planner import build_model
+
+    t_wall = time.perf_counter()
+    model = build_model(scene)
+    d = model.n_fields
+    n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
+    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    t_plan, u_plan = result.t, result.u
+    X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], direction=result.x[0, -1] - result.x[0, 0],
+                                  t=t_plan[0])
+    h = model.length / n
+    mass = np.full(n + 1, model.rhoA * h)
+    mass[[0, -1]] *= 0.5
+    mass[-1] += model.end.mass
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    planar = d < 3
+    markers, nodes = [], []
+    g3 = _pad3(model.gravity)
+    for i in range(n + 1):
+        p = _pad3(X0[i])
+        if planar:
+            node = mbs.AddNode(NodePoint2D(referenceCoordinates=list(p[:2])))
+            body = mbs.AddObject(MassPoint2D(mass=mass[i], nodeNumber=node))
+        else:
+            node = mbs.AddNode(NodePoint(referenceCoordinates=list(p)))
+            body = mbs.AddObject(MassPoint(mass=mass[i], nodeNumber=node))
+        nodes.append(node)
+        markers.append(mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[0, 0, 0])))
+        if np.any(g3):
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
+                                             loadVector=list(g3)))
+    EA = model.EA
+    springs = [mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[markers[i], markers[i + 1]],
+                                                         referenceLength=h, stiffness=EA / h))
+               for i in range(n)]
+    keep_alive = None
+    if model.law == "hyperelastic":
+        def tension(mbs, t, item, u, v, k, damping, f):
+            # u is the elongation of the segment, so its stretch is 1 + u / h
+            stretch = 1 + u / h
+            return 0.5 * EA * (stretch - 1 / stretch)
+        keep_alive = CreateSymbolicUserFunction(mbs, tension, "springForceUserFunction", springs[0])
+        for s in springs:
+            mbs.SetObjectParameter(s, "springForceUserFunction", keep_alive)
+    # the end force of Rem. 2.3, if any, is a known function of time
+    if model.end.kind == "force":
+        eta_t = np.linspace(t_plan[0], t_plan[-1], 4 * len(t_plan))
+        eta = model.end.force(eta_t, d)
+        mbs.AddLoad(LoadForceVector(markerNumber=markers[-1], loadVector=[0, 0, 0],
+                                    loadVectorUserFunction=lambda mbs, t, load: list(
+                                        _pad3([np.interp(t, eta_t, eta[:, c]) for c in range(d)]))))
+
+    def actuation(mbs, t, load):
+        return list(_pad3([np.interp(t, t_plan, u_plan[:, c]) for c in range(d)]))
+
+    mbs.AddLoad(LoadForceVector(markerNumber=markers[0], loadVector=[0, 0, 0], loadVectorUserFunction=actuation))
+    s_end = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True,
+                                     outputVariableType=exu.OutputVariableType.Position))
+    s_top = mbs.AddSensor(SensorNode(nodeNumber=nodes[0], storeInternal=True,
+                                     outputVariableType=exu.OutputVariableType.Position))
+    mbs.Assemble()
+
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.startTime = float(t_plan[0])
+    ss.timeIntegration.endTime = float(t_plan[-1])
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.generalizedAlpha.spectralRadius = float(scene["verify.spectral_radius"])
+    ss.timeIntegration.verboseMode = 0
+    ss.solution.file.write = False          # Exudyn writes a solution file by default
+    ss.solution.sensors.writePeriod = (t_plan[-1] - t_plan[0]) / n_steps
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ok = mbs.SolveDynamic(ss)
+    runtime = time.perf_counter() - t_wall
+    if ok is False:
+        raise RuntimeError("the Exudyn forward simulation did not finish")
+    end = mbs.GetSensorStoredData(s_end)
+    top = mbs.GetSensorStoredData(s_top)
+    t = end[:, 0]
+    simulated = end[:, 1:1 + d]
+    prescribed = result.trajectory.position(t)
+    if not np.all(np.isfinite(simulated)):
+        raise RuntimeError("the Exudyn forward simulation returned non-finite positions")
+    error = np.linalg.norm(simulated - prescribed, axis=1)
+    top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(d)], axis=1)
+    del keep_alive
+    from ffcontrol.verify.result import Verification
+    return Verification(
+        t=t, prescribed=prescribed, simulated=simulated, error=error,
+        distance=path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        settings={"model": "Exudyn chain of point masses", "elements": n, "steps": n_steps,
+                  "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
+                  "spectral_radius": float(scene["verify.spectral_radius"]),
+                  "initial_offset": float(error[0]),
+                  "top_deviation_max": float(np.max(np.linalg.norm(top[:, 1:1 + d] - top_plan, axis=1)))},
+        extra={"top_simulated": top[:, 1:1 + d], "top_plan": top_plan})

@@ -1,0 +1,84 @@
+"""Forward verification in Exudyn: the reported actuation reproduces the prescribed motion,
+and the tracking error falls when plan and verification are refined together."""
+
+import json
+
+import numpy as np
+import pytest
+
+from ffcontrol import load_scene, plan
+from ffcontrol.cli import main
+from ffcontrol.verify import verify
+
+
+def _rates(errors):
+    e = np.asarray(errors)
+    return np.log2(e[:-1] / e[1:])
+
+
+@pytest.mark.parametrize("stem, levels", [
+    # measured RMS rates 1.91, 1.73 (C^1 smooth step (4.101) limits them below 2)
+    ("ex4_24_string_line", [(12, 36), (25, 75), (50, 150)]),
+    # measured RMS rates 2.27, 1.54
+    ("ex4_25_string_mass", [(12, 48), (25, 100), (50, 200)]),
+])
+def test_tracking_error_converges(example, stem, levels):
+    max_err, rms_err = [], []
+    for ns, nt in levels:
+        scene = load_scene(example(stem), [f"rope.elements={ns}", f"time.elements={nt}"])
+        v = verify(plan(scene), scene)
+        max_err.append(v.max_error)
+        rms_err.append(v.rms_error)
+    assert np.all(np.diff(max_err) < 0) and np.all(np.diff(rms_err) < 0), (max_err, rms_err)
+    assert np.all(_rates(rms_err) > 1.3), _rates(rms_err)
+    assert np.all(_rates(max_err) > 1.0), _rates(max_err)
+    assert rms_err[-1] < 1e-3
+
+
+def test_helix_verification_converges_with_order_two(example):
+    """Ex. 4.26: the phase of the helix is C^3, and the tracking error falls with order 2."""
+    errs = []
+    for ns, nt in ((8, 75), (16, 150)):
+        scene = load_scene(example("ex4_26_string_helix"), [f"rope.elements={ns}", f"time.elements={nt}"])
+        errs.append(verify(plan(scene), scene).rms_error)
+    assert _rates(errs)[0] > 1.8, errs
+
+
+def test_unverified_actuation_would_not_track(example):
+    """The check is not trivially satisfied: the static suspension force instead of the plan's
+    actuation leaves the load behind by about the whole displacement."""
+    scene = load_scene(example("ex4_25_string_mass"), ["rope.elements=12", "time.elements=48"])
+    result = plan(scene)
+    good = verify(result, scene)
+    result.u = np.tile(result.u[0], (len(result.t), 1))
+    bad = verify(result, scene)
+    assert good.max_error < 0.01 < 1.0 < bad.max_error
+
+
+def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
+    out = tmp_path / "v"
+    code = main(["plan", str(example("ex4_25_string_mass")), "--out", str(out), "--verify",
+                 "--set", "rope.elements=12", "--set", "time.elements=48"])
+    text = capsys.readouterr().out
+    assert code == 0 and "tracking error max" in text
+    summary = json.loads((out / "summary.json").read_text())["verification"]
+    assert summary["elements"] == 24 and summary["steps"] == 192          # defaults finer than the plan
+    assert summary["units"]["tracking_error"] == "m"
+    with np.load(out / "verification.npz") as v:
+        assert v["prescribed"].shape == v["simulated"].shape == (len(v["t"]), 2)
+        np.testing.assert_allclose(np.linalg.norm(v["simulated"] - v["prescribed"], axis=1), v["error"])
+        assert summary["max_tracking_error"] == pytest.approx(v["error"].max())
+    assert summary["max_tracking_error_relative"] == pytest.approx(summary["max_tracking_error"] / np.sqrt(2),
+                                                                  rel=1e-3)
+
+
+def test_verification_of_prescribed_end_force():
+    """Rem. 2.3: with a prescribed end force the forward model applies it too."""
+    from ffcontrol import scene_from_dict
+    scene = scene_from_dict({"gravity": [0.0, -9.81], "time": {"end": 4.0, "elements": 60},
+                             "rope": {"EA": 10.0, "rhoA": 1.0, "L": 1.0, "elements": 12,
+                                      "end": {"kind": "force", "force": {"kind": "constant", "start": [2.0, -5.0]}}},
+                             "trajectory": {"kind": "line", "displacement": [0.5, 0.5], "profile": "composite_step",
+                                            "t0": 1.0, "tf": 3.0}})
+    v = verify(plan(scene), scene)
+    assert v.max_error < 5e-3
