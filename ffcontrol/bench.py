@@ -1,20 +1,35 @@
-"""``ffcontrol bench``: median wall time and peak memory of the target cases.
+"""``ffcontrol bench``: performance targets and the work-precision study.
 
-Every run is a fresh Python process, so peak memory (``ru_maxrss``) belongs to
-one plan only and caches do not carry over between runs.  The wall time is
-that of :func:`ffcontrol.planner.plan` (equilibrium, checks, assembly,
-Newton), imports excluded; the baseline memory after the imports is printed
-too, so the increment due to the plan can be read off.
+* **Targets**: median wall time and peak memory of the cases named in the
+  issues (each run a fresh Python process, so its peak memory, ``VmHWM``,
+  belongs to one plan only).
+* **Work-precision**: for the bar (error against the analytic solution
+  (2.22)), Ex. 4.24 and Ex. 4.26 (error against a fine-mesh reference, and the
+  tracking error of an accurate Exudyn forward simulation driven by the
+  plan) the mesh is refined and wall time, Newton iterations, unknowns and
+  peak memory are recorded per method.
+* **Inverse against forward cost**: for each plan of Ex. 4.24/4.26, the
+  cheapest Exudyn forward simulation of the same scene whose own error
+  (against a fine forward simulation with the same input) does not exceed
+  the plan's tracking error, and the ratio of the two run times.
+
+Files written to ``--out``: ``bench.csv``, ``forward.csv``, ``error_vs_runtime.png``, ``bench.md``.
+Later issues add their methods and cases to :data:`STUDY`.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
+
+import numpy as np
 
 # case -> (example stem, overrides, target wall time [s])
 CASES = {
@@ -24,71 +39,242 @@ CASES = {
 }
 MEMORY_TARGET_MB = 1024
 
+# study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
+STUDY = {
+    "bar": dict(stem="ex4_23_bar", levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
+                reference=None, methods=("march", "direct"), error="analytic (2.22)"),
+    "ex4_24": dict(stem="ex4_24_string_line", levels=[(12, 36), (25, 75), (50, 150)], reference=(150, 450),
+                   methods=("march", "direct"), error="fine-mesh reference"),
+    "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
+                   methods=("march", "direct"), error="fine-mesh reference"),
+}
+DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
+FORWARD_FACTORS = (1, 2, 4, 8, 16)
+
 
 def _rss_mb():
+    """Peak resident memory of this process [MB].
+
+    ``VmHWM`` belongs to the current program image; ``ru_maxrss`` survives
+    ``exec`` on Linux and would report the parent's peak for a worker.
+    """
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def _worker(case):
+def _load(stem, overrides):
     from ffcontrol.cli import examples_dir
-    from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
-    stem, overrides, _ = CASES[case]
-    scene = load_scene(examples_dir() / f"{stem}.toml", overrides)
+    return load_scene(examples_dir() / f"{stem}.toml", overrides)
+
+
+def _worker(spec):
+    """Run one plan in this (fresh) process and print its measurements as JSON."""
+    from ffcontrol.planner import plan
+    scene = _load(spec["stem"], spec["overrides"])
     base = _rss_mb()
     t0 = time.perf_counter()
-    result = plan(scene)
+    result = plan(scene, linear_solver=spec.get("method"))
     wall = time.perf_counter() - t0
     st = result.stats
-    print(json.dumps({"wall_s": wall, "solve_s": st["solve_s"], "unknowns": st["unknowns"],
-                      "iterations": st["newton"]["iterations"], "mesh": f"{st['mesh']['n_s']}x{st['mesh']['n_t']}",
-                      "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+    out = {"wall_s": wall, "solve_s": st["solve_s"], "unknowns": st["unknowns"],
+           "iterations": st["newton"]["iterations"], "mesh": f"{st['mesh']['n_s']}x{st['mesh']['n_t']}",
+           "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
+    if "analytic_relative_error_max" in st:
+        out["error"] = st["analytic_relative_error_max"]
+    if spec.get("save"):
+        np.savez(spec["save"], t=result.t, u=result.u)
+    print(json.dumps(out))
 
 
-def run_case(case, repeat):
+def _run_worker(spec, repeat):
     runs = []
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-m", "ffcontrol.bench", "--worker", case],
-                              capture_output=True, text=True, check=True)
+        proc = subprocess.run([sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)],
+                              capture_output=True, text=True)
+        if proc.returncode:
+            raise RuntimeError(f"bench worker failed for {spec}: {proc.stderr.strip().splitlines()[-1]}")
         runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
     med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "solve_s", "peak_rss_mb", "base_rss_mb")}
-    return {**runs[0], **med, "runs": repeat, "walls": [r["wall_s"] for r in runs]}
+    return {**runs[0], **med, "runs": repeat}
+
+
+def run_targets(repeat):
+    rows = []
+    for case, (stem, overrides, target) in CASES.items():
+        r = _run_worker({"stem": stem, "overrides": overrides}, repeat)
+        r.update(case=case, target_s=target,
+                 met=bool(r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGET_MB))
+        rows.append(r)
+    return rows
+
+
+def _actuation_error(t, u, t_ref, u_ref):
+    """Max error of u against a reference at u's time nodes, relative to the reference's maximum."""
+    ref = np.stack([np.interp(t, t_ref, u_ref[:, c]) for c in range(u.shape[1])], axis=1)
+    return float(np.max(np.abs(u - ref)) / np.max(np.abs(u_ref)))
+
+
+def _forward(scene, result, n, steps):
+    """Exudyn forward simulation of a plan's actuation; returns (wall time, end positions)."""
+    from ffcontrol.verify.rope import verify_rope
+    t0 = time.perf_counter()
+    v = verify_rope(result, scene, elements=n, steps=steps)
+    return time.perf_counter() - t0, v
+
+
+def run_study(repeat, workdir, log=print):
+    """Work-precision sweep and the inverse-against-forward comparison."""
+    from ffcontrol.planner import plan
+    rows, forward_rows = [], []
+    for case, cfg in STUDY.items():
+        ref = None
+        if cfg["reference"] is not None:
+            ns, nt = cfg["reference"]
+            log(f"  {case}: reference {ns}x{nt}")
+            ref_result = plan(_load(cfg["stem"], [f"rope.elements={ns}", f"time.elements={nt}"]))
+            ref = (ref_result.t, ref_result.u)
+        for ns, nt in cfg["levels"]:
+            overrides = [f"rope.elements={ns}", f"time.elements={nt}"]
+            scene = _load(cfg["stem"], overrides)
+            for method in cfg["methods"]:
+                unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim
+                if method == "direct" and unknowns > DIRECT_MAX_UNKNOWNS:
+                    continue
+                save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
+                r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save},
+                                repeat)
+                row = {"case": case, "method": f"stfem-{method}", "mesh": r["mesh"], "unknowns": r["unknowns"],
+                       "newton_iterations": r["iterations"], "wall_s": r["wall_s"], "peak_rss_mb": r["peak_rss_mb"],
+                       "error_kind": cfg["error"], "error": r.get("error"), "tracking_error_m": None}
+                if ref is not None:
+                    with np.load(save) as z:
+                        row["error"] = _actuation_error(z["t"], z["u"], *ref)
+                if ref is not None and method == "march":
+                    # tracking error with an accurate forward model, then the cheapest forward model
+                    # whose own error is no larger (matching accuracy)
+                    result = plan(scene)
+                    nf, sf = 8 * ns, 16 * nt
+                    _, v_ref = _forward(scene, result, nf, sf)
+                    row["tracking_error_m"] = v_ref.max_error
+                    for m in FORWARD_FACTORS:
+                        walls = []
+                        for _ in range(repeat):
+                            w, v = _forward(scene, result, m * ns, m * nt)
+                            walls.append(w)
+                        own = float(np.max(np.linalg.norm(
+                            v.simulated - np.stack([np.interp(v.t, v_ref.t, v_ref.simulated[:, c])
+                                                    for c in range(v.simulated.shape[1])], axis=1), axis=1)))
+                        if own <= v_ref.max_error or m == FORWARD_FACTORS[-1]:
+                            forward_rows.append({"case": case, "plan_mesh": r["mesh"], "plan_wall_s": r["wall_s"],
+                                                 "tracking_error_m": v_ref.max_error,
+                                                 "forward_elements": m * ns, "forward_steps": m * nt,
+                                                 "forward_error_m": own, "forward_wall_s": statistics.median(walls),
+                                                 "ratio": r["wall_s"] / statistics.median(walls),
+                                                 "matched": own <= v_ref.max_error})
+                            break
+                rows.append(row)
+                log(f"  {case} {row['method']} {row['mesh']}: {row['wall_s']:.3f} s, error {row['error']:.3e}")
+    return rows, forward_rows
+
+
+def _plot(rows, path):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(7.5, 5.5))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    keys = sorted({(r["case"], r["method"]) for r in rows})
+    for case, method in keys:
+        sel = [r for r in rows if r["case"] == case and r["method"] == method]
+        ax.loglog([r["wall_s"] for r in sel], [r["error"] for r in sel], "o-" if "march" in method else "s--",
+                  label=f"{case}, {method} ({sel[0]['error_kind']})")
+    for case in sorted({r["case"] for r in rows if r["tracking_error_m"] is not None}):
+        sel = [r for r in rows if r["case"] == case and r["tracking_error_m"] is not None]
+        ax.loglog([r["wall_s"] for r in sel], [r["tracking_error_m"] for r in sel], "^:",
+                  label=f"{case}, stfem-march (tracking error [m], Exudyn)")
+    ax.set_xlabel("wall time of the plan [s]")
+    ax.set_ylabel("error (relative actuation error, or tracking error in m)")
+    ax.set_title("ffcontrol work-precision: error against run time")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def _fmt(v, spec):
+    return "—" if v is None else format(v, spec)
+
+
+def markdown(targets, rows, forward_rows, repeat):
+    out = [f"Targets (median of {repeat} runs, each a fresh process):", "",
+           "| case | mesh | unknowns | Newton its | wall [s] | Newton [s] | peak RSS [MB] | RSS after imports [MB] "
+           "| target [s] | met |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in targets:
+        out.append(f"| {r['case']} | {r['mesh']} | {r['unknowns']} | {r['iterations']} | {r['wall_s']:.3f} | "
+                   f"{r['solve_s']:.3f} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} | < {r['target_s']:g} | "
+                   f"{'yes' if r['met'] else 'NO'} |")
+    if rows:
+        out += ["", "Work-precision (error: relative max error of the applied actuation; tracking error: max "
+                "|x(L,t) - gamma(t)| of an Exudyn simulation with 8x the elements and 16x the steps):", "",
+                "| case | method | mesh | unknowns | Newton its | wall [s] | peak RSS [MB] | error | error against "
+                "| tracking error [m] |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            out.append(f"| {r['case']} | {r['method']} | {r['mesh']} | {r['unknowns']} | {r['newton_iterations']} | "
+                       f"{r['wall_s']:.3f} | {r['peak_rss_mb']:.0f} | {_fmt(r['error'], '.2e')} | {r['error_kind']} | "
+                       f"{_fmt(r['tracking_error_m'], '.2e')} |")
+    if forward_rows:
+        out += ["", "Inverse plan against forward simulation at matching accuracy (cheapest Exudyn chain with "
+                "k x the plan's elements and steps whose own error is at most the plan's tracking error):", "",
+                "| case | plan mesh | plan wall [s] | plan tracking error [m] | forward elements x steps | "
+                "forward error [m] | forward wall [s] | ratio plan / forward |", "|---|---|---|---|---|---|---|---|"]
+        for r in forward_rows:
+            out.append(f"| {r['case']} | {r['plan_mesh']} | {r['plan_wall_s']:.3f} | {r['tracking_error_m']:.2e} | "
+                       f"{r['forward_elements']} x {r['forward_steps']} | {r['forward_error_m']:.2e}"
+                       f"{'' if r['matched'] else ' (not matched)'} | {r['forward_wall_s']:.3f} | {r['ratio']:.2f} |")
+    return "\n".join(out)
 
 
 def main(args):
-    cases = args.case or list(CASES)
-    for c in cases:
-        if c not in CASES:
-            print(f"ffcontrol: bench: unknown case {c!r} (choose from {', '.join(CASES)})", file=sys.stderr)
-            return 2
-    rows = []
-    for c in cases:
-        r = run_case(c, args.repeat)
-        target = CASES[c][2]
-        ok = r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGET_MB
-        rows.append((c, r["mesh"], r["unknowns"], r["iterations"], r["wall_s"], r["solve_s"], r["peak_rss_mb"],
-                     r["base_rss_mb"], target, "yes" if ok else "NO", r["runs"]))
-    head = ("case", "mesh", "unknowns", "Newton its", "wall [s]", "Newton [s]", "peak RSS [MB]",
-            "RSS after imports [MB]", "target [s]", "met", "runs")
-    if args.markdown:
-        print("| " + " | ".join(head) + " |")
-        print("|" + "---|" * len(head))
-        for r in rows:
-            print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.3f} | {r[5]:.3f} | {r[6]:.0f} | {r[7]:.0f} | "
-                  f"< {r[8]:g} | {r[9]} | {r[10]} |")
-    else:
-        print(f"{'case':16s} {'mesh':>8s} {'unknowns':>9s} {'its':>4s} {'wall[s]':>8s} {'newton[s]':>9s} "
-              f"{'peakMB':>7s} {'baseMB':>7s} {'target':>7s} met")
-        for r in rows:
-            print(f"{r[0]:16s} {r[1]:>8s} {r[2]:9d} {r[3]:4d} {r[4]:8.3f} {r[5]:9.3f} {r[6]:7.0f} {r[7]:7.0f} "
-                  f"{'<' + format(r[8], 'g'):>7s} {r[9]}")
-        print(f"median of {args.repeat} runs per case, each in a fresh process; memory target {MEMORY_TARGET_MB} MB")
-    return 0 if all(r[9] == "yes" for r in rows) else 1
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"ffcontrol bench: targets ({args.repeat} runs per case)")
+    targets = run_targets(args.repeat)
+    for r in targets:
+        print(f"  {r['case']:16s} {r['mesh']:>8s} {r['unknowns']:7d} unknowns, {r['iterations']} Newton its, "
+              f"{r['wall_s']:.3f} s (target < {r['target_s']:g}), peak {r['peak_rss_mb']:.0f} MB: "
+              f"{'met' if r['met'] else 'NOT MET'}")
+    rows, forward_rows = [], []
+    if not args.targets_only:
+        print("work-precision study")
+        with tempfile.TemporaryDirectory() as work:
+            rows, forward_rows = run_study(max(1, min(args.repeat, 3)), work)
+        fields = list(rows[0])
+        with open(out / "bench.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields)
+            w.writeheader()
+            w.writerows(rows)
+        with open(out / "forward.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(forward_rows[0]))
+            w.writeheader()
+            w.writerows(forward_rows)
+        _plot(rows, out / "error_vs_runtime.png")
+    md = markdown(targets, rows, forward_rows, args.repeat)
+    (out / "bench.md").write_text(md + "\n")
+    print()
+    print(md)
+    print(f"\nwrote {', '.join(str(p) for p in sorted(out.iterdir()))}")
+    return 0 if all(r["met"] for r in targets) else 1
 
 
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "--worker":
-        _worker(sys.argv[2])
+        _worker(json.loads(sys.argv[2]))
     else:
         from ffcontrol.cli import main as cli_main
         sys.exit(cli_main(["bench", *sys.argv[1:]]))

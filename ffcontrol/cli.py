@@ -137,10 +137,12 @@ def build_parser():
     pe = sub.add_parser("examples", help="list (or copy) the example scenes")
     pe.add_argument("--copy", metavar="DIR", help="copy the example scenes into DIR")
     pe.set_defaults(func=_cmd_examples)
-    pb = sub.add_parser("bench", help="benchmark: median wall time and peak memory of the target cases")
-    pb.add_argument("--repeat", type=int, default=5, help="runs per case (median reported)")
-    pb.add_argument("--case", action="append", help="run only these cases")
-    pb.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    pb = sub.add_parser("bench", help="performance targets and the work-precision study; writes bench.csv, "
+                        "forward.csv, error_vs_runtime.png and bench.md")
+    pb.add_argument("--repeat", type=int, default=5, help="runs per target case (median reported; the study uses "
+                    "at most 3)")
+    pb.add_argument("--out", default="bench", help="output directory (default ./bench)")
+    pb.add_argument("--targets-only", action="store_true", help="only the target cases, no study")
     pb.set_defaults(func=_cmd_bench)
     return p
 

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from flexible.models.base import Continuum1D
 from flexible.models.string import String
 
 
@@ -17,7 +18,7 @@ def test_stress_and_tangent_match_closed_form(law, d):
     N = model.tension(v)
     n, mx, n_p, n_x, m_p, m_x = model.tangent(np.zeros_like(p), p)
     np.testing.assert_allclose(n, (N / v)[:, None] * p, rtol=1e-13)
-    # H = B I + (dB/dv / v) p p^T with B = N / v, thesis (4.5)/(4.22)
+    # H = B I + (dB/dv / v) p p^T with B = N / v, thesis (4.5)/(4.22), written differently from the code
     dN = 3.0 / 2 * (1 + 1 / v**2) if law == "hyperelastic" else 3.0 * np.ones_like(v)
     B = N / v
     dB = (dN - B) / v
@@ -26,6 +27,12 @@ def test_stress_and_tangent_match_closed_form(law, d):
     for block in (mx, n_x, m_p, m_x):
         assert np.all(block == 0)
     assert not model.uses_fields()
+    # the closed forms used in Newton steps equal automatic differentiation of the energy
+    ad = Continuum1D.tangent(model, np.zeros_like(p), p)
+    for fast, exact in zip((n, mx, n_p, n_x, m_p, m_x), ad):
+        np.testing.assert_allclose(fast, exact, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(model.stress(0 * p, p)[0], Continuum1D.stress(model, 0 * p, p)[0], rtol=1e-13)
+    assert Continuum1D.uses_fields(model) is False
 
 
 def test_hyperelastic_law_inverse_and_linearisation():

@@ -67,6 +67,35 @@ class String(Continuum1D):
             return self.EA / 4 * (v**2 - 2 * ca.log(v) - 1)
         return self.EA / 2 * (v - 1) ** 2
 
+    # -- closed-form derivatives of the energy --------------------------
+    # The AD path of Continuum1D is the definition; these closed forms give
+    # the same numbers (tests compare them) several times faster, which
+    # matters in every Newton step.
+    def _tension_and_slope(self, v):
+        if self.law == "hyperelastic":
+            return self.EA / 2 * (v - 1 / v), self.EA / 2 * (1 + 1 / v**2)
+        return self.EA * (v - 1), np.full_like(v, self.EA)
+
+    def stress(self, x, p):
+        p = np.asarray(p, float).reshape(-1, self.n_fields)
+        v = np.linalg.norm(p, axis=1)
+        N, _ = self._tension_and_slope(v)
+        return (N / v)[:, None] * p, np.zeros_like(p)
+
+    def tangent(self, x, p):
+        """``n = N p / v`` and ``dn/dp = B I + (N' - B) p p^T / v^2``, ``B = N / v`` (thesis (4.5))."""
+        p = np.asarray(p, float).reshape(-1, self.n_fields)
+        v = np.linalg.norm(p, axis=1)
+        N, dN = self._tension_and_slope(v)
+        B = N / v
+        e = p / v[:, None]
+        n_p = B[:, None, None] * np.eye(self.n_fields) + (dN - B)[:, None, None] * e[:, :, None] * e[:, None, :]
+        zero = np.zeros_like(n_p)
+        return B[:, None] * p, np.zeros_like(p), n_p, zero, zero, zero
+
+    def uses_fields(self):
+        return False
+
     def tension(self, v):
         """Tension ``N(v)`` of (2.7)/(2.8) for stretches ``v``."""
         v = np.asarray(v, float)

@@ -209,91 +209,95 @@ class SpaceTimeSystem:
 
     # -- Jacobian ------------------------------------------------------------
     def _build_pattern(self):
-        """COO index arrays of every Jacobian entry, and their CSR positions."""
+        """Index arrays of every Jacobian entry and the CSR layout, built once.
+
+        Every entry is generated exactly once: the constant blocks directly,
+        the element tangents after summing them into a 3 x 3 node stencil
+        (row node ``(i, j)``, column node ``(i + di, j + dj)``).  Rows are
+        grouped for CSR by one stable sort; each Newton step then only
+        gathers values.
+        """
         mesh, m = self.mesh, self.m
         ns, nt = mesh.n_s, mesh.n_t
-        c = np.arange(m)
-        rows, cols, vals = [], [], []
-
-        def add(r, cc, v):
-            r, cc, v = np.broadcast_arrays(r, cc, v)
-            rows.append(r.ravel()); cols.append(cc.ravel()); vals.append(v.ravel().astype(float))
-
+        I = np.arange(ns + 1)[:, None, None]
         j = np.arange(1, nt + 1)
-        # time operators as (offset, coefficient) stencils on test rows j
-        ht = mesh.h_t
+        Jj = j[None, :, None]
+        C = np.arange(m)[None, None, :]
+        ht, hs = mesh.h_t, mesh.h_s
         last = j == nt
+        # time operators as (offset, coefficient over the test rows j) stencils
         d_stencil = [(-1, np.full(nt, -0.5)), (0, np.where(last, 0.5, 0.0)), (1, np.where(last, 0.0, 0.5))]
         m_stencil = [(-1, np.full(nt, ht / 6)), (0, np.where(last, 2 * ht / 6, 4 * ht / 6)),
                      (1, np.where(last, 0.0, ht / 6))]
+        rows, cols, vals = [], [], []
 
-        def time_terms(stencil, row_fn, col_fn, scale=1.0):
-            for off, coef in stencil:
-                jl = j + off
-                ok = (jl >= 1) & (jl <= nt) & (coef != 0)
-                add(row_fn(j[ok][:, None], c[None, :]), col_fn(jl[ok][:, None], c[None, :]),
-                    (scale * coef[ok])[:, None] * np.ones(m))
+        def add(r, q, v, ok):
+            r, q, v, ok = np.broadcast_arrays(r, q, v, ok)
+            rows.append(r[ok]); cols.append(q[ok]); vals.append(v[ok].astype(float))
 
-        hs = mesh.h_s
-        for i in range(ns + 1):
-            time_terms(d_stencil, lambda jj, cc: self._kin(i, jj, cc), lambda jj, cc: self._q(i, jj, cc))
-            time_terms(m_stencil, lambda jj, cc: self._kin(i, jj, cc), lambda jj, cc: self._v(i, jj, cc), -1.0)
-            # inertia: A (M_s (x) C_t) V
-            for i2 in (i - 1, i, i + 1):
-                if not 0 <= i2 <= ns:
-                    continue
-                ms = hs / 6 * (1 if i2 != i else (2 if i in (0, ns) else 4))
-                for off, coef in d_stencil:
-                    jl = j + off
-                    ok = (jl >= 1) & (jl <= nt) & (coef != 0)
-                    add(self._mom(i, j[ok][:, None], c[None, :]), self._v(i2, jl[ok][:, None], c[None, :]),
-                        (ms * coef[ok])[:, None] * self.model.inertia[None, :])
-        for off, coef in d_stencil:  # end inertia
-            jl = j + off
-            ok = (jl >= 1) & (jl <= nt) & (coef != 0)
-            add(self._mom(ns, j[ok][:, None], c[None, :]), self._v(ns, jl[ok][:, None], c[None, :]),
-                coef[ok][:, None] * self.end_inertia[None, :])
-        time_terms(m_stencil, lambda jj, cc: self._mom(0, jj, cc), lambda jj, cc: self._f(jj, cc))
-        time_terms(m_stencil, lambda jj, cc: self._servo(jj, cc), lambda jj, cc: self._q(ns, jj, cc))
-        n_const = sum(len(r) for r in rows)
+        for off, coef in d_stencil:
+            jl = Jj + off
+            ok = (jl >= 1) & (jl <= nt) & (coef[None, :, None] != 0)
+            jl = np.clip(jl, 1, nt)
+            cf = coef[None, :, None]
+            add(self._kin(I, Jj, C), self._q(I, jl, C), cf, ok)                       # C_t Q_i
+            for di in (-1, 0, 1):                                                    # A (M_s x C_t) V
+                i2 = I + di
+                ms = np.where(di != 0, hs / 6, np.where((I == 0) | (I == ns), 2 * hs / 6, 4 * hs / 6))
+                mass = ms * self.model.inertia[None, None, :]
+                if di == 0:   # the point mass at s = L joins the diagonal of the last line
+                    mass = mass + np.where(I == ns, 1.0, 0.0) * self.end_inertia[None, None, :]
+                add(self._mom(I, Jj, C), self._v(np.clip(i2, 0, ns), jl, C), mass * cf,
+                    ok & (i2 >= 0) & (i2 <= ns))
+        for off, coef in m_stencil:
+            jl = Jj + off
+            ok = (jl >= 1) & (jl <= nt) & (coef[None, :, None] != 0)
+            jl = np.clip(jl, 1, nt)
+            cf = coef[None, :, None]
+            add(self._kin(I, Jj, C), self._v(I, jl, C), -cf, ok)                      # - M_t V_i
+            add(self._mom(0, Jj[0], C[0]), self._f(jl[0], C[0]), cf[0], ok[0])        # M_t f
+            add(self._servo(Jj[0], C[0]), self._q(ns, jl[0], C[0]), cf[0], ok[0])    # M_t Q_N
         self._const_vals = np.concatenate(vals)
 
-        # element tangent entries: element (e, k), local nodes a, b, components c, d
-        e = np.arange(ns)[:, None, None, None, None, None]
-        k = np.arange(nt)[None, :, None, None, None, None]
-        di = np.array([0, 1, 0, 1]); dj = np.array([0, 0, 1, 1])
-        a = np.arange(4)[None, None, :, None, None, None]
-        b = np.arange(4)[None, None, None, :, None, None]
-        cc = c[None, None, None, None, :, None]
-        dd = c[None, None, None, None, None, :]
-        ia, ja = e + di[a], k + dj[a]
-        ib, jb = e + di[b], k + dj[b]
-        shape = (ns, nt, 4, 4, m, m)
-        keep = np.broadcast_to((ja >= 1) & (jb >= 1), shape)
-        r = np.broadcast_to(self._mom(ia, np.maximum(ja, 1), cc), shape)
-        q = np.broadcast_to(self._q(ib, np.maximum(jb, 1), dd), shape)
-        self._elem_keep = keep.ravel()
-        rows.append(r.ravel()[self._elem_keep]); cols.append(q.ravel()[self._elem_keep])
+        # stencil entries: row node (i, j >= 1), column node (i + di, j + dj), components (c, d)
+        sh = (ns + 1, nt, 3, 3, m, m)
+        i_ = np.arange(ns + 1)[:, None, None, None, None, None]
+        j_ = j[None, :, None, None, None, None]
+        di = np.arange(-1, 2)[None, None, :, None, None, None]
+        dj = np.arange(-1, 2)[None, None, None, :, None, None]
+        c_ = np.arange(m)[None, None, None, None, :, None]
+        d_ = np.arange(m)[None, None, None, None, None, :]
+        ok = np.broadcast_to((i_ + di >= 0) & (i_ + di <= ns) & (j_ + dj >= 1) & (j_ + dj <= nt), sh)
+        self._stencil_keep = ok.ravel()
+        r = np.broadcast_to(self._mom(i_, j_, c_), sh).ravel()[self._stencil_keep]
+        q = np.broadcast_to(self._q(np.clip(i_ + di, 0, ns), np.clip(j_ + dj, 1, nt), d_), sh).ravel()
+        rows.append(r); cols.append(q[self._stencil_keep])
 
-        rows = np.concatenate(rows); cols = np.concatenate(cols)
-        key = rows.astype(np.int64) * self.size + cols
-        uniq, inverse = np.unique(key, return_inverse=True)
-        self._inverse = inverse
-        self._n_const = n_const
-        ur, uc = np.divmod(uniq, self.size)
-        indptr = np.zeros(self.size + 1, dtype=np.int64)
-        np.add.at(indptr, ur + 1, 1)
-        self._indptr = np.cumsum(indptr)
-        self._indices = uc.astype(np.int32)
-        self.nnz = len(uniq)
+        rows = np.concatenate(rows)
+        cols = np.concatenate(cols)
+        self._order = np.argsort(rows, kind="stable")
+        counts = np.bincount(rows, minlength=self.size)
+        self._indptr = np.concatenate([[0], np.cumsum(counts)])
+        self._indices = cols[self._order].astype(np.int32)
+        self.nnz = len(rows)
+
+    def _stencil(self, Ke):
+        """Sum element tangents (E, 4, 4, m, m) into the node stencil, rows j >= 1."""
+        ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
+        Ke = Ke.reshape(ns, nt, 4, 4, m, m)
+        S = np.zeros((ns + 1, nt + 1, 3, 3, m, m))
+        corner = ((0, 0), (1, 0), (0, 1), (1, 1))
+        for a, (ia, ja) in enumerate(corner):
+            for b, (ib, jb) in enumerate(corner):
+                S[ia:ia + ns, ja:ja + nt, ib - ia + 1, jb - ja + 1] += Ke[:, :, a, b]
+        return S[:, 1:]
 
     def jacobian(self, z):
         """Exact tangent (4.84)/(4.85) as CSR, and the residual at ``z``."""
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
-        vals = np.concatenate([self._const_vals, Ke.ravel()[self._elem_keep]])
-        data = np.bincount(self._inverse, weights=vals, minlength=self.nnz)
-        J = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.size, self.size))
+        vals = np.concatenate([self._const_vals, self._stencil(Ke).ravel()[self._stencil_keep]])
+        J = sp.csr_matrix((vals[self._order], self._indices, self._indptr), shape=(self.size, self.size))
         return J, self._residual(X, V, F, Fint)
 
     def block_ranges(self):

@@ -49,6 +49,7 @@ class BlockMarch:
     def _prepare(self, J):
         indptr, indices = J.indptr, J.indices
         self._blocks = []
+        orderings = {}   # interior blocks share one pattern: order it once
         for r0, r1 in self.ranges:
             n = r1 - r0
             seg = np.arange(indptr[r0], indptr[r1])
@@ -56,18 +57,20 @@ class BlockMarch:
             cols = indices[seg]
             on = cols >= r0
             lr, lc = local_rows[on], cols[on] - r0
-            A = sp.csr_matrix((np.ones(len(lr)), (lr, lc)), shape=(n, n))
-            perm = reverse_cuthill_mckee((A + A.T).tocsr(), symmetric_mode=True)
-            inv = np.empty(n, dtype=np.int64)
-            inv[perm] = np.arange(n)
-            pr, pc = inv[lr], inv[lc]
-            kl, ku = int(max(0, (pr - pc).max())), int(max(0, (pc - pr).max()))
-            band_index = (ku + pr - pc) * n + pc
+            key = (n, len(lr), hash(lr.tobytes()), hash(lc.tobytes()))
+            if key not in orderings:
+                A = sp.csr_matrix((np.ones(len(lr)), (lr, lc)), shape=(n, n))
+                perm = reverse_cuthill_mckee((A + A.T).tocsr(), symmetric_mode=True)
+                inv = np.empty(n, dtype=np.int64)
+                inv[perm] = np.arange(n)
+                pr, pc = inv[lr], inv[lc]
+                kl, ku = int(max(0, (pr - pc).max())), int(max(0, (pc - pr).max()))
+                orderings[key] = (perm, kl, ku, (ku + pr - pc) * n + pc)
+            perm, kl, ku, band_index = orderings[key]
             off = ~on
-            off_indptr = np.concatenate([[0], np.cumsum(np.bincount(local_rows[off], minlength=n))])
             self._blocks.append(dict(r0=r0, r1=r1, n=n, perm=perm, kl=kl, ku=ku, diag_pos=seg[on],
-                                     band_index=band_index, off_pos=seg[off],
-                                     off_indices=cols[off], off_indptr=off_indptr))
+                                     band_index=band_index, off_pos=seg[off], off_rows=local_rows[off],
+                                     off_cols=cols[off]))
         self._pattern = (J.shape, J.nnz, indices.ctypes.data)
 
     def factor(self, J):
@@ -85,9 +88,8 @@ class BlockMarch:
             r0, r1, n = blk["r0"], blk["r1"], blk["n"]
             b = rhs[r0:r1].copy()
             if len(blk["off_pos"]):
-                lower = sp.csr_matrix((data[blk["off_pos"]], blk["off_indices"], blk["off_indptr"]),
-                                      shape=(n, r0))
-                b -= lower @ x[:r0]
+                # coupling to the lines already solved
+                b -= np.bincount(blk["off_rows"], data[blk["off_pos"]] * x[blk["off_cols"]], minlength=n)
             kl, ku = blk["kl"], blk["ku"]
             ab = np.zeros((kl + ku + 1) * n)
             ab[blk["band_index"]] = data[blk["diag_pos"]]

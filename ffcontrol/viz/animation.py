@@ -1,0 +1,591 @@
+"""Self-contained HTML animation of a feedforward plan (meshcat viewer).
+
+The page shows the rope moving through the planned motion, the end mass
+(if any), the prescribed path ``gamma`` of the end ``s = L`` with a marker
+at its current point, and the force the actuator applies at ``s = 0``,
+``u = -n(0, t)``, as an arrow.  Play, pause and a time scrubber come from
+meshcat's animation controls.
+
+The page is built in-process: the scene is described with meshcat's
+geometry, animation and command classes, each lowered command is packed
+with ``umsgpack`` and embedded as base64 next to the inlined viewer script
+``main.min.js``.  No meshcat server is started and the page loads nothing
+from the network, so the file can be archived with the results and opened
+offline.
+
+How the rope moves: meshcat animates properties of scene objects
+(transforms, visibility) but not the vertices of a geometry.  Every
+element of the rope is therefore a cylinder of unit height whose position
+(element midpoint), rotation (cylinder axis onto the element) and scale
+along its axis (element length) are animated.  The keyframe tracks are
+written as packed ``Float32Array`` s (times and values), which three.js
+reads directly; the default meshcat lowering (one small map per key) would
+make the file about three times larger.
+
+Coordinates: meshcat's up axis is z.  A planar plan (``d = 2``, gravity
+along -y) is embedded as ``(x, y) -> (x, 0, y)`` and a bar (``d = 1``) as
+``x -> (x, 0, 0)``; spatial plans (``d = 3``, gravity along -z) are drawn
+as they are.
+
+For automated checks the page records script errors (``window.onerror``,
+unhandled promise rejections and ``console.error``) as a JSON list in
+``document.body.dataset.errors``, sets ``document.body.dataset.ready`` to
+``"1"`` once the viewer exists and every command is handled, and counts
+animation frames in ``document.body.dataset.frames``.
+
+meshcat is imported inside the functions, so importing :mod:`ffcontrol`
+does not load it.
+"""
+
+from __future__ import annotations
+
+import base64
+import functools
+import html
+import json
+import math
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+__all__ = ["animation_html", "write_animation"]
+
+# Largest number of animation frames a page may hold; beyond it the file
+# grows past what a browser loads comfortably.
+MAX_FRAMES = 10_000
+
+# Sizes relative to the scene size S (diagonal of the box the motion spans).
+_ROPE_RADIUS = 0.006
+_MASS_RADIUS = 0.03
+_TARGET_RADIUS = 0.012
+_ARROW_LENGTH = 0.25        # longest arrow (largest |u|)
+_SHAFT_RADIUS = 0.006
+_HEAD_RADIUS = 0.016
+_HEAD_LENGTH = 0.05
+
+_ROPE_COLOR = 0xFF6A00      # orange: stands out on the blue backdrop
+_MASS_COLOR = 0xC8C8C8
+_PATH_COLOR = 0xFFFFFF
+_TARGET_COLOR = 0x33DD66
+_FORCE_COLOR = 0xE0201B
+
+# meshcat's default perspective camera (vertical field of view [deg]).
+_CAMERA_FOV = 75.0
+# Width/height the view is fitted for: below the usual landscape window,
+# because the opened control panel covers the right quarter of the page.
+_FIT_ASPECT = 1.0
+_FIT_MARGIN = 1.12
+
+# Scene-tree group holding everything drawn from the plan.
+_ROOT = "plan"
+
+
+# ---------------------------------------------------------------- inputs
+
+def _array(plan, name, ndim):
+    try:
+        value = getattr(plan, name)
+    except AttributeError:
+        raise ValueError(f"plan has no attribute {name!r}") from None
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"plan.{name} is not a numeric array: {exc}") from None
+    if a.ndim != ndim:
+        raise ValueError(f"plan.{name} must have {ndim} dimensions, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"plan.{name} contains non-finite values")
+    return a
+
+
+def _checked_plan(plan):
+    """Arrays of a plan after checking their shapes and values."""
+    t = _array(plan, "t", 1)
+    x = _array(plan, "x", 3)
+    u = _array(plan, "u", 2)
+    gamma = _array(plan, "gamma", 2)
+    if t.size < 2:
+        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("plan.t must be strictly increasing")
+    n_t1, n_s1, d = x.shape
+    if d not in (1, 2, 3):
+        raise ValueError(f"plan.x must have 1, 2 or 3 coordinates per node, got {d}")
+    if n_t1 != t.size:
+        raise ValueError(f"plan.x has {n_t1} time levels but plan.t has {t.size}")
+    if n_s1 < 2:
+        raise ValueError(f"plan.x needs at least two nodes along the rope, got {n_s1}")
+    for name, a in (("u", u), ("gamma", gamma)):
+        if a.shape != (t.size, d):
+            raise ValueError(f"plan.{name} must have shape {(t.size, d)}, got {a.shape}")
+    try:
+        end_mass = float(getattr(plan, "end_mass", 0.0))
+    except (TypeError, ValueError):
+        raise ValueError("plan.end_mass must be a number") from None
+    if not (math.isfinite(end_mass) and end_mass >= 0.0):
+        raise ValueError(f"plan.end_mass must be finite and >= 0, got {end_mass}")
+    return dict(t=t, x=x, u=u, gamma=gamma, end_mass=end_mass,
+                name=str(getattr(plan, "name", "rope")),
+                scene_name=str(getattr(plan, "scene_name", "")))
+
+
+def _frame_count(span, fps, duration):
+    if isinstance(fps, bool) or not isinstance(fps, (int, float, np.integer, np.floating)):
+        raise ValueError(f"fps must be a number, got {fps!r}")
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be finite and > 0, got {fps}")
+    if duration is None:
+        duration = span
+    elif isinstance(duration, bool) or not isinstance(
+            duration, (int, float, np.integer, np.floating)):
+        raise ValueError(f"duration must be a number or None, got {duration!r}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be finite and > 0, got {duration}")
+    frames = max(2, int(round(duration * fps)) + 1)
+    if frames > MAX_FRAMES:
+        raise ValueError(f"fps * duration gives {frames} frames, more than {MAX_FRAMES}; "
+                         "lower fps or duration")
+    return frames
+
+
+# ------------------------------------------------------------- geometry
+
+def _embed(a):
+    """Map d-dimensional points (last axis) to meshcat's z-up space."""
+    d = a.shape[-1]
+    out = np.zeros(a.shape[:-1] + (3,))
+    if d == 3:
+        out[...] = a
+    else:
+        # the last coordinate is the vertical one (gravity) for d = 2 and
+        # the bar's axis for d = 1; both go into the x-z plane seen head-on
+        out[..., 0] = a[..., 0]
+        if d == 2:
+            out[..., 2] = a[..., 1]
+    return out
+
+
+def _resample(t, values, times):
+    """Linear interpolation in time of an array whose first axis is time."""
+    i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
+    w = ((times - t[i]) / (t[i + 1] - t[i])).reshape((-1,) + (1,) * (values.ndim - 1))
+    return (1.0 - w) * values[i] + w * values[i + 1]
+
+
+def _unit_or_previous(vec, fallback):
+    """Unit vectors along the first axis; zero vectors keep the last direction.
+
+    The direction of a vanishing force or element is undefined; holding the
+    previous one avoids a spinning arrow when |u| passes through zero.
+    """
+    n = np.linalg.norm(vec, axis=-1, keepdims=True)
+    tiny = 1e-12 * max(float(n.max()), 1.0)
+    out = np.empty_like(vec)
+    last = np.broadcast_to(np.asarray(fallback, float), vec.shape[1:]).copy()
+    for k in range(vec.shape[0]):
+        ok = n[k, ..., 0] > tiny
+        last = np.where(ok[..., None], vec[k] / np.where(ok[..., None], n[k], 1.0), last)
+        out[k] = last
+    return out
+
+
+def _quaternion_y_to(direction):
+    """Quaternions (x, y, z, w) turning the +y axis onto unit ``direction``.
+
+    three.js cylinders stand along +y, so this is the rotation that lays a
+    cylinder onto an element or force.  The shortest arc is used; it is
+    undefined for the exactly opposite direction, where a half turn about x
+    is taken instead.
+    """
+    dx, dy, dz = direction[..., 0], direction[..., 1], direction[..., 2]
+    q = np.stack([dz, np.zeros_like(dy), -dx, 1.0 + dy], axis=-1)
+    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    flip = n[..., 0] < 1e-9
+    q = np.where(flip[..., None], np.array([1.0, 0.0, 0.0, 0.0]), q / np.where(flip, 1.0, n[..., 0])[..., None])
+    return q
+
+
+def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
+    """Distance from ``center`` along unit ``view`` that frames ``corners``."""
+    forward = -view
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    if np.linalg.norm(right) < 1e-9:
+        right = np.array([1.0, 0.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    tan_v = math.tan(math.radians(vfov_deg) / 2.0)
+    tan_h = aspect * tan_v
+    q = corners - center
+    lateral = np.maximum(np.abs(q @ right) / tan_h, np.abs(q @ up) / tan_v)
+    return float(np.max(q @ view + margin * lateral))
+
+
+# -------------------------------------------------------------- meshcat
+
+@functools.lru_cache(maxsize=None)
+def _array_track_class():
+    """A meshcat animation track lowered as packed Float32Arrays.
+
+    three.js accepts a keyframe track either as a list of ``{time, value}``
+    keys (meshcat's lowering) or as flat ``times`` and ``values`` arrays; the
+    viewer's msgpack decoder turns meshcat's Float32Array extension type into
+    a typed array, so the flat form costs four bytes per number.
+    """
+    import umsgpack
+    from meshcat.animation import AnimationTrack
+    from meshcat.geometry import threejs_type
+
+    _, float32_ext = threejs_type(np.dtype(np.float32))
+
+    class ArrayTrack(AnimationTrack):
+        __slots__ = ()
+
+        def lower(self):
+            return {
+                "name": "." + self.name,
+                "type": self.jstype,
+                "times": umsgpack.Ext(float32_ext, np.asarray(self.frames, np.float32).tobytes()),
+                "values": umsgpack.Ext(float32_ext, np.asarray(self.values, np.float32).tobytes()),
+            }
+
+    return ArrayTrack
+
+
+def _read_viewer_js():
+    import meshcat
+    root = pathlib.Path(meshcat.__file__).resolve().parent / "viewer" / "dist"
+    js = (root / "main.min.js").read_text(encoding="utf-8")
+    # a literal "</script" inside the inlined code would end the element
+    return js.replace("</script", "<\\/script").replace("</SCRIPT", "<\\/SCRIPT")
+
+
+def _scene(data, frames, fps):
+    """Lowered meshcat commands of the animated scene and facts for the page."""
+    import meshcat.geometry as g
+    from meshcat.animation import Animation, AnimationClip
+    from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
+    from meshcat.path import Path
+
+    track = _array_track_class()
+    t = data["t"]
+    times = np.linspace(t[0], t[-1], frames)
+    keys = np.arange(frames, dtype=float)          # clip time is key / fps
+    x = _embed(_resample(t, data["x"], times))      # (frames, n_s + 1, 3)
+    u = _embed(_resample(t, data["u"], times))      # (frames, 3)
+    gamma_nodes = _embed(data["gamma"])
+    gamma = _embed(_resample(t, data["gamma"], times))
+
+    pts = np.concatenate([x.reshape(-1, 3), gamma_nodes])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    size = float(np.linalg.norm(hi - lo))
+    if size <= 1e-9:
+        size = 1.0
+
+    commands = []
+    clips = {}
+
+    def add_clip(path, **tracks):
+        clip = AnimationClip(fps=fps)
+        for prop, (jstype, values) in tracks.items():
+            clip.tracks[prop] = track(prop, jstype, keys, np.asarray(values).reshape(-1))
+        clips[path] = clip
+
+    # rope: one unit cylinder per element, see the module docstring
+    r_rope = _ROPE_RADIUS * size
+    rope_material = g.MeshPhongMaterial(color=_ROPE_COLOR, emissive=0x3A1500, shininess=20)
+    a, b = x[:, :-1], x[:, 1:]
+    length = np.linalg.norm(b - a, axis=-1)
+    axis = _unit_or_previous(b - a, [0.0, 0.0, -1.0])
+    quat = _quaternion_y_to(axis)
+    mid = 0.5 * (a + b)
+    scale = np.ones_like(mid)
+    scale[..., 1] = np.maximum(length, 1e-9 * size)
+    for j in range(mid.shape[1]):
+        path = Path((_ROOT, "rope", f"e{j:03d}"))
+        commands.append(SetObject(g.Cylinder(1.0, r_rope), rope_material, path=path))
+        add_clip(path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]),
+                 scale=("vector3", scale[:, j]))
+
+    # prescribed path of s = L (static) and the point on it at time t
+    line = g.PointsGeometry(gamma_nodes.T.astype(np.float32))
+    commands.append(SetObject(g.Line(line, g.LineBasicMaterial(color=_PATH_COLOR)),
+                              path=Path((_ROOT, "gamma", "path"))))
+    commands.append(SetObject(g.Sphere(_TARGET_RADIUS * size),
+                              g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
+                              path=Path((_ROOT, "gamma", "target"))))
+    add_clip(Path((_ROOT, "gamma", "target")), position=("vector3", gamma))
+
+    extra = [hi, lo]
+    if data["end_mass"] > 0:
+        r_mass = _MASS_RADIUS * size
+        commands.append(SetObject(g.Sphere(r_mass),
+                                  g.MeshPhongMaterial(color=_MASS_COLOR, emissive=0x303030),
+                                  path=Path((_ROOT, "end_mass"))))
+        add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
+        extra += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
+
+    # applied force at s = 0: a group placed at x(0, t) and turned onto u,
+    # holding a shaft scaled along its axis and a head at the shaft's tip
+    u_abs = np.linalg.norm(u, axis=-1)
+    u_max = float(u_abs.max())
+    force_scale = _ARROW_LENGTH * size / u_max if u_max > 0 else 0.0
+    if u_max > 0:
+        arrow = force_scale * u_abs
+        head = np.minimum(_HEAD_LENGTH * size, 0.5 * arrow)
+        shaft = np.maximum(arrow - head, 1e-9 * size)
+        zeros = np.zeros(frames)
+        force_material = g.MeshPhongMaterial(color=_FORCE_COLOR, emissive=0x500000)
+        commands.append(SetObject(g.Cylinder(1.0, _SHAFT_RADIUS * size), force_material,
+                                  path=Path((_ROOT, "force", "shaft"))))
+        commands.append(SetObject(g.Cylinder(_HEAD_LENGTH * size, radiusTop=0.0,
+                                             radiusBottom=_HEAD_RADIUS * size),
+                                  force_material, path=Path((_ROOT, "force", "head"))))
+        add_clip(Path((_ROOT, "force")), position=("vector3", x[:, 0]),
+                 quaternion=("quaternion", _quaternion_y_to(_unit_or_previous(u, [0, 0, 1]))))
+        add_clip(Path((_ROOT, "force", "shaft")),
+                 position=("vector3", np.stack([zeros, 0.5 * shaft, zeros], axis=-1)),
+                 scale=("vector3", np.stack([np.ones(frames), shaft, np.ones(frames)], axis=-1)))
+        head_scale = np.maximum(head / (_HEAD_LENGTH * size), 1e-9)
+        add_clip(Path((_ROOT, "force", "head")),
+                 position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
+                 scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)))
+        tips = x[:, 0] + force_scale * u
+        extra += [tips.max(axis=0), tips.min(axis=0)]
+
+    # camera: meshcat 0.3.2's orbit controls always aim at the origin (a
+    # transform of /Cameras/default moves the camera but not its target), so
+    # the plan's root group is shifted to put the middle of the motion there.
+    # The view is from the front (a planar plan lies in the x-z plane) or
+    # oblique for a spatial one.
+    ext = np.array(extra)
+    lo3, hi3 = ext.min(axis=0), ext.max(axis=0)
+    center = 0.5 * (lo3 + hi3)
+    corners = np.array([[cx, cy, cz] for cx in (lo3[0], hi3[0])
+                        for cy in (lo3[1], hi3[1]) for cz in (lo3[2], hi3[2])])
+    d = data["x"].shape[-1]
+    view = np.array([0.0, -1.0, 0.18]) if d < 3 else np.array([0.9, -1.5, 0.55])
+    view /= np.linalg.norm(view)
+    dist = max(_camera_distance(corners, center, view, _CAMERA_FOV, _FIT_ASPECT, _FIT_MARGIN),
+               0.05 * size)
+    offset = dist * view
+    camera = Path(("Cameras", "default", "rotated", "<object>"))
+    # the camera's frame is meshcat's turned back to three.js's y-up
+    # convention, so a world offset (ox, oy, oz) reads (ox, oz, -oy) there
+    commands += [
+        SetTransform(_translation(-center), Path((_ROOT,))),
+        SetProperty("position", [float(offset[0]), float(offset[2]), float(-offset[1])], camera),
+        SetProperty("near", 1e-3 * dist, camera),
+        SetProperty("far", 100.0 * (dist + size), camera),
+    ]
+
+    # the floor grid (0.5 m cells, 20 m wide) goes just below the motion,
+    # shifted like the plan so its lines stay at round coordinates, and is
+    # rescaled by powers of ten for scenes much larger or smaller than it
+    grid_scale = 10.0 ** math.floor(math.log10(size / 2.0))
+    grid = _translation([-center[0], -center[1], lo3[2] - 0.03 * size - center[2]])
+    grid[:3, :3] *= grid_scale
+    commands += [SetTransform(grid, Path(("Grid",))),
+                 SetProperty("visible", False, Path(("Axes",)))]
+
+    # loop forever: a one-shot clip would stop and jump back to t = 0
+    commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
+
+    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
+                 u_max=u_max, force_scale=force_scale, frames=frames, size=size)
+    return [c.lower() for c in commands], facts
+
+
+def _translation(p):
+    m = np.eye(4)
+    m[:3, 3] = p
+    return m
+
+
+# ----------------------------------------------------------------- page
+
+_PAGE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+html, body {{ margin: 0; height: 100%; overflow: hidden; background: #191970; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#ffc-title {{ position: absolute; left: 0; bottom: 0; padding: 8px 12px; color: #fff;
+  background: rgba(0, 0, 0, 0.5); font: 14px/1.45 sans-serif; pointer-events: none; }}
+#ffc-title h1 {{ font-size: 17px; margin: 0 0 2px 0; }}
+#ffc-title .key {{ display: inline-block; width: 18px; height: 4px; margin: 0 5px 3px 0;
+  vertical-align: middle; }}
+</style>
+</head>
+<body>
+<script>
+(function () {{
+  // errors land in the DOM so a headless browser run can check the page
+  var errors = [];
+  function record(message) {{
+    errors.push(String(message));
+    document.body.dataset.errors = JSON.stringify(errors);
+  }}
+  window.onerror = function (message, source, line, column) {{
+    record(message + " (line " + line + ":" + column + ")");
+  }};
+  window.addEventListener("unhandledrejection", function (event) {{
+    var r = event.reason;
+    record("unhandled rejection: " + (r && r.message ? r.message : r));
+  }});
+  var consoleError = console.error;
+  console.error = function () {{
+    record("console.error: " + Array.prototype.join.call(arguments, " "));
+    return consoleError.apply(console, arguments);
+  }};
+}})();
+</script>
+<div id="meshcat-pane"></div>
+<div id="ffc-title">
+<h1>{heading}</h1>
+<div>{subtitle}</div>
+<div><span class="key" style="background:#{rope_color:06x}"></span>rope
+&nbsp; <span class="key" style="background:#{path_color:06x}"></span>prescribed path &gamma; of s = L
+&nbsp; <span class="key" style="background:#{force_color:06x}"></span>applied force u = &minus;n(0,t){force_note}</div>
+<div id="ffc-time">t = {t0:.3f} s</div>
+</div>
+<script>
+{viewer_js}
+</script>
+<script>
+(function () {{
+  var commands = {commands};
+  var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  window.viewer = viewer;
+  commands.forEach(function (b64) {{
+    var text = atob(b64);
+    var bytes = new Uint8Array(text.length);
+    for (var i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+    viewer.handle_command_bytearray(bytes);
+  }});
+  // show the animation controls (play, pause, time scrubber) at once; the
+  // long scene tree stays folded.  Cosmetic only, so a change of dat.gui's
+  // internals must not break the page.
+  try {{
+    viewer.gui.open();
+    viewer.gui.__folders["Scene"].close();
+  }} catch (e) {{}}
+  document.body.dataset.ready = "1";
+  var frames = 0, clock = document.getElementById("ffc-time");
+  function tick() {{
+    frames += 1;
+    document.body.dataset.frames = String(frames);
+    var t = {t0!r} + {rate!r} * viewer.animator.time;
+    clock.textContent = "t = " + t.toFixed(3) + " s";
+    requestAnimationFrame(tick);
+  }}
+  requestAnimationFrame(tick);
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def animation_html(plan, fps=30, duration=None, title=None):
+    """Build a self-contained HTML page animating a plan in meshcat's viewer.
+
+    Parameters
+    ----------
+    plan : object
+        A rope plan (e.g. :class:`ffcontrol.planner.RopePlan`) with the
+        attributes ``t`` (n_t + 1,), ``x`` (n_t + 1, n_s + 1, d), ``u`` and
+        ``gamma`` (n_t + 1, d), and optionally ``name``, ``scene_name`` and
+        ``end_mass`` (a sphere is drawn at ``s = L`` if it is positive).
+    fps : float, optional
+        Frames per second of the animation; the plan is resampled (linear
+        interpolation in time) to this rate.
+    duration : float, optional
+        Playback length of the whole plan [s].  ``None`` plays it in real
+        time, i.e. in ``t[-1] - t[0]`` seconds.
+    title : str, optional
+        Heading of the page; the scene name by default.
+
+    Returns
+    -------
+    str
+        The HTML page (about 1 MB, most of it the inlined viewer script).
+
+    Raises
+    ------
+    ValueError
+        If an array of the plan is missing, has the wrong shape or holds
+        non-finite values, or if ``fps`` or ``duration`` are not positive
+        numbers or ask for more than :data:`MAX_FRAMES` frames.
+    """
+    import umsgpack
+
+    data = _checked_plan(plan)
+    frames = _frame_count(float(data["t"][-1] - data["t"][0]), fps, duration)
+    fps = float(fps)
+    lowered, facts = _scene(data, frames, fps)
+    packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in lowered]
+
+    heading = title if title is not None else (data["scene_name"] or data["name"])
+    d = data["x"].shape[-1]
+    subtitle = (f"rope &lsquo;{html.escape(data['name'])}&rsquo;, d = {d}, "
+                f"{data['x'].shape[1] - 1} elements; end mass "
+                + (f"{data['end_mass']:g} kg" if data["end_mass"] > 0 else "none (free end)"))
+    force_note = (f" (arrow {facts['force_scale']:.3g} m/N, |u| &le; {facts['u_max']:.3g} N)"
+                  if facts["u_max"] > 0 else " (zero)")
+    return _PAGE.format(
+        title=html.escape(f"{heading} - animation"),
+        heading=html.escape(heading),
+        subtitle=subtitle,
+        rope_color=_ROPE_COLOR, path_color=_PATH_COLOR, force_color=_FORCE_COLOR,
+        force_note=force_note,
+        t0=facts["t0"], rate=facts["rate"],
+        viewer_js=_read_viewer_js(),
+        commands=json.dumps(packed),
+    )
+
+
+def write_animation(plan, path, **kw):
+    """Write the animation page of a plan to one HTML file.
+
+    The page goes into a temporary file next to ``path`` that then replaces
+    ``path`` in one step, so readers never see a half-written file.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as for :func:`animation_html`.
+    path : str or os.PathLike
+        File to write; its directory must exist.
+    **kw
+        ``fps``, ``duration`` and ``title`` of :func:`animation_html`.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`animation_html`.
+    """
+    path = pathlib.Path(path)
+    page = animation_html(plan, **kw)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(page)
+        # mkstemp makes the file private; the page is a result meant to be shared
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
