@@ -31,11 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-# case -> (example stem, overrides, target wall time [s])
+# case -> (example stem, overrides, target wall time [s], what is timed)
 CASES = {
-    "ex4_24_50x150": ("ex4_24_string_line", [], 1.0),
-    "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0),
-    "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 2.0),
+    "ex4_24_50x150": ("ex4_24_string_line", [], 1.0, "plan"),
+    "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0, "plan"),
+    "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 2.0, "plan"),
+    "ex4_24_verify": ("ex4_24_string_line", [], 2.0, "verify"),
 }
 MEMORY_TARGET_MB = 1024
 
@@ -81,6 +82,11 @@ def _worker(spec):
     t0 = time.perf_counter()
     result = plan(scene, linear_solver=spec.get("method"))
     wall = time.perf_counter() - t0
+    if spec.get("timed") == "verify":   # the forward verification at the scene's default settings
+        from ffcontrol.verify import verify
+        t0 = time.perf_counter()
+        v = verify(result, scene)
+        wall = time.perf_counter() - t0
     st = result.stats
     out = {"wall_s": wall, "solve_s": st["solve_s"], "unknowns": st["unknowns"],
            "iterations": st["newton"]["iterations"], "mesh": f"{st['mesh']['n_s']}x{st['mesh']['n_t']}",
@@ -106,8 +112,10 @@ def _run_worker(spec, repeat):
 
 def run_targets(repeat):
     rows = []
-    for case, (stem, overrides, target) in CASES.items():
-        r = _run_worker({"stem": stem, "overrides": overrides}, repeat)
+    for case, (stem, overrides, target, timed) in CASES.items():
+        r = _run_worker({"stem": stem, "overrides": overrides, "timed": timed}, repeat)
+        if timed == "verify":
+            r["solve_s"] = float("nan")
         r.update(case=case, target_s=target,
                  met=bool(r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGET_MB))
         rows.append(r)
@@ -162,22 +170,33 @@ def run_study(repeat, workdir, log=print):
                     nf, sf = 8 * ns, 16 * nt
                     _, v_ref = _forward(scene, result, nf, sf)
                     row["tracking_error_m"] = v_ref.max_error
+                    trials = []
                     for m in FORWARD_FACTORS:
                         walls = []
                         for _ in range(repeat):
                             w, v = _forward(scene, result, m * ns, m * nt)
                             walls.append(w)
-                        own = float(np.max(np.linalg.norm(
-                            v.simulated - np.stack([np.interp(v.t, v_ref.t, v_ref.simulated[:, c])
-                                                    for c in range(v.simulated.shape[1])], axis=1), axis=1)))
-                        if own <= v_ref.max_error or m == FORWARD_FACTORS[-1]:
-                            forward_rows.append({"case": case, "plan_mesh": r["mesh"], "plan_wall_s": r["wall_s"],
-                                                 "tracking_error_m": v_ref.max_error,
-                                                 "forward_elements": m * ns, "forward_steps": m * nt,
-                                                 "forward_error_m": own, "forward_wall_s": statistics.median(walls),
-                                                 "ratio": r["wall_s"] / statistics.median(walls),
-                                                 "matched": own <= v_ref.max_error})
+                        ref_pos = np.stack([np.interp(v.t, v_ref.t, v_ref.simulated[:, c])
+                                            for c in range(v.simulated.shape[1])], axis=1)
+                        own = float(np.max(np.linalg.norm(v.simulated - ref_pos, axis=1)))
+                        trials.append((m, statistics.median(walls), own))
+                        if own <= v_ref.max_error:
                             break
+                    m, wall_f, own = trials[-1]
+                    matched = own <= v_ref.max_error
+                    # forward time at exactly the plan's error, interpolated log-log between the
+                    # last trial above and the first below it
+                    wall_i = wall_f
+                    if matched and len(trials) > 1:
+                        (_, w0, e0), (_, w1, e1) = trials[-2], trials[-1]
+                        a = np.log(v_ref.max_error / e0) / np.log(e1 / e0)
+                        wall_i = float(np.exp(np.log(w0) + a * (np.log(w1) - np.log(w0))))
+                    forward_rows.append({"case": case, "plan_mesh": r["mesh"], "plan_wall_s": r["wall_s"],
+                                         "tracking_error_m": v_ref.max_error, "forward_elements": m * ns,
+                                         "forward_steps": m * nt, "forward_error_m": own,
+                                         "forward_wall_s": wall_f, "ratio": r["wall_s"] / wall_f,
+                                         "forward_wall_interpolated_s": wall_i,
+                                         "ratio_interpolated": r["wall_s"] / wall_i, "matched": matched})
                 rows.append(row)
                 log(f"  {case} {row['method']} {row['mesh']}: {row['wall_s']:.3f} s, error {row['error']:.3e}")
     return rows, forward_rows
@@ -212,12 +231,13 @@ def _fmt(v, spec):
 
 
 def markdown(targets, rows, forward_rows, repeat):
-    out = [f"Targets (median of {repeat} runs, each a fresh process):", "",
+    out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), or verify() for the "
+           "verification case):", "",
            "| case | mesh | unknowns | Newton its | wall [s] | Newton [s] | peak RSS [MB] | RSS after imports [MB] "
            "| target [s] | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in targets:
         out.append(f"| {r['case']} | {r['mesh']} | {r['unknowns']} | {r['iterations']} | {r['wall_s']:.3f} | "
-                   f"{r['solve_s']:.3f} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} | < {r['target_s']:g} | "
+                   f"{_fmt(None if r['solve_s'] != r['solve_s'] else r['solve_s'], '.3f')} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} | < {r['target_s']:g} | "
                    f"{'yes' if r['met'] else 'NO'} |")
     if rows:
         out += ["", "Work-precision (error: relative max error of the applied actuation; tracking error: max "
@@ -232,11 +252,13 @@ def markdown(targets, rows, forward_rows, repeat):
         out += ["", "Inverse plan against forward simulation at matching accuracy (cheapest Exudyn chain with "
                 "k x the plan's elements and steps whose own error is at most the plan's tracking error):", "",
                 "| case | plan mesh | plan wall [s] | plan tracking error [m] | forward elements x steps | "
-                "forward error [m] | forward wall [s] | ratio plan / forward |", "|---|---|---|---|---|---|---|---|"]
+                "forward error [m] | forward wall [s] | ratio plan / forward | forward wall at the plan's error, "
+                "interpolated [s] | ratio, interpolated |", "|---|---|---|---|---|---|---|---|---|---|"]
         for r in forward_rows:
             out.append(f"| {r['case']} | {r['plan_mesh']} | {r['plan_wall_s']:.3f} | {r['tracking_error_m']:.2e} | "
                        f"{r['forward_elements']} x {r['forward_steps']} | {r['forward_error_m']:.2e}"
-                       f"{'' if r['matched'] else ' (not matched)'} | {r['forward_wall_s']:.3f} | {r['ratio']:.2f} |")
+                       f"{'' if r['matched'] else ' (not matched)'} | {r['forward_wall_s']:.3f} | {r['ratio']:.2f} | "
+                       f"{r['forward_wall_interpolated_s']:.3f} | {r['ratio_interpolated']:.2f} |")
     return "\n".join(out)
 
 

@@ -47,6 +47,7 @@ import math
 import os
 import pathlib
 import tempfile
+import warnings
 
 import numpy as np
 
@@ -76,7 +77,10 @@ _CAMERA_FOV = 75.0
 # Width/height the view is fitted for: below the usual landscape window,
 # because the opened control panel covers the right quarter of the page.
 _FIT_ASPECT = 1.0
-_FIT_MARGIN = 1.12
+_FIT_MARGIN = 1.2
+# Upward shift of the motion in the view (fraction of the view's height),
+# clearing the caption at the bottom of the page.
+_FIT_LIFT = 0.06
 
 # Scene-tree group holding everything drawn from the plan.
 _ROOT = "plan"
@@ -224,6 +228,15 @@ def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
 
 # -------------------------------------------------------------- meshcat
 
+def _import_meshcat():
+    with warnings.catch_warnings():
+        # the package imports meshcat's zmq server module, which warns about
+        # a deprecated pyzmq event loop; the page never uses that server
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+    return meshcat
+
+
 @functools.lru_cache(maxsize=None)
 def _array_track_class():
     """A meshcat animation track lowered as packed Float32Arrays.
@@ -254,7 +267,7 @@ def _array_track_class():
 
 
 def _read_viewer_js():
-    import meshcat
+    meshcat = _import_meshcat()
     root = pathlib.Path(meshcat.__file__).resolve().parent / "viewer" / "dist"
     js = (root / "main.min.js").read_text(encoding="utf-8")
     # a literal "</script" inside the inlined code would end the element
@@ -370,6 +383,7 @@ def _scene(data, frames, fps):
     dist = max(_camera_distance(corners, center, view, _CAMERA_FOV, _FIT_ASPECT, _FIT_MARGIN),
                0.05 * size)
     offset = dist * view
+    center = center - [0.0, 0.0, _FIT_LIFT * 2.0 * dist * math.tan(math.radians(_CAMERA_FOV) / 2)]
     camera = Path(("Cameras", "default", "rotated", "<object>"))
     # the camera's frame is meshcat's turned back to three.js's y-up
     # convention, so a world offset (ox, oy, oz) reads (ox, oz, -oy) there
@@ -388,6 +402,9 @@ def _scene(data, frames, fps):
     grid[:3, :3] *= grid_scale
     commands += [SetTransform(grid, Path(("Grid",))),
                  SetProperty("visible", False, Path(("Axes",)))]
+    if d == 1:
+        # a bar has no gravity and no floor; seen edge-on the grid is clutter
+        commands.append(SetProperty("visible", False, Path(("Grid",))))
 
     # loop forever: a one-shot clip would stop and jump back to t = 0
     commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
@@ -413,9 +430,9 @@ _PAGE = """<!DOCTYPE html>
 <style>
 html, body {{ margin: 0; height: 100%; overflow: hidden; background: #191970; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#ffc-title {{ position: absolute; left: 0; bottom: 0; padding: 8px 12px; color: #fff;
-  background: rgba(0, 0, 0, 0.5); font: 14px/1.45 sans-serif; pointer-events: none; }}
-#ffc-title h1 {{ font-size: 17px; margin: 0 0 2px 0; }}
+#ffc-title {{ position: absolute; left: 0; bottom: 0; padding: 5px 10px; color: #fff;
+  background: rgba(0, 0, 0, 0.45); font: 13px/1.4 sans-serif; pointer-events: none; }}
+#ffc-title h1 {{ font-size: 15px; margin: 0; }}
 #ffc-title .key {{ display: inline-block; width: 18px; height: 4px; margin: 0 5px 3px 0;
   vertical-align: middle; }}
 </style>
@@ -446,11 +463,10 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; background: #191970; }}
 <div id="meshcat-pane"></div>
 <div id="ffc-title">
 <h1>{heading}</h1>
-<div>{subtitle}</div>
+<div>{subtitle} &nbsp; <span id="ffc-time">t = {t0:.3f} s</span></div>
 <div><span class="key" style="background:#{rope_color:06x}"></span>rope
 &nbsp; <span class="key" style="background:#{path_color:06x}"></span>prescribed path &gamma; of s = L
 &nbsp; <span class="key" style="background:#{force_color:06x}"></span>applied force u = &minus;n(0,t){force_note}</div>
-<div id="ffc-time">t = {t0:.3f} s</div>
 </div>
 <script>
 {viewer_js}
@@ -521,9 +537,10 @@ def animation_html(plan, fps=30, duration=None, title=None):
         non-finite values, or if ``fps`` or ``duration`` are not positive
         numbers or ask for more than :data:`MAX_FRAMES` frames.
     """
+    data = _checked_plan(plan)
+    _import_meshcat()
     import umsgpack
 
-    data = _checked_plan(plan)
     frames = _frame_count(float(data["t"][-1] - data["t"][0]), fps, duration)
     fps = float(fps)
     lowered, facts = _scene(data, frames, fps)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.linalg import solve_banded
+from scipy.linalg.lapack import dgbsv
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
@@ -91,13 +91,13 @@ class BlockMarch:
                 # coupling to the lines already solved
                 b -= np.bincount(blk["off_rows"], data[blk["off_pos"]] * x[blk["off_cols"]], minlength=n)
             kl, ku = blk["kl"], blk["ku"]
-            ab = np.zeros((kl + ku + 1) * n)
-            ab[blk["band_index"]] = data[blk["diag_pos"]]
-            try:
-                y = solve_banded((kl, ku), ab.reshape(kl + ku + 1, n), b[blk["perm"]],
-                                 overwrite_ab=True, overwrite_b=True, check_finite=False)
-            except np.linalg.LinAlgError as exc:
-                raise SingularBlockError(f"block {k} of the space march is singular: {exc}") from None
+            # LAPACK gbsv storage: kl extra rows on top receive the fill of partial pivoting
+            ab = np.zeros((2 * kl + ku + 1) * n)
+            ab[blk["band_index"] + kl * n] = data[blk["diag_pos"]]
+            _, _, y, info = dgbsv(kl, ku, ab.reshape(2 * kl + ku + 1, n), b[blk["perm"]],
+                                  overwrite_ab=1, overwrite_b=1)
+            if info != 0:
+                raise SingularBlockError(f"block {k} of the space march is singular (LAPACK gbsv info {info})")
             x[r0 + blk["perm"]] = y
         return x
 

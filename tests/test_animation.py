@@ -1,0 +1,247 @@
+"""Tests of the self-contained meshcat animation page (ffcontrol.viz.animation).
+
+The page is rendered in headless Chromium (SwiftShader WebGL).  Chromium is a
+test dependency: without it the browser tests fail rather than skip, since a
+skipped test would hide that the page was never rendered.
+"""
+
+import json
+import re
+import shutil
+import stat
+import subprocess
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from ffcontrol import load_scene, plan
+from ffcontrol.viz.animation import animation_html, write_animation
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+BROWSER_TIMEOUT = 60
+MAX_BYTES = 5 * 1024 * 1024
+
+# (example, overrides): a planar string with end mass and a spatial helix
+CASES = {
+    "ex4_25": ("ex4_25_string_mass", ["rope.elements=10", "time.elements=60"]),
+    "ex4_26": ("ex4_26_string_helix", ["rope.elements=8", "time.elements=60"]),
+}
+
+
+@pytest.fixture(scope="module")
+def plans():
+    return {key: plan(load_scene(EXAMPLES / f"{stem}.toml", overrides))
+            for key, (stem, overrides) in CASES.items()}
+
+
+@pytest.fixture(scope="module")
+def pages(plans, tmp_path_factory):
+    out = tmp_path_factory.mktemp("animation")
+    return {key: write_animation(p, out / f"{key}.html") for key, p in plans.items()}
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    exe = shutil.which("chromium")
+    if exe is None:
+        pytest.fail("chromium is not on PATH; the animation tests need it to render the "
+                    "page (Debian: apt-get install chromium)")
+    return exe
+
+
+def run_chromium(exe, tmp_path, page, *mode):
+    profile = tmp_path / f"profile-{len(list(tmp_path.iterdir()))}"
+    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu",
+           "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", "--no-first-run", "--disable-quic",
+           f"--user-data-dir={profile}", "--window-size=1024,768",
+           "--virtual-time-budget=3000", *mode, page.resolve().as_uri()]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"chromium did not finish within {BROWSER_TIMEOUT} s: {' '.join(cmd)}")
+    assert proc.returncode == 0, f"chromium failed ({proc.returncode}):\n{proc.stderr[-3000:]}"
+    return proc.stdout
+
+
+def body_data(dom):
+    """The data-* attributes of <body> in a dumped DOM."""
+    m = re.search(r"<body([^>]*)>", dom)
+    assert m, "no <body> in the dumped DOM"
+    attrs = dict(re.findall(r'data-([\w-]+)="([^"]*)"', m.group(1)))
+    return {k: v.replace("&quot;", '"').replace("&amp;", "&") for k, v in attrs.items()}
+
+
+def embedded(a):
+    """The page's z-up embedding of d-dimensional points."""
+    d = a.shape[-1]
+    if d == 3:
+        return a
+    out = np.zeros(a.shape[:-1] + (3,))
+    out[..., 0] = a[..., 0]
+    if d == 2:
+        out[..., 2] = a[..., 1]
+    return out
+
+
+def at_time(p, t, values):
+    i = min(max(np.searchsorted(p.t, t, side="right") - 1, 0), p.t.size - 2)
+    w = (t - p.t[i]) / (p.t[i + 1] - p.t[i])
+    return (1 - w) * values[i] + w * values[i + 1]
+
+
+# ------------------------------------------------------------ the file
+
+@pytest.mark.parametrize("key", CASES)
+def test_page_is_self_contained(pages, key):
+    page = pages[key]
+    text = page.read_text(encoding="utf-8")
+    assert page.stat().st_size < MAX_BYTES
+    # nothing is loaded from elsewhere: no external scripts, styles or frames
+    assert not re.search(r"<(script|link|img|iframe)\b[^>]*\b(src|href)\s*=", text, re.I)
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", text, re.I)
+    assert "new MeshCat.Viewer(" in text
+    assert text.count("<script") == text.count("</script>") == 3
+    # written atomically with ordinary permissions, no temporary file left over
+    assert [f.name for f in page.parent.iterdir() if f.name.startswith(".")] == []
+    assert stat.S_IMODE(page.stat().st_mode) == 0o644
+
+
+def test_title_and_options(plans):
+    p = plans["ex4_25"]
+    text = animation_html(p, fps=10, duration=2.0, title="My <rope>")
+    assert "My &lt;rope&gt;" in text and "<rope>" not in text
+    assert "applied force u = &minus;n(0,t)" in text
+    assert "end mass 1 kg" in text
+    # 2 s at 10 fps: 21 frames, each showing 4 s / 2 s of plan time per second
+    assert "0.0 + 2.0 * viewer.animator.time" in text
+
+
+def test_write_replaces_existing_file(plans, tmp_path):
+    target = tmp_path / "anim.html"
+    target.write_text("old")
+    assert write_animation(plans["ex4_25"], target, fps=5) == target
+    assert target.read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["anim.html"]
+
+
+def test_invalid_plans_are_refused(plans):
+    p = plans["ex4_25"]
+    good = {k: getattr(p, k) for k in ("name", "scene_name", "t", "x", "u", "gamma", "end_mass")}
+
+    def bad(**changes):
+        return types.SimpleNamespace(**{**good, **changes})
+
+    x_nan = p.x.copy()
+    x_nan[3, 2, 0] = np.nan
+    t_back = p.t.copy()
+    t_back[5] = t_back[4]
+    cases = [
+        (bad(x=p.x[:, :, :1].repeat(4, axis=2)), r"plan\.x .*1, 2 or 3"),
+        (bad(x=x_nan), r"plan\.x contains non-finite"),
+        (bad(u=p.u[:-1]), r"plan\.u must have shape"),
+        (bad(gamma=p.gamma[:, :1]), r"plan\.gamma must have shape"),
+        (bad(x=p.x[:-1]), r"plan\.x has \d+ time levels"),
+        (bad(t=t_back), r"plan\.t must be strictly increasing"),
+        (bad(t=p.t[:, None]), r"plan\.t must have 1 dimensions"),
+        (bad(end_mass=-1.0), r"plan\.end_mass"),
+        (types.SimpleNamespace(**{k: v for k, v in good.items() if k != "u"}), r"attribute 'u'"),
+    ]
+    for obj, message in cases:
+        with pytest.raises(ValueError, match=message):
+            animation_html(obj)
+    for kw, message in [({"fps": 0}, "fps"), ({"fps": float("nan")}, "fps"),
+                        ({"duration": -1.0}, "duration"), ({"fps": 1e4, "duration": 10.0}, "frames")]:
+        with pytest.raises(ValueError, match=message):
+            animation_html(p, **kw)
+
+
+def test_import_does_not_load_meshcat():
+    code = ("import sys, ffcontrol, ffcontrol.viz.animation; "
+            "sys.exit('meshcat' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code], cwd=EXAMPLES.parent,
+                          timeout=60).returncode == 0
+
+
+# --------------------------------------------------------- the browser
+
+@pytest.mark.parametrize("key", CASES)
+def test_page_renders_in_chromium(pages, chromium, tmp_path, key):
+    page = pages[key]
+    data = body_data(run_chromium(chromium, tmp_path, page, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    assert data.get("ready") == "1", f"viewer did not get ready: {data}"
+    assert int(data.get("frames", "0")) > 0, "no animation frame was rendered"
+
+    png = tmp_path / "shot.png"
+    run_chromium(chromium, tmp_path, page, f"--screenshot={png}")
+    image = imread(png)[..., :3]
+    colours = np.unique((image * 255).round().astype(np.int64).reshape(-1, 3) @ [65536, 256, 1])
+    assert image.std() > 0.05 and colours.size > 500, "the screenshot looks blank"
+    # the orange rope and the red force arrow are in the view (the caption at
+    # the bottom, with the legend in the same colours, is left out)
+    r, g, b = (image[:-100, :, k] for k in range(3))
+    rope = (r > 0.7) & (g > 0.2) & (g < 0.75) & (b < 0.35)
+    arrow = (r > 0.6) & (g < 0.2) & (b < 0.2)
+    assert rope.sum() > 200, f"rope hardly visible ({rope.sum()} orange pixels)"
+    assert arrow.sum() > 50, f"force arrow hardly visible ({arrow.sum()} red pixels)"
+
+
+_PROBE = """<script>
+window.addEventListener("load", function () {
+  setTimeout(function () {
+    var THREE = MeshCat.THREE, a = viewer.animator;
+    a.pause();
+    a.seek(%(tau)r);
+    function node(path) { return viewer.scene_tree.find(path).object; }
+    function axis(o) { return new THREE.Vector3(0, 1, 0).applyQuaternion(o.quaternion); }
+    var rope = viewer.scene_tree.find(["plan", "rope"]), ends = [];
+    Object.keys(rope.children).sort().forEach(function (k) {
+      var o = rope.children[k].object, h = axis(o).multiplyScalar(0.5 * o.scale.y);
+      ends.push([o.position.clone().sub(h).toArray(), o.position.clone().add(h).toArray()]);
+    });
+    var force = node(["plan", "force"]), shaft = node(["plan", "force", "shaft"]);
+    document.body.dataset.probe = JSON.stringify({
+      time: a.time, ends: ends,
+      mass: node(["plan", "end_mass"]).position.toArray(),
+      force_at: force.position.toArray(), force_dir: axis(force).toArray(),
+      shaft: shaft.scale.y});
+  }, 100);
+});
+</script>
+</body>"""
+
+
+@pytest.mark.parametrize("key", CASES)
+def test_scrubbed_frame_matches_plan(plans, pages, chromium, tmp_path, key):
+    """Seek the animation in the browser and compare the drawn rope with the plan."""
+    p, page = plans[key], pages[key]
+    fps = 30.0
+    span = p.t[-1] - p.t[0]
+    frames = int(round(span * fps)) + 1
+    k = (2 * frames) // 3                 # mid-motion, on a key frame
+    tau = k / fps
+    probe = tmp_path / "probe.html"
+    probe.write_text(page.read_text(encoding="utf-8").replace("</body>", _PROBE % {"tau": tau}),
+                     encoding="utf-8")
+    data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    got = json.loads(data["probe"])
+
+    t = p.t[0] + span * k / (frames - 1)
+    x = embedded(at_time(p, t, p.x))
+    size = np.linalg.norm(np.ptp(embedded(p.x).reshape(-1, 3), axis=0))
+    ends = np.array(got["ends"])
+    assert ends.shape == (x.shape[0] - 1, 2, 3)
+    tol = 1e-4 * size
+    np.testing.assert_allclose(ends[:, 0], x[:-1], atol=tol)
+    np.testing.assert_allclose(ends[:, 1], x[1:], atol=tol)
+    np.testing.assert_allclose(got["mass"], x[-1], atol=tol)
+    u = embedded(at_time(p, t, p.u))
+    np.testing.assert_allclose(got["force_at"], x[0], atol=tol)
+    np.testing.assert_allclose(got["force_dir"], u / np.linalg.norm(u), atol=1e-4)
+    assert got["shaft"] > 0
