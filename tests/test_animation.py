@@ -155,7 +155,8 @@ def test_invalid_plans_are_refused(plans):
         with pytest.raises(ValueError, match=message):
             animation_html(obj)
     for kw, message in [({"fps": 0}, "fps"), ({"fps": float("nan")}, "fps"),
-                        ({"duration": -1.0}, "duration"), ({"fps": 1e4, "duration": 10.0}, "frames")]:
+                        ({"duration": -1.0}, "duration"),
+                        ({"fps": 1e4, "duration": 10.0}, "frames")]:
         with pytest.raises(ValueError, match=message):
             animation_html(p, **kw)
 

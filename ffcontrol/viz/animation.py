@@ -89,6 +89,7 @@ _ROOT = "plan"
 # ---------------------------------------------------------------- inputs
 
 def _array(plan, name, ndim):
+    """Attribute ``name`` of the plan as a finite float array of ``ndim`` dimensions."""
     try:
         value = getattr(plan, name)
     except AttributeError:
@@ -136,6 +137,7 @@ def _checked_plan(plan):
 
 
 def _frame_count(span, fps, duration):
+    """Number of animation frames for a plan of ``span`` seconds, checking the options."""
     if isinstance(fps, bool) or not isinstance(fps, (int, float, np.integer, np.floating)):
         raise ValueError(f"fps must be a number, got {fps!r}")
     if not (math.isfinite(fps) and fps > 0):
@@ -163,8 +165,8 @@ def _embed(a):
     if d == 3:
         out[...] = a
     else:
-        # the last coordinate is the vertical one (gravity) for d = 2 and
-        # the bar's axis for d = 1; both go into the x-z plane seen head-on
+        # planar: y (gravity along -y) becomes meshcat's up axis z; a bar
+        # keeps its axis x.  Both lie in the x-z plane the camera faces.
         out[..., 0] = a[..., 0]
         if d == 2:
             out[..., 2] = a[..., 1]
@@ -206,9 +208,8 @@ def _quaternion_y_to(direction):
     dx, dy, dz = direction[..., 0], direction[..., 1], direction[..., 2]
     q = np.stack([dz, np.zeros_like(dy), -dx, 1.0 + dy], axis=-1)
     n = np.linalg.norm(q, axis=-1, keepdims=True)
-    flip = n[..., 0] < 1e-9
-    q = np.where(flip[..., None], np.array([1.0, 0.0, 0.0, 0.0]), q / np.where(flip, 1.0, n[..., 0])[..., None])
-    return q
+    flip = n < 1e-9
+    return np.where(flip, [1.0, 0.0, 0.0, 0.0], q / np.where(flip, 1.0, n))
 
 
 def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
@@ -229,6 +230,7 @@ def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
 # -------------------------------------------------------------- meshcat
 
 def _import_meshcat():
+    """The meshcat package, imported without its server's deprecation warning."""
     with warnings.catch_warnings():
         # the package imports meshcat's zmq server module, which warns about
         # a deprecated pyzmq event loop; the page never uses that server
@@ -267,6 +269,7 @@ def _array_track_class():
 
 
 def _read_viewer_js():
+    """meshcat's bundled viewer script, safe to inline in a ``<script>`` element."""
     meshcat = _import_meshcat()
     root = pathlib.Path(meshcat.__file__).resolve().parent / "viewer" / "dist"
     js = (root / "main.min.js").read_text(encoding="utf-8")
@@ -278,7 +281,7 @@ def _scene(data, frames, fps):
     """Lowered meshcat commands of the animated scene and facts for the page."""
     import meshcat.geometry as g
     from meshcat.animation import Animation, AnimationClip
-    from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
+    from meshcat.commands import SetAnimation, SetObject
     from meshcat.path import Path
 
     track = _array_track_class()
@@ -330,14 +333,14 @@ def _scene(data, frames, fps):
                               path=Path((_ROOT, "gamma", "target"))))
     add_clip(Path((_ROOT, "gamma", "target")), position=("vector3", gamma))
 
-    extra = [hi, lo]
+    extent = [hi, lo]                                # what the camera must take in
     if data["end_mass"] > 0:
         r_mass = _MASS_RADIUS * size
         commands.append(SetObject(g.Sphere(r_mass),
                                   g.MeshPhongMaterial(color=_MASS_COLOR, emissive=0x303030),
                                   path=Path((_ROOT, "end_mass"))))
         add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
-        extra += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
+        extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
 
     # applied force at s = 0: a group placed at x(0, t) and turned onto u,
     # holding a shaft scaled along its axis and a head at the shaft's tip
@@ -365,19 +368,47 @@ def _scene(data, frames, fps):
                  position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
                  scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)))
         tips = x[:, 0] + force_scale * u
-        extra += [tips.max(axis=0), tips.min(axis=0)]
+        extent += [tips.max(axis=0), tips.min(axis=0)]
 
-    # camera: meshcat 0.3.2's orbit controls always aim at the origin (a
-    # transform of /Cameras/default moves the camera but not its target), so
-    # the plan's root group is shifted to put the middle of the motion there.
-    # The view is from the front (a planar plan lies in the x-z plane) or
-    # oblique for a spatial one.
-    ext = np.array(extra)
-    lo3, hi3 = ext.min(axis=0), ext.max(axis=0)
-    center = 0.5 * (lo3 + hi3)
-    corners = np.array([[cx, cy, cz] for cx in (lo3[0], hi3[0])
-                        for cy in (lo3[1], hi3[1]) for cz in (lo3[2], hi3[2])])
-    d = data["x"].shape[-1]
+    commands += _view_commands(np.array(extent), data["x"].shape[-1], size)
+
+    # loop forever: a one-shot clip would stop and jump back to t = 0
+    commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
+
+    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
+                 u_max=u_max, force_scale=force_scale, frames=frames, size=size)
+    return [c.lower() for c in commands], facts
+
+
+def _view_commands(extent, d, size):
+    """Commands placing the camera and the floor grid around ``extent``.
+
+    Parameters
+    ----------
+    extent : ndarray (n, 3)
+        Points (embedded coordinates) that must be in view.
+    d : int
+        Dimension of the plan (a planar plan is viewed from the front).
+    size : float
+        Scene size [m].
+
+    Returns
+    -------
+    list
+        meshcat command objects.
+    """
+    from meshcat.commands import SetProperty, SetTransform
+    from meshcat.path import Path
+
+    # meshcat 0.3.2's orbit controls always aim at the origin (a transform of
+    # /Cameras/default moves the camera but not its target), so the plan's
+    # root group is shifted to put the middle of the motion there
+    lo, hi = extent.min(axis=0), extent.max(axis=0)
+    center = 0.5 * (lo + hi)
+    corners = np.array([[cx, cy, cz] for cx in (lo[0], hi[0])
+                        for cy in (lo[1], hi[1]) for cz in (lo[2], hi[2])])
+    # a planar plan lies in the x-z plane: look at it from the front, a bit
+    # from above so the floor reads as a floor; a spatial one obliquely
     view = np.array([0.0, -1.0, 0.18]) if d < 3 else np.array([0.9, -1.5, 0.55])
     view /= np.linalg.norm(view)
     dist = max(_camera_distance(corners, center, view, _CAMERA_FOV, _FIT_ASPECT, _FIT_MARGIN),
@@ -387,7 +418,7 @@ def _scene(data, frames, fps):
     camera = Path(("Cameras", "default", "rotated", "<object>"))
     # the camera's frame is meshcat's turned back to three.js's y-up
     # convention, so a world offset (ox, oy, oz) reads (ox, oz, -oy) there
-    commands += [
+    commands = [
         SetTransform(_translation(-center), Path((_ROOT,))),
         SetProperty("position", [float(offset[0]), float(offset[2]), float(-offset[1])], camera),
         SetProperty("near", 1e-3 * dist, camera),
@@ -398,23 +429,18 @@ def _scene(data, frames, fps):
     # shifted like the plan so its lines stay at round coordinates, and is
     # rescaled by powers of ten for scenes much larger or smaller than it
     grid_scale = 10.0 ** math.floor(math.log10(size / 2.0))
-    grid = _translation([-center[0], -center[1], lo3[2] - 0.03 * size - center[2]])
+    grid = _translation([-center[0], -center[1], lo[2] - 0.03 * size - center[2]])
     grid[:3, :3] *= grid_scale
     commands += [SetTransform(grid, Path(("Grid",))),
                  SetProperty("visible", False, Path(("Axes",)))]
     if d == 1:
         # a bar has no gravity and no floor; seen edge-on the grid is clutter
         commands.append(SetProperty("visible", False, Path(("Grid",))))
-
-    # loop forever: a one-shot clip would stop and jump back to t = 0
-    commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
-
-    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
-                 u_max=u_max, force_scale=force_scale, frames=frames, size=size)
-    return [c.lower() for c in commands], facts
+    return commands
 
 
 def _translation(p):
+    """Homogeneous 4 x 4 translation by ``p``."""
     m = np.eye(4)
     m[:3, 3] = p
     return m
@@ -464,9 +490,10 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; background: #191970; }}
 <div id="ffc-title">
 <h1>{heading}</h1>
 <div>{subtitle} &nbsp; <span id="ffc-time">t = {t0:.3f} s</span></div>
-<div><span class="key" style="background:#{rope_color:06x}"></span>rope
-&nbsp; <span class="key" style="background:#{path_color:06x}"></span>prescribed path &gamma; of s = L
-&nbsp; <span class="key" style="background:#{force_color:06x}"></span>applied force u = &minus;n(0,t){force_note}</div>
+<div><span class="key" style="background:#{rope_color:06x}"></span>rope &nbsp;
+<span class="key" style="background:#{path_color:06x}"></span>prescribed path &gamma; of s = L
+&nbsp; <span class="key" style="background:#{force_color:06x}"></span>
+applied force u = &minus;n(0,t){force_note}</div>
 </div>
 <script>
 {viewer_js}
@@ -546,7 +573,7 @@ def animation_html(plan, fps=30, duration=None, title=None):
     lowered, facts = _scene(data, frames, fps)
     packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in lowered]
 
-    heading = title if title is not None else (data["scene_name"] or data["name"])
+    heading = str(title) if title is not None else (data["scene_name"] or data["name"])
     d = data["x"].shape[-1]
     subtitle = (f"rope &lsquo;{html.escape(data['name'])}&rsquo;, d = {d}, "
                 f"{data['x'].shape[1] - 1} elements; end mass "
