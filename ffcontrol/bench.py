@@ -49,6 +49,12 @@ STUDY = {
     "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
                    methods=("march", "direct"), error="fine-mesh reference"),
 }
+# a small version of the study that exercises every step (for tests and a first look)
+QUICK_STUDY = {
+    "bar": dict(STUDY["bar"], levels=[(5, 20), (10, 40)]),
+    "ex4_24": dict(STUDY["ex4_24"], levels=[(12, 36), (25, 75)], reference=(50, 150)),
+    "ex4_26": dict(STUDY["ex4_26"], levels=[(8, 75), (15, 149)], reference=(30, 298)),
+}
 DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
 FORWARD_FACTORS = (1, 2, 4, 8, 16)
 
@@ -136,11 +142,11 @@ def _forward(scene, result, n, steps):
     return time.perf_counter() - t0, v
 
 
-def run_study(repeat, workdir, log=print):
+def run_study(repeat, workdir, study=None, log=print):
     """Work-precision sweep and the inverse-against-forward comparison."""
     from ffcontrol.planner import plan
     rows, forward_rows = [], []
-    for case, cfg in STUDY.items():
+    for case, cfg in (study or STUDY).items():
         ref = None
         if cfg["reference"] is not None:
             ns, nt = cfg["reference"]
@@ -275,7 +281,8 @@ def main(args):
     if not args.targets_only:
         print("work-precision study")
         with tempfile.TemporaryDirectory() as work:
-            rows, forward_rows = run_study(max(1, min(args.repeat, 3)), work)
+            rows, forward_rows = run_study(max(1, min(args.repeat, 3)), work,
+                                           study=QUICK_STUDY if args.quick else STUDY)
         fields = list(rows[0])
         with open(out / "bench.csv", "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=fields)

@@ -143,6 +143,7 @@ def build_parser():
                     "at most 3)")
     pb.add_argument("--out", default="bench", help="output directory (default ./bench)")
     pb.add_argument("--targets-only", action="store_true", help="only the target cases, no study")
+    pb.add_argument("--quick", action="store_true", help="a small study on coarse meshes (a first look, and the tests)")
     pb.set_defaults(func=_cmd_bench)
     return p
 
