@@ -121,7 +121,7 @@ def run_targets(repeat):
     for case, (stem, overrides, target, timed) in CASES.items():
         r = _run_worker({"stem": stem, "overrides": overrides, "timed": timed}, repeat)
         if timed == "verify":
-            r["solve_s"] = float("nan")
+            r["solve_s"] = None   # no Newton loop of its own
         r.update(case=case, target_s=target,
                  met=bool(r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGET_MB))
         rows.append(r)
@@ -243,8 +243,8 @@ def markdown(targets, rows, forward_rows, repeat):
            "| target [s] | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in targets:
         out.append(f"| {r['case']} | {r['mesh']} | {r['unknowns']} | {r['iterations']} | {r['wall_s']:.3f} | "
-                   f"{_fmt(None if r['solve_s'] != r['solve_s'] else r['solve_s'], '.3f')} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} | < {r['target_s']:g} | "
-                   f"{'yes' if r['met'] else 'NO'} |")
+                   f"{_fmt(r['solve_s'], '.3f')} | {r['peak_rss_mb']:.0f} | {r['base_rss_mb']:.0f} | "
+                   f"< {r['target_s']:g} | {'yes' if r['met'] else 'NO'} |")
     if rows:
         out += ["", "Work-precision (error: relative max error of the applied actuation; tracking error: max "
                 "|x(L,t) - gamma(t)| of an Exudyn simulation with 8x the elements and 16x the steps):", "",
