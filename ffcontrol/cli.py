@@ -50,7 +50,7 @@ def _cmd_plan(args):
     print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
           f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
     print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
-          f"min stretch {st['min_stretch']['value']:.4g}")
+          f"min {st['measure']} {st['min_stretch']['value']:.4g}")
     if "analytic_relative_error_max" in st:
         print(f"  max relative error against the analytic bar solution (2.22): "
               f"{st['analytic_relative_error_max']:.3e}")
@@ -73,16 +73,25 @@ def _cmd_check(args):
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
     from flexible.spacetime import SpaceTimeSystem
-    system = SpaceTimeSystem(model, mesh, prep["X0"], 0 * prep["X0"], prep["f0"], prep["servo"].position)
+    system = SpaceTimeSystem(model, mesh, prep["X0"], 0 * prep["X0"], prep["f0"], prep["servo"].position,
+                             servo_components=prep["servo_components"],
+                             actuated_components=prep["actuated_components"])
     unknowns = system.size
     # peak memory grows with the Jacobian's nonzeros (pattern set-up, element tangents, the matrix
     # and its blocks): about 130 bytes each, measured with `ffcontrol bench` on Ex. 4.24 and the bar
     mem_mb = 130 * system.nnz / 1e6
     c = prep["wave_speeds"]
     print(f"scene {scene['scene.name']}: valid")
-    print(f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
-          f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
-          f"{prep['stretch0'].max():.4g}")
+    if prep["kind"] == "beam":
+        from flexible.models.beam import COMPONENTS
+        print(f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
+              f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
+              f"{[('fx', 'fy', 'm')[c] for c in prep['actuated_components']]}; axial stretch "
+              f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}")
+    else:
+        print(f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
+              f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
+              f"{prep['stretch0'].max():.4g}")
     print(f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
           f"{c[:, 0].max():.4g} m/s, fastest {c[:, -1].min():.4g} .. {c[:, -1].max():.4g} m/s")
     w = prep["window"]
@@ -90,7 +99,8 @@ def _cmd_check(args):
           f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
     print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {system.nnz} Jacobian nonzeros, "
           f"estimated memory {mem_mb:.0f} MB (plus about 70 MB for Python and the libraries)")
-    print(f"  march stability: amplification estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
+    print(f"  linear solver: {'space march' if system.complete else 'direct sparse LU (partial servo: both ends couple)'};"
+          f" march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
     return 0
 
 

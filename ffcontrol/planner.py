@@ -21,6 +21,7 @@ import numpy as np
 from ffcontrol import trajectories as tr
 from flexible.analytic import bar_actuation
 from flexible.models.base import EndCondition
+from flexible.models.beam import PlanarBeam, COMPONENTS as BEAM_FIELDS
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
@@ -36,8 +37,8 @@ class PlanError(RuntimeError):
 
 
 @dataclass
-class RopePlan:
-    """Solved inverse dynamics of one rope.
+class Plan:
+    """Solved inverse dynamics of one continuum (a rope or a planar beam).
 
     Attributes
     ----------
@@ -46,16 +47,19 @@ class RopePlan:
         Time nodes [s].
     s : ndarray (n_s + 1,)
         Arc-length nodes [m].
-    x, v : ndarray (n_t + 1, n_s + 1, d)
-        Nodal positions [m] and velocities [m/s].
-    u : ndarray (n_t + 1, d)
-        Actuation the actuator applies to the rope at ``s = 0`` [N]:
-        ``u = -n(0, t) = -f(t)`` of the thesis (2.10).
+    x, v : ndarray (n_t + 1, n_s + 1, m)
+        Nodal fields and their rates: positions [m] (a beam adds the
+        cross-section angle [rad]) and velocities.
+    u : ndarray (n_t + 1, m)
+        Actuation the actuator applies at ``s = 0``: ``u = -n(0, t) = -f(t)``
+        of the thesis (2.10) [N]; for a beam also the torque ``-m(0, t)``
+        [N m].  Components that are not actuated are zero.
     u_names : list of str
     gamma : ndarray (n_t + 1, d)
         Prescribed position of ``s = L`` at the time nodes [m].
     stretch : ndarray (n_t + 1, n_s)
-        Element stretch ``v = |x_s|`` at the time nodes.
+        Element stretch at the time nodes: ``v = |x_s|`` for a rope, the
+        axial stretch ``gamma3`` for a beam.
     u_analytic : ndarray or None
         Applied actuation of the analytic bar solution (2.22), if it applies.
     motion_window : (float, float) or None
@@ -86,6 +90,8 @@ class RopePlan:
     motion_window: tuple | None
     travel_time: float
     end_mass: float = 0.0
+    kind: str = "rope"
+    field_names: tuple = ("x", "y", "z")
     trajectory: object = None
     stats: dict = field(default_factory=dict)
     verification: object = None
@@ -105,7 +111,8 @@ class RopePlan:
         out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
                "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
                "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
-               "u_convention": "force applied by the actuator to the rope at s = 0, u = -n(0, t)",
+               "u_convention": "force (and for a beam torque) applied by the actuator at s = 0, "
+                               "u = -n(0, t) (and -m(0, t))",
                "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}}}
         if self.verification is not None:
             out["verification"] = self.verification.summary()
@@ -122,6 +129,8 @@ def build_trajectory(scene, prefix, start, gravity):
                       smoothness=scene.get(f"{prefix}.smoothness") or 3)
         if kind == "line":
             traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
+        elif kind == "arc":
+            traj = tr.arc(start, scene[f"{prefix}.center"], scene[f"{prefix}.sweep"], **common)
         else:
             axis = scene[f"{prefix}.axis"]
             if axis is None:
@@ -136,7 +145,11 @@ def build_trajectory(scene, prefix, start, gravity):
 
 
 def build_model(scene):
-    """The string model of a scene."""
+    """The continuum model of a scene: :class:`String` or :class:`PlanarBeam`."""
+    if scene["scene.kind"] == "beam":
+        return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
+                          scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
+                          end_mass=scene["beam.end.mass"], end_inertia=scene["beam.end.inertia"])
     kind = scene["rope.end.kind"]
     force = None
     if kind == "force":
@@ -144,6 +157,23 @@ def build_model(scene):
     end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
     return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
                   law=scene["rope.law"], end=end)
+
+
+def components(scene):
+    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``."""
+    if scene["scene.kind"] != "beam":
+        return list(range(scene.dim)), list(range(scene.dim))
+    servo = sorted(BEAM_FIELDS.index(c) for c in scene["beam.servo"])
+    actuated = sorted(("fx", "fy", "m").index(c) for c in scene["beam.actuation"])
+    return servo, actuated
+
+
+def _element_measure(model, s, X):
+    """Strain measure per element (stretch of a rope, axial stretch of a beam) at the midpoints."""
+    x_mid, p = 0.5 * (X[..., 1:, :] + X[..., :-1, :]), np.diff(X, axis=-2) / np.diff(s)[:, None]
+    shape = x_mid.shape[:-1]
+    m = X.shape[-1]
+    return model.strain_measure(x_mid.reshape(-1, m), p.reshape(-1, m)).reshape(shape)
 
 
 def _window(traj, scene):
@@ -187,17 +217,22 @@ def prepare(scene, trajectory=None):
         Initial state not hyperbolic (slack or compressed rope), or a time
         window that violates causality.
     """
-    name = scene["rope.name"]
+    kind = scene["scene.kind"]
+    name = scene[f"{kind}.name"]
     model = build_model(scene)
-    d, ns = model.n_fields, scene["rope.elements"]
+    d, ns = model.n_fields, scene[f"{kind}.elements"]
+    servo_c, actuated_c = components(scene)
     t_start, t_end = scene["time.start"], scene["time.end"]
     try:
-        X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["rope.anchor"],
-                                             direction=scene["rope.direction"], t=t_start)
+        if kind == "beam":
+            X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["beam.anchor"], t=t_start, held=actuated_c)
+        else:
+            X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["rope.anchor"],
+                                                 direction=scene["rope.direction"], t=t_start)
     except EquilibriumError as exc:
-        raise PlanError(f"rope '{name}': {exc}") from None
+        raise PlanError(f"{kind} '{name}': {exc}") from None
     s = np.linspace(0.0, model.length, ns + 1)
-    stretch0 = np.linalg.norm(np.diff(X0, axis=0), axis=1) / np.diff(s)
+    stretch0 = _element_measure(model, s, X0)
     _check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
     if trajectory is not None:
         servo = _as_trajectory(trajectory, d)
@@ -211,9 +246,9 @@ def prepare(scene, trajectory=None):
     else:
         servo = build_trajectory(scene, "trajectory", X0[-1], scene["gravity"])
     g0 = servo.position(np.array([t_start]))[0]
-    if np.max(np.abs(g0 - X0[-1])) > 1e-9 * (1 + np.max(np.abs(X0))):
+    if np.max(np.abs(g0 - X0[-1])[servo_c]) > 1e-9 * (1 + np.max(np.abs(X0))):
         raise PlanError(f"trajectory: at time.start = {t_start:g} s it is at {np.round(g0, 6).tolist()}, not at "
-                        f"the rope's end {np.round(X0[-1], 6).tolist()} (start the motion later)")
+                        f"the {kind}'s end {np.round(X0[-1], 6).tolist()} (start the motion later)")
     c2 = element_wave_speeds(model, s, X0)
     tau = travel_time(model, s, X0)
     window = _window(servo, scene)
@@ -236,9 +271,11 @@ def prepare(scene, trajectory=None):
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
     if scene["checks.mesh"] and amplification > MAX_AMPLIFICATION:
         raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
-    return dict(amplification=amplification, name=name, model=model, mesh=mesh, X0=X0, f0=f0, servo=servo, window=window,
-                travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)), equilibrium=eq_info,
-                length0=float(np.sum(stretch0 * np.diff(s))), stretch0=stretch0)
+    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, :2] if kind == "beam" else X0, axis=0), axis=1)))
+    return dict(amplification=amplification, name=name, kind=kind, model=model, mesh=mesh, X0=X0, f0=f0,
+                servo=servo, window=window, travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)),
+                equilibrium=eq_info, length0=length0, stretch0=stretch0, servo_components=servo_c,
+                actuated_components=actuated_c)
 
 
 def _mesh_message(c, mesh, amplification, where):
@@ -254,17 +291,19 @@ def _mesh_message(c, mesh, amplification, where):
 
 
 def _check_stretch(name, model, s, stretch, times, when):
-    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1)."""
-    limit = 1.0 if model.needs_tension() else 0.0
+    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1 or a beam)."""
+    limit = model.measure_limit
+    what_is = "beam" if isinstance(model, PlanarBeam) else "rope"
     if not np.all(np.isfinite(stretch)):
-        raise PlanError(f"rope '{name}': the solution is not finite")
+        raise PlanError(f"{what_is} '{name}': the solution is not finite")
     j, e = np.unravel_index(np.argmin(stretch), stretch.shape)
     vmin = stretch[j, e]
     if vmin <= limit:
-        what = "goes slack or into compression" if limit == 1.0 else "is inverted"
+        what = "goes slack or into compression" if model.needs_tension() else "is inverted"
+        why = "; a string carries tension only" if model.needs_tension() else ""
         s_mid = 0.5 * (s[e] + s[e + 1])
-        raise PlanError(f"rope '{name}' {what} {when} at s = {s_mid:.4g} m, t = {times[j]:.4g} s "
-                        f"(stretch {vmin:.4g} <= {limit:g}; a string carries tension only)")
+        raise PlanError(f"{what_is} '{name}' {what} {when} at s = {s_mid:.4g} m, t = {times[j]:.4g} s "
+                        f"({model.measure_name} {vmin:.4g} <= {limit:g}{why})")
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
@@ -282,7 +321,7 @@ def plan(scene, linear_solver=None, trajectory=None):
 
     Returns
     -------
-    RopePlan
+    Plan
 
     Raises
     ------
@@ -294,8 +333,12 @@ def plan(scene, linear_solver=None, trajectory=None):
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
     system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
-                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"])
+                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
+                             servo_components=prep["servo_components"],
+                             actuated_components=prep["actuated_components"])
     which = linear_solver or scene["solver.linear_solver"]
+    if not system.complete:   # both ends couple: no triangular structure to march along
+        which = "direct"
     solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
     force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
                       model.EA * mesh.h_t, 1e-300)
@@ -307,13 +350,13 @@ def plan(scene, linear_solver=None, trajectory=None):
         z_last = getattr(exc, "z", None)
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
             x_last = system.unpack(z_last)[0].transpose(1, 0, 2)
-            stretch = np.linalg.norm(np.diff(x_last, axis=1), axis=2) / mesh.h_s
-            _check_stretch(name, model, mesh.s, stretch, mesh.t, f"during the maneuver ({exc}; last iterate)")
-        raise PlanError(f"rope '{name}': {exc}") from None
+            _check_stretch(name, model, mesh.s, _element_measure(model, mesh.s, x_last), mesh.t,
+                           f"during the maneuver ({exc}; last iterate)")
+        raise PlanError(f"{prep['kind']} '{name}': {exc}") from None
     t_solved = time.perf_counter()
     X, V, F = system.unpack(z)
     x, v = X.transpose(1, 0, 2), V.transpose(1, 0, 2)
-    stretch = np.linalg.norm(np.diff(x, axis=1), axis=2) / mesh.h_s
+    stretch = _element_measure(model, mesh.s, x)
     vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
     # the stretch changes the wave speeds: the stability estimate on every time line of the solution
     x_mid, p_el = 0.5 * (x[:, 1:] + x[:, :-1]), np.diff(x, axis=1) / mesh.h_s
@@ -328,12 +371,12 @@ def plan(scene, linear_solver=None, trajectory=None):
                                       f"at t = {mesh.t[j]:.4g} s of the solution"))
     u = -F
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
-        raise PlanError(f"rope '{name}': the solution is not finite")
+        raise PlanError(f"{prep['kind']} '{name}': the solution is not finite")
     gamma = prep["servo"].position(mesh.t)
     u_analytic = None
     analytic_error = None
-    if (model.n_fields == 1 and model.law == "linear" and not np.any(model.gravity)
-            and model.end.kind == "free"):
+    if (isinstance(model, String) and model.n_fields == 1 and model.law == "linear"
+            and not np.any(model.gravity) and model.end.kind == "free"):
         u_analytic = -bar_actuation(model.EA, model.rhoA, model.length,
                                     lambda tt: prep["servo"].velocity(tt)[:, 0], mesh.t)[:, None]
         scale = np.max(np.abs(u_analytic))
@@ -358,14 +401,23 @@ def plan(scene, linear_solver=None, trajectory=None):
                                 "limit": MAX_AMPLIFICATION},
         "min_stretch": {"value": vmin, "s": s_min, "t": t_min},
         "max_stretch": float(stretch.max()),
-        "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma))),
+        "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma)[:, prep["servo_components"]])),
+        "measure": model.measure_name,
     }
+    if prep["kind"] == "beam":
+        stats["servo"] = [BEAM_FIELDS[c] for c in prep["servo_components"]]
+        stats["actuation"] = [("fx", "fy", "m")[c] for c in prep["actuated_components"]]
     if analytic_error is not None:
         stats["analytic_relative_error_max"] = analytic_error
-    return RopePlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
-                    u_names=[f"{name}.f{c}" for c in "xyz"[:d]], gamma=gamma, stretch=stretch,
-                    u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
-                    end_mass=model.end.mass, trajectory=prep["servo"], stats=stats)
+    beam = prep["kind"] == "beam"
+    names = ["fx", "fy", "m"] if beam else [f"f{c}" for c in "xyz"[:d]]
+    return Plan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
+                u_names=[f"{name}.{c}" for c in names], gamma=gamma, stretch=stretch,
+                u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
+                end_mass=model.end_mass if beam else model.end.mass, kind=prep["kind"],
+                field_names=model.field_names, trajectory=prep["servo"], stats=stats)
+
+
 
 
 def write_results(result, directory, plots=False, snapshots=9, animate=False):

@@ -41,7 +41,7 @@ class Key:
 
 def _trajectory_keys(prefix, unit, force=False):
     what = "force" if force else "trajectory"
-    kinds = ("constant", "line") if force else ("constant", "line", "helix")
+    kinds = ("constant", "line") if force else ("constant", "line", "helix", "arc")
     keys = [
         Key(f"{prefix}.kind", "choice", "constant", f"Shape of the {what}; `constant` stays at rest "
             "(a plan given a trajectory in Python needs no table).",
@@ -50,11 +50,11 @@ def _trajectory_keys(prefix, unit, force=False):
             "Time profile y(t) from 0 to 1: `smooth_step` (4.101, C1), `composite_step` "
             "(4.105, C3), `polynomial` (rest-to-rest polynomial, C^smoothness).",
             choices=("smooth_step", "composite_step", "polynomial"),
-            when={f"{prefix}.kind": ("line", "helix")}),
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
         Key(f"{prefix}.t0", "float", None, "Start of the motion.", "s", required=True,
-            when={f"{prefix}.kind": ("line", "helix")}),
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
         Key(f"{prefix}.tf", "float", None, "End of the motion.", "s", required=True,
-            when={f"{prefix}.kind": ("line", "helix")}),
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
         Key(f"{prefix}.smoothness", "int", 3, "Vanishing derivatives at both ends (polynomial).",
             minimum=1, when={f"{prefix}.profile": ("polynomial",)}),
         Key(f"{prefix}.displacement", "vector", None, f"Change of the {what} from start to end (line).",
@@ -78,6 +78,11 @@ def _trajectory_keys(prefix, unit, force=False):
             when={f"{prefix}.kind": ("helix",)}),
         Key(f"{prefix}.axis", "vector", None, "Helix axis; default against gravity.",
             when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.center", "vector2", None, "Centre of the arc (planar scenes; the end moves on the "
+            "circle through its start, a beam end turns with it, (4.104)).", unit, required=True,
+            when={f"{prefix}.kind": ("arc",)}),
+        Key(f"{prefix}.sweep", "float", None, "Angle the arc turns through, counter-clockwise.", "rad",
+            required=True, when={f"{prefix}.kind": ("arc",)}),
         Key(f"{prefix}.noise.amplitude", "float", 0.0,
             "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
             nonnegative=True),
@@ -91,6 +96,8 @@ def _trajectory_keys(prefix, unit, force=False):
 SCHEMA = [
     Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
     Key("scene.description", "str", "", "Free text."),
+    Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar) or a planar `beam`; "
+        "default from the tables present.", choices=("rope", "beam")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -112,6 +119,25 @@ SCHEMA = [
     Key("rope.end.mass", "float", None, "Point mass at s = L.", "kg", required=True, positive=True,
         when={"rope.end.kind": ("mass",)}),
     *_trajectory_keys("rope.end.force", "N", force=True),
+    Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`)."),
+    Key("beam.EA", "float", None, "Axial stiffness (2.57).", "N", required=True, positive=True),
+    Key("beam.GA", "float", None, "Shear stiffness.", "N", required=True, positive=True),
+    Key("beam.EI", "float", None, "Bending stiffness.", "N m^2", required=True, positive=True),
+    Key("beam.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
+    Key("beam.rhoI", "float", None, "Rotary inertia per unit reference length.", "kg m", required=True,
+        positive=True),
+    Key("beam.L", "float", None, "Reference length of the straight, stress-free beam.", "m", required=True,
+        positive=True),
+    Key("beam.elements", "int", None, "Space-time elements along s (n_s).", required=True, minimum=1),
+    Key("beam.anchor", "vector", [0.0, 0.0, 0.0], "Pose (x, y, theta) of the actuated end s = 0 at "
+        "t = time.start (origin = equilibrium).", "m, m, rad"),
+    Key("beam.servo", "names", ["x", "y", "theta"], "Fields of s = L that follow the trajectory; the "
+        "others are free.", choices=("x", "y", "theta")),
+    Key("beam.actuation", "names", ["fx", "fy", "m"], "Actuated components at s = 0, as many as servo "
+        "fields; the others carry no load there.", choices=("fx", "fy", "m")),
+    Key("beam.end.mass", "float", 0.0, "Mass of a rigid body at s = L.", "kg", nonnegative=True),
+    Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
+        nonnegative=True),
     *_trajectory_keys("trajectory", "m"),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
     Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1),
@@ -135,11 +161,14 @@ SCHEMA = [
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
     Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
 ]
+# rope keys apply to rope scenes, beam keys to beam scenes
+for _k in SCHEMA:
+    for _kind in ("rope", "beam"):
+        if _k.path.startswith(_kind + "."):
+            _k.when = {"scene.kind": (_kind,), **_k.when}
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
-    if _k.path.startswith("rope.end.force.") and not _k.when:
-        _k.when = {"rope.end.kind": ("force",)}
-    elif _k.path.startswith("rope.end.force."):
+    if _k.path.startswith("rope.end.force."):
         _k.when = {"rope.end.kind": ("force",), **_k.when}
 KEYS = {k.path: k for k in SCHEMA}
 TABLES = {p.rsplit(".", 1)[0] for p in KEYS if "." in p} | {
@@ -194,11 +223,21 @@ def _check(key, value, dim):
     elif key.kind == "str":
         if not isinstance(value, str):
             raise SceneError(f"{p}: must be a string (got {value!r})")
-        if p == "rope.name" and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
+        if p in ("rope.name", "beam.name") and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
             raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
     elif key.kind == "choice":
         if value not in key.choices:
             raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "names":
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise SceneError(f"{p}: must be a list of names from {', '.join(key.choices)} (got {value!r})")
+        bad = [v for v in value if v not in key.choices]
+        if bad or len(set(value)) != len(value) or not value:
+            raise SceneError(f"{p}: must be distinct names from {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "vector2":
+        if not isinstance(value, list) or len(value) != 2:
+            raise SceneError(f"{p}: must be a list of 2 numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
     elif key.kind == "vector":
         if not isinstance(value, list):
             raise SceneError(f"{p}: must be a list of numbers (got {value!r})")
@@ -229,7 +268,8 @@ class Scene(dict):
 
     @property
     def dim(self):
-        return len(self["gravity"])
+        """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
+        return 3 if self["scene.kind"] == "beam" else len(self["gravity"])
 
     def get(self, key, default=None):
         return super().get(key, default)
@@ -267,7 +307,11 @@ def scene_from_dict(data, overrides=(), name=None):
     for k in flat:
         if k not in KEYS:
             raise SceneError(_unknown(k))
-    dim = len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2
+    if "scene.kind" not in flat:
+        flat["scene.kind"] = "beam" if any(k.startswith("beam.") for k in flat) else "rope"
+    # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
+    dim = 3 if flat["scene.kind"] == "beam" else (
+        len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
     for key in SCHEMA:
@@ -300,6 +344,16 @@ def _cross_checks(scene):
                          "(the rope hangs above trajectory.start)")
     if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("trajectory.kind") == "constant":
         raise SceneError("trajectory.noise.amplitude: needs a moving trajectory (kind line or helix)")
+    if scene["scene.kind"] == "beam":
+        if len(scene["gravity"]) != 2:
+            raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")
+        if len(scene["beam.servo"]) != len(scene["beam.actuation"]):
+            raise SceneError(f"beam.actuation: {len(scene['beam.servo'])} servo fields need as many actuated "
+                             f"components (got {len(scene['beam.actuation'])})")
+        if scene.get("trajectory.kind") == "helix":
+            raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
+    if scene.get("trajectory.kind") == "arc" and scene["scene.kind"] == "rope" and scene.dim != 2:
+        raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
     if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
         raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")
 

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Trajectory", "smooth_step", "composite_step", "polynomial_step",
-           "PROFILES", "profile_smoothness", "line", "helix", "constant",
+           "PROFILES", "profile_smoothness", "line", "helix", "arc", "constant",
            "with_noise"]
 
 
@@ -353,6 +353,49 @@ def helix(start, radius=1., turns=1., height=5., axis=(0, 0, 1),
             + radius * ca.sin(angle) * ca.DM(np.cross(a, e1))
             + height * phi * ca.DM(a))
     return Trajectory(expr, t, t0=t0, tf=tf, name=f"helix/{profile}")
+
+
+def arc(start, center, sweep, profile="composite_step", t0=0., tf=1., smoothness=3, t=None):
+    """Circular arc about ``center``, turning by ``sweep`` radians (thesis (4.104)).
+
+    Parameters
+    ----------
+    start : array_like
+        Initial point: (x, y) or (x, y, theta); a third component is an
+        orientation that turns with the arc (a beam end that keeps its
+        angle to the radius).
+    center : array_like, shape (2,)
+        Centre of the circle.
+    sweep : float
+        Angle travelled [rad]; positive counter-clockwise.
+    profile, t0, tf, smoothness, t
+        As in `line`.
+
+    Returns
+    -------
+    Trajectory
+        ``center + R (cos(a0 + sweep y), sin(a0 + sweep y))`` with ``R`` and
+        ``a0`` from ``start``, plus ``theta0 + sweep y`` as third component.
+        For ``start = (1, 0, 0)``, ``center = 0``, ``sweep = pi/2`` this is
+        (4.104) with its first component corrected to ``cos(phi y)`` (the
+        thesis prints ``1 - cos``, contradicting its start point (1, 0)).
+    """
+    t = ca.SX.sym("t") if t is None else t
+    start = _vector(start, "start")
+    if start.size not in (2, 3):
+        raise ValueError("an arc needs a start point with 2 or 3 components")
+    center = _vector(center, "center", 2)
+    rel = start[:2] - center
+    radius = float(np.hypot(*rel))
+    if not radius > 0:
+        raise ValueError("the start point of an arc must differ from its centre")
+    a0 = float(np.arctan2(rel[1], rel[0]))
+    y = _profile(profile, t, t0, tf, smoothness)
+    angle = a0 + sweep * y
+    parts = [center[0] + radius * ca.cos(angle), center[1] + radius * ca.sin(angle)]
+    if start.size == 3:
+        parts.append(start[2] + sweep * y)
+    return Trajectory(ca.vertcat(*parts), t, t0=t0, tf=tf, name=f"arc/{profile}")
 
 
 def constant(point, t=None):

@@ -104,7 +104,7 @@ class _RegularisedLU:
 
 
 def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12,
-                       max_load_steps=64):
+                       max_load_steps=64, held=None):
     """Static equilibrium of a continuum held at ``s = 0``, by Newton with load stepping.
 
     Parameters
@@ -125,6 +125,9 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
         Relative residual tolerance of each Newton solve.
     max_load_steps : int
         Upper bound on load increments; a failed increment is halved.
+    held : sequence of int, optional
+        Fields of the node ``s = 0`` that are held at ``anchor`` (default
+        all); the others are free there (a pinned beam end, say).
 
     Returns
     -------
@@ -151,12 +154,10 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
     s = np.linspace(0.0, model.length, n_elements + 1)
     anchor = np.zeros(m) if anchor is None else np.asarray(anchor, float)
     F_ext = external_force(model, s, t)
-    if direction is None:
-        total = F_ext.sum(axis=0)
-        direction = total if np.linalg.norm(total) > 0 else np.eye(m)[0]
-    e = np.asarray(direction, float)
-    e = e / np.linalg.norm(e)
-    X = anchor[None, :] + s[:, None] * e[None, :]
+    X, e = model.straight_configuration(s, anchor, direction, resultant=F_ext.sum(axis=0))
+    held = list(range(m)) if held is None else list(held)
+    free = np.ones((n_elements + 1) * m, bool)
+    free[held] = False
     # forces scale with the load, or with the stiffness when there is none
     K_ref = internal_force(model, s, X, with_tangent=True)[1]
     force_scale = max(np.abs(F_ext).max(), np.abs(K_ref.diagonal()).max() * (s[1] - s[0]))
@@ -164,23 +165,31 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
     # loads split into the part along the starting line and the rest: the
     # along-part is applied first (a straight string has no transverse
     # stiffness before it is stretched), then the rest is blended in
-    F_along = np.outer(F_ext @ e, e)
-    F_across = F_ext - F_along
+    if e is None:   # a model with stiffness across its line needs no split
+        F_along, F_across = F_ext, np.zeros_like(F_ext)
+    else:
+        F_along = np.outer(F_ext @ e, e)
+        F_across = F_ext - F_along
 
     def solve_at(loads, X_start):
+        base = X_start.ravel().copy()
+
+        def fill(z):
+            out = base.copy()
+            out[free] = z
+            return out.reshape(-1, m)
+
         def jac(z):
-            Xz = np.vstack([anchor, z.reshape(-1, m)])
-            F, K = internal_force(model, s, Xz, with_tangent=True)
-            return K[m:, m:].tocsr(), (F - loads)[1:].ravel()
+            F, K = internal_force(model, s, fill(z), with_tangent=True)
+            return K[free][:, free].tocsr(), (F - loads).ravel()[free]
 
         def res(z):
-            Xz = np.vstack([anchor, z.reshape(-1, m)])
             with np.errstate(all="ignore"):
-                return (internal_force(model, s, Xz) - loads)[1:].ravel()
+                return (internal_force(model, s, fill(z)) - loads).ravel()[free]
 
-        z, info = newton(jac, res, X_start[1:].ravel(), _RegularisedLU(), tol=tol, max_iterations=40,
+        z, info = newton(jac, res, base[free], _RegularisedLU(), tol=tol, max_iterations=40,
                          atol=tol * force_scale)
-        return np.vstack([anchor, z.reshape(-1, m)]), info["iterations"]
+        return fill(z), info["iterations"]
 
     steps, iterations = [], 0
     stages = [lambda lam: lam * F_along]
@@ -204,4 +213,5 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
             step *= 2.0
     F_int = internal_force(model, s, X)
     f0 = F_ext[0] - F_int[0]
+    f0[[c for c in range(m) if c not in held]] = 0.0   # balanced to round-off: free fields carry nothing
     return X, f0, {"load_steps": steps, "iterations": iterations}

@@ -17,7 +17,7 @@ def verify(result, scene):
 
     Parameters
     ----------
-    result : ffcontrol.planner.RopePlan
+    result : ffcontrol.planner.Plan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
 

@@ -39,7 +39,7 @@ def verify_rope(result, scene, elements=None, steps=None):
 
     Parameters
     ----------
-    result : ffcontrol.planner.RopePlan
+    result : ffcontrol.planner.Plan
     scene : ffcontrol.scene.Scene
     elements, steps : int, optional
         Override ``verify.elements`` and ``verify.steps``.

@@ -539,7 +539,7 @@ def animation_html(plan, fps=30, duration=None, title=None):
     Parameters
     ----------
     plan : object
-        A rope plan (e.g. :class:`ffcontrol.planner.RopePlan`) with the
+        A rope plan (e.g. :class:`ffcontrol.planner.Plan`) with the
         attributes ``t`` (n_t + 1,), ``x`` (n_t + 1, n_s + 1, d), ``u`` and
         ``gamma`` (n_t + 1, d), and optionally ``name``, ``scene_name`` and
         ``end_mass`` (a sphere is drawn at ``s = L`` if it is positive).

@@ -2,5 +2,6 @@
 
 from flexible.models.base import Continuum1D
 from flexible.models.string import String, EndCondition
+from flexible.models.beam import PlanarBeam
 
-__all__ = ["Continuum1D", "String", "EndCondition"]
+__all__ = ["Continuum1D", "String", "EndCondition", "PlanarBeam"]

@@ -140,6 +140,23 @@ class Continuum1D:
         """
         return tuple(self._evaluate("tangent", x, p))
 
+    def straight_configuration(self, s, anchor, direction=None, resultant=None):
+        """Unstretched straight start of the equilibrium iteration.
+
+        Returns the nodal fields and the direction along which loads are
+        applied first (see :func:`flexible.semidiscrete.static_equilibrium`),
+        or ``None`` if the model has stiffness across its line.  The default
+        suits fields that are positions: the line from ``anchor`` along
+        ``direction`` (default the ``resultant`` load, else the first axis).
+        """
+        m = self.n_fields
+        if direction is None:
+            total = np.zeros(m) if resultant is None else np.asarray(resultant, float)
+            direction = total if np.linalg.norm(total) > 0 else np.eye(m)[0]
+        e = np.asarray(direction, float)
+        e = e / np.linalg.norm(e)
+        return anchor[None, :] + s[:, None] * e[None, :], e
+
     def uses_fields(self):
         """True if the energy depends on ``x`` itself (not only on ``p``)."""
         x = ca.SX.sym("x", self.n_fields)

@@ -148,5 +148,15 @@ class String(Continuum1D):
         """A string in d >= 2 is hyperbolic only under tension (Ex. 4.2)."""
         return self.n_fields >= 2
 
+    measure_name = "stretch"
+
+    def strain_measure(self, x, p):
+        """Stretch ``v = |x_s|``; it must exceed :attr:`measure_limit`."""
+        return np.linalg.norm(np.asarray(p, float), axis=-1)
+
+    @property
+    def measure_limit(self):
+        return 1.0 if self.needs_tension() else 0.0
+
     def stretch(self, p):
         return np.linalg.norm(np.asarray(p, float), axis=-1)

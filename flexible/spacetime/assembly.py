@@ -45,6 +45,12 @@ class SpaceTimeSystem:
     time_quadrature : int
         Gauss points per element along ``t`` (2 is exact for bilinear
         products; the nonlinear stress is then integrated to O(h^4)).
+    servo_components, actuated_components : sequence of int, optional
+        Fields prescribed at ``s = L`` and fields actuated at ``s = 0``
+        (default: all).  Both must have the same length; the other fields are
+        free at ``s = L`` and carry no actuation at ``s = 0``.  With all fields
+        the Jacobian is block lower triangular (see :meth:`block_ranges`);
+        otherwise the problem couples both ends and needs a direct solver.
 
     Notes
     -----
@@ -61,10 +67,17 @@ class SpaceTimeSystem:
     could suggest, would break ``v = x_t`` at the end point.
     """
 
-    def __init__(self, model, mesh, x0, v0, f0, servo, time_quadrature=2):
+    def __init__(self, model, mesh, x0, v0, f0, servo, time_quadrature=2, servo_components=None,
+                 actuated_components=None):
         self.model, self.mesh = model, mesh
         m = self.m = model.n_fields
         ns, nt = mesh.n_s, mesh.n_t
+        self.servo_components = list(range(m)) if servo_components is None else sorted(servo_components)
+        self.actuated_components = list(range(m)) if actuated_components is None else sorted(actuated_components)
+        if len(self.servo_components) != len(self.actuated_components):
+            raise ValueError(f"{len(self.servo_components)} servo constraints need as many actuated components "
+                             f"(got {len(self.actuated_components)})")
+        self.complete = len(self.servo_components) == m
         self.x0 = np.asarray(x0, float).reshape(ns + 1, m)
         self.v0 = np.asarray(v0, float).reshape(ns + 1, m)
         self.f0 = np.asarray(f0, float).reshape(m)
@@ -81,6 +94,18 @@ class SpaceTimeSystem:
         self.f_ext[-1] += mesh.time_load(model.end_load)
         self.end_inertia = model.end_inertia()
         self._build_pattern()
+        self.size_full = self.size
+        if not self.complete:
+            # drop the servo rows of free fields and the actuation columns of unactuated ones
+            rows = np.ones(self.size, bool)
+            cols = np.ones(self.size, bool)
+            for c in range(m):
+                if c not in self.servo_components:
+                    rows[self._servo(np.arange(1, nt + 1), c)] = False
+                if c not in self.actuated_components:
+                    cols[self._f(np.arange(1, nt + 1), c)] = False
+            self._rows_keep, self._cols_keep = np.flatnonzero(rows), np.flatnonzero(cols)
+            self.size = len(self._cols_keep)
 
     # -- index maps ------------------------------------------------------
     def _q(self, i, j, c):
@@ -106,6 +131,10 @@ class SpaceTimeSystem:
     def unpack(self, z):
         """Full nodal arrays ``X, V`` (n_s+1, n_t+1, m) and ``F`` (n_t+1, m)."""
         ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
+        if not self.complete:
+            full = np.zeros(self.size_full)
+            full[self._cols_keep] = z
+            z = full
         lines = z[: (ns + 1) * self.block].reshape(ns + 1, 2, nt, m)[::-1]
         X = np.empty((ns + 1, nt + 1, m))
         V = np.empty((ns + 1, nt + 1, m))
@@ -119,7 +148,8 @@ class SpaceTimeSystem:
     def pack(self, X, V, F):
         ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
         lines = np.stack([X[:, 1:], V[:, 1:]], axis=1)[::-1]
-        return np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
+        z = np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
+        return z if self.complete else z[self._cols_keep]
 
     def initial_guess(self):
         """The initial line repeated over the whole window (thesis Sec. 4.3)."""
@@ -205,7 +235,8 @@ class SpaceTimeSystem:
         first = np.concatenate([servo[None], mom[:0:-1]], axis=0)   # (n_s+1, n_t, m)
         second = kin[::-1]
         lines = np.stack([first, second], axis=1)
-        return np.concatenate([lines.ravel(), mom[0].ravel()])
+        R = np.concatenate([lines.ravel(), mom[0].ravel()])
+        return R if self.complete else R[self._rows_keep]
 
     # -- Jacobian ------------------------------------------------------------
     def _build_pattern(self):
@@ -297,11 +328,21 @@ class SpaceTimeSystem:
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
         vals = np.concatenate([self._const_vals, self._stencil(Ke).ravel()[self._stencil_keep]])
-        J = sp.csr_matrix((vals[self._order], self._indices, self._indptr), shape=(self.size, self.size))
+        n = self.size_full
+        J = sp.csr_matrix((vals[self._order], self._indices, self._indptr), shape=(n, n))
+        if not self.complete:
+            J = J[self._rows_keep][:, self._cols_keep]
         return J, self._residual(X, V, F, Fint)
 
     def block_ranges(self):
-        """Row/column ranges of the diagonal blocks of the block-triangular Jacobian."""
+        """Row/column ranges of the diagonal blocks of the block-triangular Jacobian.
+
+        Only with every field prescribed at ``s = L`` and actuated at
+        ``s = 0``: then both ends carry full Cauchy data and the space march
+        applies.
+        """
+        if not self.complete:
+            raise ValueError("the space march needs every field prescribed at s = L and actuated at s = 0")
         ns = self.mesh.n_s
         starts = [b * self.block for b in range(ns + 2)] + [self.size]
         return list(zip(starts[:-1], starts[1:]))

@@ -1,0 +1,132 @@
+"""Planar geometrically exact (Simo-Reissner) beam, thesis Sec. 2.2.
+
+Fields are the position ``(x, y)`` of the beam axis and the rotation
+``theta`` of the cross-section; with the directors ``d3 = (cos theta,
+sin theta)`` (normal to the cross-section) and ``d1 = (-sin theta,
+cos theta)`` the strains of (2.39) are
+
+* axial stretch ``gamma3 = x_s . d3``, shear ``gamma1 = x_s . d1``,
+* curvature ``kappa = theta_s``,
+
+and the stored energy is (2.57):
+``W = 1/2 (EI kappa^2 + GA gamma1^2 + EA/2 (gamma3^2 - 2 ln gamma3 - 1))``.
+The reference configuration is straight and stress free.  Everything else
+(internal forces, tangents, wave speeds) follows from this energy through
+the shared machinery of :class:`~flexible.models.base.Continuum1D`.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from flexible.models.base import Continuum1D, EndCondition
+
+COMPONENTS = ("x", "y", "theta")
+
+
+class PlanarBeam(Continuum1D):
+    """A homogeneous planar beam in the x-y plane.
+
+    Parameters
+    ----------
+    EA, GA, EI : float
+        Axial [N], shear [N] and bending [N m^2] stiffness.
+    rhoA, rhoI : float
+        Mass [kg/m] and rotary inertia [kg m] per unit reference length.
+    L : float
+        Reference length [m].
+    gravity : array_like, shape (2,)
+        Gravitational acceleration [m/s^2].
+    end_mass, end_inertia : float
+        Rigid end body at ``s = L``: mass [kg] and rotational inertia about
+        the beam end [kg m^2] (0 for a free end).
+
+    Notes
+    -----
+    Space integrals use one Gauss point per element (uniformly reduced
+    integration): with linear elements a full rule makes the shear term
+    lock for slender beams, while one point is free of locking and of
+    spurious zero-energy modes for this two-node element.
+    """
+
+    n_fields = 3
+    field_names = COMPONENTS
+    space_quadrature = 1
+
+    def __init__(self, EA, GA, EI, rhoA, rhoI, L, gravity=(0.0, 0.0), end_mass=0.0, end_inertia=0.0):
+        for key, val in (("EA", EA), ("GA", GA), ("EI", EI), ("rhoA", rhoA), ("rhoI", rhoI), ("L", L)):
+            if not (np.isfinite(val) and val > 0):
+                raise ValueError(f"{key} must be a positive number (got {val!r})")
+        for key, val in (("end_mass", end_mass), ("end_inertia", end_inertia)):
+            if not (np.isfinite(val) and val >= 0):
+                raise ValueError(f"{key} must be a non-negative number (got {val!r})")
+        gravity = np.asarray(gravity, float)
+        if gravity.shape != (2,):
+            raise ValueError("a planar beam needs a gravity vector with 2 components")
+        self.EA, self.GA, self.EI = float(EA), float(GA), float(EI)
+        self.rhoA, self.rhoI, self.length = float(rhoA), float(rhoI), float(L)
+        self.gravity = gravity
+        self.inertia = np.array([self.rhoA, self.rhoA, self.rhoI])
+        self.body_force = np.array([self.rhoA * gravity[0], self.rhoA * gravity[1], 0.0])
+        self.end_mass, self.end_rot_inertia = float(end_mass), float(end_inertia)
+        self.end = EndCondition("mass", end_mass) if end_mass > 0 else EndCondition()
+        self.law = "hyperelastic"
+
+    # -- energy (2.57) -------------------------------------------------------
+    @staticmethod
+    def strains(x, p, lib=np):
+        """``(gamma3, gamma1, kappa)`` of fields ``x`` and slopes ``p`` (numpy or CasADi)."""
+        c, s = lib.cos(x[..., 2] if lib is np else x[2]), lib.sin(x[..., 2] if lib is np else x[2])
+        if lib is np:
+            p1, p2, k = p[..., 0], p[..., 1], p[..., 2]
+        else:
+            p1, p2, k = p[0], p[1], p[2]
+        return p1 * c + p2 * s, -p1 * s + p2 * c, k
+
+    def energy(self, x, p):
+        g3, g1, k = self.strains(x, p, lib=ca)
+        return 0.5 * (self.EI * k**2 + self.GA * g1**2 + self.EA / 2 * (g3**2 - 2 * ca.log(g3) - 1))
+
+    def analytic_wave_speeds(self, gamma3):
+        """Bending, shear and axial speeds of (4.33) (componential representation)."""
+        gamma3 = np.asarray(gamma3, float)
+        c1 = np.sqrt(self.EI / self.rhoI) * np.ones_like(gamma3)
+        c2 = np.sqrt(self.GA / self.rhoA) * np.ones_like(gamma3)
+        c3 = np.sqrt(0.5 * self.EA / self.rhoA * (1 + 1 / gamma3**2))
+        return c1, c2, c3
+
+    # -- boundary at s = L, equilibrium start, checks ------------------------------
+    def end_inertia(self):
+        return np.array([self.end_mass, self.end_mass, self.end_rot_inertia])
+
+    def end_load(self, times):
+        times = np.atleast_1d(np.asarray(times, float))
+        load = np.array([self.end_mass * self.gravity[0], self.end_mass * self.gravity[1], 0.0])
+        return np.tile(load, (len(times), 1))
+
+    def total_mass(self):
+        return self.rhoA * self.length + self.end_mass
+
+    def straight_configuration(self, s, anchor, direction=None, resultant=None):
+        """Straight beam from ``anchor = (x0, y0, theta0)`` along ``theta0``.
+
+        A beam resists loads across its axis, so no load split is needed.
+        """
+        anchor = np.asarray(anchor, float)
+        X = np.empty((len(s), 3))
+        X[:, 0] = anchor[0] + s * np.cos(anchor[2])
+        X[:, 1] = anchor[1] + s * np.sin(anchor[2])
+        X[:, 2] = anchor[2]
+        return X, None
+
+    def needs_tension(self):
+        return False
+
+    measure_name = "axial stretch gamma3"
+
+    def strain_measure(self, x, p):
+        """Axial stretch ``gamma3``: the beam is hyperbolic while it is positive."""
+        return self.strains(np.asarray(x, float), np.asarray(p, float))[0]
+
+    measure_limit = 0.0
