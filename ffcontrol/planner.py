@@ -342,10 +342,14 @@ def plan(scene, linear_solver=None, trajectory=None):
     solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
     force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
                       model.EA * mesh.h_t, 1e-300)
+    # the tolerance is relative to the residual of the resting initial line (the thesis's start);
+    # Newton starts from that line carried rigidly with the prescribed end
+    scale = float(np.max(np.abs(system.residual(system.initial_guess()))))
+    pose, rate, _ = prep["servo"].evaluate(mesh.t)
     try:
-        z, info = newton(system.jacobian, system.residual, system.initial_guess(), solver,
+        z, info = newton(system.jacobian, system.residual, system.initial_guess(pose, rate), solver,
                          tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
-                         atol=1e-14 * force_scale)
+                         atol=1e-14 * force_scale, scale=scale)
     except (NewtonError, SingularBlockError) as exc:
         z_last = getattr(exc, "z", None)
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual

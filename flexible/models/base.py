@@ -157,6 +157,17 @@ class Continuum1D:
         e = e / np.linalg.norm(e)
         return anchor[None, :] + s[:, None] * e[None, :], e
 
+    def carried(self, X0, pose, rate):
+        """The configuration ``X0`` moved rigidly with its end ``s = L``.
+
+        Fields that are positions translate with the end: returns nodal
+        fields and rates of shape (n_s + 1, n_t + 1, m) for end poses and
+        rates of shape (n_t + 1, m).
+        """
+        X = X0[:, None, :] + (pose - pose[0])[None, :, :]
+        V = np.repeat(rate[None, :, :], len(X0), axis=0)
+        return X, V
+
     def uses_fields(self):
         """True if the energy depends on ``x`` itself (not only on ``p``)."""
         x = ca.SX.sym("x", self.n_fields)

@@ -120,6 +120,22 @@ class PlanarBeam(Continuum1D):
         X[:, 2] = anchor[2]
         return X, None
 
+    def carried(self, X0, pose, rate):
+        """``X0`` turned about its end by the end's rotation and moved with it."""
+        dth = pose[:, 2] - pose[0, 2]
+        c, s = np.cos(dth), np.sin(dth)
+        rel = X0[:, None, :2] - X0[-1, :2]                 # (n, 1, 2)
+        rot = np.stack([c * rel[..., 0] - s * rel[..., 1], s * rel[..., 0] + c * rel[..., 1]], axis=-1)
+        X = np.empty((len(X0), len(pose), 3))
+        X[..., :2] = pose[None, :, :2] + rot
+        X[..., 2] = X0[:, None, 2] + dth[None, :]
+        V = np.empty_like(X)
+        omega = rate[:, 2]
+        V[..., 0] = rate[None, :, 0] - omega[None, :] * rot[..., 1]
+        V[..., 1] = rate[None, :, 1] + omega[None, :] * rot[..., 0]
+        V[..., 2] = omega[None, :]
+        return X, V
+
     def needs_tension(self):
         return False
 

@@ -151,12 +151,26 @@ class SpaceTimeSystem:
         z = np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
         return z if self.complete else z[self._cols_keep]
 
-    def initial_guess(self):
-        """The initial line repeated over the whole window (thesis Sec. 4.3)."""
+    def initial_guess(self, pose=None, rate=None):
+        """Newton's starting point: the initial line over the whole window.
+
+        Parameters
+        ----------
+        pose, rate : ndarray, shape (n_t + 1, m), optional
+            Prescribed fields of ``s = L`` and their rates at the time nodes.
+            If given (all fields prescribed), the initial configuration is
+            carried rigidly with the end (:meth:`Continuum1D.carried`), a
+            better start for large motions of stiff bodies; otherwise it is
+            repeated unchanged, as in the thesis (Sec. 4.3).
+        """
         nt = self.mesh.n_t
-        X = np.repeat(self.x0[:, None, :], nt + 1, axis=1)
-        V = np.repeat(self.v0[:, None, :], nt + 1, axis=1)
         F = np.repeat(self.f0[None, :], nt + 1, axis=0)
+        if pose is not None and self.complete:
+            X, V = self.model.carried(self.x0, pose, rate)
+            X[:, 0], V[:, 0] = self.x0, self.v0
+        else:
+            X = np.repeat(self.x0[:, None, :], nt + 1, axis=1)
+            V = np.repeat(self.v0[:, None, :], nt + 1, axis=1)
         return self.pack(X, V, F)
 
     # -- element quadrature --------------------------------------------------

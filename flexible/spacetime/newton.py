@@ -19,7 +19,8 @@ class NewtonError(RuntimeError):
         self.z = z
 
 
-def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0):
+def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0,
+           scale=None):
     """Solve ``R(z) = 0`` by Newton's method with backtracking.
 
     Parameters
@@ -41,6 +42,11 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
         Also stop when ``||R||_inf <= atol``: a starting guess that is
         already a solution has a residual at round-off level, which no
         step can reduce by ``tol``.
+    scale : float, optional
+        Reference of the relative residual; default ``||R(z0)||_inf``.  A
+        caller that improves its starting guess passes the residual of a
+        fixed reference guess, so that a better start does not tighten the
+        tolerance.
 
     Returns
     -------
@@ -60,7 +66,9 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
     r0 = np.max(np.abs(R))
     if not np.isfinite(r0):
         raise NewtonError("the residual at the starting guess is not finite")
-    scale = r0 if r0 > 0 else 1.0
+    if scale is None:
+        scale = r0
+    scale = scale if scale > 0 else 1.0
     history = [r0 / scale]
     rel = history[-1]
     it = 0
