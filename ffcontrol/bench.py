@@ -37,6 +37,8 @@ CASES = {
     "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0, "plan"),
     "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 2.0, "plan"),
     "ex4_24_verify": ("ex4_24_string_line", [], 2.0, "verify"),
+    "ex4_29_10x50": ("ex4_29_beam_circle", [], 0.5, "plan"),
+    "ex4_29_40x200": ("ex4_29_beam_circle", ["beam.elements=40", "time.elements=200"], 5.0, "plan"),
 }
 MEMORY_TARGET_MB = 1024
 
@@ -48,12 +50,15 @@ STUDY = {
                    methods=("march", "direct"), error="fine-mesh reference"),
     "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
                    methods=("march", "direct"), error="fine-mesh reference"),
+    "ex4_29": dict(stem="ex4_29_beam_circle", levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
+                   reference=(80, 400), methods=("march", "direct"), error="fine-mesh reference"),
 }
 # a small version of the study that exercises every step (for tests and a first look)
 QUICK_STUDY = {
     "bar": dict(STUDY["bar"], levels=[(5, 20), (10, 40)]),
     "ex4_24": dict(STUDY["ex4_24"], levels=[(12, 36), (25, 75)], reference=(50, 150)),
     "ex4_26": dict(STUDY["ex4_26"], levels=[(8, 75), (15, 149)], reference=(30, 298)),
+    "ex4_29": dict(STUDY["ex4_29"], levels=[(5, 25), (10, 50)], reference=(20, 100)),
 }
 DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
 FORWARD_FACTORS = (1, 2, 4, 8, 16)
@@ -135,10 +140,10 @@ def _actuation_error(t, u, t_ref, u_ref):
 
 
 def _forward(scene, result, n, steps):
-    """Exudyn forward simulation of a plan's actuation; returns (wall time, end positions)."""
-    from ffcontrol.verify.rope import verify_rope
+    """Exudyn forward simulation of a plan's actuation; returns (wall time, Verification)."""
+    from ffcontrol.verify import verify
     t0 = time.perf_counter()
-    v = verify_rope(result, scene, elements=n, steps=steps)
+    v = verify(result, scene, elements=n, steps=steps)
     return time.perf_counter() - t0, v
 
 
@@ -151,10 +156,12 @@ def run_study(repeat, workdir, study=None, log=print):
         if cfg["reference"] is not None:
             ns, nt = cfg["reference"]
             log(f"  {case}: reference {ns}x{nt}")
-            ref_result = plan(_load(cfg["stem"], [f"rope.elements={ns}", f"time.elements={nt}"]))
+            kind = "beam" if "beam" in cfg["stem"] else "rope"
+            ref_result = plan(_load(cfg["stem"], [f"{kind}.elements={ns}", f"time.elements={nt}"]))
             ref = (ref_result.t, ref_result.u)
         for ns, nt in cfg["levels"]:
-            overrides = [f"rope.elements={ns}", f"time.elements={nt}"]
+            kind = "beam" if "beam" in cfg["stem"] else "rope"
+            overrides = [f"{kind}.elements={ns}", f"time.elements={nt}"]
             scene = _load(cfg["stem"], overrides)
             for method in cfg["methods"]:
                 unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim

@@ -16,7 +16,8 @@ def run(capsys, *args):
     return code, out, err
 
 
-STEMS = ["ex4_23_bar", "ex4_24_string_line", "ex4_25_string_mass", "ex4_26_string_helix", "ex4_28_helix_noise"]
+STEMS = ["ex4_23_bar", "ex4_24_string_line", "ex4_25_string_mass", "ex4_26_string_helix", "ex4_28_helix_noise",
+         "ex4_29_beam_circle", "ex4_30_beam_line"]
 
 
 @pytest.mark.parametrize("stem", STEMS)
@@ -31,13 +32,14 @@ def test_every_example_plans(capsys, tmp_path, example, stem):
         v = res[f"{name}.v"]
     summary = json.loads((out / "summary.json").read_text())
     d = u.shape[1]
-    assert names == [f"{name}.f{c}" for c in "xyz"[:d]]
+    beam = "beam" in stem
+    assert names == ([f"{name}.{c}" for c in ("fx", "fy", "m")] if beam else [f"{name}.f{c}" for c in "xyz"[:d]])
     assert x.shape == (len(t), summary["subsystems"][name]["mesh"]["n_s"] + 1, d) == v.shape
     assert summary["newton_iterations"] <= 6 and summary["residual"] <= 1e-10
     assert summary["unknowns"] == (x.shape[1] * 2 * (len(t) - 1) * d + (len(t) - 1) * d)
     assert np.all(np.isfinite(u))
     # at rest before the motion the actuator carries the weight: u = -m g
-    g = np.zeros(d) if stem == "ex4_23_bar" else np.eye(d)[-1] * -9.81
+    g = np.zeros(d) if stem == "ex4_23_bar" or beam else np.eye(d)[-1] * -9.81
     mass = 1.0 if stem in ("ex4_23_bar", "ex4_24_string_line") else 2.0
     np.testing.assert_allclose(u[0], -mass * g, atol=1e-8)
 

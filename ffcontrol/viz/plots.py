@@ -1,21 +1,32 @@
-"""Figures of a feedforward plan: actuation, rope snapshots and stretch.
+"""Figures of a feedforward plan: actuation, snapshots and stretch.
 
 The figures follow the types used in the thesis (Ströhle 2023, Ch. 4):
 actuation components over time (Fig. 4.21/4.28/4.32/4.38), configurations
 of the rope in the x-y plane or in space (Fig. 4.29/4.33/4.41) and the
-stretch over space-time (Fig. 4.31/4.35).
+stretch over space-time (Fig. 4.31/4.35).  A planar geometrically exact
+beam (``plan.kind == "beam"``, nodal fields x, y, theta) gets the same
+three figures: force and torque over time, the centre line with the
+cross-section directors, and the axial stretch γ3.
 
 All figures are built with :class:`matplotlib.figure.Figure` on an Agg
 canvas, so nothing touches the global state of ``pyplot`` and the module
 works on headless machines and in threads that plot concurrently.
 
 The plotted actuation ``u`` is the force the actuator applies to the rope,
-``u = -n(0, t)``, i.e. the negative of the thesis's ``f``.  Every figure of
-the actuation states this convention in its title.
+``u = -n(0, t)``, i.e. the negative of the thesis's ``f``; for a beam also
+the applied torque ``m = -m(0, t)``.  Every figure of the actuation states
+this convention in its title.
 
 A plan is duck-typed; the attributes read are ``name``, ``scene_name``,
 ``t``, ``s``, ``x``, ``u``, ``u_names``, ``gamma``, ``stretch`` and, if
-present, ``u_analytic``, ``motion_window`` and ``travel_time``.
+present, ``kind`` (``"rope"`` if missing), ``u_analytic``,
+``motion_window``, ``travel_time`` and ``stats`` (its ``"servo"`` and
+``"actuation"`` lists name the enforced and actuated components of a
+beam; all of them if missing).
+
+Each figure has a builder returning the :class:`~matplotlib.figure.Figure`
+(:func:`actuation_figure`, :func:`snapshots_figure`,
+:func:`stretch_figure`) and a ``plot_*`` function writing it as PNG.
 """
 
 import pathlib
@@ -24,13 +35,15 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
+from matplotlib.collections import LineCollection
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-__all__ = ["DPI", "figure_size", "plot_actuation", "plot_snapshots",
-           "plot_stretch", "write_plots"]
+__all__ = ["DPI", "actuation_figure", "figure_size", "plot_actuation",
+           "plot_snapshots", "plot_stretch", "snapshots_figure",
+           "stretch_figure", "write_plots"]
 
 #: Resolution of every written PNG [dots per inch].
 DPI = 120
@@ -42,8 +55,21 @@ _STRETCH_CMAP = "cividis"
 # and hide the analytic curve they are meant to be compared with.
 _MAX_MARKERS = 60
 
+# Planar beam: the three nodal fields and actuated components, in order.
+_BEAM_FIELDS = ("x", "y", "theta")
+_BEAM_ACTUATION = ("fx", "fy", "m")
+# Length of a drawn cross-section director and of a prescribed-orientation
+# arrow, relative to the diagonal of the drawn region.
+_DIRECTOR_FRACTION = 0.06
+_ORIENTATION_FRACTION = 0.12
+# More directors per configuration than this turn the snapshots into a
+# hatched band; denser meshes get every k-th node.
+_MAX_DIRECTORS = 21
+# Prescribed-orientation arrows; more would hide the end of the beam.
+_MAX_ORIENTATIONS = 5
 
-def figure_size(kind, dim):
+
+def figure_size(kind, dim, body="rope"):
     """Size of a figure in inches.
 
     Parameters
@@ -51,7 +77,10 @@ def figure_size(kind, dim):
     kind : {"actuation", "snapshots", "stretch"}
         Which figure.
     dim : int
-        Spatial dimension d of the plan (1, 2 or 3).
+        Spatial dimension d of the plan (1, 2 or 3); 2 for a planar beam.
+    body : {"rope", "beam"}, optional
+        Kind of the plan (``plan.kind``).  A beam has three actuation
+        panels (force x, y and torque).
 
     Returns
     -------
@@ -62,14 +91,19 @@ def figure_size(kind, dim):
     Raises
     ------
     ValueError
-        If `kind` or `dim` is unknown.
+        If `kind`, `dim` or `body` is unknown, or a beam is not planar.
     """
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
+    if body not in ("rope", "beam"):
+        raise ValueError(f"unknown plan kind {body!r}")
+    if body == "beam" and dim != 2:
+        raise ValueError(f"a beam plan is planar (d = 2), got {dim!r}")
     if kind == "actuation":
         # One panel per component; a fixed height per panel keeps the
         # tick labels of stacked panels from colliding.
-        return (8.0, 1.0 + 2.0 * dim)
+        panels = len(_BEAM_ACTUATION) if body == "beam" else dim
+        return (8.0, 1.0 + 2.0 * panels)
     if kind == "snapshots":
         return {1: (11.0, 4.5), 2: (7.5, 6.5), 3: (8.0, 7.0)}[dim]
     if kind == "stretch":
@@ -79,8 +113,8 @@ def figure_size(kind, dim):
 
 # ----------------------------------------------------------------- helpers
 
-def _new_figure(kind, dim):
-    fig = Figure(figsize=figure_size(kind, dim), dpi=DPI,
+def _new_figure(kind, dim, body="rope"):
+    fig = Figure(figsize=figure_size(kind, dim, body), dpi=DPI,
                  layout="constrained")
     FigureCanvasAgg(fig)
     return fig
@@ -97,6 +131,21 @@ def _save(fig, path):
     return path
 
 
+def _body(plan):
+    """Kind of the plan, ``"rope"`` for plans without a ``kind``."""
+    body = getattr(plan, "kind", None) or "rope"
+    if body not in ("rope", "beam"):
+        raise ValueError(f"plan.kind must be 'rope' or 'beam', got {body!r}")
+    return body
+
+
+def _listed(plan, key, default):
+    """Entry ``key`` of ``plan.stats`` as a tuple, ``default`` if absent."""
+    stats = getattr(plan, "stats", None)
+    value = stats.get(key) if isinstance(stats, dict) else None
+    return tuple(default if value is None else value)
+
+
 def _arrays(plan):
     """Read and check the array attributes of a plan.
 
@@ -105,8 +154,12 @@ def _arrays(plan):
     dict
         ``t``, ``s``, ``x``, ``u``, ``gamma``, ``stretch`` as float arrays
         with ``x`` of shape (nt+1, ns+1, d) and the others at least 2-D
-        where a component axis is expected, plus ``dim``.
+        where a component axis is expected, plus ``dim`` and ``body``.
+        For a beam, ``x`` is the centre line (d = 2), ``theta`` (nt+1,
+        ns+1) the cross-section angle, and ``u`` and ``gamma`` keep all
+        three components (fx, fy, m and x, y, theta).
     """
+    body = _body(plan)
     t = np.asarray(plan.t, dtype=float).ravel()
     s = np.asarray(plan.s, dtype=float).ravel()
     x = np.asarray(plan.x, dtype=float)
@@ -116,27 +169,34 @@ def _arrays(plan):
     if x.ndim != 3 or x.shape[:2] != (nt1, ns1):
         raise ValueError(f"plan.x must have shape ({nt1}, {ns1}, d), "
                          f"got {np.shape(plan.x)}")
-    dim = x.shape[2]
-    if dim not in (1, 2, 3):
-        raise ValueError(f"plan.x has {dim} components, expected 1, 2 or 3")
+    fields = x.shape[2]
+    if body == "beam" and fields != len(_BEAM_FIELDS):
+        raise ValueError(f"plan.x of a beam must hold (x, y, theta), got "
+                         f"{fields} components")
+    if fields not in (1, 2, 3):
+        raise ValueError(f"plan.x has {fields} components, expected 1, 2 "
+                         "or 3")
 
     def per_time(value, label):
         arr = np.asarray(value, dtype=float)
         if arr.ndim == 1:
             arr = arr[:, None]
-        if arr.shape != (nt1, dim):
-            raise ValueError(f"plan.{label} must have shape ({nt1}, {dim}),"
-                             f" got {np.shape(value)}")
+        if arr.shape != (nt1, fields):
+            raise ValueError(f"plan.{label} must have shape ({nt1}, "
+                             f"{fields}), got {np.shape(value)}")
         return arr
 
     stretch = np.asarray(plan.stretch, dtype=float)
     if stretch.shape != (nt1, ns1 - 1):
         raise ValueError(f"plan.stretch must have shape ({nt1}, {ns1 - 1}),"
                          f" got {stretch.shape}")
-    return {"t": t, "s": s, "x": x, "dim": dim,
-            "u": per_time(plan.u, "u"),
-            "gamma": per_time(plan.gamma, "gamma"),
-            "stretch": stretch}
+    out = {"t": t, "s": s, "x": x, "dim": fields, "body": body,
+           "u": per_time(plan.u, "u"),
+           "gamma": per_time(plan.gamma, "gamma"),
+           "stretch": stretch}
+    if body == "beam":
+        out.update(x=x[..., :2], theta=x[..., 2], dim=2)
+    return out
 
 
 def _phases(plan, t):
@@ -195,28 +255,37 @@ def _title(plan, what):
 
 # --------------------------------------------------------------- actuation
 
-def plot_actuation(plan, path):
-    """Plot the applied actuation components over time.
+def _axis_label(body, k):
+    """Label of the value axis of actuation component ``k``."""
+    if body == "beam" and _BEAM_ACTUATION[k] == "m":
+        return "applied torque $m$ [N m]"
+    return f"applied force $u_{_AXES[k]}$ [N]"
 
-    One panel per component on a shared time axis.  If the plan carries an
-    analytic actuation (the linear bar, thesis (2.22)) it is drawn as a
-    solid line with the numerical values as markers, as in thesis
-    Fig. 4.21, and the maximum relative error of each component is given
-    in its legend.  Pre- and post-actuation phases (thesis Rem. 4.9) of
-    one wave travel time before and after the motion window are shaded.
+
+def actuation_figure(plan):
+    """Figure of the applied actuation components over time.
+
+    One panel per component on a shared time axis: the force components
+    of a rope, or force u_x, u_y and torque m of a planar beam (components
+    the beam's actuator does not drive are zero and marked "not actuated"
+    in the legend).  If the plan carries an analytic actuation (the linear
+    bar, thesis (2.22)) it is drawn as a solid line with the numerical
+    values as markers, as in thesis Fig. 4.21, and the maximum relative
+    error of each component is given in its legend.  Pre- and
+    post-actuation phases (thesis Rem. 4.9) of one wave travel time
+    before and after the motion window are shaded.
 
     Parameters
     ----------
     plan : object
         Plan with ``t``, ``u``, ``u_names``, ``name``, ``scene_name`` and
-        optionally ``u_analytic``, ``motion_window``, ``travel_time``.
-    path : str or os.PathLike
-        PNG file to write.
+        optionally ``kind``, ``u_analytic``, ``motion_window``,
+        ``travel_time`` and ``stats``.
 
     Returns
     -------
-    pathlib.Path
-        The written file.
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
 
     Raises
     ------
@@ -230,14 +299,16 @@ def plot_actuation(plan, path):
     nearly zero is not reported as a huge relative error.
     """
     data = _arrays(plan)
-    t, u, dim = data["t"], data["u"], data["dim"]
+    t, u, dim, body = data["t"], data["u"], data["dim"], data["body"]
     analytic = getattr(plan, "u_analytic", None)
     if analytic is not None:
         analytic = np.asarray(analytic, dtype=float).reshape(u.shape)
         scale = float(np.nanmax(np.abs(analytic))) if analytic.size else 0.0
+    actuated = (_listed(plan, "actuation", _BEAM_ACTUATION)
+                if body == "beam" else None)
     phases = _phases(plan, t)
-    fig = _new_figure("actuation", dim)
-    axes = fig.subplots(dim, 1, sharex=True, squeeze=False)[:, 0]
+    fig = _new_figure("actuation", dim, body)
+    axes = fig.subplots(u.shape[1], 1, sharex=True, squeeze=False)[:, 0]
     errors = []
     for k, ax in enumerate(axes):
         for a, b, label in phases:
@@ -245,6 +316,8 @@ def plot_actuation(plan, path):
             ax.axvspan(a, b, color=colour, alpha=0.12, lw=0,
                        label=label if k == 0 else None)
         name = _component_label(plan, k)
+        if actuated is not None and _BEAM_ACTUATION[k] not in actuated:
+            name += " (not actuated)"
         if analytic is None:
             ax.plot(t, u[:, k], color="tab:blue", lw=1.4, label=name)
         else:
@@ -258,16 +331,42 @@ def plot_actuation(plan, path):
                     markevery=max(1, t.size // _MAX_MARKERS),
                     label=f"{name}, max rel. err. {err:.2e}")
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
-        ax.set_ylabel(f"applied force $u_{_AXES[k]}$ [N]")
+        ax.set_ylabel(_axis_label(body, k))
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
-    title = _title(plan, "applied actuation u = −n(0,t)")
+    what = "applied actuation u = −n(0,t)"
+    if body == "beam":
+        what += ", m = −m(0,t)"
+    title = _title(plan, what)
     if errors and np.all(np.isfinite(errors)):
         title += f"\nmax rel. error vs analytic: {max(errors):.2e}"
     fig.suptitle(title)
-    return _save(fig, path)
+    return fig
+
+
+def plot_actuation(plan, path):
+    """Write the figure of :func:`actuation_figure` as PNG.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as for :func:`actuation_figure`.
+    path : str or os.PathLike
+        PNG file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    return _save(actuation_figure(plan), path)
 
 
 # --------------------------------------------------------------- snapshots
@@ -394,8 +493,85 @@ def _snapshots_3d(fig, plan, data, idx, cmap, norm):
     return [ax]
 
 
-def plot_snapshots(plan, path, count=9):
-    """Plot rope configurations at equally spaced time nodes.
+def _director_nodes(ns1):
+    """Nodes that get a drawn cross-section director, both ends included."""
+    stride = max(1, -(-ns1 // _MAX_DIRECTORS))
+    return np.unique(np.append(np.arange(0, ns1, stride), ns1 - 1))
+
+
+def _snapshots_beam(fig, plan, data, idx, cmap, norm):
+    x, theta, gamma, t = data["x"], data["theta"], data["gamma"], data["t"]
+    servo = _listed(plan, "servo", _BEAM_FIELDS)
+    path = "x" in servo and "y" in servo
+    ax = fig.subplots()
+    # Lengths of the directors and arrows follow the drawn region, so a
+    # beam moving far draws them as large as one moving little.
+    pts = [x[idx].reshape(-1, 2), x[:, 0]] + ([gamma[:, :2]] if path else [])
+    pts = np.concatenate(pts)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    size = float(np.hypot(*np.ptp(pts, axis=0))) if pts.size else 1.0
+    size = size if size > 0 else 1.0
+    if path:
+        ax.plot(gamma[:, 0], gamma[:, 1], "k--", lw=1.2,
+                label="prescribed path γ of s = L")
+    ax.plot(x[:, 0, 0], x[:, 0, 1], ":", color="0.45", lw=1.2,
+            label="actuator path x(0,t)")
+    nodes = _director_nodes(x.shape[1])
+    half = 0.5 * _DIRECTOR_FRACTION * size
+    segments, colours = [], []
+    for k in idx:
+        c = cmap(norm(t[k]))
+        ax.plot(x[k, :, 0], x[k, :, 1], color=c, lw=1.6)
+        ax.plot(x[k, 0, 0], x[k, 0, 1], ls="none", marker="s", color=c,
+                mec="k", ms=5, zorder=3)
+        ax.plot(x[k, -1, 0], x[k, -1, 1], ls="none", marker="o", color=c,
+                mec="k", ms=5, zorder=3)
+        # d1 = (-sin θ, cos θ) lies along the cross-section; centred on
+        # the axis, so shear shows as directors that are not normal to
+        # the centre line.
+        d1 = np.stack([-np.sin(theta[k, nodes]), np.cos(theta[k, nodes])],
+                      axis=-1)
+        centre = x[k, nodes]
+        segments.append(np.stack([centre - half * d1, centre + half * d1],
+                                 axis=1))
+        colours += [c] * nodes.size
+    # One collection for all directors: hundreds of Line2D artists would
+    # cost more than the rest of the figure.
+    ax.add_collection(LineCollection(np.concatenate(segments),
+                                     colors=colours, linewidths=1.1))
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color="0.4", lw=1.1,
+                          label="cross-section director d1"))
+    if "theta" in servo:
+        # Prescribed orientation of the end: the axis director
+        # d3 = (cos θ, sin θ) of γ, i.e. where the beam is to point at
+        # s = L.  Along d3, not d1, so it does not cover the end director.
+        pick = idx[_snapshot_indices(idx.size, _MAX_ORIENTATIONS)]
+        base = gamma[pick, :2] if path else x[pick, -1]
+        length = _ORIENTATION_FRACTION * size
+        d3 = np.stack([np.cos(gamma[pick, 2]), np.sin(gamma[pick, 2])],
+                      axis=-1)
+        ax.quiver(base[:, 0], base[:, 1], length * d3[:, 0],
+                  length * d3[:, 1], color=cmap(norm(t[pick])),
+                  angles="xy", scale_units="xy", scale=1.0, width=0.006,
+                  edgecolor="k", linewidth=0.6, zorder=4)
+        # quiver leaves the arrow tips out of the data limits.
+        ax.update_datalim(base + length * d3)
+        handles.append(Line2D([], [], ls="none", marker=r"$\rightarrow$",
+                              ms=14, color="0.3",
+                              label="prescribed orientation d3(θ$_γ$)"))
+    ax.update_datalim(np.concatenate(segments).reshape(-1, 2))
+    ax.autoscale_view()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(handles=handles + _end_marker_legend(), loc="best",
+              fontsize="small", framealpha=0.85)
+    return [ax]
+
+
+def snapshots_figure(plan, count=9):
+    """Figure of configurations at equally spaced time nodes.
 
     The configurations are coloured by time (with a colorbar), the ends
     are marked (square: actuator at s = 0, circle: end s = L) and the
@@ -406,15 +582,62 @@ def plot_snapshots(plan, path, count=9):
     (position relative to the actuator end minus its initial value), with
     the prescribed end position as diamonds at s = L.
 
+    A planar beam is drawn in the x-y plane as its centre line with short
+    segments along the cross-section director d1 = (−sin θ, cos θ),
+    centred on the axis, at every node (every k-th node of a fine mesh,
+    both ends always).  If the orientation of the end is prescribed,
+    arrows along d3 = (cos θ_γ, sin θ_γ) at a few snapshot times show
+    where the beam is to point at s = L.  Only enforced components
+    (``stats["servo"]``) of the prescribed motion are drawn.
+
     Parameters
     ----------
     plan : object
-        Plan with ``t``, ``s``, ``x``, ``gamma``, ``name``, ``scene_name``.
-    path : str or os.PathLike
-        PNG file to write.
+        Plan with ``t``, ``s``, ``x``, ``gamma``, ``name``, ``scene_name``
+        and optionally ``kind`` and ``stats``.
     count : int, optional
         Number of configurations; the first and last time node are always
         included, and fewer are drawn if the plan has fewer time nodes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _arrays(plan)
+    t, dim, body = data["t"], data["dim"], data["body"]
+    idx = _snapshot_indices(t.size, count)
+    cmap = colormaps[_TIME_CMAP]
+    norm = Normalize(*_finite_range(t))
+    fig = _new_figure("snapshots", dim, body)
+    if body == "beam":
+        draw = _snapshots_beam
+    else:
+        draw = {1: _snapshots_1d, 2: _snapshots_2d, 3: _snapshots_3d}[dim]
+    axes = draw(fig, plan, data, idx, cmap, norm)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes,
+                 label="time t [s]",
+                 shrink=0.75 if dim == 3 else 1.0)
+    fig.suptitle(_title(plan, f"{idx.size} configurations"))
+    return fig
+
+
+def plot_snapshots(plan, path, count=9):
+    """Write the figure of :func:`snapshots_figure` as PNG.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as for :func:`snapshots_figure`.
+    path : str or os.PathLike
+        PNG file to write.
+    count : int, optional
+        Number of configurations, see :func:`snapshots_figure`.
 
     Returns
     -------
@@ -426,19 +649,7 @@ def plot_snapshots(plan, path, count=9):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
-    data = _arrays(plan)
-    t, dim = data["t"], data["dim"]
-    idx = _snapshot_indices(t.size, count)
-    cmap = colormaps[_TIME_CMAP]
-    norm = Normalize(*_finite_range(t))
-    fig = _new_figure("snapshots", dim)
-    draw = {1: _snapshots_1d, 2: _snapshots_2d, 3: _snapshots_3d}[dim]
-    axes = draw(fig, plan, data, idx, cmap, norm)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes,
-                 label="time t [s]",
-                 shrink=0.75 if dim == 3 else 1.0)
-    fig.suptitle(_title(plan, f"{idx.size} configurations"))
-    return _save(fig, path)
+    return _save(snapshots_figure(plan, count), path)
 
 
 # ----------------------------------------------------------------- stretch
@@ -449,30 +660,30 @@ def _edges(nodes):
     return np.concatenate([[nodes[0]], mid, [nodes[-1]]])
 
 
-def plot_stretch(plan, path):
-    """Plot the element stretch over space and time.
+def stretch_figure(plan):
+    """Figure of the element stretch over space and time.
 
-    Left, a colour map of the stretch v = |dx/ds| over arc length and
-    time; right, its change v(s,t) - v(s,t_start) from the initial
-    configuration, since the static stretch under gravity often dwarfs
-    the part caused by the maneuver.  A cell spans one element in s and
-    reaches halfway to the neighbouring time nodes in t.  For d >= 2 (a
-    string, which cannot carry compression) the contour v = 1, the slack
-    limit, is drawn where it occurs; the start and end of the motion
-    window are marked.
+    Left, a colour map of the stretch v = |dx/ds| of a rope, or the axial
+    stretch γ3 = ∂x/∂s · d3 of a beam, over arc length and time; right,
+    its change from the initial configuration, since the static stretch
+    under gravity often dwarfs the part caused by the maneuver.  A cell
+    spans one element in s and reaches halfway to the neighbouring time
+    nodes in t.  For a rope with d >= 2 (a string, which cannot carry
+    compression) the contour v = 1, the slack limit, is drawn where it
+    occurs; a beam carries compression, and only its limit γ3 = 0 (a
+    cross-section passing its neighbour) is drawn if it is reached.  The
+    start and end of the motion window are marked.
 
     Parameters
     ----------
     plan : object
         Plan with ``t``, ``s``, ``x``, ``stretch``, ``name``,
-        ``scene_name`` and optionally ``motion_window``.
-    path : str or os.PathLike
-        PNG file to write.
+        ``scene_name`` and optionally ``kind`` and ``motion_window``.
 
     Returns
     -------
-    pathlib.Path
-        The written file.
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
 
     Raises
     ------
@@ -481,7 +692,16 @@ def plot_stretch(plan, path):
     """
     data = _arrays(plan)
     t, s, v, dim = data["t"], data["s"], data["stretch"], data["dim"]
-    fig = _new_figure("stretch", dim)
+    body = data["body"]
+    if body == "beam":
+        sym, name, limit = "γ$_3$", "axial stretch γ$_3$", 0.0
+        limit_label = "γ$_3$ = 0 (limit γ$_3$ > 0)"
+        heading = "axial stretch γ$_3$ = ∂x/∂s · d$_3$"
+    else:
+        sym, name, limit = "v", "stretch v", 1.0
+        limit_label = "v = 1 (slack limit)"
+        heading = "stretch v = |∂x/∂s|"
+    fig = _new_figure("stretch", dim, body)
     ax, ax_dv = fig.subplots(1, 2, sharey=True)
     t_edges = _edges(t) if t.size > 1 else np.array([t[0], t[0] + 1.0])
     values = np.ma.masked_invalid(v)
@@ -490,7 +710,7 @@ def plot_stretch(plan, path):
     # faster than a QuadMesh of 2000 x 200 cells.
     mesh = ax.pcolorfast(s, t_edges, values, cmap=_STRETCH_CMAP,
                          vmin=vmin, vmax=vmax)
-    fig.colorbar(mesh, ax=ax, label="stretch v [-]")
+    fig.colorbar(mesh, ax=ax, label=f"{name} [-]")
     change = values - values[0]
     # Symmetric limits so that white means "as at the start".
     finite = np.abs(change.compressed())
@@ -498,14 +718,16 @@ def plot_stretch(plan, path):
     lim = lim if lim > 0 else 1e-12
     mesh = ax_dv.pcolorfast(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
                             vmax=lim)
-    fig.colorbar(mesh, ax=ax_dv, label="change of stretch Δv [-]")
+    fig.colorbar(mesh, ax=ax_dv, label=f"change of {name} Δ{sym} [-]")
     handles = []
-    if dim >= 2 and vmin < 1.0 < vmax and t.size > 1 and s.size > 2:
+    # A bar (d = 1) may be compressed, so v = 1 is no limit for it.
+    bounded = body == "beam" or dim >= 2
+    if (bounded and vmin < limit < vmax and t.size > 1 and s.size > 2):
         s_mid = 0.5 * (s[:-1] + s[1:])
-        ax.contour(s_mid, t, values, levels=[1.0], colors="tab:red",
+        ax.contour(s_mid, t, values, levels=[limit], colors="tab:red",
                    linewidths=1.2)
         handles.append(Line2D([], [], color="tab:red", lw=1.2,
-                              label="v = 1 (slack limit)"))
+                              label=limit_label))
     window = getattr(plan, "motion_window", None)
     if window is not None:
         for tw in window:
@@ -521,11 +743,34 @@ def plot_stretch(plan, path):
         leg.get_frame().set_facecolor("0.5")
     ax.set(xlabel="arc length s [m]", ylabel="time t [s]",
            xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]),
-           title="stretch v")
+           title=name)
     ax_dv.set(xlabel="arc length s [m]", xlim=(s[0], s[-1]),
-              title="v(s,t) − v(s,t$_{start}$)")
-    fig.suptitle(_title(plan, "stretch v = |∂x/∂s|"))
-    return _save(fig, path)
+              title=f"{sym}(s,t) − {sym}(s,t$_{{start}}$)")
+    fig.suptitle(_title(plan, heading))
+    return fig
+
+
+def plot_stretch(plan, path):
+    """Write the figure of :func:`stretch_figure` as PNG.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as for :func:`stretch_figure`.
+    path : str or os.PathLike
+        PNG file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    return _save(stretch_figure(plan), path)
 
 
 # -------------------------------------------------------------------- all

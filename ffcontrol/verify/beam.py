@@ -1,0 +1,268 @@
+"""Exudyn forward model of a planar beam: geometrically exact elements with the plan's laws.
+
+The beam has its own mesh (``verify.elements`` two-node
+``ObjectBeamGeometricallyExact2D`` elements on ``NodeRigidBody2D`` nodes,
+consistent mass ``rhoA``/``rhoI``), the rigid end body at ``s = L`` is an
+``ObjectRigidBody2D`` sharing the last node, gravity acts on every element
+and on the end body, and the first node is driven by the plan's reported
+force *and* torque ``u(t) = (fx, fy, m)``, interpolated linearly between the
+plan's time nodes.  The beam starts at rest in *its own* static equilibrium,
+held where the plan's beam is held, for the same reason as the rope's
+chain: the plan's nodal values are not an equilibrium of another mesh.
+
+Exudyn's element evaluates its strains at the element midpoint (one Gauss
+point, like the planner) and its bending ``EI kappa`` and shear ``GA gamma1``
+laws are those of (2.57); its axial law however is linear,
+``N3 = EA (gamma3 - 1)``, where (2.57) gives the hyperelastic
+``N3 = EA/2 (gamma3 - 1/gamma3)``.  They agree to first order in the
+strain and differ by ``-EA (gamma3 - 1)^2 / (2 gamma3)``, i.e. by about
+10 % of the axial force at 20 % stretch, which the examples (EA = 1) reach.
+The element has no material user function, so the difference is added as a
+separate ``ObjectGenericODE2`` on the same nodes whose force and tangent
+come from :func:`axial_correction`; with it the forward model has exactly
+the plan's stored energy.  ``axial_law="linear"`` leaves it out and shows
+the effect of the difference.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from flexible.semidiscrete import static_equilibrium
+
+AXIAL_LAWS = ("hyperelastic", "linear")
+
+
+def axial_correction(X, h, EA, with_tangent=False):
+    """Nodal forces of the hyperelastic minus the linear axial law, per the midpoint rule.
+
+    Parameters
+    ----------
+    X : ndarray, shape (n + 1, 3)
+        Nodal ``(x, y, theta)`` (total, not displacements).
+    h : float
+        Element length ``L / n``.
+    EA : float
+        Axial stiffness [N].
+    with_tangent : bool
+        Also return the tangent.
+
+    Returns
+    -------
+    F : ndarray, shape (n + 1, 3)
+        Generalised internal force (left-hand side) of the energy difference
+        ``h sum_e (W_hyper(gamma3) - W_linear(gamma3))`` at the element
+        midpoints; adding it to the internal force of the linear law gives
+        that of (2.57).
+    K : ndarray, shape (3 (n + 1), 3 (n + 1)), if requested
+        Its derivative with respect to the nodal coordinates (dense).
+
+    Notes
+    -----
+    With ``r' = (x_{i+1} - x_i) / h`` and ``theta_m`` the mean nodal angle,
+    ``gamma3 = r' . d3(theta_m)``; the force difference is
+    ``dN(gamma3) = -EA (gamma3 - 1)^2 / (2 gamma3)``.
+    """
+    X = np.asarray(X, float)
+    n = len(X) - 1
+    slope = (X[1:, :2] - X[:-1, :2]) / h
+    theta = 0.5 * (X[1:, 2] + X[:-1, 2])
+    d3 = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    d1 = np.stack([-np.sin(theta), np.cos(theta)], axis=1)
+    g3 = np.einsum("ec,ec->e", slope, d3)
+    g1 = np.einsum("ec,ec->e", slope, d1)
+    dN = -EA * (g3 - 1) ** 2 / (2 * g3)
+    # d gamma3 / d (x_i, y_i, theta_i, x_{i+1}, y_{i+1}, theta_{i+1})
+    grad = np.concatenate([-d3 / h, 0.5 * g1[:, None], d3 / h, 0.5 * g1[:, None]], axis=1)
+    Fe = (h * dN)[:, None] * grad
+    F = np.zeros((n + 1, 3))
+    F[:-1] += Fe[:, :3]
+    F[1:] += Fe[:, 3:]
+    if not with_tangent:
+        return F
+    dN_dg = 0.5 * EA * (1 / g3**2 - 1)
+    hess = np.zeros((n, 6, 6))
+    for a, sign in ((0, -1.0), (3, 1.0)):
+        for b in (2, 5):
+            # mixed position/angle term: d d3 / d theta_m = d1, and theta_m is the mean angle
+            hess[:, a:a + 2, b] = sign * d1 / (2 * h)
+            hess[:, b, a:a + 2] = sign * d1 / (2 * h)
+    for a in (2, 5):
+        for b in (2, 5):
+            hess[:, a, b] = -g3 / 4
+    Ke = h * (dN_dg[:, None, None] * grad[:, :, None] * grad[:, None, :] + dN[:, None, None] * hess)
+    K = np.zeros((3 * (n + 1), 3 * (n + 1)))
+    for e in range(n):
+        K[3 * e:3 * e + 6, 3 * e:3 * e + 6] += Ke[e]
+    return F, K
+
+
+def planar_path_length(traj, t0, t1, samples=4001):
+    """Distance the point ``(x, y)`` of a pose trajectory travels on ``[t0, t1]``.
+
+    The angle is left out: it is not a distance (compare ``path_length`` of
+    the rope verifier, which uses all components).
+    """
+    t = np.linspace(t0, t1, samples)
+    return float(np.trapezoid(np.linalg.norm(traj.velocity(t)[:, :2], axis=1), t))
+
+
+def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelastic"):
+    """Simulate the beam of a plan forward in Exudyn, driven by the plan's force and torque.
+
+    Parameters
+    ----------
+    result : ffcontrol.planner.Plan
+        A plan of ``kind == "beam"``.
+    scene : ffcontrol.scene.Scene
+    elements, steps : int, optional
+        Override ``verify.elements`` (default 2 x ``beam.elements``) and
+        ``verify.steps`` (default 4 x ``time.elements``).
+    axial_law : {"hyperelastic", "linear"}
+        ``"hyperelastic"`` gives Exudyn the plan's axial law (2.57) through
+        :func:`axial_correction`; ``"linear"`` uses the element's own
+        ``EA (gamma3 - 1)``, to measure what the difference does.
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+        ``prescribed``/``simulated``/``error`` are the position of ``s = L``
+        [m]; ``extra`` adds the angle (``theta_prescribed``,
+        ``theta_simulated``, ``theta_error`` [rad]) and the pose of
+        ``s = 0`` (``top_simulated``, ``top_plan``).
+
+    Notes
+    -----
+    The tracking error compares with the exact trajectory, so it contains
+    the plan's error, the verifier's own discretisation error and the
+    difference between the two meshes' equilibria (``initial_offset``); all
+    of them vanish as both meshes are refined.  The element's stress-free
+    state is set by its length ``L / n`` and ``includeReferenceRotations``
+    (strains from total coordinates), so the nodes' reference
+    configuration is the straight beam from the held pose and the initial
+    coordinates carry the equilibrium; for a scene without gravity the two
+    coincide.
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import (LoadForceVector, LoadMassProportional, LoadTorqueVector, MarkerBodyMass,
+                                      MarkerNodeRigid, NodeRigidBody2D, ObjectBeamGeometricallyExact2D,
+                                      ObjectGenericODE2, ObjectRigidBody2D, SensorNode)
+
+    from ffcontrol.planner import build_model, components
+    from ffcontrol.verify.result import Verification
+
+    if axial_law not in AXIAL_LAWS:
+        raise ValueError(f"axial_law must be one of {AXIAL_LAWS} (got {axial_law!r})")
+    t_wall = time.perf_counter()
+    model = build_model(scene)
+    n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
+    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
+    _, actuated = components(scene)
+    X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
+    h = model.length / n
+    s = np.linspace(0.0, model.length, n + 1)
+    X_ref, _ = model.straight_configuration(s, X0[0])
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=list(X_ref[i]),
+                                         initialCoordinates=list(X0[i] - X_ref[i])))
+             for i in range(n + 1)]
+    g3 = [float(model.gravity[0]), float(model.gravity[1]), 0.0]
+    has_gravity = bool(np.any(model.gravity))
+    for i in range(n):
+        beam = mbs.AddObject(ObjectBeamGeometricallyExact2D(
+            nodeNumbers=[nodes[i], nodes[i + 1]], physicsLength=h, physicsMassPerLength=model.rhoA,
+            physicsCrossSectionInertia=model.rhoI, physicsBendingStiffness=model.EI,
+            physicsAxialStiffness=model.EA, physicsShearStiffness=model.GA,
+            includeReferenceRotations=True))
+        if has_gravity:
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)),
+                                             loadVector=g3))
+    if model.end_mass > 0 or model.end_rot_inertia > 0:
+        # the body's reference point is its node, so its inertia is taken about the beam end as in the scene
+        body = mbs.AddObject(ObjectRigidBody2D(physicsMass=model.end_mass, physicsInertia=model.end_rot_inertia,
+                                               nodeNumber=nodes[-1]))
+        if has_gravity and model.end_mass > 0:
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
+                                             loadVector=g3))
+
+    if axial_law == "hyperelastic":
+        EA, size = model.EA, 3 * (n + 1)
+
+        def correction_force(mbs, t, item, q, q_t):
+            # GenericODE2 passes displacements and wants a right-hand-side force
+            return -axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA).ravel()
+
+        def correction_jacobian(mbs, t, item, q, q_t, f_ode2, f_ode2_t):
+            return f_ode2 * axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA, with_tangent=True)[1]
+
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=np.zeros((size, size)),
+                                        forceUserFunction=correction_force,
+                                        jacobianUserFunction=correction_jacobian))
+
+    u_cols = [np.ascontiguousarray(u_plan[:, c]) for c in range(3)]
+
+    def force(mbs, t, load):
+        return [float(np.interp(t, t_plan, u_cols[0])), float(np.interp(t, t_plan, u_cols[1])), 0.0]
+
+    def torque(mbs, t, load):
+        return [0.0, 0.0, float(np.interp(t, t_plan, u_cols[2]))]
+
+    m_top = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
+    mbs.AddLoad(LoadForceVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=force))
+    mbs.AddLoad(LoadTorqueVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=torque))
+    sensors = {}
+    for where, node in (("end", nodes[-1]), ("top", nodes[0])):
+        for what in ("Position", "Rotation"):
+            sensors[where, what] = mbs.AddSensor(SensorNode(
+                nodeNumber=node, storeInternal=True, outputVariableType=getattr(exu.OutputVariableType, what)))
+    mbs.Assemble()
+
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.startTime = float(t_plan[0])
+    ss.timeIntegration.endTime = float(t_plan[-1])
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.generalizedAlpha.spectralRadius = float(scene["verify.spectral_radius"])
+    ss.timeIntegration.verboseMode = 0
+    ss.solution.file.write = False          # Exudyn writes a solution file by default
+    ss.solution.sensors.writePeriod = (t_plan[-1] - t_plan[0]) / n_steps
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ok = mbs.SolveDynamic(ss)
+    runtime = time.perf_counter() - t_wall
+    if ok is False:
+        raise RuntimeError("the Exudyn forward simulation did not finish")
+
+    data = {k: mbs.GetSensorStoredData(v) for k, v in sensors.items()}
+    t = data["end", "Position"][:, 0]
+    # Rotation of a NodeRigidBody2D is (0, 0, theta) with theta = reference + coordinate, not wrapped
+    end = np.column_stack([data["end", "Position"][:, 1:3], data["end", "Rotation"][:, 3]])
+    top = np.column_stack([data["top", "Position"][:, 1:3], data["top", "Rotation"][:, 3]])
+    if not np.all(np.isfinite(end)):
+        raise RuntimeError("the Exudyn forward simulation returned non-finite poses")
+    target = result.trajectory.position(t)
+    error = np.linalg.norm(end[:, :2] - target[:, :2], axis=1)
+    theta_error = end[:, 2] - target[:, 2]
+    top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(3)], axis=1)
+    spectral_radius = float(scene["verify.spectral_radius"])
+    return Verification(
+        t=t, prescribed=target[:, :2], simulated=end[:, :2], error=error,
+        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        settings={"model": "Exudyn ObjectBeamGeometricallyExact2D", "elements": n, "steps": n_steps,
+                  "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
+                  "spectral_radius": spectral_radius,
+                  "initial_offset": float(error[0]),
+                  "max_theta_error_rad": float(np.max(np.abs(theta_error))),
+                  "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))),
+                  "top_deviation_max": float(np.max(np.linalg.norm(top[:, :2] - top_plan[:, :2], axis=1))),
+                  "axial_law": axial_law,
+                  "axial_law_note": (
+                      "plan: hyperelastic N3 = EA/2 (gamma3 - 1/gamma3) (2.57); Exudyn's element: linear "
+                      "EA (gamma3 - 1); " + ("the difference is added by an ObjectGenericODE2 on the beam's "
+                                             "nodes, so both use (2.57)" if axial_law == "hyperelastic" else
+                                             "left as it is (linear law), for comparison"))},
+        extra={"theta_prescribed": target[:, 2], "theta_simulated": end[:, 2], "theta_error": theta_error,
+               "top_simulated": top, "top_plan": top_plan})
