@@ -12,13 +12,13 @@ def test_quick_bench_writes_its_files(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0, out                        # every target met
     rows = list(csv.DictReader(open(tmp_path / "bench.csv")))
-    assert {r["case"] for r in rows} == {"bar", "ex4_24", "ex4_26"}
+    assert {r["case"] for r in rows} == {"bar", "ex4_24", "ex4_26", "ex4_29"}
     assert {r["method"] for r in rows} == {"stfem-march", "stfem-direct"}
-    for case in ("bar", "ex4_24", "ex4_26"):
+    for case in ("bar", "ex4_24", "ex4_26", "ex4_29"):
         errs = [float(r["error"]) for r in rows if r["case"] == case and r["method"] == "stfem-march"]
         assert errs[1] < errs[0]                 # finer mesh, smaller error
     fwd = list(csv.DictReader(open(tmp_path / "forward.csv")))
-    assert len(fwd) == 4 and all(float(r["forward_wall_s"]) > 0 and float(r["ratio"]) > 0 for r in fwd)
+    assert len(fwd) == 6 and all(float(r["forward_wall_s"]) > 0 and float(r["ratio"]) > 0 for r in fwd)
     img = imread(tmp_path / "error_vs_runtime.png")
     assert img.shape[0] > 400 and img.std() > 0.05
     md = (tmp_path / "bench.md").read_text()

@@ -1,13 +1,22 @@
 import time
 import types
+from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
+from matplotlib.collections import LineCollection
+from matplotlib.quiver import Quiver
+from matplotlib.text import Text
 
+from ffcontrol import load_scene, plan
 from ffcontrol.viz import write_plots
-from ffcontrol.viz.plots import (DPI, figure_size, plot_actuation,
-                                 plot_snapshots, plot_stretch)
+from ffcontrol.viz.plots import (DPI, actuation_figure, figure_size,
+                                 plot_actuation, plot_snapshots,
+                                 plot_stretch, snapshots_figure,
+                                 stretch_figure)
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 NAMES = ("actuation.png", "snapshots.png", "stretch.png")
 KINDS = ("actuation", "snapshots", "stretch")
@@ -59,9 +68,9 @@ def fake_plan(dim, nt=80, ns=20, analytic=False, window=True, slack=True,
     )
 
 
-def check_png(path, kind, dim):
+def check_png(path, kind, dim, body="rope"):
     img = mpimg.imread(path)
-    w, h = figure_size(kind, dim)
+    w, h = figure_size(kind, dim, body)
     assert img.shape[:2] == (round(h * DPI), round(w * DPI))
     # A blank or single-colour canvas has (near) zero spread.
     assert img[..., :3].std() > 0.05
@@ -109,3 +118,131 @@ def test_large_plan_is_fast(tmp_path):
     write_plots(plan, tmp_path)
     # Budget of the spec is 2 s; leave headroom for slow CI machines.
     assert time.perf_counter() - start < 4.0
+
+
+# ------------------------------------------------------------------ beams
+
+@pytest.fixture(scope="module")
+def beam_plans():
+    """Real beam plans (10 x 50 elements, < 0.2 s each): the quarter circle
+    with all of x, y, theta enforced, and the straight line with only x, y
+    enforced and the torque not actuated."""
+    return {
+        "circle": plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml")),
+        "line": plan(load_scene(EXAMPLES / "ex4_30_beam_line.toml",
+                                ['beam.servo=["x", "y"]',
+                                 'beam.actuation=["fx", "fy"]'])),
+    }
+
+
+def texts(fig):
+    """Every text of a figure: titles, axis labels, legend entries."""
+    return [t.get_text() for t in fig.findobj(Text) if t.get_text()]
+
+
+def test_beam_write_plots_creates_three_valid_pngs(tmp_path, beam_plans):
+    p = beam_plans["circle"]
+    assert p.kind == "beam"
+    paths = write_plots(p, tmp_path)
+    assert paths == [tmp_path / name for name in NAMES]
+    for path, kind in zip(paths, KINDS):
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        check_png(path, kind, 2, body="beam")
+
+
+def test_beam_actuation_has_force_and_torque_panels(beam_plans):
+    fig = actuation_figure(beam_plans["circle"])
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ["applied force $u_x$ [N]", "applied force $u_y$ [N]",
+                      "applied torque $m$ [N m]"]
+    assert "u = −n(0,t), m = −m(0,t)" in fig.get_suptitle()
+    # the torque curve is the plan's third column, not a force
+    line = fig.axes[2].get_lines()[0]
+    np.testing.assert_array_equal(line.get_ydata(), beam_plans["circle"].u[:, 2])
+    assert not any("not actuated" in t for t in texts(fig))
+
+    fig = actuation_figure(beam_plans["line"])
+    assert "beam.m (not actuated)" in texts(fig)
+    assert "beam.fx (not actuated)" not in texts(fig)
+
+
+def test_beam_snapshots_draw_directors_and_orientation(beam_plans):
+    p = beam_plans["circle"]
+    fig = snapshots_figure(p, count=5)
+    ax = fig.axes[0]
+    assert ax.get_aspect() == 1.0
+    (directors,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    segments = np.array(directors.get_segments())
+    # 11 nodes, all drawn: 5 configurations x 11 directors
+    assert segments.shape == (5 * 11, 2, 2)
+    # each director is centred on a node of the centre line, along
+    # d1 = (-sin θ, cos θ) of that node
+    idx = np.rint(np.linspace(0, p.t.size - 1, 5)).astype(int)
+    centre = p.x[idx, :, :2].reshape(-1, 2)
+    theta = p.x[idx, :, 2].ravel()
+    np.testing.assert_allclose(segments.mean(axis=1), centre, atol=1e-12)
+    d = segments[:, 1] - segments[:, 0]
+    d1 = np.stack([-np.sin(theta), np.cos(theta)], axis=1)
+    np.testing.assert_allclose(d / np.linalg.norm(d, axis=1)[:, None], d1,
+                               atol=1e-9)
+    # prescribed orientation: a few arrows along d3 of gamma
+    (arrows,) = [c for c in ax.collections if isinstance(c, Quiver)]
+    assert 2 <= arrows.N <= 5
+    uv = np.stack([arrows.U, arrows.V], axis=1)
+    angle = np.arctan2(uv[:, 1], uv[:, 0])
+    assert angle.min() == pytest.approx(0.0, abs=1e-9)
+    assert angle.max() == pytest.approx(np.pi / 2, abs=1e-9)
+    assert "prescribed path γ of s = L" in texts(fig)
+
+    # theta not enforced: no orientation arrows; a finer mesh: every other
+    # node gets a director, the end included
+    q = beam_plans["line"]
+    fine = types.SimpleNamespace(**{k: getattr(q, k) for k in (
+        "name", "scene_name", "t", "u", "u_names", "gamma", "stretch",
+        "kind", "stats")})
+    fine.s = np.linspace(0.0, 1.0, 41)
+    fine.x = np.stack([np.interp(fine.s, q.s, q.x[k, :, j])
+                       for k in range(q.t.size) for j in range(3)]
+                      ).reshape(q.t.size, 3, -1).transpose(0, 2, 1)
+    fine.stretch = np.ones((q.t.size, 40))
+    fig = snapshots_figure(fine, count=3)
+    ax = fig.axes[0]
+    assert not [c for c in ax.collections if isinstance(c, Quiver)]
+    (directors,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    centres = np.array(directors.get_segments()).mean(axis=1)
+    np.testing.assert_allclose(centres[:21], fine.x[0, ::2, :2], atol=1e-12)
+
+
+def test_beam_stretch_is_axial_and_marks_zero_only_if_reached(beam_plans):
+    p = beam_plans["line"]
+    fig = stretch_figure(p)
+    found = texts(fig)
+    assert "axial stretch γ$_3$ [-]" in found
+    assert fig.axes[0].get_title() == "axial stretch γ$_3$"
+    assert not any("slack" in t for t in found)
+    assert not any("= 0" in t for t in found)
+    # shifted so that the most compressed element passes γ3 = 0
+    shifted = types.SimpleNamespace(**{k: getattr(p, k) for k in (
+        "name", "scene_name", "t", "s", "x", "u", "gamma", "kind",
+        "motion_window")})
+    shifted.stretch = p.stretch - p.stretch.min() - 0.1
+    found = texts(stretch_figure(shifted))
+    assert "γ$_3$ = 0 (limit γ$_3$ > 0)" in found
+
+
+def test_beam_figure_size_and_bad_kind(tmp_path, beam_plans):
+    assert figure_size("actuation", 2, "beam") == figure_size("actuation", 3)
+    assert figure_size("snapshots", 2, "beam") == figure_size("snapshots", 2)
+    with pytest.raises(ValueError, match="planar"):
+        figure_size("actuation", 3, "beam")
+    with pytest.raises(ValueError, match="kind"):
+        figure_size("actuation", 2, "shell")
+    bad = fake_plan(2, nt=10, ns=4)
+    bad.kind = "shell"
+    with pytest.raises(ValueError, match="plan.kind"):
+        plot_actuation(bad, tmp_path / "x.png")
+    # a beam needs (x, y, theta) per node
+    bad = fake_plan(2, nt=10, ns=4)
+    bad.kind = "beam"
+    with pytest.raises(ValueError, match="theta"):
+        plot_snapshots(bad, tmp_path / "x.png")

@@ -3,16 +3,17 @@
 A verifier builds its own discretisation of the same physics, drives it with
 the *reported* actuation interpolated in time, integrates it without
 numerical damping and compares the simulated motion of the prescribed point
-with the prescription.  Each subsystem kind has its module (``rope`` now;
-beams, bodies and arms later) returning a :class:`Verification`.
+with the prescription.  Each subsystem kind has its module (``rope``, ``beam``;
+rigid bodies and arms later) returning a :class:`Verification`.
 Exudyn is imported only inside the verifiers.
 """
 
+from ffcontrol.verify.beam import verify_beam
 from ffcontrol.verify.result import Verification
 from ffcontrol.verify.rope import verify_rope
 
 
-def verify(result, scene):
+def verify(result, scene, elements=None, steps=None):
     """Verify a plan by forward simulation; dispatches on the plan's kind.
 
     Parameters
@@ -20,12 +21,16 @@ def verify(result, scene):
     result : ffcontrol.planner.Plan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
+    elements, steps : int, optional
+        Override ``verify.elements`` and ``verify.steps``.
 
     Returns
     -------
     Verification
     """
-    return verify_rope(result, scene)
+    if result.kind == "beam":
+        return verify_beam(result, scene, elements=elements, steps=steps)
+    return verify_rope(result, scene, elements=elements, steps=steps)
 
 
-__all__ = ["Verification", "verify", "verify_rope"]
+__all__ = ["Verification", "verify", "verify_beam", "verify_rope"]

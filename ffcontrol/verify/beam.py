@@ -15,8 +15,9 @@ point, like the planner) and its bending ``EI kappa`` and shear ``GA gamma1``
 laws are those of (2.57); its axial law however is linear,
 ``N3 = EA (gamma3 - 1)``, where (2.57) gives the hyperelastic
 ``N3 = EA/2 (gamma3 - 1/gamma3)``.  They agree to first order in the
-strain and differ by ``-EA (gamma3 - 1)^2 / (2 gamma3)``, i.e. by about
-10 % of the axial force at 20 % stretch, which the examples (EA = 1) reach.
+strain and differ by ``-EA (gamma3 - 1)^2 / (2 gamma3)``: 8 % of the axial
+force at 20 % stretch, 20 % at the 67 % that the examples (EA = 1) reach,
+and 57 % at the compression to ``gamma3 = 0.47`` of Ex. 4.30.
 The element has no material user function, so the difference is added as a
 separate ``ObjectGenericODE2`` on the same nodes whose force and tangent
 come from :func:`axial_correction`; with it the forward model has exactly
@@ -99,14 +100,28 @@ def axial_correction(X, h, EA, with_tangent=False):
     return F, K
 
 
-def planar_path_length(traj, t0, t1, samples=4001):
+def planar_path_length(traj, t0, t1, position=(0, 1), samples=4001):
     """Distance the point ``(x, y)`` of a pose trajectory travels on ``[t0, t1]``.
 
-    The angle is left out: it is not a distance (compare ``path_length`` of
-    the rope verifier, which uses all components).
+    Parameters
+    ----------
+    traj : ffcontrol.trajectories.Trajectory
+        Pose trajectory ``(x, y, theta)``.
+    t0, t1 : float
+        Time interval [s].
+    position : sequence of int
+        Position components that count (``x`` = 0, ``y`` = 1); the angle is
+        never part of a distance.
+    samples : int
+        Points of the trapezoidal rule of ``|gamma'|``.
+
+    Returns
+    -------
+    float
+        Path length [m].
     """
     t = np.linspace(t0, t1, samples)
-    return float(np.trapezoid(np.linalg.norm(traj.velocity(t)[:, :2], axis=1), t))
+    return float(np.trapezoid(np.linalg.norm(traj.velocity(t)[:, list(position)], axis=1), t))
 
 
 def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelastic"):
@@ -128,10 +143,14 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     Returns
     -------
     ffcontrol.verify.Verification
-        ``prescribed``/``simulated``/``error`` are the position of ``s = L``
-        [m]; ``extra`` adds the angle (``theta_prescribed``,
+        ``prescribed``/``simulated``/``error`` are the servo-constrained
+        position components of ``s = L`` (``x`` and ``y`` unless
+        ``beam.servo`` leaves one out) [m], so the tracking error stays in
+        metres; ``extra`` adds the angle (``theta_prescribed``,
         ``theta_simulated``, ``theta_error`` [rad]) and the pose of
-        ``s = 0`` (``top_simulated``, ``top_plan``).
+        ``s = 0`` (``top_simulated``, ``top_plan``).  The angle error is a
+        tracking error, and ``max_theta_error_rad`` is set, only if
+        ``theta`` is servo-constrained (else it is ``None``).
 
     Notes
     -----
@@ -153,6 +172,8 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     from ffcontrol.planner import build_model, components
     from ffcontrol.verify.result import Verification
 
+    if result.kind != "beam":
+        raise ValueError(f"verify_beam needs a beam plan (got kind {result.kind!r})")
     if axial_law not in AXIAL_LAWS:
         raise ValueError(f"axial_law must be one of {AXIAL_LAWS} (got {axial_law!r})")
     t_wall = time.perf_counter()
@@ -160,7 +181,8 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
-    _, actuated = components(scene)
+    servo, actuated = components(scene)
+    tracked = [c for c in servo if c < 2]
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
     h = model.length / n
     s = np.linspace(0.0, model.length, n + 1)
@@ -175,16 +197,15 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     has_gravity = bool(np.any(model.gravity))
     for i in range(n):
         beam = mbs.AddObject(ObjectBeamGeometricallyExact2D(
-            nodeNumbers=[nodes[i], nodes[i + 1]], physicsLength=h, physicsMassPerLength=model.rhoA,
-            physicsCrossSectionInertia=model.rhoI, physicsBendingStiffness=model.EI,
-            physicsAxialStiffness=model.EA, physicsShearStiffness=model.GA,
-            includeReferenceRotations=True))
+            nodeNumbers=[nodes[i], nodes[i + 1]], length=h, massPerLength=model.rhoA,
+            crossSectionInertia=model.rhoI, bendingStiffness=model.EI, axialStiffness=model.EA,
+            shearStiffness=model.GA, includeReferenceRotations=True))
         if has_gravity:
             mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)),
                                              loadVector=g3))
     if model.end_mass > 0 or model.end_rot_inertia > 0:
         # the body's reference point is its node, so its inertia is taken about the beam end as in the scene
-        body = mbs.AddObject(ObjectRigidBody2D(physicsMass=model.end_mass, physicsInertia=model.end_rot_inertia,
+        body = mbs.AddObject(ObjectRigidBody2D(mass=model.end_mass, inertia=model.end_rot_inertia,
                                                nodeNumber=nodes[-1]))
         if has_gravity and model.end_mass > 0:
             mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
@@ -200,6 +221,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
         def correction_jacobian(mbs, t, item, q, q_t, f_ode2, f_ode2_t):
             return f_ode2 * axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA, with_tangent=True)[1]
 
+        # GenericODE2 insists on an n x n mass matrix; the beam elements already carry all the inertia
         mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=np.zeros((size, size)),
                                         forceUserFunction=correction_force,
                                         jacobianUserFunction=correction_jacobian))
@@ -244,19 +266,21 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     if not np.all(np.isfinite(end)):
         raise RuntimeError("the Exudyn forward simulation returned non-finite poses")
     target = result.trajectory.position(t)
-    error = np.linalg.norm(end[:, :2] - target[:, :2], axis=1)
+    error = np.linalg.norm(end[:, tracked] - target[:, tracked], axis=1)
     theta_error = end[:, 2] - target[:, 2]
+    theta_tracked = 2 in servo
     top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(3)], axis=1)
     spectral_radius = float(scene["verify.spectral_radius"])
     return Verification(
-        t=t, prescribed=target[:, :2], simulated=end[:, :2], error=error,
-        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        t=t, prescribed=target[:, tracked], simulated=end[:, tracked], error=error,
+        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1], tracked), runtime_s=runtime,
         settings={"model": "Exudyn ObjectBeamGeometricallyExact2D", "elements": n, "steps": n_steps,
                   "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
                   "spectral_radius": spectral_radius,
                   "initial_offset": float(error[0]),
-                  "max_theta_error_rad": float(np.max(np.abs(theta_error))),
-                  "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))),
+                  "servo": [("x", "y", "theta")[c] for c in servo],
+                  "max_theta_error_rad": float(np.max(np.abs(theta_error))) if theta_tracked else None,
+                  "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))) if theta_tracked else None,
                   "top_deviation_max": float(np.max(np.linalg.norm(top[:, :2] - top_plan[:, :2], axis=1))),
                   "axial_law": axial_law,
                   "axial_law_note": (

@@ -6,6 +6,24 @@ at its current point, and the force the actuator applies at ``s = 0``,
 ``u = -n(0, t)``, as an arrow.  Play, pause and a time scrubber come from
 meshcat's animation controls.
 
+A planar geometrically exact beam (``plan.kind == "beam"``, nodal fields
+x, y, theta) is drawn the same way along its centre line, plus:
+
+* the cross-section director ``d1 = (-sin theta, cos theta)`` of every
+  node (every k-th of a fine mesh, both ends always) as a thin bar turning
+  with theta, so bending and shear are visible;
+* the end body, if ``end_mass > 0``, as a cube turning with the end;
+* the prescribed orientation of ``s = L`` (if theta is enforced) as a
+  longer, thinner green bar at the target, along the prescribed ``d1``;
+* the applied torque ``m = -m(0, t)`` as a three-quarter ring with an
+  arrow head around ``s = 0``.  The ring's radius is proportional to
+  ``|m|`` (it shrinks to nothing when the torque vanishes), the head shows
+  the sense (counter-clockwise in the viewer, i.e. from +x towards +y, for
+  ``m > 0``), and the gap of the ring faces along the beam, ``d3`` at
+  ``s = 0``, so the ring does not cover the beam.  A negative torque is
+  drawn as the ring turned half a turn about ``d3``, which mirrors its
+  sense.
+
 The page is built in-process: the scene is described with meshcat's
 geometry, animation and command classes, each lowered command is packed
 with ``umsgpack`` and embedded as base64 next to the inlined viewer script
@@ -23,9 +41,11 @@ reads directly; the default meshcat lowering (one small map per key) would
 make the file about three times larger.
 
 Coordinates: meshcat's up axis is z.  A planar plan (``d = 2``, gravity
-along -y) is embedded as ``(x, y) -> (x, 0, y)`` and a bar (``d = 1``) as
-``x -> (x, 0, 0)``; spatial plans (``d = 3``, gravity along -z) are drawn
-as they are.
+along -y, and the centre line of a beam) is embedded as
+``(x, y) -> (x, 0, y)`` and a bar (``d = 1``) as ``x -> (x, 0, 0)``;
+spatial plans (``d = 3``, gravity along -z) are drawn as they are.  A
+rotation by theta in the x-y plane is then a rotation by -theta about
+meshcat's y axis.
 
 For automated checks the page records script errors (``window.onerror``,
 unhandled promise rejections and ``console.error``) as a JSON list in
@@ -59,6 +79,12 @@ MAX_FRAMES = 10_000
 
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 _ROPE_RADIUS = 0.006
+_BEAM_RADIUS = 0.009
+_DIRECTOR_LENGTH = 0.08     # cross-section bar of a beam
+_DIRECTOR_WIDTH = 0.006
+_TORQUE_RADIUS = 0.09       # ring at the largest |m|
+_TORQUE_TUBE = 0.009
+_TORQUE_HEAD = 0.05
 _MASS_RADIUS = 0.03
 _TARGET_RADIUS = 0.012
 _ARROW_LENGTH = 0.25        # longest arrow (largest |u|)
@@ -71,6 +97,21 @@ _MASS_COLOR = 0xC8C8C8
 _PATH_COLOR = 0xFFFFFF
 _TARGET_COLOR = 0x33DD66
 _FORCE_COLOR = 0xE0201B
+_DIRECTOR_COLOR = 0xFFE14D  # pale yellow: apart from the orange beam
+_TORQUE_COLOR = 0xE040FB    # magenta: apart from the red force arrow
+
+# Arc of the torque ring [rad] and its start, measured from d3 at s = 0;
+# the remaining quarter is the gap around the beam.
+_TORQUE_ARC = 1.5 * math.pi
+_TORQUE_START = 0.25 * math.pi
+
+# A beam is drawn with at most this many cross-section directors; more
+# would merge into a band on a fine mesh.
+_MAX_DIRECTORS = 41
+
+# Planar beam: nodal fields (x, y, theta) and actuated components.
+_BEAM_FIELDS = ("x", "y", "theta")
+_BEAM_ACTUATION = ("fx", "fy", "m")
 
 # meshcat's default perspective camera (vertical field of view [deg]).
 _CAMERA_FOV = 75.0
@@ -105,8 +146,18 @@ def _array(plan, name, ndim):
     return a
 
 
+def _listed(plan, key, default):
+    """Entry ``key`` of ``plan.stats`` as a tuple, ``default`` if absent."""
+    stats = getattr(plan, "stats", None)
+    value = stats.get(key) if isinstance(stats, dict) else None
+    return tuple(default if value is None else value)
+
+
 def _checked_plan(plan):
     """Arrays of a plan after checking their shapes and values."""
+    kind = getattr(plan, "kind", None) or "rope"
+    if kind not in ("rope", "beam"):
+        raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     t = _array(plan, "t", 1)
     x = _array(plan, "x", 3)
     u = _array(plan, "u", 2)
@@ -120,8 +171,10 @@ def _checked_plan(plan):
         raise ValueError(f"plan.x must have 1, 2 or 3 coordinates per node, got {d}")
     if n_t1 != t.size:
         raise ValueError(f"plan.x has {n_t1} time levels but plan.t has {t.size}")
+    if kind == "beam" and d != len(_BEAM_FIELDS):
+        raise ValueError(f"plan.x of a beam must hold (x, y, theta) per node, got {d} fields")
     if n_s1 < 2:
-        raise ValueError(f"plan.x needs at least two nodes along the rope, got {n_s1}")
+        raise ValueError(f"plan.x needs at least two nodes along the {kind}, got {n_s1}")
     for name, a in (("u", u), ("gamma", gamma)):
         if a.shape != (t.size, d):
             raise ValueError(f"plan.{name} must have shape {(t.size, d)}, got {a.shape}")
@@ -131,8 +184,10 @@ def _checked_plan(plan):
         raise ValueError("plan.end_mass must be a number") from None
     if not (math.isfinite(end_mass) and end_mass >= 0.0):
         raise ValueError(f"plan.end_mass must be finite and >= 0, got {end_mass}")
-    return dict(t=t, x=x, u=u, gamma=gamma, end_mass=end_mass,
-                name=str(getattr(plan, "name", "rope")),
+    return dict(t=t, x=x, u=u, gamma=gamma, end_mass=end_mass, kind=kind,
+                servo=_listed(plan, "servo", _BEAM_FIELDS),
+                actuation=_listed(plan, "actuation", _BEAM_ACTUATION),
+                name=str(getattr(plan, "name", kind)),
                 scene_name=str(getattr(plan, "scene_name", "")))
 
 
@@ -212,6 +267,46 @@ def _quaternion_y_to(direction):
     return np.where(flip, [1.0, 0.0, 0.0, 0.0], q / np.where(flip, 1.0, n))
 
 
+def _quaternion_theta(theta):
+    """Quaternions (x, y, z, w) of a rotation by ``theta`` in the plan's x-y plane.
+
+    The x-y plane is the viewer's x-z plane, where a turn from +x towards
+    +z is one by ``-theta`` about +y.  Local +x then points along the axis
+    director d3 and local +z along the cross-section director d1.
+    """
+    half = 0.5 * np.asarray(theta, dtype=float)
+    zeros = np.zeros_like(half)
+    return np.stack([zeros, -np.sin(half), zeros, np.cos(half)], axis=-1)
+
+
+def _quaternion_product(a, b):
+    """Hamilton product ``a * b`` of quaternions (x, y, z, w), i.e. ``b`` first."""
+    av, aw = a[..., :3], a[..., 3:]
+    bv, bw = b[..., :3], b[..., 3:]
+    vec = aw * bv + bw * av + np.cross(av, bv)
+    w = aw * bw - np.sum(av * bv, axis=-1, keepdims=True)
+    return np.concatenate([vec, w], axis=-1)
+
+
+def _matrix(quaternion, position):
+    """Homogeneous 4 x 4 transform of a unit quaternion (x, y, z, w) and a shift."""
+    qx, qy, qz, qw = quaternion
+    m = np.eye(4)
+    m[:3, :3] = [
+        [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+        [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+        [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)],
+    ]
+    m[:3, 3] = position
+    return m
+
+
+def _director_nodes(n_nodes):
+    """Nodes of a beam that get a drawn director, both ends included."""
+    stride = max(1, -(-n_nodes // _MAX_DIRECTORS))
+    return np.unique(np.append(np.arange(0, n_nodes, stride), n_nodes - 1))
+
+
 def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
     """Distance from ``center`` along unit ``view`` that frames ``corners``."""
     forward = -view
@@ -277,23 +372,55 @@ def _read_viewer_js():
     return js.replace("</script", "<\\/script").replace("</SCRIPT", "<\\/SCRIPT")
 
 
+@functools.lru_cache(maxsize=None)
+def _torus_class():
+    """A meshcat geometry lowered as three.js's ``TorusGeometry`` (a ring or an arc of it).
+
+    meshcat 0.3.2 has no torus of its own, but the viewer's three.js object
+    loader builds one from its parameters, which keeps the ring a few bytes
+    instead of a triangle mesh.
+    """
+    from meshcat.geometry import Geometry
+
+    class Torus(Geometry):
+        def __init__(self, radius, tube, arc=2.0 * math.pi, radial_segments=12,
+                     tubular_segments=64):
+            super().__init__()
+            self.radius, self.tube, self.arc = float(radius), float(tube), float(arc)
+            self.radial_segments = int(radial_segments)
+            self.tubular_segments = int(tubular_segments)
+
+        def lower(self, object_data):
+            return {"uuid": self.uuid, "type": "TorusGeometry", "radius": self.radius,
+                    "tube": self.tube, "radialSegments": self.radial_segments,
+                    "tubularSegments": self.tubular_segments, "arc": self.arc}
+
+    return Torus
+
+
 def _scene(data, frames, fps):
     """Lowered meshcat commands of the animated scene and facts for the page."""
     import meshcat.geometry as g
     from meshcat.animation import Animation, AnimationClip
-    from meshcat.commands import SetAnimation, SetObject
+    from meshcat.commands import SetAnimation, SetObject, SetTransform
     from meshcat.path import Path
 
     track = _array_track_class()
     t = data["t"]
+    beam = data["kind"] == "beam"
     times = np.linspace(t[0], t[-1], frames)
     keys = np.arange(frames, dtype=float)          # clip time is key / fps
-    x = _embed(_resample(t, data["x"], times))      # (frames, n_s + 1, 3)
-    u = _embed(_resample(t, data["u"], times))      # (frames, 3)
-    gamma_nodes = _embed(data["gamma"])
-    gamma = _embed(_resample(t, data["gamma"], times))
+    # a beam's centre line is a planar curve; its angles are drawn apart
+    n_pos = 2 if beam else data["x"].shape[-1]
+    x = _embed(_resample(t, data["x"][..., :n_pos], times))     # (frames, n_s + 1, 3)
+    u = _embed(_resample(t, data["u"][:, :n_pos], times))       # (frames, 3)
+    gamma_nodes = _embed(data["gamma"][:, :n_pos])
+    gamma = _embed(_resample(t, data["gamma"][:, :n_pos], times))
+    servo = data["servo"]
+    # only enforced components of gamma are a prescription worth drawing
+    show_path = not beam or ("x" in servo and "y" in servo)
 
-    pts = np.concatenate([x.reshape(-1, 3), gamma_nodes])
+    pts = np.concatenate([x.reshape(-1, 3)] + ([gamma_nodes] if show_path else []))
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     size = float(np.linalg.norm(hi - lo))
     if size <= 1e-9:
@@ -308,38 +435,72 @@ def _scene(data, frames, fps):
             clip.tracks[prop] = track(prop, jstype, keys, np.asarray(values).reshape(-1))
         clips[path] = clip
 
-    # rope: one unit cylinder per element, see the module docstring
-    r_rope = _ROPE_RADIUS * size
+    # rope or beam centre line: one unit cylinder per element, see the
+    # module docstring
+    r_rope = (_BEAM_RADIUS if beam else _ROPE_RADIUS) * size
     rope_material = g.MeshPhongMaterial(color=_ROPE_COLOR, emissive=0x3A1500, shininess=20)
     a, b = x[:, :-1], x[:, 1:]
     length = np.linalg.norm(b - a, axis=-1)
-    axis = _unit_or_previous(b - a, [0.0, 0.0, -1.0])
+    axis = _unit_or_previous(b - a, [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
     quat = _quaternion_y_to(axis)
     mid = 0.5 * (a + b)
     scale = np.ones_like(mid)
     scale[..., 1] = np.maximum(length, 1e-9 * size)
     for j in range(mid.shape[1]):
-        path = Path((_ROOT, "rope", f"e{j:03d}"))
+        path = Path((_ROOT, data["kind"], f"e{j:03d}"))
         commands.append(SetObject(g.Cylinder(1.0, r_rope), rope_material, path=path))
         add_clip(path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]),
                  scale=("vector3", scale[:, j]))
 
-    # prescribed path of s = L (static) and the point on it at time t
-    line = g.PointsGeometry(gamma_nodes.T.astype(np.float32))
-    commands.append(SetObject(g.Line(line, g.LineBasicMaterial(color=_PATH_COLOR)),
-                              path=Path((_ROOT, "gamma", "path"))))
-    commands.append(SetObject(g.Sphere(_TARGET_RADIUS * size),
-                              g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
-                              path=Path((_ROOT, "gamma", "target"))))
-    add_clip(Path((_ROOT, "gamma", "target")), position=("vector3", gamma))
-
     extent = [hi, lo]                                # what the camera must take in
+    if beam:
+        theta = _resample(t, data["x"][..., 2], times)           # (frames, n_s + 1)
+        # cross-section directors: bars along local z, i.e. along d1
+        # once turned by theta (see _quaternion_theta)
+        bar = _DIRECTOR_LENGTH * size
+        width = _DIRECTOR_WIDTH * size
+        director_material = g.MeshPhongMaterial(color=_DIRECTOR_COLOR, emissive=0x4A3A00)
+        for j in _director_nodes(x.shape[1]):
+            path = Path((_ROOT, "directors", f"n{j:03d}"))
+            commands.append(SetObject(g.Box([width, width, bar]), director_material, path=path))
+            add_clip(path, position=("vector3", x[:, j]),
+                     quaternion=("quaternion", _quaternion_theta(theta[:, j])))
+        extent += [x.max(axis=(0, 1)) + 0.5 * bar, x.min(axis=(0, 1)) - 0.5 * bar]
+
+    # prescribed path of s = L (static) and the point on it at time t
+    if show_path:
+        line = g.PointsGeometry(gamma_nodes.T.astype(np.float32))
+        commands.append(SetObject(g.Line(line, g.LineBasicMaterial(color=_PATH_COLOR)),
+                                  path=Path((_ROOT, "gamma", "path"))))
+        commands.append(SetObject(g.Sphere(_TARGET_RADIUS * size),
+                                  g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
+                                  path=Path((_ROOT, "gamma", "target"))))
+        add_clip(Path((_ROOT, "gamma", "target")), position=("vector3", gamma))
+    if beam and "theta" in servo:
+        # longer and thinner than the end's own director: its ends stick
+        # out on both sides while the end follows, and any lag of the
+        # orientation shows as an angle between the two
+        gamma_theta = _resample(t, data["gamma"][:, 2], times)
+        path = Path((_ROOT, "gamma", "orientation"))
+        commands.append(SetObject(g.Box([0.6 * width, 0.6 * width, 1.6 * bar]),
+                                  g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
+                                  path=path))
+        add_clip(path, position=("vector3", gamma if show_path else x[:, -1]),
+                 quaternion=("quaternion", _quaternion_theta(gamma_theta)))
+
     if data["end_mass"] > 0:
         r_mass = _MASS_RADIUS * size
-        commands.append(SetObject(g.Sphere(r_mass),
-                                  g.MeshPhongMaterial(color=_MASS_COLOR, emissive=0x303030),
-                                  path=Path((_ROOT, "end_mass"))))
-        add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
+        mass_material = g.MeshPhongMaterial(color=_MASS_COLOR, emissive=0x303030)
+        if beam:
+            # a cube, so the rigid end body is seen to turn with the end
+            commands.append(SetObject(g.Box([1.6 * r_mass] * 3), mass_material,
+                                      path=Path((_ROOT, "end_mass"))))
+            add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]),
+                     quaternion=("quaternion", _quaternion_theta(theta[:, -1])))
+        else:
+            commands.append(SetObject(g.Sphere(r_mass), mass_material,
+                                      path=Path((_ROOT, "end_mass"))))
+            add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
         extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
 
     # applied force at s = 0: a group placed at x(0, t) and turned onto u,
@@ -370,13 +531,53 @@ def _scene(data, frames, fps):
         tips = x[:, 0] + force_scale * u
         extent += [tips.max(axis=0), tips.min(axis=0)]
 
-    commands += _view_commands(np.array(extent), data["x"].shape[-1], size)
+    # applied torque at s = 0: the ring of the module docstring, built in
+    # its group's x-z plane with the gap around +x; the group is placed at
+    # x(0, t), turned by theta(0, t) (gap along d3), mirrored for m < 0 and
+    # scaled with |m|
+    m = _resample(t, data["u"][:, 2], times) if beam else np.zeros(frames)
+    m_max = float(np.abs(m).max())
+    torque_radius = _TORQUE_RADIUS * size if m_max > 0 else 0.0
+    if m_max > 0:
+        torque_material = g.MeshPhongMaterial(color=_TORQUE_COLOR, emissive=0x4A0060)
+        tube = _TORQUE_TUBE * size
+        cone = _TORQUE_HEAD * size
+        # three.js's torus lies in its x-y plane and starts at +x: turn it
+        # by the start angle there, then lay that plane onto x-z (y -> z)
+        ring_rotation = _quaternion_product(
+            np.array([math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]),
+            np.array([0.0, 0.0, math.sin(_TORQUE_START / 2), math.cos(_TORQUE_START / 2)]))
+        ring = Path((_ROOT, "torque", "ring"))
+        commands.append(SetObject(_torus_class()(torque_radius, tube, _TORQUE_ARC),
+                                  torque_material, path=ring))
+        commands.append(SetTransform(_matrix(ring_rotation, np.zeros(3)), ring))
+        # the head's base sits on the end of the arc, pointing along the
+        # direction of increasing angle (counter-clockwise in the view)
+        end = _TORQUE_START + _TORQUE_ARC
+        tangent = np.array([-math.sin(end), 0.0, math.cos(end)])
+        base = torque_radius * np.array([math.cos(end), 0.0, math.sin(end)])
+        head_path = Path((_ROOT, "torque", "head"))
+        commands.append(SetObject(g.Cylinder(cone, radiusTop=0.0, radiusBottom=2.2 * tube),
+                                  torque_material, path=head_path))
+        commands.append(SetTransform(_matrix(_quaternion_y_to(tangent), base + 0.5 * cone * tangent),
+                                     head_path))
+        flip = np.where((m < 0)[:, None], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+        turn = _quaternion_product(_quaternion_theta(theta[:, 0]), flip)
+        size_m = np.maximum(np.abs(m) / m_max, 1e-9)
+        add_clip(Path((_ROOT, "torque")), position=("vector3", x[:, 0]),
+                 quaternion=("quaternion", turn),
+                 scale=("vector3", np.repeat(size_m[:, None], 3, axis=1)))
+        reach = torque_radius + tube + cone
+        extent += [x[:, 0].max(axis=0) + reach, x[:, 0].min(axis=0) - reach]
+
+    commands += _view_commands(np.array(extent), n_pos, size)
 
     # loop forever: a one-shot clip would stop and jump back to t = 0
     commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
 
     facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
-                 u_max=u_max, force_scale=force_scale, frames=frames, size=size)
+                 u_max=u_max, force_scale=force_scale, m_max=m_max,
+                 torque_radius=torque_radius, frames=frames, size=size)
     return [c.lower() for c in commands], facts
 
 
@@ -490,10 +691,7 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; background: #191970; }}
 <div id="ffc-title">
 <h1>{heading}</h1>
 <div>{subtitle} &nbsp; <span id="ffc-time">t = {t0:.3f} s</span></div>
-<div><span class="key" style="background:#{rope_color:06x}"></span>rope &nbsp;
-<span class="key" style="background:#{path_color:06x}"></span>prescribed path &gamma; of s = L
-&nbsp; <span class="key" style="background:#{force_color:06x}"></span>
-applied force u = &minus;n(0,t){force_note}</div>
+{legend}
 </div>
 <script>
 {viewer_js}
@@ -533,16 +731,63 @@ applied force u = &minus;n(0,t){force_note}</div>
 """
 
 
+def _key(color):
+    """A colour swatch of the caption."""
+    return f'<span class="key" style="background:#{color:06x}"></span>'
+
+
+def _subtitle(data):
+    """Caption line describing the rope or beam (HTML)."""
+    name = html.escape(data["name"])
+    elements = data["x"].shape[1] - 1
+    mass = f"{data['end_mass']:g} kg" if data["end_mass"] > 0 else "none (free end)"
+    if data["kind"] == "beam":
+        return (f"planar beam &lsquo;{name}&rsquo;, {elements} elements; end body {mass}; "
+                f"enforced at s = L: {html.escape(', '.join(data['servo']))}; "
+                f"actuated: {html.escape(', '.join(data['actuation']))}")
+    return f"rope &lsquo;{name}&rsquo;, d = {data['x'].shape[-1]}, {elements} elements; end mass {mass}"
+
+
+def _legend(data, facts):
+    """Caption lines explaining the colours and the arrow scales (HTML)."""
+    force_note = (f" (arrow {facts['force_scale']:.3g} m/N, |u| &le; {facts['u_max']:.3g} N)"
+                  if facts["u_max"] > 0 else " (zero)")
+    if data["kind"] != "beam":
+        return (f"<div>{_key(_ROPE_COLOR)}rope &nbsp;\n"
+                f"{_key(_PATH_COLOR)}prescribed path &gamma; of s = L\n"
+                f"&nbsp; {_key(_FORCE_COLOR)}\n"
+                f"applied force u = &minus;n(0,t){force_note}</div>")
+    servo = data["servo"]
+    shapes = f"{_key(_ROPE_COLOR)}beam centre line &nbsp; {_key(_DIRECTOR_COLOR)}cross-section directors d1"
+    if "x" in servo and "y" in servo:
+        shapes += f" &nbsp; {_key(_PATH_COLOR)}prescribed path &gamma; of s = L"
+    if "theta" in servo:
+        shapes += f" &nbsp; {_key(_TARGET_COLOR)}prescribed orientation of s = L (long bar)"
+    if facts["m_max"] > 0:
+        torque = (f"{_key(_TORQUE_COLOR)}torque m = &minus;m(0,t): ring around s = 0, radius "
+                  f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
+                  "its arrow head gives the sense (counter-clockwise: m &gt; 0)")
+    else:
+        torque = "torque m = &minus;m(0,t): zero"
+    return (f"<div>{shapes}</div>\n<div><b>applied force u and torque m</b>: "
+            f"{_key(_FORCE_COLOR)}force u = &minus;n(0,t){force_note} &nbsp; {torque}</div>")
+
+
 def animation_html(plan, fps=30, duration=None, title=None):
     """Build a self-contained HTML page animating a plan in meshcat's viewer.
 
     Parameters
     ----------
     plan : object
-        A rope plan (e.g. :class:`ffcontrol.planner.Plan`) with the
+        A rope or beam plan (e.g. :class:`ffcontrol.planner.Plan`) with the
         attributes ``t`` (n_t + 1,), ``x`` (n_t + 1, n_s + 1, d), ``u`` and
-        ``gamma`` (n_t + 1, d), and optionally ``name``, ``scene_name`` and
-        ``end_mass`` (a sphere is drawn at ``s = L`` if it is positive).
+        ``gamma`` (n_t + 1, d), and optionally ``kind`` (``"rope"`` if
+        missing; ``"beam"`` for a planar beam with d = 3 fields x, y,
+        theta and actuation fx, fy, m), ``name``, ``scene_name``,
+        ``end_mass`` (a sphere, for a beam a cube, is drawn at ``s = L``
+        if it is positive) and ``stats`` (its ``"servo"`` and
+        ``"actuation"`` lists say which components of a beam are enforced
+        and actuated; all if missing).
     fps : float, optional
         Frames per second of the animation; the plan is resampled (linear
         interpolation in time) to this rate.
@@ -561,8 +806,9 @@ def animation_html(plan, fps=30, duration=None, title=None):
     ------
     ValueError
         If an array of the plan is missing, has the wrong shape or holds
-        non-finite values, or if ``fps`` or ``duration`` are not positive
-        numbers or ask for more than :data:`MAX_FRAMES` frames.
+        non-finite values, if ``kind`` is unknown, or if ``fps`` or
+        ``duration`` are not positive numbers or ask for more than
+        :data:`MAX_FRAMES` frames.
     """
     data = _checked_plan(plan)
     _import_meshcat()
@@ -574,18 +820,11 @@ def animation_html(plan, fps=30, duration=None, title=None):
     packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in lowered]
 
     heading = str(title) if title is not None else (data["scene_name"] or data["name"])
-    d = data["x"].shape[-1]
-    subtitle = (f"rope &lsquo;{html.escape(data['name'])}&rsquo;, d = {d}, "
-                f"{data['x'].shape[1] - 1} elements; end mass "
-                + (f"{data['end_mass']:g} kg" if data["end_mass"] > 0 else "none (free end)"))
-    force_note = (f" (arrow {facts['force_scale']:.3g} m/N, |u| &le; {facts['u_max']:.3g} N)"
-                  if facts["u_max"] > 0 else " (zero)")
     return _PAGE.format(
         title=html.escape(f"{heading} - animation"),
         heading=html.escape(heading),
-        subtitle=subtitle,
-        rope_color=_ROPE_COLOR, path_color=_PATH_COLOR, force_color=_FORCE_COLOR,
-        force_note=force_note,
+        subtitle=_subtitle(data),
+        legend=_legend(data, facts),
         t0=facts["t0"], rate=facts["rate"],
         viewer_js=_read_viewer_js(),
         commands=json.dumps(packed),

@@ -499,6 +499,40 @@ def _director_nodes(ns1):
     return np.unique(np.append(np.arange(0, ns1, stride), ns1 - 1))
 
 
+def _orientation_indices(gamma, position_weight, angle_weight):
+    """Time nodes spread evenly along the prescribed motion of the end.
+
+    Before and after the motion the prescribed pose rests, so arrows at
+    equally spaced times would pile up at the start and the end; spaced by
+    the progress of the pose (distance moved plus turned angle, both
+    weighted), they spread along the path.
+
+    Parameters
+    ----------
+    gamma : ndarray (nt+1, 3)
+        Prescribed (x, y, theta) of s = L.
+    position_weight, angle_weight : float
+        Weights of a unit distance and of a unit angle in the progress.
+
+    Returns
+    -------
+    ndarray of int
+        At most ``_MAX_ORIENTATIONS`` increasing time indices, the first
+        node included; a single one if the pose never changes.
+    """
+    step = np.hypot(position_weight * np.hypot(*np.diff(gamma[:, :2],
+                                                        axis=0).T),
+                    angle_weight * np.diff(gamma[:, 2]))
+    progress = np.concatenate([[0.0], np.cumsum(np.nan_to_num(step))])
+    if progress[-1] <= 0.0:
+        return np.array([0])
+    levels = np.linspace(0.0, progress[-1], _MAX_ORIENTATIONS)
+    # A level is met at the first node reaching it, so the last arrow
+    # sits where the end arrives, not at the end of the horizon.
+    idx = np.searchsorted(progress, levels * (1.0 - 1e-9), side="left")
+    return np.unique(np.minimum(idx, gamma.shape[0] - 1))
+
+
 def _snapshots_beam(fig, plan, data, idx, cmap, norm):
     x, theta, gamma, t = data["x"], data["theta"], data["gamma"], data["t"]
     servo = _listed(plan, "servo", _BEAM_FIELDS)
@@ -546,9 +580,10 @@ def _snapshots_beam(fig, plan, data, idx, cmap, norm):
         # Prescribed orientation of the end: the axis director
         # d3 = (cos θ, sin θ) of γ, i.e. where the beam is to point at
         # s = L.  Along d3, not d1, so it does not cover the end director.
-        pick = idx[_snapshot_indices(idx.size, _MAX_ORIENTATIONS)]
-        base = gamma[pick, :2] if path else x[pick, -1]
         length = _ORIENTATION_FRACTION * size
+        pick = _orientation_indices(gamma, length if path else 0.0,
+                                    length)
+        base = gamma[pick, :2] if path else x[pick, -1]
         d3 = np.stack([np.cos(gamma[pick, 2]), np.sin(gamma[pick, 2])],
                       axis=-1)
         ax.quiver(base[:, 0], base[:, 1], length * d3[:, 0],
@@ -565,8 +600,11 @@ def _snapshots_beam(fig, plan, data, idx, cmap, norm):
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(handles=handles + _end_marker_legend(), loc="best",
-              fontsize="small", framealpha=0.85)
+    # Below the axes: the beam sweeps the whole plane, and an inset
+    # legend would hide part of some configuration or arrow.
+    fig.legend(handles=handles + _end_marker_legend(),
+               loc="outside lower center", ncol=3, fontsize="small",
+               frameon=False)
     return [ax]
 
 
@@ -624,6 +662,11 @@ def snapshots_figure(plan, count=9):
                  label="time t [s]",
                  shrink=0.75 if dim == 3 else 1.0)
     fig.suptitle(_title(plan, f"{idx.size} configurations"))
+    if body == "beam":
+        # The equal aspect moves the data limits at draw time, after the
+        # layout pass; a first draw fixes the tick labels the layout must
+        # make room for, or wider labels are clipped at the figure edge.
+        fig.draw_without_rendering()
     return fig
 
 
