@@ -246,3 +246,176 @@ def test_scrubbed_frame_matches_plan(plans, pages, chromium, tmp_path, key):
     np.testing.assert_allclose(got["force_at"], x[0], atol=tol)
     np.testing.assert_allclose(got["force_dir"], u / np.linalg.norm(u), atol=1e-4)
     assert got["shaft"] > 0
+
+
+# ----------------------------------------------------------------- beams
+
+# Ex. 4.29 as given (10 x 50 elements, quarter circle, all of x, y, theta
+# enforced and fx, fy, m actuated), and with a rigid end body
+BEAM = EXAMPLES / "ex4_29_beam_circle.toml"
+BEAM_CASES = {"plain": [], "mass": ["beam.end.mass=0.5", "beam.end.inertia=0.05"]}
+
+
+@pytest.fixture(scope="module")
+def beam_plans():
+    return {key: plan(load_scene(BEAM, overrides)) for key, overrides in BEAM_CASES.items()}
+
+
+@pytest.fixture(scope="module")
+def beam_pages(beam_plans, tmp_path_factory):
+    out = tmp_path_factory.mktemp("beam_animation")
+    return {key: write_animation(p, out / f"{key}.html") for key, p in beam_plans.items()}
+
+
+def test_beam_page_is_self_contained(beam_pages):
+    page = beam_pages["plain"]
+    text = page.read_text(encoding="utf-8")
+    assert page.stat().st_size < MAX_BYTES
+    assert not re.search(r"<(script|link|img|iframe)\b[^>]*\b(src|href)\s*=", text, re.I)
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", text, re.I)
+    assert text.count("<script") == text.count("</script>") == 3
+    assert stat.S_IMODE(page.stat().st_mode) == 0o644
+    assert "applied force u and torque m" in text
+    assert "planar beam &lsquo;beam&rsquo;, 10 elements; end body none" in text
+    assert "ring around s = 0" in text and "counter-clockwise: m &gt; 0" in text
+    assert "prescribed orientation of s = L" in text
+    assert "end body 0.5 kg" in beam_pages["mass"].read_text(encoding="utf-8")
+
+
+def test_beam_caption_follows_servo_and_actuation(beam_plans):
+    p = beam_plans["plain"]
+    fields = ("name", "scene_name", "t", "x", "u", "gamma", "end_mass", "kind")
+    partial = types.SimpleNamespace(**{k: getattr(p, k) for k in fields})
+    partial.u = p.u.copy()
+    partial.u[:, 2] = 0.0
+    partial.stats = {"servo": ["x", "y"], "actuation": ["fx", "fy"]}
+    text = animation_html(partial, fps=5)
+    assert "torque m = &minus;m(0,t): zero" in text
+    assert "prescribed orientation" not in text
+    assert "enforced at s = L: x, y; actuated: fx, fy" in text
+    # kinds are checked, and a beam needs (x, y, theta) per node
+    with pytest.raises(ValueError, match=r"plan\.kind"):
+        animation_html(types.SimpleNamespace(**{**vars(partial), "kind": "shell"}))
+    with pytest.raises(ValueError, match="theta"):
+        animation_html(types.SimpleNamespace(**{**vars(partial), "x": p.x[..., :2],
+                                                "u": p.u[:, :2], "gamma": p.gamma[:, :2]}))
+
+
+def test_beam_page_renders_in_chromium(beam_pages, chromium, tmp_path):
+    page = beam_pages["plain"]
+    data = body_data(run_chromium(chromium, tmp_path, page, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    assert data.get("ready") == "1", f"viewer did not get ready: {data}"
+    assert int(data.get("frames", "0")) > 0, "no animation frame was rendered"
+
+    png = tmp_path / "shot.png"
+    run_chromium(chromium, tmp_path, page, f"--screenshot={png}")
+    image = imread(png)[..., :3]
+    colours = np.unique((image * 255).round().astype(np.int64).reshape(-1, 3) @ [65536, 256, 1])
+    assert image.std() > 0.05 and colours.size > 500, "the screenshot looks blank"
+    # the orange centre line and the yellow directors are in the view (the
+    # caption at the bottom, with the legend in the same colours, left out)
+    r, g, b = (image[:-100, :, k] for k in range(3))
+    beam = (r > 0.7) & (g > 0.2) & (g < 0.75) & (b < 0.35)
+    directors = (r > 0.85) & (g > 0.75) & (b < 0.55)
+    assert beam.sum() > 200, f"beam hardly visible ({beam.sum()} orange pixels)"
+    assert directors.sum() > 200, f"directors hardly visible ({directors.sum()} yellow pixels)"
+
+
+_BEAM_PROBE = """<script>
+window.addEventListener("load", function () {
+  setTimeout(function () {
+    var THREE = MeshCat.THREE, a = viewer.animator;
+    a.pause();
+    a.seek(%(tau)r);
+    function node(path) { return viewer.scene_tree.find(path).object; }
+    function along(o, x, y, z) { return new THREE.Vector3(x, y, z).applyQuaternion(o.quaternion).toArray(); }
+    function children(path) {
+      var n = viewer.scene_tree.find(path);
+      return Object.keys(n.children).sort().map(function (k) { return n.children[k].object; });
+    }
+    var ends = children(["plan", "beam"]).map(function (o) {
+      var h = new THREE.Vector3(0, 1, 0).applyQuaternion(o.quaternion).multiplyScalar(0.5 * o.scale.y);
+      return [o.position.clone().sub(h).toArray(), o.position.clone().add(h).toArray()];
+    });
+    var directors = children(["plan", "directors"]).map(function (o) {
+      return [o.position.toArray(), along(o, 0, 0, 1)];
+    });
+    var mass = node(["plan", "end_mass"]), target = node(["plan", "gamma", "orientation"]);
+    var force = node(["plan", "force"]), torque = node(["plan", "torque"]);
+    var ring = node(["plan", "torque", "ring", "<object>"]);
+    var probe = {
+      ends: ends, directors: directors,
+      mass: [mass.position.toArray(), along(mass, 0, 0, 1)],
+      target: [target.position.toArray(), along(target, 0, 0, 1)],
+      force_at: force.position.toArray(), force_dir: along(force, 0, 1, 0),
+      torque_at: torque.position.toArray(), torque_scale: torque.scale.toArray(),
+      torque_gap: along(torque, 1, 0, 0), torque_normal: along(torque, 0, 1, 0),
+      ring: [ring.geometry.type, ring.geometry.parameters.arc]};
+    a.seek(%(tau_other)r);
+    probe.other_normal = along(torque, 0, 1, 0);
+    document.body.dataset.probe = JSON.stringify(probe);
+  }, 100);
+});
+</script>
+</body>"""
+
+
+def test_beam_scrubbed_frame_matches_plan(beam_plans, beam_pages, chromium, tmp_path):
+    """Seek the beam animation in the browser and compare what is drawn with the plan."""
+    p, page = beam_plans["mass"], beam_pages["mass"]
+    fps = 30.0
+    span = p.t[-1] - p.t[0]
+    frames = int(round(span * fps)) + 1
+    k = (2 * frames) // 3                 # end of the motion, on a key frame
+    k_other = frames // 3                 # its start, where m has the other sign
+    probe = tmp_path / "probe.html"
+    probe.write_text(page.read_text(encoding="utf-8").replace(
+        "</body>", _BEAM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}),
+        encoding="utf-8")
+    data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    got = json.loads(data["probe"])
+
+    t = p.t[0] + span * k / (frames - 1)
+    pose = at_time(p, t, p.x)             # (n_s + 1, 3): x, y, theta
+    x, theta = embedded(pose[:, :2]), pose[:, 2]
+    size = np.linalg.norm(np.ptp(embedded(p.x[..., :2]).reshape(-1, 3), axis=0))
+    tol = 1e-4 * size
+
+    def d1(angle):                        # cross-section director, embedded
+        return np.stack([-np.sin(angle), np.zeros_like(angle), np.cos(angle)], axis=-1)
+
+    ends = np.array(got["ends"])
+    assert ends.shape == (x.shape[0] - 1, 2, 3)
+    np.testing.assert_allclose(ends[:, 0], x[:-1], atol=tol)
+    np.testing.assert_allclose(ends[:, 1], x[1:], atol=tol)
+    # 11 nodes: a director on every one, turned with theta
+    directors = np.array(got["directors"])
+    np.testing.assert_allclose(directors[:, 0], x, atol=tol)
+    np.testing.assert_allclose(directors[:, 1], d1(theta), atol=1e-4)
+    np.testing.assert_allclose(got["mass"][0], x[-1], atol=tol)
+    np.testing.assert_allclose(got["mass"][1], d1(theta[-1]), atol=1e-4)
+    gamma = at_time(p, t, p.gamma)
+    np.testing.assert_allclose(got["target"][0], embedded(gamma[:2]), atol=tol)
+    np.testing.assert_allclose(got["target"][1], d1(gamma[2]), atol=1e-4)
+
+    u = embedded(at_time(p, t, p.u)[:2])
+    np.testing.assert_allclose(got["force_at"], x[0], atol=tol)
+    np.testing.assert_allclose(got["force_dir"], u / np.linalg.norm(u), atol=1e-4)
+    # torque ring: at s = 0, its gap along d3, scaled with |m| relative to
+    # the largest |m| over the animation's frames, mirrored (normal along
+    # -y instead of +y) for m < 0
+    m = at_time(p, t, p.u)[2]
+    m_max = np.abs(np.interp(np.linspace(p.t[0], p.t[-1], frames), p.t, p.u[:, 2])).max()
+    assert abs(m) > 0.2 * m_max, "pick a frame with a clear torque"
+    np.testing.assert_allclose(got["torque_at"], x[0], atol=tol)
+    np.testing.assert_allclose(got["torque_scale"], [abs(m) / m_max] * 3, rtol=1e-4)
+    np.testing.assert_allclose(got["torque_gap"], [np.cos(theta[0]), 0.0, np.sin(theta[0])],
+                               atol=1e-4)
+    np.testing.assert_allclose(got["torque_normal"], [0.0, np.sign(m), 0.0], atol=1e-4)
+    m_other = at_time(p, p.t[0] + span * k_other / (frames - 1), p.u)[2]
+    assert m_other * m < 0
+    np.testing.assert_allclose(got["other_normal"], [0.0, np.sign(m_other), 0.0], atol=1e-4)
+    assert got["ring"][0] == "TorusGeometry"
+    assert got["ring"][1] == pytest.approx(1.5 * np.pi)

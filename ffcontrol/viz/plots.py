@@ -528,7 +528,9 @@ def _orientation_indices(gamma, position_weight, angle_weight):
         return np.array([0])
     levels = np.linspace(0.0, progress[-1], _MAX_ORIENTATIONS)
     # A level is met at the first node reaching it, so the last arrow
-    # sits where the end arrives, not at the end of the horizon.
+    # sits where the end arrives, not at the end of the horizon; a hair
+    # below the level, so rounding noise in the resting pose after the
+    # motion cannot postpone it.
     idx = np.searchsorted(progress, levels * (1.0 - 1e-9), side="left")
     return np.unique(np.minimum(idx, gamma.shape[0] - 1))
 
@@ -538,8 +540,8 @@ def _snapshots_beam(fig, plan, data, idx, cmap, norm):
     servo = _listed(plan, "servo", _BEAM_FIELDS)
     path = "x" in servo and "y" in servo
     ax = fig.subplots()
-    # Lengths of the directors and arrows follow the drawn region, so a
-    # beam moving far draws them as large as one moving little.
+    # Directors and arrows are sized by the drawn region, so they keep
+    # their size on the page whatever the scale of the scene.
     pts = [x[idx].reshape(-1, 2), x[:, 0]] + ([gamma[:, :2]] if path else [])
     pts = np.concatenate(pts)
     pts = pts[np.all(np.isfinite(pts), axis=1)]
@@ -624,8 +626,9 @@ def snapshots_figure(plan, count=9):
     segments along the cross-section director d1 = (−sin θ, cos θ),
     centred on the axis, at every node (every k-th node of a fine mesh,
     both ends always).  If the orientation of the end is prescribed,
-    arrows along d3 = (cos θ_γ, sin θ_γ) at a few snapshot times show
-    where the beam is to point at s = L.  Only enforced components
+    arrows along d3 = (cos θ_γ, sin θ_γ), coloured by their time, show
+    where the beam is to point at s = L at a few times spread evenly
+    along the prescribed motion.  Only enforced components
     (``stats["servo"]``) of the prescribed motion are drawn.
 
     Parameters
@@ -713,8 +716,8 @@ def stretch_figure(plan):
     spans one element in s and reaches halfway to the neighbouring time
     nodes in t.  For a rope with d >= 2 (a string, which cannot carry
     compression) the contour v = 1, the slack limit, is drawn where it
-    occurs; a beam carries compression, and only its limit γ3 = 0 (a
-    cross-section passing its neighbour) is drawn if it is reached.  The
+    occurs; a beam carries compression, and only its limit γ3 = 0 (an
+    element turned inside out) is drawn if it is reached.  The
     start and end of the motion window are marked.
 
     Parameters
@@ -738,10 +741,12 @@ def stretch_figure(plan):
     body = data["body"]
     if body == "beam":
         sym, name, limit = "γ$_3$", "axial stretch γ$_3$", 0.0
+        change_label = "change of axial stretch Δγ$_3$ [-]"
         limit_label = "γ$_3$ = 0 (limit γ$_3$ > 0)"
         heading = "axial stretch γ$_3$ = ∂x/∂s · d$_3$"
     else:
         sym, name, limit = "v", "stretch v", 1.0
+        change_label = "change of stretch Δv [-]"
         limit_label = "v = 1 (slack limit)"
         heading = "stretch v = |∂x/∂s|"
     fig = _new_figure("stretch", dim, body)
@@ -761,11 +766,11 @@ def stretch_figure(plan):
     lim = lim if lim > 0 else 1e-12
     mesh = ax_dv.pcolorfast(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
                             vmax=lim)
-    fig.colorbar(mesh, ax=ax_dv, label=f"change of {name} Δ{sym} [-]")
+    fig.colorbar(mesh, ax=ax_dv, label=change_label)
     handles = []
     # A bar (d = 1) may be compressed, so v = 1 is no limit for it.
     bounded = body == "beam" or dim >= 2
-    if (bounded and vmin < limit < vmax and t.size > 1 and s.size > 2):
+    if bounded and vmin < limit < vmax and t.size > 1 and s.size > 2:
         s_mid = 0.5 * (s[:-1] + s[1:])
         ax.contour(s_mid, t, values, levels=[limit], colors="tab:red",
                    linewidths=1.2)
