@@ -31,6 +31,7 @@ import time
 
 import numpy as np
 
+from ffcontrol.verify.integrate import integrate
 from flexible.semidiscrete import static_equilibrium
 
 AXIAL_LAWS = ("hyperelastic", "linear")
@@ -244,19 +245,8 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
                 nodeNumber=node, storeInternal=True, outputVariableType=getattr(exu.OutputVariableType, what)))
     mbs.Assemble()
 
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.startTime = float(t_plan[0])
-    ss.timeIntegration.endTime = float(t_plan[-1])
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.generalizedAlpha.spectralRadius = float(scene["verify.spectral_radius"])
-    ss.timeIntegration.verboseMode = 0
-    ss.solution.file.write = False          # Exudyn writes a solution file by default
-    ss.solution.sensors.writePeriod = (t_plan[-1] - t_plan[0]) / n_steps
-    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    ok = mbs.SolveDynamic(ss)
+    integrate(mbs, t_plan[0], t_plan[-1], n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
-    if ok is False:
-        raise RuntimeError("the Exudyn forward simulation did not finish")
 
     data = {k: mbs.GetSensorStoredData(v) for k, v in sensors.items()}
     t = data["end", "Position"][:, 0]

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from ffcontrol.verify.integrate import integrate
 from flexible.semidiscrete import static_equilibrium
 
 
@@ -126,19 +127,8 @@ def verify_rope(result, scene, elements=None, steps=None):
                                      outputVariableType=exu.OutputVariableType.Position))
     mbs.Assemble()
 
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.startTime = float(t_plan[0])
-    ss.timeIntegration.endTime = float(t_plan[-1])
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.generalizedAlpha.spectralRadius = float(scene["verify.spectral_radius"])
-    ss.timeIntegration.verboseMode = 0
-    ss.solution.file.write = False          # Exudyn writes a solution file by default
-    ss.solution.sensors.writePeriod = (t_plan[-1] - t_plan[0]) / n_steps
-    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    ok = mbs.SolveDynamic(ss)
+    integrate(mbs, t_plan[0], t_plan[-1], n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
-    if ok is False:
-        raise RuntimeError("the Exudyn forward simulation did not finish")
     end = mbs.GetSensorStoredData(s_end)
     top = mbs.GetSensorStoredData(s_top)
     t = end[:, 0]
