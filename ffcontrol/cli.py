@@ -34,7 +34,11 @@ def _cmd_plan(args):
     from ffcontrol.planner import plan, write_results
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
-    result = plan(scene)
+    if scene["scene.kind"] == "transport":
+        from ffcontrol.cascade import plan_transport
+        result = plan_transport(scene, workers=args.workers, executor=args.executor)
+    else:
+        result = plan(scene)
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
     plots = args.plots or scene["output.plots"]
     animate = args.animate or scene["output.animate"]
@@ -47,10 +51,19 @@ def _cmd_plan(args):
             raise PlanError(f"verification failed: {exc}") from None
     written = write_results(result, out, plots=plots, snapshots=scene["output.snapshots"], animate=animate)
     st = result.stats
-    print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
-          f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
-    print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
-          f"min {st['measure']} {st['min_stretch']['value']:.4g}")
+    if result.kind == "transport":
+        sm = result.summary()
+        print(f"{scene['scene.name']}: body and {len(result.ropes)} ropes, {sm['unknowns']} unknowns, at most "
+              f"{sm['newton_iterations']} Newton iterations, {st['runtime_s']:.3f} s ({st['executor']})")
+        print(f"  internal stress {st['stress_kind']}; least pull of a rope on the body {st['min_pull_N']:.4g} N")
+        for r in result.ropes:
+            print(f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
+                  f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N")
+    else:
+        print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
+              f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
+        print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
+              f"min {st['measure']} {st['min_stretch']['value']:.4g}")
     if "analytic_relative_error_max" in st:
         print(f"  max relative error against the analytic bar solution (2.22): "
               f"{st['analytic_relative_error_max']:.3e}")
@@ -140,6 +153,9 @@ def build_parser():
     pp.add_argument("--verify", action="store_true",
                     help="prove the plan by an Exudyn forward simulation; writes verification.npz")
     pp.add_argument("--animate", action="store_true", help="write animation.html (self-contained, offline)")
+    pp.add_argument("--workers", type=int, help="parallel rope solves of a transport scene (solver.workers)")
+    pp.add_argument("--executor", help="serial, process, dask://HOST:PORT or a dask scheduler file "
+                    "(solver.executor)")
     pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scene value by its dotted key (repeatable)")
     pp.set_defaults(func=_cmd_plan)
@@ -164,13 +180,14 @@ def build_parser():
 def main(argv=None):
     from ffcontrol.scene import SceneError
     from ffcontrol.planner import PlanError
+    from ffcontrol.cascade import TransportError
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except SceneError as exc:
         print(f"ffcontrol: scene error: {exc}", file=sys.stderr)
         return EXIT_SCENE
-    except PlanError as exc:
+    except (PlanError, TransportError) as exc:
         print(f"ffcontrol: cannot plan: {exc}", file=sys.stderr)
         return EXIT_PLAN
     except ValueError as exc:  # invalid values caught below the scene layer (e.g. a non-finite trajectory)

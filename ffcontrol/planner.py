@@ -144,7 +144,7 @@ def build_trajectory(scene, prefix, start, gravity):
     return traj
 
 
-def build_model(scene):
+def build_model(scene, end_force=None):
     """The continuum model of a scene: :class:`String` or :class:`PlanarBeam`."""
     if scene["scene.kind"] == "beam":
         return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
@@ -153,7 +153,8 @@ def build_model(scene):
     kind = scene["rope.end.kind"]
     force = None
     if kind == "force":
-        force = build_trajectory(scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
+        force = end_force if end_force is not None else build_trajectory(
+            scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
     end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
     return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
                   law=scene["rope.law"], end=end)
@@ -193,7 +194,7 @@ def _as_trajectory(trajectory, dim):
     return traj
 
 
-def prepare(scene, trajectory=None):
+def prepare(scene, trajectory=None, end_force=None):
     """Everything before the solve: model, equilibrium, trajectory and checks.
 
     Parameters
@@ -219,7 +220,7 @@ def prepare(scene, trajectory=None):
     """
     kind = scene["scene.kind"]
     name = scene[f"{kind}.name"]
-    model = build_model(scene)
+    model = build_model(scene, end_force)
     d, ns = model.n_fields, scene[f"{kind}.elements"]
     servo_c, actuated_c = components(scene)
     t_start, t_end = scene["time.start"], scene["time.end"]
@@ -307,7 +308,7 @@ def _check_stretch(name, model, s, stretch, times, when):
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
-def plan(scene, linear_solver=None, trajectory=None):
+def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     """Solve the inverse dynamics of a scene.
 
     Parameters
@@ -318,6 +319,9 @@ def plan(scene, linear_solver=None, trajectory=None):
     trajectory : Trajectory or (casadi.SX, casadi.SX), optional
         Prescribed motion given in Python instead of the scene's table; see
         :func:`prepare`.
+    end_force : Trajectory, optional
+        Prescribed force at ``s = L`` (``rope.end.kind = "force"``) given in
+        Python instead of the scene's table, e.g. by the cascade planner.
 
     Returns
     -------
@@ -329,7 +333,7 @@ def plan(scene, linear_solver=None, trajectory=None):
         Failed checks, slack solution, or Newton failure.
     """
     t_wall = time.perf_counter()
-    prep = prepare(scene, trajectory)
+    prep = prepare(scene, trajectory, end_force)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
     system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],

@@ -96,8 +96,9 @@ def _trajectory_keys(prefix, unit, force=False):
 SCHEMA = [
     Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
     Key("scene.description", "str", "", "Free text."),
-    Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar) or a planar `beam`; "
-        "default from the tables present.", choices=("rope", "beam")),
+    Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar), a planar `beam`, or the "
+        "cooperative `transport` of a rigid body by four ropes; default from the tables present.",
+        choices=("rope", "beam", "transport")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -139,6 +140,39 @@ SCHEMA = [
     Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
         nonnegative=True),
     *_trajectory_keys("trajectory", "m"),
+    Key("body.mass", "float", None, "Mass of the rigid body.", "kg", required=True, positive=True),
+    Key("body.box", "vector", None, "Side lengths of a homogeneous box (gives the inertia).", "m"),
+    Key("body.inertia", "vector", None, "Principal moments of inertia about the centre of mass, body axes "
+        "(instead of body.box).", "kg m^2"),
+    Key("body.attachments", "points", None, "Four rope attachment points in body coordinates, relative to "
+        "the centre of mass; they must span a tetrahedron.", "m", required=True),
+    Key("body.start", "vector", [0.0, 0.0, 0.0], "Centre of mass at time.start.", "m"),
+    Key("pose.displacement", "vector", [0.0, 0.0, 0.0], "Translation of the centre of mass.", "m"),
+    Key("pose.axis", "vector", [0.0, 0.0, 1.0], "World axis of the rotation."),
+    Key("pose.angle", "float", 0.0, "Rotation about pose.axis.", "rad"),
+    Key("pose.profile", "choice", "composite_step", "Time profile of the rotation (and of the translation "
+        "unless pose.translation_profile is set).",
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step")),
+    Key("pose.translation_profile", "choice", None, "Time profile of the translation; Ex. 5.3 (5.11) uses "
+        "`double_composite_step` = (1 - cos(pi y))/2, y the composite step.",
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step")),
+    Key("pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1),
+    Key("pose.t0", "float", None, "Start of the maneuver.", "s", required=True),
+    Key("pose.tf", "float", None, "End of the maneuver.", "s", required=True),
+    Key("stress.kind", "choice", "prescribed", "Internal stress Lambda of the body (Rem. 5.1): `prescribed` "
+        "constant components, or `optimal`: chosen on the time grid to keep every rope taut with small "
+        "forces and a smooth Lambda(t).", choices=("prescribed", "optimal")),
+    Key("stress.lambda", "vector6", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], "Components (11, 22, 33, 12, 13, 23) of "
+        "the prescribed Lambda; Ex. 5.3 (5.12) uses (0, 0, M g, 0, 0, 0).", "N m"),
+    Key("stress.margin", "float", 0.5, "Least pull of every rope on the body along 'up' (optimal stress).",
+        "N", nonnegative=True),
+    Key("stress.cone", "float", None, "Half angle of a cone about 'up' that every rope force must stay in "
+        "(optimal stress; none if not given).", "deg", positive=True),
+    Key("stress.smoothing", "float", 1.0, "Weight of the smoothness of Lambda(t) against small contact "
+        "forces (optimal stress).", nonnegative=True),
+    Key("solver.workers", "int", 2, "Parallel rope solves (transport); 1 solves them in this process.", minimum=1),
+    Key("solver.executor", "str", "process", "`process` (a process pool of solver.workers), `serial`, or a "
+        "dask.distributed scheduler: `dask://HOST:PORT` or the path of a scheduler file."),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
     Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1),
     Key("solver.linear_solver", "choice", "march",
@@ -161,11 +195,20 @@ SCHEMA = [
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
     Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
 ]
-# rope keys apply to rope scenes, beam keys to beam scenes
+# rope keys apply to rope scenes (the rope parameters also to transport scenes), beam keys to beam
+# scenes, body/pose/stress keys to transport scenes, the trajectory of one end to ropes and beams
+_SHARED_ROPE = {"rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements"}
 for _k in SCHEMA:
-    for _kind in ("rope", "beam"):
-        if _k.path.startswith(_kind + "."):
-            _k.when = {"scene.kind": (_kind,), **_k.when}
+    if _k.path in _SHARED_ROPE:
+        _k.when = {"scene.kind": ("rope", "transport"), **_k.when}
+    elif _k.path.startswith("rope."):
+        _k.when = {"scene.kind": ("rope",), **_k.when}
+    elif _k.path.startswith("beam."):
+        _k.when = {"scene.kind": ("beam",), **_k.when}
+    elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path in ("solver.workers", "solver.executor"):
+        _k.when = {"scene.kind": ("transport",), **_k.when}
+    elif _k.path.startswith("trajectory."):
+        _k.when = {"scene.kind": ("rope", "beam"), **_k.when}
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
     if _k.path.startswith("rope.end.force."):
@@ -234,6 +277,15 @@ def _check(key, value, dim):
         bad = [v for v in value if v not in key.choices]
         if bad or len(set(value)) != len(value) or not value:
             raise SceneError(f"{p}: must be distinct names from {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "points":
+        if (not isinstance(value, list) or len(value) != 4
+                or not all(isinstance(r, list) and len(r) == 3 for r in value)):
+            raise SceneError(f"{p}: must be four points [x, y, z] (got {value!r})")
+        value = [[number(v, "a list of four points") for v in r] for r in value]
+    elif key.kind == "vector6":
+        if not isinstance(value, list) or len(value) != 6:
+            raise SceneError(f"{p}: must be a list of 6 numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
     elif key.kind == "vector2":
         if not isinstance(value, list) or len(value) != 2:
             raise SceneError(f"{p}: must be a list of 2 numbers (got {value!r})")
@@ -269,7 +321,7 @@ class Scene(dict):
     @property
     def dim(self):
         """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
-        return 3 if self["scene.kind"] == "beam" else len(self["gravity"])
+        return 3 if self["scene.kind"] in ("beam", "transport") else len(self["gravity"])
 
     def get(self, key, default=None):
         return super().get(key, default)
@@ -308,9 +360,10 @@ def scene_from_dict(data, overrides=(), name=None):
         if k not in KEYS:
             raise SceneError(_unknown(k))
     if "scene.kind" not in flat:
-        flat["scene.kind"] = "beam" if any(k.startswith("beam.") for k in flat) else "rope"
+        flat["scene.kind"] = ("beam" if any(k.startswith("beam.") for k in flat) else
+                              "transport" if any(k.startswith("body.") for k in flat) else "rope")
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
-    dim = 3 if flat["scene.kind"] == "beam" else (
+    dim = 3 if flat["scene.kind"] in ("beam", "transport") else (
         len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
@@ -344,6 +397,13 @@ def _cross_checks(scene):
                          "(the rope hangs above trajectory.start)")
     if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("trajectory.kind") == "constant":
         raise SceneError("trajectory.noise.amplitude: needs a moving trajectory (kind line or helix)")
+    if scene["scene.kind"] == "transport":
+        if len(scene["gravity"]) != 3:
+            raise SceneError(f"gravity: a transport scene is 3-D (got {len(scene['gravity'])} components)")
+        if (scene["body.box"] is None) == (scene["body.inertia"] is None):
+            raise SceneError("body.box: give either body.box or body.inertia")
+        if not scene["pose.tf"] > scene["pose.t0"]:
+            raise SceneError(f"pose.tf: must be greater than pose.t0 (got {scene['pose.tf']!r})")
     if scene["scene.kind"] == "beam":
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")

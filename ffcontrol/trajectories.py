@@ -16,7 +16,8 @@ import casadi as ca
 import numpy as np
 
 __all__ = ["Trajectory", "smooth_step", "composite_step", "polynomial_step",
-           "PROFILES", "profile_smoothness", "line", "helix", "arc", "constant",
+           "PROFILES", "profile_smoothness", "line", "helix", "arc", "pose", "constant",
+           "double_composite_step",
            "with_noise"]
 
 
@@ -76,6 +77,17 @@ class Trajectory:
         self._function = ca.Function("gamma", [t],
                                      [expr, vel, ca.jacobian(vel, t)])
         self._mapped = {}
+
+    def __getstate__(self):
+        # SX expressions do not pickle on their own; a serialised Function of
+        # t does, and rebuilding the expression from it keeps t and expr tied
+        f = ca.Function("expr", [self.t], [self.expr])
+        return {"f": f.serialize(), "t0": self.t0, "tf": self.tf, "name": self.name}
+
+    def __setstate__(self, state):
+        t = ca.SX.sym("t")
+        expr = ca.Function.deserialize(state["f"])(t)
+        self.__init__(expr, t, t0=state["t0"], tf=state["tf"], name=state["name"])
 
     def _samples(self, times, which):
         times = np.asarray(times, dtype=float)
@@ -244,8 +256,15 @@ def polynomial_step(t, t0, tf, smoothness):
         math.comb(k + j, j) * (1 - tau) ** j for j in range(k + 1)))
 
 
+def double_composite_step(t, t0, tf):
+    """``1/2 (1 - cos(pi y))`` with ``y`` the composite step: the translation profile of
+    thesis (5.11), whose position components are ``1 - cos(phi)`` with ``phi`` rising
+    from 0 to pi along the composite step (5.10).  At least C^3."""
+    return 0.5 * (1 - ca.cos(ca.pi * composite_step(t, t0, tf)))
+
+
 PROFILES = {"smooth_step": smooth_step, "composite_step": composite_step,
-            "polynomial": polynomial_step}
+            "polynomial": polynomial_step, "double_composite_step": double_composite_step}
 
 
 def profile_smoothness(kind, smoothness=None):
@@ -265,6 +284,56 @@ def profile_smoothness(kind, smoothness=None):
     if kind == "polynomial":
         return _smoothness(smoothness)
     return 1 if kind == "smooth_step" else 3
+
+
+def _rotation(axis, angle):
+    """Rotation matrix about a unit axis (Rodrigues), CasADi angle."""
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    K = ca.DM([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return ca.DM.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * (K @ K)
+
+
+def pose(start, displacement, axis=(0, 0, 1), angle=0.0, profile="composite_step",
+         translation_profile=None, t0=0., tf=1., smoothness=3, orientation=None, t=None):
+    """Rest-to-rest pose of a rigid body: ``(x, d1, d2, d3)``, 12 components (thesis (5.11)).
+
+    Parameters
+    ----------
+    start, displacement : array_like, shape (3,)
+        Initial centre of mass and its total displacement.
+    axis : array_like, shape (3,)
+        Fixed world axis of the rotation.
+    angle : float
+        Total rotation about ``axis`` [rad].
+    profile : str
+        Time profile of the rotation (key of `PROFILES`).
+    translation_profile : str, optional
+        Profile of the translation; default ``profile``.  Ex. 5.3 uses the
+        composite step for the angle and ``double_composite_step`` for the
+        position.
+    orientation : array_like, shape (3, 3), optional
+        Initial rotation matrix (columns are the directors); default identity.
+
+    Returns
+    -------
+    Trajectory
+        Directors ``d_i = R(t) R0 e_i`` with ``R(t)`` the rotation by
+        ``angle y(t)`` about ``axis``; accelerations are exact by AD.
+    """
+    t = ca.SX.sym("t") if t is None else t
+    start = _vector(start, "start", 3)
+    displacement = _vector(displacement, "displacement", 3)
+    R0 = np.eye(3) if orientation is None else np.asarray(orientation, float)
+    if R0.shape != (3, 3) or not np.allclose(R0.T @ R0, np.eye(3), atol=1e-9) or np.linalg.det(R0) < 0:
+        raise ValueError("orientation must be a rotation matrix")
+    if not np.linalg.norm(np.asarray(axis, float)) > 0:
+        raise ValueError("axis must be non-zero")
+    y_rot = _profile(profile, t, t0, tf, smoothness)
+    y_tr = _profile(translation_profile or profile, t, t0, tf, smoothness)
+    R = _rotation(axis, angle * y_rot) @ ca.DM(R0)
+    x = ca.DM(start) + y_tr * ca.DM(displacement)
+    return Trajectory(ca.vertcat(x, R[:, 0], R[:, 1], R[:, 2]), t, t0=t0, tf=tf, name=f"pose/{profile}")
 
 
 def _profile(kind, t, t0, tf, smoothness):

@@ -1,0 +1,345 @@
+"""The cascade planner of the cooperative transport (thesis Sec. 5.1, Ex. 5.3).
+
+pose path of the rigid body -> servo equations (5.6) -> contact forces (5.8)
+-> one space-time inverse problem per rope, with the attachment point's path
+as servo constraint and the reaction of the contact force as prescribed end
+force (Rem. 2.3) -> the applied force at each rope's top.
+
+The body equations are algebraic once its motion is prescribed, so the four
+rope problems are independent: they run through a
+``concurrent.futures.Executor`` (a process pool by default, a
+``dask.distributed`` cluster on request).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ffcontrol import trajectories as tr
+from multibody.cosserat import RigidBody, DegenerateAttachmentError, stress_matrix
+
+
+class TransportError(RuntimeError):
+    """The transport cannot be planned as posed; the message says why."""
+
+
+@dataclass
+class TransportPlan:
+    """Planned cooperative transport: the body's motion, its contact forces and four rope plans.
+
+    Attributes
+    ----------
+    t : ndarray (n_t + 1,)
+    pose : ndarray (n_t + 1, 12)
+        Prescribed ``(x, d1, d2, d3)`` of the body.
+    contact : ndarray (n_t + 1, 4, 3)
+        Forces the ropes apply to the body at its attachment points [N].
+    stress : ndarray (n_t + 1, 6)
+        Internal stress ``Lambda`` (components 11, 22, 33, 12, 13, 23).
+    ropes : list of ffcontrol.planner.Plan
+        The four rope plans (``rope1`` .. ``rope4``).
+    u : ndarray (n_t + 1, 12)
+        Applied forces at the four rope tops, stacked; ``u_names`` names them.
+    """
+
+    scene_name: str
+    t: np.ndarray
+    pose: np.ndarray
+    contact: np.ndarray
+    stress: np.ndarray
+    ropes: list
+    body: RigidBody
+    trajectory: object
+    stats: dict = field(default_factory=dict)
+    verification: object = None
+    kind: str = "transport"
+    name: str = "body"
+
+    @property
+    def u(self):
+        return np.concatenate([r.u for r in self.ropes], axis=1)
+
+    @property
+    def u_names(self):
+        return [n for r in self.ropes for n in r.u_names]
+
+    def arrays(self):
+        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "body.pose": self.pose,
+               "body.contact": self.contact, "body.stress": self.stress,
+               "body.attachments": self.body.attachments}
+        for r in self.ropes:
+            out.update({k: v for k, v in r.arrays().items() if k not in ("t", "u", "u_names")})
+        return out
+
+    def summary(self):
+        st = self.stats
+        out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
+               "newton_iterations": max(r.stats["newton"]["iterations"] for r in self.ropes),
+               "unknowns": sum(r.stats["unknowns"] for r in self.ropes),
+               "residual": max(r.stats["newton"]["residual"] for r in self.ropes),
+               "units": "SI (m, s, kg, N)",
+               "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
+               "body": {k: v for k, v in st.items() if k != "runtime_s"},
+               "subsystems": {r.name: {k: v for k, v in r.stats.items() if k != "runtime_s"} for r in self.ropes}}
+        if self.verification is not None:
+            out["verification"] = self.verification.summary()
+        return out
+
+
+def build_body(scene):
+    try:
+        return RigidBody(scene["body.mass"], scene["body.attachments"],
+                         inertia=scene["body.inertia"], box=scene["body.box"])
+    except DegenerateAttachmentError as exc:
+        raise TransportError(f"body.attachments: {exc}") from None
+
+
+def build_pose(scene):
+    return tr.pose(scene["body.start"], scene["pose.displacement"], axis=scene["pose.axis"],
+                   angle=scene["pose.angle"], profile=scene["pose.profile"],
+                   translation_profile=scene["pose.translation_profile"], t0=scene["pose.t0"],
+                   tf=scene["pose.tf"], smoothness=scene["pose.smoothness"])
+
+
+def _up(gravity):
+    g = np.asarray(gravity, float)
+    return -g / np.linalg.norm(g)
+
+
+def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing=1.0):
+    """Internal stress on the time grid that keeps every rope pulling (Rem. 5.1).
+
+    Minimises ``sum |n|^2 + smoothing * sum |second difference of Lambda|^2 / h^4 * h^4-scale``
+    subject to ``n^k . up >= margin`` (and, if given, every ``n^k`` inside a cone
+    of half angle ``cone_deg`` about up, as eight linear faces), a convex QP
+    solved with OSQP through CasADi.  The contact forces are affine in
+    ``Lambda`` (:meth:`RigidBody.contact_forces_affine`).
+
+    Returns
+    -------
+    lam : ndarray (N, 6)
+
+    Raises
+    ------
+    TransportError
+        If no internal stress keeps all ropes taut (with the times and the
+        missing force).
+    """
+    N = len(t)
+    n0, dn = body.contact_forces_affine(pose, acc, gravity)
+    up = _up(gravity)
+    nv = 6 * N
+    # rows: contact force components as affine maps of lam (N*4*3 rows)
+    rows = N * 12
+    A_f = np.zeros((rows, nv))
+    for j in range(N):
+        A_f[12 * j:12 * (j + 1), 6 * j:6 * (j + 1)] = dn[j].reshape(6, 12).T
+    b_f = n0.reshape(-1)
+    # second differences of lam in time, scaled to the force level
+    D = np.zeros((6 * (N - 2), nv))
+    for j in range(1, N - 1):
+        for c in range(6):
+            D[6 * (j - 1) + c, 6 * (j - 1) + c] = 1.0
+            D[6 * (j - 1) + c, 6 * j + c] = -2.0
+            D[6 * (j - 1) + c, 6 * (j + 1) + c] = 1.0
+    weight = smoothing * N           # smoothness matters as much as the forces on any grid
+    n_slack = 4 * N
+    H = np.zeros((nv + n_slack, nv + n_slack))
+    H[:nv, :nv] = 2 * (A_f.T @ A_f + weight * D.T @ D)
+    big = 1e6 * max(1.0, np.abs(n0).max()) ** 0
+    H[nv:, nv:] = 2 * big * np.eye(n_slack)
+    g = np.zeros(nv + n_slack)
+    g[:nv] = 2 * A_f.T @ b_f
+    # pull constraints with slack s >= 0: up . n + s >= margin
+    P = np.zeros((n_slack, nv + n_slack))
+    lbp = np.empty(n_slack)
+    for j in range(N):
+        for k in range(4):
+            r = 4 * j + k
+            P[r, :nv] = up @ A_f[12 * j + 3 * k:12 * j + 3 * k + 3]
+            P[r, nv + r] = 1.0
+            lbp[r] = margin - up @ b_f[12 * j + 3 * k:12 * j + 3 * k + 3]
+    blocks, lb, ub = [P], [lbp], [np.full(n_slack, np.inf)]
+    if cone_deg is not None:
+        tan = np.tan(np.radians(cone_deg))
+        e1 = np.cross(up, [1.0, 0, 0]) if abs(up[0]) < 0.9 else np.cross(up, [0, 1.0, 0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(up, e1)
+        C = []
+        cl = []
+        for a in np.arange(8) * np.pi / 4:
+            e = np.cos(a) * e1 + np.sin(a) * e2
+            for j in range(N):
+                for k in range(4):
+                    Ak = A_f[12 * j + 3 * k:12 * j + 3 * k + 3]
+                    bk = b_f[12 * j + 3 * k:12 * j + 3 * k + 3]
+                    row = np.zeros(nv + n_slack)
+                    row[:nv] = (tan * up - e) @ Ak
+                    row[nv + 4 * j + k] = tan
+                    C.append(row)
+                    cl.append(-(tan * up - e) @ bk)
+        blocks.append(np.array(C))
+        lb.append(np.array(cl))
+        ub.append(np.full(len(cl), np.inf))
+    bounds = np.zeros((n_slack, nv + n_slack))
+    bounds[:, nv:] = np.eye(n_slack)
+    blocks.append(bounds)
+    lb.append(np.zeros(n_slack))
+    ub.append(np.full(n_slack, np.inf))
+    A = np.vstack(blocks)
+    lba, uba = np.concatenate(lb), np.concatenate(ub)
+    Hs, As = ca.DM(H).sparsity(), ca.DM(A).sparsity()
+    solver = ca.conic("stress", "osqp", {"h": ca.DM(H).sparsity(), "a": ca.DM(A).sparsity()},
+                      {"osqp": {"verbose": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 200000,
+                                "polish": True}, "error_on_fail": False})
+    sol = solver(h=ca.DM(H), g=ca.DM(g), a=ca.DM(A), lba=ca.DM(lba), uba=ca.DM(np.minimum(uba, 1e20)))
+    x = np.asarray(sol["x"]).ravel()
+    lam, slack = x[:nv].reshape(N, 6), x[nv:].reshape(N, 4)
+    worst = float(slack.max())
+    if worst > 1e-4 * max(1.0, margin):
+        j, k = np.unravel_index(np.argmax(slack), slack.shape)
+        raise TransportError(f"stress.kind: no internal stress keeps all ropes pulling with stress.margin = "
+                             f"{margin:g} N: rope {k + 1} misses it by {worst:.3g} N at t = {t[j]:.4g} s "
+                             f"(lower the margin, widen the cone or slow the maneuver)")
+    return lam
+
+
+def _stress_expression(t_sym, times, lam):
+    """``Lambda(t)`` through the grid values: a cubic spline, so the end forces keep AD derivatives."""
+    tc = ca.fmin(ca.fmax(t_sym, times[0]), times[-1])
+    return ca.vertcat(*[ca.interpolant(f"lambda{c}", "bspline", [times], lam[:, c])(tc) for c in range(6)])
+
+
+def body_expressions(body, pose_traj, lam_expr, gravity):
+    """Contact forces (5.8) and attachment paths as CasADi expressions of the pose's time symbol."""
+    t = pose_traj.t
+    g = pose_traj.expr
+    acc = ca.jacobian(ca.jacobian(g, t), t)
+    d = [g[3 + 3 * i:6 + 3 * i] for i in range(3)]
+    a = [acc[3 + 3 * i:6 + 3 * i] for i in range(3)]
+    L = lam_expr
+    Lm = [[L[0], L[3], L[4]], [L[3], L[1], L[5]], [L[4], L[5], L[2]]]
+    E = body.euler
+    f = [body.mass * acc[:3] - body.mass * ca.DM(gravity)]
+    for i in range(3):
+        f.append(sum(E[i, j] * a[j] for j in range(3)) + sum(Lm[i][j] * d[j] for j in range(3)))
+    fbar = ca.vertcat(*f)
+    n = ca.mtimes(ca.DM(body.Q), fbar)
+    forces = [n[3 * k:3 * k + 3] for k in range(4)]
+    points = [g[:3] + sum(body.attachments[k, i] * d[i] for i in range(3)) for k in range(4)]
+    return forces, points
+
+
+def rope_scene(scene, k, start, force0):
+    """The scene of rope ``k`` (1..4): the transport's rope data, end force and servo end point."""
+    from ffcontrol.scene import scene_from_dict
+    data = {"gravity": scene["gravity"], "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
+            "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
+            "rope": {"name": f"rope{k}", "law": scene["rope.law"], "EA": scene["rope.EA"], "rhoA": scene["rope.rhoA"],
+                     "L": scene["rope.L"], "elements": scene["rope.elements"],
+                     "end": {"kind": "force", "force": {"kind": "constant", "start": list(map(float, force0))}}},
+            "trajectory": {"kind": "constant", "origin": "absolute", "start": list(map(float, start))},
+            "solver": {k2.split(".", 1)[1]: scene[k2] for k2 in ("solver.tolerance", "solver.max_iterations",
+                                                               "solver.linear_solver", "solver.time_quadrature")},
+            "checks": {"causality": scene["checks.causality"], "mesh": scene["checks.mesh"]},
+            "verify": {k2.split(".", 1)[1]: scene[k2] for k2 in ("verify.elements", "verify.steps",
+                                                               "verify.spectral_radius") if scene[k2] is not None}}
+    return scene_from_dict(data)
+
+
+def _solve_rope(job):
+    """One rope's inverse problem (top level, so process pools can pickle it)."""
+    from ffcontrol.planner import plan
+    scene, servo, force = job
+    return plan(scene, trajectory=servo, end_force=force)
+
+
+def _executor(scene, workers=None, executor=None):
+    spec = executor or scene["solver.executor"]
+    n = workers or scene["solver.workers"]
+    if spec == "serial" or n == 1:
+        return None, "serial"
+    if spec == "process":
+        return cf.ProcessPoolExecutor(max_workers=n), f"process pool ({n} workers)"
+    from distributed import Client      # dask is optional: only a scene that asks for it needs it
+    target = spec[len("dask://"):] if spec.startswith("dask://") else None
+    client = Client(f"tcp://{target}") if target else Client(scheduler_file=spec)
+    return client.get_executor(), f"dask ({spec})"
+
+
+def plan_transport(scene, workers=None, executor=None):
+    """Plan the cooperative transport of a scene (``scene.kind = "transport"``).
+
+    Parameters
+    ----------
+    scene : Scene
+    workers : int, optional
+        Overrides ``solver.workers``.
+    executor : str or concurrent.futures.Executor, optional
+        ``"serial"``, ``"process"``, a dask address, or an executor to use as is.
+
+    Returns
+    -------
+    TransportPlan
+
+    Raises
+    ------
+    TransportError
+        Degenerate attachments, no internal stress that keeps the ropes taut,
+        a rope that would have to push.
+    ffcontrol.planner.PlanError
+        A rope problem fails its checks (it names the rope).
+    """
+    t_wall = time.perf_counter()
+    body = build_body(scene)
+    pose_traj = build_pose(scene)
+    gravity = np.asarray(scene["gravity"], float)
+    times = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
+    pose, _, acc = pose_traj.evaluate(times)
+    if scene["stress.kind"] == "optimal":
+        lam_grid = optimal_stress(body, pose, acc, gravity, times, scene["stress.margin"], scene["stress.cone"],
+                                  scene["stress.smoothing"])
+        lam_expr = _stress_expression(pose_traj.t, times, lam_grid)
+    else:
+        lam_grid = np.tile(scene["stress.lambda"], (len(times), 1))
+        lam_expr = ca.DM(scene["stress.lambda"])
+    forces, points = body_expressions(body, pose_traj, lam_expr, gravity)
+    up = _up(gravity)
+    jobs, contact = [], []
+    for k in range(4):
+        n_k = tr.Trajectory(forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"contact force {k + 1}")
+        p_k = tr.Trajectory(points[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"attachment {k + 1}")
+        n_samples = n_k.position(times)
+        contact.append(n_samples)
+        pull = n_samples @ up
+        if pull.min() <= 0:
+            j = int(np.argmin(pull))
+            raise TransportError(
+                f"stress.lambda: rope {k + 1} would have to push the body at t = {times[j]:.4g} s (its pull along "
+                f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal")
+        eta = tr.Trajectory(-forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"end force {k + 1}")
+        jobs.append((rope_scene(scene, k + 1, p_k.position([times[0]])[0], -n_samples[0]), p_k, eta))
+    t_ropes = time.perf_counter()
+    if executor is not None and not isinstance(executor, str):
+        pool, how = executor, type(executor).__name__
+        ropes = list(pool.map(_solve_rope, jobs))
+    else:
+        pool, how = _executor(scene, workers, executor)
+        if pool is None:
+            ropes = [_solve_rope(j) for j in jobs]
+        else:
+            with pool:
+                ropes = list(pool.map(_solve_rope, jobs))
+    t_done = time.perf_counter()
+    contact = np.stack(contact, axis=1)
+    stats = {"runtime_s": t_done - t_wall, "body_s": t_ropes - t_wall, "ropes_s": t_done - t_ropes,
+             "executor": how, "stress_kind": scene["stress.kind"],
+             "min_pull_N": float((contact @ up).min()), "mass": body.mass,
+             "euler_tensor": body.euler.tolist()}
+    return TransportPlan(scene_name=scene["scene.name"], t=times, pose=pose, contact=contact, stress=lam_grid,
+                         ropes=ropes, body=body, trajectory=pose_traj, stats=stats)
