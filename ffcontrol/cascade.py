@@ -96,7 +96,8 @@ def build_body(scene):
         return RigidBody(scene["body.mass"], scene["body.attachments"],
                          inertia=scene["body.inertia"], box=scene["body.box"])
     except DegenerateAttachmentError as exc:
-        raise TransportError(f"body.attachments: {exc}") from None
+        from ffcontrol.scene import SceneError
+        raise SceneError(f"body.attachments: {exc}") from None
 
 
 def build_pose(scene):
@@ -114,8 +115,8 @@ def _up(gravity):
 def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing=1.0):
     """Internal stress on the time grid that keeps every rope pulling (Rem. 5.1).
 
-    Minimises ``sum |n|^2 + smoothing * sum |second difference of Lambda|^2 / h^4 * h^4-scale``
-    subject to ``n^k . up >= margin`` (and, if given, every ``n^k`` inside a cone
+    Minimises ``sum |n|^2 + smoothing N sum |second difference of Lambda|^2`` (``N``
+    time nodes) subject to ``n^k . up >= margin`` (and, if given, every ``n^k`` inside a cone
     of half angle ``cone_deg`` about up, as eight linear faces), a convex QP
     solved with OSQP through CasADi.  The contact forces are affine in
     ``Lambda`` (:meth:`RigidBody.contact_forces_affine`).
@@ -130,74 +131,50 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
         If no internal stress keeps all ropes taut (with the times and the
         missing force).
     """
+    import scipy.sparse as sp
     N = len(t)
     n0, dn = body.contact_forces_affine(pose, acc, gravity)
     up = _up(gravity)
-    nv = 6 * N
-    # rows: contact force components as affine maps of lam (N*4*3 rows)
-    rows = N * 12
-    A_f = np.zeros((rows, nv))
-    for j in range(N):
-        A_f[12 * j:12 * (j + 1), 6 * j:6 * (j + 1)] = dn[j].reshape(6, 12).T
+    nv, n_slack = 6 * N, 4 * N
+    # contact forces as an affine map of lam: n = A_f lam + b_f (block diagonal in time)
+    A_f = sp.block_diag([dn[j].reshape(6, 12).T for j in range(N)], format="csr")
     b_f = n0.reshape(-1)
-    # second differences of lam in time, scaled to the force level
-    D = np.zeros((6 * (N - 2), nv))
-    for j in range(1, N - 1):
-        for c in range(6):
-            D[6 * (j - 1) + c, 6 * (j - 1) + c] = 1.0
-            D[6 * (j - 1) + c, 6 * j + c] = -2.0
-            D[6 * (j - 1) + c, 6 * (j + 1) + c] = 1.0
+    # second differences of lam in time
+    D2 = sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(N - 2, N))
+    D = sp.kron(D2, sp.identity(6), format="csr")
     weight = smoothing * N           # smoothness matters as much as the forces on any grid
-    n_slack = 4 * N
-    H = np.zeros((nv + n_slack, nv + n_slack))
-    H[:nv, :nv] = 2 * (A_f.T @ A_f + weight * D.T @ D)
-    big = 1e6 * max(1.0, np.abs(n0).max()) ** 0
-    H[nv:, nv:] = 2 * big * np.eye(n_slack)
-    g = np.zeros(nv + n_slack)
-    g[:nv] = 2 * A_f.T @ b_f
-    # pull constraints with slack s >= 0: up . n + s >= margin
-    P = np.zeros((n_slack, nv + n_slack))
-    lbp = np.empty(n_slack)
-    for j in range(N):
-        for k in range(4):
-            r = 4 * j + k
-            P[r, :nv] = up @ A_f[12 * j + 3 * k:12 * j + 3 * k + 3]
-            P[r, nv + r] = 1.0
-            lbp[r] = margin - up @ b_f[12 * j + 3 * k:12 * j + 3 * k + 3]
-    blocks, lb, ub = [P], [lbp], [np.full(n_slack, np.inf)]
+    big = 1e6
+    H = sp.block_diag([2 * (A_f.T @ A_f + weight * D.T @ D), 2 * big * sp.identity(n_slack)], format="csc")
+    g = np.concatenate([2 * A_f.T @ b_f, np.zeros(n_slack)])
+
+    def along(direction):
+        """Rows giving direction . n^k for every rope and time."""
+        return sp.kron(sp.identity(n_slack), np.asarray(direction, float)[None, :], format="csr")
+
+    # every rope pulls: up . n + s >= margin, s >= 0 (slack s reports infeasibility)
+    Up = along(up)
+    blocks = [sp.hstack([Up @ A_f, sp.identity(n_slack)])]
+    lb, ub = [margin - Up @ b_f], [np.full(n_slack, np.inf)]
     if cone_deg is not None:
         tan = np.tan(np.radians(cone_deg))
         e1 = np.cross(up, [1.0, 0, 0]) if abs(up[0]) < 0.9 else np.cross(up, [0, 1.0, 0])
         e1 /= np.linalg.norm(e1)
         e2 = np.cross(up, e1)
-        C = []
-        cl = []
-        for a in np.arange(8) * np.pi / 4:
-            e = np.cos(a) * e1 + np.sin(a) * e2
-            for j in range(N):
-                for k in range(4):
-                    Ak = A_f[12 * j + 3 * k:12 * j + 3 * k + 3]
-                    bk = b_f[12 * j + 3 * k:12 * j + 3 * k + 3]
-                    row = np.zeros(nv + n_slack)
-                    row[:nv] = (tan * up - e) @ Ak
-                    row[nv + 4 * j + k] = tan
-                    C.append(row)
-                    cl.append(-(tan * up - e) @ bk)
-        blocks.append(np.array(C))
-        lb.append(np.array(cl))
-        ub.append(np.full(len(cl), np.inf))
-    bounds = np.zeros((n_slack, nv + n_slack))
-    bounds[:, nv:] = np.eye(n_slack)
-    blocks.append(bounds)
+        for a in np.arange(8) * np.pi / 4:   # eight faces of a pyramid inside the cone
+            C = along(tan * up - (np.cos(a) * e1 + np.sin(a) * e2))
+            blocks.append(sp.hstack([C @ A_f, tan * sp.identity(n_slack)]))
+            lb.append(-(C @ b_f))
+            ub.append(np.full(n_slack, np.inf))
+    blocks.append(sp.hstack([sp.csr_matrix((n_slack, nv)), sp.identity(n_slack)]))
     lb.append(np.zeros(n_slack))
     ub.append(np.full(n_slack, np.inf))
-    A = np.vstack(blocks)
-    lba, uba = np.concatenate(lb), np.concatenate(ub)
-    Hs, As = ca.DM(H).sparsity(), ca.DM(A).sparsity()
-    solver = ca.conic("stress", "osqp", {"h": ca.DM(H).sparsity(), "a": ca.DM(A).sparsity()},
-                      {"osqp": {"verbose": False, "eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 200000,
+    A = sp.vstack(blocks, format="csc")
+    lba, uba = np.concatenate(lb), np.minimum(np.concatenate(ub), 1e20)
+    Hd, Ad = ca.DM(H), ca.DM(A)
+    solver = ca.conic("stress", "osqp", {"h": Hd.sparsity(), "a": Ad.sparsity()},
+                      {"osqp": {"verbose": False, "eps_abs": 1e-8, "eps_rel": 1e-8, "max_iter": 100000,
                                 "polish": True}, "error_on_fail": False})
-    sol = solver(h=ca.DM(H), g=ca.DM(g), a=ca.DM(A), lba=ca.DM(lba), uba=ca.DM(np.minimum(uba, 1e20)))
+    sol = solver(h=Hd, g=ca.DM(g), a=Ad, lba=ca.DM(lba), uba=ca.DM(uba))
     x = np.asarray(sol["x"]).ravel()
     lam, slack = x[:nv].reshape(N, 6), x[nv:].reshape(N, 4)
     worst = float(slack.max())

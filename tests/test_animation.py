@@ -19,6 +19,7 @@ import pytest
 from matplotlib.image import imread
 
 from ffcontrol import load_scene, plan
+from ffcontrol.cascade import plan_transport
 from ffcontrol.viz.animation import animation_html, write_animation
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -419,3 +420,184 @@ def test_beam_scrubbed_frame_matches_plan(beam_plans, beam_pages, chromium, tmp_
     np.testing.assert_allclose(got["other_normal"], [0.0, np.sign(m_other), 0.0], atol=1e-4)
     assert got["ring"][0] == "TorusGeometry"
     assert got["ring"][1] == pytest.approx(1.5 * np.pi)
+
+
+# ------------------------------------------------------------- transport
+
+# Ex. 5.3, a cube on four ropes, on a small mesh (5 elements per rope, 60
+# steps of 0.2 s, planned in < 0.2 s)
+TRANSPORT = (EXAMPLES / "ex5_3_cooperative.toml", ["rope.elements=5", "time.elements=60"])
+
+
+@pytest.fixture(scope="module")
+def transport():
+    return plan_transport(load_scene(*TRANSPORT), executor="serial")
+
+
+@pytest.fixture(scope="module")
+def transport_page(transport, tmp_path_factory):
+    return write_animation(transport, tmp_path_factory.mktemp("transport") / "animation.html")
+
+
+def test_transport_page_is_self_contained(transport_page):
+    text = transport_page.read_text(encoding="utf-8")
+    assert transport_page.stat().st_size < MAX_BYTES
+    assert not re.search(r"<(script|link|img|iframe)\b[^>]*\b(src|href)\s*=", text, re.I)
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", text, re.I)
+    assert text.count("<script") == text.count("</script>") == 3
+    assert stat.S_IMODE(transport_page.stat().st_mode) == 0o644
+    assert "<h1>ex5_3_cooperative</h1>" in text
+    assert ("cooperative transport: body &lsquo;body&rsquo; (box 2 &times; 2 &times; 2 m, 1 kg) "
+            "on 4 ropes of 5 elements each") in text
+    # the caption lists the ropes and gives the force scale
+    for k in range(1, 5):
+        assert re.search(rf"rope{k} [\d.]+&ndash;[\d.]+ / [\d.]+&ndash;[\d.]+", text)
+    assert re.search(r"arrows [\d.]+ m/N", text)
+    assert "contact forces n<sup>k</sup> on the body" in text
+    assert "prescribed path of the centre" in text
+
+
+def test_transport_caption_without_contact_arrows_or_box(transport):
+    p = transport
+    text = animation_html(p, fps=5, contact=False)
+    assert "contact forces" not in text
+    assert "applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t)" in text
+    # a body given by its inertia is drawn as the box around its attachments
+    fields = ("kind", "name", "scene_name", "t", "pose", "contact", "ropes")
+    no_box = types.SimpleNamespace(**{k: getattr(p, k) for k in fields})
+    no_box.body = types.SimpleNamespace(attachments=p.body.attachments, box=None, mass=1.0)
+    assert "drawn as the box around its attachment points" in animation_html(no_box, fps=5)
+    # shapes and the number of ropes are checked
+    with pytest.raises(ValueError, match=r"plan\.ropes must hold 4"):
+        animation_html(types.SimpleNamespace(**{**vars(no_box), "ropes": p.ropes[:3]}))
+    with pytest.raises(ValueError, match=r"plan\.pose must have shape"):
+        animation_html(types.SimpleNamespace(**{**vars(no_box), "pose": p.pose[:, :9]}))
+    with pytest.raises(ValueError, match=r"plan\.contact must have shape"):
+        animation_html(types.SimpleNamespace(**{**vars(no_box), "contact": p.contact[:-1]}))
+
+
+def test_transport_page_renders_in_chromium(transport_page, chromium, tmp_path):
+    data = body_data(run_chromium(chromium, tmp_path, transport_page, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    assert data.get("ready") == "1", f"viewer did not get ready: {data}"
+    assert int(data.get("frames", "0")) > 0, "no animation frame was rendered"
+
+    png = tmp_path / "shot.png"
+    run_chromium(chromium, tmp_path, transport_page, f"--screenshot={png}")
+    image = imread(png)[..., :3]
+    colours = np.unique((image * 255).round().astype(np.int64).reshape(-1, 3) @ [65536, 256, 1])
+    assert image.std() > 0.05 and colours.size > 500, "the screenshot looks blank"
+    # the green box, the orange ropes and the red arrows are in the view (the
+    # caption at the bottom, with the legend in the same colours, left out)
+    r, g, b = (image[:-150, :, k] for k in range(3))
+    box = (g > 0.55) & (g > r + 0.25) & (g > b + 0.1)
+    ropes = (r > 0.7) & (g > 0.2) & (g < 0.75) & (b < 0.35)
+    arrows = (r > 0.6) & (g < 0.2) & (b < 0.2)
+    assert box.sum() > 500, f"body hardly visible ({box.sum()} green pixels)"
+    assert ropes.sum() > 800, f"ropes hardly visible ({ropes.sum()} orange pixels)"
+    assert arrows.sum() > 200, f"force arrows hardly visible ({arrows.sum()} red pixels)"
+
+
+_TRANSPORT_PROBE = """<script>
+window.addEventListener("load", function () {
+  setTimeout(function () {
+    var THREE = MeshCat.THREE, a = viewer.animator;
+    a.pause();
+    a.seek(%(tau)r);
+    function node(path) { return viewer.scene_tree.find(path).object; }
+    function along(o, x, y, z) { return new THREE.Vector3(x, y, z).applyQuaternion(o.quaternion).toArray(); }
+    var probe = {ropes: [], force: [], contact: []};
+    for (var k = 1; k <= 4; k++) {
+      var rope = viewer.scene_tree.find(["plan", "rope" + k]), ends = [];
+      Object.keys(rope.children).sort().forEach(function (key) {
+        var o = rope.children[key].object;
+        var h = new THREE.Vector3(0, 1, 0).applyQuaternion(o.quaternion).multiplyScalar(0.5 * o.scale.y);
+        ends.push([o.position.clone().sub(h).toArray(), o.position.clone().add(h).toArray()]);
+      });
+      probe.ropes.push(ends);
+      [["force", probe.force], ["contact", probe.contact]].forEach(function (f) {
+        var o = node(["plan", f[0], "rope" + k]);
+        f[1].push([o.position.toArray(), along(o, 0, 1, 0),
+                   node(["plan", f[0], "rope" + k, "shaft"]).scale.y]);
+      });
+    }
+    var body = node(["plan", "body"]);
+    probe.body = [body.position.toArray(), along(body, 1, 0, 0), along(body, 0, 1, 0),
+                  along(body, 0, 0, 1)];
+    probe.box = node(["plan", "body", "box", "solid", "<object>"]).geometry.parameters;
+    document.body.dataset.probe = JSON.stringify(probe);
+  }, 100);
+});
+</script>
+</body>"""
+
+
+def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromium, tmp_path):
+    """Seek the transport animation in the browser and compare what is drawn with the plan."""
+    p = transport
+    fps = 30.0
+    span = p.t[-1] - p.t[0]
+    frames = int(round(span * fps)) + 1
+    # a frame on a time node of the plan in the second half of the motion,
+    # where the body has turned by neither 0 nor a multiple of pi / 2
+    j = int(np.searchsorted(p.t, 6.0))
+    k = int(round((p.t[j] - p.t[0]) / span * (frames - 1)))
+    assert abs(p.t[0] + span * k / (frames - 1) - p.t[j]) < 1e-9
+    probe = tmp_path / "probe.html"
+    probe.write_text(transport_page.read_text(encoding="utf-8").replace(
+        "</body>", _TRANSPORT_PROBE % {"tau": k / fps}), encoding="utf-8")
+    data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    got = json.loads(data["probe"])
+
+    size = np.linalg.norm(np.ptp(np.concatenate([r.x.reshape(-1, 3) for r in p.ropes]), axis=0))
+    tol = 1e-4 * size
+    directors = p.pose[j, 3:].reshape(3, 3)
+    assert abs(directors[0, 0]) < 0.95 and abs(directors[0, 1]) > 0.3, "pick a turned pose"
+    np.testing.assert_allclose(got["body"][0], p.pose[j, :3], atol=tol)
+    np.testing.assert_allclose(got["body"][1:], directors, atol=1e-4)
+    assert (got["box"]["width"], got["box"]["height"], got["box"]["depth"]) == (2.0, 2.0, 2.0)
+    for r, ends, force, contact, n in zip(p.ropes, got["ropes"], got["force"], got["contact"],
+                                          p.contact[j]):
+        ends = np.array(ends)
+        assert ends.shape == (r.x.shape[1] - 1, 2, 3)
+        np.testing.assert_allclose(ends[:, 0], r.x[j, :-1], atol=tol)
+        np.testing.assert_allclose(ends[:, 1], r.x[j, 1:], atol=tol)
+        # applied force at the top, contact force at the lower end, both
+        # drawn with one scale
+        np.testing.assert_allclose(force[0], r.x[j, 0], atol=tol)
+        np.testing.assert_allclose(force[1], r.u[j] / np.linalg.norm(r.u[j]), atol=1e-4)
+        np.testing.assert_allclose(contact[0], r.x[j, -1], atol=tol)
+        np.testing.assert_allclose(contact[1], n / np.linalg.norm(n), atol=1e-4)
+        assert 0 < contact[2] < force[2]
+
+
+def test_body_quaternions_reproduce_the_directors():
+    """Every branch of the matrix-to-quaternion conversion (the largest of
+    x, y, z or w), and no sign flip between neighbouring poses."""
+    from ffcontrol.viz.animation import _matrix, _quaternion_of_directors
+
+    rng = np.random.default_rng(3)
+    axes = np.vstack([np.eye(3), rng.normal(size=(40, 3))])
+    angles = np.concatenate([np.full(3, np.pi - 1e-3), rng.uniform(-np.pi, np.pi, 40)])
+    rotations = []
+    for axis, angle in zip(axes, angles):
+        axis = axis / np.linalg.norm(axis)
+        cross = np.cross(np.eye(3), axis)
+        rotations.append(np.cos(angle) * np.eye(3) + np.sin(angle) * cross
+                         + (1 - np.cos(angle)) * np.outer(axis, axis))
+    rotations = np.array(rotations)
+    # pose rows (x, d1, d2, d3) with the directors the columns of R
+    pose = np.concatenate([np.zeros((len(rotations), 3)),
+                           rotations.transpose(0, 2, 1).reshape(-1, 9)], axis=1)
+    q = _quaternion_of_directors(pose)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
+    for qk, rk in zip(q, rotations):
+        np.testing.assert_allclose(_matrix(qk, np.zeros(3))[:3, :3], rk, atol=1e-12)
+    # a slow turn by 2 pi: neighbours stay on the same side
+    angle = np.linspace(0.0, 2 * np.pi, 50)
+    turn = np.zeros((50, 12))
+    turn[:, 3], turn[:, 4], turn[:, 6], turn[:, 7], turn[:, 11] = (
+        np.cos(angle), np.sin(angle), -np.sin(angle), np.cos(angle), 1.0)
+    q = _quaternion_of_directors(turn)
+    assert np.all(np.sum(q[1:] * q[:-1], axis=1) > 0.9)

@@ -10,11 +10,13 @@ from matplotlib.quiver import Quiver
 from matplotlib.text import Text
 
 from ffcontrol import load_scene, plan
+from ffcontrol.cascade import plan_transport
 from ffcontrol.viz import write_plots
-from ffcontrol.viz.plots import (DPI, actuation_figure, figure_size,
-                                 plot_actuation, plot_snapshots,
-                                 plot_stretch, snapshots_figure,
-                                 stretch_figure)
+from ffcontrol.viz.plots import (DPI, actuation_figure, contact_figure,
+                                 figure_size, plot_actuation,
+                                 plot_snapshots, plot_stretch,
+                                 snapshots_figure, stress_figure,
+                                 stretch_figure, tensions_figure)
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -246,3 +248,164 @@ def test_beam_figure_size_and_bad_kind(tmp_path, beam_plans):
     bad.kind = "beam"
     with pytest.raises(ValueError, match="theta"):
         plot_snapshots(bad, tmp_path / "x.png")
+
+
+# -------------------------------------------------------------- transport
+
+TRANSPORT_NAMES = ("actuation.png", "contact.png", "tensions.png",
+                   "stress.png", "snapshots.png")
+TRANSPORT_KINDS = ("actuation", "contact", "tensions", "stress",
+                   "snapshots")
+
+
+@pytest.fixture(scope="module")
+def transport():
+    """Ex. 5.3 on a small mesh (4 ropes of 5 elements, 60 steps, < 0.2 s)."""
+    return plan_transport(load_scene(EXAMPLES / "ex5_3_cooperative.toml",
+                                     ["rope.elements=5", "time.elements=60"]),
+                          executor="serial")
+
+
+def test_transport_write_plots_creates_five_valid_pngs(tmp_path, transport):
+    assert transport.kind == "transport"
+    paths = write_plots(transport, tmp_path, snapshots=5)
+    assert paths == [tmp_path / name for name in TRANSPORT_NAMES]
+    assert sorted(f.name for f in tmp_path.iterdir()) == sorted(
+        TRANSPORT_NAMES)
+    for path, kind in zip(paths, TRANSPORT_KINDS):
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        check_png(path, kind, 3, body="transport")
+
+
+def test_transport_force_panels_show_every_rope(transport):
+    p = transport
+    fig = actuation_figure(p)
+    assert p.scene_name in fig.get_suptitle()
+    assert "u$^k$ = −n$^k$(0,t)" in fig.get_suptitle()
+    assert [ax.get_ylabel() for ax in fig.axes] == [
+        f"applied force $u^k_{c}$ [N]" for c in "xyz"]
+    # one line per rope and component, on the plan's values
+    for c, ax in enumerate(fig.axes):
+        lines = ax.get_lines()
+        assert [ln.get_label() for ln in lines[:4]] == [
+            "rope1", "rope2", "rope3", "rope4"]
+        for k, line in enumerate(lines[:4]):
+            np.testing.assert_array_equal(line.get_ydata(),
+                                          p.ropes[k].u[:, c])
+    # the vertical force holds the weight, far from zero: no zero line
+    # squeezes its curves
+    assert fig.axes[2].get_ylim()[0] > 5.0
+    assert ["rope1", "rope2", "rope3", "rope4"] == [
+        t for t in texts(fig) if t.startswith("rope")][:4]
+
+    fig = contact_figure(p)
+    assert "contact forces" in fig.get_suptitle()
+    for c, ax in enumerate(fig.axes):
+        for k, line in enumerate(ax.get_lines()[:4]):
+            np.testing.assert_array_equal(line.get_ydata(),
+                                          p.contact[:, k, c])
+
+
+def test_transport_tensions_mark_the_least_pull(transport):
+    p = transport
+    fig = tensions_figure(p)
+    top, end = fig.axes
+    for ax, tension in ((top, np.linalg.norm(p.u.reshape(-1, 4, 3),
+                                             axis=-1)),
+                        (end, np.linalg.norm(p.contact, axis=-1))):
+        lines = ax.get_lines()
+        for k in range(4):
+            np.testing.assert_allclose(lines[k].get_ydata(), tension[:, k])
+        # the marker sits on the least tension of all ropes and times
+        (least,) = [ln for ln in lines if ln.get_label().startswith("least")]
+        j, k = np.unravel_index(np.argmin(tension), tension.shape)
+        assert least.get_xdata()[0] == pytest.approx(p.t[j])
+        assert least.get_ydata()[0] == pytest.approx(tension[j, k])
+        assert f"rope{k + 1}" in least.get_label()
+    # a rope hangs from its top: the least pull is at the body
+    assert end.get_lines()[-1].get_ydata()[0] < top.get_lines()[-1].get_ydata()[0]
+
+
+def test_transport_stress_has_six_components(transport):
+    fig = stress_figure(transport)
+    labels = [ln.get_label() for ax in fig.axes for ln in ax.get_lines()]
+    assert labels == [f"Λ$_{{{c}}}$" for c in ("11", "22", "33", "12", "13",
+                                               "23")]
+    data = np.array([ln.get_ydata() for ax in fig.axes
+                     for ln in ax.get_lines()]).T
+    np.testing.assert_array_equal(data, transport.stress)
+    # a constant, all-zero shear panel still gets a readable range
+    lo, hi = fig.axes[1].get_ylim()
+    assert hi - lo > 0.05
+
+
+def test_transport_snapshots_draw_boxes_and_ropes(transport):
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    p = transport
+    fig = snapshots_figure(p, count=4)
+    ax = fig.axes[0]
+    assert ax.name == "3d"
+    assert "4 configurations" in fig.get_suptitle()
+    (boxes,) = [c for c in ax.collections if isinstance(c, Line3DCollection)]
+    segments = np.array(boxes._segments3d)
+    assert segments.shape == (4 * 12, 2, 3)
+    idx = np.rint(np.linspace(0, p.t.size - 1, 4)).astype(int)
+    # each box: edges of the body's side lengths along its directors,
+    # around the centre
+    for n, j in enumerate(idx):
+        box = segments[12 * n:12 * (n + 1)]
+        edge = box[:, 1] - box[:, 0]
+        lengths = np.sort(np.linalg.norm(edge, axis=1))
+        np.testing.assert_allclose(lengths, np.repeat(np.sort(p.body.box), 4))
+        np.testing.assert_allclose(box.reshape(-1, 3).mean(axis=0),
+                                   p.pose[j, :3], atol=1e-12)
+        directors = p.pose[j, 3:].reshape(3, 3)
+        cosines = np.abs(edge @ directors.T) / np.linalg.norm(edge, axis=1)[:, None]
+        np.testing.assert_allclose(np.sort(cosines, axis=1)[:, -1], 1.0)
+    # the four ropes at the same times, ending at the attachment points
+    # (up to the servo error of the coarse rope mesh)
+    rope_lines = [ln for ln in ax.get_lines() if len(ln.get_data_3d()[0])
+                  == p.ropes[0].s.size]
+    assert len(rope_lines) == 4 * 4
+    drawn = np.array([ln.get_data_3d() for ln in rope_lines])
+    np.testing.assert_array_equal(
+        drawn, np.concatenate([r.x[idx].transpose(0, 2, 1) for r in p.ropes]))
+    expected = p.body.attachment_points(p.pose[idx]).transpose(1, 0, 2)
+    np.testing.assert_allclose(drawn[:, :, -1], expected.reshape(-1, 3),
+                               atol=1e-2)
+    assert "prescribed path of the centre x̄" in texts(fig)
+
+    # a body given by its inertia: the box around the attachment points
+    no_box = types.SimpleNamespace(**{k: getattr(p, k) for k in (
+        "kind", "scene_name", "t", "pose", "contact", "stress", "ropes")})
+    no_box.body = types.SimpleNamespace(attachments=p.body.attachments,
+                                        box=None)
+    fig = snapshots_figure(no_box, count=2)
+    (boxes,) = [c for c in fig.axes[0].collections
+                if isinstance(c, Line3DCollection)]
+    corners = np.array(boxes._segments3d).reshape(-1, 3)
+    np.testing.assert_allclose(
+        np.unique(np.round(corners[:corners.shape[0] // 2] - p.pose[0, :3],
+                           9), axis=0),
+        [[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
+
+
+def test_transport_refuses_bad_input(transport, tmp_path):
+    with pytest.raises(ValueError, match="plan.kind"):
+        stretch_figure(transport)
+    with pytest.raises(ValueError, match="kind"):
+        figure_size("stretch", 3, "transport")
+    with pytest.raises(ValueError, match="spatial"):
+        figure_size("actuation", 2, "transport")
+    bad = types.SimpleNamespace(**{k: getattr(transport, k) for k in (
+        "kind", "scene_name", "t", "pose", "contact", "stress", "body")})
+    bad.ropes = transport.ropes[:3]
+    with pytest.raises(ValueError, match="4 rope plans"):
+        write_plots(bad, tmp_path)
+    bad.ropes = transport.ropes
+    bad.contact = transport.contact[:, :3]
+    with pytest.raises(ValueError, match="plan.contact"):
+        write_plots(bad, tmp_path)
+    # checked before anything is written
+    assert list(tmp_path.iterdir()) == []

@@ -3,14 +3,15 @@
 A verifier builds its own discretisation of the same physics, drives it with
 the *reported* actuation interpolated in time, integrates it without
 numerical damping and compares the simulated motion of the prescribed point
-with the prescription.  Each subsystem kind has its module (``rope``, ``beam``;
-rigid bodies and arms later) returning a :class:`Verification`.
+with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
+``transport``; arms later) returning a :class:`Verification`.
 Exudyn is imported only inside the verifiers.
 """
 
 from ffcontrol.verify.beam import verify_beam
 from ffcontrol.verify.result import Verification
 from ffcontrol.verify.rope import verify_rope
+from ffcontrol.verify.transport import verify_transport
 
 
 def verify(result, scene, elements=None, steps=None):
@@ -18,7 +19,7 @@ def verify(result, scene, elements=None, steps=None):
 
     Parameters
     ----------
-    result : ffcontrol.planner.Plan
+    result : ffcontrol.planner.Plan or ffcontrol.cascade.TransportPlan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
     elements, steps : int, optional
@@ -30,7 +31,9 @@ def verify(result, scene, elements=None, steps=None):
     """
     if result.kind == "beam":
         return verify_beam(result, scene, elements=elements, steps=steps)
+    if result.kind == "transport":
+        return verify_transport(result, scene, elements=elements, steps=steps)
     return verify_rope(result, scene, elements=elements, steps=steps)
 
 
-__all__ = ["Verification", "verify", "verify_beam", "verify_rope"]
+__all__ = ["Verification", "verify", "verify_beam", "verify_rope", "verify_transport"]

@@ -35,6 +35,78 @@ def path_length(traj, t0, t1, samples=4001):
     return float(np.trapezoid(np.linalg.norm(traj.velocity(t), axis=1), t))
 
 
+def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
+    """Add a rope as a chain of point masses joined by springs with the rope's tension law.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        The system the chain is added to (not yet assembled).
+    X0 : ndarray, shape (n + 1, d)
+        Initial nodal positions, ``d = 2`` (planar nodes) or ``3``.
+    mass : ndarray, shape (n + 1,)
+        Lumped nodal masses [kg].
+    h : float
+        Reference (stress-free) segment length [m].
+    EA : float
+        Axial stiffness [N].
+    law : {"hyperelastic", "linear"}
+        Tension law (2.7) through a symbolic spring user function, or (2.8)
+        as the built-in linear spring.
+    gravity : array_like, shape (d,) or (3,)
+        Gravitational acceleration, applied to every mass [m/s^2].
+    tension : object, optional
+        The symbolic user function returned by an earlier call with the
+        same ``h``, ``EA`` and ``law``; chains of equal segments share it.
+
+    Returns
+    -------
+    nodes : list
+        Node indices from the first to the last mass.
+    markers : list
+        A ``MarkerBodyPosition`` on every mass.
+    tension : object or None
+        The symbolic user function of the hyperelastic law; keep it alive
+        until the simulation has finished (Exudyn holds no reference).
+    """
+    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyPosition, MassPoint,
+                                      MassPoint2D, NodePoint, NodePoint2D, ObjectConnectorSpringDamper)
+    from exudyn.utilities import CreateSymbolicUserFunction
+
+    planar = np.shape(X0)[1] < 3
+    markers, nodes = [], []
+    g3 = _pad3(gravity)
+    n = len(X0) - 1
+    for i in range(n + 1):
+        p = _pad3(X0[i])
+        if planar:
+            node = mbs.AddNode(NodePoint2D(referenceCoordinates=list(p[:2])))
+            body = mbs.AddObject(MassPoint2D(mass=mass[i], nodeNumber=node))
+        else:
+            node = mbs.AddNode(NodePoint(referenceCoordinates=list(p)))
+            body = mbs.AddObject(MassPoint(mass=mass[i], nodeNumber=node))
+        nodes.append(node)
+        markers.append(mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[0, 0, 0])))
+        if np.any(g3):
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
+                                             loadVector=list(g3)))
+    springs = [mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[markers[i], markers[i + 1]],
+                                                         referenceLength=h, stiffness=EA / h))
+               for i in range(n)]
+    if law == "hyperelastic":
+        if tension is None:
+            def spring_force(mbs, t, item, u, v, k, damping, f):
+                # u is the elongation of the segment, so its stretch is 1 + u / h
+                stretch = 1 + u / h
+                return 0.5 * EA * (stretch - 1 / stretch)
+            tension = CreateSymbolicUserFunction(mbs, spring_force, "springForceUserFunction", springs[0])
+        for s in springs:
+            mbs.SetObjectParameter(s, "springForceUserFunction", tension)
+    else:
+        tension = None
+    return nodes, markers, tension
+
+
 def verify_rope(result, scene, elements=None, steps=None):
     """Simulate the rope of a plan forward in Exudyn, driven by the plan's actuation.
 
@@ -58,10 +130,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     vanish as both meshes are refined.
     """
     import exudyn as exu
-    from exudyn.itemInterface import (LoadForceVector, LoadMassProportional, MarkerBodyMass,
-                                      MarkerBodyPosition, MassPoint, MassPoint2D, NodePoint, NodePoint2D,
-                                      ObjectConnectorSpringDamper, SensorNode)
-    from exudyn.utilities import CreateSymbolicUserFunction
+    from exudyn.itemInterface import LoadForceVector, SensorNode
 
     from ffcontrol.planner import build_model
 
@@ -80,35 +149,7 @@ def verify_rope(result, scene, elements=None, steps=None):
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    planar = d < 3
-    markers, nodes = [], []
-    g3 = _pad3(model.gravity)
-    for i in range(n + 1):
-        p = _pad3(X0[i])
-        if planar:
-            node = mbs.AddNode(NodePoint2D(referenceCoordinates=list(p[:2])))
-            body = mbs.AddObject(MassPoint2D(mass=mass[i], nodeNumber=node))
-        else:
-            node = mbs.AddNode(NodePoint(referenceCoordinates=list(p)))
-            body = mbs.AddObject(MassPoint(mass=mass[i], nodeNumber=node))
-        nodes.append(node)
-        markers.append(mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[0, 0, 0])))
-        if np.any(g3):
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                             loadVector=list(g3)))
-    EA = model.EA
-    springs = [mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[markers[i], markers[i + 1]],
-                                                         referenceLength=h, stiffness=EA / h))
-               for i in range(n)]
-    keep_alive = None
-    if model.law == "hyperelastic":
-        def tension(mbs, t, item, u, v, k, damping, f):
-            # u is the elongation of the segment, so its stretch is 1 + u / h
-            stretch = 1 + u / h
-            return 0.5 * EA * (stretch - 1 / stretch)
-        keep_alive = CreateSymbolicUserFunction(mbs, tension, "springForceUserFunction", springs[0])
-        for s in springs:
-            mbs.SetObjectParameter(s, "springForceUserFunction", keep_alive)
+    nodes, markers, keep_alive = add_chain(mbs, X0, mass, h, model.EA, model.law, model.gravity)
     # the end force of Rem. 2.3, if any, is a known function of time
     if model.end.kind == "force":
         eta_t = np.linspace(t_plan[0], t_plan[-1], 4 * len(t_plan))

@@ -24,6 +24,21 @@ x, y, theta) is drawn the same way along its centre line, plus:
   drawn as the ring turned half a turn about ``d3``, which mirrors its
   sense.
 
+A cooperative transport (``plan.kind == "transport"``: a rigid body carried
+by four ropes, thesis Sec. 5.1) shows:
+
+* the body as a translucent box with its edges (the body's side lengths,
+  or the box around the attachment points), moved with its centre and
+  turned so that its axes lie along the directors ``d1, d2, d3``;
+* the four ropes, drawn as a single rope is;
+* the prescribed path of the body's centre as a line;
+* the force applied at each rope's top, ``u^k = -n^k(0, t)``, as an arrow,
+  and (unless switched off) the contact force ``n^k`` each rope applies to
+  the body as a thicker arrow at its attachment point, both on one scale.
+
+The caption lists the ropes with the range of their tension at the top
+and at the body.
+
 The page is built in-process: the scene is described with meshcat's
 geometry, animation and command classes, each lowered command is packed
 with ``umsgpack`` and embedded as base64 next to the inlined viewer script
@@ -99,6 +114,16 @@ _TARGET_COLOR = 0x33DD66
 _FORCE_COLOR = 0xE0201B
 _DIRECTOR_COLOR = 0xFFE14D  # pale yellow: apart from the orange beam
 _TORQUE_COLOR = 0xE040FB    # magenta: apart from the red force arrow
+_BODY_COLOR = 0x2FD67B      # green: apart from the blue sky and the orange ropes
+_BODY_EDGE_COLOR = 0xD9FFE8
+_CONTACT_COLOR = 0xE040FB   # magenta: apart from the red applied forces
+
+# Cooperative transport: number of ropes, see of the body through its
+# faces (the ropes run to attachment points inside or behind it), and
+# contact arrows a little thicker than the ropes they lie along.
+_ROPES = 4
+_BODY_OPACITY = 0.7
+_CONTACT_THICKNESS = 1.6
 
 # Arc of the torque ring [rad] and its start, measured from d3 at s = 0;
 # the remaining quarter is the gap around the beam.
@@ -398,18 +423,155 @@ def _torus_class():
     return Torus
 
 
+class _Commands:
+    """meshcat commands and animation clips of a page under construction.
+
+    Parameters
+    ----------
+    frames : int
+        Number of animation frames.
+    fps : float
+        Frames per second; clip time of frame ``k`` is ``k / fps``.
+    """
+
+    def __init__(self, frames, fps):
+        self.frames = frames
+        self.fps = fps
+        self.keys = np.arange(frames, dtype=float)
+        self.commands = []
+        self.clips = {}
+
+    def append(self, command):
+        """Add one meshcat command object."""
+        self.commands.append(command)
+
+    def clip(self, path, **tracks):
+        """Animate properties of the scene node at ``path``.
+
+        Parameters
+        ----------
+        path : meshcat.path.Path
+            Node whose properties are animated.
+        **tracks
+            ``property=(jstype, values)`` with ``values`` of one row per
+            frame, e.g. ``position=("vector3", array (frames, 3))``.
+        """
+        from meshcat.animation import AnimationClip
+
+        track = _array_track_class()
+        clip = AnimationClip(fps=self.fps)
+        for prop, (jstype, values) in tracks.items():
+            clip.tracks[prop] = track(prop, jstype, self.keys, np.asarray(values).reshape(-1))
+        self.clips[path] = clip
+
+
+def _add_rope(out, group, x, radius, material, fallback):
+    """Draw a rope (or a beam's centre line) as animated unit cylinders.
+
+    One cylinder per element, see the module docstring, at the paths
+    ``group + ("e000",)``, ``group + ("e001",)``, ...
+
+    Parameters
+    ----------
+    out : _Commands
+        Commands and clips to add to.
+    group : tuple of str
+        Path of the scene group holding the elements.
+    x : ndarray (frames, n_s + 1, 3)
+        Nodal positions (embedded coordinates) at the frames.
+    radius : float
+        Radius of the cylinders [m].
+    material : meshcat.geometry.Material
+        Their material.
+    fallback : array_like (3,)
+        Direction of an element that has zero length from the start.
+    """
+    import meshcat.geometry as g
+    from meshcat.commands import SetObject
+    from meshcat.path import Path
+
+    a, b = x[:, :-1], x[:, 1:]
+    length = np.linalg.norm(b - a, axis=-1)
+    quat = _quaternion_y_to(_unit_or_previous(b - a, fallback))
+    mid = 0.5 * (a + b)
+    scale = np.ones_like(mid)
+    # a zero scale would make the cylinder's transform singular
+    scale[..., 1] = np.maximum(length, 1e-9 * radius)
+    for j in range(mid.shape[1]):
+        path = Path(tuple(group) + (f"e{j:03d}",))
+        out.append(SetObject(g.Cylinder(1.0, radius), material, path=path))
+        out.clip(path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]),
+                 scale=("vector3", scale[:, j]))
+
+
+def _add_arrow(out, group, base, vec, scale, size, material, thickness=1.0):
+    """Draw a force as an animated arrow.
+
+    A group at ``base`` turned onto ``vec`` holds a shaft scaled along its
+    axis (path ``group + ("shaft",)``) and a head at the shaft's tip
+    (``group + ("head",)``); a short arrow gets a head of half its length.
+
+    Parameters
+    ----------
+    out : _Commands
+        Commands and clips to add to.
+    group : tuple of str
+        Path of the arrow's group.
+    base : ndarray (frames, 3)
+        Where the arrow starts (embedded coordinates).
+    vec : ndarray (frames, 3)
+        The force (embedded components) [N].
+    scale : float
+        Arrow length per force [m/N].
+    size : float
+        Scene size [m]; the shaft and head are sized relative to it.
+    material : meshcat.geometry.Material
+        Material of shaft and head.
+    thickness : float, optional
+        Factor on the radii of shaft and head.
+
+    Returns
+    -------
+    ndarray (frames, 3)
+        Tips of the arrow, for the view to take in.
+    """
+    import meshcat.geometry as g
+    from meshcat.commands import SetObject
+    from meshcat.path import Path
+
+    frames = base.shape[0]
+    arrow = scale * np.linalg.norm(vec, axis=-1)
+    head = np.minimum(_HEAD_LENGTH * size, 0.5 * arrow)
+    shaft = np.maximum(arrow - head, 1e-9 * size)
+    zeros = np.zeros(frames)
+    group = tuple(group)
+    out.append(SetObject(g.Cylinder(1.0, thickness * _SHAFT_RADIUS * size), material,
+                         path=Path(group + ("shaft",))))
+    out.append(SetObject(g.Cylinder(_HEAD_LENGTH * size, radiusTop=0.0,
+                                    radiusBottom=thickness * _HEAD_RADIUS * size),
+                         material, path=Path(group + ("head",))))
+    out.clip(Path(group), position=("vector3", base),
+             quaternion=("quaternion", _quaternion_y_to(_unit_or_previous(vec, [0, 0, 1]))))
+    out.clip(Path(group + ("shaft",)),
+             position=("vector3", np.stack([zeros, 0.5 * shaft, zeros], axis=-1)),
+             scale=("vector3", np.stack([np.ones(frames), shaft, np.ones(frames)], axis=-1)))
+    head_scale = np.maximum(head / (_HEAD_LENGTH * size), 1e-9)
+    out.clip(Path(group + ("head",)),
+             position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
+             scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)))
+    return base + scale * vec
+
+
 def _scene(data, frames, fps):
     """Lowered meshcat commands of the animated scene and facts for the page."""
     import meshcat.geometry as g
-    from meshcat.animation import Animation, AnimationClip
+    from meshcat.animation import Animation
     from meshcat.commands import SetAnimation, SetObject, SetTransform
     from meshcat.path import Path
 
-    track = _array_track_class()
     t = data["t"]
     beam = data["kind"] == "beam"
     times = np.linspace(t[0], t[-1], frames)
-    keys = np.arange(frames, dtype=float)          # clip time is key / fps
     # a beam's centre line is a planar curve; its angles are drawn apart
     n_pos = 2 if beam else data["x"].shape[-1]
     x = _embed(_resample(t, data["x"][..., :n_pos], times))     # (frames, n_s + 1, 3)
@@ -426,31 +588,12 @@ def _scene(data, frames, fps):
     if size <= 1e-9:
         size = 1.0
 
-    commands = []
-    clips = {}
+    out = _Commands(frames, fps)
+    commands, add_clip = out.commands, out.clip
 
-    def add_clip(path, **tracks):
-        clip = AnimationClip(fps=fps)
-        for prop, (jstype, values) in tracks.items():
-            clip.tracks[prop] = track(prop, jstype, keys, np.asarray(values).reshape(-1))
-        clips[path] = clip
-
-    # rope or beam centre line: one unit cylinder per element, see the
-    # module docstring
     r_rope = (_BEAM_RADIUS if beam else _ROPE_RADIUS) * size
-    rope_material = g.MeshPhongMaterial(color=_ROPE_COLOR, emissive=0x3A1500, shininess=20)
-    a, b = x[:, :-1], x[:, 1:]
-    length = np.linalg.norm(b - a, axis=-1)
-    axis = _unit_or_previous(b - a, [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
-    quat = _quaternion_y_to(axis)
-    mid = 0.5 * (a + b)
-    scale = np.ones_like(mid)
-    scale[..., 1] = np.maximum(length, 1e-9 * size)
-    for j in range(mid.shape[1]):
-        path = Path((_ROOT, data["kind"], f"e{j:03d}"))
-        commands.append(SetObject(g.Cylinder(1.0, r_rope), rope_material, path=path))
-        add_clip(path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]),
-                 scale=("vector3", scale[:, j]))
+    _add_rope(out, (_ROOT, data["kind"]), x, r_rope, _rope_material(),
+              [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
 
     extent = [hi, lo]                                # what the camera must take in
     if beam:
@@ -503,32 +646,12 @@ def _scene(data, frames, fps):
             add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
         extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
 
-    # applied force at s = 0: a group placed at x(0, t) and turned onto u,
-    # holding a shaft scaled along its axis and a head at the shaft's tip
-    u_abs = np.linalg.norm(u, axis=-1)
-    u_max = float(u_abs.max())
+    # applied force at s = 0
+    u_max = float(np.linalg.norm(u, axis=-1).max())
     force_scale = _ARROW_LENGTH * size / u_max if u_max > 0 else 0.0
     if u_max > 0:
-        arrow = force_scale * u_abs
-        head = np.minimum(_HEAD_LENGTH * size, 0.5 * arrow)
-        shaft = np.maximum(arrow - head, 1e-9 * size)
-        zeros = np.zeros(frames)
-        force_material = g.MeshPhongMaterial(color=_FORCE_COLOR, emissive=0x500000)
-        commands.append(SetObject(g.Cylinder(1.0, _SHAFT_RADIUS * size), force_material,
-                                  path=Path((_ROOT, "force", "shaft"))))
-        commands.append(SetObject(g.Cylinder(_HEAD_LENGTH * size, radiusTop=0.0,
-                                             radiusBottom=_HEAD_RADIUS * size),
-                                  force_material, path=Path((_ROOT, "force", "head"))))
-        add_clip(Path((_ROOT, "force")), position=("vector3", x[:, 0]),
-                 quaternion=("quaternion", _quaternion_y_to(_unit_or_previous(u, [0, 0, 1]))))
-        add_clip(Path((_ROOT, "force", "shaft")),
-                 position=("vector3", np.stack([zeros, 0.5 * shaft, zeros], axis=-1)),
-                 scale=("vector3", np.stack([np.ones(frames), shaft, np.ones(frames)], axis=-1)))
-        head_scale = np.maximum(head / (_HEAD_LENGTH * size), 1e-9)
-        add_clip(Path((_ROOT, "force", "head")),
-                 position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
-                 scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)))
-        tips = x[:, 0] + force_scale * u
+        tips = _add_arrow(out, (_ROOT, "force"), x[:, 0], u, force_scale, size,
+                          _force_material())
         extent += [tips.max(axis=0), tips.min(axis=0)]
 
     # applied torque at s = 0: the ring of the module docstring, built in
@@ -573,12 +696,229 @@ def _scene(data, frames, fps):
     commands += _view_commands(np.array(extent), n_pos, size)
 
     # loop forever: a one-shot clip would stop and jump back to t = 0
-    commands.append(SetAnimation(Animation(clips=clips), play=True, repetitions=math.inf))
+    commands.append(SetAnimation(Animation(clips=out.clips), play=True, repetitions=math.inf))
 
     facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
                  u_max=u_max, force_scale=force_scale, m_max=m_max,
                  torque_radius=torque_radius, frames=frames, size=size)
     return [c.lower() for c in commands], facts
+
+
+def _quaternion_of_directors(pose):
+    """Quaternions (x, y, z, w) of body poses ``(x, d1, d2, d3)``.
+
+    The rotation takes the body's axes onto its directors, i.e. its matrix
+    has the columns d1, d2, d3.  Of the two quaternions of a rotation the
+    one closer to the previous pose's is taken, so interpolating between
+    poses turns the short way.
+
+    Parameters
+    ----------
+    pose : ndarray (N, 12)
+        Poses of the body.
+
+    Returns
+    -------
+    ndarray (N, 4)
+        Unit quaternions.
+    """
+    r = np.asarray(pose, dtype=float)[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)
+    trace = np.trace(r, axis1=1, axis2=2)
+    # 4 x^2, 4 y^2, 4 z^2 and 4 w^2; computing from the largest of them
+    # keeps the division below well away from zero (Shepperd's method)
+    big = np.stack([1.0 + 2.0 * r[:, 0, 0] - trace, 1.0 + 2.0 * r[:, 1, 1] - trace,
+                    1.0 + 2.0 * r[:, 2, 2] - trace, 1.0 + trace], axis=1)
+    pick = np.argmax(big, axis=1)
+    root = 0.5 * np.sqrt(np.maximum(big[np.arange(len(pick)), pick], 1e-300))
+    sums = {(0, 1): r[:, 0, 1] + r[:, 1, 0], (0, 2): r[:, 0, 2] + r[:, 2, 0],
+            (1, 2): r[:, 1, 2] + r[:, 2, 1]}
+    # 4 w x, 4 w y, 4 w z
+    diffs = (r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1])
+    q = np.empty((len(pick), 4))
+    for c in range(4):
+        rows = pick == c
+        s = root[rows]
+        if c == 3:
+            q[rows] = np.stack([diffs[i][rows] / (4 * s) for i in range(3)] + [s], axis=1)
+            continue
+        q[rows, c] = s
+        q[rows, 3] = diffs[c][rows] / (4 * s)
+        for i in range(3):
+            if i != c:
+                q[rows, i] = sums[tuple(sorted((c, i)))][rows] / (4 * s)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    flips = np.sign(np.sum(q[1:] * q[:-1], axis=1))
+    flips[flips == 0] = 1.0
+    return q * np.concatenate([[1.0], np.cumprod(flips)])[:, None]
+
+
+def _box_geometry(body):
+    """Centre and side lengths of the drawn body in body coordinates.
+
+    The body's own box if it has one; else the smallest box around the
+    attachment points, thickened if they lie in a plane, since a flat box
+    would not show how the body turns.
+    """
+    box = getattr(body, "box", None)
+    if box is not None:
+        sides = np.asarray(box, dtype=float).reshape(3)
+        if not np.all(np.isfinite(sides) & (sides > 0)):
+            raise ValueError(f"plan.body.box must be three positive lengths, got {box!r}")
+        return np.zeros(3), sides
+    points = np.asarray(body.attachments, dtype=float)
+    if points.shape != (_ROPES, 3) or not np.all(np.isfinite(points)):
+        raise ValueError(f"plan.body.attachments must be {_ROPES} finite points, got shape "
+                         f"{points.shape}")
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    sides = np.maximum(hi - lo, 0.1 * max(float(np.max(hi - lo)), 1e-9))
+    return 0.5 * (lo + hi), sides
+
+
+def _checked_transport(plan):
+    """Arrays of a transport plan after checking their shapes and values."""
+    t = _array(plan, "t", 1)
+    if t.size < 2:
+        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("plan.t must be strictly increasing")
+    pose = _array(plan, "pose", 2)
+    contact = _array(plan, "contact", 3)
+    if pose.shape != (t.size, 12):
+        raise ValueError(f"plan.pose must have shape {(t.size, 12)}, got {pose.shape}")
+    if contact.shape != (t.size, _ROPES, 3):
+        raise ValueError(f"plan.contact must have shape {(t.size, _ROPES, 3)}, got {contact.shape}")
+    ropes = list(getattr(plan, "ropes", None) or [])
+    if len(ropes) != _ROPES:
+        raise ValueError(f"plan.ropes must hold {_ROPES} rope plans, got {len(ropes)}")
+    checked = []
+    for k, rope in enumerate(ropes):
+        data = _checked_plan(rope)
+        if data["kind"] != "rope" or data["x"].shape[-1] != 3:
+            raise ValueError(f"plan.ropes[{k}] must be a spatial rope plan")
+        if data["t"].shape != t.shape or not np.allclose(data["t"], t):
+            raise ValueError(f"plan.ropes[{k}] is not on the time grid of the transport plan")
+        checked.append(data)
+    body = getattr(plan, "body", None)
+    if body is None:
+        raise ValueError("plan has no attribute 'body'")
+    centre, sides = _box_geometry(body)
+    mass = getattr(body, "mass", None)
+    return dict(t=t, pose=pose, contact=contact, ropes=checked, centre=centre, sides=sides,
+                has_box=getattr(body, "box", None) is not None,
+                mass=None if mass is None else float(mass), kind="transport",
+                name=str(getattr(plan, "name", "body")),
+                scene_name=str(getattr(plan, "scene_name", "")))
+
+
+def _box_corners(pose, centre, sides):
+    """World positions (N, 8, 3) of the corners of the body's box."""
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    local = centre + 0.5 * signs * sides
+    return pose[:, None, :3] + local @ pose[:, 3:].reshape(-1, 3, 3)
+
+
+def _box_edge_points(sides):
+    """End points (3, 24) of the twelve edges of a box centred on the origin."""
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    # corners joined by an edge differ in the sign along one axis
+    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8)
+             if np.count_nonzero(signs[a] != signs[b]) == 1]
+    return (0.5 * signs[np.ravel(pairs)] * sides).T
+
+
+def _transport_scene(data, frames, fps, contact):
+    """Lowered meshcat commands of a transport scene and facts for the page."""
+    import meshcat.geometry as g
+    from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation, SetObject, SetTransform
+    from meshcat.path import Path
+
+    t = data["t"]
+    times = np.linspace(t[0], t[-1], frames)
+    x = np.stack([_resample(t, r["x"], times) for r in data["ropes"]])     # (4, frames, n_s + 1, 3)
+    u = np.stack([_resample(t, r["u"], times) for r in data["ropes"]])     # (4, frames, 3)
+    n = _resample(t, data["contact"], times).transpose(1, 0, 2)           # (4, frames, 3)
+    centre_path = data["pose"][:, :3]
+    position = _resample(t, centre_path, times)
+    # nlerp between the plan's poses; three.js slerps between the frames
+    quaternion = _resample(t, _quaternion_of_directors(data["pose"]), times)
+    quaternion /= np.linalg.norm(quaternion, axis=1, keepdims=True)
+    corners = _box_corners(data["pose"], data["centre"], data["sides"])
+
+    pts = np.concatenate([x.reshape(-1, 3), centre_path, corners.reshape(-1, 3)])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    size = float(np.linalg.norm(hi - lo))
+    if size <= 1e-9:
+        size = 1.0
+    out = _Commands(frames, fps)
+    extent = [hi, lo]
+
+    rope_material = _rope_material()
+    for k in range(_ROPES):
+        _add_rope(out, (_ROOT, f"rope{k + 1}"), x[k], _ROPE_RADIUS * size, rope_material,
+                  [0.0, 0.0, -1.0])
+
+    # the body: a group following the pose, holding the translucent box
+    # and its edges, shifted to the box's centre in body coordinates
+    body = Path((_ROOT, "body"))
+    box = Path((_ROOT, "body", "box"))
+    out.append(SetObject(g.Box(data["sides"].tolist()),
+                         g.MeshPhongMaterial(color=_BODY_COLOR, emissive=0x0B3A1F,
+                                             opacity=_BODY_OPACITY),
+                         path=Path((_ROOT, "body", "box", "solid"))))
+    out.append(SetObject(g.LineSegments(g.PointsGeometry(_box_edge_points(data["sides"])
+                                                         .astype(np.float32)),
+                                        g.LineBasicMaterial(color=_BODY_EDGE_COLOR)),
+                         path=Path((_ROOT, "body", "box", "edges"))))
+    out.append(SetTransform(_translation(data["centre"]), box))
+    out.clip(body, position=("vector3", position), quaternion=("quaternion", quaternion))
+
+    # prescribed path of the centre (static)
+    out.append(SetObject(g.Line(g.PointsGeometry(centre_path.T.astype(np.float32)),
+                                g.LineBasicMaterial(color=_PATH_COLOR)),
+                         path=Path((_ROOT, "path"))))
+
+    # one force scale for the applied and the contact forces, so their
+    # arrows compare
+    u_max = float(np.linalg.norm(u, axis=-1).max())
+    n_max = float(np.linalg.norm(n, axis=-1).max())
+    f_max = max(u_max, n_max)
+    force_scale = _ARROW_LENGTH * size / f_max if f_max > 0 else 0.0
+    force_material = _force_material()
+    contact_material = g.MeshPhongMaterial(color=_CONTACT_COLOR, emissive=0x4A0060)
+    for k in range(_ROPES):
+        if u_max > 0:
+            tips = _add_arrow(out, (_ROOT, "force", f"rope{k + 1}"), x[k, :, 0], u[k],
+                              force_scale, size, force_material)
+            extent += [tips.max(axis=0), tips.min(axis=0)]
+        if contact and n_max > 0:
+            tips = _add_arrow(out, (_ROOT, "contact", f"rope{k + 1}"), x[k, :, -1], n[k],
+                              force_scale, size, contact_material, _CONTACT_THICKNESS)
+            extent += [tips.max(axis=0), tips.min(axis=0)]
+
+    out.commands += _view_commands(np.array(extent), 3, size)
+    # loop forever: a one-shot clip would stop and jump back to t = 0
+    out.append(SetAnimation(Animation(clips=out.clips), play=True, repetitions=math.inf))
+
+    tension = [dict(name=r["name"], top=np.linalg.norm(r["u"], axis=-1),
+                    end=np.linalg.norm(data["contact"][:, k], axis=-1))
+               for k, r in enumerate(data["ropes"])]
+    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
+                 u_max=u_max, n_max=n_max, force_scale=force_scale, frames=frames, size=size,
+                 contact=bool(contact and n_max > 0), tension=tension)
+    return [c.lower() for c in out.commands], facts
+
+
+def _rope_material():
+    """Material of a rope or beam centre line."""
+    import meshcat.geometry as g
+    return g.MeshPhongMaterial(color=_ROPE_COLOR, emissive=0x3A1500, shininess=20)
+
+
+def _force_material():
+    """Material of an applied-force arrow."""
+    import meshcat.geometry as g
+    return g.MeshPhongMaterial(color=_FORCE_COLOR, emissive=0x500000)
 
 
 def _view_commands(extent, d, size):
@@ -773,7 +1113,44 @@ def _legend(data, facts):
             f"{_key(_FORCE_COLOR)}force u = &minus;n(0,t){force_note} &nbsp; {torque}</div>")
 
 
-def animation_html(plan, fps=30, duration=None, title=None):
+def _transport_subtitle(data):
+    """Caption line describing the body and its ropes (HTML)."""
+    name = html.escape(data["name"])
+    if data["has_box"]:
+        shape = "box " + " &times; ".join(f"{a:g}" for a in data["sides"]) + " m"
+    else:
+        shape = "drawn as the box around its attachment points"
+    mass = f", {data['mass']:g} kg" if data["mass"] is not None else ""
+    elements = data["ropes"][0]["x"].shape[1] - 1
+    return (f"cooperative transport: body &lsquo;{name}&rsquo; ({shape}{mass}) on "
+            f"{len(data['ropes'])} ropes of {elements} elements each")
+
+
+def _transport_legend(data, facts):
+    """Caption lines explaining colours, arrow scale and the ropes (HTML)."""
+    shapes = (f"{_key(_BODY_COLOR)}body (box along its directors d1, d2, d3) &nbsp; "
+              f"{_key(_ROPE_COLOR)}ropes &nbsp; "
+              f"{_key(_PATH_COLOR)}prescribed path of the centre x&#772;")
+    if facts["force_scale"] > 0:
+        forces = (f"{_key(_FORCE_COLOR)}applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t) "
+                  f"at the rope tops (|u| &le; {facts['u_max']:.3g} N)")
+        if facts["contact"]:
+            forces += (f" &nbsp; {_key(_CONTACT_COLOR)}contact forces n<sup>k</sup> on the body "
+                       f"(|n| &le; {facts['n_max']:.3g} N)")
+        forces += f"; arrows {facts['force_scale']:.3g} m/N"
+    else:
+        forces = "applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t): zero"
+    # per rope the range of its tension at both ends: how far each is
+    # from going slack, which the arrows alone do not tell
+    ropes = " &nbsp;&middot;&nbsp; ".join(
+        f"{html.escape(r['name'])} {r['top'].min():.3g}&ndash;{r['top'].max():.3g} / "
+        f"{r['end'].min():.3g}&ndash;{r['end'].max():.3g}"
+        for r in facts["tension"])
+    return (f"<div>{shapes}</div>\n<div>{forces}</div>\n"
+            f"<div>tension at top / body [N]: {ropes}</div>")
+
+
+def animation_html(plan, fps=30, duration=None, title=None, contact=True):
     """Build a self-contained HTML page animating a plan in meshcat's viewer.
 
     Parameters
@@ -787,7 +1164,12 @@ def animation_html(plan, fps=30, duration=None, title=None):
         ``end_mass`` (a sphere, for a beam a cube, is drawn at ``s = L``
         if it is positive) and ``stats`` (its ``"servo"`` and
         ``"actuation"`` lists say which components of a beam are enforced
-        and actuated; all if missing).
+        and actuated; all if missing).  Or a cooperative transport
+        (``kind == "transport"``, e.g.
+        :class:`ffcontrol.cascade.TransportPlan`) with ``t``, ``pose``
+        (n_t + 1, 12), ``contact`` (n_t + 1, 4, 3), ``body`` (with
+        ``attachments``, ``box`` and ``mass``) and ``ropes``, four spatial
+        rope plans as above on the same time grid.
     fps : float, optional
         Frames per second of the animation; the plan is resampled (linear
         interpolation in time) to this rate.
@@ -796,6 +1178,9 @@ def animation_html(plan, fps=30, duration=None, title=None):
         time, i.e. in ``t[-1] - t[0]`` seconds.
     title : str, optional
         Heading of the page; the scene name by default.
+    contact : bool, optional
+        Draw the contact forces of a transport's ropes on the body as
+        arrows at the attachment points; ignored for other plans.
 
     Returns
     -------
@@ -810,21 +1195,27 @@ def animation_html(plan, fps=30, duration=None, title=None):
         ``duration`` are not positive numbers or ask for more than
         :data:`MAX_FRAMES` frames.
     """
-    data = _checked_plan(plan)
+    transport = getattr(plan, "kind", None) == "transport"
+    data = _checked_transport(plan) if transport else _checked_plan(plan)
     _import_meshcat()
     import umsgpack
 
     frames = _frame_count(float(data["t"][-1] - data["t"][0]), fps, duration)
     fps = float(fps)
-    lowered, facts = _scene(data, frames, fps)
+    if transport:
+        lowered, facts = _transport_scene(data, frames, fps, contact)
+        subtitle, legend = _transport_subtitle(data), _transport_legend(data, facts)
+    else:
+        lowered, facts = _scene(data, frames, fps)
+        subtitle, legend = _subtitle(data), _legend(data, facts)
     packed = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in lowered]
 
     heading = str(title) if title is not None else (data["scene_name"] or data["name"])
     return _PAGE.format(
         title=html.escape(f"{heading} - animation"),
         heading=html.escape(heading),
-        subtitle=_subtitle(data),
-        legend=_legend(data, facts),
+        subtitle=subtitle,
+        legend=legend,
         t0=facts["t0"], rate=facts["rate"],
         viewer_js=_read_viewer_js(),
         commands=json.dumps(packed),
@@ -844,7 +1235,8 @@ def write_animation(plan, path, **kw):
     path : str or os.PathLike
         File to write; its directory must exist.
     **kw
-        ``fps``, ``duration`` and ``title`` of :func:`animation_html`.
+        ``fps``, ``duration``, ``title`` and ``contact`` of
+        :func:`animation_html`.
 
     Returns
     -------

@@ -8,6 +8,14 @@ beam (``plan.kind == "beam"``, nodal fields x, y, theta) gets the same
 three figures: force and torque over time, the centre line with the
 cross-section directors, and the axial stretch γ3.
 
+A cooperative transport (``plan.kind == "transport"``, a rigid body
+carried by four ropes, thesis Sec. 5.1, Ex. 5.3) gets five figures
+instead: the forces applied at the four rope tops, the contact forces of
+the ropes on the body, the rope tensions at both ends with the least
+marked, the internal stress Λ of the body, and the body as a wireframe
+box with the four ropes in space.  Every rope keeps its colour across the
+figures of a transport.
+
 All figures are built with :class:`matplotlib.figure.Figure` on an Agg
 canvas, so nothing touches the global state of ``pyplot`` and the module
 works on headless machines and in threads that plot concurrently.
@@ -24,9 +32,17 @@ present, ``kind`` (``"rope"`` if missing), ``u_analytic``,
 ``"actuation"`` lists name the enforced and actuated components of a
 beam; all of them if missing).
 
+A transport plan is read through ``scene_name``, ``t``, ``pose`` (nt+1,
+12: centre x̄ and directors d1, d2, d3), ``contact`` (nt+1, 4, 3),
+``stress`` (nt+1, 6: Λ11, Λ22, Λ33, Λ12, Λ13, Λ23), ``body`` (its
+``attachments`` and ``box``) and ``ropes``, four spatial rope plans on
+the transport's time grid as described above.
+
 Each figure has a builder returning the :class:`~matplotlib.figure.Figure`
 (:func:`actuation_figure`, :func:`snapshots_figure`,
-:func:`stretch_figure`) and a ``plot_*`` function writing it as PNG.
+:func:`stretch_figure`; for a transport also :func:`contact_figure`,
+:func:`tensions_figure` and :func:`stress_figure`) and, for the first
+three, a ``plot_*`` function writing it as PNG.
 """
 
 import pathlib
@@ -41,9 +57,11 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-__all__ = ["DPI", "actuation_figure", "figure_size", "plot_actuation",
-           "plot_snapshots", "plot_stretch", "snapshots_figure",
-           "stretch_figure", "write_plots"]
+__all__ = ["DPI", "actuation_figure", "contact_figure", "figure_size",
+           "plot_actuation", "plot_snapshots", "plot_stretch",
+           "snapshots_figure", "stress_figure", "stretch_figure",
+           "tensions_figure", "transport_actuation_figure",
+           "transport_snapshots_figure", "write_plots"]
 
 #: Resolution of every written PNG [dots per inch].
 DPI = 120
@@ -68,17 +86,30 @@ _MAX_DIRECTORS = 21
 # Prescribed-orientation arrows; more would hide the end of the beam.
 _MAX_ORIENTATIONS = 5
 
+# Cooperative transport: number of ropes, their line colours (the same in
+# every figure, so a rope is recognised across them) and the components
+# of the internal stress Λ in the order of ``plan.stress``.
+_ROPES = 4
+_ROPE_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+# Symmetric attachments give ropes (and stress components) equal curves;
+# drawn ever thinner, a later curve on top of an earlier one leaves the
+# earlier one visible as a border.
+_ROPE_WIDTHS = (3.0, 2.1, 1.4, 0.8)
+_STRESS = ("11", "22", "33", "12", "13", "23")
+
 
 def figure_size(kind, dim, body="rope"):
     """Size of a figure in inches.
 
     Parameters
     ----------
-    kind : {"actuation", "snapshots", "stretch"}
-        Which figure.
+    kind : {"actuation", "snapshots", "stretch", "contact", "tensions", \
+"stress"}
+        Which figure; the last three, and no stretch, for a transport.
     dim : int
-        Spatial dimension d of the plan (1, 2 or 3); 2 for a planar beam.
-    body : {"rope", "beam"}, optional
+        Spatial dimension d of the plan (1, 2 or 3); 2 for a planar beam,
+        3 for a transport.
+    body : {"rope", "beam", "transport"}, optional
         Kind of the plan (``plan.kind``).  A beam has three actuation
         panels (force x, y and torque).
 
@@ -91,14 +122,29 @@ def figure_size(kind, dim, body="rope"):
     Raises
     ------
     ValueError
-        If `kind`, `dim` or `body` is unknown, or a beam is not planar.
+        If `kind`, `dim` or `body` is unknown, a beam is not planar or a
+        transport not spatial.
     """
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
-    if body not in ("rope", "beam"):
+    if body not in ("rope", "beam", "transport"):
         raise ValueError(f"unknown plan kind {body!r}")
     if body == "beam" and dim != 2:
         raise ValueError(f"a beam plan is planar (d = 2), got {dim!r}")
+    if body == "transport":
+        if dim != 3:
+            raise ValueError(f"a transport plan is spatial (d = 3), got "
+                             f"{dim!r}")
+        # Three panels for the force components, two for the tensions (top
+        # and body end) and the stress (normal and shear); the ropes are
+        # long next to the body, so the 3-D view is upright.
+        sizes = {"actuation": (8.0, 7.5), "contact": (8.0, 7.5),
+                 "tensions": (8.0, 5.5), "stress": (8.0, 5.5),
+                 "snapshots": (6.5, 8.5)}
+        if kind not in sizes:
+            raise ValueError(f"unknown figure kind {kind!r} for a "
+                             "transport plan")
+        return sizes[kind]
     if kind == "actuation":
         # One panel per component; a fixed height per panel keeps the
         # tick labels of stacked panels from colliding.
@@ -297,7 +343,12 @@ def actuation_figure(plan):
     The relative error of a component is ``max|u - u_a| / max|u_a|``
     over all components of ``u_a``, so a component whose analytic value is
     nearly zero is not reported as a huge relative error.
+
+    A transport plan (``plan.kind == "transport"``) gets
+    :func:`transport_actuation_figure`.
     """
+    if getattr(plan, "kind", None) == "transport":
+        return transport_actuation_figure(plan)
     data = _arrays(plan)
     t, u, dim, body = data["t"], data["u"], data["dim"], data["body"]
     analytic = getattr(plan, "u_analytic", None)
@@ -436,13 +487,29 @@ def _snapshots_2d(fig, plan, data, idx, cmap, norm):
     return [ax]
 
 
-def _snapshots_3d(fig, plan, data, idx, cmap, norm):
-    x, gamma, t = data["x"], data["gamma"], data["t"]
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(gamma[:, 0], gamma[:, 1], gamma[:, 2], "k--", lw=1.2,
-            label="prescribed path γ")
+def _draw_ropes_3d(ax, x, t, idx, cmap, norm, path_label):
+    """Draw a rope's configurations in a 3-D axes, coloured by time.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D
+        Axes to draw into.
+    x : ndarray (nt+1, ns+1, 3)
+        Nodal positions of the rope.
+    t : ndarray (nt+1,)
+        Time nodes.
+    idx : ndarray of int
+        Time indices of the drawn configurations.
+    cmap : matplotlib.colors.Colormap
+        Colour map of the time.
+    norm : matplotlib.colors.Normalize
+        Normalisation of the time to the colour map.
+    path_label : str or None
+        Legend label of the dotted path of the actuator end s = 0; ``None``
+        leaves it out of the legend, so several ropes share one entry.
+    """
     ax.plot(x[:, 0, 0], x[:, 0, 1], x[:, 0, 2], ":", color="0.45", lw=1.2,
-            label="actuator path x(0,t)")
+            label=path_label)
     for k in idx:
         c = cmap(norm(t[k]))
         ax.plot(x[k, :, 0], x[k, :, 1], x[k, :, 2], color=c, lw=1.5)
@@ -450,18 +517,49 @@ def _snapshots_3d(fig, plan, data, idx, cmap, norm):
                    depthshade=False)
         ax.scatter(*x[k, -1], marker="o", color=c, edgecolors="k", s=20,
                    depthshade=False)
-    # Show the hanging direction of the rope upright, whichever axis the
-    # scene's gravity points along.  Set before the box aspect, which
-    # mplot3d stores relative to the current vertical axis.
-    hang = np.nanmean(x[idx, 0] - x[idx, -1], axis=0)
-    vertical = 2
-    if np.all(np.isfinite(hang)) and np.any(hang != 0):
-        vertical = int(np.argmax(np.abs(hang)))
-        ax.view_init(vertical_axis=_AXES[vertical])
-    # Equal scaling on all axes: a box proportional to the data ranges and
-    # limits of exactly those ranges.  Ranges get a floor so a rope moving
-    # in a plane does not collapse the box to zero thickness.
-    pts = np.concatenate([x[idx].reshape(-1, 3), gamma, x[:, 0]])
+
+
+def _upright_axis(ax, hang):
+    """Turn a 3-D view so that the hanging direction of ropes is upright.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D
+        Axes to turn.
+    hang : ndarray (..., 3)
+        Vectors from the lower to the upper end of the drawn ropes.
+
+    Returns
+    -------
+    int
+        Index of the upright axis (2, z, if `hang` gives no direction).
+    """
+    # Whichever axis the scene's gravity points along.  Called before the
+    # box aspect is set, which mplot3d stores relative to the current
+    # vertical axis.
+    hang = np.nanmean(np.reshape(hang, (-1, 3)), axis=0)
+    if not (np.all(np.isfinite(hang)) and np.any(hang != 0)):
+        return 2
+    vertical = int(np.argmax(np.abs(hang)))
+    ax.view_init(vertical_axis=_AXES[vertical])
+    return vertical
+
+
+def _equal_box_3d(ax, pts, vertical):
+    """Scale a 3-D axes equally on all axes around points and label it.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.axes3d.Axes3D
+        Axes to scale.
+    pts : ndarray (n, 3)
+        Points that must lie in the box; non-finite rows are ignored.
+    vertical : int
+        Index of the upright axis (see :func:`_upright_axis`).
+    """
+    # A box proportional to the data ranges and limits of exactly those
+    # ranges.  Ranges get a floor so a rope moving in a plane does not
+    # collapse the box to zero thickness.
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     if pts.size:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -487,6 +585,17 @@ def _snapshots_3d(fig, plan, data, idx, cmap, norm):
         setter(f"{_AXES[k]} [m]", labelpad=12 if k == vertical else 6)
     # ... and its tick marks cover the minus signs of its tick labels.
     ax.tick_params(axis=_AXES[vertical], pad=6)
+
+
+def _snapshots_3d(fig, plan, data, idx, cmap, norm):
+    x, gamma, t = data["x"], data["gamma"], data["t"]
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(gamma[:, 0], gamma[:, 1], gamma[:, 2], "k--", lw=1.2,
+            label="prescribed path γ")
+    _draw_ropes_3d(ax, x, t, idx, cmap, norm, "actuator path x(0,t)")
+    vertical = _upright_axis(ax, x[idx, 0] - x[idx, -1])
+    _equal_box_3d(ax, np.concatenate([x[idx].reshape(-1, 3), gamma,
+                                      x[:, 0]]), vertical)
     handles, _ = ax.get_legend_handles_labels()
     ax.legend(handles=handles + _end_marker_legend(), loc="upper left",
               fontsize="small", framealpha=0.85)
@@ -631,6 +740,9 @@ def snapshots_figure(plan, count=9):
     along the prescribed motion.  Only enforced components
     (``stats["servo"]``) of the prescribed motion are drawn.
 
+    A transport plan (``plan.kind == "transport"``) gets
+    :func:`transport_snapshots_figure`.
+
     Parameters
     ----------
     plan : object
@@ -650,6 +762,8 @@ def snapshots_figure(plan, count=9):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
+    if getattr(plan, "kind", None) == "transport":
+        return transport_snapshots_figure(plan, count)
     data = _arrays(plan)
     t, dim, body = data["t"], data["dim"], data["body"]
     idx = _snapshot_indices(t.size, count)
@@ -821,10 +935,419 @@ def plot_stretch(plan, path):
     return _save(stretch_figure(plan), path)
 
 
+# --------------------------------------------------------------- transport
+
+def _transport_arrays(plan):
+    """Read and check the arrays of a cooperative transport plan.
+
+    Returns
+    -------
+    dict
+        ``t`` (nt+1,), ``pose`` (nt+1, 12), ``contact`` (nt+1, 4, 3),
+        ``stress`` (nt+1, 6), ``ropes`` (the four rope plans), ``x``
+        (4, nt+1, ns+1, 3) and ``u`` (4, nt+1, 3) of the ropes, and
+        ``names`` of the ropes.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape or the ropes are not four spatial
+        ropes on the plan's time grid.
+    """
+    t = np.asarray(plan.t, dtype=float).ravel()
+    nt1 = t.size
+    out = {"t": t}
+    for label, shape in (("pose", (12,)), ("contact", (_ROPES, 3)),
+                         ("stress", (len(_STRESS),))):
+        arr = np.asarray(getattr(plan, label), dtype=float)
+        if arr.shape != (nt1,) + shape:
+            raise ValueError(f"plan.{label} must have shape "
+                             f"{(nt1,) + shape}, got {arr.shape}")
+        out[label] = arr
+    ropes = list(plan.ropes)
+    if len(ropes) != _ROPES:
+        raise ValueError(f"plan.ropes must hold {_ROPES} rope plans, got "
+                         f"{len(ropes)}")
+    xs, us = [], []
+    for k, rope in enumerate(ropes):
+        data = _arrays(rope)
+        if data["body"] != "rope" or data["dim"] != 3:
+            raise ValueError(f"plan.ropes[{k}] must be a spatial rope plan")
+        if data["t"].shape != t.shape or not np.allclose(data["t"], t):
+            raise ValueError(f"plan.ropes[{k}] is not on the time grid of "
+                             "the transport plan")
+        xs.append(data["x"])
+        us.append(data["u"])
+    # Ropes of a transport share one mesh (the scene's rope data), so their
+    # positions stack into one array.
+    out.update(ropes=ropes, x=np.stack(xs), u=np.stack(us),
+               names=[str(getattr(r, "name", f"rope{k + 1}"))
+                      for k, r in enumerate(ropes)])
+    return out
+
+
+def _transport_title(plan, what):
+    return f"{plan.scene_name}: {what}"
+
+
+def _shade_phases(ax, phases, legend):
+    """Shade pre- and post-actuation intervals; label them if `legend`."""
+    for a, b, label in phases:
+        colour = "tab:orange" if label.startswith("pre") else "tab:green"
+        ax.axvspan(a, b, color=colour, alpha=0.12, lw=0,
+                   label=label if legend else None)
+
+
+def _zero_line(ax, values):
+    """Draw the zero line if it lies within the range of `values`.
+
+    The vertical force of a hanging rope stays far from zero; a zero line
+    there would stretch the axis and flatten the curve to a line.
+    """
+    lo, hi = _finite_range(values)
+    if lo <= 0.0 <= hi:
+        ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
+
+
+def _per_rope_panels(plan, kind, data, values, ylabel, what):
+    """Three panels (x, y, z) of a vector per rope over time.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan (for the title).
+    kind : {"actuation", "contact"}
+        Which figure, for its size.
+    data : dict
+        Output of :func:`_transport_arrays`.
+    values : ndarray (4, nt+1, 3)
+        The vector of each rope over time.
+    ylabel : str
+        Format of the value axis label with ``{c}`` for the component.
+    what : str
+        What the figure shows, for the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+    """
+    t, names = data["t"], data["names"]
+    # The pre- and post-actuation phases are those of the ropes: their
+    # tops move while the body still rests.
+    phases = _phases(data["ropes"][0], t)
+    fig = _new_figure(kind, 3, "transport")
+    axes = fig.subplots(3, 1, sharex=True)
+    for c, ax in enumerate(axes):
+        _shade_phases(ax, phases, c == 0)
+        for k, name in enumerate(names):
+            ax.plot(t, values[k, :, c], color=_ROPE_COLOURS[k],
+                    lw=_ROPE_WIDTHS[k], label=name)
+        _zero_line(ax, values[:, :, c])
+        ax.set_ylabel(ylabel.format(c=_AXES[c]))
+        ax.grid(True, alpha=0.3)
+    # One legend for all panels, which show the same ropes; below them,
+    # since an outside legend on top collides with the title.
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower "
+               "center", ncol=len(names) + len(phases), fontsize="small",
+               frameon=False)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(_transport_title(plan, what))
+    return fig
+
+
+def transport_actuation_figure(plan):
+    """Figure of the forces applied at the four rope tops over time.
+
+    Three panels (components x, y, z) on a shared time axis with one line
+    per rope.  Pre- and post-actuation phases of the ropes are shaded as
+    in :func:`actuation_figure`.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan (``plan.kind == "transport"``) with ``t``,
+        ``pose``, ``contact``, ``stress``, ``scene_name`` and ``ropes``,
+        four spatial rope plans on the same time grid.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _transport_arrays(plan)
+    return _per_rope_panels(
+        plan, "actuation", data, data["u"], "applied force $u^k_{c}$ [N]",
+        "applied forces u$^k$ = −n$^k$(0,t) at the rope tops")
+
+
+def contact_figure(plan):
+    """Figure of the contact forces on the body over time.
+
+    Three panels (components x, y, z) of the force n^k each rope applies
+    to the body at its attachment point, one line per rope.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan as for :func:`transport_actuation_figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _transport_arrays(plan)
+    return _per_rope_panels(
+        plan, "contact", data, data["contact"].transpose(1, 0, 2),
+        "contact force $n^k_{c}$ [N]",
+        "contact forces n$^k$ of the ropes on the body")
+
+
+def _mark_least(ax, t, values, names):
+    """Mark the least value of all ropes over time and say whose it is."""
+    k, j = np.unravel_index(np.nanargmin(values), values.shape)
+    least = float(values[k, j])
+    ax.plot(t[j], least, ls="none", marker="v", ms=9, color="k",
+            mfc=_ROPE_COLOURS[k], zorder=4,
+            label=f"least: {least:.3g} N ({names[k]}, t = {t[j]:.3g} s)")
+
+
+def tensions_figure(plan):
+    """Figure of the rope tensions at both ends over time.
+
+    Upper panel: the tension |u^k| at the top of each rope, where the
+    actuator pulls; lower panel: the tension |n^k| at the lower end, where
+    the rope pulls the body.  One colour per rope; in each panel the least
+    tension over all ropes and times is marked, since a rope can only
+    pull and goes slack where its tension reaches zero.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan as for :func:`transport_actuation_figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _transport_arrays(plan)
+    t, names = data["t"], data["names"]
+    phases = _phases(data["ropes"][0], t)
+    ends = (("tension at the top $|u^k|$ [N]",
+             np.linalg.norm(data["u"], axis=-1)),
+            ("tension at the body $|n^k|$ [N]",
+             np.linalg.norm(data["contact"], axis=-1).T))
+    fig = _new_figure("tensions", 3, "transport")
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, (ylabel, values) in zip(axes, ends):
+        _shade_phases(ax, phases, ax is axes[0])
+        for k, name in enumerate(names):
+            ax.plot(t, values[k], color=_ROPE_COLOURS[k],
+                    lw=_ROPE_WIDTHS[k], label=name)
+        _mark_least(ax, t, values, names)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        # Only the marker of the least tension goes into each panel's
+        # legend; the ropes and phases are named once below the panels.
+        handles, labels = ax.get_legend_handles_labels()
+        ax.legend(handles[-1:], labels[-1:], loc="best", fontsize="small",
+                  framealpha=0.85)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles[:-1], labels[:-1], loc="outside lower center",
+               ncol=len(handles) - 1, fontsize="small", frameon=False)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(_transport_title(plan, "rope tensions N = |n| at both "
+                                        "ends"))
+    return fig
+
+
+def stress_figure(plan):
+    """Figure of the internal stress of the body over time.
+
+    The six independent components of the symmetric internal stress Λ,
+    the normal ones (11, 22, 33) in the upper panel and the shear ones
+    (12, 13, 23) in the lower.  Pre- and post-actuation phases of the
+    ropes are shaded as in :func:`transport_actuation_figure`; the body
+    moves between them.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan as for :func:`transport_actuation_figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _transport_arrays(plan)
+    t, stress = data["t"], data["stress"]
+    phases = _phases(data["ropes"][0], t)
+    fig = _new_figure("stress", 3, "transport")
+    axes = fig.subplots(2, 1, sharex=True)
+    groups = (("normal", range(3)), ("shear", range(3, 6)))
+    for ax, (kind, components) in zip(axes, groups):
+        _shade_phases(ax, phases, ax is axes[0])
+        for j, c in enumerate(components):
+            ax.plot(t, stress[:, c], color=f"C{j}", lw=_ROPE_WIDTHS[j],
+                    label=f"Λ$_{{{_STRESS[c]}}}$")
+        # A prescribed stress is constant, often zero: without a floor on
+        # the range the axis would be scaled to rounding noise.
+        lo, hi = _finite_range(stress[:, list(components)])
+        pad = max(0.05 * (hi - lo), 0.05 * max(abs(lo), abs(hi), 1.0))
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.set_ylabel(f"{kind} components [N m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(t[0], t[-1])
+    fig.suptitle(_transport_title(plan, "internal stress Λ of the body"))
+    return fig
+
+
+def _box_geometry(body):
+    """Centre and side lengths of the drawn box in body coordinates.
+
+    The body's own box if it has one; else the smallest box around the
+    attachment points, which then sit on its corners or faces.
+    """
+    box = getattr(body, "box", None)
+    if box is not None:
+        return np.zeros(3), np.asarray(box, dtype=float)
+    points = np.asarray(body.attachments, dtype=float)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    # Attachment points in one plane would give a flat box, drawn as a
+    # rectangle whose turning cannot be seen.
+    sides = np.maximum(hi - lo, 0.1 * float(np.max(hi - lo)))
+    return 0.5 * (lo + hi), sides
+
+
+def _box_edges(pose, centre, sides):
+    """The twelve edges of the body's box in world coordinates.
+
+    Parameters
+    ----------
+    pose : ndarray (N, 12)
+        Poses (x̄, d1, d2, d3) of the body.
+    centre : ndarray (3,)
+        Centre of the box in body coordinates.
+    sides : ndarray (3,)
+        Side lengths of the box along d1, d2, d3.
+
+    Returns
+    -------
+    ndarray (N, 12, 2, 3)
+        Start and end point of every edge of every pose.
+    """
+    pose = np.asarray(pose, dtype=float).reshape(-1, 12)
+    directors = pose[:, 3:].reshape(-1, 3, 3)        # rows d1, d2, d3
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1)
+                      for k in (-1, 1)], dtype=float)
+    local = centre + 0.5 * signs * sides              # (8, 3)
+    corners = pose[:, None, :3] + local @ directors   # (N, 8, 3)
+    # Corners joined by an edge differ in the sign along one director.
+    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8)
+             if np.count_nonzero(signs[a] != signs[b]) == 1]
+    return np.stack([corners[:, [a for a, _ in pairs]],
+                     corners[:, [b for _, b in pairs]]], axis=2)
+
+
+def transport_snapshots_figure(plan, count=9):
+    """Figure of the body and the four ropes in space at several times.
+
+    The body is drawn as a wireframe box (its side lengths, or the box
+    around the attachment points) turned with its directors, the four
+    ropes as in the 3-D rope snapshots (ends marked, paths of the tops
+    dotted), all coloured by time; the prescribed path of the body's
+    centre is dashed.  Axes are scaled equally, the hanging direction of
+    the ropes upright.
+
+    Parameters
+    ----------
+    plan : object
+        Transport plan as for :func:`transport_actuation_figure`, plus
+        ``body`` with ``attachments`` (4, 3) and ``box`` (3,) or None.
+    count : int, optional
+        Number of time nodes drawn; the first and last are always
+        included, and fewer are drawn if the plan has fewer time nodes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    data = _transport_arrays(plan)
+    t, x, pose = data["t"], data["x"], data["pose"]
+    idx = _snapshot_indices(t.size, count)
+    cmap = colormaps[_TIME_CMAP]
+    norm = Normalize(*_finite_range(t))
+    fig = _new_figure("snapshots", 3, "transport")
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(pose[:, 0], pose[:, 1], pose[:, 2], "k--", lw=1.2,
+            label="prescribed path of the centre x̄")
+    for k in range(_ROPES):
+        _draw_ropes_3d(ax, x[k], t, idx, cmap, norm,
+                       "paths of the rope tops x$^k$(0,t)" if k == 0
+                       else None)
+    edges = _box_edges(pose[idx], *_box_geometry(plan.body))
+    ax.add_collection3d(Line3DCollection(
+        edges.reshape(-1, 2, 3), colors=np.repeat(cmap(norm(t[idx])), 12,
+                                                  axis=0),
+        linewidths=1.3))
+    vertical = _upright_axis(ax, x[:, idx, 0] - x[:, idx, -1])
+    _equal_box_3d(ax, np.concatenate([x[:, idx].reshape(-1, 3),
+                                      x[:, :, 0].reshape(-1, 3),
+                                      pose[:, :3],
+                                      edges.reshape(-1, 3)]), vertical)
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color="0.4", lw=1.3, label="body (box)"))
+    # Below the axes: the ropes are long next to the body, so the view is
+    # a narrow upright box whose corner an inset legend would cover.
+    fig.legend(handles=handles + _end_marker_legend(),
+               loc="outside lower center", ncol=2, fontsize="small",
+               frameon=False)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[ax],
+                 label="time t [s]", shrink=0.75)
+    fig.suptitle(_transport_title(
+        plan, f"body and {_ROPES} ropes, {idx.size} configurations"))
+    return fig
+
+
 # -------------------------------------------------------------------- all
 
 def write_plots(plan, directory, snapshots=9):
-    """Write the actuation, snapshot and stretch figures of a plan.
+    """Write the figures of a plan.
 
     Parameters
     ----------
@@ -838,7 +1361,10 @@ def write_plots(plan, directory, snapshots=9):
     Returns
     -------
     list of pathlib.Path
-        Paths of ``actuation.png``, ``snapshots.png`` and ``stretch.png``.
+        Paths of ``actuation.png``, ``snapshots.png`` and ``stretch.png``
+        for a rope or beam; of ``actuation.png``, ``contact.png``,
+        ``tensions.png``, ``stress.png`` and ``snapshots.png`` for a
+        transport.
 
     Raises
     ------
@@ -846,6 +1372,18 @@ def write_plots(plan, directory, snapshots=9):
         If the shapes of the plan's arrays do not fit together.
     """
     directory = pathlib.Path(directory)
+    if getattr(plan, "kind", None) == "transport":
+        # Checked once up front, so a bad plan fails before any file is
+        # written rather than after the first figures.
+        _transport_arrays(plan)
+        figures = (("actuation", transport_actuation_figure),
+                   ("contact", contact_figure),
+                   ("tensions", tensions_figure),
+                   ("stress", stress_figure),
+                   ("snapshots", lambda p: transport_snapshots_figure(
+                       p, snapshots)))
+        return [_save(build(plan), directory / f"{name}.png")
+                for name, build in figures]
     return [plot_actuation(plan, directory / "actuation.png"),
             plot_snapshots(plan, directory / "snapshots.png",
                            count=snapshots),

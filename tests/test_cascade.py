@@ -1,0 +1,128 @@
+"""Cooperative transport: rigid body as Cosserat point, allocation, internal stress, cascade planner."""
+
+import concurrent.futures as cf
+
+import numpy as np
+import pytest
+
+from ffcontrol import load_scene, trajectories as tr
+from ffcontrol.cascade import TransportError, plan_transport
+from ffcontrol.scene import SceneError
+from multibody.cosserat import DegenerateAttachmentError, RigidBody, stress_matrix
+
+EX = "examples/ex5_3_cooperative.toml"
+SMALL = ["rope.elements=5", "time.elements=60"]
+
+
+def _skew_axial(S):
+    return np.array([S[..., 2, 1], S[..., 0, 2], S[..., 1, 0]]).T
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_contact_forces_satisfy_newton_euler(seed):
+    """Independent check of (5.6)/(5.8): for random attachments, motions and internal stresses,
+    sum n^k = M x'' - M g and sum (P^k - x) x n^k = d/dt (J_world omega)."""
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(4, 3))
+    J = np.diag(rng.uniform(0.5, 2.0, 3))
+    body = RigidBody(rng.uniform(0.5, 3.0), X, inertia=J)
+    traj = tr.pose(rng.normal(size=3), rng.normal(size=3), axis=rng.normal(size=3), angle=rng.uniform(-3, 3),
+                   profile="composite_step", translation_profile="polynomial", t0=0.0, tf=2.0, smoothness=4)
+    t = np.linspace(0.1, 1.9, 23)
+    g, gv, ga = traj.evaluate(t)
+    lam = rng.normal(size=(len(t), 6))
+    gravity = np.array([0.0, 0.0, -9.81])
+    n = body.contact_forces(g, ga, lam, gravity)
+    np.testing.assert_allclose(n.sum(axis=1), body.mass * (ga[:, :3] - gravity), atol=1e-10)
+    R = g[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)      # columns are the directors
+    Rd = gv[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)
+    Rdd = ga[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)
+    Rt = R.transpose(0, 2, 1)
+    omega = _skew_axial(Rd @ Rt)
+    alpha = _skew_axial(Rdd @ Rt + Rd @ Rd.transpose(0, 2, 1))
+    Jw = R @ body.inertia @ Rt
+    rate = np.einsum("nij,nj->ni", Jw, alpha) + np.cross(omega, np.einsum("nij,nj->ni", Jw, omega))
+    arms = body.attachment_points(g) - g[:, None, :3]
+    np.testing.assert_allclose(np.cross(arms, n).sum(axis=1), rate, atol=1e-9)
+    # the internal stress does not change the resultant force and moment
+    n2 = body.contact_forces(g, ga, lam + 5.0, gravity)
+    np.testing.assert_allclose(n2.sum(axis=1), n.sum(axis=1), atol=1e-10)
+    np.testing.assert_allclose(np.cross(arms, n2).sum(axis=1), np.cross(arms, n).sum(axis=1), atol=1e-9)
+
+
+def test_euler_tensor_of_a_box_and_symmetric_stress():
+    body = RigidBody(2.0, [[1, 1, -1], [-1, -1, 1], [1, -1, 1], [-1, 1, 1]], box=[2.0, 4.0, 6.0])
+    np.testing.assert_allclose(body.euler, 2.0 * np.diag([4.0, 16.0, 36.0]) / 12)
+    np.testing.assert_allclose(body.inertia, 2.0 / 12 * np.diag([16 + 36, 4 + 36, 4 + 16]))
+    L = stress_matrix([1, 2, 3, 4, 5, 6])
+    assert np.allclose(L, L.T) and L[0, 1] == 4 and L[1, 2] == 6
+
+
+@pytest.mark.parametrize("points", [
+    [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]],       # in a plane
+    [[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3]],       # on a line
+])
+def test_degenerate_attachments_are_refused(points):
+    with pytest.raises(DegenerateAttachmentError, match="tetrahedron"):
+        RigidBody(1.0, points, box=[1, 1, 1])
+    with pytest.raises(SceneError, match="body.attachments"):
+        plan_transport(load_scene(EX, SMALL + [f"body.attachments={points}"]), executor="serial")
+
+
+def test_thesis_stress_makes_two_ropes_push_and_the_optimum_keeps_all_taut():
+    """(5.12), Lambda_33 = M g, unloads ropes 1 and 2 at rest and makes them push during Ex. 5.3;
+    the optimised stress keeps every rope pulling with at least the margin."""
+    with pytest.raises(TransportError, match="would have to push"):
+        plan_transport(load_scene(EX, SMALL + ["stress.lambda=[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]"]), executor="serial")
+    p = plan_transport(load_scene(EX, SMALL + ['stress.kind="optimal"', "stress.margin=2.0", "stress.cone=40.0"]),
+                       executor="serial")
+    up = np.array([0.0, 0.0, 1.0])
+    pull = p.contact @ up
+    assert pull.min() > 2.0 - 1e-6
+    horizontal = np.linalg.norm(p.contact[..., :2], axis=-1)
+    assert np.all(horizontal <= np.tan(np.radians(40.0)) * pull + 1e-6)
+    # the resultant is the body's, whatever the stress: weight at rest
+    np.testing.assert_allclose(p.contact[0].sum(axis=0), [0, 0, 9.81], atol=1e-9)
+
+
+def test_no_stress_can_beat_the_weight_share():
+    """Four pulls that each exceed a quarter of the weight cannot balance the weight: refused with the numbers."""
+    with pytest.raises(TransportError, match="misses it by"):
+        plan_transport(load_scene(EX, SMALL + ['stress.kind="optimal"', "stress.margin=3.0"]), executor="serial")
+
+
+def test_unreachable_pose_is_refused():
+    """Dropping the cube faster than gravity would need ropes that push."""
+    with pytest.raises(TransportError):
+        plan_transport(load_scene(EX, SMALL + ["pose.displacement=[0.0, 0.0, -4.0]", "pose.tf=2.0",
+                                               'stress.kind="optimal"', "stress.margin=0.1"]), executor="serial")
+
+
+def test_cascade_is_consistent_with_the_whole_system():
+    """At rest the four tops carry cube and ropes; over the rest-to-rest maneuver the total applied
+    impulse balances the total weight (rope and body momentum vanish at both ends)."""
+    scene = load_scene(EX, SMALL)
+    p = plan_transport(scene, executor="serial")
+    U = np.stack([r.u for r in p.ropes], axis=1)
+    m = scene["body.mass"] + 4 * scene["rope.rhoA"] * scene["rope.L"]
+    np.testing.assert_allclose(U[0].sum(axis=0), [0, 0, m * 9.81], atol=1e-8)
+    impulse = np.trapezoid(U.sum(axis=1) - m * np.array([0, 0, 9.81]), p.t, axis=0)
+    assert np.max(np.abs(impulse)) < 1e-3 * m * 9.81 * (p.t[-1] - p.t[0])
+    # each rope's end follows its attachment point up to the weak servo constraint's O(h_t^2)
+    # (an L2 projection in time: 6 mm at h_t = 0.2 s, 1.5 mm at 0.1 s)
+    for r, k in zip(p.ropes, range(4)):
+        np.testing.assert_allclose(r.x[:, -1], p.body.attachment_points(p.pose)[:, k], atol=1e-2)
+
+
+def test_serial_process_and_dask_give_identical_plans():
+    scene = load_scene(EX, SMALL)
+    serial = plan_transport(scene, executor="serial")
+    pooled = plan_transport(scene, executor="process", workers=2)
+    from distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        dasked = plan_transport(scene, executor=client.get_executor())
+    for other in (pooled, dasked):
+        np.testing.assert_array_equal(other.u, serial.u)
+        for a, b in zip(other.ropes, serial.ropes):
+            np.testing.assert_array_equal(a.x, b.x)
