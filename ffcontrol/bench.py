@@ -39,6 +39,9 @@ CASES = {
     "ex4_24_verify": ("ex4_24_string_line", [], 2.0, "verify"),
     "ex4_29_10x50": ("ex4_29_beam_circle", [], 0.5, "plan"),
     "ex4_29_40x200": ("ex4_29_beam_circle", ["beam.elements=40", "time.elements=200"], 5.0, "plan"),
+    "ex5_3_serial": ("ex5_3_cooperative", [], 5.0, "serial"),
+    "ex5_3_2workers": ("ex5_3_cooperative", [], 5.0, "process"),
+    "ex5_3_optimal_2workers": ("ex5_3_cooperative_optimal", [], 5.0, "process"),
 }
 MEMORY_TARGET_MB = 1024
 
@@ -91,6 +94,16 @@ def _worker(spec):
     scene = _load(spec["stem"], spec["overrides"])
     base = _rss_mb()
     t0 = time.perf_counter()
+    if scene["scene.kind"] == "transport":
+        from ffcontrol.cascade import plan_transport
+        result = plan_transport(scene, workers=2, executor=spec.get("timed"))
+        wall = time.perf_counter() - t0
+        sm = result.summary()
+        print(json.dumps({"wall_s": wall, "solve_s": result.stats["ropes_s"], "unknowns": sm["unknowns"],
+                          "iterations": sm["newton_iterations"],
+                          "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
+                          "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+        return
     result = plan(scene, linear_solver=spec.get("method"))
     wall = time.perf_counter() - t0
     if spec.get("timed") == "verify":   # the forward verification at the scene's default settings
@@ -244,8 +257,8 @@ def _fmt(v, spec):
 
 
 def markdown(targets, rows, forward_rows, repeat):
-    out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), or verify() for the "
-           "verification case):", "",
+    out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), verify() for the "
+           "verification case, plan_transport() for Ex. 5.3 (Newton column: the rope solves)):", "",
            "| case | mesh | unknowns | Newton its | wall [s] | Newton [s] | peak RSS [MB] | RSS after imports [MB] "
            "| target [s] | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in targets:

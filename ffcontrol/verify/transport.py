@@ -107,7 +107,8 @@ def verify_transport(result, scene, elements=None, steps=None):
     the body that grows in time.
     """
     import exudyn as exu
-    from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition, ObjectJointSpherical, SensorBody, SensorNode
+    from exudyn.itemInterface import (LoadForceVector, MarkerBodyPosition, ObjectJointSpherical, SensorBody,
+                                      SensorNode)
     from exudyn.utilities import RigidBodyInertia
 
     from flexible.models.base import EndCondition
@@ -117,8 +118,8 @@ def verify_transport(result, scene, elements=None, steps=None):
     n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, body = result.t, result.body
-    # Exudyn refuses negative start times, and a transport starts before t0 = 0 to pre-actuate its
-    # ropes: Exudyn's clock runs from 0 at t_start
+    # Exudyn refuses negative start times, and a transport's window opens early to pre-actuate the
+    # ropes (Ex. 5.3: at -1 s), so Exudyn's clock runs from 0 at t_start
     t_start = float(t_plan[0])
     gravity = np.asarray(scene["gravity"], float)
     EA, rhoA, L, law = scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["rope.law"]
@@ -140,8 +141,8 @@ def verify_transport(result, scene, elements=None, steps=None):
         eta = -np.asarray(result.contact[0, k], float)
         end = EndCondition("force", force=lambda times, eta=eta: np.tile(eta, (len(times), 1)))
         model = String(EA, rhoA, L, gravity, law=law, end=end)
-        X0, _, _ = static_equilibrium(model, n, direction=rope.x[0, -1] - rope.x[0, 0], t=t_plan[0])
-        # the equilibrium of a rope under end loads alone is invariant under translation
+        X0, _, _ = static_equilibrium(model, n, direction=rope.x[0, -1] - rope.x[0, 0], t=t_start)
+        # gravity and the end force do not depend on position, so a translate is an equilibrium too
         X0 = X0 + (attached0[k] - X0[-1])
         nodes, markers, tension = add_chain(mbs, X0, mass, h, EA, law, gravity, tension)
         at_body = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rigid, localPosition=list(body.attachments[k])))
