@@ -35,6 +35,17 @@ def test_vectorial_speeds_equal_componential_formulas():
     np.testing.assert_allclose(speeds, closed, rtol=1e-12)
 
 
+def test_closed_form_tangent_equals_automatic_differentiation():
+    from flexible.models.base import Continuum1D
+    beam = _beam()
+    x, p, _, _ = _sheared_states(seed=5)
+    for fast, exact in zip(beam.tangent(x, p), Continuum1D.tangent(beam, x, p)):
+        np.testing.assert_allclose(fast, exact, rtol=1e-11, atol=1e-11)
+    for fast, exact in zip(beam.stress(x, p), Continuum1D.stress(beam, x, p)):
+        np.testing.assert_allclose(fast, exact, rtol=1e-12, atol=1e-12)
+    assert Continuum1D.uses_fields(beam)
+
+
 def test_speeds_are_objective():
     """Rotating the frame (positions, slopes and the section angle) leaves the speeds unchanged."""
     beam = _beam()

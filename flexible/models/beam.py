@@ -88,6 +88,51 @@ class PlanarBeam(Continuum1D):
         g3, g1, k = self.strains(x, p, lib=ca)
         return 0.5 * (self.EI * k**2 + self.GA * g1**2 + self.EA / 2 * (g3**2 - 2 * ca.log(g3) - 1))
 
+    # -- closed-form derivatives of (2.57) ------------------------------------
+    # The AD path of Continuum1D is the definition; these closed forms give the
+    # same numbers (a test compares them) several times faster.
+    def _parts(self, x, p):
+        x = np.asarray(x, float).reshape(-1, 3)
+        p = np.asarray(p, float).reshape(-1, 3)
+        c, s = np.cos(x[:, 2]), np.sin(x[:, 2])
+        d3 = np.stack([c, s], axis=1)
+        d1 = np.stack([-s, c], axis=1)
+        g3 = np.einsum("ni,ni->n", p[:, :2], d3)
+        g1 = np.einsum("ni,ni->n", p[:, :2], d1)
+        N3 = self.EA / 2 * (g3 - 1 / g3)
+        dN3 = self.EA / 2 * (1 + 1 / g3**2)
+        N1 = self.GA * g1
+        return p, d3, d1, g3, g1, N3, dN3, N1
+
+    def stress(self, x, p):
+        p, d3, d1, g3, g1, N3, _, N1 = self._parts(x, p)
+        n = np.empty_like(p)
+        n[:, :2] = N3[:, None] * d3 + N1[:, None] * d1
+        n[:, 2] = self.EI * p[:, 2]
+        mx = np.zeros_like(p)
+        mx[:, 2] = N3 * g1 - N1 * g3          # d gamma3/d theta = gamma1, d gamma1/d theta = -gamma3
+        return n, mx
+
+    def tangent(self, x, p):
+        p, d3, d1, g3, g1, N3, dN3, N1 = self._parts(x, p)
+        n, mx = self.stress(x, p)
+        k = len(p)
+        n_p = np.zeros((k, 3, 3))
+        n_p[:, :2, :2] = (dN3[:, None, None] * d3[:, :, None] * d3[:, None, :]
+                          + self.GA * d1[:, :, None] * d1[:, None, :])
+        n_p[:, 2, 2] = self.EI
+        cross = (dN3 * g1 - N1)[:, None] * d3 + (N3 - self.GA * g3)[:, None] * d1
+        n_x = np.zeros((k, 3, 3))
+        n_x[:, :2, 2] = cross
+        m_p = np.zeros((k, 3, 3))
+        m_p[:, 2, :2] = cross
+        m_x = np.zeros((k, 3, 3))
+        m_x[:, 2, 2] = dN3 * g1**2 - N3 * g3 + self.GA * g3**2 - N1 * g1
+        return n, mx, n_p, n_x, m_p, m_x
+
+    def uses_fields(self):
+        return True
+
     def analytic_wave_speeds(self, gamma3):
         """Bending, shear and axial speeds of (4.33) (componential representation)."""
         gamma3 = np.asarray(gamma3, float)

@@ -1,0 +1,103 @@
+"""Forward verification of the cooperative transport (Ex. 5.3) in Exudyn: the four ropes' reported
+actuation carries the rigid body along its prescribed pose, and the pose error falls when plan
+and verification are refined together."""
+
+import json
+
+import numpy as np
+import pytest
+
+from ffcontrol import load_scene
+from ffcontrol.cascade import plan_transport
+from ffcontrol.cli import main
+from ffcontrol.verify import verify
+from ffcontrol.verify.transport import rotation_angle
+
+STEM = "ex5_3_cooperative"
+
+
+def _rates(errors):
+    e = np.asarray(errors)
+    return np.log2(e[:-1] / e[1:])
+
+
+def _planned(example, stem=STEM, sets=()):
+    scene = load_scene(example(stem), list(sets))
+    return plan_transport(scene, executor="serial"), scene
+
+
+def test_pose_tracking_error_converges(example):
+    """Ex. 5.3 on (rope.elements, time.elements) = (5, 60), (10, 120), (20, 240), verified on twice
+    the segments and four times the steps.  Measured errors of the centre 2.85e-2, 7.24e-3,
+    1.82e-3 m (max; rates 1.98, 1.99) and 1.19e-2, 3.05e-3, 7.66e-4 m (RMS; rates 1.97, 1.99);
+    of the orientation 1.72e-2, 4.40e-3, 1.11e-3 rad (max; rates 1.97, 1.99) and 8.49e-3,
+    2.15e-3, 5.41e-4 rad (RMS; rates 1.98, 1.99): second order, as the planner's and the
+    verifier's schemes are."""
+    errors = {"max": [], "rms": [], "max_angle": [], "rms_angle": []}
+    for ns, nt in ((5, 60), (10, 120), (20, 240)):
+        v = verify(*_planned(example, sets=[f"rope.elements={ns}", f"time.elements={nt}"]))
+        errors["max"].append(v.max_error)
+        errors["rms"].append(v.rms_error)
+        errors["max_angle"].append(v.settings["max_orientation_error_rad"])
+        errors["rms_angle"].append(v.settings["rms_orientation_error_rad"])
+    for name, e in errors.items():
+        assert np.all(_rates(e) > 1.8), (name, e, _rates(e))
+    assert errors["max"][-1] < 2.5e-3 and errors["max_angle"][-1] < 1.5e-3, errors
+
+
+def test_constant_actuation_leaves_the_body_behind(example):
+    """The check is not trivially satisfied: holding every rope top with its initial force keeps
+    the body where it started (to 1e-12 m, since each chain starts in its own equilibrium and the
+    body in its), the whole 3.46 m displacement and the turn by pi away from its target."""
+    result, scene = _planned(example, sets=["rope.elements=5", "time.elements=60"])
+    good = verify(result, scene)
+    for rope in result.ropes:
+        rope.u = np.tile(rope.u[0], (len(rope.t), 1))
+    bad = verify(result, scene)
+    assert good.max_error < 0.05 and good.settings["max_orientation_error_rad"] < 0.03
+    assert np.abs(bad.simulated - bad.simulated[0]).max() < 1e-9
+    assert bad.error[-1] == pytest.approx(np.sqrt(12), rel=1e-6)
+    assert bad.extra["orientation_error"][-1] == pytest.approx(np.pi, rel=1e-6)
+
+
+def test_inclined_ropes_are_verified(example):
+    """With the optimal internal stress the ropes pull at an angle, so the chains start inclined
+    and the joints carry sideways forces; the plan is verified as closely as with vertical ropes
+    (measured 7.06e-3 m and 3.63e-3 rad)."""
+    result, scene = _planned(example, "ex5_3_cooperative_optimal")
+    assert np.abs(result.contact[:, :, :2]).max() > 0.1             # the premise: sideways pulls
+    v = verify(result, scene)
+    assert v.max_error < 1e-2 and v.settings["max_orientation_error_rad"] < 5e-3
+    assert v.settings["initial_offset"] == 0.0 and v.settings["initial_orientation_offset_rad"] == 0.0
+
+
+def test_rotation_angle_is_accurate_for_small_and_large_angles():
+    axis = np.array([1.0, 2.0, 2.0]) / 3
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    angles = np.array([1e-9, 1e-4, 0.5, 2.0])
+    R = np.stack([np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K for a in angles])
+    R_ref = np.repeat(np.eye(3)[None], len(angles), axis=0)
+    np.testing.assert_allclose(rotation_angle(R, R_ref), angles, rtol=1e-7)
+    # the angle does not depend on the frame both are seen in
+    np.testing.assert_allclose(rotation_angle(R[::-1] @ R, R[::-1]), angles, rtol=1e-7)
+
+
+def test_cli_verifies_a_transport(capsys, tmp_path, example):
+    out = tmp_path / "transport"
+    code = main(["plan", str(example(STEM)), "--out", str(out), "--verify", "--executor", "serial"])
+    text = capsys.readouterr().out
+    assert code == 0 and "tracking error max" in text
+    summary = json.loads((out / "summary.json").read_text())["verification"]
+    assert summary["model"] == "Exudyn rigid body on four point-mass rope chains"
+    assert summary["elements"] == 20 and summary["steps"] == 480          # defaults finer than the plan
+    assert summary["distance_travelled"] == pytest.approx(np.sqrt(12), rel=1e-6)
+    with np.load(out / "verification.npz") as v:
+        assert v["prescribed"].shape == v["simulated"].shape == (len(v["t"]), 3)
+        assert v["rotation_simulated"].shape == (len(v["t"]), 3, 3)
+        assert v["t"][0] == pytest.approx(-1.0) and v["t"][-1] == pytest.approx(11.0)
+        np.testing.assert_allclose(np.linalg.norm(v["simulated"] - v["prescribed"], axis=1), v["error"])
+        np.testing.assert_allclose(rotation_angle(v["rotation_simulated"], v["rotation_prescribed"]),
+                                   v["orientation_error"])
+        assert summary["max_tracking_error"] == pytest.approx(v["error"].max())
+        assert summary["max_orientation_error_rad"] == pytest.approx(v["orientation_error"].max())
+    assert summary["max_tracking_error"] < 1e-2 and summary["max_orientation_error_rad"] < 5e-3
