@@ -17,6 +17,7 @@ from ffcontrol import load_scene, plan, scene_from_dict
 from ffcontrol.cli import main
 from ffcontrol.verify import verify
 from ffcontrol.verify.beam import axial_correction, verify_beam
+from flexible.models.base import Continuum1D
 from flexible.models.beam import PlanarBeam
 from flexible.semidiscrete import internal_force
 
@@ -96,7 +97,14 @@ def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
 
 
 class _LinearAxialBeam(PlanarBeam):
-    """The beam with Exudyn's axial law ``EA (gamma3 - 1)``: energy ``EA/2 (gamma3 - 1)^2``."""
+    """The beam with Exudyn's axial law ``EA (gamma3 - 1)``: energy ``EA/2 (gamma3 - 1)^2``.
+
+    The closed-form derivatives of PlanarBeam are for (2.57); this energy goes through the
+    generic automatic differentiation instead.
+    """
+
+    stress = Continuum1D.stress
+    tangent = Continuum1D.tangent
 
     def energy(self, x, p):
         g3, g1, k = self.strains(x, p, lib=ca)
