@@ -70,12 +70,14 @@ def _cmd_plan(args):
     ver = result.verification
     if ver is not None:
         rel = ver.summary()["max_tracking_error_relative"]
-        unit = "beam elements" if result.kind == "beam" else "segments"
+        unit = {"beam": "beam elements", "transport": "segments per rope"}.get(result.kind, "segments")
         print(f"  verification (Exudyn, {ver.settings['elements']} {unit}, {ver.settings['steps']} steps, "
               f"{ver.runtime_s:.3f} s): tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
               + (f" ({100 * rel:.3f} % of the {ver.distance:.3g} m travelled)" if rel is not None else "")
               + (f"; angle max {ver.settings['max_theta_error_rad']:.3e} rad"
-                 if ver.settings.get("max_theta_error_rad") is not None else ""))
+                 if ver.settings.get("max_theta_error_rad") is not None else "")
+              + (f"; orientation max {ver.settings['max_orientation_error_rad']:.3e} rad"
+                 if ver.settings.get("max_orientation_error_rad") is not None else ""))
     for f in written:
         print(f"  wrote {f}")
     return 0

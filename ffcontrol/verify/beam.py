@@ -182,6 +182,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
+    t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
     servo, actuated = components(scene)
     tracked = [c for c in servo if c < 2]
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
@@ -230,10 +231,10 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     u_cols = [np.ascontiguousarray(u_plan[:, c]) for c in range(3)]
 
     def force(mbs, t, load):
-        return [float(np.interp(t, t_plan, u_cols[0])), float(np.interp(t, t_plan, u_cols[1])), 0.0]
+        return [float(np.interp(t + t0, t_plan, u_cols[0])), float(np.interp(t + t0, t_plan, u_cols[1])), 0.0]
 
     def torque(mbs, t, load):
-        return [0.0, 0.0, float(np.interp(t, t_plan, u_cols[2]))]
+        return [0.0, 0.0, float(np.interp(t + t0, t_plan, u_cols[2]))]
 
     m_top = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
     mbs.AddLoad(LoadForceVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=force))
@@ -245,11 +246,11 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
                 nodeNumber=node, storeInternal=True, outputVariableType=getattr(exu.OutputVariableType, what)))
     mbs.Assemble()
 
-    integrate(mbs, t_plan[0], t_plan[-1], n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
 
     data = {k: mbs.GetSensorStoredData(v) for k, v in sensors.items()}
-    t = data["end", "Position"][:, 0]
+    t = data["end", "Position"][:, 0] + t0
     # Rotation of a NodeRigidBody2D is (0, 0, theta) with theta = reference + coordinate, not wrapped
     end = np.column_stack([data["end", "Position"][:, 1:3], data["end", "Rotation"][:, 3]])
     top = np.column_stack([data["top", "Position"][:, 1:3], data["top", "Rotation"][:, 3]])

@@ -66,8 +66,8 @@ def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
     markers : list
         A ``MarkerBodyPosition`` on every mass.
     tension : object or None
-        The symbolic user function of the hyperelastic law; keep it alive
-        until the simulation has finished (Exudyn holds no reference).
+        The symbolic user function of the hyperelastic law; keep a
+        reference to it until the simulation has finished.
     """
     from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyPosition, MassPoint,
                                       MassPoint2D, NodePoint, NodePoint2D, ObjectConnectorSpringDamper)
@@ -140,6 +140,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = result.t, result.u
+    t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], direction=result.x[0, -1] - result.x[0, 0],
                                   t=t_plan[0])
     h = model.length / n
@@ -156,10 +157,10 @@ def verify_rope(result, scene, elements=None, steps=None):
         eta = model.end.force(eta_t, d)
         mbs.AddLoad(LoadForceVector(markerNumber=markers[-1], loadVector=[0, 0, 0],
                                     loadVectorUserFunction=lambda mbs, t, load: list(
-                                        _pad3([np.interp(t, eta_t, eta[:, c]) for c in range(d)]))))
+                                        _pad3([np.interp(t + t0, eta_t, eta[:, c]) for c in range(d)]))))
 
     def actuation(mbs, t, load):
-        return list(_pad3([np.interp(t, t_plan, u_plan[:, c]) for c in range(d)]))
+        return list(_pad3([np.interp(t + t0, t_plan, u_plan[:, c]) for c in range(d)]))
 
     mbs.AddLoad(LoadForceVector(markerNumber=markers[0], loadVector=[0, 0, 0], loadVectorUserFunction=actuation))
     s_end = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True,
@@ -168,11 +169,11 @@ def verify_rope(result, scene, elements=None, steps=None):
                                      outputVariableType=exu.OutputVariableType.Position))
     mbs.Assemble()
 
-    integrate(mbs, t_plan[0], t_plan[-1], n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
     end = mbs.GetSensorStoredData(s_end)
     top = mbs.GetSensorStoredData(s_top)
-    t = end[:, 0]
+    t = end[:, 0] + t0
     simulated = end[:, 1:1 + d]
     prescribed = result.trajectory.position(t)
     if not np.all(np.isfinite(simulated)):

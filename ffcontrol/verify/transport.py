@@ -157,7 +157,7 @@ def verify_transport(result, scene, elements=None, steps=None):
                                      outputVariableType=exu.OutputVariableType.RotationMatrix))
     mbs.Assemble()
 
-    integrate(mbs, 0.0, t_plan[-1] - t_start, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t_start, n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
     pos = mbs.GetSensorStoredData(s_pos)
     t = pos[:, 0] + t_start
