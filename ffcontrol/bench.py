@@ -42,6 +42,10 @@ CASES = {
     "ex5_3_serial": ("ex5_3_cooperative", [], 5.0, "serial"),
     "ex5_3_2workers": ("ex5_3_cooperative", [], 5.0, "process"),
     "ex5_3_optimal_2workers": ("ex5_3_cooperative_optimal", [], 5.0, "process"),
+    "ex5_3_verify": ("ex5_3_cooperative", [], 5.0, "verify"),
+    # a finer mesh shows what the parallel rope solves gain once they outweigh starting the workers
+    "ex5_3_40x480_serial": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "serial"),
+    "ex5_3_40x480_2workers": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "process"),
 }
 MEMORY_TARGET_MB = 1024
 
@@ -96,8 +100,14 @@ def _worker(spec):
     t0 = time.perf_counter()
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
-        result = plan_transport(scene, workers=2, executor=spec.get("timed"))
+        timed = spec.get("timed")
+        result = plan_transport(scene, workers=2, executor="serial" if timed == "verify" else timed)
         wall = time.perf_counter() - t0
+        if timed == "verify":
+            from ffcontrol.verify import verify
+            t0 = time.perf_counter()
+            verify(result, scene)
+            wall = time.perf_counter() - t0
         sm = result.summary()
         print(json.dumps({"wall_s": wall, "solve_s": result.stats["ropes_s"], "unknowns": sm["unknowns"],
                           "iterations": sm["newton_iterations"],
