@@ -1,8 +1,9 @@
-"""The ``ffcontrol`` command line: plan, check, examples, bench.
+"""The ``ffcontrol`` command line: plan, check, simulate, examples, bench.
 
 Exit codes: 0 success, 2 invalid scene or arguments, 3 the problem cannot be
-solved as posed (failed check, slack rope, Newton failure).  Errors are one
-line on stderr; nothing is written when a command fails.
+solved as posed (failed check, slack rope, Newton failure) or a forward
+simulation fails.  Errors are one line on stderr; nothing is written when a
+command fails.
 """
 
 from __future__ import annotations
@@ -30,10 +31,17 @@ def examples_dir():
         return Path(ffcontrol.__file__).resolve().parents[1] / "examples"
 
 
+def _not_pendulum(scene):
+    from ffcontrol.scene import SceneError
+    if scene["scene.kind"] == "pendulum":
+        raise SceneError("scene.kind: a pendulum scene has nothing to plan; run `ffcontrol simulate` on it")
+
+
 def _cmd_plan(args):
     from ffcontrol.planner import plan, write_results
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
+    _not_pendulum(scene)
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
         result = plan_transport(scene, workers=args.workers, executor=args.executor)
@@ -87,6 +95,7 @@ def _cmd_check(args):
     from ffcontrol.planner import prepare
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
+    _not_pendulum(scene)
     prep = prepare(scene)
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
@@ -119,6 +128,35 @@ def _cmd_check(args):
           f"estimated memory {mem_mb:.0f} MB (plus about 70 MB for Python and the libraries)")
     print(f"  linear solver: {'space march' if system.complete else 'direct sparse LU (partial servo: both ends couple)'};"
           f" march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
+    return 0
+
+
+def _cmd_simulate(args):
+    from ffcontrol.scene import load_scene
+    from ffcontrol.simulate import simulate, write_simulation
+    scene = load_scene(args.scene, args.set)
+    try:
+        sim = simulate(scene)
+    except RuntimeError as exc:
+        print(f"ffcontrol: simulation failed: {exc}", file=sys.stderr)
+        return EXIT_PLAN
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    written = write_simulation(sim, out)
+    sm = sim.summary()
+    drift = sm["max_relative_energy_drift"]
+    drift_text = (f"its largest relative drift {drift:.2e}" if drift is not None
+                  else f"its largest change {sm['max_energy_drift']:.2e} J")
+    slack = sm["slack"]
+    slack_text = (f"the rope goes slack (stretch <= 1; the chain's law then pushes, a real rope would not) "
+                  f"first at t = {slack['first_t']:.4g} s and for {100 * slack['fraction_of_time']:.1f} % of the "
+                  "time" if slack["occurs"] else "the rope stays taut")
+    print(f"{scene['scene.name']}: body {sm['body_mass']:g} kg on a rope of {sm['elements']} segments "
+          f"(equilibrium length {sm['equilibrium_length']:.4g} m), {sm['steps']} steps of {sm['time_step_s']:.3g} s "
+          f"in {sm['runtime_s']:.3f} s; total energy at the start {sm['energy_start']:.4g} J above the "
+          f"equilibrium, {drift_text}; rope stretch {sm['min_stretch']['value']:.4g} .. {sm['max_stretch']:.4g}, "
+          f"{slack_text}; the body moves up to {sm['max_body_displacement']:.4g} m.")
+    for f in written:
+        print(f"  wrote {f}")
     return 0
 
 
@@ -165,6 +203,13 @@ def build_parser():
     pc.add_argument("scene")
     pc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     pc.set_defaults(func=_cmd_check)
+    ps = sub.add_parser("simulate", help="simulate a pendulum scene forward in Exudyn; writes simulation.npz "
+                        "and summary.json")
+    ps.add_argument("scene")
+    ps.add_argument("--out", help="result directory (default results/<scene name>)")
+    ps.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scene value by its dotted key (repeatable)")
+    ps.set_defaults(func=_cmd_simulate)
     pe = sub.add_parser("examples", help="list (or copy) the example scenes")
     pe.add_argument("--copy", metavar="DIR", help="copy the example scenes into DIR")
     pe.set_defaults(func=_cmd_examples)

@@ -97,8 +97,9 @@ SCHEMA = [
     Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
     Key("scene.description", "str", "", "Free text."),
     Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar), a planar `beam`, or the "
-        "cooperative `transport` of a rigid body by four ropes; default from the tables present.",
-        choices=("rope", "beam", "transport")),
+        "cooperative `transport` of a rigid body by four ropes; or what is simulated forward without "
+        "actuation: the `pendulum` of Ex. 5.2 (`ffcontrol simulate`); default from the tables present.",
+        choices=("rope", "beam", "transport", "pendulum")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -110,7 +111,8 @@ SCHEMA = [
     Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
     Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
     Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
-    Key("rope.elements", "int", None, "Space-time elements along s (n_s).", required=True, minimum=1),
+    Key("rope.elements", "int", None, "Space-time elements along s (n_s); for a pendulum the segments of "
+        "its point-mass chain.", required=True, minimum=1),
     Key("rope.anchor", "vector", None, "Position of the actuated end s = 0 at t = time.start "
         "(origin = equilibrium); default the origin.", "m"),
     Key("rope.direction", "vector", None, "Direction of the unstretched rope that starts the "
@@ -147,6 +149,12 @@ SCHEMA = [
     Key("body.attachments", "points", None, "Four rope attachment points in body coordinates, relative to "
         "the centre of mass; they must span a tetrahedron.", "m", required=True),
     Key("body.start", "vector", [0.0, 0.0, 0.0], "Centre of mass at time.start.", "m"),
+    Key("pendulum.velocity", "vector", [0.0, 0.0, 0.0], "Velocity given to the body (and the rope mass "
+        "joined to it) at time.start, out of the static equilibrium; the rope is otherwise at rest.", "m/s"),
+    Key("pendulum.attachment", "vector", None, "Point of the body the rope is joined to (spherical joint), "
+        "body coordinates relative to the centre of mass; default the middle of the top face (0, 0, a_z/2) "
+        "of body.box, required with body.inertia.", "m"),
+    Key("pendulum.top", "vector", [0.0, 0.0, 0.0], "Fixed position of the rope's top.", "m"),
     Key("pose.displacement", "vector", [0.0, 0.0, 0.0], "Translation of the centre of mass.", "m"),
     Key("pose.axis", "vector", [0.0, 0.0, 1.0], "World axis of the rotation."),
     Key("pose.angle", "float", 0.0, "Rotation about pose.axis.", "rad"),
@@ -186,8 +194,8 @@ SCHEMA = [
         "c h_t / h_s >= 1/2; see docs/theory.md)."),
     Key("verify.elements", "int", None, "Point masses - 1 of the Exudyn chain that verifies the plan; "
         "default 2 x rope.elements.", minimum=1),
-    Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements.",
-        minimum=1),
+    Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements "
+        "(pendulum: 200 per second of the time window).", minimum=1),
     Key("verify.spectral_radius", "float", 1.0, "Spectral radius of the generalised-alpha integrator; "
         "1 = no numerical damping.", minimum=0.0, maximum=1.0),
     Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
@@ -195,12 +203,25 @@ SCHEMA = [
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
     Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
 ]
-# rope keys apply to rope scenes (the rope parameters also to transport scenes), beam keys to beam
-# scenes, body/pose/stress keys to transport scenes, the trajectory of one end to ropes and beams
+# rope keys apply to rope scenes (the rope parameters also to transport and pendulum scenes), beam
+# keys to beam scenes, body/pose/stress keys to transport scenes (mass and inertia of the body also
+# to pendulum scenes), the trajectory of one end to ropes and beams
 _SHARED_ROPE = {"rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements"}
+_SHARED_BODY = {"body.mass", "body.box", "body.inertia"}
+# a pendulum is integrated forward from its equilibrium, so the space-time mesh, the planner's
+# solver and checks, the verifier's own chain and the plan's outputs mean nothing for it
+_NOT_PENDULUM = {"time.elements", "verify.elements", "solver.tolerance", "solver.max_iterations",
+                 "solver.linear_solver", "solver.time_quadrature", "checks.causality", "checks.mesh",
+                 "output.plots", "output.snapshots", "output.verify", "output.animate"}
 for _k in SCHEMA:
     if _k.path in _SHARED_ROPE:
-        _k.when = {"scene.kind": ("rope", "transport"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "transport", "pendulum"), **_k.when}
+    elif _k.path in _SHARED_BODY:
+        _k.when = {"scene.kind": ("transport", "pendulum"), **_k.when}
+    elif _k.path.startswith("pendulum."):
+        _k.when = {"scene.kind": ("pendulum",), **_k.when}
+    elif _k.path in _NOT_PENDULUM:
+        _k.when = {"scene.kind": ("rope", "beam", "transport"), **_k.when}
     elif _k.path.startswith("rope."):
         _k.when = {"scene.kind": ("rope",), **_k.when}
     elif _k.path.startswith("beam."):
@@ -321,7 +342,7 @@ class Scene(dict):
     @property
     def dim(self):
         """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
-        return 3 if self["scene.kind"] in ("beam", "transport") else len(self["gravity"])
+        return 3 if self["scene.kind"] in ("beam", "transport", "pendulum") else len(self["gravity"])
 
     def get(self, key, default=None):
         return super().get(key, default)
@@ -360,10 +381,14 @@ def scene_from_dict(data, overrides=(), name=None):
         if k not in KEYS:
             raise SceneError(_unknown(k))
     if "scene.kind" not in flat:
+        # a pendulum has a [body] table too, so its own table decides first; all its keys have
+        # defaults, so an empty [pendulum] table counts
+        pendulum = "pendulum" in data or any(k.startswith("pendulum.") for k in flat)
         flat["scene.kind"] = ("beam" if any(k.startswith("beam.") for k in flat) else
+                              "pendulum" if pendulum else
                               "transport" if any(k.startswith("body.") for k in flat) else "rope")
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
-    dim = 3 if flat["scene.kind"] in ("beam", "transport") else (
+    dim = 3 if flat["scene.kind"] in ("beam", "transport", "pendulum") else (
         len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
@@ -404,6 +429,16 @@ def _cross_checks(scene):
             raise SceneError("body.box: give either body.box or body.inertia")
         if not scene["pose.tf"] > scene["pose.t0"]:
             raise SceneError(f"pose.tf: must be greater than pose.t0 (got {scene['pose.tf']!r})")
+    if scene["scene.kind"] == "pendulum":
+        if len(scene["gravity"]) != 3:
+            raise SceneError(f"gravity: a pendulum scene is 3-D (got {len(scene['gravity'])} components)")
+        if (scene["body.box"] is None) == (scene["body.inertia"] is None):
+            raise SceneError("body.box: give either body.box or body.inertia")
+        for k in ("body.box", "body.inertia"):
+            if scene[k] is not None and not min(scene[k]) > 0:
+                raise SceneError(f"{k}: must be three positive numbers (got {scene[k]!r})")
+        if scene["pendulum.attachment"] is None and scene["body.box"] is None:
+            raise SceneError("pendulum.attachment: missing (required with body.inertia, m)")
     if scene["scene.kind"] == "beam":
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")
