@@ -249,7 +249,7 @@ def _executor(scene, workers=None, executor=None):
     return client.get_executor(), f"dask ({spec})"
 
 
-def plan_transport(scene, workers=None, executor=None):
+def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
     """Plan the cooperative transport of a scene (``scene.kind = "transport"``).
 
     Parameters
@@ -259,6 +259,14 @@ def plan_transport(scene, workers=None, executor=None):
         Overrides ``solver.workers``.
     executor : str or concurrent.futures.Executor, optional
         ``"serial"``, ``"process"``, a dask address, or an executor to use as is.
+    pose : Trajectory, optional
+        Any pose path ``(x, d1, d2, d3)`` (12 components, a CasADi expression
+        of time) instead of the scene's ``pose.*``; its directors must stay
+        orthonormal.
+    stress : Trajectory, optional
+        A prescribed internal stress ``Lambda(t)`` (6 components, a CasADi
+        expression of the same time symbol as ``pose`` if both are given)
+        instead of ``stress.*``.
 
     Returns
     -------
@@ -274,11 +282,22 @@ def plan_transport(scene, workers=None, executor=None):
     """
     t_wall = time.perf_counter()
     body = build_body(scene)
-    pose_traj = build_pose(scene)
+    pose_traj = build_pose(scene) if pose is None else pose
+    if pose_traj.dim != 12:
+        raise ValueError(f"a pose path has 12 components (x, d1, d2, d3), got {pose_traj.dim}")
     gravity = np.asarray(scene["gravity"], float)
     times = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
     pose, _, acc = pose_traj.evaluate(times)
-    if scene["stress.kind"] == "optimal":
+    R = pose[:, 3:].reshape(-1, 3, 3)
+    if np.max(np.abs(R @ R.transpose(0, 2, 1) - np.eye(3))) > 1e-8:
+        raise ValueError("the directors of the pose path are not orthonormal")
+    if stress is not None:
+        if stress.dim != 6:
+            raise ValueError(f"an internal stress has 6 components, got {stress.dim}")
+        lam_grid = stress.position(times)
+        # the stress enters the body expressions in the pose's time symbol
+        lam_expr = ca.Function("lam", [stress.t], [stress.expr])(pose_traj.t)
+    elif scene["stress.kind"] == "optimal":
         lam_grid = optimal_stress(body, pose, acc, gravity, times, scene["stress.margin"], scene["stress.cone"],
                                   scene["stress.smoothing"])
         lam_expr = _stress_expression(pose_traj.t, times, lam_grid)

@@ -126,3 +126,24 @@ def test_serial_process_and_dask_give_identical_plans():
         np.testing.assert_array_equal(other.u, serial.u)
         for a, b in zip(other.ropes, serial.ropes):
             np.testing.assert_array_equal(a.x, b.x)
+
+
+def test_python_pose_and_time_varying_stress():
+    """Any CasADi pose path and a time function for Lambda can be given in Python; a Lambda that
+    ramps between two admissible constants gives contact forces between theirs."""
+    import casadi as ca
+    scene = load_scene(EX, SMALL)
+    t = ca.SX.sym("t")
+    y = tr.composite_step(t, 1.0, 9.0)
+    phi = np.pi * y
+    R = ca.vertcat(ca.cos(phi), ca.sin(phi), 0, -ca.sin(phi), ca.cos(phi), 0, 0, 0, 1)
+    pose = tr.Trajectory(ca.vertcat(2 * y, 0 * y, 0.5 * y, R), t, t0=1.0, tf=9.0, name="custom pose")
+    lam = tr.Trajectory(ca.vertcat(0, 0, 4.0 + 1.5 * y, 0, 0, 0), t, t0=1.0, tf=9.0, name="stress")
+    p = plan_transport(scene, executor="serial", pose=pose, stress=lam)
+    np.testing.assert_allclose(p.stress[:, 2], 4.0 + 1.5 * np.asarray(
+        ca.Function("y", [t], [y]).map(len(p.t))(p.t)).ravel(), atol=1e-12)
+    np.testing.assert_allclose(p.pose[-1, :3], [2.0, 0.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(p.contact[0].sum(axis=0), [0, 0, 9.81], atol=1e-9)
+    bad = tr.Trajectory(ca.vertcat(0 * t, 0 * t, 0 * t, 2 * R), t)
+    with pytest.raises(ValueError, match="orthonormal"):
+        plan_transport(scene, executor="serial", pose=bad)
