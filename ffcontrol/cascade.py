@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from ffcontrol import trajectories as tr
-from multibody.cosserat import RigidBody, DegenerateAttachmentError, stress_matrix
+from multibody.cosserat import RigidBody, DegenerateAttachmentError
 
 
 class TransportError(RuntimeError):

@@ -9,12 +9,8 @@ sign convention of the project (the *applied* actuation ``u = -n(0, t)``).
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -440,10 +436,8 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     list of pathlib.Path
         The files written.
     """
-    directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".ffcontrol-", dir=directory.parent))
-    try:
+    from ffcontrol.output import atomic_directory
+    with atomic_directory(directory) as (tmp, written):
         np.savez(tmp / "result.npz", **result.arrays())
         (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
         if result.verification is not None:
@@ -454,11 +448,4 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
         if animate:
             from ffcontrol.viz.animation import write_animation
             write_animation(result, tmp / "animation.html")
-        directory.mkdir(parents=True, exist_ok=True)
-        written = []
-        for f in sorted(tmp.iterdir()):
-            os.replace(f, directory / f.name)
-            written.append(directory / f.name)
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return written

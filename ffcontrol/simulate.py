@@ -30,12 +30,8 @@ the time step).
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -381,17 +377,8 @@ def write_simulation(sim, directory):
     list of pathlib.Path
         The files written.
     """
-    directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".ffcontrol-", dir=directory.parent))
-    try:
+    from ffcontrol.output import atomic_directory
+    with atomic_directory(directory) as (tmp, written):
         np.savez(tmp / "simulation.npz", **sim.arrays())
         (tmp / "summary.json").write_text(json.dumps(sim.summary(), indent=2) + "\n")
-        directory.mkdir(parents=True, exist_ok=True)
-        written = []
-        for f in sorted(tmp.iterdir()):
-            os.replace(f, directory / f.name)
-            written.append(directory / f.name)
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return written

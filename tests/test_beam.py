@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from ffcontrol import load_scene, plan, scene_from_dict
-from ffcontrol.planner import PlanError
 from flexible.models.beam import PlanarBeam
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
 

@@ -1,6 +1,5 @@
 """Cooperative transport: rigid body as Cosserat point, allocation, internal stress, cascade planner."""
 
-import concurrent.futures as cf
 
 import numpy as np
 import pytest

@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ffcontrol import plan, scene_from_dict, trajectories as tr
+from ffcontrol import plan, scene_from_dict
 from ffcontrol.scene import load_scene
 
 

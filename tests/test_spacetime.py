@@ -10,7 +10,7 @@ from ffcontrol.scene import load_scene
 from flexible.models.base import Continuum1D
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium
-from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, BlockMarch, DirectSolver, newton
+from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
 
 
 def _bar(example, ns, nt, profile="smooth_step"):
