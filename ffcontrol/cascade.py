@@ -249,38 +249,20 @@ def _executor(scene, workers=None, executor=None):
     return client.get_executor(), f"dask ({spec})"
 
 
-def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
-    """Plan the cooperative transport of a scene (``scene.kind = "transport"``).
-
-    Parameters
-    ----------
-    scene : Scene
-    workers : int, optional
-        Overrides ``solver.workers``.
-    executor : str or concurrent.futures.Executor, optional
-        ``"serial"``, ``"process"``, a dask address, or an executor to use as is.
-    pose : Trajectory, optional
-        Any pose path ``(x, d1, d2, d3)`` (12 components, a CasADi expression
-        of time) instead of the scene's ``pose.*``; its directors must stay
-        orthonormal.
-    stress : Trajectory, optional
-        A prescribed internal stress ``Lambda(t)`` (6 components, a CasADi
-        expression of the same time symbol as ``pose`` if both are given)
-        instead of ``stress.*``.
+def prepare_transport(scene, pose=None, stress=None):
+    """Everything before the rope solves: body, pose, internal stress, contact forces, rope jobs.
 
     Returns
     -------
-    TransportPlan
+    dict
+        ``body``, ``pose_traj``, ``times``, ``pose``, ``stress`` (grid values), ``contact``
+        (N, 4, 3) and ``jobs`` (one ``(scene, servo, end_force)`` per rope).
 
     Raises
     ------
-    TransportError
-        Degenerate attachments, no internal stress that keeps the ropes taut,
-        a rope that would have to push.
-    ffcontrol.planner.PlanError
-        A rope problem fails its checks (it names the rope).
+    TransportError, SceneError, ValueError
+        As :func:`plan_transport`.
     """
-    t_wall = time.perf_counter()
     body = build_body(scene)
     pose_traj = build_pose(scene) if pose is None else pose
     if pose_traj.dim != 12:
@@ -320,6 +302,44 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
                 f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal")
         eta = tr.Trajectory(-forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"end force {k + 1}")
         jobs.append((rope_scene(scene, k + 1, p_k.position([times[0]])[0], -n_samples[0]), p_k, eta))
+    return dict(body=body, pose_traj=pose_traj, times=times, pose=pose, stress=lam_grid,
+                contact=np.stack(contact, axis=1), jobs=jobs, up=up)
+
+
+def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
+    """Plan the cooperative transport of a scene (``scene.kind = "transport"``).
+
+    Parameters
+    ----------
+    scene : Scene
+    workers : int, optional
+        Overrides ``solver.workers``.
+    executor : str or concurrent.futures.Executor, optional
+        ``"serial"``, ``"process"``, a dask address, or an executor to use as is.
+    pose : Trajectory, optional
+        Any pose path ``(x, d1, d2, d3)`` (12 components, a CasADi expression
+        of time) instead of the scene's ``pose.*``; its directors must stay
+        orthonormal.
+    stress : Trajectory, optional
+        A prescribed internal stress ``Lambda(t)`` (6 components, a CasADi
+        expression of the same time symbol as ``pose`` if both are given)
+        instead of ``stress.*``.
+
+    Returns
+    -------
+    TransportPlan
+
+    Raises
+    ------
+    TransportError
+        Degenerate attachments, no internal stress that keeps the ropes taut,
+        a rope that would have to push.
+    ffcontrol.planner.PlanError
+        A rope problem fails its checks (it names the rope).
+    """
+    t_wall = time.perf_counter()
+    prep = prepare_transport(scene, pose, stress)
+    jobs, up = prep["jobs"], prep["up"]
     t_ropes = time.perf_counter()
     if executor is not None and not isinstance(executor, str):
         pool, how = executor, type(executor).__name__
@@ -332,10 +352,11 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
             with pool:
                 ropes = list(pool.map(_solve_rope, jobs))
     t_done = time.perf_counter()
-    contact = np.stack(contact, axis=1)
+    contact = prep["contact"]
     stats = {"runtime_s": t_done - t_wall, "body_s": t_ropes - t_wall, "ropes_s": t_done - t_ropes,
              "executor": how, "stress_kind": scene["stress.kind"],
-             "min_pull_N": float((contact @ up).min()), "mass": body.mass,
-             "euler_tensor": body.euler.tolist()}
-    return TransportPlan(scene_name=scene["scene.name"], t=times, pose=pose, contact=contact, stress=lam_grid,
-                         ropes=ropes, body=body, trajectory=pose_traj, stats=stats)
+             "min_pull_N": float((contact @ up).min()), "mass": prep["body"].mass,
+             "euler_tensor": prep["body"].euler.tolist()}
+    return TransportPlan(scene_name=scene["scene.name"], t=prep["times"], pose=prep["pose"], contact=contact,
+                         stress=prep["stress"], ropes=ropes, body=prep["body"], trajectory=prep["pose_traj"],
+                         stats=stats)

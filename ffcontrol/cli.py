@@ -9,6 +9,8 @@ command fails.
 from __future__ import annotations
 
 import argparse
+
+import numpy as np
 import shutil
 import sys
 from pathlib import Path
@@ -96,6 +98,8 @@ def _cmd_check(args):
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    if scene["scene.kind"] == "transport":
+        return _check_transport(scene)
     prep = prepare(scene)
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
@@ -157,6 +161,26 @@ def _cmd_simulate(args):
           f"{slack_text}; the body moves up to {sm['max_body_displacement']:.4g} m.")
     for f in written:
         print(f"  wrote {f}")
+    return 0
+
+
+def _check_transport(scene):
+    from ffcontrol.cascade import prepare_transport
+    from ffcontrol.planner import prepare
+    tp = prepare_transport(scene)
+    body, pull = tp["body"], tp["contact"] @ tp["up"]
+    print(f"scene {scene['scene.name']}: valid")
+    print(f"  body: mass {body.mass:g} kg, Euler tensor diag {np.round(np.diag(body.euler), 4).tolist()}, "
+          f"attachments span a tetrahedron; internal stress {scene['stress.kind']}")
+    print(f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope {int(np.argmin(pull.min(axis=0))) + 1}),"
+          f" largest force {np.linalg.norm(tp['contact'], axis=2).max():.4g} N")
+    for k, (rope_scene, servo, force) in enumerate(tp["jobs"]):
+        prep = prepare(rope_scene, servo, force)
+        mesh, m = prep["mesh"], prep["model"].n_fields
+        unknowns = (mesh.n_s + 1) * 2 * mesh.n_t * m + mesh.n_t * m
+        print(f"  rope{k + 1}: equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
+              f"{prep['stretch0'].max():.4g}, travel time {prep['travel_time']:.4g} s, {unknowns} unknowns, "
+              f"march stability estimate {prep['amplification']:.3g}")
     return 0
 
 

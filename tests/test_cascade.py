@@ -146,3 +146,12 @@ def test_python_pose_and_time_varying_stress():
     bad = tr.Trajectory(ca.vertcat(0 * t, 0 * t, 0 * t, 2 * R), t)
     with pytest.raises(ValueError, match="orthonormal"):
         plan_transport(scene, executor="serial", pose=bad)
+
+
+def test_check_command_of_a_transport_scene(capsys):
+    from ffcontrol.cli import main
+    assert main(["check", EX]) == 0
+    out = capsys.readouterr().out
+    assert "least pull" in out and out.count("travel time") == 4
+    assert main(["check", EX, "--set", "stress.lambda=[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]"]) == 3
+    assert "would have to push" in capsys.readouterr().err
