@@ -37,7 +37,7 @@ import numpy as np
 
 from ffcontrol.scene import SceneError
 from ffcontrol.verify.integrate import integrate
-from ffcontrol.verify.rope import add_chain
+from ffcontrol.verify.rope import add_chain, lumped_masses
 
 # default time step of a pendulum: 200 steps per second of the window
 STEPS_PER_SECOND = 200
@@ -280,9 +280,7 @@ def simulate_pendulum(scene, steps=None):
     v0 = np.asarray(scene["pendulum.velocity"], float)
     attachment = attachment_point(scene)
     X0, x0, R0 = pendulum_equilibrium(scene)
-    h = L / n
-    mass = np.full(n + 1, rhoA * h)
-    mass[[0, -1]] *= 0.5
+    h, mass = lumped_masses(rhoA, L, n)
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()

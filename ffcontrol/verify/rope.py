@@ -29,6 +29,14 @@ def _pad3(v):
     return out
 
 
+def lumped_masses(rhoA, L, n):
+    """Masses of a chain of ``n`` segments: ``rhoA h`` per node, half at both ends."""
+    h = L / n
+    mass = np.full(n + 1, rhoA * h)
+    mass[[0, -1]] *= 0.5
+    return h, mass
+
+
 def path_length(traj, t0, t1, samples=4001):
     """Distance a trajectory travels on ``[t0, t1]`` (trapezoidal rule of ``|gamma'|``)."""
     t = np.linspace(t0, t1, samples)
@@ -143,9 +151,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], direction=result.x[0, -1] - result.x[0, 0],
                                   t=t_plan[0])
-    h = model.length / n
-    mass = np.full(n + 1, model.rhoA * h)
-    mass[[0, -1]] *= 0.5
+    h, mass = lumped_masses(model.rhoA, model.length, n)
     mass[-1] += model.end.mass
 
     sc = exu.SystemContainer()

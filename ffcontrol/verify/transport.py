@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from ffcontrol.verify.integrate import integrate
-from ffcontrol.verify.rope import add_chain
+from ffcontrol.verify.rope import add_chain, lumped_masses
 from flexible.semidiscrete import static_equilibrium
 
 
@@ -125,9 +125,7 @@ def verify_transport(result, scene, elements=None, steps=None):
     EA, rhoA, L, law = scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["rope.law"]
     x0, R0 = result.pose[0, :3], _directors(result.pose[:1])[0]
     attached0 = x0 + body.attachments @ R0.T
-    h = L / n
-    mass = np.full(n + 1, rhoA * h)
-    mass[[0, -1]] *= 0.5
+    h, mass = lumped_masses(rhoA, L, n)
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
