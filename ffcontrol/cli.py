@@ -47,6 +47,9 @@ def _cmd_plan(args):
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
         result = plan_transport(scene, workers=args.workers, executor=args.executor)
+    elif scene["scene.kind"] == "arm":
+        from ffcontrol.arm import plan_arm
+        result = plan_arm(scene)
     else:
         result = plan(scene)
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
@@ -69,6 +72,14 @@ def _cmd_plan(args):
         for r in result.ropes:
             print(f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
                   f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N")
+    elif result.kind == "arm":
+        bs = result.beam.stats
+        print(f"{scene['scene.name']}: beam {bs['unknowns']} unknowns, {bs['newton']['iterations']} Newton "
+              f"iterations, relative residual {bs['newton']['residual']:.1e}; arm {st['runtime_s']:.3f} s in all")
+        ms = st["min_abs_sin_q2"]
+        print(f"  clamp angle at rest {st['clamp_angle_at_rest_rad']:.4g} rad; elbow {st['elbow']}, least "
+              f"|sin q2| {ms['value']:.3g} at t = {ms['t']:.4g} s; IK residual {st['ik_residual_max_m']:.1e} m")
+        print("  peak torques " + ", ".join(f"{k} {v:.4g} N m" for k, v in st["peak_torque_Nm"].items()))
     else:
         print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
               f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
@@ -80,7 +91,7 @@ def _cmd_plan(args):
     ver = result.verification
     if ver is not None:
         rel = ver.summary()["max_tracking_error_relative"]
-        unit = {"beam": "beam elements", "transport": "segments per rope"}.get(result.kind, "segments")
+        unit = {"beam": "beam elements", "arm": "beam elements", "transport": "segments per rope"}.get(result.kind, "segments")
         print(f"  verification (Exudyn, {ver.settings['elements']} {unit}, {ver.settings['steps']} steps, "
               f"{ver.runtime_s:.3f} s): tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
               + (f" ({100 * rel:.3f} % of the {ver.distance:.3g} m travelled)" if rel is not None else "")
@@ -100,6 +111,11 @@ def _cmd_check(args):
     _not_pendulum(scene)
     if scene["scene.kind"] == "transport":
         return _check_transport(scene)
+    if scene["scene.kind"] == "arm":
+        from ffcontrol.arm import check_arm
+        scene, arm_lines = check_arm(scene)
+    else:
+        arm_lines = []
     prep = prepare(scene)
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
@@ -132,6 +148,8 @@ def _cmd_check(args):
           f"estimated memory {mem_mb:.0f} MB (plus about 70 MB for Python and the libraries)")
     print(f"  linear solver: {'space march' if system.complete else 'direct sparse LU (partial servo: both ends couple)'};"
           f" march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
+    for line in arm_lines:
+        print(line)
     return 0
 
 

@@ -96,10 +96,11 @@ def _trajectory_keys(prefix, unit, force=False):
 SCHEMA = [
     Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
     Key("scene.description", "str", "", "Free text."),
-    Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar), a planar `beam`, or the "
-        "cooperative `transport` of a rigid body by four ropes; or what is simulated forward without "
-        "actuation: the `pendulum` of Ex. 5.2 (`ffcontrol simulate`); default from the tables present.",
-        choices=("rope", "beam", "transport", "pendulum")),
+    Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar), a planar `beam`, the "
+        "cooperative `transport` of a rigid body by four ropes, or the rotational `arm` of Sec. 5.2 (two rigid "
+        "links and a beam); or what is simulated forward without actuation: the `pendulum` of Ex. 5.2 "
+        "(`ffcontrol simulate`); default from the tables present.",
+        choices=("rope", "beam", "transport", "arm", "pendulum")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -141,6 +142,24 @@ SCHEMA = [
     Key("beam.end.mass", "float", 0.0, "Mass of a rigid body at s = L.", "kg", nonnegative=True),
     Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
         nonnegative=True),
+    Key("arm.base", "vector2", [0.0, 0.0], "Position of joint A, the fixed end of link 1.", "m"),
+    *[k for i in (1, 2) for k in (
+        Key(f"arm.link{i}.length", "float", None, f"Distance from joint {'AB'[i - 1]} to joint {'BC'[i - 1]}.",
+            "m", required=True, positive=True),
+        Key(f"arm.link{i}.mass", "float", None, f"Mass of link {i}.", "kg", required=True, positive=True),
+        Key(f"arm.link{i}.com", "float", None, f"Centre of mass of link {i} on its axis, from joint "
+            f"{'AB'[i - 1]}; default the middle.", "m"),
+        Key(f"arm.link{i}.inertia", "float", None, f"Moment of inertia of link {i} about its centre of mass; "
+            "default a slender uniform rod, m l^2 / 12.", "kg m^2", nonnegative=True))],
+    Key("arm.hub.mass", "float", 0.0, "Mass of the hub at C that clamps the beam (carried by link 2).", "kg",
+        nonnegative=True),
+    Key("arm.hub.inertia", "float", 0.0, "Moment of inertia of the hub about C (turns with the beam's clamp).",
+        "kg m^2", nonnegative=True),
+    Key("arm.elbow", "choice", "up", "Branch of the inverse kinematics (5.15): `up` puts joint B on the left "
+        "of the line from A to C (above it when C lies to the right of A), q2 < 0; `down` on the right.",
+        choices=("up", "down")),
+    Key("arm.singular_margin", "float", 0.05, "Least admissible |sin q2| along the path: closer to a "
+        "stretched or folded arm the plan is refused as singular.", positive=True, maximum=1.0),
     *_trajectory_keys("trajectory", "m"),
     Key("body.mass", "float", None, "Mass of the rigid body.", "kg", required=True, positive=True),
     Key("body.box", "vector", None, "Side lengths of a homogeneous box (gives the inertia).", "m"),
@@ -210,6 +229,7 @@ _SHARED_ROPE = {"rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements"}
 _SHARED_BODY = {"body.mass", "body.box", "body.inertia"}
 # a pendulum is integrated forward from its equilibrium, so the space-time mesh, the planner's
 # solver and checks, the verifier's own chain and the plan's outputs mean nothing for it
+_BEAM_ONLY = {"beam.anchor", "beam.servo", "beam.actuation"}
 _NOT_PENDULUM = {"time.elements", "verify.elements", "solver.tolerance", "solver.max_iterations",
                  "solver.linear_solver", "solver.time_quadrature", "checks.causality", "checks.mesh",
                  "output.plots", "output.snapshots", "output.verify", "output.animate"}
@@ -221,15 +241,20 @@ for _k in SCHEMA:
     elif _k.path.startswith("pendulum."):
         _k.when = {"scene.kind": ("pendulum",), **_k.when}
     elif _k.path in _NOT_PENDULUM:
-        _k.when = {"scene.kind": ("rope", "beam", "transport"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm"), **_k.when}
     elif _k.path.startswith("rope."):
         _k.when = {"scene.kind": ("rope",), **_k.when}
-    elif _k.path.startswith("beam."):
+    elif _k.path in _BEAM_ONLY:
         _k.when = {"scene.kind": ("beam",), **_k.when}
+    elif _k.path.startswith("beam."):
+        # the flexible arm of an arm scene is a beam clamped at C and servo-constrained at P
+        _k.when = {"scene.kind": ("beam", "arm"), **_k.when}
+    elif _k.path.startswith("arm."):
+        _k.when = {"scene.kind": ("arm",), **_k.when}
     elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path in ("solver.workers", "solver.executor"):
         _k.when = {"scene.kind": ("transport",), **_k.when}
     elif _k.path.startswith("trajectory."):
-        _k.when = {"scene.kind": ("rope", "beam"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "beam", "arm"), **_k.when}
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
     if _k.path.startswith("rope.end.force."):
@@ -342,7 +367,7 @@ class Scene(dict):
     @property
     def dim(self):
         """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
-        return 3 if self["scene.kind"] in ("beam", "transport", "pendulum") else len(self["gravity"])
+        return 3 if self["scene.kind"] in ("beam", "transport", "arm", "pendulum") else len(self["gravity"])
 
     def get(self, key, default=None):
         return super().get(key, default)
@@ -384,11 +409,12 @@ def scene_from_dict(data, overrides=(), name=None):
         # a pendulum has a [body] table too, so its own table decides first; all its keys have
         # defaults, so an empty [pendulum] table counts
         pendulum = "pendulum" in data or any(k.startswith("pendulum.") for k in flat)
-        flat["scene.kind"] = ("beam" if any(k.startswith("beam.") for k in flat) else
+        flat["scene.kind"] = ("arm" if "arm" in data or any(k.startswith("arm.") for k in flat) else
+                              "beam" if any(k.startswith("beam.") for k in flat) else
                               "pendulum" if pendulum else
                               "transport" if any(k.startswith("body.") for k in flat) else "rope")
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
-    dim = 3 if flat["scene.kind"] in ("beam", "transport", "pendulum") else (
+    dim = 3 if flat["scene.kind"] in ("beam", "transport", "arm", "pendulum") else (
         len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
@@ -439,6 +465,14 @@ def _cross_checks(scene):
                 raise SceneError(f"{k}: must be three positive numbers (got {scene[k]!r})")
         if scene["pendulum.attachment"] is None and scene["body.box"] is None:
             raise SceneError("pendulum.attachment: missing (required with body.inertia, m)")
+    if scene["scene.kind"] == "arm":
+        if len(scene["gravity"]) != 2:
+            raise SceneError(f"gravity: an arm scene is planar, 2 components (got {len(scene['gravity'])})")
+        if scene["trajectory.origin"] != "absolute":
+            raise SceneError("trajectory.origin: an arm scene gives the tool path in world coordinates; set "
+                             "'absolute' and trajectory.start = [x, y, theta] of P")
+        if scene["trajectory.kind"] == "helix":
+            raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
     if scene["scene.kind"] == "beam":
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")

@@ -1,7 +1,10 @@
 """Rigid bodies in flexible multibody systems.
 
 ``multibody.cosserat``: a rigid body as a constrained Cosserat point (thesis Sec. 5.1) with the
-allocation of rope forces at four attachment points.  Pinocchio chains (the rotational arm) come later.
+allocation of rope forces at four attachment points.  ``multibody.chain``: planar serial chains of
+rigid links in Pinocchio (kinematics, inverse dynamics with a tip wrench; the rotational arm of
+Sec. 5.2).  ``multibody.inverse_kinematics``: the least-squares inverse kinematics (5.15) in CasADi.
+Pinocchio is imported only when a chain is built.
 """
 
 from multibody.cosserat import RigidBody, DegenerateAttachmentError, stress_matrix
