@@ -100,7 +100,7 @@ class PlanarChain:
             joint = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
             # only the z moment matters in the plane; the others are set to keep the inertia valid
             izz = link.inertia
-            inertia = pin.Inertia(link.mass, np.array([link.com, 0.0, 0.0]), np.diag([izz, izz, izz]) + 1e-12)
+            inertia = pin.Inertia(link.mass, np.array([link.com, 0.0, 0.0]), np.diag([izz, izz, izz]))
             model.appendBodyToJoint(joint, inertia, pin.SE3.Identity())
             parent, offset = joint, np.array([link.length, 0.0, 0.0])
         if self.tip_mass > 0:
