@@ -13,6 +13,8 @@ Typical use::
 from ffcontrol import trajectories
 from ffcontrol.scene import load_scene, scene_from_dict, SceneError
 from ffcontrol.planner import plan, PlanError, write_results
+from ffcontrol.arm import plan_arm
 
-__all__ = ["trajectories", "load_scene", "scene_from_dict", "SceneError", "plan", "PlanError", "write_results"]
+__all__ = ["trajectories", "load_scene", "scene_from_dict", "SceneError", "plan", "plan_arm", "PlanError",
+           "write_results"]
 __version__ = "0.1.0"

@@ -43,6 +43,9 @@ CASES = {
     "ex5_3_2workers": ("ex5_3_cooperative", [], 5.0, "process"),
     "ex5_3_optimal_2workers": ("ex5_3_cooperative_optimal", [], 5.0, "process"),
     "ex5_3_verify": ("ex5_3_cooperative", [], 5.0, "verify"),
+    "ex5_arm_10x60": ("ex5_arm", [], 2.0, "plan"),
+    "ex5_arm_20x240": ("ex5_arm", ["beam.elements=20", "time.elements=240"], 2.0, "plan"),
+    "ex5_arm_verify": ("ex5_arm", [], 2.0, "verify"),
     # a finer mesh shows what the parallel rope solves gain once they outweigh starting the workers
     "ex5_3_40x480_serial": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "serial"),
     "ex5_3_40x480_2workers": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "process"),
@@ -114,9 +117,21 @@ def _worker(spec):
                           "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
                           "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
         return
-    result = plan(scene, linear_solver=spec.get("method"))
+    if scene["scene.kind"] == "arm":
+        # the whole cascade (clamp, beam, inverse kinematics, Pinocchio, and its import) is timed
+        from ffcontrol.arm import plan_arm
+        arm = plan_arm(scene, linear_solver=spec.get("method"))
+        result = arm.beam
+    else:
+        arm = None
+        result = plan(scene, linear_solver=spec.get("method"))
     wall = time.perf_counter() - t0
-    if spec.get("timed") == "verify":   # the forward verification at the scene's default settings
+    if arm is not None and spec.get("timed") == "verify":
+        from ffcontrol.verify import verify
+        t0 = time.perf_counter()
+        verify(arm, scene)
+        wall = time.perf_counter() - t0
+    elif spec.get("timed") == "verify":   # the forward verification at the scene's default settings
         from ffcontrol.verify import verify
         t0 = time.perf_counter()
         v = verify(result, scene)
