@@ -198,6 +198,16 @@ def test_python_trajectory_gives_the_same_plan():
                   profile="composite_step", t0=scene["trajectory.t0"], tf=scene["trajectory.tf"])
     again = plan_arm(scene, trajectory=traj)
     np.testing.assert_allclose(again.u, ref.u, rtol=1e-10, atol=1e-10)
+    # the links end exactly where the beam's clamp is, all along the path
+    assert ref.ik_residual.max() < 1e-12
+    np.testing.assert_allclose(ref.joints[:, 2], ref.beam.x[:, 0, :2], atol=1e-12)
+
+
+def test_check_reports_the_arm(capsys):
+    assert main(["check", str(EXAMPLE)]) == 0
+    out = capsys.readouterr().out
+    assert "reach 0 .. 1.2 m; elbow up" in out
+    assert "rigid-beam estimate of C's path" in out and "least |sin q2|" in out
 
 
 def test_joint_rates_are_consistent_with_the_angles():
