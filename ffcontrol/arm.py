@@ -126,7 +126,7 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
         Clamp angle [rad].
     """
     from flexible.semidiscrete import static_equilibrium, EquilibriumError
-    model = planner.build_model(_beam_scene(scene, [0.0, 0.0, 0.0]))
+    model = planner.build_model(beam_scene(scene, [0.0, 0.0, 0.0]))
     ns = scene["beam.elements"]
 
     def tip(theta0):
@@ -152,7 +152,7 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
                     f"{tip_angle:.4g} rad at rest (the beam is too soft for gravity: tip misses by {fb:.3g} rad)")
 
 
-def _beam_scene(scene, anchor):
+def beam_scene(scene, anchor):
     """The beam sub-problem of an arm scene as a beam scene (fully servo-constrained and actuated)."""
     from ffcontrol.scene import Scene
     sub = Scene(scene)
@@ -199,7 +199,7 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
         start = planner._as_trajectory(trajectory, 3).position(np.array([scene["time.start"]]))[0]
     theta0 = clamp_angle(scene, start[2])
     t_clamp = time.perf_counter()
-    beam = planner.plan(_beam_scene(scene, [0.0, 0.0, theta0]), linear_solver=linear_solver, trajectory=trajectory)
+    beam = planner.plan(beam_scene(scene, [0.0, 0.0, theta0]), linear_solver=linear_solver, trajectory=trajectory)
     t_beam = time.perf_counter()
     chain, kin = build_chain(scene)
     t = beam.t
@@ -257,13 +257,13 @@ def check_arm(scene):
     from multibody.inverse_kinematics import KinematicsError
     start = np.asarray(scene["trajectory.start"], float)
     theta0 = clamp_angle(scene, start[2])
-    beam_scene = _beam_scene(scene, [0.0, 0.0, theta0])
+    sub = beam_scene(scene, [0.0, 0.0, theta0])
     chain, kin = build_chain(scene)
     inner, outer = kin.reach()
     lines = [f"  arm: links {chain.lengths[0]:g} m and {chain.lengths[1]:g} m from A = "
              f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; elbow {scene['arm.elbow']}; "
              f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"]
-    prep = planner.prepare(beam_scene)
+    prep = planner.prepare(sub)
     t = prep["mesh"].t
     P = prep["servo"].position(t)
     L = scene["beam.L"]
@@ -277,4 +277,4 @@ def check_arm(scene):
                      f"|sin q2| {s2.min():.3g} (limit {scene['arm.singular_margin']:g})")
     except KinematicsError as exc:
         lines.append(f"  rigid-beam estimate of C's path: {exc}")
-    return beam_scene, lines
+    return sub, lines

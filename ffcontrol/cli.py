@@ -98,7 +98,9 @@ def _cmd_plan(args):
               + (f"; angle max {ver.settings['max_theta_error_rad']:.3e} rad"
                  if ver.settings.get("max_theta_error_rad") is not None else "")
               + (f"; orientation max {ver.settings['max_orientation_error_rad']:.3e} rad"
-                 if ver.settings.get("max_orientation_error_rad") is not None else ""))
+                 if ver.settings.get("max_orientation_error_rad") is not None else "")
+              + (f"; the open-loop motion diverged and was stopped at t = {ver.settings['stopped_at_s']:.4g} s"
+                 if ver.settings.get("stopped_at_s") is not None else ""))
     for f in written:
         print(f"  wrote {f}")
     return 0

@@ -601,3 +601,157 @@ def test_body_quaternions_reproduce_the_directors():
         np.cos(angle), np.sin(angle), -np.sin(angle), np.cos(angle), 1.0)
     q = _quaternion_of_directors(turn)
     assert np.all(np.sum(q[1:] * q[:-1], axis=1) > 0.9)
+
+
+# ------------------------------------------------------------------- arm
+
+# The arm of Sec. 5.2 on a small mesh (4 beam elements, 30 steps of 0.2 s,
+# planned in about 0.1 s)
+ARM = (EXAMPLES / "ex5_arm_horizontal.toml", ["beam.elements=4", "time.elements=30"])
+
+
+@pytest.fixture(scope="module")
+def arm():
+    from ffcontrol.arm import plan_arm
+    return plan_arm(load_scene(*ARM))
+
+
+@pytest.fixture(scope="module")
+def arm_page(arm, tmp_path_factory):
+    return write_animation(arm, tmp_path_factory.mktemp("arm") / "animation.html")
+
+
+def test_arm_page_is_self_contained(arm, arm_page):
+    text = arm_page.read_text(encoding="utf-8")
+    assert arm_page.stat().st_size < MAX_BYTES
+    assert not re.search(r"<(script|link|img|iframe)\b[^>]*\b(src|href)\s*=", text, re.I)
+    assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", text, re.I)
+    assert text.count("<script") == text.count("</script>") == 3
+    assert stat.S_IMODE(arm_page.stat().st_mode) == 0o644
+    assert "<h1>ex5_arm_horizontal</h1>" in text
+    assert ("rotational arm: rigid links A&ndash;B 0.6 m and B&ndash;C 0.6 m from A = (0.3, 0.3) m, "
+            "flexible beam &lsquo;beam&rsquo; C&ndash;P of 4 elements; tool body at P 0.2 kg") in text
+    # the sign convention of the motor torques and their peaks
+    assert "each applied to the distal body" in text and "counter-clockwise: m &gt; 0" in text
+    for name, peak in zip(arm.u_names, np.abs(arm.u).max(axis=0)):
+        assert f"{name} {peak:.3g}" in text
+    assert "prescribed tool path &gamma; of P" in text and "path of C" in text
+    # the hub's force on the beam is internal to the arm: no arrow for it
+    assert "applied force u" not in text
+    # arrays are checked
+    fields = ("kind", "name", "scene_name", "t", "u", "u_names", "q", "joints", "beam")
+    good = {k: getattr(arm, k) for k in fields}
+    with pytest.raises(ValueError, match=r"plan\.joints must have shape"):
+        animation_html(types.SimpleNamespace(**{**good, "joints": arm.joints[:, :2]}))
+    with pytest.raises(ValueError, match=r"plan\.q must have shape"):
+        animation_html(types.SimpleNamespace(**{**good, "q": arm.q[:-1]}))
+    with pytest.raises(ValueError, match="time grid"):
+        animation_html(types.SimpleNamespace(**{**good, "t": arm.t * 1.5}))
+
+
+def test_arm_page_renders_in_chromium(arm_page, chromium, tmp_path):
+    data = body_data(run_chromium(chromium, tmp_path, arm_page, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    assert data.get("ready") == "1", f"viewer did not get ready: {data}"
+    assert int(data.get("frames", "0")) > 0, "no animation frame was rendered"
+
+    png = tmp_path / "shot.png"
+    run_chromium(chromium, tmp_path, arm_page, f"--screenshot={png}")
+    image = imread(png)[..., :3]
+    colours = np.unique((image * 255).round().astype(np.int64).reshape(-1, 3) @ [65536, 256, 1])
+    assert image.std() > 0.05 and colours.size > 500, "the screenshot looks blank"
+    # the orange beam and its yellow directors are in the view (the caption
+    # at the bottom, with the legend in the same colours, left out); the
+    # links and rings are checked by position in the probe below, since
+    # their shading is too near the sky's and the rings' size depends on
+    # the moment of the screenshot
+    r, g, b = (image[:-150, :, k] for k in range(3))
+    beam = (r > 0.7) & (g > 0.2) & (g < 0.75) & (b < 0.35)
+    directors = (r > 0.85) & (g > 0.75) & (b < 0.55)
+    assert beam.sum() > 200, f"beam hardly visible ({beam.sum()} orange pixels)"
+    assert directors.sum() > 100, f"directors hardly visible ({directors.sum()} yellow pixels)"
+
+
+_ARM_PROBE = """<script>
+window.addEventListener("load", function () {
+  setTimeout(function () {
+    var THREE = MeshCat.THREE, a = viewer.animator;
+    function node(path) { return viewer.scene_tree.find(path).object; }
+    function along(o, x, y, z) { return new THREE.Vector3(x, y, z).applyQuaternion(o.quaternion).toArray(); }
+    function ends(path) {
+      var n = viewer.scene_tree.find(path);
+      return Object.keys(n.children).sort().map(function (k) {
+        var o = n.children[k].object;
+        var h = new THREE.Vector3(0, 1, 0).applyQuaternion(o.quaternion).multiplyScalar(0.5 * o.scale.y);
+        return [o.position.clone().sub(h).toArray(), o.position.clone().add(h).toArray()];
+      });
+    }
+    function rings() {
+      return ["A", "B", "C"].map(function (k) {
+        var o = node(["plan", "torques", k]);
+        return [o.position.toArray(), o.scale.toArray(), along(o, 1, 0, 0), along(o, 0, 1, 0)];
+      });
+    }
+    a.pause();
+    a.seek(%(tau)r);
+    var probe = {links: ends(["plan", "links"]), beam: ends(["plan", "beam"]),
+                 joints: ["A", "B", "C"].map(function (k) {
+                   return node(["plan", "joints", k]).position.toArray(); }),
+                 rings: rings()};
+    a.seek(%(tau_other)r);
+    probe.other = rings();
+    document.body.dataset.probe = JSON.stringify(probe);
+  }, 100);
+});
+</script>
+</body>"""
+
+
+def test_arm_scrubbed_frame_matches_plan(arm, arm_page, chromium, tmp_path):
+    """Seek the arm animation in the browser and compare links, joints, beam and rings with the plan."""
+    p = arm
+    fps = 30.0
+    span = p.t[-1] - p.t[0]
+    frames = int(round(span * fps)) + 1
+    k, k_other = 105, 75                  # t = 3.5 s (all torques < 0) and 2.5 s (all > 0)
+    probe = tmp_path / "probe.html"
+    probe.write_text(arm_page.read_text(encoding="utf-8").replace(
+        "</body>", _ARM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}), encoding="utf-8")
+    data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
+    assert json.loads(data.get("errors", "[]")) == []
+    got = json.loads(data["probe"])
+
+    t = p.t[0] + span * k / (frames - 1)
+    joints = embedded(at_time(p, t, p.joints))                     # (3, 3): A, B, C
+    centre = embedded(at_time(p, t, p.beam.x)[:, :2])
+    size = np.linalg.norm(np.ptp(np.concatenate([embedded(p.joints).reshape(-1, 3),
+                                                 embedded(p.beam.x[..., :2]).reshape(-1, 3)]),
+                                 axis=0))
+    tol = 1e-4 * size
+    # two links, A-B and B-C, ending on the joints; the beam from C to P
+    links = np.array(got["links"])
+    assert links.shape == (2, 2, 3)
+    np.testing.assert_allclose(links[:, 0], joints[:-1], atol=tol)
+    np.testing.assert_allclose(links[:, 1], joints[1:], atol=tol)
+    np.testing.assert_allclose(got["joints"], joints, atol=tol)
+    np.testing.assert_allclose(got["joints"][0], embedded(p.chain.base), atol=tol)
+    ends = np.array(got["beam"])
+    np.testing.assert_allclose(ends[:, 0], centre[:-1], atol=tol)
+    np.testing.assert_allclose(ends[:, 1], centre[1:], atol=tol)
+    np.testing.assert_allclose(ends[0, 0], joints[2], atol=tol)
+
+    # rings at the joints, one scale for the three motors, the gap along
+    # the distal body and mirrored (normal along -y) for m < 0
+    grid = np.linspace(p.t[0], p.t[-1], frames)
+    m_max = max(np.abs(np.interp(grid, p.t, p.u[:, j])).max() for j in range(3))
+    for kk, rings in ((k, got["rings"]), (k_other, got["other"])):
+        tk = p.t[0] + span * kk / (frames - 1)
+        m = at_time(p, tk, p.u)
+        angle = np.cumsum(at_time(p, tk, p.q))
+        assert np.all(np.abs(m) > 0.05 * m_max), "pick a frame with clear torques"
+        assert np.all(np.sign(m) == (-1 if kk == k else 1))
+        for j, (at, scale, gap, normal) in enumerate(rings):
+            np.testing.assert_allclose(at, embedded(at_time(p, tk, p.joints))[j], atol=tol)
+            np.testing.assert_allclose(scale, [abs(m[j]) / m_max] * 3, rtol=1e-4)
+            np.testing.assert_allclose(gap, [np.cos(angle[j]), 0.0, np.sin(angle[j])], atol=1e-4)
+            np.testing.assert_allclose(normal, [0.0, np.sign(m[j]), 0.0], atol=1e-4)

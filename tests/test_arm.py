@@ -149,14 +149,14 @@ def _rigid_arm_torques(scene, plan):
 
 def test_stiff_beam_limit_is_the_rigid_three_link_arm():
     """EA = GA = EI = 1e4 (200 x the example): the torques approach a rigid third link's within 1 %."""
-    stiff = ["beam.EA=1e4", "beam.GA=1e4", "beam.EI=1e4", "time.elements=120"]
+    stiff = ["beam.EA=1e4", "beam.GA=1e4", "beam.EI=1e4"]
     scene = load_scene(EXAMPLE, stiff)
     plan = plan_arm(scene)
     ref = _rigid_arm_torques(scene, plan)
     err = np.abs(plan.u - ref).max(axis=0) / np.abs(ref).max(axis=0)
     assert err.max() < 0.01, err
     # and the example's beam is flexible enough to matter: the same comparison is far off
-    soft = load_scene(EXAMPLE, ["time.elements=120"])
+    soft = load_scene(EXAMPLE)
     plan_soft = plan_arm(soft)
     err_soft = np.abs(plan_soft.u - _rigid_arm_torques(soft, plan_soft)).max(axis=0) / np.abs(ref).max(axis=0)
     assert err_soft.max() > 5 * err.max()
@@ -206,14 +206,14 @@ def test_python_trajectory_gives_the_same_plan():
 def test_check_reports_the_arm(capsys):
     assert main(["check", str(EXAMPLE)]) == 0
     out = capsys.readouterr().out
-    assert "reach 0 .. 1.2 m; elbow up" in out
+    assert "reach 0 .. 1.2 m; elbow down" in out
     assert "rigid-beam estimate of C's path" in out and "least |sin q2|" in out
 
 
 def test_joint_rates_are_consistent_with_the_angles():
     """qd from the beam's velocities at C and the time derivative of the IK angles agree to second order."""
     gaps = []
-    for nt in (60, 120):
+    for nt in (120, 240):
         plan = plan_arm(load_scene(EXAMPLE, [f"time.elements={nt}"]))
         dq = np.gradient(plan.q, plan.t, axis=0, edge_order=2)
         gaps.append(np.abs(dq - plan.qd).max() / np.abs(plan.qd).max())
@@ -224,7 +224,7 @@ def test_joint_rates_are_consistent_with_the_angles():
 @pytest.mark.parametrize("override, pattern, code", [
     (["arm.link1.length=0.0"], "arm.link1.length: must be > 0", 2),
     (["arm.link1.length=0.3", "arm.link2.length=0.3"], "out of reach", 3),
-    (["arm.link1.length=0.45", "arm.link2.length=0.45", "arm.singular_margin=0.5"], "singular pose", 3),
+    (["arm.link1.length=0.42", "arm.link2.length=0.42", "arm.singular_margin=0.5"], "singular pose", 3),
     (["arm.elbow='sideways'"], "arm.elbow: must be one of up, down", 2),
     (["trajectory.origin='equilibrium'"], "trajectory.start: does not apply when scene.kind = 'arm', trajectory.origin", 2),
     (["gravity=[0.0, 0.0, -9.81]"], "gravity: an arm scene is planar", 2),

@@ -409,3 +409,144 @@ def test_transport_refuses_bad_input(transport, tmp_path):
         write_plots(bad, tmp_path)
     # checked before anything is written
     assert list(tmp_path.iterdir()) == []
+
+
+# -------------------------------------------------------------------- arm
+
+ARM_NAMES = ("torques.png", "joint_angles.png", "arm_snapshots.png",
+             "beam_actuation.png", "beam_snapshots.png", "beam_stretch.png")
+ARM_KINDS = (("torques", "arm"), ("joint_angles", "arm"),
+             ("snapshots", "arm"), ("actuation", "beam"),
+             ("snapshots", "beam"), ("stretch", "beam"))
+
+
+@pytest.fixture(scope="module")
+def arm():
+    """The arm of Sec. 5.2 on a small mesh (4 beam elements, 30 steps,
+    planned in about 0.1 s)."""
+    from ffcontrol.arm import plan_arm
+    return plan_arm(load_scene(EXAMPLES / "ex5_arm.toml",
+                               ["beam.elements=4", "time.elements=30"]))
+
+
+def test_arm_write_plots_creates_six_valid_pngs(tmp_path, arm):
+    assert arm.kind == "arm" and arm.verification is None
+    paths = write_plots(arm, tmp_path, snapshots=5)
+    assert paths == [tmp_path / name for name in ARM_NAMES]
+    assert sorted(f.name for f in tmp_path.iterdir()) == sorted(ARM_NAMES)
+    for path, (kind, body) in zip(paths, ARM_KINDS):
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        check_png(path, kind, 2, body=body)
+
+
+def test_arm_torques_are_the_plans_with_convention_and_window(arm):
+    from ffcontrol.viz.plots import torques_figure
+
+    fig = torques_figure(arm)
+    # reached through the generic actuation figure as well
+    assert actuation_figure(arm).get_suptitle() == fig.get_suptitle()
+    assert "distal body, counter-clockwise positive" in fig.get_suptitle()
+    (ax,) = fig.axes
+    assert ax.get_ylabel() == "motor torque m [N m]"
+    assert ax.get_xlabel() == "time t [s]"
+    lines = ax.get_lines()
+    for k, name in enumerate(arm.u_names):
+        assert lines[k].get_label().startswith(f"{name}: ")
+        np.testing.assert_array_equal(lines[k].get_ydata(), arm.u[:, k])
+    # the motion window of the tool is dashed, the phases of the beam's
+    # wave travel before and after it shaded
+    window = [ln.get_xdata()[0] for ln in lines
+              if ln.get_linestyle() == "--"]
+    assert window == list(arm.beam.motion_window)
+    labels = texts(fig)
+    assert {"pre-actuation", "post-actuation",
+            "motion window of P"} <= set(labels)
+
+
+def test_arm_joint_angles_are_the_plans(arm):
+    from ffcontrol.viz.plots import joint_angles_figure
+
+    fig = joint_angles_figure(arm)
+    angles, rates = fig.axes[:2]
+    assert angles.get_ylabel() == "joint angle q [rad]"
+    assert rates.get_ylabel() == "joint rate dq/dt [rad/s]"
+    for ax, values in ((angles, arm.q), (rates, arm.qd)):
+        for k in range(3):
+            np.testing.assert_array_equal(ax.get_lines()[k].get_ydata(),
+                                          values[:, k])
+    assert "[deg]" in texts(fig)
+
+
+def test_arm_snapshots_draw_links_beam_and_paths(arm):
+    from ffcontrol.viz.plots import arm_snapshots_figure
+
+    fig = snapshots_figure(arm, count=5)
+    ax = fig.axes[0]
+    assert ax.get_aspect() == 1.0
+    assert "5 configurations" in fig.get_suptitle()
+    lines = ax.get_lines()
+    links = [ln for ln in lines if ln.get_linewidth() == 5.0]
+    assert len(links) == 5
+    drawn = np.array([ln.get_xydata() for ln in links])      # (5, 3, 2)
+    # each configuration is the plan's A-B-C at one time node, the first
+    # at rest where the motion starts, the last where it has arrived
+    idx = [int(np.flatnonzero(np.all(np.isclose(arm.joints, d), axis=(1, 2)))[0])
+           for d in drawn]
+    assert idx == sorted(idx) and len(set(idx)) == 5
+    # (up to the creep of the space-time solution while the arm rests)
+    np.testing.assert_allclose(drawn[0], arm.joints[0], atol=1e-3)
+    np.testing.assert_allclose(drawn[-1], arm.joints[-1], atol=1e-3)
+    lo, hi = arm.beam.motion_window
+    assert arm.t[idx[0]] <= lo and arm.t[idx[-1]] >= hi - 0.5
+    # the beam of each configuration runs from C to the tool P
+    beams = [ln for ln in lines if ln.get_linewidth() == 1.8]
+    for k, ln in zip(idx, beams):
+        np.testing.assert_array_equal(ln.get_xydata(), arm.beam.x[k, :, :2])
+        np.testing.assert_allclose(ln.get_xydata()[0], arm.joints[k, 2],
+                                   atol=1e-12)
+    by_label = {ln.get_label(): ln for ln in lines}
+    np.testing.assert_array_equal(
+        by_label["prescribed tool path γ of P"].get_xydata(), arm.gamma[:, :2])
+    np.testing.assert_array_equal(by_label["path of C"].get_xydata(),
+                                  arm.joints[:, 2])
+    # the time of each configuration is written next to its tool
+    assert [f"{arm.t[k]:.3g} s" for k in idx] == [
+        t for t in texts(fig) if t.endswith(" s") and t[0].isdigit()]
+    assert not any("simulated" in t for t in texts(fig))
+
+    # a verified plan: the simulated tool path drawn over the prescribed
+    offset = np.array([0.01, -0.02])
+    verified = types.SimpleNamespace(**{k: getattr(arm, k) for k in (
+        "kind", "name", "scene_name", "t", "u", "u_names", "q", "qd",
+        "joints", "gamma", "beam")})
+    verified.verification = types.SimpleNamespace(
+        simulated=arm.gamma[:, :2] + offset,
+        error=np.full(arm.t.size, np.hypot(*offset)))
+    fig = arm_snapshots_figure(verified, count=3)
+    (sim,) = [ln for ln in fig.axes[0].get_lines()
+              if ln.get_label().startswith("simulated tool path")]
+    np.testing.assert_array_equal(sim.get_xydata(), arm.gamma[:, :2] + offset)
+    assert "max error 0.022 m" in sim.get_label()
+
+
+def test_arm_refuses_bad_input(arm, tmp_path):
+    with pytest.raises(ValueError, match="plan.kind"):
+        stretch_figure(arm)
+    with pytest.raises(ValueError, match="kind"):
+        figure_size("stretch", 2, "arm")
+    with pytest.raises(ValueError, match="planar"):
+        figure_size("torques", 3, "arm")
+    bad = types.SimpleNamespace(**{k: getattr(arm, k) for k in (
+        "kind", "name", "scene_name", "t", "u", "u_names", "q", "qd",
+        "gamma", "beam")})
+    bad.joints = arm.joints[:, :2]
+    with pytest.raises(ValueError, match="plan.joints"):
+        write_plots(bad, tmp_path)
+    bad.joints = arm.joints
+    bad.beam = types.SimpleNamespace(**{k: getattr(arm.beam, k) for k in (
+        "kind", "name", "scene_name", "s", "x", "u", "gamma", "stretch")})
+    bad.beam.t = arm.t + 1.0
+    with pytest.raises(ValueError, match="time grid"):
+        write_plots(bad, tmp_path)
+    # checked before anything is written
+    assert list(tmp_path.iterdir()) == []

@@ -4,10 +4,11 @@ A verifier builds its own discretisation of the same physics, drives it with
 the *reported* actuation interpolated in time, integrates it without
 numerical damping and compares the simulated motion of the prescribed point
 with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
-``transport``; arms later) returning a :class:`Verification`.
+``transport``, ``arm``) returning a :class:`Verification`.
 Exudyn is imported only inside the verifiers.
 """
 
+from ffcontrol.verify.arm import verify_arm
 from ffcontrol.verify.beam import verify_beam
 from ffcontrol.verify.result import Verification
 from ffcontrol.verify.rope import verify_rope
@@ -19,7 +20,7 @@ def verify(result, scene, elements=None, steps=None):
 
     Parameters
     ----------
-    result : ffcontrol.planner.Plan or ffcontrol.cascade.TransportPlan
+    result : ffcontrol.planner.Plan, ffcontrol.cascade.TransportPlan or ffcontrol.arm.ArmPlan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
     elements, steps : int, optional
@@ -33,7 +34,9 @@ def verify(result, scene, elements=None, steps=None):
         return verify_beam(result, scene, elements=elements, steps=steps)
     if result.kind == "transport":
         return verify_transport(result, scene, elements=elements, steps=steps)
+    if result.kind == "arm":
+        return verify_arm(result, scene, elements=elements, steps=steps)
     return verify_rope(result, scene, elements=elements, steps=steps)
 
 
-__all__ = ["Verification", "verify", "verify_beam", "verify_rope", "verify_transport"]
+__all__ = ["Verification", "verify", "verify_arm", "verify_beam", "verify_rope", "verify_transport"]

@@ -9,6 +9,8 @@ force *and* torque ``u(t) = (fx, fy, m)``, interpolated linearly between the
 plan's time nodes.  The beam starts at rest in *its own* static equilibrium,
 held where the plan's beam is held, for the same reason as the rope's
 chain: the plan's nodal values are not an equilibrium of another mesh.
+:func:`add_beam` builds the beam; the arm's verifier
+(:mod:`ffcontrol.verify.arm`) uses it too.
 
 Exudyn's element evaluates its strains at the element midpoint (one Gauss
 point, like the planner) and its bending ``EI kappa`` and shear ``GA gamma1``
@@ -125,6 +127,128 @@ def planar_path_length(traj, t0, t1, position=(0, 1), samples=4001):
     return float(np.trapezoid(np.linalg.norm(traj.velocity(t)[:, list(position)], axis=1), t))
 
 
+def add_beam(mbs, model, X0, axial_law="hyperelastic"):
+    """Add a planar beam in the configuration ``X0`` to an Exudyn system, with its end body.
+
+    The one construction of the flexible beam shared by the verifiers of the
+    beam (:func:`verify_beam`) and of the rotational arm
+    (:func:`ffcontrol.verify.arm.verify_arm`).
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+    model : flexible.models.beam.PlanarBeam
+        Stiffnesses, inertia per length, length, gravity and the rigid end
+        body (mass and rotary inertia about ``s = L``).
+    X0 : ndarray, shape (n + 1, 3)
+        Nodal ``(x, y, theta)`` at the start, ``n`` equal elements of length
+        ``L / n`` (normally the static equilibrium on this mesh).
+    axial_law : {"hyperelastic", "linear"}
+        ``"hyperelastic"`` adds the :func:`axial_correction` so that the
+        element has the axial law of (2.57); ``"linear"`` keeps Exudyn's.
+
+    Returns
+    -------
+    list of int
+        The ``NodeRigidBody2D`` node numbers from ``s = 0`` to ``s = L``.
+
+    Notes
+    -----
+    ``n`` ``ObjectBeamGeometricallyExact2D`` elements with consistent mass
+    ``rhoA``/``rhoI`` and ``includeReferenceRotations`` (strains from total
+    coordinates), gravity on every element and on the end body, which is an
+    ``ObjectRigidBody2D`` sharing the last node (so its inertia is taken
+    about the beam's end, as in the scene).  The element's stress-free state
+    is set by its length alone, so the nodes' reference configuration is the
+    straight beam from ``X0[0]`` and the initial coordinates carry ``X0``.
+    Nothing holds or drives the beam; the caller attaches its first node.
+    """
+    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, NodeRigidBody2D,
+                                      ObjectBeamGeometricallyExact2D, ObjectGenericODE2, ObjectRigidBody2D)
+
+    if axial_law not in AXIAL_LAWS:
+        raise ValueError(f"axial_law must be one of {AXIAL_LAWS} (got {axial_law!r})")
+    X0 = np.asarray(X0, float)
+    n = len(X0) - 1
+    h = model.length / n
+    s = np.linspace(0.0, model.length, n + 1)
+    X_ref, _ = model.straight_configuration(s, X0[0])
+    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=list(X_ref[i]),
+                                         initialCoordinates=list(X0[i] - X_ref[i])))
+             for i in range(n + 1)]
+    g3 = [float(model.gravity[0]), float(model.gravity[1]), 0.0]
+    has_gravity = bool(np.any(model.gravity))
+    for i in range(n):
+        beam = mbs.AddObject(ObjectBeamGeometricallyExact2D(
+            nodeNumbers=[nodes[i], nodes[i + 1]], length=h, massPerLength=model.rhoA,
+            crossSectionInertia=model.rhoI, bendingStiffness=model.EI, axialStiffness=model.EA,
+            shearStiffness=model.GA, includeReferenceRotations=True))
+        if has_gravity:
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)),
+                                             loadVector=g3))
+    if model.end_mass > 0 or model.end_rot_inertia > 0:
+        body = mbs.AddObject(ObjectRigidBody2D(mass=model.end_mass, inertia=model.end_rot_inertia,
+                                               nodeNumber=nodes[-1]))
+        if has_gravity and model.end_mass > 0:
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
+                                             loadVector=g3))
+
+    if axial_law == "hyperelastic":
+        EA, size = model.EA, 3 * (n + 1)
+
+        def correction_force(mbs, t, item, q, q_t):
+            # GenericODE2 passes displacements and wants a right-hand-side force
+            return -axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA).ravel()
+
+        def correction_jacobian(mbs, t, item, q, q_t, f_ode2, f_ode2_t):
+            return f_ode2 * axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA, with_tangent=True)[1]
+
+        # GenericODE2 insists on an n x n mass matrix; the beam elements already carry all the inertia
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=np.zeros((size, size)),
+                                        forceUserFunction=correction_force,
+                                        jacobianUserFunction=correction_jacobian))
+    return nodes
+
+
+def torque_load(t_table, values):
+    """A ``loadVectorUserFunction`` for ``LoadTorqueVector``: a z torque interpolated linearly in time.
+
+    Parameters
+    ----------
+    t_table : ndarray, shape (N,)
+        Times on Exudyn's clock (already shifted by ``t_start``) [s].
+    values : ndarray, shape (N,)
+        Torque at those times [N m]; counter-clockwise positive.
+    """
+    t_table, values = np.ascontiguousarray(t_table, float), np.ascontiguousarray(values, float)
+
+    def load(mbs, t, load_vector):
+        return [0.0, 0.0, float(np.interp(t, t_table, values))]
+    return load
+
+
+def add_pose_sensors(mbs, node):
+    """Position and rotation sensors (stored internally) of a ``NodeRigidBody2D``; see :func:`stored_pose`."""
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+    return tuple(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
+                                          outputVariableType=getattr(exu.OutputVariableType, what)))
+                 for what in ("Position", "Rotation"))
+
+
+def stored_pose(mbs, sensors):
+    """Times (Exudyn's clock) and planar poses ``(x, y, theta)`` recorded by :func:`add_pose_sensors`.
+
+    Returns
+    -------
+    t : ndarray, shape (N,)
+    pose : ndarray, shape (N, 3)
+    """
+    position, rotation = (mbs.GetSensorStoredData(s) for s in sensors)
+    # Rotation of a NodeRigidBody2D is (0, 0, theta) with theta = reference + coordinate, not wrapped
+    return position[:, 0], np.column_stack([position[:, 1:3], rotation[:, 3]])
+
+
 def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelastic"):
     """Simulate the beam of a plan forward in Exudyn, driven by the plan's force and torque.
 
@@ -158,25 +282,17 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     The tracking error compares with the exact trajectory, so it contains
     the plan's error, the verifier's own discretisation error and the
     difference between the two meshes' equilibria (``initial_offset``); all
-    of them vanish as both meshes are refined.  The element's stress-free
-    state is set by its length ``L / n`` and ``includeReferenceRotations``
-    (strains from total coordinates), so the nodes' reference
-    configuration is the straight beam from the held pose and the initial
-    coordinates carry the equilibrium; for a scene without gravity the two
-    coincide.
+    of them vanish as both meshes are refined.  The beam itself is built by
+    :func:`add_beam`.
     """
     import exudyn as exu
-    from exudyn.itemInterface import (LoadForceVector, LoadMassProportional, LoadTorqueVector, MarkerBodyMass,
-                                      MarkerNodeRigid, NodeRigidBody2D, ObjectBeamGeometricallyExact2D,
-                                      ObjectGenericODE2, ObjectRigidBody2D, SensorNode)
+    from exudyn.itemInterface import LoadForceVector, LoadTorqueVector, MarkerNodeRigid
 
     from ffcontrol.planner import build_model, components
     from ffcontrol.verify.result import Verification
 
     if result.kind != "beam":
         raise ValueError(f"verify_beam needs a beam plan (got kind {result.kind!r})")
-    if axial_law not in AXIAL_LAWS:
-        raise ValueError(f"axial_law must be one of {AXIAL_LAWS} (got {axial_law!r})")
     t_wall = time.perf_counter()
     model = build_model(scene)
     n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
@@ -186,74 +302,28 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     servo, actuated = components(scene)
     tracked = [c for c in servo if c < 2]
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
-    h = model.length / n
-    s = np.linspace(0.0, model.length, n + 1)
-    X_ref, _ = model.straight_configuration(s, X0[0])
-
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=list(X_ref[i]),
-                                         initialCoordinates=list(X0[i] - X_ref[i])))
-             for i in range(n + 1)]
-    g3 = [float(model.gravity[0]), float(model.gravity[1]), 0.0]
-    has_gravity = bool(np.any(model.gravity))
-    for i in range(n):
-        beam = mbs.AddObject(ObjectBeamGeometricallyExact2D(
-            nodeNumbers=[nodes[i], nodes[i + 1]], length=h, massPerLength=model.rhoA,
-            crossSectionInertia=model.rhoI, bendingStiffness=model.EI, axialStiffness=model.EA,
-            shearStiffness=model.GA, includeReferenceRotations=True))
-        if has_gravity:
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)),
-                                             loadVector=g3))
-    if model.end_mass > 0 or model.end_rot_inertia > 0:
-        # the body's reference point is its node, so its inertia is taken about the beam end as in the scene
-        body = mbs.AddObject(ObjectRigidBody2D(mass=model.end_mass, inertia=model.end_rot_inertia,
-                                               nodeNumber=nodes[-1]))
-        if has_gravity and model.end_mass > 0:
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                             loadVector=g3))
-
-    if axial_law == "hyperelastic":
-        EA, size = model.EA, 3 * (n + 1)
-
-        def correction_force(mbs, t, item, q, q_t):
-            # GenericODE2 passes displacements and wants a right-hand-side force
-            return -axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA).ravel()
-
-        def correction_jacobian(mbs, t, item, q, q_t, f_ode2, f_ode2_t):
-            return f_ode2 * axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA, with_tangent=True)[1]
-
-        # GenericODE2 insists on an n x n mass matrix; the beam elements already carry all the inertia
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=np.zeros((size, size)),
-                                        forceUserFunction=correction_force,
-                                        jacobianUserFunction=correction_jacobian))
+    nodes = add_beam(mbs, model, X0, axial_law)
 
     u_cols = [np.ascontiguousarray(u_plan[:, c]) for c in range(3)]
 
     def force(mbs, t, load):
         return [float(np.interp(t + t0, t_plan, u_cols[0])), float(np.interp(t + t0, t_plan, u_cols[1])), 0.0]
 
-    def torque(mbs, t, load):
-        return [0.0, 0.0, float(np.interp(t + t0, t_plan, u_cols[2]))]
-
     m_top = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
     mbs.AddLoad(LoadForceVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=force))
-    mbs.AddLoad(LoadTorqueVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=torque))
-    sensors = {}
-    for where, node in (("end", nodes[-1]), ("top", nodes[0])):
-        for what in ("Position", "Rotation"):
-            sensors[where, what] = mbs.AddSensor(SensorNode(
-                nodeNumber=node, storeInternal=True, outputVariableType=getattr(exu.OutputVariableType, what)))
+    mbs.AddLoad(LoadTorqueVector(markerNumber=m_top, loadVector=[0, 0, 0],
+                                 loadVectorUserFunction=torque_load(t_plan - t0, u_cols[2])))
+    sensors = {"end": add_pose_sensors(mbs, nodes[-1]), "top": add_pose_sensors(mbs, nodes[0])}
     mbs.Assemble()
 
     integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
     runtime = time.perf_counter() - t_wall
 
-    data = {k: mbs.GetSensorStoredData(v) for k, v in sensors.items()}
-    t = data["end", "Position"][:, 0] + t0
-    # Rotation of a NodeRigidBody2D is (0, 0, theta) with theta = reference + coordinate, not wrapped
-    end = np.column_stack([data["end", "Position"][:, 1:3], data["end", "Rotation"][:, 3]])
-    top = np.column_stack([data["top", "Position"][:, 1:3], data["top", "Rotation"][:, 3]])
+    t, end = stored_pose(mbs, sensors["end"])
+    t = t + t0
+    top = stored_pose(mbs, sensors["top"])[1]
     if not np.all(np.isfinite(end)):
         raise RuntimeError("the Exudyn forward simulation returned non-finite poses")
     target = result.trajectory.position(t)

@@ -39,6 +39,21 @@ by four ropes, thesis Sec. 5.1) shows:
 The caption lists the ropes with the range of their tension at the top
 and at the body.
 
+A rotational arm (``plan.kind == "arm"``: two rigid links and a flexible
+beam, thesis Sec. 5.2) shows:
+
+* the beam, from the clamp C to the tool P, drawn as a beam plan is, with
+  the tool path and orientation prescribed at P; the force and torque
+  the hub applies to the beam are internal to the arm and left out;
+* the rigid links A-B and B-C as thicker cylinders between the joints,
+  the fixed joint A as a cube, B and C as spheres;
+* the path of C as a line;
+* the three motor torques m_A, m_B, m_C as torque rings (as the beam's
+  torque above) around A, B and C on one common scale, each with its gap
+  along the body the motor drives (link 1, link 2, the beam at its
+  clamp); a motor torque is the one applied to that distal body,
+  counter-clockwise positive.
+
 The page is built in-process: the scene is described with meshcat's
 geometry, animation and command classes, each lowered command is packed
 with ``umsgpack`` and embedded as base64 next to the inlined viewer script
@@ -117,6 +132,9 @@ _TORQUE_COLOR = 0xE040FB    # magenta: apart from the red force arrow
 _BODY_COLOR = 0x2FD67B      # green: apart from the blue sky and the orange ropes
 _BODY_EDGE_COLOR = 0xD9FFE8
 _CONTACT_COLOR = 0xE040FB   # magenta: apart from the red applied forces
+_LINK_COLOR = 0xA3A8AD      # neutral grey: rigid, apart from the orange beam and the blue sky
+_JOINT_COLOR = 0x455A64     # dark slate: apart from the light links and the tool body
+_C_PATH_COLOR = 0x4DD0E1    # cyan: apart from the white tool path
 
 # Cooperative transport: number of ropes, see of the body through its
 # faces (the ropes run to attachment points inside or behind it), and
@@ -124,6 +142,13 @@ _CONTACT_COLOR = 0xE040FB   # magenta: apart from the red applied forces
 _ROPES = 4
 _BODY_OPACITY = 0.7
 _CONTACT_THICKNESS = 1.6
+
+# Rotational arm: joints A, B, C (one motor each) and the sizes of its
+# rigid links and joints relative to the scene size, links twice as thick
+# as the beam so rigid and flexible parts tell apart.
+_ARM_JOINTS = 3
+_LINK_RADIUS = 0.018
+_JOINT_RADIUS = 0.026
 
 # Arc of the torque ring [rad] and its start, measured from d3 at s = 0;
 # the remaining quarter is the gap around the beam.
@@ -562,46 +587,79 @@ def _add_arrow(out, group, base, vec, scale, size, material, thickness=1.0):
     return base + scale * vec
 
 
-def _scene(data, frames, fps):
-    """Lowered meshcat commands of the animated scene and facts for the page."""
+def _sampled(data, times):
+    """The motion of a rope or beam plan at the frame times.
+
+    Returns
+    -------
+    dict
+        ``n_pos`` (coordinates of a position: 2 for a beam, whose angles
+        are drawn apart), ``x`` (frames, n_s + 1, 3) embedded nodal
+        positions, ``theta`` (frames, n_s + 1) cross-section angles of a
+        beam (None for a rope), ``gamma_nodes`` (n_t + 1, 3) and
+        ``gamma`` (frames, 3) the embedded prescribed path, and
+        ``show_path``, whether that path is enforced and worth drawing.
+    """
+    t = data["t"]
+    beam = data["kind"] == "beam"
+    n_pos = 2 if beam else data["x"].shape[-1]
+    servo = data["servo"]
+    return dict(
+        n_pos=n_pos,
+        x=_embed(_resample(t, data["x"][..., :n_pos], times)),
+        theta=_resample(t, data["x"][..., 2], times) if beam else None,
+        gamma_nodes=_embed(data["gamma"][:, :n_pos]),
+        gamma=_embed(_resample(t, data["gamma"][:, :n_pos], times)),
+        # only enforced components of gamma are a prescription worth drawing
+        show_path=not beam or ("x" in servo and "y" in servo))
+
+
+def _scene_size(points):
+    """Size S of a scene (diagonal of the box around ``points``) and that box."""
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    size = float(np.linalg.norm(hi - lo))
+    return (size if size > 1e-9 else 1.0), lo, hi
+
+
+def _add_body(out, data, s, times, size):
+    """Draw a rope or beam, the prescribed motion of its end and its end mass.
+
+    Parameters
+    ----------
+    out : _Commands
+        Commands and clips to add to.
+    data : dict
+        Output of :func:`_checked_plan`.
+    s : dict
+        Output of :func:`_sampled`.
+    times : ndarray (frames,)
+        Plan times of the frames.
+    size : float
+        Scene size [m].
+
+    Returns
+    -------
+    list of ndarray (3,)
+        Points beyond the nodes (directors, end body) the view must take in.
+    """
     import meshcat.geometry as g
-    from meshcat.animation import Animation
-    from meshcat.commands import SetAnimation, SetObject, SetTransform
+    from meshcat.commands import SetObject
     from meshcat.path import Path
 
     t = data["t"]
     beam = data["kind"] == "beam"
-    times = np.linspace(t[0], t[-1], frames)
-    # a beam's centre line is a planar curve; its angles are drawn apart
-    n_pos = 2 if beam else data["x"].shape[-1]
-    x = _embed(_resample(t, data["x"][..., :n_pos], times))     # (frames, n_s + 1, 3)
-    u = _embed(_resample(t, data["u"][:, :n_pos], times))       # (frames, 3)
-    gamma_nodes = _embed(data["gamma"][:, :n_pos])
-    gamma = _embed(_resample(t, data["gamma"][:, :n_pos], times))
-    servo = data["servo"]
-    # only enforced components of gamma are a prescription worth drawing
-    show_path = not beam or ("x" in servo and "y" in servo)
-
-    pts = np.concatenate([x.reshape(-1, 3)] + ([gamma_nodes] if show_path else []))
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    size = float(np.linalg.norm(hi - lo))
-    if size <= 1e-9:
-        size = 1.0
-
-    out = _Commands(frames, fps)
+    x, theta, gamma = s["x"], s["theta"], s["gamma"]
     commands, add_clip = out.commands, out.clip
-
     r_rope = (_BEAM_RADIUS if beam else _ROPE_RADIUS) * size
     _add_rope(out, (_ROOT, data["kind"]), x, r_rope, _rope_material(),
               [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
 
-    extent = [hi, lo]                                # what the camera must take in
+    extent = []
+    bar = _DIRECTOR_LENGTH * size
+    width = _DIRECTOR_WIDTH * size
     if beam:
-        theta = _resample(t, data["x"][..., 2], times)           # (frames, n_s + 1)
         # cross-section directors: bars along local z, i.e. along d1
         # once turned by theta (see _quaternion_theta)
-        bar = _DIRECTOR_LENGTH * size
-        width = _DIRECTOR_WIDTH * size
         director_material = g.MeshPhongMaterial(color=_DIRECTOR_COLOR, emissive=0x4A3A00)
         for j in _director_nodes(x.shape[1]):
             path = Path((_ROOT, "directors", f"n{j:03d}"))
@@ -611,15 +669,15 @@ def _scene(data, frames, fps):
         extent += [x.max(axis=(0, 1)) + 0.5 * bar, x.min(axis=(0, 1)) - 0.5 * bar]
 
     # prescribed path of s = L (static) and the point on it at time t
-    if show_path:
-        line = g.PointsGeometry(gamma_nodes.T.astype(np.float32))
+    if s["show_path"]:
+        line = g.PointsGeometry(s["gamma_nodes"].T.astype(np.float32))
         commands.append(SetObject(g.Line(line, g.LineBasicMaterial(color=_PATH_COLOR)),
                                   path=Path((_ROOT, "gamma", "path"))))
         commands.append(SetObject(g.Sphere(_TARGET_RADIUS * size),
                                   g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
                                   path=Path((_ROOT, "gamma", "target"))))
         add_clip(Path((_ROOT, "gamma", "target")), position=("vector3", gamma))
-    if beam and "theta" in servo:
+    if beam and "theta" in data["servo"]:
         # longer and thinner than the end's own director: its ends stick
         # out on both sides while the end follows, and any lag of the
         # orientation shows as an angle between the two
@@ -628,7 +686,7 @@ def _scene(data, frames, fps):
         commands.append(SetObject(g.Box([0.6 * width, 0.6 * width, 1.6 * bar]),
                                   g.MeshPhongMaterial(color=_TARGET_COLOR, emissive=0x0B4A1F),
                                   path=path))
-        add_clip(path, position=("vector3", gamma if show_path else x[:, -1]),
+        add_clip(path, position=("vector3", gamma if s["show_path"] else x[:, -1]),
                  quaternion=("quaternion", _quaternion_theta(gamma_theta)))
 
     if data["end_mass"] > 0:
@@ -645,8 +703,92 @@ def _scene(data, frames, fps):
                                       path=Path((_ROOT, "end_mass"))))
             add_clip(Path((_ROOT, "end_mass")), position=("vector3", x[:, -1]))
         extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
+    return extent
 
-    # applied force at s = 0
+
+def _add_torque_ring(out, group, position, angle, m, m_max, size):
+    """Draw an applied torque as the animated ring of the module docstring.
+
+    The ring is built in its group's x-z plane with the gap around +x; the
+    group is placed at ``position``, turned by ``angle`` (gap along the
+    direction of that angle in the plan's plane), mirrored for ``m < 0``
+    and scaled with ``|m| / m_max``.
+
+    Parameters
+    ----------
+    out : _Commands
+        Commands and clips to add to.
+    group : tuple of str
+        Path of the ring's group; the ring and its head are its children
+        ``"ring"`` and ``"head"``.
+    position : ndarray (frames, 3)
+        Centre of the ring (embedded coordinates).
+    angle : ndarray (frames,)
+        Angle in the plan's x-y plane the gap faces [rad].
+    m : ndarray (frames,)
+        The torque [N m].
+    m_max : float
+        Torque drawn at the full radius (> 0) [N m].
+    size : float
+        Scene size [m].
+
+    Returns
+    -------
+    float
+        Largest reach of ring and head from the centre [m].
+    """
+    import meshcat.geometry as g
+    from meshcat.commands import SetObject, SetTransform
+    from meshcat.path import Path
+
+    group = tuple(group)
+    radius = _TORQUE_RADIUS * size
+    torque_material = g.MeshPhongMaterial(color=_TORQUE_COLOR, emissive=0x4A0060)
+    tube = _TORQUE_TUBE * size
+    cone = _TORQUE_HEAD * size
+    # three.js's torus lies in its x-y plane and starts at +x: turn it
+    # by the start angle there, then lay that plane onto x-z (y -> z)
+    ring_rotation = _quaternion_product(
+        np.array([math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]),
+        np.array([0.0, 0.0, math.sin(_TORQUE_START / 2), math.cos(_TORQUE_START / 2)]))
+    ring = Path(group + ("ring",))
+    out.append(SetObject(_torus_class()(radius, tube, _TORQUE_ARC), torque_material, path=ring))
+    out.append(SetTransform(_matrix(ring_rotation, np.zeros(3)), ring))
+    # the head's base sits on the end of the arc, pointing along the
+    # direction of increasing angle (counter-clockwise in the view)
+    end = _TORQUE_START + _TORQUE_ARC
+    tangent = np.array([-math.sin(end), 0.0, math.cos(end)])
+    base = radius * np.array([math.cos(end), 0.0, math.sin(end)])
+    head_path = Path(group + ("head",))
+    out.append(SetObject(g.Cylinder(cone, radiusTop=0.0, radiusBottom=2.2 * tube),
+                         torque_material, path=head_path))
+    out.append(SetTransform(_matrix(_quaternion_y_to(tangent), base + 0.5 * cone * tangent),
+                            head_path))
+    flip = np.where((m < 0)[:, None], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
+    turn = _quaternion_product(_quaternion_theta(angle), flip)
+    size_m = np.maximum(np.abs(m) / m_max, 1e-9)
+    out.clip(Path(group), position=("vector3", position), quaternion=("quaternion", turn),
+             scale=("vector3", np.repeat(size_m[:, None], 3, axis=1)))
+    return radius + tube + cone
+
+
+def _add_actuation(out, data, s, times, size):
+    """Draw the force (an arrow) and, for a beam, the torque (a ring) applied at s = 0.
+
+    Parameters are those of :func:`_add_body`.
+
+    Returns
+    -------
+    extent : list of ndarray (3,)
+        Points of the arrow and the ring the view must take in.
+    facts : dict
+        ``u_max``, ``force_scale``, ``m_max`` and ``torque_radius`` for
+        the caption.
+    """
+    t = data["t"]
+    x = s["x"]
+    extent = []
+    u = _embed(_resample(t, data["u"][:, :s["n_pos"]], times))      # (frames, 3)
     u_max = float(np.linalg.norm(u, axis=-1).max())
     force_scale = _ARROW_LENGTH * size / u_max if u_max > 0 else 0.0
     if u_max > 0:
@@ -654,54 +796,135 @@ def _scene(data, frames, fps):
                           _force_material())
         extent += [tips.max(axis=0), tips.min(axis=0)]
 
-    # applied torque at s = 0: the ring of the module docstring, built in
-    # its group's x-z plane with the gap around +x; the group is placed at
-    # x(0, t), turned by theta(0, t) (gap along d3), mirrored for m < 0 and
-    # scaled with |m|
-    m = _resample(t, data["u"][:, 2], times) if beam else np.zeros(frames)
+    # the ring's gap faces along d3 at s = 0, so it does not cover the beam
+    m = _resample(t, data["u"][:, 2], times) if data["kind"] == "beam" else np.zeros(times.size)
     m_max = float(np.abs(m).max())
     torque_radius = _TORQUE_RADIUS * size if m_max > 0 else 0.0
     if m_max > 0:
-        torque_material = g.MeshPhongMaterial(color=_TORQUE_COLOR, emissive=0x4A0060)
-        tube = _TORQUE_TUBE * size
-        cone = _TORQUE_HEAD * size
-        # three.js's torus lies in its x-y plane and starts at +x: turn it
-        # by the start angle there, then lay that plane onto x-z (y -> z)
-        ring_rotation = _quaternion_product(
-            np.array([math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]),
-            np.array([0.0, 0.0, math.sin(_TORQUE_START / 2), math.cos(_TORQUE_START / 2)]))
-        ring = Path((_ROOT, "torque", "ring"))
-        commands.append(SetObject(_torus_class()(torque_radius, tube, _TORQUE_ARC),
-                                  torque_material, path=ring))
-        commands.append(SetTransform(_matrix(ring_rotation, np.zeros(3)), ring))
-        # the head's base sits on the end of the arc, pointing along the
-        # direction of increasing angle (counter-clockwise in the view)
-        end = _TORQUE_START + _TORQUE_ARC
-        tangent = np.array([-math.sin(end), 0.0, math.cos(end)])
-        base = torque_radius * np.array([math.cos(end), 0.0, math.sin(end)])
-        head_path = Path((_ROOT, "torque", "head"))
-        commands.append(SetObject(g.Cylinder(cone, radiusTop=0.0, radiusBottom=2.2 * tube),
-                                  torque_material, path=head_path))
-        commands.append(SetTransform(_matrix(_quaternion_y_to(tangent), base + 0.5 * cone * tangent),
-                                     head_path))
-        flip = np.where((m < 0)[:, None], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
-        turn = _quaternion_product(_quaternion_theta(theta[:, 0]), flip)
-        size_m = np.maximum(np.abs(m) / m_max, 1e-9)
-        add_clip(Path((_ROOT, "torque")), position=("vector3", x[:, 0]),
-                 quaternion=("quaternion", turn),
-                 scale=("vector3", np.repeat(size_m[:, None], 3, axis=1)))
-        reach = torque_radius + tube + cone
+        reach = _add_torque_ring(out, (_ROOT, "torque"), x[:, 0], s["theta"][:, 0], m, m_max,
+                                 size)
         extent += [x[:, 0].max(axis=0) + reach, x[:, 0].min(axis=0) - reach]
+    return extent, dict(u_max=u_max, force_scale=force_scale, m_max=m_max,
+                        torque_radius=torque_radius)
 
-    commands += _view_commands(np.array(extent), n_pos, size)
 
+def _finish(out, extent, d, size):
+    """Place the camera, start the looping animation and lower the commands."""
+    from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation
+
+    out.commands += _view_commands(np.array(extent), d, size)
     # loop forever: a one-shot clip would stop and jump back to t = 0
-    commands.append(SetAnimation(Animation(clips=out.clips), play=True, repetitions=math.inf))
+    out.append(SetAnimation(Animation(clips=out.clips), play=True, repetitions=math.inf))
+    return [c.lower() for c in out.commands]
 
-    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
-                 u_max=u_max, force_scale=force_scale, m_max=m_max,
-                 torque_radius=torque_radius, frames=frames, size=size)
-    return [c.lower() for c in commands], facts
+
+def _playback(t, frames, fps):
+    """Start time of the plan and plan seconds per second of playback."""
+    return dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)))
+
+
+def _scene(data, frames, fps):
+    """Lowered meshcat commands of the animated scene and facts for the page."""
+    t = data["t"]
+    times = np.linspace(t[0], t[-1], frames)
+    s = _sampled(data, times)
+    pts = np.concatenate([s["x"].reshape(-1, 3)] + ([s["gamma_nodes"]] if s["show_path"] else []))
+    size, lo, hi = _scene_size(pts)
+
+    out = _Commands(frames, fps)
+    extent = [hi, lo] + _add_body(out, data, s, times, size)     # what the camera must take in
+    more, facts = _add_actuation(out, data, s, times, size)
+    lowered = _finish(out, extent + more, s["n_pos"], size)
+    facts.update(_playback(t, frames, fps), frames=frames, size=size)
+    return lowered, facts
+
+
+def _checked_arm(plan):
+    """Arrays of a rotational arm plan after checking their shapes and values."""
+    t = _array(plan, "t", 1)
+    if t.size < 2:
+        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("plan.t must be strictly increasing")
+    out = dict(t=t)
+    for name, shape in (("u", (_ARM_JOINTS,)), ("q", (_ARM_JOINTS,)),
+                        ("joints", (_ARM_JOINTS, 2))):
+        a = _array(plan, name, 1 + len(shape))
+        if a.shape != (t.size,) + shape:
+            raise ValueError(f"plan.{name} must have shape {(t.size,) + shape}, got {a.shape}")
+        out[name] = a
+    beam = getattr(plan, "beam", None)
+    if beam is None:
+        raise ValueError("plan has no attribute 'beam'")
+    beam = _checked_plan(beam)
+    if beam["kind"] != "beam":
+        raise ValueError("plan.beam must be a planar beam plan")
+    if beam["t"].shape != t.shape or not np.allclose(beam["t"], t):
+        raise ValueError("plan.beam is not on the time grid of the arm plan")
+    out.update(beam=beam, kind="arm", name=str(getattr(plan, "name", "arm")),
+               scene_name=str(getattr(plan, "scene_name", "")),
+               u_names=[str(n) for n in (getattr(plan, "u_names", None) or [])])
+    return out
+
+
+def _arm_scene(data, frames, fps):
+    """Lowered meshcat commands of a rotational arm and facts for the page.
+
+    The beam is drawn as a beam plan is (centre line, directors, tool path
+    and orientation, tool body), without the hub's force and torque on it,
+    which are internal to the arm; the two links are cylinders between the
+    joints, A a fixed cube, B and C spheres, the path of C a line, and the
+    three motor torques rings at their joints on one common scale.
+    """
+    import meshcat.geometry as g
+    from meshcat.commands import SetObject, SetTransform
+    from meshcat.path import Path
+
+    t = data["t"]
+    times = np.linspace(t[0], t[-1], frames)
+    beam = data["beam"]
+    s = _sampled(beam, times)
+    joints = _embed(_resample(t, data["joints"], times))           # (frames, 3, 3)
+    joint_nodes = _embed(data["joints"])                            # (n_t + 1, 3, 3)
+    size, lo, hi = _scene_size(np.concatenate([s["x"].reshape(-1, 3), s["gamma_nodes"],
+                                               joint_nodes.reshape(-1, 3)]))
+    out = _Commands(frames, fps)
+    extent = [hi, lo] + _add_body(out, beam, s, times, size)
+
+    link_material = g.MeshPhongMaterial(color=_LINK_COLOR, emissive=0x1A2530, shininess=40)
+    _add_rope(out, (_ROOT, "links"), joints, _LINK_RADIUS * size, link_material, [1.0, 0.0, 0.0])
+    joint_material = g.MeshPhongMaterial(color=_JOINT_COLOR, emissive=0x303030)
+    r_joint = _JOINT_RADIUS * size
+    # A is fixed to the ground: a cube that does not move
+    out.append(SetObject(g.Box([2.0 * r_joint] * 3), joint_material, path=Path((_ROOT, "joints", "A"))))
+    out.append(SetTransform(_translation(joint_nodes[0, 0]), Path((_ROOT, "joints", "A"))))
+    for k, name in enumerate("ABC"[1:], start=1):
+        path = Path((_ROOT, "joints", name))
+        out.append(SetObject(g.Sphere(r_joint), joint_material, path=path))
+        out.clip(path, position=("vector3", joints[:, k]))
+    out.append(SetObject(g.Line(g.PointsGeometry(joint_nodes[:, 2].T.astype(np.float32)),
+                                g.LineBasicMaterial(color=_C_PATH_COLOR)),
+                         path=Path((_ROOT, "path_C"))))
+
+    # the torque of each motor acts on the distal body: its ring's gap
+    # faces along that body (link 1, link 2, the beam's clamp)
+    m = _resample(t, data["u"], times)                              # (frames, 3)
+    angle = np.cumsum(_resample(t, data["q"], times), axis=1)
+    m_max = float(np.abs(m).max())
+    if m_max > 0:
+        for k, name in enumerate("ABC"):
+            reach = _add_torque_ring(out, (_ROOT, "torques", name), joints[:, k], angle[:, k],
+                                     m[:, k], m_max, size)
+        extent += [joints.max(axis=(0, 1)) + reach, joints.min(axis=(0, 1)) - reach]
+    extent += [joints.max(axis=(0, 1)) + r_joint, joints.min(axis=(0, 1)) - r_joint]
+
+    lowered = _finish(out, extent, 2, size)
+    lengths = np.linalg.norm(np.diff(data["joints"][0], axis=0), axis=1)
+    facts = dict(_playback(t, frames, fps), frames=frames, size=size, m_max=m_max,
+                 torque_radius=_TORQUE_RADIUS * size if m_max > 0 else 0.0,
+                 peaks=np.abs(data["u"]).max(axis=0), lengths=lengths)
+    return lowered, facts
 
 
 def _quaternion_of_directors(pose):
@@ -829,8 +1052,7 @@ def _box_edge_points(sides):
 def _transport_scene(data, frames, fps, contact):
     """Lowered meshcat commands of a transport scene and facts for the page."""
     import meshcat.geometry as g
-    from meshcat.animation import Animation
-    from meshcat.commands import SetAnimation, SetObject, SetTransform
+    from meshcat.commands import SetObject, SetTransform
     from meshcat.path import Path
 
     t = data["t"]
@@ -896,17 +1118,15 @@ def _transport_scene(data, frames, fps, contact):
                               force_scale, size, contact_material, _CONTACT_THICKNESS)
             extent += [tips.max(axis=0), tips.min(axis=0)]
 
-    out.commands += _view_commands(np.array(extent), 3, size)
-    # loop forever: a one-shot clip would stop and jump back to t = 0
-    out.append(SetAnimation(Animation(clips=out.clips), play=True, repetitions=math.inf))
+    lowered = _finish(out, extent, 3, size)
 
     tension = [dict(name=r["name"], top=np.linalg.norm(r["u"], axis=-1),
                     end=np.linalg.norm(data["contact"][:, k], axis=-1))
                for k, r in enumerate(data["ropes"])]
-    facts = dict(t0=float(t[0]), rate=float((t[-1] - t[0]) / ((frames - 1) / fps)),
+    facts = dict(_playback(t, frames, fps),
                  u_max=u_max, n_max=n_max, force_scale=force_scale, frames=frames, size=size,
                  contact=bool(contact and n_max > 0), tension=tension)
-    return [c.lower() for c in out.commands], facts
+    return lowered, facts
 
 
 def _rope_material():
@@ -1150,6 +1370,40 @@ def _transport_legend(data, facts):
             f"<div>tension at top / body [N]: {ropes}</div>")
 
 
+def _arm_subtitle(data, facts):
+    """Caption line describing the arm (HTML)."""
+    beam = data["beam"]
+    a, b = facts["lengths"]
+    base = data["joints"][0, 0]
+    mass = f"{beam['end_mass']:g} kg" if beam["end_mass"] > 0 else "none"
+    return (f"rotational arm: rigid links A&ndash;B {a:.3g} m and B&ndash;C {b:.3g} m from "
+            f"A = ({base[0]:.3g}, {base[1]:.3g}) m, flexible beam "
+            f"&lsquo;{html.escape(beam['name'])}&rsquo; C&ndash;P of {beam['x'].shape[1] - 1} "
+            f"elements; tool body at P {mass}")
+
+
+def _arm_legend(data, facts):
+    """Caption lines explaining the colours and the torque rings (HTML)."""
+    shapes = (f"{_key(_LINK_COLOR)}rigid links &nbsp; {_key(_JOINT_COLOR)}joints "
+              f"(A fixed: cube) &nbsp; {_key(_ROPE_COLOR)}beam centre line &nbsp; "
+              f"{_key(_DIRECTOR_COLOR)}cross-section directors d1 &nbsp; "
+              f"{_key(_PATH_COLOR)}prescribed tool path &gamma; of P &nbsp; "
+              f"{_key(_TARGET_COLOR)}prescribed orientation of P (long bar) &nbsp; "
+              f"{_key(_C_PATH_COLOR)}path of C")
+    names = data["u_names"] if len(data["u_names"]) == _ARM_JOINTS else [
+        f"m_{j}" for j in "ABC"]
+    peaks = ", ".join(f"{html.escape(n)} {p:.3g}" for n, p in zip(names, facts["peaks"]))
+    if facts["m_max"] > 0:
+        torque = (f"{_key(_TORQUE_COLOR)}<b>motor torques</b> m<sub>A</sub>, m<sub>B</sub>, "
+                  "m<sub>C</sub>, each applied to the distal body: rings around A, B, C, radius "
+                  f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
+                  "the arrow head gives the sense (counter-clockwise: m &gt; 0)")
+    else:
+        torque = "<b>motor torques</b>: zero"
+    return (f"<div>{shapes}</div>\n<div>{torque}</div>\n"
+            f"<div>peak |m| [N m]: {peaks}</div>")
+
+
 def animation_html(plan, fps=30, duration=None, title=None, contact=True):
     """Build a self-contained HTML page animating a plan in meshcat's viewer.
 
@@ -1169,7 +1423,12 @@ def animation_html(plan, fps=30, duration=None, title=None, contact=True):
         :class:`ffcontrol.cascade.TransportPlan`) with ``t``, ``pose``
         (n_t + 1, 12), ``contact`` (n_t + 1, 4, 3), ``body`` (with
         ``attachments``, ``box`` and ``mass``) and ``ropes``, four spatial
-        rope plans as above on the same time grid.
+        rope plans as above on the same time grid.  Or a rotational arm
+        (``kind == "arm"``, e.g. :class:`ffcontrol.arm.ArmPlan`) with
+        ``t``, ``u`` (n_t + 1, 3) motor torques, ``u_names``, ``q``
+        (n_t + 1, 3) relative joint angles, ``joints`` (n_t + 1, 3, 2)
+        positions of A, B, C and ``beam``, a beam plan as above on the
+        same time grid.
     fps : float, optional
         Frames per second of the animation; the plan is resampled (linear
         interpolation in time) to this rate.
@@ -1195,16 +1454,20 @@ def animation_html(plan, fps=30, duration=None, title=None, contact=True):
         ``duration`` are not positive numbers or ask for more than
         :data:`MAX_FRAMES` frames.
     """
-    transport = getattr(plan, "kind", None) == "transport"
-    data = _checked_transport(plan) if transport else _checked_plan(plan)
+    kind = getattr(plan, "kind", None)
+    check = {"transport": _checked_transport, "arm": _checked_arm}.get(kind, _checked_plan)
+    data = check(plan)
     _import_meshcat()
     import umsgpack
 
     frames = _frame_count(float(data["t"][-1] - data["t"][0]), fps, duration)
     fps = float(fps)
-    if transport:
+    if kind == "transport":
         lowered, facts = _transport_scene(data, frames, fps, contact)
         subtitle, legend = _transport_subtitle(data), _transport_legend(data, facts)
+    elif kind == "arm":
+        lowered, facts = _arm_scene(data, frames, fps)
+        subtitle, legend = _arm_subtitle(data, facts), _arm_legend(data, facts)
     else:
         lowered, facts = _scene(data, frames, fps)
         subtitle, legend = _subtitle(data), _legend(data, facts)

@@ -16,6 +16,14 @@ marked, the internal stress Λ of the body, and the body as a wireframe
 box with the four ropes in space.  Every rope keeps its colour across the
 figures of a transport.
 
+A rotational arm (``plan.kind == "arm"``, two rigid links and a flexible
+beam, thesis Sec. 5.2) gets the motor torques m_A, m_B, m_C over time
+(Fig. 5.8), the joint angles and rates, and the whole arm in the x-y
+plane at several stages of its motion; its beam, a beam plan of its own,
+adds the three beam figures, with file names prefixed ``beam_``.  A motor
+torque is the one the motor applies to the distal body, counter-clockwise
+positive, as the torque figure's title says.
+
 All figures are built with :class:`matplotlib.figure.Figure` on an Agg
 canvas, so nothing touches the global state of ``pyplot`` and the module
 works on headless machines and in threads that plot concurrently.
@@ -38,10 +46,21 @@ A transport plan is read through ``scene_name``, ``t``, ``pose`` (nt+1,
 ``attachments`` and ``box``) and ``ropes``, four spatial rope plans on
 the transport's time grid as described above.
 
+An arm plan is read through ``name``, ``scene_name``, ``t``, ``u``
+(nt+1, 3: m_A, m_B, m_C), ``u_names``, ``q`` and ``qd`` (nt+1, 3),
+``joints`` (nt+1, 3, 2: A, B, C), ``gamma`` (nt+1, 3: the tool pose),
+``beam`` (a beam plan as above on the arm's time grid, whose motion window
+and travel time mark the torque figures) and ``verification`` (None, or
+with ``simulated`` tool positions and their ``error`` [m], drawn into the
+arm snapshots).
+
 Each figure has a builder returning the :class:`~matplotlib.figure.Figure`
 (:func:`actuation_figure`, :func:`snapshots_figure`,
 :func:`stretch_figure`; for a transport also :func:`contact_figure`,
-:func:`tensions_figure` and :func:`stress_figure`) and, for the first
+:func:`tensions_figure` and :func:`stress_figure`; for an arm
+:func:`torques_figure`, :func:`joint_angles_figure` and
+:func:`arm_snapshots_figure`, the first and last also reached through
+:func:`actuation_figure` and :func:`snapshots_figure`) and, for the first
 three, a ``plot_*`` function writing it as PNG.
 """
 
@@ -57,11 +76,13 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-__all__ = ["DPI", "actuation_figure", "contact_figure", "figure_size",
+__all__ = ["DPI", "actuation_figure", "arm_snapshots_figure",
+           "contact_figure", "figure_size", "joint_angles_figure",
            "plot_actuation", "plot_snapshots", "plot_stretch",
            "snapshots_figure", "stress_figure", "stretch_figure",
-           "tensions_figure", "transport_actuation_figure",
-           "transport_snapshots_figure", "write_plots"]
+           "tensions_figure", "torques_figure",
+           "transport_actuation_figure", "transport_snapshots_figure",
+           "write_plots"]
 
 #: Resolution of every written PNG [dots per inch].
 DPI = 120
@@ -97,6 +118,18 @@ _ROPE_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
 _ROPE_WIDTHS = (3.0, 2.1, 1.4, 0.8)
 _STRESS = ("11", "22", "33", "12", "13", "23")
 
+# Rotational arm: the joints with the body each motor drives (the distal
+# one), what each relative joint angle measures, one colour per joint in
+# every figure, and the line width of a drawn rigid link [points].
+_ARM_JOINTS = (("A", "link 1"), ("B", "link 2"),
+               ("C", "the hub with the beam"))
+_ARM_ANGLES = ("link 1 against the x axis", "link 2 against link 1",
+               "beam clamp against link 2")
+_ARM_COLOURS = ("tab:blue", "tab:orange", "tab:green")
+_LINK_WIDTH = 5.0
+# Fraction of the arm's whole motion below which it counts as at rest.
+_ARM_CREEP = 1e-4
+
 
 def figure_size(kind, dim, body="rope"):
     """Size of a figure in inches.
@@ -104,12 +137,14 @@ def figure_size(kind, dim, body="rope"):
     Parameters
     ----------
     kind : {"actuation", "snapshots", "stretch", "contact", "tensions", \
-"stress"}
-        Which figure; the last three, and no stretch, for a transport.
+"stress", "torques", "joint_angles"}
+        Which figure; "contact", "tensions" and "stress", and no stretch,
+        for a transport; "torques", "joint_angles" and "snapshots" for an
+        arm.
     dim : int
-        Spatial dimension d of the plan (1, 2 or 3); 2 for a planar beam,
-        3 for a transport.
-    body : {"rope", "beam", "transport"}, optional
+        Spatial dimension d of the plan (1, 2 or 3); 2 for a planar beam
+        and an arm, 3 for a transport.
+    body : {"rope", "beam", "transport", "arm"}, optional
         Kind of the plan (``plan.kind``).  A beam has three actuation
         panels (force x, y and torque).
 
@@ -122,15 +157,25 @@ def figure_size(kind, dim, body="rope"):
     Raises
     ------
     ValueError
-        If `kind`, `dim` or `body` is unknown, a beam is not planar or a
-        transport not spatial.
+        If `kind`, `dim` or `body` is unknown, a beam or an arm is not
+        planar or a transport not spatial.
     """
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
-    if body not in ("rope", "beam", "transport"):
+    if body not in ("rope", "beam", "transport", "arm"):
         raise ValueError(f"unknown plan kind {body!r}")
-    if body == "beam" and dim != 2:
-        raise ValueError(f"a beam plan is planar (d = 2), got {dim!r}")
+    if body in ("beam", "arm") and dim != 2:
+        raise ValueError(f"a {body} plan is planar (d = 2), got {dim!r}")
+    if body == "arm":
+        # One panel of torques; angles and rates; the arm with the tool
+        # path fills a square about as wide as high, plus the legend
+        # below it.
+        sizes = {"torques": (8.0, 5.0), "joint_angles": (8.0, 6.5),
+                 "snapshots": (7.5, 8.0)}
+        if kind not in sizes:
+            raise ValueError(f"unknown figure kind {kind!r} for an arm "
+                             "plan")
+        return sizes[kind]
     if body == "transport":
         if dim != 3:
             raise ValueError(f"a transport plan is spatial (d = 3), got "
@@ -345,10 +390,14 @@ def actuation_figure(plan):
     nearly zero is not reported as a huge relative error.
 
     A transport plan (``plan.kind == "transport"``) gets
-    :func:`transport_actuation_figure`.
+    :func:`transport_actuation_figure`, an arm plan (``plan.kind ==
+    "arm"``) :func:`torques_figure`.
     """
-    if getattr(plan, "kind", None) == "transport":
+    kind = getattr(plan, "kind", None)
+    if kind == "transport":
         return transport_actuation_figure(plan)
+    if kind == "arm":
+        return torques_figure(plan)
     data = _arrays(plan)
     t, u, dim, body = data["t"], data["u"], data["dim"], data["body"]
     analytic = getattr(plan, "u_analytic", None)
@@ -632,16 +681,38 @@ def _orientation_indices(gamma, position_weight, angle_weight):
     step = np.hypot(position_weight * np.hypot(*np.diff(gamma[:, :2],
                                                         axis=0).T),
                     angle_weight * np.diff(gamma[:, 2]))
+    return _progress_indices(step, _MAX_ORIENTATIONS)
+
+
+def _progress_indices(step, count, tol=1e-9):
+    """Time nodes at equal steps of progress along a motion.
+
+    Parameters
+    ----------
+    step : ndarray (nt,)
+        Progress made between consecutive time nodes (non-negative).
+    count : int
+        Largest number of indices.
+    tol : float, optional
+        Fraction of a level below it at which the level counts as met, so
+        the last index is not postponed by creep after the motion.
+
+    Returns
+    -------
+    ndarray of int
+        At most `count` increasing time indices, the first node included
+        and the last where the motion ends; a single one if nothing moves.
+    """
     progress = np.concatenate([[0.0], np.cumsum(np.nan_to_num(step))])
     if progress[-1] <= 0.0:
         return np.array([0])
-    levels = np.linspace(0.0, progress[-1], _MAX_ORIENTATIONS)
-    # A level is met at the first node reaching it, so the last arrow
-    # sits where the end arrives, not at the end of the horizon; a hair
+    levels = np.linspace(0.0, progress[-1], max(1, int(count)))
+    # A level is met at the first node reaching it, so the last index
+    # sits where the motion arrives, not at the end of the horizon; a hair
     # below the level, so rounding noise in the resting pose after the
     # motion cannot postpone it.
-    idx = np.searchsorted(progress, levels * (1.0 - 1e-9), side="left")
-    return np.unique(np.minimum(idx, gamma.shape[0] - 1))
+    idx = np.searchsorted(progress, levels * (1.0 - tol), side="left")
+    return np.unique(np.minimum(idx, progress.size - 1))
 
 
 def _snapshots_beam(fig, plan, data, idx, cmap, norm):
@@ -741,7 +812,8 @@ def snapshots_figure(plan, count=9):
     (``stats["servo"]``) of the prescribed motion are drawn.
 
     A transport plan (``plan.kind == "transport"``) gets
-    :func:`transport_snapshots_figure`.
+    :func:`transport_snapshots_figure`, an arm plan (``plan.kind ==
+    "arm"``) :func:`arm_snapshots_figure`.
 
     Parameters
     ----------
@@ -762,8 +834,11 @@ def snapshots_figure(plan, count=9):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
-    if getattr(plan, "kind", None) == "transport":
+    kind = getattr(plan, "kind", None)
+    if kind == "transport":
         return transport_snapshots_figure(plan, count)
+    if kind == "arm":
+        return arm_snapshots_figure(plan, count)
     data = _arrays(plan)
     t, dim, body = data["t"], data["dim"], data["body"]
     idx = _snapshot_indices(t.size, count)
@@ -1344,7 +1419,389 @@ def transport_snapshots_figure(plan, count=9):
     return fig
 
 
+# --------------------------------------------------------------------- arm
+
+def _arm_arrays(plan):
+    """Read and check the arrays of a rotational arm plan.
+
+    Returns
+    -------
+    dict
+        ``t`` (nt+1,), ``u`` (nt+1, 3) motor torques, ``q`` and ``qd``
+        (nt+1, 3) joint angles and rates, ``joints`` (nt+1, 3, 2)
+        positions of A, B, C, ``gamma`` (nt+1, 3) prescribed tool pose and
+        ``beam`` (nt+1, ns+1, 2) the centre line of the beam.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape or the beam is not a planar beam
+        plan on the arm's time grid.
+    """
+    t = np.asarray(plan.t, dtype=float).ravel()
+    nt1 = t.size
+    out = {"t": t}
+    for label, shape in (("u", (3,)), ("q", (3,)), ("qd", (3,)),
+                         ("joints", (3, 2)), ("gamma", (3,))):
+        arr = np.asarray(getattr(plan, label), dtype=float)
+        if arr.shape != (nt1,) + shape:
+            raise ValueError(f"plan.{label} must have shape "
+                             f"{(nt1,) + shape}, got {arr.shape}")
+        out[label] = arr
+    beam = _arrays(plan.beam)
+    if beam["body"] != "beam":
+        raise ValueError("plan.beam must be a planar beam plan")
+    if beam["t"].shape != t.shape or not np.allclose(beam["t"], t):
+        raise ValueError("plan.beam is not on the time grid of the arm plan")
+    out["beam"] = beam["x"]
+    return out
+
+
+def _mark_motion(ax, beam, t, legend):
+    """Shade the beam's pre- and post-actuation, dash the motion window.
+
+    The motion window is that of the tool P; the joints start to move one
+    wave travel time along the beam earlier and come to rest as much
+    later, which is what the shaded phases show.
+    """
+    _shade_phases(ax, _phases(beam, t), legend)
+    window = getattr(beam, "motion_window", None)
+    inside = [tw for tw in (window if window is not None else ())
+              if t[0] <= tw <= t[-1]]
+    for j, tw in enumerate(inside):
+        ax.axvline(tw, color="0.3", ls="--", lw=0.9,
+                   label="motion window of P" if legend and j == 0
+                   else None)
+
+
+def torques_figure(plan):
+    """Figure of the three motor torques of an arm over time.
+
+    The torques m_A, m_B and m_C at the joints A, B and C in one panel, as
+    in thesis Fig. 5.8, each the torque its motor applies to the distal
+    body (link 1, link 2, the hub clamping the beam), counter-clockwise
+    positive; the reaction acts on the proximal body.  The motion window
+    of the tool is dashed, the beam's pre- and post-actuation phases are
+    shaded as in :func:`actuation_figure`.
+
+    Parameters
+    ----------
+    plan : object
+        Arm plan (``plan.kind == "arm"``) with ``t``, ``u``, ``u_names``,
+        ``q``, ``qd``, ``joints``, ``gamma``, ``name``, ``scene_name`` and
+        ``beam``, the beam's plan on the same time grid.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _arm_arrays(plan)
+    t, u = data["t"], data["u"]
+    fig = _new_figure("torques", 2, "arm")
+    ax = fig.subplots()
+    for k, (joint, body) in enumerate(_ARM_JOINTS):
+        peak = float(np.nanmax(np.abs(u[:, k])))
+        ax.plot(t, u[:, k], color=_ARM_COLOURS[k], lw=1.6,
+                label=f"{_component_label(plan, k)}: m$_{joint}$ at {joint} "
+                      f"on {body} (peak |m$_{joint}$| = {peak:.3g} N m)")
+    # After the curves, so the legend names the torques first.
+    _mark_motion(ax, plan.beam, t, True)
+    _zero_line(ax, u)
+    ax.set(xlabel="time t [s]", ylabel="motor torque m [N m]",
+           xlim=(t[0], t[-1]))
+    ax.grid(True, alpha=0.3)
+    # Below the panel: the three curves and the shading fill it.
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
+               ncol=2, fontsize="small", frameon=False)
+    fig.suptitle(_title(plan, "motor torques at the joints A, B, C")
+                 + "\ntorque each motor applies to the distal body, "
+                   "counter-clockwise positive")
+    return fig
+
+
+def joint_angles_figure(plan):
+    """Figure of the joint angles and rates of an arm over time.
+
+    Upper panel: the relative joint angles q1 (link 1 against the x axis),
+    q2 (link 2 against link 1) and q3 (the clamp of the beam against
+    link 2) in radians, with degrees on the right; lower panel: their
+    rates.  The motion window and the beam's pre- and post-actuation
+    phases are marked as in :func:`torques_figure`.
+
+    Parameters
+    ----------
+    plan : object
+        Arm plan as for :func:`torques_figure`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _arm_arrays(plan)
+    t = data["t"]
+    fig = _new_figure("joint_angles", 2, "arm")
+    ax_q, ax_w = fig.subplots(2, 1, sharex=True)
+    for ax, values in ((ax_q, data["q"]), (ax_w, data["qd"])):
+        for k, what in enumerate(_ARM_ANGLES):
+            ax.plot(t, values[:, k], color=_ARM_COLOURS[k], lw=1.6,
+                    label=f"q$_{k + 1}$ at {_ARM_JOINTS[k][0]}: {what}")
+        _mark_motion(ax, plan.beam, t, ax is ax_q)
+        _zero_line(ax, values)
+        ax.grid(True, alpha=0.3)
+    ax_q.set_ylabel("joint angle q [rad]")
+    ax_q.secondary_yaxis("right", functions=(np.degrees, np.radians)
+                         ).set_ylabel("[deg]")
+    ax_w.set_ylabel("joint rate dq/dt [rad/s]")
+    ax_w.set(xlabel="time t [s]", xlim=(t[0], t[-1]))
+    fig.legend(*ax_q.get_legend_handles_labels(), loc="outside lower "
+               "center", ncol=2, fontsize="small", frameon=False)
+    fig.suptitle(_title(plan, "relative joint angles and rates"))
+    return fig
+
+
+def _verification_path(ax, plan):
+    """Draw the forward-simulated tool path of a verified plan, if any.
+
+    Returns
+    -------
+    bool
+        Whether a path was drawn.
+    """
+    ver = getattr(plan, "verification", None)
+    simulated = getattr(ver, "simulated", None)
+    if simulated is None:
+        return False
+    simulated = np.asarray(simulated, dtype=float)
+    if simulated.ndim != 2 or simulated.shape[1] < 2:
+        return False
+    label = "simulated tool path (forward verification"
+    error = np.asarray(getattr(ver, "error", []), dtype=float)
+    if error.size and np.any(np.isfinite(error)):
+        label += f", max error {np.nanmax(error):.2g} m"
+    # On top of the dashed prescribed path, thin, so the dashes stay
+    # visible where both agree.
+    ax.plot(simulated[:, 0], simulated[:, 1], color="tab:red", lw=1.0,
+            zorder=5, label=label + ")")
+    return True
+
+
+def _arm_snapshot_indices(joints, beam, count):
+    """Time nodes of the drawn arm configurations.
+
+    Spaced evenly along the distance moved by B, C and the tool P,
+    starting at the last node at rest before the motion and ending where
+    it arrives.
+
+    Parameters
+    ----------
+    joints : ndarray (nt+1, 3, 2)
+        Positions of A, B and C.
+    beam : ndarray (nt+1, ns+1, 2)
+        Centre line of the beam, the tool P at its end.
+    count : int
+        Largest number of configurations.
+
+    Returns
+    -------
+    ndarray of int
+        Increasing time indices.
+    """
+    moving = np.concatenate([joints[:, 1:], beam[:, -1:]], axis=1)
+    step = np.nan_to_num(np.linalg.norm(np.diff(moving, axis=0),
+                                        axis=-1).sum(axis=1))
+    idx = _progress_indices(step, min(int(count), joints.shape[0]),
+                            tol=_ARM_CREEP)
+    moved = np.cumsum(step) > _ARM_CREEP * step.sum()
+    if idx.size > 1 and moved.any():
+        # The space-time solution creeps by ~1e-5 m while the arm rests;
+        # the start pose is shown where the motion proper begins.
+        idx[0] = min(int(np.argmax(moved)), idx[1] - 1)
+    return idx
+
+
+def _time_label(ax, centre_line, time, room):
+    """Write the time next to the tool, beyond the end of the beam.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes to write into.
+    centre_line : ndarray (ns+1, 2)
+        The beam's centre line, the tool at its end.
+    time : float
+        Time of the configuration [s].
+    room : float
+        Distance beyond the tool kept inside the axes for the label [m].
+    """
+    d = centre_line[-1] - centre_line[-2]
+    n = float(np.hypot(*d))
+    d = d / n if n > 0 else np.array([1.0, 0.0])
+    # Text is not part of the data limits; without this a label at the
+    # edge of the motion runs over the axes frame.
+    ax.update_datalim([centre_line[-1] + room * d])
+    ha = "left" if d[0] > 0.4 else "right" if d[0] < -0.4 else "center"
+    va = "bottom" if d[1] > 0.4 else "top" if d[1] < -0.4 else "center"
+    ax.annotate(f"{time:.3g} s", xy=centre_line[-1],
+                xytext=tuple(7.0 * d), textcoords="offset points",
+                ha=ha, va=va, fontsize="x-small", color="0.2")
+
+
+def _arm_legend():
+    return [Line2D([], [], color="0.4", lw=_LINK_WIDTH,
+                   solid_capstyle="round", label="rigid links A–B, B–C"),
+            Line2D([], [], color="0.4", lw=1.8,
+                   label="flexible beam C–P (centre line)"),
+            Line2D([], [], ls="none", marker="^", color="k", ms=9,
+                   label="joint A (fixed)"),
+            Line2D([], [], ls="none", marker="o", mfc="white", mec="k",
+                   ms=6, label="joints B, C"),
+            Line2D([], [], ls="none", marker="D", color="0.4", mec="k",
+                   ms=5, label="tool P")]
+
+
+def arm_snapshots_figure(plan, count=9):
+    """Figure of the whole arm in the x-y plane at several times.
+
+    The rigid links are drawn as thick segments A–B–C with the joints
+    marked, the flexible beam as its deformed centre line from C to the
+    tool P, every configuration coloured by its time.  The configurations
+    are spaced evenly along the motion (the distance moved by B, C and P),
+    not in time, so the rest before and after the motion does not take up
+    several of them.  The prescribed tool path is dashed, the path of the
+    clamp C dotted and, for a verified plan, the simulated tool path drawn
+    thin in red.  Axes are scaled equally.
+
+    Parameters
+    ----------
+    plan : object
+        Arm plan as for :func:`torques_figure`, optionally with
+        ``verification`` (None, or an object with ``simulated`` (N, >= 2)
+        tool positions and ``error`` (N,) [m]).
+    count : int, optional
+        Largest number of configurations; fewer are drawn if the arm
+        reaches fewer distinct stages of its motion.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, on an Agg canvas.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of the plan's arrays do not fit together.
+    """
+    data = _arm_arrays(plan)
+    t, joints, beam, gamma = (data["t"], data["joints"], data["beam"],
+                              data["gamma"])
+    idx = _arm_snapshot_indices(joints, beam, count)
+    cmap = colormaps[_TIME_CMAP]
+    # Over the drawn times only: the arm rests before and after them, and
+    # a scale over the whole horizon would give the stages of a short
+    # motion nearly one colour.
+    norm = Normalize(*_finite_range(t[idx]))
+    fig = _new_figure("snapshots", 2, "arm")
+    ax = fig.subplots()
+    pts = np.concatenate([joints.reshape(-1, 2), beam[idx].reshape(-1, 2),
+                          gamma[:, :2]])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    room = 0.1 * float(np.hypot(*np.ptp(pts, axis=0))) if pts.size else 0.1
+    ax.plot(gamma[:, 0], gamma[:, 1], "k--", lw=1.2,
+            label="prescribed tool path γ of P")
+    ax.plot(joints[:, 2, 0], joints[:, 2, 1], ":", color="0.35", lw=1.4,
+            label="path of C")
+    _verification_path(ax, plan)
+    for k in idx:
+        c = cmap(norm(t[k]))
+        ax.plot(joints[k, :, 0], joints[k, :, 1], color=c, lw=_LINK_WIDTH,
+                solid_capstyle="round", alpha=0.85, zorder=2)
+        ax.plot(beam[k, :, 0], beam[k, :, 1], color=c, lw=1.8, zorder=3)
+        ax.plot(joints[k, 1:, 0], joints[k, 1:, 1], ls="none", marker="o",
+                mfc="white", mec="k", ms=6, zorder=4)
+        ax.plot(beam[k, -1, 0], beam[k, -1, 1], ls="none", marker="D",
+                color=c, mec="k", ms=5, zorder=4)
+        _time_label(ax, beam[k], t[k], room)
+    ax.plot(joints[0, 0, 0], joints[0, 0, 1], ls="none", marker="^",
+            color="k", ms=11, zorder=5)
+    ax.autoscale_view()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.grid(True, alpha=0.3)
+    handles, _ = ax.get_legend_handles_labels()
+    fig.legend(handles=handles + _arm_legend(), loc="outside lower center",
+               ncol=3, fontsize="small", frameon=False)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[ax],
+                 label="time t [s] (at rest before the first and after "
+                       "the last)")
+    fig.suptitle(_title(plan, f"{idx.size} configurations, spaced along "
+                              "the motion"))
+    # As for the beam: a first draw fixes the tick labels of the equal
+    # aspect axes before the layout makes room for them.
+    fig.draw_without_rendering()
+    return fig
+
+
 # -------------------------------------------------------------------- all
+
+def _figure_builders(plan, snapshots):
+    """Name and builder of every figure of a plan, in the order written.
+
+    Parameters
+    ----------
+    plan : object
+        Plan as described in the module docstring.
+    snapshots : int
+        Number of configurations in the snapshot figure.
+
+    Returns
+    -------
+    list of (str, callable)
+        File stem and a function of no arguments returning the figure.
+        Figures are built one at a time when written, so only one is held
+        in memory.
+
+    Raises
+    ------
+    ValueError
+        If the shapes of a transport's or an arm's arrays do not fit
+        together; checked here, so a bad plan fails before any file is
+        written rather than after the first figures.
+    """
+    kind = getattr(plan, "kind", None)
+    if kind == "transport":
+        _transport_arrays(plan)
+        return [("actuation", lambda: transport_actuation_figure(plan)),
+                ("contact", lambda: contact_figure(plan)),
+                ("tensions", lambda: tensions_figure(plan)),
+                ("stress", lambda: stress_figure(plan)),
+                ("snapshots", lambda: transport_snapshots_figure(
+                    plan, snapshots))]
+    if kind == "arm":
+        _arm_arrays(plan)
+        # The beam's own figures, as for a beam alone: its s = 0 is the
+        # clamp C, its actuation the force and torque of the hub on it.
+        beam = [(f"beam_{name}", build)
+                for name, build in _figure_builders(plan.beam, snapshots)]
+        return [("torques", lambda: torques_figure(plan)),
+                ("joint_angles", lambda: joint_angles_figure(plan)),
+                ("arm_snapshots", lambda: arm_snapshots_figure(
+                    plan, snapshots))] + beam
+    return [("actuation", lambda: actuation_figure(plan)),
+            ("snapshots", lambda: snapshots_figure(plan, snapshots)),
+            ("stretch", lambda: stretch_figure(plan))]
+
 
 def write_plots(plan, directory, snapshots=9):
     """Write the figures of a plan.
@@ -1364,7 +1821,9 @@ def write_plots(plan, directory, snapshots=9):
         Paths of ``actuation.png``, ``snapshots.png`` and ``stretch.png``
         for a rope or beam; of ``actuation.png``, ``contact.png``,
         ``tensions.png``, ``stress.png`` and ``snapshots.png`` for a
-        transport.
+        transport; of ``torques.png``, ``joint_angles.png``,
+        ``arm_snapshots.png`` and the beam's ``beam_actuation.png``,
+        ``beam_snapshots.png`` and ``beam_stretch.png`` for an arm.
 
     Raises
     ------
@@ -1372,19 +1831,5 @@ def write_plots(plan, directory, snapshots=9):
         If the shapes of the plan's arrays do not fit together.
     """
     directory = pathlib.Path(directory)
-    if getattr(plan, "kind", None) == "transport":
-        # Checked once up front, so a bad plan fails before any file is
-        # written rather than after the first figures.
-        _transport_arrays(plan)
-        figures = (("actuation", transport_actuation_figure),
-                   ("contact", contact_figure),
-                   ("tensions", tensions_figure),
-                   ("stress", stress_figure),
-                   ("snapshots", lambda p: transport_snapshots_figure(
-                       p, snapshots)))
-        return [_save(build(plan), directory / f"{name}.png")
-                for name, build in figures]
-    return [plot_actuation(plan, directory / "actuation.png"),
-            plot_snapshots(plan, directory / "snapshots.png",
-                           count=snapshots),
-            plot_stretch(plan, directory / "stretch.png")]
+    return [_save(build(), directory / f"{name}.png")
+            for name, build in _figure_builders(plan, snapshots)]
