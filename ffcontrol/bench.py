@@ -43,8 +43,8 @@ CASES = {
     "ex5_3_2workers": ("ex5_3_cooperative", [], 5.0, "process"),
     "ex5_3_optimal_2workers": ("ex5_3_cooperative_optimal", [], 5.0, "process"),
     "ex5_3_verify": ("ex5_3_cooperative", [], 5.0, "verify"),
-    "ex5_arm_10x60": ("ex5_arm", [], 2.0, "plan"),
-    "ex5_arm_20x240": ("ex5_arm", ["beam.elements=20", "time.elements=240"], 2.0, "plan"),
+    "ex5_arm_20x120": ("ex5_arm", [], 2.0, "plan"),
+    "ex5_arm_40x480": ("ex5_arm", ["beam.elements=40", "time.elements=480"], 2.0, "plan"),
     "ex5_arm_verify": ("ex5_arm", [], 2.0, "verify"),
     # a finer mesh shows what the parallel rope solves gain once they outweigh starting the workers
     "ex5_3_40x480_serial": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "serial"),
@@ -283,7 +283,8 @@ def _fmt(v, spec):
 
 def markdown(targets, rows, forward_rows, repeat):
     out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), verify() for the "
-           "verification case, plan_transport() for Ex. 5.3 (Newton column: the rope solves)):", "",
+           "verification case, plan_transport() for Ex. 5.3 (Newton column: the rope solves), plan_arm() for the "
+           "arm with the import of Pinocchio (Newton column: the beam's)):", "",
            "| case | mesh | unknowns | Newton its | wall [s] | Newton [s] | peak RSS [MB] | RSS after imports [MB] "
            "| target [s] | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in targets:
