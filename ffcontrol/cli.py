@@ -81,8 +81,13 @@ def _cmd_plan(args):
               f"|sin q2| {ms['value']:.3g} at t = {ms['t']:.4g} s; IK residual {st['ik_residual_max_m']:.1e} m")
         print("  peak torques " + ", ".join(f"{k} {v:.4g} N m" for k, v in st["peak_torque_Nm"].items()))
     else:
-        print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {st['newton']['iterations']} Newton iterations, "
-              f"relative residual {st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
+        if st["method"] == "stfem-recursive":
+            how = (f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
+                   f"unknowns, at most {st['newton']['iterations']} Newton iterations per slab")
+        else:
+            how = f"{st['method']}, {st['newton']['iterations']} Newton iterations"
+        print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {how}, relative residual "
+              f"{st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
         print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
               f"min {st['measure']} {st['min_stretch']['value']:.4g}")
     if "analytic_relative_error_max" in st:

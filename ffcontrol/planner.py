@@ -22,6 +22,7 @@ from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
 from flexible.spacetime.march import SingularBlockError
+from flexible.spacetime.recursive import SlabMarch, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
 # largest tolerated growth of high temporal frequencies from s = L to s = 0
@@ -66,6 +67,11 @@ class Plan:
         Point mass at ``s = L`` [kg] (0 for a free end).
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed motion ``gamma(t)`` of ``s = L`` (absolute).
+    contact : ndarray (n_t + 1, n_s + 1, m) or None
+        Contact force ``n(s_i, t)`` along every space line (thesis sign; the
+        slab-boundary forces of Rem. 4.19): the actuation ``f = -u`` at
+        ``s = 0``, the end condition at ``s = L``.  ``None`` with partial
+        servo constraints.
     stats : dict
         Solver statistics and checks (the per-rope part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
@@ -89,6 +95,7 @@ class Plan:
     kind: str = "rope"
     field_names: tuple = ("x", "y", "z")
     trajectory: object = None
+    contact: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
     verification: object = None
 
@@ -99,6 +106,8 @@ class Plan:
                f"{self.name}.gamma": self.gamma, f"{self.name}.stretch": self.stretch}
         if self.u_analytic is not None:
             out[f"{self.name}.u_analytic"] = self.u_analytic
+        if self.contact is not None:
+            out[f"{self.name}.contact"] = self.contact
         return out
 
     def summary(self):
@@ -336,20 +345,39 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
                              prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
                              servo_components=prep["servo_components"],
                              actuated_components=prep["actuated_components"])
-    which = linear_solver or scene["solver.linear_solver"]
-    if not system.complete:   # both ends couple: no triangular structure to march along
-        which = "direct"
-    solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
+    method = scene["solver.method"]
+    if method == "moc":
+        raise PlanError("solver.method: 'moc' is not available here yet")
+    if method == "stfem-recursive" and not system.complete:
+        method = "stfem"   # partial servo: both ends couple, nothing to step along
     force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
                       model.EA * mesh.h_t, 1e-300)
     # the tolerance is relative to the residual of the resting initial line (the thesis's start);
     # Newton starts from that line carried rigidly with the prescribed end
     scale = float(np.max(np.abs(system.residual(system.initial_guess()))))
     pose, rate, _ = prep["servo"].evaluate(mesh.t)
+    which = "banded slab LU" if method == "stfem-recursive" else (linear_solver or scene["solver.linear_solver"])
+    if method == "stfem" and not system.complete:
+        which = "direct"
     try:
-        z, info = newton(system.jacobian, system.residual, system.initial_guess(pose, rate), solver,
-                         tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
-                         atol=1e-14 * force_scale, scale=scale)
+        if method == "stfem-recursive":
+            X, V, F = system.unpack(system.initial_guess(pose, rate))
+            try:
+                F, slabs = SlabMarch(system).solve(X, V, tol=scene["solver.tolerance"], scale=scale,
+                                                   atol=1e-14 * force_scale,
+                                                   max_iterations=scene["solver.max_iterations"])
+            except NewtonError as exc:   # X holds the lines found so far: a slack one explains it best
+                raise NewtonError(str(exc), system.pack(X, V, F)) from None
+            z = system.pack(X, V, F)
+            r_abs = float(np.max(np.abs(system.residual(z))))
+            info = {"iterations": int(max(slabs["iterations"])), "residual": r_abs / scale,
+                    "residual_abs": r_abs, "history": [], "per_slab": slabs["iterations"],
+                    "total_iterations": int(sum(slabs["iterations"]))}
+        else:
+            solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
+            z, info = newton(system.jacobian, system.residual, system.initial_guess(pose, rate), solver,
+                             tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
+                             atol=1e-14 * force_scale, scale=scale)
     except (NewtonError, SingularBlockError) as exc:
         z_last = getattr(exc, "z", None)
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
@@ -360,6 +388,8 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     t_solved = time.perf_counter()
     X, V, F = system.unpack(z)
     x, v = X.transpose(1, 0, 2), V.transpose(1, 0, 2)
+    # n(s_i, t) along every space line (Rem. 4.19); needs full data at both ends
+    contact = contact_forces(system, X, V) if system.complete else None
     stretch = _element_measure(model, mesh.s, x)
     vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
     # the stretch changes the wave speeds: the stability estimate on every time line of the solution
@@ -390,10 +420,16 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     runtime = time.perf_counter() - t_wall
     stats = {
         "runtime_s": runtime, "setup_s": t_setup - t_wall, "solve_s": t_solved - t_setup,
-        "unknowns": system.size, "nonzeros": int(system.nnz),
+        "unknowns": system.size,
+        "nonzeros": None if method == "stfem-recursive" else int(system.nnz),
+        "method": method,
+        # Rem. 4.20: the simultaneous iteration matrix against one slab's (both with the velocities kept)
+        "iteration_matrix": {"simultaneous": system.size,
+                             "slab": 2 * mesh.n_t * model.n_fields if system.complete else None},
         "mesh": {"n_s": mesh.n_s, "n_t": mesh.n_t, "h_s": mesh.h_s, "h_t": mesh.h_t,
                  "t_start": mesh.t_start, "t_end": mesh.t_end},
-        "newton": {k: info[k] for k in ("iterations", "residual", "residual_abs", "history")},
+        "newton": {k: info[k] for k in ("iterations", "residual", "residual_abs", "history", "per_slab",
+                                         "total_iterations") if k in info},
         "linear_solver": which,
         "equilibrium": {"length": prep["length0"], "u0": (-prep["f0"]).tolist(),
                         "load_steps": prep["equilibrium"]["load_steps"],
@@ -419,7 +455,8 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
                 u_names=[f"{name}.{c}" for c in names], gamma=gamma, stretch=stretch,
                 u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
                 end_mass=model.end_mass if beam else model.end.mass, kind=prep["kind"],
-                field_names=model.field_names, trajectory=prep["servo"], stats=stats)
+                field_names=model.field_names, trajectory=prep["servo"],
+                contact=contact, stats=stats)
 
 
 

@@ -200,6 +200,12 @@ SCHEMA = [
     Key("solver.workers", "int", 2, "Parallel rope solves (transport); 1 solves them in this process.", minimum=1),
     Key("solver.executor", "str", "process", "`process` (a process pool of solver.workers), `serial`, or a "
         "dask.distributed scheduler: `dask://HOST:PORT` or the path of a scheduler file."),
+    Key("solver.method", "choice", "stfem-recursive",
+        "`stfem-recursive`: space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each "
+        "slab a small banded Newton solve (the default: the fastest, same solution); `stfem`: Newton on all "
+        "unknowns at once (solver.linear_solver chooses its linear solver; used by itself when only some "
+        "fields are prescribed at s = L); `moc`: method of characteristics (ropes and bars).",
+        choices=("stfem-recursive", "stfem", "moc")),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
     Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1),
     Key("solver.linear_solver", "choice", "march",
@@ -230,7 +236,7 @@ _SHARED_BODY = {"body.mass", "body.box", "body.inertia"}
 # a pendulum is integrated forward from its equilibrium, so the space-time mesh, the planner's
 # solver and checks, the verifier's own chain and the plan's outputs mean nothing for it
 _BEAM_ONLY = {"beam.anchor", "beam.servo", "beam.actuation"}
-_NOT_PENDULUM = {"time.elements", "verify.elements", "solver.tolerance", "solver.max_iterations",
+_NOT_PENDULUM = {"time.elements", "verify.elements", "solver.method", "solver.tolerance", "solver.max_iterations",
                  "solver.linear_solver", "solver.time_quadrature", "checks.causality", "checks.mesh",
                  "output.plots", "output.snapshots", "output.verify", "output.animate"}
 for _k in SCHEMA:

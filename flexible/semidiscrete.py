@@ -20,7 +20,7 @@ class EquilibriumError(RuntimeError):
     """The static equilibrium could not be found."""
 
 
-def internal_force(model, s, X, with_tangent=False):
+def internal_force(model, s, X, with_tangent=False, per_element=False):
     """Semi-discrete internal force (3.7)_2 at the nodes, optionally the tangent.
 
     Parameters
@@ -30,6 +30,9 @@ def internal_force(model, s, X, with_tangent=False):
         Nodal arc lengths (uniform).
     X : ndarray, shape (n + 1, m)
         Nodal fields.
+    per_element : bool
+        Return the forces of each element on its two nodes, shape (n, 2, m),
+        before they are summed (no tangent).
 
     Returns
     -------
@@ -53,6 +56,8 @@ def internal_force(model, s, X, with_tangent=False):
     n, mx = n.reshape(n_el, -1, m), mx.reshape(n_el, -1, m)
     wh = w * h
     Fe = np.einsum("a,r,erc->eac", dL, wh, n) + np.einsum("ar,r,erc->eac", Ls, wh, mx)
+    if per_element:
+        return Fe
     F = np.zeros_like(X)
     F[:-1] += Fe[:, 0]
     F[1:] += Fe[:, 1]

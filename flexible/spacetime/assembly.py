@@ -93,7 +93,7 @@ class SpaceTimeSystem:
                       * mesh.time_weights()[None, :, None])
         self.f_ext[-1] += mesh.time_load(model.end_load)
         self.end_inertia = model.end_inertia()
-        self._build_pattern()
+        self._pattern_built = False   # the recursive solver never needs the whole matrix
         self.size_full = self.size
         if not self.complete:
             # drop the servo rows of free fields and the actuation columns of unactuated ones
@@ -180,8 +180,9 @@ class SpaceTimeSystem:
         return c.reshape(-1, 4, self.m)
 
     def _scatter(self, Fe):
-        """Sum element contributions (n_s * n_t, 4, m) onto nodes."""
-        ns, nt = self.mesh.n_s, self.mesh.n_t
+        """Sum element contributions (rows * n_t, 4, m) onto the nodes of those rows (and one more line)."""
+        nt = self.mesh.n_t
+        ns = Fe.shape[0] // nt
         Fe = Fe.reshape(ns, nt, 4, -1)
         out = np.zeros((ns + 1, nt + 1, Fe.shape[-1]))
         out[:-1, :-1] += Fe[:, :, 0]
@@ -192,6 +193,10 @@ class SpaceTimeSystem:
 
     def internal_force(self, X, with_tangent=False):
         """``F_int`` of (4.82)_3 at all nodes, optionally the element tangents (4.85).
+
+        ``X`` may also be a band of ``k + 1`` consecutive space lines (shape
+        (k + 1, n_t + 1, m)); then only the ``k`` element rows between them
+        are integrated (the recursive solver evaluates one slab at a time).
 
         Returns
         -------
@@ -324,7 +329,15 @@ class SpaceTimeSystem:
         counts = np.bincount(rows, minlength=self.size)
         self._indptr = np.concatenate([[0], np.cumsum(counts)])
         self._indices = cols[self._order].astype(np.int32)
-        self.nnz = len(rows)
+        self._nnz = len(rows)
+        self._pattern_built = True
+
+    @property
+    def nnz(self):
+        """Nonzeros of the whole Jacobian (builds its pattern)."""
+        if not self._pattern_built:
+            self._build_pattern()
+        return self._nnz
 
     def _stencil(self, Ke):
         """Sum element tangents (E, 4, 4, m, m) into the node stencil, rows j >= 1."""
@@ -339,6 +352,8 @@ class SpaceTimeSystem:
 
     def jacobian(self, z):
         """Exact tangent (4.84)/(4.85) as CSR, and the residual at ``z``."""
+        if not self._pattern_built:
+            self._build_pattern()
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
         vals = np.concatenate([self._const_vals, self._stencil(Ke).ravel()[self._stencil_keep]])

@@ -1,0 +1,73 @@
+"""The recursive space-stepping solver (Tab. 4.1, (4.86)-(4.88)) against the simultaneous one."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffcontrol.planner import plan
+from ffcontrol.scene import load_scene
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _both(stem, overrides=()):
+    rec = plan(load_scene(EXAMPLES / f"{stem}.toml", list(overrides)))
+    sim = plan(load_scene(EXAMPLES / f"{stem}.toml", [*overrides, "solver.method='stfem'"]))
+    return rec, sim
+
+
+@pytest.mark.parametrize("stem, overrides", [
+    ("ex4_24_string_line", ["rope.elements=25", "time.elements=75"]),
+    ("ex4_25_string_mass", ["rope.elements=20", "time.elements=80"]),
+    ("ex4_26_string_helix", ["rope.elements=8", "time.elements=75"]),
+    ("ex4_29_beam_circle", []),
+])
+def test_same_discrete_solution_as_the_simultaneous_solver(stem, overrides):
+    rec, sim = _both(stem, overrides)
+    assert rec.stats["method"] == "stfem-recursive" and sim.stats["method"] == "stfem"
+    assert rec.stats["newton"]["residual"] < 1e-10        # the whole system's residual, not just the slabs'
+    scale = np.abs(sim.u).max()
+    assert np.abs(rec.u - sim.u).max() < 1e-8 * scale
+    assert np.abs(rec.x - sim.x).max() < 1e-8 * (1 + np.abs(sim.x).max())
+    # Rem. 4.20: one slab's iteration matrix against the whole one
+    nt, m = rec.stats["mesh"]["n_t"], rec.x.shape[-1]
+    assert rec.stats["iteration_matrix"] == {"simultaneous": sim.stats["unknowns"], "slab": 2 * nt * m}
+    assert len(rec.stats["newton"]["per_slab"]) == rec.stats["mesh"]["n_s"] + 1
+
+
+def test_the_march_is_stable_along_the_slabs():
+    """The difference to the simultaneous solution stays at round-off level over 80 slabs of the bar
+    (measured 2e-11 m at s = 0, growing polynomially, not exponentially, with the slab count) and each
+    slab of the linear bar needs one Newton step."""
+    rec, sim = _both("ex4_23_bar", ["rope.elements=80", "time.elements=400"])
+    per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]      # from s = L
+    assert per_line.max() < 1e-9
+    assert set(rec.stats["newton"]["per_slab"]) == {1}
+    assert rec.stats["analytic_relative_error_max"] == pytest.approx(sim.stats["analytic_relative_error_max"],
+                                                                     rel=1e-6)
+
+
+def test_contact_forces_along_the_slab_boundaries():
+    """Rem. 4.19: f_i = n(s_i, t).  At s = 0 it is the actuation; at a free end it vanishes; at an end
+    mass it is M (g - a), second order in the mesh for a C3 motion."""
+    free = plan(load_scene(EXAMPLES / "ex4_24_string_line.toml", ["rope.elements=25", "time.elements=75"]))
+    np.testing.assert_allclose(free.contact[:, 0], -free.u, atol=1e-12 * np.abs(free.u).max())
+    assert np.abs(free.contact[:, -1]).max() < 1e-10 * np.abs(free.u).max()
+    # a hanging rope at rest: the tension grows linearly towards the top
+    assert np.all(np.linalg.norm(free.contact[0, :-1], axis=1) > np.linalg.norm(free.contact[0, 1:], axis=1))
+    errors = []
+    for ns, nt in ((12, 50), (24, 100)):
+        p = plan(load_scene(EXAMPLES / "ex4_25_string_mass.toml",
+                            [f"rope.elements={ns}", f"time.elements={nt}", "trajectory.profile='composite_step'"]))
+        scene = load_scene(EXAMPLES / "ex4_25_string_mass.toml")
+        M, g = scene["rope.end.mass"], np.asarray(scene["gravity"])
+        expected = M * (g - p.trajectory.acceleration(p.t))
+        errors.append(np.abs(p.contact[:, -1] - expected).max())
+    assert np.log2(errors[0] / errors[1]) > 1.8, errors
+
+
+def test_partial_servo_falls_back_to_the_simultaneous_solver():
+    p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml",
+                        ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
+    assert p.stats["method"] == "stfem" and p.stats["linear_solver"] == "direct" and p.contact is None
