@@ -33,9 +33,13 @@ import numpy as np
 
 # case -> (example stem, overrides, target wall time [s], what is timed)
 CASES = {
-    "ex4_24_50x150": ("ex4_24_string_line", [], 1.0, "plan"),
+    # the default solver (recursive space stepping) against the simultaneous Newton (issue 7)
+    "ex4_24_50x150": ("ex4_24_string_line", [], 0.2, "plan"),
+    "ex4_24_50x150_simultaneous": ("ex4_24_string_line", ["solver.method='stfem'"], 1.0, "plan"),
     "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0, "plan"),
-    "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 2.0, "plan"),
+    "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 0.2, "plan"),
+    "bar_80x400_simultaneous": ("ex4_23_bar", ["rope.elements=80", "time.elements=400", "solver.method='stfem'"],
+                                2.0, "plan"),
     "ex4_24_verify": ("ex4_24_string_line", [], 2.0, "verify"),
     "ex4_29_10x50": ("ex4_29_beam_circle", [], 0.5, "plan"),
     "ex4_29_40x200": ("ex4_29_beam_circle", ["beam.elements=40", "time.elements=200"], 5.0, "plan"),
@@ -55,13 +59,13 @@ MEMORY_TARGET_MB = 1024
 # study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
 STUDY = {
     "bar": dict(stem="ex4_23_bar", levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
-                reference=None, methods=("march", "direct"), error="analytic (2.22)"),
+                reference=None, methods=("recursive", "march", "direct"), error="analytic (2.22)"),
     "ex4_24": dict(stem="ex4_24_string_line", levels=[(12, 36), (25, 75), (50, 150)], reference=(150, 450),
-                   methods=("march", "direct"), error="fine-mesh reference"),
+                   methods=("recursive", "march", "direct"), error="fine-mesh reference"),
     "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
-                   methods=("march", "direct"), error="fine-mesh reference"),
+                   methods=("recursive", "march", "direct"), error="fine-mesh reference"),
     "ex4_29": dict(stem="ex4_29_beam_circle", levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
-                   reference=(80, 400), methods=("march", "direct"), error="fine-mesh reference"),
+                   reference=(80, 400), methods=("recursive", "march", "direct"), error="fine-mesh reference"),
 }
 # a small version of the study that exercises every step (for tests and a first look)
 QUICK_STUDY = {
@@ -71,6 +75,11 @@ QUICK_STUDY = {
     "ex4_29": dict(STUDY["ex4_29"], levels=[(5, 25), (10, 50)], reference=(20, 100)),
 }
 DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
+# study method -> scene overrides and row label
+METHODS = {"recursive": (["solver.method='stfem-recursive'"], "stfem-recursive"),
+           "march": (["solver.method='stfem'", "solver.linear_solver='march'"], "stfem-march"),
+           "direct": (["solver.method='stfem'", "solver.linear_solver='direct'"], "stfem-direct"),
+           "moc": (["solver.method='moc'"], "moc")}
 FORWARD_FACTORS = (1, 2, 4, 8, 16)
 
 
@@ -98,7 +107,7 @@ def _load(stem, overrides):
 def _worker(spec):
     """Run one plan in this (fresh) process and print its measurements as JSON."""
     from ffcontrol.planner import plan
-    scene = _load(spec["stem"], spec["overrides"])
+    scene = _load(spec["stem"], spec["overrides"] + METHODS[spec.get("method") or "recursive"][0])
     base = _rss_mb()
     t0 = time.perf_counter()
     if scene["scene.kind"] == "transport":
@@ -120,11 +129,11 @@ def _worker(spec):
     if scene["scene.kind"] == "arm":
         # the whole cascade (clamp, beam, inverse kinematics, Pinocchio, and its import) is timed
         from ffcontrol.arm import plan_arm
-        arm = plan_arm(scene, linear_solver=spec.get("method"))
+        arm = plan_arm(scene)
         result = arm.beam
     else:
         arm = None
-        result = plan(scene, linear_solver=spec.get("method"))
+        result = plan(scene)
     wall = time.perf_counter() - t0
     if arm is not None and spec.get("timed") == "verify":
         from ffcontrol.verify import verify
@@ -185,6 +194,31 @@ def _forward(scene, result, n, steps):
     return time.perf_counter() - t0, v
 
 
+def _nodes(mesh):
+    ns, nt = (int(v) for v in mesh.split("x")[-2:])
+    return (ns + 1) * (nt + 1)
+
+
+def scaling(rows, span=16.0):
+    """Exponent of run time against space-time nodes per (case, method): a log-log least-squares fit
+    over the finest levels that span at least ``span`` times the nodes (all levels if fewer)."""
+    out = []
+    for case, method in sorted({(r["case"], r["method"]) for r in rows}):
+        sel = sorted((r for r in rows if r["case"] == case and r["method"] == method), key=lambda r: r["nodes"])
+        if len(sel) < 2:
+            continue
+        k = len(sel) - 2
+        while k > 0 and sel[-1]["nodes"] / sel[k]["nodes"] < span:
+            k -= 1
+        use = sel[k:]
+        x = np.log([r["nodes"] for r in use])
+        fit = {key: float(np.polyfit(x, np.log([r[key] for r in use]), 1)[0]) for key in ("wall_s", "solve_s")}
+        out.append({"case": case, "method": method, "from": use[0]["mesh"], "to": use[-1]["mesh"],
+                    "node_ratio": use[-1]["nodes"] / use[0]["nodes"], "exponent_wall": fit["wall_s"],
+                    "exponent_solve": fit["solve_s"], "peak_rss_mb_finest": use[-1]["peak_rss_mb"]})
+    return out
+
+
 def run_study(repeat, workdir, study=None, log=print):
     """Work-precision sweep and the inverse-against-forward comparison."""
     from ffcontrol.planner import plan
@@ -208,13 +242,14 @@ def run_study(repeat, workdir, study=None, log=print):
                 save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
                 r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save},
                                 repeat)
-                row = {"case": case, "method": f"stfem-{method}", "mesh": r["mesh"], "unknowns": r["unknowns"],
-                       "newton_iterations": r["iterations"], "wall_s": r["wall_s"], "peak_rss_mb": r["peak_rss_mb"],
+                row = {"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "unknowns": r["unknowns"],
+                       "newton_iterations": r["iterations"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
+                       "nodes": _nodes(r["mesh"]), "peak_rss_mb": r["peak_rss_mb"],
                        "error_kind": cfg["error"], "error": r.get("error"), "tracking_error_m": None}
                 if ref is not None:
                     with np.load(save) as z:
                         row["error"] = _actuation_error(z["t"], z["u"], *ref)
-                if ref is not None and method == "march":
+                if ref is not None and method == "recursive":
                     # tracking error with an accurate forward model, then the cheapest forward model
                     # whose own error is no larger (matching accuracy)
                     result = plan(scene)
@@ -262,12 +297,13 @@ def _plot(rows, path):
     keys = sorted({(r["case"], r["method"]) for r in rows})
     for case, method in keys:
         sel = [r for r in rows if r["case"] == case and r["method"] == method]
-        ax.loglog([r["wall_s"] for r in sel], [r["error"] for r in sel], "o-" if "march" in method else "s--",
+        style = {"stfem-recursive": "o-", "stfem-march": "s--", "stfem-direct": "d:", "moc": "v-."}.get(method, "x-")
+        ax.loglog([r["wall_s"] for r in sel], [r["error"] for r in sel], style,
                   label=f"{case}, {method} ({sel[0]['error_kind']})")
     for case in sorted({r["case"] for r in rows if r["tracking_error_m"] is not None}):
         sel = [r for r in rows if r["case"] == case and r["tracking_error_m"] is not None]
         ax.loglog([r["wall_s"] for r in sel], [r["tracking_error_m"] for r in sel], "^:",
-                  label=f"{case}, stfem-march (tracking error [m], Exudyn)")
+                  label=f"{case}, stfem-recursive (tracking error [m], Exudyn)")
     ax.set_xlabel("wall time of the plan [s]")
     ax.set_ylabel("error (relative actuation error, or tracking error in m)")
     ax.set_title("ffcontrol work-precision: error against run time")
@@ -300,6 +336,14 @@ def markdown(targets, rows, forward_rows, repeat):
             out.append(f"| {r['case']} | {r['method']} | {r['mesh']} | {r['unknowns']} | {r['newton_iterations']} | "
                        f"{r['wall_s']:.3f} | {r['peak_rss_mb']:.0f} | {_fmt(r['error'], '.2e')} | {r['error_kind']} | "
                        f"{_fmt(r['tracking_error_m'], '.2e')} |")
+    if rows:
+        out += ["", "Growth of run time with the number of space-time nodes (log-log fit over the finest levels "
+                "spanning at least 16x the nodes; *solve* is the Newton loop or the slab march alone):", "",
+                "| case | method | meshes | node ratio | exponent, wall | exponent, solve | peak RSS finest [MB] |",
+                "|---|---|---|---|---|---|---|"]
+        for r in scaling(rows):
+            out.append(f"| {r['case']} | {r['method']} | {r['from']} .. {r['to']} | {r['node_ratio']:.1f} | "
+                       f"{r['exponent_wall']:.2f} | {r['exponent_solve']:.2f} | {r['peak_rss_mb_finest']:.0f} |")
     if forward_rows:
         out += ["", "Inverse plan against forward simulation at matching accuracy (cheapest Exudyn chain with "
                 "k x the plan's elements and steps whose own error is at most the plan's tracking error):", "",
