@@ -152,9 +152,21 @@ def _cmd_check(args):
     print(f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
           f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
     print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {system.nnz} Jacobian nonzeros, "
-          f"estimated memory {mem_mb:.0f} MB (plus about 70 MB for Python and the libraries)")
-    print(f"  linear solver: {'space march' if system.complete else 'direct sparse LU (partial servo: both ends couple)'};"
-          f" march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)")
+          f"estimated memory of the simultaneous solver {mem_mb:.0f} MB (plus about 70 MB for Python and the "
+          f"libraries; the recursive one needs a few slabs' worth)")
+    method = scene["solver.method"]
+    if method == "stfem-recursive" and not system.complete:
+        method = "stfem"
+    if method == "stfem-recursive":
+        how = (f"recursive space stepping: {mesh.n_s + 1} slabs, iteration matrix {2 * mesh.n_t * m} unknowns per "
+               f"slab (simultaneous: {unknowns})")
+    elif method == "stfem":
+        how = ("simultaneous Newton, " + (f"linear solver {scene['solver.linear_solver']}" if system.complete
+                                          else "direct sparse LU (partial servo: both ends couple)"))
+    else:
+        how = "method of characteristics"
+    print(f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep "
+          f"c h_t / h_s >= 1/2)")
     for line in arm_lines:
         print(line)
     return 0
