@@ -275,7 +275,8 @@ def prepare(scene, trajectory=None, end_force=None):
     mesh = SpaceTimeMesh(model.length, ns, scene["time.elements"], t_start, t_end)
     c_slow = np.sqrt(np.clip(c2[:, 0], 0, None))
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
-    if scene["checks.mesh"] and amplification > MAX_AMPLIFICATION:
+    # the reverse Courant condition belongs to the space-time FEM; characteristics have none
+    if scene["checks.mesh"] and scene["solver.method"] != "moc" and amplification > MAX_AMPLIFICATION:
         raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
     length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, :2] if kind == "beam" else X0, axis=0), axis=1)))
     return dict(amplification=amplification, name=name, kind=kind, model=model, mesh=mesh, X0=X0, f0=f0,
@@ -313,41 +314,14 @@ def _check_stretch(name, model, s, stretch, times, when):
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
-def plan(scene, linear_solver=None, trajectory=None, end_force=None):
-    """Solve the inverse dynamics of a scene.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-    linear_solver : {"march", "direct"}, optional
-        Overrides ``solver.linear_solver``.
-    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
-        Prescribed motion given in Python instead of the scene's table; see
-        :func:`prepare`.
-    end_force : Trajectory, optional
-        Prescribed force at ``s = L`` (``rope.end.kind = "force"``) given in
-        Python instead of the scene's table, e.g. by the cascade planner.
-
-    Returns
-    -------
-    Plan
-
-    Raises
-    ------
-    PlanError
-        Failed checks, slack solution, or Newton failure.
-    """
-    t_wall = time.perf_counter()
-    prep = prepare(scene, trajectory, end_force)
+def _solve_stfem(scene, prep, linear_solver=None):
+    """The space-time FEM solve (4.80)-(4.85), recursive or simultaneous; see :func:`plan`."""
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
-    t_setup = time.perf_counter()
     system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
                              prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
                              servo_components=prep["servo_components"],
                              actuated_components=prep["actuated_components"])
     method = scene["solver.method"]
-    if method == "moc":
-        raise PlanError("solver.method: 'moc' is not available here yet")
     if method == "stfem-recursive" and not system.complete:
         method = "stfem"   # partial servo: both ends couple, nothing to step along
     force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
@@ -385,11 +359,70 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
             _check_stretch(name, model, mesh.s, _element_measure(model, mesh.s, x_last), mesh.t,
                            f"during the maneuver ({exc}; last iterate)")
         raise PlanError(f"{prep['kind']} '{name}': {exc}") from None
-    t_solved = time.perf_counter()
     X, V, F = system.unpack(z)
-    x, v = X.transpose(1, 0, 2), V.transpose(1, 0, 2)
     # n(s_i, t) along every space line (Rem. 4.19); needs full data at both ends
     contact = contact_forces(system, X, V) if system.complete else None
+    return dict(x=X.transpose(1, 0, 2), v=V.transpose(1, 0, 2), u=-F, contact=contact, info=info, method=method,
+                linear_solver=which, unknowns=system.size,
+                nonzeros=None if method == "stfem-recursive" else int(system.nnz),
+                # Rem. 4.20: the simultaneous iteration matrix against one slab's (both with the velocities kept)
+                iteration_matrix={"simultaneous": system.size,
+                                  "slab": 2 * mesh.n_t * model.n_fields if system.complete else None})
+
+
+def _solve_moc(scene, prep):
+    """The method of characteristics (Sec. 4.1, Rem. 4.8) on the mesh's nodes; see :func:`plan`."""
+    from flexible.characteristics import solve_characteristics, CharacteristicsError
+    model, mesh, name = prep["model"], prep["mesh"], prep["name"]
+    if not isinstance(model, String):
+        raise PlanError(f"solver.method: 'moc' solves ropes and bars only (this is a {prep['kind']})")
+    try:
+        r = solve_characteristics(model, mesh.s, mesh.t, prep["servo"], x0=prep["X0"],
+                                  tol=min(scene["solver.tolerance"], 1e-10),
+                                  max_iterations=scene["solver.max_iterations"])
+    except CharacteristicsError as exc:
+        raise PlanError(f"rope '{name}': {exc}") from None
+    d = model.n_fields
+    info = {"iterations": int(np.max(r.iterations)), "residual": float(r.residual), "residual_abs": None,
+            "history": [], "per_slab": [int(k) for k in r.iterations], "total_iterations": int(np.sum(r.iterations))}
+    per_node = 2 * d + len(r.families)     # the states and the feet of the characteristics through the node
+    return dict(x=r.x, v=r.v, u=r.u, contact=r.n, info=info, method="moc",
+                linear_solver="per-node Newton (all time nodes of a line at once)",
+                unknowns=mesh.n_s * (mesh.n_t + 1) * per_node, nonzeros=None,
+                iteration_matrix={"simultaneous": None, "slab": None, "node": per_node}, net=r.net)
+
+
+def plan(scene, linear_solver=None, trajectory=None, end_force=None):
+    """Solve the inverse dynamics of a scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+    linear_solver : {"march", "direct"}, optional
+        Overrides ``solver.linear_solver``.
+    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
+        Prescribed motion given in Python instead of the scene's table; see
+        :func:`prepare`.
+    end_force : Trajectory, optional
+        Prescribed force at ``s = L`` (``rope.end.kind = "force"``) given in
+        Python instead of the scene's table, e.g. by the cascade planner.
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    PlanError
+        Failed checks, slack solution, or Newton failure.
+    """
+    t_wall = time.perf_counter()
+    prep = prepare(scene, trajectory, end_force)
+    model, mesh, name = prep["model"], prep["mesh"], prep["name"]
+    t_setup = time.perf_counter()
+    solved = _solve_moc(scene, prep) if scene["solver.method"] == "moc" else _solve_stfem(scene, prep, linear_solver)
+    t_solved = time.perf_counter()
+    x, v, contact, info = solved["x"], solved["v"], solved["contact"], solved["info"]
     stretch = _element_measure(model, mesh.s, x)
     vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
     # the stretch changes the wave speeds: the stability estimate on every time line of the solution
@@ -399,11 +432,11 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     mu = march_amplification(c_all, mesh.h_s, mesh.h_t).reshape(len(mesh.t), mesh.n_s)
     amp_t = np.prod(mu, axis=1)
     amplification = float(amp_t.max())
-    if scene["checks.mesh"] and amplification > MAX_AMPLIFICATION:
+    if scene["checks.mesh"] and solved["method"] != "moc" and amplification > MAX_AMPLIFICATION:
         j = int(np.argmax(amp_t))
         raise PlanError(_mesh_message(c_all.reshape(len(mesh.t), -1)[j], mesh, amplification,
                                       f"at t = {mesh.t[j]:.4g} s of the solution"))
-    u = -F
+    u = solved["u"]
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
         raise PlanError(f"{prep['kind']} '{name}': the solution is not finite")
     gamma = prep["servo"].position(mesh.t)
@@ -420,17 +453,13 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     runtime = time.perf_counter() - t_wall
     stats = {
         "runtime_s": runtime, "setup_s": t_setup - t_wall, "solve_s": t_solved - t_setup,
-        "unknowns": system.size,
-        "nonzeros": None if method == "stfem-recursive" else int(system.nnz),
-        "method": method,
-        # Rem. 4.20: the simultaneous iteration matrix against one slab's (both with the velocities kept)
-        "iteration_matrix": {"simultaneous": system.size,
-                             "slab": 2 * mesh.n_t * model.n_fields if system.complete else None},
+        "unknowns": solved["unknowns"], "nonzeros": solved["nonzeros"], "method": solved["method"],
+        "iteration_matrix": solved["iteration_matrix"],
         "mesh": {"n_s": mesh.n_s, "n_t": mesh.n_t, "h_s": mesh.h_s, "h_t": mesh.h_t,
                  "t_start": mesh.t_start, "t_end": mesh.t_end},
         "newton": {k: info[k] for k in ("iterations", "residual", "residual_abs", "history", "per_slab",
                                          "total_iterations") if k in info},
-        "linear_solver": which,
+        "linear_solver": solved["linear_solver"],
         "equilibrium": {"length": prep["length0"], "u0": (-prep["f0"]).tolist(),
                         "load_steps": prep["equilibrium"]["load_steps"],
                         "iterations": prep["equilibrium"]["iterations"],

@@ -55,7 +55,8 @@ mesh of ffcontrol).  For a node ``Q = (s_{k-1}, t_j)`` each family
 lies at ``t_P = t_j - tau`` with ``tau = mu h_s = sigma h_s / c_i``.  The
 state at ``P`` is interpolated in time from the known line (cubic spline;
 outside the time window the system is at rest: before ``t_start`` at the
-rest state, after ``t_end`` at the line's last state).  With ``c_i`` and
+rest state, after ``t_end`` at the line's last state); on ``s = L`` the
+exact boundary data are evaluated at the feet.  With ``c_i`` and
 ``e_i`` evaluated at the mean ``(z_P + z_Q) / 2`` (second order, the
 trapezoidal rule along the characteristic) the ``2 d`` compatibility
 equations are, for each sign,
@@ -75,13 +76,38 @@ at once with small dense systems (``2 d + 4`` unknowns per node, 4 for the
 bar).  Positions follow from ``x(L) = gamma`` by the trapezoidal rule for
 ``x_s = p(n)``.
 
-For the linear bar with Courant number ``c h_t / h_s = 1`` the feet fall on
-time nodes, no interpolation is needed, and the scheme transports the
-Riemann invariants exactly: it reproduces (2.22) to round-off (Ex. 4.23:
-"the method of characteristics yields exact results in the linear
-setting").  Interpolation is a semi-Lagrangian step: it has no Courant limit
-in either direction, unlike the space march of the ST-FEM (theory.md
-Sec. 5.3).
+The rest state before the window is the statics ``n_s = -rhoA g`` from the
+resting end force: ``n(s) = n(L) + rhoA g (L - s) = (M + rhoA (L - s)) g``
+for a hanging string (pointing down, thesis sign; ``u = -n(0)`` holds it
+up).  It is an exact steady state of the scheme: ``v = 0`` and
+``n_Q - n_P = rhoA h_s g`` satisfy every compatibility equation whatever
+the projectors.
+
+Accuracy and stability
+----------------------
+For the linear bar with Courant number ``c h_t / h_s = 1`` (or ``1/m``) the
+feet fall on time nodes, no interpolation is needed, and the scheme
+transports the Riemann invariants exactly: it reproduces (2.22) to
+round-off (Ex. 4.23: "the method of characteristics yields exact results in
+the linear setting").  Otherwise each line adds the interpolation error
+``O(h_t^4)``, i.e. ``O(h_t^4 / h_s)`` in all, on top of the ``O(h_s^2)`` of
+the mean-state coefficients of a nonlinear string.  Interpolating a shifted
+grid function is a semi-Lagrangian step whose amplification is at most one
+for every shift (cubic spline, local cubic, linear), so there is no Courant
+limit in either direction, unlike the space march of the ST-FEM
+(theory.md Sec. 5.3).  The interpolant reaches a few nodes beyond the foot
+(the spline all of them, with weights decaying by about 0.27 per node), so
+a tiny precursor runs ahead of the cone of Rem. 4.9.
+
+Hyperbolicity
+-------------
+With ``n`` as the unknown the tension ``|n|`` cannot become negative; a slack
+or compressed string (Ex. 4.2) shows as ``n`` turning against the direction
+of ``x_s`` one space or time step before, or as zero tension between a foot
+and its node (no transverse speed).  Both are refused with ``s`` and ``t``.
+The time window must contain the pre- and post-actuation (Rem. 4.9,
+checked by :func:`ffcontrol.planner.prepare`): the scheme assumes rest
+beyond it.
 """
 
 from __future__ import annotations
@@ -168,7 +194,6 @@ class _Material:
         self.model = model
         self.d = model.n_fields
         self.rhoA = model.rhoA
-        self.groups = 1 if self.d == 1 else 2
 
     def __call__(self, n):
         """Tension, direction, stretch, speeds and ``dc/dN`` at contact forces ``n`` (..., d)."""
@@ -222,6 +247,15 @@ class _Line:
         tc = np.clip(times, self.lo, self.hi)
         if self.kind == "cubic":
             return self._spline(tc), self._spline(tc, 1)
+        if self.kind == "lagrange":   # the cubic through nodes i-1 .. i+2, x = offset from node i
+            i = np.clip(np.floor((tc - self.lo) / self._h).astype(int), 1, len(self._tt) - 3)
+            x = ((tc - self._tt[i]) / self._h)[..., None]
+            Z = [self._ZZ[i + k] for k in (-1, 0, 1, 2)]
+            w = [-x * (x - 1) * (x - 2) / 6, (x + 1) * (x - 1) * (x - 2) / 2,
+                 -(x + 1) * x * (x - 2) / 2, (x + 1) * x * (x - 1) / 6]
+            dw = [-(3 * x**2 - 6 * x + 2) / 6, (3 * x**2 - 4 * x - 1) / 2,
+                  -(3 * x**2 - 2 * x - 2) / 2, (3 * x**2 - 1) / 6]
+            return sum(a * b for a, b in zip(w, Z)), sum(a * b for a, b in zip(dw, Z)) / self._h
         i = np.clip(((tc - self.lo) / self._h).astype(int), 0, len(self._tt) - 2)
         w = ((tc - self._tt[i]) / self._h)[..., None]
         slope = (self._ZZ[i + 1] - self._ZZ[i]) / self._h
@@ -231,9 +265,9 @@ class _Line:
 class _ServoLine:
     """The line ``s = L``: exact boundary data and their exact time derivatives.
 
-    Newton needs the slope of the data at the feet consistent with their
-    values: the smooth step (4.101) has a jump in ``gamma''``, and a spline
-    slope next to the kink of ``gamma'`` stalls Newton on the first line.
+    The data are known at any time, so the feet need no interpolation here;
+    Newton's matrix then needs their exact slopes (a spline slope would not
+    match the kink of ``gamma'`` of the smooth step (4.101)).
     """
 
     def __init__(self, data):
@@ -261,7 +295,7 @@ def _servo_data(model, servo):
         if np.any(inertia):
             if len(times) not in mapped:
                 mapped[len(times)] = jerk.map(len(times))
-            jrk = np.asarray(mapped[len(times)](times.reshape(1, -1))).T.reshape(len(times), -1)
+            jrk = mapped[len(times)](times.reshape(1, -1)).full().T.reshape(len(times), -1)
         else:
             jrk = np.zeros_like(acc)
         dn = -inertia * jrk
@@ -280,14 +314,16 @@ def _servo_data(model, servo):
 def _rest_forces(model, s, t_start, servo, x0, n_rest):
     """Contact forces of the resting string at the nodes ``s`` (thesis sign)."""
     d = model.n_fields
+    for name, a in (("n_rest", n_rest), ("x0", x0)):
+        if a is not None and np.shape(a) != (len(s), d):
+            raise ValueError(f"{name} must have shape {(len(s), d)} (one row per node of s), got {np.shape(a)}")
     if n_rest is not None:
-        n_rest = np.asarray(n_rest, float).reshape(len(s), d)
-        return n_rest
+        return np.asarray(n_rest, float)
     if x0 is not None:
         # consistent loads make the element forces of the discrete equilibrium
         # exact at element midpoints, and the static force is linear in s:
         # averaging and linear extrapolation recover it at the nodes
-        x0 = np.asarray(x0, float).reshape(len(s), d)
+        x0 = np.asarray(x0, float)
         h = np.diff(s)[:, None]
         n_el = model.stress(0.5 * (x0[1:] + x0[:-1]), np.diff(x0, axis=0) / h)[0]
         out = np.empty((len(s), d))
@@ -420,13 +456,13 @@ class _LineSolver:
             y, R, Jac, phi = y_try, R_try, J_try, phi_try
             err = np.max(np.abs(R), axis=1)
         j = int(np.argmax(np.where(np.isfinite(err), err, np.inf)))
-        raise _NewtonFailure(j, float(err[j]), y)
+        raise _NewtonFailure(j, float(err[j]), y, it)
 
 
 class _NewtonFailure(Exception):
-    def __init__(self, j, err, y):
+    def __init__(self, j, err, y, iterations):
         super().__init__()
-        self.j, self.err, self.y = j, err, y
+        self.j, self.err, self.y, self.iterations = j, err, y, iterations
 
 
 def _riemann(model, mat, n, v):
@@ -472,8 +508,10 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
         line's force scale, foot offsets relative to ``h_s / c``).
     max_iterations : int
         Newton iterations per line.
-    interpolation : {"cubic", "linear"}
-        Interpolation of the known line at the feet (cubic spline by default).
+    interpolation : {"cubic", "lagrange", "linear"}
+        Interpolation of the known line at the feet: cubic spline (default,
+        the most accurate), the local 4-point cubic (strictly local domain
+        of dependence, 2-5 times larger errors), or linear (first order).
 
     Returns
     -------
@@ -488,10 +526,10 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
     t_wall = time.perf_counter()
     if not hasattr(model, "stretch_for_tension") or not hasattr(model, "analytic_wave_speeds"):
         raise ValueError("solve_characteristics needs a String model (stretch_for_tension, analytic_wave_speeds)")
-    if interpolation not in ("cubic", "linear"):
-        raise ValueError(f"interpolation must be 'cubic' or 'linear' (got {interpolation!r})")
+    if interpolation not in ("cubic", "linear", "lagrange"):
+        raise ValueError(f"interpolation must be 'cubic', 'lagrange' or 'linear' (got {interpolation!r})")
     s, h_s = _uniform(s, "s")
-    t, h_t = _uniform(t, "t")
+    t, _ = _uniform(t, "t")
     if abs(s[0]) > 1e-12 * model.length or abs(s[-1] - model.length) > 1e-9 * model.length:
         raise ValueError(f"s must run from 0 to L = {model.length:g}")
     d, rhoA = model.n_fields, model.rhoA
@@ -514,8 +552,10 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
     # line's force with it; at a free end n vanishes and x_s is the limit of
     # n(L - eps) = eps rhoA (g - gamma'') (momentum balance at the end)
     tangent = _directions(model, Z[n_s, :, d:], servo.acceleration(t))
-    if d >= 2 and model.end.kind != "free":
-        _check_time_reversal(model, s[n_s], t, Z[n_s, :, d:])
+    if d == 1:
+        _check_inversion(model, s[n_s], t, Z[n_s, :, d:])
+    elif model.end.kind != "free":   # a free end carries no force; it is not slack for that
+        _check_slack(model, s[n_s], t, Z[n_s, :, d:])
     for k in range(n_s, 0, -1):
         known = Z[k]
         before = np.concatenate([zero_v, rest[k]])
@@ -538,12 +578,13 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
         try:
             y, its, err = solver.solve(y0, line, scale[None, :])
         except _NewtonFailure as fail:
-            n_last = fail.y[:, d:2 * d]
             if d >= 2:   # a slack iterate explains a failed Newton better than its residual
-                _check_slack(model, s[k - 1], t, n_last, tangent)
+                _check_slack(model, s[k - 1], t, fail.y[:, d:2 * d], tangent)
+                if not np.isfinite(fail.err):   # zero tension between P and Q: no transverse speed
+                    raise _slack_error(model, s[k - 1], t[fail.j], 0.0) from None
             raise CharacteristicsError(
                 f"characteristics: Newton failed on the line s = {s[k - 1]:.4g} m at t = {t[fail.j]:.4g} s "
-                f"(scaled residual {fail.err:.3g} after {max_iterations} iterations)") from None
+                f"(scaled residual {fail.err:.3g} after {fail.iterations} iterations)") from None
         Z[k - 1] = y[:, :2 * d]
         net[n_s - k] = y[:, 2 * d:]
         iterations[n_s - k] = its
@@ -591,41 +632,34 @@ def _directions(model, n, acc, fallback=None):
     return e
 
 
-def _slack_error(model, s_k, t_j, tension):
-    stretch = float(model.stretch_for_tension(tension))
+def _slack_error(model, s_k, t_j, signed):
+    """One-line refusal; ``signed`` is the tension along the previous direction of ``x_s`` (<= 0)."""
+    stretch = float(model.stretch_for_tension(signed)) if np.isfinite(signed) else 1.0
     return CharacteristicsError(
         f"characteristics: the string goes slack at s = {s_k:.4g} m, t = {t_j:.4g} s (stretch {stretch:.4g} <= 1; "
         f"a string carries tension only, the problem is no longer hyperbolic, Ex. 4.2)")
 
 
-def _check_slack(model, s_k, t, n_new, tangent):
+def _check_slack(model, s_k, t, n_line, tangent=None):
     """Refuse a line whose tension reverses against the known line or between time nodes.
 
-    In ``z = (v, n)`` the tension is ``|n| >= 0`` by construction; a slack or
-    compressed string shows as ``n`` turning against the direction ``x_s`` had
-    a space step or a time step before (the signed tension ``n . e`` has gone
-    through zero), or as ``n`` vanishing.
+    In ``z = (v, n)`` the tension is ``|n| >= 0`` by construction, and
+    ``p = V(|n|) n / |n|`` always has a stretch ``>= 1``; a slack or
+    compressed string shows instead as ``n`` turning against the direction
+    ``x_s`` had one space step (``tangent``, the known line) or one time step
+    before: the signed tension has gone through zero.
     """
-    with np.errstate(invalid="ignore"):
-        signed = np.einsum("ja,ja->j", n_new, tangent)
-        N = np.linalg.norm(n_new, axis=1)
-        turned = np.einsum("ja,ja->j", n_new[1:], n_new[:-1]) <= 0
-    bad = ~(signed > 0)
-    bad[1:] |= turned
+    with np.errstate(invalid="ignore", divide="ignore"):
+        N = np.linalg.norm(n_line, axis=1)
+        before = n_line[:-1] / N[:-1, None]
+        along_time = np.concatenate([[np.inf], np.einsum("ja,ja->j", n_line[1:], before)])
+        along_time[1:][~(N[:-1] > 0)] = 0.0     # no direction a time step before: slack there already
+        along_space = np.full(len(N), np.inf) if tangent is None else np.einsum("ja,ja->j", n_line, tangent)
+    signed = np.minimum(along_time, along_space)
+    bad = ~(signed > 0) | ~(N > 0)
     if np.any(bad):
         j = int(np.argmax(bad))
-        raise _slack_error(model, s_k, t[j], -N[j] if np.isfinite(N[j]) else 0.0)
-
-
-def _check_time_reversal(model, s_k, t, n_line):
-    """At the servo end (mass or force): the end force must not reverse in time."""
-    N = np.linalg.norm(n_line, axis=1)
-    with np.errstate(invalid="ignore"):
-        turned = np.einsum("ja,ja->j", n_line[1:], n_line[:-1]) <= 0
-    bad = np.concatenate([[N[0] <= 0], turned | (N[1:] <= 0)])
-    if np.any(bad):
-        j = int(np.argmax(bad))
-        raise _slack_error(model, s_k, t[j], -N[j])
+        raise _slack_error(model, s_k, t[j], min(signed[j], 0.0))
 
 
 def _check_inversion(model, s_k, t, n_line):
