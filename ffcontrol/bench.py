@@ -59,9 +59,9 @@ MEMORY_TARGET_MB = 1024
 # study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
 STUDY = {
     "bar": dict(stem="ex4_23_bar", levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
-                reference=None, methods=("recursive", "march", "direct"), error="analytic (2.22)"),
+                reference=None, methods=("recursive", "march", "direct", "moc"), error="analytic (2.22)"),
     "ex4_24": dict(stem="ex4_24_string_line", levels=[(12, 36), (25, 75), (50, 150)], reference=(150, 450),
-                   methods=("recursive", "march", "direct"), error="fine-mesh reference"),
+                   methods=("recursive", "march", "direct", "moc"), error="fine-mesh reference"),
     "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
                    methods=("recursive", "march", "direct"), error="fine-mesh reference"),
     "ex4_29": dict(stem="ex4_29_beam_circle", levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
@@ -74,6 +74,12 @@ QUICK_STUDY = {
     "ex4_26": dict(STUDY["ex4_26"], levels=[(8, 75), (15, 149)], reference=(30, 298)),
     "ex4_29": dict(STUDY["ex4_29"], levels=[(5, 25), (10, 50)], reference=(20, 100)),
 }
+# run time against nodes on larger meshes (16x and more the nodes), without the accuracy study
+SCALING = {"bar": dict(stem="ex4_23_bar", levels=[(40, 160), (80, 320), (160, 640), (320, 1280)],
+                       methods=("recursive", "march", "moc")),
+           "ex4_24": dict(stem="ex4_24_string_line", levels=[(25, 75), (50, 150), (100, 300), (200, 600)],
+                          methods=("recursive", "march", "moc"))}
+QUICK_SCALING = {"bar": dict(SCALING["bar"], levels=[(10, 40), (20, 80)], methods=("recursive",))}
 DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
 # study method -> scene overrides and row label
 METHODS = {"recursive": (["solver.method='stfem-recursive'"], "stfem-recursive"),
@@ -107,7 +113,8 @@ def _load(stem, overrides):
 def _worker(spec):
     """Run one plan in this (fresh) process and print its measurements as JSON."""
     from ffcontrol.planner import plan
-    scene = _load(spec["stem"], spec["overrides"] + METHODS[spec.get("method") or "recursive"][0])
+    # a study names its method; a target case may set solver.method in its own overrides
+    scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     base = _rss_mb()
     t0 = time.perf_counter()
     if scene["scene.kind"] == "transport":
@@ -219,6 +226,22 @@ def scaling(rows, span=16.0):
     return out
 
 
+def run_scaling(repeat, config=None, log=print):
+    """Run time and peak memory of each method on growing meshes (no error measurement)."""
+    rows = []
+    for case, cfg in (config or SCALING).items():
+        for ns, nt in cfg["levels"]:
+            for method in cfg["methods"]:
+                r = _run_worker({"stem": cfg["stem"], "overrides": [f"rope.elements={ns}", f"time.elements={nt}"],
+                                 "method": method}, repeat)
+                rows.append({"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "nodes": _nodes(r["mesh"]),
+                             "unknowns": r["unknowns"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
+                             "peak_rss_mb": r["peak_rss_mb"], "base_rss_mb": r["base_rss_mb"]})
+                log(f"  scaling {case} {rows[-1]['method']} {r['mesh']}: {r['wall_s']:.3f} s, "
+                    f"{r['peak_rss_mb']:.0f} MB")
+    return rows
+
+
 def run_study(repeat, workdir, study=None, log=print):
     """Work-precision sweep and the inverse-against-forward comparison."""
     from ffcontrol.planner import plan
@@ -289,26 +312,38 @@ def run_study(repeat, workdir, study=None, log=print):
 
 
 def _plot(rows, path):
+    """One panel per case: every method's actuation error against the plan's wall time, and the
+    Exudyn tracking error of the default method (dotted)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(7.5, 5.5))
+    from matplotlib.ticker import NullFormatter
+    cases = sorted({r["case"] for r in rows})
+    cols = 2
+    nrows = -(-len(cases) // cols)
+    fig = Figure(figsize=(11, 4.2 * nrows))
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    keys = sorted({(r["case"], r["method"]) for r in rows})
-    for case, method in keys:
-        sel = [r for r in rows if r["case"] == case and r["method"] == method]
-        style = {"stfem-recursive": "o-", "stfem-march": "s--", "stfem-direct": "d:", "moc": "v-."}.get(method, "x-")
-        ax.loglog([r["wall_s"] for r in sel], [r["error"] for r in sel], style,
-                  label=f"{case}, {method} ({sel[0]['error_kind']})")
-    for case in sorted({r["case"] for r in rows if r["tracking_error_m"] is not None}):
-        sel = [r for r in rows if r["case"] == case and r["tracking_error_m"] is not None]
-        ax.loglog([r["wall_s"] for r in sel], [r["tracking_error_m"] for r in sel], "^:",
-                  label=f"{case}, stfem-recursive (tracking error [m], Exudyn)")
-    ax.set_xlabel("wall time of the plan [s]")
-    ax.set_ylabel("error (relative actuation error, or tracking error in m)")
-    ax.set_title("ffcontrol work-precision: error against run time")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    colours = {"stfem-recursive": "tab:blue", "stfem-march": "tab:orange", "stfem-direct": "tab:green",
+               "moc": "tab:red"}
+    marks = {"stfem-recursive": "o-", "stfem-march": "s--", "stfem-direct": "d:", "moc": "v-."}
+    for k, case in enumerate(cases):
+        ax = fig.add_subplot(nrows, cols, k + 1)
+        sel_case = [r for r in rows if r["case"] == case]
+        for method in [m for m in colours if any(r["method"] == m for r in sel_case)]:
+            sel = [r for r in sel_case if r["method"] == method]
+            ax.loglog([r["wall_s"] for r in sel], [max(r["error"], 1e-16) for r in sel], marks[method],
+                      color=colours[method], label=method)
+        tracked = [r for r in sel_case if r["tracking_error_m"] is not None]
+        if tracked:
+            ax.loglog([r["wall_s"] for r in tracked], [r["tracking_error_m"] for r in tracked], "^:", color="0.4",
+                      label=f"{tracked[0]['method']}: tracking error [m] (Exudyn)")
+        ax.set_title(f"{case} (error against the {sel_case[0]['error_kind']})", fontsize=10)
+        ax.set_xlabel("wall time of the plan [s]")
+        ax.set_ylabel("relative max error of u")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.legend(fontsize=7)
+    fig.suptitle("ffcontrol work-precision: error against run time (median wall time, fresh processes)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
@@ -317,7 +352,7 @@ def _fmt(v, spec):
     return "—" if v is None else format(v, spec)
 
 
-def markdown(targets, rows, forward_rows, repeat):
+def markdown(targets, rows, forward_rows, repeat, scaling_rows=()):
     out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), verify() for the "
            "verification case, plan_transport() for Ex. 5.3 (Newton column: the rope solves), plan_arm() for the "
            "arm with the import of Pinocchio (Newton column: the beam's)):", "",
@@ -341,9 +376,16 @@ def markdown(targets, rows, forward_rows, repeat):
                 "spanning at least 16x the nodes; *solve* is the Newton loop or the slab march alone):", "",
                 "| case | method | meshes | node ratio | exponent, wall | exponent, solve | peak RSS finest [MB] |",
                 "|---|---|---|---|---|---|---|"]
-        for r in scaling(rows):
+        for r in scaling(list(scaling_rows) or rows):
             out.append(f"| {r['case']} | {r['method']} | {r['from']} .. {r['to']} | {r['node_ratio']:.1f} | "
                        f"{r['exponent_wall']:.2f} | {r['exponent_solve']:.2f} | {r['peak_rss_mb_finest']:.0f} |")
+    if scaling_rows:
+        out += ["", "Run time and peak memory on growing meshes (the rows of the fit above):", "",
+                "| case | method | mesh | unknowns | wall [s] | solve [s] | peak RSS [MB] | of it the plan [MB] |",
+                "|---|---|---|---|---|---|---|---|"]
+        for r in scaling_rows:
+            out.append(f"| {r['case']} | {r['method']} | {r['mesh']} | {r['unknowns']} | {r['wall_s']:.3f} | "
+                       f"{r['solve_s']:.3f} | {r['peak_rss_mb']:.0f} | {r['peak_rss_mb'] - r['base_rss_mb']:.0f} |")
     if forward_rows:
         out += ["", "Inverse plan against forward simulation at matching accuracy (cheapest Exudyn chain with "
                 "k x the plan's elements and steps whose own error is at most the plan's tracking error):", "",
@@ -383,7 +425,11 @@ def main(args):
             w.writeheader()
             w.writerows(forward_rows)
         _plot(rows, out / "error_vs_runtime.png")
-    md = markdown(targets, rows, forward_rows, args.repeat)
+        print("run time against mesh size")
+        scaling_rows = run_scaling(max(1, min(args.repeat, 3)), QUICK_SCALING if args.quick else SCALING)
+    else:
+        scaling_rows = []
+    md = markdown(targets, rows, forward_rows, args.repeat, scaling_rows)
     (out / "bench.md").write_text(md + "\n")
     print()
     print(md)

@@ -13,7 +13,8 @@ def test_quick_bench_writes_its_files(tmp_path, capsys):
     assert code == 0, out                        # every target met
     rows = list(csv.DictReader(open(tmp_path / "bench.csv")))
     assert {r["case"] for r in rows} == {"bar", "ex4_24", "ex4_26", "ex4_29"}
-    assert {r["method"] for r in rows} == {"stfem-recursive", "stfem-march", "stfem-direct"}
+    assert {r["method"] for r in rows} == {"stfem-recursive", "stfem-march", "stfem-direct", "moc"}
+    assert {r["case"] for r in rows if r["method"] == "moc"} == {"bar", "ex4_24"}
     for case in ("bar", "ex4_24", "ex4_26", "ex4_29"):
         errs = {m: [float(r["error"]) for r in rows if r["case"] == case and r["method"] == m]
                 for m in ("stfem-recursive", "stfem-march")}

@@ -71,3 +71,29 @@ def test_partial_servo_falls_back_to_the_simultaneous_solver():
     p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml",
                         ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
     assert p.stats["method"] == "stfem" and p.stats["linear_solver"] == "direct" and p.contact is None
+
+
+@pytest.mark.parametrize("method", ["stfem-recursive", "stfem", "moc"])
+def test_every_method_reports_the_same_fields(method, tmp_path):
+    """One scene, three solvers: the same result arrays and summary fields, and actuations that agree to
+    the discretisation error (composite step, Ex. 4.24 at 25 x 75)."""
+    import json
+    from ffcontrol.cli import main
+    out = tmp_path / method
+    args = ["plan", str(EXAMPLES / "ex4_24_string_line.toml"), "--out", str(out), "--set",
+            "rope.elements=25", "--set", "time.elements=75", "--set", "trajectory.profile='composite_step'",
+            "--set", f"solver.method='{method}'"]
+    assert main(args) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"runtime_s", "newton_iterations", "unknowns", "residual"} <= set(summary)
+    rope = summary["subsystems"]["rope"]
+    assert rope["method"] == method and "iteration_matrix" in rope and rope["newton"]["iterations"] >= 1
+    with np.load(out / "result.npz") as z:
+        assert {"t", "u", "u_names", "rope.x", "rope.v", "rope.contact", "rope.stretch"} <= set(z.files)
+        u = z["u"]
+    ref = plan(load_scene(EXAMPLES / "ex4_24_string_line.toml",
+                          ["rope.elements=25", "time.elements=75", "trajectory.profile='composite_step'"]))
+    # the ST-FEM variants solve one discrete problem; the MOC differs by its discretisation error
+    # (4.1e-4 measured at this mesh, order 2 under refinement: tests/test_characteristics.py)
+    tol = 1e-3 if method == "moc" else 1e-8
+    assert np.abs(u - ref.u).max() < tol * np.abs(ref.u).max()
