@@ -238,6 +238,29 @@ def _cmd_examples(args):
     return 0
 
 
+def _cmd_diagnose(args):
+    """Tab. 3.1 class, index, zeros and internal dynamics of the semi-discrete bar (thesis Ch. 3)."""
+    import json
+    from flexible.diagnostics import DISCRETISATIONS, diagnose_bar
+    kinds = DISCRETISATIONS if args.discretisation == "all" else (args.discretisation,)
+    rows = []
+    print("semi-discrete linear bar (EA = rhoA = L = 1), force at s = 0, displacement at s = L prescribed")
+    print(f"{'discretisation':>14s} {'p':>3s} {'|H M^-1 B^T|':>13s} {'realisation':>11s} {'index':>5s} "
+          f"{'internal dynamics':>17s}  largest real part of a zero")
+    for kind in kinds:
+        for p in range(2 if kind == "trigonometric" else 1, args.elements + 1):
+            d = diagnose_bar(p, kind).summary()
+            rows.append({"discretisation": kind, "p": p, **{k: v for k, v in d.items() if k != "zeros"},
+                         "zeros": [[z.real, z.imag] for z in d["zeros"]]})
+            mz = "-" if d["max_real_zero"] is None else f"{d['max_real_zero']:.4g}"
+            print(f"{kind:>14s} {p:3d} {d['norm_P']:13.3e} {d['realisation']:>11s} {d['index']:5d} "
+                  f"{d['internal_dynamics']:>17s}  {mz}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
 def _cmd_bench(args):
     from ffcontrol.bench import main as bench_main
     return bench_main(args)
@@ -274,6 +297,12 @@ def build_parser():
     pe = sub.add_parser("examples", help="list (or copy) the example scenes")
     pe.add_argument("--copy", metavar="DIR", help="copy the example scenes into DIR")
     pe.set_defaults(func=_cmd_examples)
+    pd = sub.add_parser("diagnose", help="why the sequential route fails: realisation class, index and internal "
+                        "dynamics of semi-discrete bars (thesis Ch. 3)")
+    pd.add_argument("--discretisation", default="all", choices=("all", "lumped", "consistent", "trigonometric"))
+    pd.add_argument("--elements", type=int, default=6, help="largest number of elements / basis functions")
+    pd.add_argument("--json", help="also write the table as JSON")
+    pd.set_defaults(func=_cmd_diagnose)
     pb = sub.add_parser("bench", help="performance targets and the work-precision study; writes bench.csv, "
                         "forward.csv, error_vs_runtime.png and bench.md")
     pb.add_argument("--repeat", type=int, default=5, help="runs per target case (median reported; the study uses "
