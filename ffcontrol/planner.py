@@ -297,8 +297,12 @@ def _mesh_message(c, mesh, amplification, where):
             f"{max(nt_max, 1)} time elements, or about {ns_min} space elements, or set checks.mesh = false")
 
 
-def _check_stretch(name, model, s, stretch, times, when):
-    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1 or a beam)."""
+def _check_stretch(name, model, s, stretch, times, when, failure=None):
+    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1 or a beam).
+
+    With ``failure`` (the message of a Newton iteration that stopped) the state is its last iterate,
+    and the message says that a slack iterate is the likely, not the certain, reason.
+    """
     limit = model.measure_limit
     what_is = "beam" if isinstance(model, PlanarBeam) else "rope"
     if not np.all(np.isfinite(stretch)):
@@ -309,8 +313,12 @@ def _check_stretch(name, model, s, stretch, times, when):
         what = "goes slack or into compression" if model.needs_tension() else "is inverted"
         why = "; a string carries tension only" if model.needs_tension() else ""
         s_mid = 0.5 * (s[e] + s[e + 1])
-        raise PlanError(f"{what_is} '{name}' {what} {when} at s = {s_mid:.4g} m, t = {times[j]:.4g} s "
-                        f"({model.measure_name} {vmin:.4g} <= {limit:g}{why})")
+        where = (f"at s = {s_mid:.4g} m, t = {times[j]:.4g} s ({model.measure_name} {vmin:.4g} <= {limit:g}"
+                 f"{why})")
+        if failure is not None:
+            raise PlanError(f"{what_is} '{name}': {failure}; its last iterate {what} {where}: most likely the "
+                            f"motion demands it there, else Newton started too far off (try a finer mesh)")
+        raise PlanError(f"{what_is} '{name}' {what} {when} {where}")
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
@@ -357,7 +365,7 @@ def _solve_stfem(scene, prep, linear_solver=None):
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
             x_last = system.unpack(z_last)[0].transpose(1, 0, 2)
             _check_stretch(name, model, mesh.s, _element_measure(model, mesh.s, x_last), mesh.t,
-                           f"during the maneuver ({exc}; last iterate)")
+                           "during the maneuver", failure=str(exc))
         raise PlanError(f"{prep['kind']} '{name}': {exc}") from None
     X, V, F = system.unpack(z)
     # n(s_i, t) along every space line (Rem. 4.19); needs full data at both ends

@@ -194,7 +194,8 @@ def test_march_amplification_predicts_the_reverse_courant_limit(example):
     ok = _bar(example, 40, 320, "composite_step")            # c h_t / h_s = 1/2 exactly
     assert ok.stats["march_amplification"]["initial"] == pytest.approx(1.0)
     assert ok.stats["analytic_relative_error_max"] < 2e-3
-    scene = load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200",
+    # the simultaneous Newton on the discrete problem (the recursive one may instead stall in the round-off)
+    scene = load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200", "solver.method='stfem'",
                                                'trajectory.profile="composite_step"', "checks.mesh=false"])
     bad = plan(scene)                                        # c h_t / h_s = 0.4
     assert bad.stats["march_amplification"]["initial"] > 1e5

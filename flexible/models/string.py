@@ -110,6 +110,20 @@ class String(Continuum1D):
             return n + np.sqrt(n**2 + 1)
         return 1 + n
 
+    def slope_for_force(self, n):
+        """Slope ``x_s`` of an element that carries the contact force ``n`` (rows), the inverse law.
+
+        A string's force is a tension along its tangent: ``x_s = V(|n|) n / |n|``
+        (for ``d = 1`` the signed force).  Rows without force give ``None``
+        entries as NaN, which callers treat as unknown.
+        """
+        n = np.atleast_2d(np.asarray(n, float))
+        if self.n_fields == 1:
+            return self.stretch_for_tension(n)
+        mag = np.linalg.norm(n, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(mag > 0, self.stretch_for_tension(mag) * n / mag, np.nan)
+
     def analytic_wave_speeds(self, v):
         """Longitudinal and transversal speeds (4.23)-(4.27), material ``ds/dt``.
 

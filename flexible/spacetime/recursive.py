@@ -155,6 +155,42 @@ class SlabMarch:
         self._kinematics_blocks(blocks)
         return R, blocks
 
+    def _force_guess(self, i, X, V):
+        """Start slab ``i`` from the contact force at line ``i + 1``, through the inverse law.
+
+        The lines found so far give the contact force at line ``i + 1`` (the
+        end condition for the first slab: end load minus end inertia times the
+        acceleration of the servo line; else the slab balance of
+        :func:`contact_forces`), and a model that can invert its law
+        (``slope_for_force``) turns it into the slope of the element below,
+        hence a guess of line ``i``.  For stiff strings, where a small error of
+        position is a large error of force, a linear extrapolation of the
+        positions is too poor a start for Newton.
+
+        Returns
+        -------
+        bool
+            Whether a guess was set (not for models without the inverse law, or
+            where the force vanishes, as at a free end).
+        """
+        slope = getattr(self.model, "slope_for_force", None)
+        if slope is None:
+            return False
+        mesh, ns = self.mesh, self.mesh.n_s
+        acc = np.gradient(V[i + 1], mesh.t, axis=0, edge_order=2)
+        if i == ns - 1:
+            n_line = self.model.end_load(mesh.t) - self.system.end_inertia * acc
+        else:
+            n_line = contact_forces(self.system, X, V, lines=[i + 1])[:, 0]
+        # the force at the element's middle: half the element's weight and inertia more
+        n_mid = n_line + 0.5 * mesh.h_s * (self.model.body_force - self.model.inertia * acc)
+        p = slope(n_mid)
+        if not np.all(np.isfinite(p[1:])):
+            return False
+        X[i, 1:] = X[i + 1, 1:] - mesh.h_s * p[1:]
+        V[i, 1:] = np.gradient(X[i], mesh.t, axis=0, edge_order=2)[1:]
+        return True
+
     # -- the march -------------------------------------------------------------
     def solve(self, X, V, tol=1e-10, scale=1.0, atol=0.0, max_iterations=25, extrapolate=True):
         """March from ``s = L`` to ``s = 0``.
@@ -198,7 +234,7 @@ class SlabMarch:
         iterations.append(1)
         body = sysm.f_ext
         for i in range(ns - 1, -1, -1):
-            if extrapolate and i <= ns - 2:
+            if extrapolate and not self._force_guess(i, X, V) and i <= ns - 2:
                 X[i, 1:] = 2 * X[i + 1, 1:] - X[i + 2, 1:]
                 V[i, 1:] = 2 * V[i + 1, 1:] - V[i + 2, 1:]
             # what the lines already found contribute to the momentum balance of line i + 1
