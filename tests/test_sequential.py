@@ -1,0 +1,45 @@
+"""The sequential route (space first, then a DAE in time) fails where the space-time FEM converges."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffcontrol.planner import plan, prepare
+from ffcontrol.scene import load_scene
+from flexible.analytic import bar_actuation
+from flexible.sequential import SequentialError, sequential_bar
+
+BAR = Path(__file__).resolve().parents[1] / "examples" / "ex4_23_bar.toml"
+SMOOTH = ["trajectory.profile='composite_step'"]
+
+
+def test_sequential_inverse_blows_up_while_space_time_converges():
+    """Consistent-mass bar, index 3 but unstable internal dynamics: the forward integration of the reduced
+    DAE runs away, sooner on finer meshes (measured at 3.8 s for p = 2 and 2.1 s for p = 4 on a 4 s
+    window, errors 9e6 and 1e7 times the actuation), while the ST-FEM's error falls with order 2."""
+    scene = load_scene(BAR, SMOOTH)
+    prep = prepare(scene)
+    servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
+    x0 = servo.position(t[:1])[0, 0]
+
+    def displacement(times):
+        p, v, a = servo.evaluate(np.atleast_1d(times))
+        return p[:, 0] - x0, v[:, 0], a[:, 0]
+
+    exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t)
+    blew = []
+    for p in (2, 4):
+        u, info = sequential_bar(p, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        assert info["blew_up_at"] is not None
+        blew.append(info["blew_up_at"])
+        assert np.nanmax(np.abs(u - exact)) > 100 * np.abs(exact).max()
+    assert blew[1] < blew[0]
+    errors = [plan(load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"]))
+              .stats["analytic_relative_error_max"] for n in (5, 10, 20)]
+    assert np.all(np.log2(np.array(errors[:-1]) / np.array(errors[1:])) > 1.8), errors
+
+
+def test_lumped_bar_has_no_ode_left_and_is_refused():
+    with pytest.raises(SequentialError, match=r"index 2p \+ 3 = 11\): its inverse needs 10 derivatives"):
+        sequential_bar(4, "lumped", lambda t: (0 * t, 0 * t, 0 * t), np.linspace(0, 1, 5))
