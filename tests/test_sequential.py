@@ -43,3 +43,26 @@ def test_sequential_inverse_blows_up_while_space_time_converges():
 def test_lumped_bar_has_no_ode_left_and_is_refused():
     with pytest.raises(SequentialError, match=r"index 2p \+ 3 = 11\): its inverse needs 10 derivatives"):
         sequential_bar(4, "lumped", lambda t: (0 * t, 0 * t, 0 * t), np.linspace(0, 1, 5))
+
+
+def test_optimal_control_baseline_tracks_but_its_actuation_converges_slowly():
+    """The tracking-cost formulation in CasADi/IPOPT: the tip follows to 1e-4 m, the actuation approaches
+    (2.22) only slowly (measured 14x, 2.2x, 0.18x, 0.0086x the actuation at 5x20 .. 40x160, the last in
+    400 s against the ST-FEM's 0.03 s for 2.5e-2)."""
+    from flexible.optimal_control import ocp_bar
+    errors = []
+    for n in (5, 10):
+        scene = load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"])
+        prep = prepare(scene)
+        servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
+        x0 = servo.position(t[:1])[0, 0]
+
+        def displacement(times):
+            p, v, a = servo.evaluate(np.atleast_1d(times))
+            return p[:, 0] - x0, v[:, 0], a[:, 0]
+
+        exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t).ravel()
+        u, info = ocp_bar(n, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-3
+        errors.append(np.abs(u - exact).max() / np.abs(exact).max())
+    assert errors[1] < errors[0] / 4 and errors[1] > 0.5    # converging, but still off by its own size
