@@ -66,3 +66,13 @@ def test_optimal_control_baseline_tracks_but_its_actuation_converges_slowly():
         assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-3
         errors.append(np.abs(u - exact).max() / np.abs(exact).max())
     assert errors[1] < errors[0] / 4 and errors[1] > 0.5    # converging, but still off by its own size
+
+
+def test_cli_baseline(capsys):
+    from ffcontrol.cli import main
+    assert main(["baseline", str(BAR), "--set", "rope.elements=5", "--set", "time.elements=20", "--set",
+                 "trajectory.profile='composite_step'"]) == 0
+    out = capsys.readouterr().out
+    assert "space-time FEM (stfem-recursive): 5.83" in out and "runs away at t =" in out
+    assert "lumped mass: refused" in out and "index 2p + 3 = 13" in out
+    assert main(["baseline", str(Path(BAR).parent / "ex4_24_string_line.toml")]) == 2
