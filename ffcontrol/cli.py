@@ -242,6 +242,14 @@ def _cmd_diagnose(args):
     """Tab. 3.1 class, index, zeros and internal dynamics of the semi-discrete bar (thesis Ch. 3)."""
     import json
     from flexible.diagnostics import DISCRETISATIONS, diagnose_bar
+    if args.carriage is not None:
+        from flexible.diagnostics import carriage_matrices, diagnose
+        d = diagnose(*carriage_matrices(args.carriage)).summary()
+        zeros = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in d["zeros"]) or "none"
+        print(f"oscillator on a carriage (Ex. 3.15), spring inclined by {args.carriage:g} rad: |H M^-1 B^T| = "
+              f"{d['norm_P']:.4g}, {d['realisation']}, index {d['index']}, internal dynamics "
+              f"{d['internal_dynamics']} (zeros: {zeros})")
+        return 0
     kinds = DISCRETISATIONS if args.discretisation == "all" else (args.discretisation,)
     rows = []
     print("semi-discrete linear bar (EA = rhoA = L = 1), force at s = 0, displacement at s = L prescribed")
@@ -349,6 +357,8 @@ def build_parser():
     pd.add_argument("--discretisation", default="all", choices=("all", "lumped", "consistent", "trigonometric"))
     pd.add_argument("--elements", type=int, default=6, help="largest number of elements / basis functions")
     pd.add_argument("--json", help="also write the table as JSON")
+    pd.add_argument("--carriage", type=float, metavar="ANGLE",
+                    help="instead: the oscillator on a carriage of Ex. 3.15 with the spring inclined by ANGLE [rad]")
     pd.set_defaults(func=_cmd_diagnose)
     pl = sub.add_parser("baseline", help="the sequential routes (semi-discrete DAE, optimal control) on a bar "
                         "scene, against (2.22) and the space-time plan")

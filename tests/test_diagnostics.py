@@ -88,3 +88,21 @@ def test_cli_diagnose_writes_its_table(tmp_path, capsys):
     assert [lumped[p]["index"] for p in (1, 2, 3)] == [5, 7, 9]
     assert all(r["internal_dynamics"] == "unstable" for r in rows if r["discretisation"] != "lumped")
     assert "tangential" in capsys.readouterr().out
+
+
+def test_carriage_oscillator_of_ex_3_15():
+    """Ex. 3.15 by Tab. 3.1's own measure n = rank(H M^-1 B_f^T), which here is (1 - cos^2 phi)/(2 - cos^2 phi):
+    with a horizontal spring (phi = 0) the force reaches x_2 only through the spring (tangential,
+    relative degree 4, flat); with a vertical one (phi = pi/2) x_2 = x_1 and the force acts on it
+    directly (orthogonal, index 3) while the vertical oscillation s'' + s = 0 stays behind as marginally
+    stable internal dynamics.  (The thesis's list names phi = 0 orthogonal and phi = pi/2 tangential,
+    the other way round.)"""
+    from flexible.diagnostics import carriage_matrices
+    flat = diagnose(*carriage_matrices(0.0))
+    assert flat.realisation == "tangential" and flat.index == 5 and flat.internal_dynamics == "none"
+    for phi in (np.pi / 4, np.pi / 2):
+        d = diagnose(*carriage_matrices(phi))
+        c2 = np.cos(phi) ** 2
+        assert d.P[0, 0] == pytest.approx((1 - c2) / (2 - c2))
+        assert d.realisation == "orthogonal" and d.index == 3 and d.internal_dynamics == "marginal"
+    np.testing.assert_allclose(np.sort(np.abs(diagnose(*carriage_matrices(np.pi / 2)).zeros.imag)), [1, 1])

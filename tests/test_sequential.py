@@ -76,3 +76,4 @@ def test_cli_baseline(capsys):
     assert "space-time FEM (stfem-recursive): 5.83" in out and "runs away at t =" in out
     assert "lumped mass: refused" in out and "index 2p + 3 = 13" in out
     assert main(["baseline", str(Path(BAR).parent / "ex4_24_string_line.toml")]) == 2
+    assert main(["diagnose", "--carriage", "0.0"]) == 0 and "tangential, index 5" in capsys.readouterr().out
