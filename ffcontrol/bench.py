@@ -85,7 +85,10 @@ DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this 
 METHODS = {"recursive": (["solver.method='stfem-recursive'"], "stfem-recursive"),
            "march": (["solver.method='stfem'", "solver.linear_solver='march'"], "stfem-march"),
            "direct": (["solver.method='stfem'", "solver.linear_solver='direct'"], "stfem-direct"),
-           "moc": (["solver.method='moc'"], "moc")}
+           "moc": (["solver.method='moc'"], "moc"),
+           # the sequential routes of docs/why_spacetime.md (bar only, `--methods all`)
+           "sequential": ([], "sequential-dae"), "ocp": ([], "optimal-control")}
+BASELINES = ("sequential", "ocp")
 FORWARD_FACTORS = (1, 2, 4, 8, 16)
 
 
@@ -117,6 +120,9 @@ def _worker(spec):
     scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     base = _rss_mb()
     t0 = time.perf_counter()
+    if spec.get("method") in BASELINES:
+        print(json.dumps({**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+        return
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
         timed = spec.get("timed")
@@ -161,6 +167,37 @@ def _worker(spec):
     if spec.get("save"):
         np.savez(spec["save"], t=result.t, u=result.u)
     print(json.dumps(out))
+
+
+def _baseline(scene, method):
+    """A sequential baseline on a bar scene: wall time and the error against (2.22)."""
+    from ffcontrol.planner import prepare
+    from flexible.analytic import bar_actuation
+    prep = prepare(scene)
+    servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
+    x0 = servo.position(t[:1])[0, 0]
+
+    def displacement(times):
+        p, v, a = servo.evaluate(np.atleast_1d(times))
+        return p[:, 0] - x0, v[:, 0], a[:, 0]
+
+    exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t).ravel()
+    ns = scene["rope.elements"]
+    t0 = time.perf_counter()
+    if method == "sequential":
+        from flexible.sequential import sequential_bar
+        u, info = sequential_bar(ns, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        unknowns = 2 * ns * len(t)
+    else:
+        from flexible.optimal_control import ocp_bar
+        u, info = ocp_bar(ns, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        unknowns = info["variables"]
+    wall = time.perf_counter() - t0
+    # a run that went away before the end of the window has no actuation there: no finite error
+    blew = info.get("blew_up_at")
+    error = float("inf") if blew is not None else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
+    return {"wall_s": wall, "solve_s": wall, "unknowns": unknowns, "iterations": 0,
+            "mesh": f"{ns}x{len(t) - 1}", "error": error, "blew_up_at": blew}
 
 
 def _run_worker(spec, repeat):
@@ -242,11 +279,18 @@ def run_scaling(repeat, config=None, log=print):
     return rows
 
 
-def run_study(repeat, workdir, study=None, log=print):
-    """Work-precision sweep and the inverse-against-forward comparison."""
+def run_study(repeat, workdir, study=None, log=print, baselines=False):
+    """Work-precision sweep and the inverse-against-forward comparison.
+
+    With ``baselines`` the sequential routes (semi-discrete DAE, optimal control) join the bar, on its
+    coarser levels (the optimal control takes minutes beyond 20 x 80).
+    """
     from ffcontrol.planner import plan
     rows, forward_rows = [], []
-    for case, cfg in (study or STUDY).items():
+    study = dict(study or STUDY)
+    if baselines:
+        study["bar"] = dict(study["bar"], methods=study["bar"]["methods"] + BASELINES)
+    for case, cfg in study.items():
         ref = None
         if cfg["reference"] is not None:
             ns, nt = cfg["reference"]
@@ -261,6 +305,8 @@ def run_study(repeat, workdir, study=None, log=print):
             for method in cfg["methods"]:
                 unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim
                 if method == "direct" and unknowns > DIRECT_MAX_UNKNOWNS:
+                    continue
+                if method in BASELINES and ns > 20:
                     continue
                 save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
                 r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save},
@@ -323,15 +369,18 @@ def _plot(rows, path):
     fig = Figure(figsize=(11, 4.2 * nrows))
     FigureCanvasAgg(fig)
     colours = {"stfem-recursive": "tab:blue", "stfem-march": "tab:orange", "stfem-direct": "tab:green",
-               "moc": "tab:red"}
-    marks = {"stfem-recursive": "o-", "stfem-march": "s--", "stfem-direct": "d:", "moc": "v-."}
+               "moc": "tab:red", "sequential-dae": "tab:purple", "optimal-control": "tab:brown"}
+    marks = {"stfem-recursive": "o-", "stfem-march": "s--", "stfem-direct": "d:", "moc": "v-.",
+             "sequential-dae": "x--", "optimal-control": "P:"}
     for k, case in enumerate(cases):
         ax = fig.add_subplot(nrows, cols, k + 1)
         sel_case = [r for r in rows if r["case"] == case]
         for method in [m for m in colours if any(r["method"] == m for r in sel_case)]:
             sel = [r for r in sel_case if r["method"] == method]
-            ax.loglog([r["wall_s"] for r in sel], [max(r["error"], 1e-16) for r in sel], marks[method],
-                      color=colours[method], label=method)
+            sel = [r for r in sel if np.isfinite(r["error"])]    # a run-away baseline has no error to draw
+            if sel:
+                ax.loglog([r["wall_s"] for r in sel], [max(r["error"], 1e-16) for r in sel], marks[method],
+                          color=colours[method], label=method)
         tracked = [r for r in sel_case if r["tracking_error_m"] is not None]
         if tracked:
             ax.loglog([r["wall_s"] for r in tracked], [r["tracking_error_m"] for r in tracked], "^:", color="0.4",
@@ -414,7 +463,8 @@ def main(args):
         print("work-precision study")
         with tempfile.TemporaryDirectory() as work:
             rows, forward_rows = run_study(max(1, min(args.repeat, 3)), work,
-                                           study=QUICK_STUDY if args.quick else STUDY)
+                                           study=QUICK_STUDY if args.quick else STUDY,
+                                           baselines=getattr(args, "methods", "ffcontrol") == "all")
         fields = list(rows[0])
         with open(out / "bench.csv", "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=fields)

@@ -373,6 +373,8 @@ def build_parser():
     pb.add_argument("--out", default="bench", help="output directory (default ./bench)")
     pb.add_argument("--targets-only", action="store_true", help="only the target cases, no study")
     pb.add_argument("--quick", action="store_true", help="a small study on coarse meshes (a first look, and the tests)")
+    pb.add_argument("--methods", choices=("ffcontrol", "all"), default="ffcontrol",
+                    help="all: the sequential baselines (semi-discrete DAE, optimal control) join the bar")
     pb.set_defaults(func=_cmd_bench)
     return p
 

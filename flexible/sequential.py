@@ -62,7 +62,9 @@ def sequential_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1
         Force applied at ``s = 0`` (the project's sign: what the actuator
         applies), NaN after a blow-up.
     info : dict
-        ``runtime_s``, ``blew_up_at`` (time or None), ``internal_dynamics_size``.
+        ``runtime_s``, ``blew_up_at`` (the time the coordinates ran away or the
+        integrator gave up, or None), ``internal_dynamics_size``, ``integrator``
+        (its message).
 
     Raises
     ------
@@ -111,4 +113,7 @@ def sequential_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1
     u = np.full(len(times), np.nan)
     u[:k] = (acc @ bM[free] + bM[c] * ga + q @ bK[free] + bK[c] * gg) / float((B @ B.T)[0, 0])
     blew = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
-    return u, {"runtime_s": time.perf_counter() - t_wall, "blew_up_at": blew, "internal_dynamics_size": n - 1}
+    if blew is None and k < len(times):     # the integrator itself gave up (step size underflow)
+        blew = float(sol.t[-1]) if len(sol.t) else float(times[0])
+    return u, {"runtime_s": time.perf_counter() - t_wall, "blew_up_at": blew, "internal_dynamics_size": n - 1,
+               "integrator": sol.message}

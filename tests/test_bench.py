@@ -8,12 +8,16 @@ from ffcontrol.cli import main
 
 
 def test_quick_bench_writes_its_files(tmp_path, capsys):
-    code = main(["bench", "--quick", "--repeat", "1", "--out", str(tmp_path)])
+    code = main(["bench", "--quick", "--repeat", "1", "--methods", "all", "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert code == 0, out                        # every target met
     rows = list(csv.DictReader(open(tmp_path / "bench.csv")))
     assert {r["case"] for r in rows} == {"bar", "ex4_24", "ex4_26", "ex4_29"}
-    assert {r["method"] for r in rows} == {"stfem-recursive", "stfem-march", "stfem-direct", "moc"}
+    assert {r["method"] for r in rows} == {"stfem-recursive", "stfem-march", "stfem-direct", "moc",
+                                           "sequential-dae", "optimal-control"}
+    # the sequential DAE of the consistent-mass bar runs away; the space-time plan converges
+    seq = [float(r["error"]) for r in rows if r["method"] == "sequential-dae"]
+    assert len(seq) == 2 and min(seq) > 1.0
     assert {r["case"] for r in rows if r["method"] == "moc"} == {"bar", "ex4_24"}
     for case in ("bar", "ex4_24", "ex4_26", "ex4_29"):
         errs = {m: [float(r["error"]) for r in rows if r["case"] == case and r["method"] == m]
