@@ -250,6 +250,13 @@ def _cmd_diagnose(args):
               f"{d['norm_P']:.4g}, {d['realisation']}, index {d['index']}, internal dynamics "
               f"{d['internal_dynamics']} (zeros: {zeros})")
         return 0
+    if args.crane:
+        from multibody.crane import realisation
+        for coords, index in (("redundant", "5"), ("generalised", "")):
+            rank, kind = realisation(coords)
+            print(f"overhead crane (Ex. 3.17), {coords} coordinates: rank(H M^-1 B^T) = {rank} of 2, {kind}"
+                  + (f", index {index} (its flat inverse uses the load path's 4th derivatives)" if index else ""))
+        return 0
     kinds = DISCRETISATIONS if args.discretisation == "all" else (args.discretisation,)
     rows = []
     print("semi-discrete linear bar (EA = rhoA = L = 1), force at s = 0, displacement at s = L prescribed")
@@ -357,6 +364,7 @@ def build_parser():
     pd.add_argument("--discretisation", default="all", choices=("all", "lumped", "consistent", "trigonometric"))
     pd.add_argument("--elements", type=int, default=6, help="largest number of elements / basis functions")
     pd.add_argument("--json", help="also write the table as JSON")
+    pd.add_argument("--crane", action="store_true", help="instead: the overhead crane of Ex. 3.17")
     pd.add_argument("--carriage", type=float, metavar="ANGLE",
                     help="instead: the oscillator on a carriage of Ex. 3.15 with the spring inclined by ANGLE [rad]")
     pd.set_defaults(func=_cmd_diagnose)

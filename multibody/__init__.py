@@ -4,6 +4,7 @@
 allocation of rope forces at four attachment points.  ``multibody.chain``: planar serial chains of
 rigid links in Pinocchio (kinematics, inverse dynamics with a tip wrench; the rotational arm of
 Sec. 5.2).  ``multibody.inverse_kinematics``: the least-squares inverse kinematics (5.15) in CasADi.
+``multibody.crane``: the overhead crane of Ex. 3.11/3.17 (flat inverse, realisation class, forward check).
 Pinocchio is imported only when a chain is built.
 """
 

@@ -106,3 +106,29 @@ def test_carriage_oscillator_of_ex_3_15():
         assert d.P[0, 0] == pytest.approx((1 - c2) / (2 - c2))
         assert d.realisation == "orthogonal" and d.index == 3 and d.internal_dynamics == "marginal"
     np.testing.assert_allclose(np.sort(np.abs(diagnose(*carriage_matrices(np.pi / 2)).zeros.imag)), [1, 1])
+
+
+def test_overhead_crane_of_ex_3_17():
+    """Ex. 3.17: tangential in redundant coordinates (index 5), mixed in generalised ones; its flat inverse
+    (the load path's fourth derivatives by AD) drives a forward simulation in generalised coordinates
+    along the path, with the error of the linearly interpolated actuation falling at order 2 (measured
+    4.7e-3 and 1.2e-3 m at 125 and 250 steps)."""
+    from ffcontrol import trajectories as tr
+    from multibody.crane import inverse, realisation, simulate
+    assert realisation("redundant") == (0, "tangential")
+    assert realisation("generalised") == (1, "mixed")
+    traj = tr.line([0.0, 1.0], [1.0, -0.2], profile="polynomial", t0=1.0, tf=4.0, smoothness=5)
+    errors = []
+    for n in (126, 251):
+        t = np.linspace(0.0, 5.0, n)
+        r = inverse(traj, t)
+        assert r["derivatives"] == 4 and np.all(r["lam"] > 0)
+        q0 = np.array([r["s"][0], r["l"][0], r["phi"][0]])
+        load, _ = simulate(t, r["F"], r["M"], q0, np.zeros(3))
+        errors.append(np.abs(load - traj.position(t)).max())
+    assert errors[1] < 2e-3 and np.log2(errors[0] / errors[1]) > 1.8, errors
+    # at rest the pulley holds the load's weight (g = 1, r = 1) and the trolley needs no force
+    assert r["M"][0] == pytest.approx(-1.0) and r["F"][0] == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match="rope goes slack at t ="):
+        inverse(tr.line([0.0, 1.0], [0.0, -0.8], profile="polynomial", t0=1.0, tf=1.5, smoothness=5),
+                np.linspace(0, 2, 101))
