@@ -279,6 +279,44 @@ def run_scaling(repeat, config=None, log=print):
     return rows
 
 
+# stability suite (docs/why_spacetime.md): name -> (example, overrides, noise-free reference overrides or None)
+_S = ["rope.elements=10", "time.elements=100", "trajectory.profile='composite_step'"]
+STABILITY = {
+    "stiff EA/rhoA = 1e4": ("ex4_25_string_mass", _S + ["rope.EA=1e4"], None),
+    "stiff EA/rhoA = 1e6": ("ex4_25_string_mass", _S + ["rope.EA=1e6"], None),
+    "heavy end mass M/(rhoA L) = 1e3": ("ex4_25_string_mass", _S + ["rope.end.mass=1000.0"], None),
+    "fast: tf - t0 = 1.06 travel times": ("ex4_25_string_mass", _S + ["trajectory.tf=1.5"], None),
+    "long: 100 travel times": ("ex4_25_string_mass", ["rope.elements=10", "time.end=48", "time.elements=1800",
+                                                      "trajectory.profile='composite_step'"], None),
+    "noise 0.01": ("ex4_25_string_mass", _S + ["trajectory.noise.amplitude=0.01"], _S),
+    "noise 0.05": ("ex4_25_string_mass", _S + ["trajectory.noise.amplitude=0.05"], _S),
+    "stiff free end EA/rhoA = 1e5": ("ex4_24_string_line", ["rope.EA=1e5", "rope.elements=10",
+                                                             "time.elements=60"], None),
+}
+
+
+def run_stability(log=print):
+    """Each case plans or is refused with a reason; noisy data report |du| / |d gamma| (Hadamard)."""
+    from ffcontrol.planner import PlanError, plan
+    rows = []
+    for name, (stem, overrides, ref) in STABILITY.items():
+        t0 = time.perf_counter()
+        try:
+            p = plan(_load(stem, overrides))
+            row = {"case": name, "result": "plans", "newton": p.stats["newton"]["iterations"],
+                   "wall_s": time.perf_counter() - t0, "finite": bool(np.all(np.isfinite(p.u))),
+                   "min_stretch": p.stats["min_stretch"]["value"], "ratio": None, "reason": ""}
+            if ref is not None:
+                r = plan(_load(stem, ref))
+                row["ratio"] = float(np.abs(p.u - r.u).max() / np.abs(p.gamma - r.gamma).max())
+        except PlanError as exc:
+            row = {"case": name, "result": "refused", "newton": None, "wall_s": time.perf_counter() - t0,
+                   "finite": True, "min_stretch": None, "ratio": None, "reason": str(exc)[:110]}
+        rows.append(row)
+        log(f"  stability {name}: {row['result']}")
+    return rows
+
+
 def run_study(repeat, workdir, study=None, log=print, baselines=False):
     """Work-precision sweep and the inverse-against-forward comparison.
 
@@ -401,7 +439,7 @@ def _fmt(v, spec):
     return "—" if v is None else format(v, spec)
 
 
-def markdown(targets, rows, forward_rows, repeat, scaling_rows=()):
+def markdown(targets, rows, forward_rows, repeat, scaling_rows=(), stability_rows=()):
     out = [f"Targets (median of {repeat} runs, each a fresh process; wall = plan(), verify() for the "
            "verification case, plan_transport() for Ex. 5.3 (Newton column: the rope solves), plan_arm() for the "
            "arm with the import of Pinocchio (Newton column: the beam's)):", "",
@@ -435,6 +473,14 @@ def markdown(targets, rows, forward_rows, repeat, scaling_rows=()):
         for r in scaling_rows:
             out.append(f"| {r['case']} | {r['method']} | {r['mesh']} | {r['unknowns']} | {r['wall_s']:.3f} | "
                        f"{r['solve_s']:.3f} | {r['peak_rss_mb']:.0f} | {r['peak_rss_mb'] - r['base_rss_mb']:.0f} |")
+    if stability_rows:
+        out += ["", "Stability suite (each case plans or is refused with a reason; ratio: actuation change per "
+                "path change, N/m):", "",
+                "| case | result | Newton its per slab | wall [s] | least stretch | ratio | reason |",
+                "|---|---|---|---|---|---|---|"]
+        for r in stability_rows:
+            out.append(f"| {r['case']} | {r['result']} | {_fmt(r['newton'], 'd')} | {r['wall_s']:.3f} | "
+                       f"{_fmt(r['min_stretch'], '.5g')} | {_fmt(r['ratio'], '.3g')} | {r['reason']} |")
     if forward_rows:
         out += ["", "Inverse plan against forward simulation at matching accuracy (cheapest Exudyn chain with "
                 "k x the plan's elements and steps whose own error is at most the plan's tracking error):", "",
@@ -479,7 +525,9 @@ def main(args):
         scaling_rows = run_scaling(max(1, min(args.repeat, 3)), QUICK_SCALING if args.quick else SCALING)
     else:
         scaling_rows = []
-    md = markdown(targets, rows, forward_rows, args.repeat, scaling_rows)
+    print("stability suite")
+    stability_rows = run_stability()
+    md = markdown(targets, rows, forward_rows, args.repeat, scaling_rows, stability_rows)
     (out / "bench.md").write_text(md + "\n")
     print()
     print(md)

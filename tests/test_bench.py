@@ -32,4 +32,5 @@ def test_quick_bench_writes_its_files(tmp_path, capsys):
     assert img.shape[0] > 400 and img.std() > 0.05
     md = (tmp_path / "bench.md").read_text()
     assert "| ex4_24_verify |" in md and "ratio plan / forward" in md
+    assert "| stiff EA/rhoA = 1e6 | plans |" in md and "| stiff free end EA/rhoA = 1e5 | refused |" in md
     assert "Growth of run time with the number of space-time nodes" in md and "| bar | stfem-recursive |" in md
