@@ -195,7 +195,7 @@ def _baseline(scene, method):
     wall = time.perf_counter() - t0
     # a run that went away before the end of the window has no actuation there: no finite error
     blew = info.get("blew_up_at")
-    error = float("inf") if blew is not None else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
+    error = float("inf") if info.get("failed") else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
     return {"wall_s": wall, "solve_s": wall, "unknowns": unknowns, "iterations": 0,
             "mesh": f"{ns}x{len(t) - 1}", "error": error, "blew_up_at": blew}
 

@@ -73,47 +73,173 @@ def sequential_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1
     """
     t_wall = time.perf_counter()
     M, K, B, H = bar_matrices(p, discretisation, EA, rhoA, L)
-    n = len(M)
-    c = int(np.flatnonzero(H[0])[0])             # the prescribed coordinate
-    free = [j for j in range(n) if j != c]
-    # the equations without the actuation: the complement of B_f (rows 1.. for the nodal bars, the
-    # difference of the first two rows for the trigonometric basis)
-    N_B = null_space(B).T                        # (n - 1, n)
-    M_RF, K_RF = (N_B @ M)[:, free], (N_B @ K)[:, free]
-    M_Rc, K_Rc = (N_B @ M)[:, c], (N_B @ K)[:, c]
-    cond = np.linalg.cond(M_RF)
-    if not np.isfinite(cond) or cond > 1e12:
+    c = [int(np.flatnonzero(H[0])[0])]            # the prescribed coordinate
+    def prescribed(t):
+        g, _, a = displacement(np.atleast_1d(t))
+        return np.asarray(g, float)[:, None], np.asarray(a, float)[:, None]
+    try:
+        u, info = reduced_forward(M, B, c, lambda q: K @ q, prescribed, np.zeros(len(M)), times, blowup)
+    except SequentialError:
         raise SequentialError(
             f"the {discretisation} bar of {p} elements gives a servo-constrained DAE whose reduced system is not "
             f"an ODE (index 2p + 3 = {2 * p + 3}): its inverse needs {2 * p + 2} derivatives of the prescribed "
-            f"motion (Ex. 3.16)")
-    times = np.asarray(times, float)
-    g, _, _ = displacement(times)
-    scale = max(np.abs(g).max(), 1e-300)
-    A_inv = np.linalg.inv(M_RF)
+            f"motion (Ex. 3.16)") from None
+    info["runtime_s"] = time.perf_counter() - t_wall
+    return u[:, 0], info
 
+
+class _OutOfTime(Exception):
+    pass
+
+
+def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, times, blowup=1e6, budget_s=30.0):
+    """Integrate the servo-constrained system ``M q'' + force(q) = B^T u``, ``q_c = gamma`` forward in time.
+
+    The prescribed coordinates are substituted, the actuation is eliminated by
+    the complement of ``B`` (``N_B^T B^T = 0``), and what remains,
+    ``N_B^T (M q'' + force(q)) = 0`` for the free coordinates, is the internal
+    dynamics (3.89), integrated by Radau from the rest state; then
+    ``u = (B B^T)^-1 B (M q'' + force(q))``.
+
+    Parameters
+    ----------
+    M : ndarray (n, n)
+    B : ndarray (m, n)
+    prescribed_coordinates : list of int (m,)
+    force : callable
+        ``force(q) -> (n,)``: internal minus external forces.
+    prescribed : callable
+        ``prescribed(times) -> (gamma (N, m), gamma'' (N, m))``.
+    q_rest : ndarray (n,)
+        Rest state at ``times[0]`` (its prescribed part equal to ``gamma``).
+    times : ndarray
+    blowup : float
+        Stop once a free coordinate moves by more than ``blowup`` times the
+        largest prescribed displacement from rest.
+    budget_s : float
+        Stop after this much wall time: near a run-away the stiff integrator
+        can creep on with ever smaller steps for minutes.
+
+    Returns
+    -------
+    u : ndarray (N, m)
+        NaN after the run-away.
+    info : dict
+        ``failed`` (the run did not reach the end of the window), ``blew_up_at``
+        (when the coordinates ran away or the integrator gave up, or None),
+        ``internal_dynamics_size``, ``integrator`` (its message).
+
+    Raises
+    ------
+    SequentialError
+        No ODE remains (the reduced mass matrix is singular: a higher-index DAE).
+    """
+    n = len(M)
+    c = list(prescribed_coordinates)
+    free = [j for j in range(n) if j not in c]
+    N_B = null_space(B).T                          # (n - m, n): the rows without the actuation
+    M_RF, M_Rc = (N_B @ M)[:, free], (N_B @ M)[:, c]
+    cond = np.linalg.cond(M_RF)
+    if not np.isfinite(cond) or cond > 1e12:
+        raise SequentialError(f"the reduced system is not an ODE (its mass matrix has condition {cond:.1e})")
+    A_inv = np.linalg.inv(M_RF)
+    times = np.asarray(times, float)
+    g_all, _ = prescribed(times)
+    scale = max(np.abs(g_all - g_all[0]).max(), 1e-300)
+    q_rest = np.asarray(q_rest, float)
+    nf = len(free)
+
+    def full(qf, g):
+        q = q_rest.copy()
+        q[free], q[c] = qf, g
+        return q
+
+    def accel(t, qf):
+        g, ga = (z[0] for z in prescribed(np.array([t])))
+        return A_inv @ (-(N_B @ force(full(qf, g))) - M_Rc @ ga)
+
+    start = time.perf_counter()
     def rhs(t, y):
-        q, v = y[: n - 1], y[n - 1:]
-        gg, _, ga = (np.ravel(z)[0] for z in displacement(np.array([t])))
-        acc = A_inv @ (-(K_RF @ q) - M_Rc * ga - K_Rc * gg)
-        return np.concatenate([v, acc])
+        if time.perf_counter() - start > budget_s:
+            raise _OutOfTime
+        return np.concatenate([y[nf:], accel(t, y[:nf])])
 
     def runaway(t, y):
-        return blowup * scale - np.max(np.abs(y[: n - 1]))
+        return blowup * scale - np.max(np.abs(y[:nf] - q_rest[free]))
     runaway.terminal = True
 
-    sol = solve_ivp(rhs, (times[0], times[-1]), np.zeros(2 * (n - 1)), method="Radau", t_eval=times,
-                    rtol=1e-10, atol=1e-12 * scale, events=runaway)
+    try:
+        sol = solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q_rest[free], np.zeros(nf)]), method="Radau",
+                        t_eval=times, rtol=1e-10, atol=1e-12 * scale, events=runaway)
+    except _OutOfTime:
+        sol = None
+    if sol is None:
+        u = np.full((len(times), B.shape[0]), np.nan)
+        return u, {"blew_up_at": None, "failed": True, "internal_dynamics_size": nf,
+                   "integrator": f"stopped after {budget_s:g} s of wall time, before the end of the window"}
     k = sol.y.shape[1]
-    q, v = sol.y[: n - 1].T, sol.y[n - 1:].T
-    gg, _, ga = displacement(times[:k])
-    acc = (A_inv @ (-(K_RF @ q.T) - np.outer(M_Rc, ga) - np.outer(K_Rc, gg))).T
-    # along B_f: B (M q'' + K q) = (B B^T) u
-    bM, bK = (B @ M)[0], (B @ K)[0]
-    u = np.full(len(times), np.nan)
-    u[:k] = (acc @ bM[free] + bM[c] * ga + q @ bK[free] + bK[c] * gg) / float((B @ B.T)[0, 0])
+    BBt_inv = np.linalg.inv(B @ B.T)
+    u = np.full((len(times), B.shape[0]), np.nan)
+    for j in range(k):   # the recovered actuation, one time node after the other (the ODE is the cost)
+        qf = sol.y[:nf, j]
+        acc = np.empty(n)
+        acc[free] = accel(times[j], qf)
+        acc[c] = prescribed(times[j:j + 1])[1][0]
+        u[j] = BBt_inv @ (B @ (M @ acc + force(full(qf, g_all[j]))))
     blew = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
     if blew is None and k < len(times):     # the integrator itself gave up (step size underflow)
         blew = float(sol.t[-1]) if len(sol.t) else float(times[0])
-    return u, {"runtime_s": time.perf_counter() - t_wall, "blew_up_at": blew, "internal_dynamics_size": n - 1,
+    return u, {"blew_up_at": blew, "failed": blew is not None, "internal_dynamics_size": nf,
                "integrator": sol.message}
+
+
+def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
+    """The sequential route for a (geometrically exact) string: consistent masses, servo at ``s = L``.
+
+    Parameters
+    ----------
+    model : flexible.models.string.String
+    n_elements : int
+    servo : ffcontrol.trajectories.Trajectory
+        Prescribed position of ``s = L``.
+    times : ndarray
+    X0 : ndarray (n_elements + 1, d)
+        Static equilibrium (:func:`flexible.semidiscrete.static_equilibrium`), the rest state.
+
+    Returns
+    -------
+    u : ndarray (N, d)
+        Force applied at ``s = 0`` (NaN after a run-away).
+    info : dict
+        As :func:`reduced_forward`, plus ``runtime_s``.
+    """
+    from flexible.semidiscrete import internal_force
+    t_wall = time.perf_counter()
+    d = model.n_fields
+    s = np.linspace(0.0, model.length, n_elements + 1)
+    h = s[1] - s[0]
+    Ms = np.zeros((n_elements + 1, n_elements + 1))
+    for e in range(n_elements):
+        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+    Ms[-1, -1] += model.end.mass
+    M = np.kron(Ms, np.eye(d))
+    # consistent body force, the end mass's weight and a prescribed end force at s = L
+    w = np.full(n_elements + 1, h)
+    w[[0, -1]] = h / 2
+    body = (w[:, None] * model.rhoA * np.asarray(model.gravity)[None, :])
+    B = np.zeros((d, M.shape[0]))
+    B[:, :d] = np.eye(d)
+    c = list(range(n_elements * d, (n_elements + 1) * d))
+
+    def force(q, t=None):
+        X = q.reshape(-1, d)
+        ext = body.copy()
+        ext[-1] += model.end_load(np.array([0.0 if t is None else t]))[0]
+        return (internal_force(model, s, X) - ext).ravel()
+
+    def prescribed(tt):
+        return servo.position(tt), servo.acceleration(tt)
+
+    u, info = reduced_forward(M, B, c, force, prescribed, np.asarray(X0, float).ravel(), times, blowup)
+    info["runtime_s"] = time.perf_counter() - t_wall
+    return u, info

@@ -77,3 +77,21 @@ def test_cli_baseline(capsys):
     assert "lumped mass: refused" in out and "index 2p + 3 = 13" in out
     assert main(["baseline", str(Path(BAR).parent / "ex4_24_string_line.toml")]) == 2
     assert main(["diagnose", "--carriage", "0.0"]) == 0 and "tangential, index 5" in capsys.readouterr().out
+
+
+def test_sequential_string_runs_away():
+    """The planar string of Ex. 4.24 (C3 motion), 5 elements with consistent masses: the reduced DAE's
+    internal dynamics run away (measured at t = 3.05 s, error 5e4 times the actuation), while the
+    space-time plan on the same mesh is within a few per cent of a 25 x 75 one."""
+    from flexible.sequential import sequential_string
+    ex = Path(BAR).parent / "ex4_24_string_line.toml"
+    scene = load_scene(ex, ["rope.elements=5", "time.elements=15"] + SMOOTH)
+    prep = prepare(scene)
+    coarse = plan(scene)
+    u, info = sequential_string(prep["model"], 5, prep["servo"], prep["mesh"].t, prep["X0"])
+    assert info["failed"] and info["blew_up_at"] is not None and info["blew_up_at"] < prep["mesh"].t[-1]
+    assert np.nanmax(np.abs(u - coarse.u)) > 100 * np.abs(coarse.u).max()
+    np.testing.assert_allclose(u[0], coarse.u[0], rtol=1e-9)          # both start from the same rest
+    fine = plan(load_scene(ex, ["rope.elements=25", "time.elements=75"] + SMOOTH))
+    ref = np.stack([np.interp(coarse.t, fine.t, fine.u[:, k]) for k in range(2)], axis=1)
+    assert np.abs(coarse.u - ref).max() < 0.05 * np.abs(ref).max()
