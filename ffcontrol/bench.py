@@ -156,7 +156,7 @@ def _worker(spec):
     elif spec.get("timed") == "verify":   # the forward verification at the scene's default settings
         from ffcontrol.verify import verify
         t0 = time.perf_counter()
-        v = verify(result, scene)
+        verify(result, scene)
         wall = time.perf_counter() - t0
     st = result.stats
     out = {"wall_s": wall, "solve_s": st["solve_s"], "unknowns": st["unknowns"],
@@ -171,33 +171,15 @@ def _worker(spec):
 
 def _baseline(scene, method):
     """A sequential baseline on a bar scene: wall time and the error against (2.22)."""
-    from ffcontrol.planner import prepare
-    from flexible.analytic import bar_actuation
-    prep = prepare(scene)
-    servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
-    x0 = servo.position(t[:1])[0, 0]
-
-    def displacement(times):
-        p, v, a = servo.evaluate(np.atleast_1d(times))
-        return p[:, 0] - x0, v[:, 0], a[:, 0]
-
-    exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t).ravel()
-    ns = scene["rope.elements"]
+    from ffcontrol.baselines import run
     t0 = time.perf_counter()
-    if method == "sequential":
-        from flexible.sequential import sequential_bar
-        u, info = sequential_bar(ns, "consistent", displacement, t, model.EA, model.rhoA, model.length)
-        unknowns = 2 * ns * len(t)
-    else:
-        from flexible.optimal_control import ocp_bar
-        u, info = ocp_bar(ns, "consistent", displacement, t, model.EA, model.rhoA, model.length)
-        unknowns = info["variables"]
+    u, exact, info = run(scene, method)
     wall = time.perf_counter() - t0
+    ns, nt = scene["rope.elements"], scene["time.elements"]
     # a run that went away before the end of the window has no actuation there: no finite error
-    blew = info.get("blew_up_at")
     error = float("inf") if info.get("failed") else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
-    return {"wall_s": wall, "solve_s": wall, "unknowns": unknowns, "iterations": 0,
-            "mesh": f"{ns}x{len(t) - 1}", "error": error, "blew_up_at": blew}
+    return {"wall_s": wall, "solve_s": wall, "unknowns": info.get("variables", 2 * ns * (nt + 1)), "iterations": 0,
+            "mesh": f"{ns}x{nt}", "error": error, "blew_up_at": info.get("blew_up_at")}
 
 
 def _run_worker(spec, repeat):

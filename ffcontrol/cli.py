@@ -280,44 +280,30 @@ def _cmd_baseline(args):
     """The sequential routes on a bar scene, against (2.22) and the space-time plan (thesis Ch. 3)."""
     import time as _time
     import numpy as np
-    from ffcontrol.planner import plan, prepare
-    from ffcontrol.scene import SceneError, load_scene
-    from flexible.analytic import bar_actuation
-    from flexible.sequential import SequentialError, sequential_bar
+    from ffcontrol.baselines import bar_problem, run
+    from ffcontrol.planner import plan
+    from ffcontrol.scene import load_scene
+    from flexible.sequential import SequentialError
     scene = load_scene(args.scene, args.set)
-    if scene["scene.kind"] != "rope" or scene.dim != 1 or scene["rope.law"] != "linear":
-        raise SceneError("scene.kind: the baselines solve the linear bar (a rope scene with d = 1 and "
-                         "rope.law = 'linear', like examples/ex4_23_bar.toml)")
-    prep = prepare(scene)
-    servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
-    x0 = servo.position(t[:1])[0, 0]
-
-    def displacement(times):
-        p, v, a = servo.evaluate(np.atleast_1d(times))
-        return p[:, 0] - x0, v[:, 0], a[:, 0]
-
-    exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t).ravel()
+    _, t, _, exact = bar_problem(scene)
     scale = np.abs(exact).max()
-    p_el = scene["rope.elements"]
     t0 = _time.perf_counter()
     ref = plan(scene)
-    print(f"{scene['scene.name']}: bar of {p_el} elements, {len(t) - 1} time steps; error against (2.22), "
-          f"relative to its largest force")
+    print(f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
+          f"against (2.22), relative to its largest force")
     print(f"  space-time FEM ({ref.stats['method']}): {np.abs(ref.u[:, 0] - exact).max() / scale:.3e} in "
           f"{_time.perf_counter() - t0:.3f} s")
     for kind in ("consistent", "trigonometric", "lumped"):
+        what = "basis" if kind == "trigonometric" else "mass"
         try:
-            u, info = sequential_bar(max(p_el, 2) if kind == "trigonometric" else p_el, kind, displacement, t,
-                                     model.EA, model.rhoA, model.length)
+            u, _, info = run(scene, "sequential", kind)
             blew = "" if info["blew_up_at"] is None else f", runs away at t = {info['blew_up_at']:.3g} s"
-            what = "basis" if kind == "trigonometric" else "mass"
             print(f"  sequential DAE, {kind} {what}: {np.nanmax(np.abs(u - exact)) / scale:.3e} in "
                   f"{info['runtime_s']:.3f} s{blew}")
         except SequentialError as exc:
-            print(f"  sequential DAE, {kind} {'basis' if kind == 'trigonometric' else 'mass'}: refused: {exc}")
+            print(f"  sequential DAE, {kind} {what}: refused: {exc}")
     if args.ocp:
-        from flexible.optimal_control import ocp_bar
-        u, info = ocp_bar(p_el, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        u, _, info = run(scene, "ocp")
         print(f"  optimal control (IPOPT, consistent mass): {np.abs(u - exact).max() / scale:.3e} in "
               f"{info['runtime_s']:.3f} s, tracking error {info['tracking_error']:.2e} m ({info['status']})")
     return 0

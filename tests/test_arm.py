@@ -7,8 +7,7 @@ import pytest
 
 from ffcontrol.arm import plan_arm, build_chain
 from ffcontrol.cli import main
-from ffcontrol.planner import PlanError
-from ffcontrol.scene import load_scene, SceneError
+from ffcontrol.scene import load_scene
 from multibody.chain import Link, PlanarChain
 from multibody.inverse_kinematics import TwoLinkKinematics, KinematicsError
 

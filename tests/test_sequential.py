@@ -7,7 +7,6 @@ import pytest
 
 from ffcontrol.planner import plan, prepare
 from ffcontrol.scene import load_scene
-from flexible.analytic import bar_actuation
 from flexible.sequential import SequentialError, sequential_bar
 
 BAR = Path(__file__).resolve().parents[1] / "examples" / "ex4_23_bar.toml"
@@ -18,16 +17,8 @@ def test_sequential_inverse_blows_up_while_space_time_converges():
     """Consistent-mass bar, index 3 but unstable internal dynamics: the forward integration of the reduced
     DAE runs away, sooner on finer meshes (measured at 3.8 s for p = 2 and 2.1 s for p = 4 on a 4 s
     window, errors 9e6 and 1e7 times the actuation), while the ST-FEM's error falls with order 2."""
-    scene = load_scene(BAR, SMOOTH)
-    prep = prepare(scene)
-    servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
-    x0 = servo.position(t[:1])[0, 0]
-
-    def displacement(times):
-        p, v, a = servo.evaluate(np.atleast_1d(times))
-        return p[:, 0] - x0, v[:, 0], a[:, 0]
-
-    exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t)
+    from ffcontrol.baselines import bar_problem
+    model, t, displacement, exact = bar_problem(load_scene(BAR, SMOOTH))
     blew = []
     for p in (2, 4):
         u, info = sequential_bar(p, "consistent", displacement, t, model.EA, model.rhoA, model.length)
@@ -49,20 +40,10 @@ def test_optimal_control_baseline_tracks_but_its_actuation_converges_slowly():
     """The tracking-cost formulation in CasADi/IPOPT: the tip follows to 1e-4 m, the actuation approaches
     (2.22) only slowly (measured 14x, 2.2x, 0.18x, 0.0086x the actuation at 5x20 .. 40x160, the last in
     400 s against the ST-FEM's 0.03 s for 2.5e-2)."""
-    from flexible.optimal_control import ocp_bar
     errors = []
     for n in (5, 10):
-        scene = load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"])
-        prep = prepare(scene)
-        servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
-        x0 = servo.position(t[:1])[0, 0]
-
-        def displacement(times):
-            p, v, a = servo.evaluate(np.atleast_1d(times))
-            return p[:, 0] - x0, v[:, 0], a[:, 0]
-
-        exact = -bar_actuation(model.EA, model.rhoA, model.length, lambda tt: servo.velocity(tt)[:, 0], t).ravel()
-        u, info = ocp_bar(n, "consistent", displacement, t, model.EA, model.rhoA, model.length)
+        from ffcontrol.baselines import run
+        u, exact, info = run(load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"]), "ocp")
         assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-3
         errors.append(np.abs(u - exact).max() / np.abs(exact).max())
     assert errors[1] < errors[0] / 4 and errors[1] > 0.5    # converging, but still off by its own size

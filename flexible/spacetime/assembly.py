@@ -146,7 +146,6 @@ class SpaceTimeSystem:
         return X, V, F
 
     def pack(self, X, V, F):
-        ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
         lines = np.stack([X[:, 1:], V[:, 1:]], axis=1)[::-1]
         z = np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
         return z if self.complete else z[self._cols_keep]
@@ -241,7 +240,7 @@ class SpaceTimeSystem:
         return self._residual(*self.unpack(z))
 
     def _residual(self, X, V, F, Fint=None):
-        mesh, m = self.mesh, self.m
+        mesh = self.mesh
         if Fint is None:
             Fint = self.internal_force(X)
         kin = mesh.time_derivative(X) - mesh.time_mass(V)
