@@ -203,19 +203,25 @@ def _listed(plan, key, default):
     return tuple(default if value is None else value)
 
 
+def _times(plan):
+    """``plan.t``, checked: at least two nodes, strictly increasing."""
+    t = _array(plan, "t", 1)
+    if t.size < 2:
+        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("plan.t must be strictly increasing")
+    return t
+
+
 def _checked_plan(plan):
     """Arrays of a plan after checking their shapes and values."""
     kind = getattr(plan, "kind", None) or "rope"
     if kind not in ("rope", "beam"):
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
-    t = _array(plan, "t", 1)
+    t = _times(plan)
     x = _array(plan, "x", 3)
     u = _array(plan, "u", 2)
     gamma = _array(plan, "gamma", 2)
-    if t.size < 2:
-        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("plan.t must be strictly increasing")
     n_t1, n_s1, d = x.shape
     if d not in (1, 2, 3):
         raise ValueError(f"plan.x must have 1, 2 or 3 coordinates per node, got {d}")
@@ -842,11 +848,7 @@ def _scene(data, frames, fps):
 
 def _checked_arm(plan):
     """Arrays of a rotational arm plan after checking their shapes and values."""
-    t = _array(plan, "t", 1)
-    if t.size < 2:
-        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("plan.t must be strictly increasing")
+    t = _times(plan)
     out = dict(t=t)
     for name, shape in (("u", (_ARM_JOINTS,)), ("q", (_ARM_JOINTS,)),
                         ("joints", (_ARM_JOINTS, 2))):
@@ -999,11 +1001,7 @@ def _box_geometry(body):
 
 def _checked_transport(plan):
     """Arrays of a transport plan after checking their shapes and values."""
-    t = _array(plan, "t", 1)
-    if t.size < 2:
-        raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
-    if not np.all(np.diff(t) > 0):
-        raise ValueError("plan.t must be strictly increasing")
+    t = _times(plan)
     pose = _array(plan, "pose", 2)
     contact = _array(plan, "contact", 3)
     if pose.shape != (t.size, 12):
