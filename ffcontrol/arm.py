@@ -246,9 +246,12 @@ def check_arm(scene):
 
     Returns
     -------
-    beam_scene : Scene
-        The beam sub-problem, clamped at the angle that holds the tool at its
-        start orientation (for the beam's own checks).
+    prep : dict
+        :func:`ffcontrol.planner.prepare` of the beam sub-problem, clamped at
+        the angle that holds the tool at its start orientation (the beam's own
+        checks, for ``ffcontrol check`` to report).
+    sub : Scene
+        That beam sub-problem.
     lines : list of str
         The links, their reach, the pose at rest, and the inverse kinematics of
         the path C would take if the beam were rigid (a first look at reach and
@@ -277,4 +280,4 @@ def check_arm(scene):
                      f"|sin q2| {s2.min():.3g} (limit {scene['arm.singular_margin']:g})")
     except KinematicsError as exc:
         lines.append(f"  rigid-beam estimate of C's path: {exc}")
-    return sub, lines
+    return prep, sub, lines

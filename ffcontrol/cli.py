@@ -120,10 +120,9 @@ def _cmd_check(args):
         return _check_transport(scene)
     if scene["scene.kind"] == "arm":
         from ffcontrol.arm import check_arm
-        scene, arm_lines = check_arm(scene)
+        prep, scene, arm_lines = check_arm(scene)
     else:
-        arm_lines = []
-    prep = prepare(scene)
+        prep, arm_lines = prepare(scene), []
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
     from flexible.spacetime import SpaceTimeSystem
