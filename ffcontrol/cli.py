@@ -44,6 +44,8 @@ def _cmd_plan(args):
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    if scene["scene.kind"] in ("crane", "carriage"):
+        return _plan_discrete(scene, args)
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
         result = plan_transport(scene, workers=args.workers, executor=args.executor)
@@ -111,11 +113,79 @@ def _cmd_plan(args):
     return 0
 
 
+def _discrete_lines(result):
+    """What a crane or carriage plan says about the realisation, the index and the sequential route."""
+    st = result.stats
+    if result.kind == "crane":
+        r = st["realisation"]
+        yield (f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "
+               f"{r['redundant']['rank']} of 2), {r['generalised']['class']} in generalised ones (rank "
+               f"{r['generalised']['rank']}); index {st['index']} (the actuation needs the path's derivatives up to "
+               f"order {st['derivatives_of_path']}), {st['reduced_index']} after the minimal extension (Ex. 3.22)")
+        yield (f"  least rope tension {st['rope_tension_min_N']['value']:.4g} N at t = "
+               f"{st['rope_tension_min_N']['t']:.4g} s; peak force {st['peak_force_N']:.4g} N, peak torque "
+               f"{st['peak_torque_Nm']:.4g} N m")
+        routes = (("minimal_extension", "BDF2 on the minimal extension (index 3)"),
+                  ("index5", "BDF2 on (3.64) as it stands (index 5)"))
+    else:
+        r = st["realisation"]
+        zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st["zeros"]) or "none"
+        yield (f"  servo constraint: {r['class']} (H M^-1 B^T = {r['norm_P']:.4g}), relative degree "
+               f"{st['relative_degree']}, index {st['index']}; internal dynamics {st['internal_dynamics']} "
+               f"({st['internal_dynamics_size']} states, zeros: {zeros}); peak force {st['peak_force_N']:.4g} N")
+        routes = (("bdf2", "BDF2 on the servo-constrained DAE"),)
+    for key, what in routes:
+        info = st["sequential"][key]
+        if "failed" in info:
+            yield f"  sequential route, {what}: failed: {info['failed']}"
+        else:
+            diff = ", ".join(f"{d:.2e}" for d in info["max_relative_difference"])
+            yield (f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
+                   f"step-matrix condition {info['step_condition']:.1e}")
+
+
+def _plan_discrete(scene, args):
+    from ffcontrol.discrete import plan_discrete, verify_discrete, write_discrete
+    from ffcontrol.planner import PlanError
+    if args.animate or scene.get("output.animate"):
+        raise PlanError("--animate: there is no animation of the discrete examples (crane, carriage); "
+                        "--plots draws them")
+    result = plan_discrete(scene)
+    if args.verify or scene["output.verify"]:
+        try:
+            result.verification = verify_discrete(result, scene)
+        except RuntimeError as exc:
+            raise PlanError(f"verification failed: {exc}") from None
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    written = write_discrete(result, out, plots=args.plots or scene["output.plots"])
+    what = "overhead crane" if result.kind == "crane" else "oscillator on a carriage"
+    print(f"{scene['scene.name']}: {what}, {result.stats['time_steps']} time steps, "
+          f"{result.stats['runtime_s']:.3f} s")
+    for line in _discrete_lines(result):
+        print(line)
+    ver = result.verification
+    if ver is not None:
+        print(f"  verification ({ver.settings['model']}, {ver.settings['integrator']}, {ver.runtime_s:.3f} s): "
+              f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m "
+              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled)")
+    for f in written:
+        print(f"  wrote {f}")
+    return 0
+
+
 def _cmd_check(args):
     from ffcontrol.planner import prepare
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    if scene["scene.kind"] in ("crane", "carriage"):
+        from ffcontrol.discrete import plan_discrete
+        result = plan_discrete(scene)
+        print(f"scene {scene['scene.name']}: valid ({scene['scene.kind']}, {result.stats['time_steps']} time steps; "
+              f"nothing larger to check, it was planned in {result.stats['runtime_s']:.3f} s)")
+        for line in _discrete_lines(result):
+            print(line)
+        return 0
     if scene["scene.kind"] == "transport":
         return _check_transport(scene)
     if scene["scene.kind"] == "arm":
@@ -250,11 +320,13 @@ def _cmd_diagnose(args):
               f"{d['internal_dynamics']} (zeros: {zeros})")
         return 0
     if args.crane:
-        from multibody.crane import realisation
-        for coords, index in (("redundant", "5"), ("generalised", "")):
+        from multibody.crane import flat_inverse, realisation
+        order = flat_inverse()[1]
+        for coords in ("redundant", "generalised"):
             rank, kind = realisation(coords)
-            print(f"overhead crane (Ex. 3.17), {coords} coordinates: rank(H M^-1 B^T) = {rank} of 2, {kind}"
-                  + (f", index {index} (its flat inverse uses the load path's 4th derivatives)" if index else ""))
+            print(f"overhead crane (Ex. 3.17), {coords} coordinates: rank(H M^-1 B^T) = {rank} of 2, {kind}, "
+                  f"index {order + 1} (its flat inverse uses the load path's derivatives up to order {order})"
+                  + ("; 3 after the minimal extension of Ex. 3.22" if coords == "redundant" else ""))
         return 0
     kinds = DISCRETISATIONS if args.discretisation == "all" else (args.discretisation,)
     rows = []

@@ -98,9 +98,10 @@ SCHEMA = [
     Key("scene.description", "str", "", "Free text."),
     Key("scene.kind", "choice", None, "What is planned: a `rope` (string, bar), a planar `beam`, the "
         "cooperative `transport` of a rigid body by four ropes, or the rotational `arm` of Sec. 5.2 (two rigid "
-        "links and a beam); or what is simulated forward without actuation: the `pendulum` of Ex. 5.2 "
-        "(`ffcontrol simulate`); default from the tables present.",
-        choices=("rope", "beam", "transport", "arm", "pendulum")),
+        "links and a beam); the discrete examples of Ch. 3, the overhead `crane` (Ex. 3.11, 3.17, 3.22) and "
+        "the oscillator on a `carriage` (Ex. 3.15); or what is simulated forward without actuation: the "
+        "`pendulum` of Ex. 5.2 (`ffcontrol simulate`); default from the tables present.",
+        choices=("rope", "beam", "transport", "arm", "crane", "carriage", "pendulum")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -160,6 +161,20 @@ SCHEMA = [
         choices=("up", "down")),
     Key("arm.singular_margin", "float", 0.05, "Least admissible |sin q2| along the path: closer to a "
         "stretched or folded arm the plan is refused as singular.", positive=True, maximum=1.0),
+    Key("crane.trolley_mass", "float", 1.0, "Mass of the trolley on the rail (m_1 of Ex. 3.11).", "kg",
+        positive=True),
+    Key("crane.load_mass", "float", 1.0, "Mass of the load on the rope (m_2).", "kg", positive=True),
+    Key("crane.pulley_inertia", "float", 1.0, "Moment of inertia J of the pulley that winds the rope.",
+        "kg m^2", positive=True),
+    Key("crane.pulley_radius", "float", 1.0, "Radius r of the pulley; the torque on it is M = r times the "
+        "rope force it takes up.", "m", positive=True),
+    Key("carriage.angle", "float", None, "Inclination phi of the spring against the rail (Ex. 3.15): 0 "
+        "horizontal, pi/2 vertical.", "rad", required=True, minimum=0.0, maximum=math.pi / 2),
+    Key("carriage.mass", "float", 1.0, "Mass of the carriage (m_1), driven by the horizontal force F.", "kg",
+        positive=True),
+    Key("carriage.oscillator_mass", "float", 1.0, "Mass on the spring (m_2), whose horizontal position "
+        "follows the trajectory.", "kg", positive=True),
+    Key("carriage.stiffness", "float", 1.0, "Spring stiffness k.", "N/m", positive=True),
     *_trajectory_keys("trajectory", "m"),
     Key("body.mass", "float", None, "Mass of the rigid body.", "kg", required=True, positive=True),
     Key("body.box", "vector", None, "Side lengths of a homogeneous box (gives the inertia).", "m"),
@@ -239,6 +254,8 @@ _BEAM_ONLY = {"beam.anchor", "beam.servo", "beam.actuation"}
 _NOT_PENDULUM = {"time.elements", "verify.elements", "solver.method", "solver.tolerance", "solver.max_iterations",
                  "solver.linear_solver", "solver.time_quadrature", "checks.causality", "checks.mesh",
                  "output.plots", "output.snapshots", "output.verify", "output.animate"}
+# a crane or a carriage is a small discrete system: a time grid, plots and a forward check, nothing else
+_DISCRETE = {"time.elements", "output.plots", "output.verify"}
 for _k in SCHEMA:
     if _k.path in _SHARED_ROPE:
         _k.when = {"scene.kind": ("rope", "transport", "pendulum"), **_k.when}
@@ -246,8 +263,17 @@ for _k in SCHEMA:
         _k.when = {"scene.kind": ("transport", "pendulum"), **_k.when}
     elif _k.path.startswith("pendulum."):
         _k.when = {"scene.kind": ("pendulum",), **_k.when}
+    elif _k.path in _DISCRETE:
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "crane", "carriage"), **_k.when}
     elif _k.path in _NOT_PENDULUM:
         _k.when = {"scene.kind": ("rope", "beam", "transport", "arm"), **_k.when}
+    elif _k.path.startswith(("crane.", "carriage.")):
+        _k.when = {"scene.kind": (_k.path.split(".")[0],), **_k.when}
+    elif _k.path == "verify.spectral_radius":
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "pendulum"), **_k.when}
+    elif _k.path == "gravity":
+        # the carriage moves horizontally and its spring force is taken from the rest length (Ex. 3.15)
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "crane", "pendulum"), **_k.when}
     elif _k.path.startswith("rope."):
         _k.when = {"scene.kind": ("rope",), **_k.when}
     elif _k.path in _BEAM_ONLY:
@@ -260,7 +286,7 @@ for _k in SCHEMA:
     elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path in ("solver.workers", "solver.executor"):
         _k.when = {"scene.kind": ("transport",), **_k.when}
     elif _k.path.startswith("trajectory."):
-        _k.when = {"scene.kind": ("rope", "beam", "arm"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "beam", "arm", "crane", "carriage"), **_k.when}
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
     if _k.path.startswith("rope.end.force."):
@@ -373,6 +399,8 @@ class Scene(dict):
     @property
     def dim(self):
         """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
+        if self["scene.kind"] == "carriage":
+            return 1
         return 3 if self["scene.kind"] in ("beam", "transport", "arm", "pendulum") else len(self["gravity"])
 
     def get(self, key, default=None):
@@ -416,12 +444,14 @@ def scene_from_dict(data, overrides=(), name=None):
         # defaults, so an empty [pendulum] table counts
         pendulum = "pendulum" in data or any(k.startswith("pendulum.") for k in flat)
         flat["scene.kind"] = ("arm" if "arm" in data or any(k.startswith("arm.") for k in flat) else
+                              "crane" if "crane" in data or any(k.startswith("crane.") for k in flat) else
+                              "carriage" if any(k.startswith("carriage.") for k in flat) else
                               "beam" if any(k.startswith("beam.") for k in flat) else
                               "pendulum" if pendulum else
                               "transport" if any(k.startswith("body.") for k in flat) else "rope")
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
-    dim = 3 if flat["scene.kind"] in ("beam", "transport", "arm", "pendulum") else (
-        len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
+    dim = 3 if flat["scene.kind"] in ("beam", "transport", "arm", "pendulum") else 1 if (
+        flat["scene.kind"] == "carriage") else (len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
     for key in SCHEMA:
@@ -479,6 +509,19 @@ def _cross_checks(scene):
                              "'absolute' and trajectory.start = [x, y, theta] of P")
         if scene["trajectory.kind"] == "helix":
             raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
+    if scene["scene.kind"] == "crane":
+        g = scene["gravity"]
+        if len(g) != 2 or g[0] != 0 or not g[1] < 0:
+            raise SceneError(f"gravity: a crane scene is planar with the rail along x and gravity along -y, "
+                             f"[0, -g] (got {g!r})")
+        if scene["trajectory.origin"] != "absolute":
+            raise SceneError("trajectory.origin: a crane scene gives the load's path in world coordinates; set "
+                             "'absolute' and trajectory.start = [x, y] of the load, below the rail (y < 0)")
+        if scene["trajectory.kind"] == "helix":
+            raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
+    if scene["scene.kind"] == "carriage" and scene["trajectory.kind"] not in ("constant", "line"):
+        raise SceneError(f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
+                         f"(got {scene['trajectory.kind']!r})")
     if scene["scene.kind"] == "beam":
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")

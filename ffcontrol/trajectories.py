@@ -133,6 +133,30 @@ class Trajectory:
         """
         return tuple(self._samples(times, (0, 1, 2)))
 
+    def derivatives(self, times, order):
+        """The position and its time derivatives up to `order`, exact by AD.
+
+        Returns
+        -------
+        ndarray (N, order + 1, dim)
+            ``[:, k]`` is the k-th derivative.
+        """
+        key = ("derivatives", int(order))
+        if key not in self._mapped:
+            rows, e = [self.expr], self.expr
+            for _ in range(int(order)):
+                e = ca.jacobian(e, self.t)
+                rows.append(e)
+            self._mapped[key] = ca.Function("jet", [self.t], [ca.horzcat(*rows)])
+        times = np.atleast_1d(np.asarray(times, float))
+        if key + (times.size,) not in self._mapped:
+            self._mapped[key + (times.size,)] = self._mapped[key].map(times.size)
+        out = np.asarray(self._mapped[key + (times.size,)](times[None, :])).reshape(self.dim, times.size, order + 1)
+        if not np.all(np.isfinite(out)):
+            j = int(np.argmax(~np.all(np.isfinite(out), axis=(0, 2))))
+            raise ValueError(f"trajectory '{self.name}': non-finite derivative at t = {times[j]!r}")
+        return out.transpose(1, 2, 0)
+
     def shifted(self, offset):
         """Trajectory gamma(t) + `offset` (shape (dim,)), same `t0`, `tf`."""
         offset = np.broadcast_to(np.asarray(offset, dtype=float), (self.dim,))

@@ -1,0 +1,340 @@
+"""Plans of the discrete examples of thesis Ch. 3: the overhead crane and the oscillator on a carriage.
+
+They are not flexible, but they show in two or three coordinates what
+Ch. 3 says about every semi-discrete model: the realisation of the servo
+constraint (Tab. 3.1) decides the index of the DAE and whether internal
+dynamics remain.  Each plan
+
+* computes the actuation **exactly** from the prescribed path and its
+  derivatives by AD — the crane's flat inverse (:func:`multibody.crane.inverse`),
+  the carriage's normal-form inverse (:func:`flexible.normal_form.linear_inverse`);
+* repeats it by the **sequential route**, BDF2 on the servo-constrained DAE
+  (:func:`flexible.bdf.bdf_dae`): for the crane in redundant coordinates
+  both as it stands (index 5) and reduced by minimal extension (Ex. 3.22,
+  index 3); for the carriage on (3.56) with the servo constraint;
+* reports the realisation class, the index and the internal dynamics;
+* is verified (``--verify``) by a forward integration of its equations in
+  other coordinates, driven by the actuation interpolated in time (the
+  crane in generalised coordinates ``(s, l, phi)``, the carriage in
+  ``(x_1, s)``), and the tracking error of the prescribed point.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ffcontrol import trajectories as tr
+from ffcontrol.planner import PlanError, build_trajectory
+
+
+@dataclass
+class DiscretePlan:
+    """Planned actuation of a crane or a carriage.
+
+    Attributes
+    ----------
+    kind : {"crane", "carriage"}
+    t : ndarray (N,)
+        Time nodes [s].
+    q : ndarray (N, n)
+        Coordinates named by ``q_names`` (world frame, y up).
+    u : ndarray (N, m)
+        Actuation named by ``u_names``: the crane's force on the trolley [N]
+        and torque on the pulley [N m] (positive winds the rope up), the
+        carriage's horizontal force [N].
+    u_sequential : dict
+        Actuation of each sequential route that ran (name -> (N, m) array).
+    gamma : ndarray (N, d)
+        Prescribed position of the tracked point.
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed path, world frame.
+    stats : dict
+    """
+
+    kind: str
+    scene_name: str
+    t: np.ndarray
+    q: np.ndarray
+    q_names: list
+    u: np.ndarray
+    u_names: list
+    u_sequential: dict
+    gamma: np.ndarray
+    trajectory: object
+    stats: dict = field(default_factory=dict)
+    verification: object = None
+
+    @property
+    def name(self):
+        return self.kind
+
+    def arrays(self):
+        """Arrays for ``result.npz``."""
+        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "gamma": self.gamma,
+               f"{self.kind}.q": self.q, f"{self.kind}.q_names": np.array(self.q_names)}
+        out.update({f"{self.kind}.u_{k}": v for k, v in self.u_sequential.items()})
+        return out
+
+    def summary(self):
+        """Content of ``summary.json``."""
+        out = {"scene": self.scene_name, "kind": self.kind, "runtime_s": self.stats["runtime_s"],
+               "units": "SI (m, s, kg, N, rad)", **{k: v for k, v in self.stats.items() if k != "runtime_s"}}
+        if self.verification is not None:
+            out["verification"] = self.verification.summary()
+        return out
+
+
+def _grid(scene):
+    return np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
+
+
+def _at_rest_at_start(scene, traj, t):
+    _, v, a = traj.evaluate(t[:1])
+    if np.abs(v).max() > 1e-9 or np.abs(a).max() > 1e-9:
+        raise PlanError(f"trajectory.t0: the system starts at rest at time.start = {t[0]:g} s, so the motion "
+                        f"must start there or later (velocity {np.abs(v).max():.3g} m/s at time.start)")
+
+
+def _sequential(residual, n_q, n_w, t, q0, w_exact, columns):
+    """Run the BDF2 route; its actuation, its largest difference to the exact one, or why it failed."""
+    from flexible.bdf import DAEError, bdf_dae
+    try:
+        _, w, info = bdf_dae(residual, n_q, n_w, t, q0, w0=w_exact[0])
+    except DAEError as exc:
+        return None, {"failed": str(exc)}
+    u = w[:, columns]
+    exact = w_exact[:, columns]
+    diff = np.abs(u - exact).max(axis=0) / np.maximum(np.abs(exact).max(axis=0), 1e-300)
+    return u, {"max_relative_difference": diff.tolist(), "step_condition": info["step_condition"],
+               "newton_iterations": info["iterations"], "runtime_s": info["runtime_s"]}
+
+
+def _z_down(traj):
+    """The world path ``(x, y)`` as the thesis's ``(x, z)`` with ``z = -y`` pointing down."""
+    return tr.Trajectory(ca.vertcat(traj.expr[0], -traj.expr[1]), traj.t, t0=traj.t0, tf=traj.tf, name=traj.name)
+
+
+def crane_parameters(scene):
+    from multibody.crane import CraneParameters
+    return CraneParameters(trolley_mass=scene["crane.trolley_mass"], load_mass=scene["crane.load_mass"],
+                           pulley_inertia=scene["crane.pulley_inertia"], pulley_radius=scene["crane.pulley_radius"],
+                           gravity=-scene["gravity"][1])
+
+
+def plan_crane(scene, trajectory=None):
+    """Actuation of the overhead crane (Ex. 3.17) for the load path of a crane scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        ``scene.kind = "crane"``; the rail is the x axis, the load's path
+        ``trajectory`` is given in world coordinates (y up, below the rail).
+    trajectory : ffcontrol.trajectories.Trajectory, optional
+        Replaces the scene's trajectory table.
+
+    Returns
+    -------
+    DiscretePlan
+        ``q = (s, l, phi, x, y)``; ``u = (F, M)``; ``stats`` has the
+        realisation class in both coordinate sets, the index, and the
+        sequential routes' differences to the flat inverse.
+
+    Raises
+    ------
+    PlanError
+        The rope goes slack, the load reaches the rail, or the motion starts
+        before the time window.
+    """
+    from multibody import crane
+    t_wall = time.perf_counter()
+    p = crane_parameters(scene)
+    t = _grid(scene)
+    world = trajectory or build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
+    _at_rest_at_start(scene, world, t)
+    path = _z_down(world)
+    try:
+        r = crane.inverse(path, t, p)
+    except ValueError as exc:
+        raise PlanError(str(exc)) from None
+    gamma = world.position(t)
+    w_exact = np.column_stack([r["lam"], r["F"], r["M"]])
+    q0 = np.array([r["s"][0], r["l"][0], gamma[0, 0], -gamma[0, 1]])
+    seq, u_seq = {}, {}
+    for name, extended in (("minimal_extension", True), ("index5", False)):
+        R, na = crane.extended_residual(path, p, extended=extended)
+        w_ref = np.column_stack([w_exact, np.zeros((len(t), na - 3))]) if extended else w_exact
+        if extended:
+            w_ref[:, 3:] = path.acceleration(t)
+        u, info = _sequential(R, 4, na, t, q0, w_ref, [1, 2])
+        info["index"] = 3 if extended else r["index"]
+        seq[name] = info
+        if u is not None:
+            u_seq["bdf2_" + name] = u
+    realisation = {}
+    for coords in ("redundant", "generalised"):
+        rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)
+        realisation[coords] = {"rank": rank, "of": 2, "class": cls}
+    tension = r["lam"] * r["l"]
+    stats = {"realisation": realisation, "index": r["index"], "derivatives_of_path": r["derivatives"],
+             "reduced_index": 3, "sequential": seq, "time_steps": len(t) - 1,
+             "rope_tension_min_N": {"value": float(tension.min()), "t": float(t[np.argmin(tension)])},
+             "peak_force_N": float(np.abs(r["F"]).max()), "peak_torque_Nm": float(np.abs(r["M"]).max()),
+             "parameters": asdict(p), "runtime_s": time.perf_counter() - t_wall}
+    q = np.column_stack([r["s"], r["l"], r["phi"], gamma])
+    return DiscretePlan(kind="crane", scene_name=scene["scene.name"], t=t, q=q,
+                        q_names=["s", "l", "phi", "x", "y"], u=np.column_stack([r["F"], r["M"]]),
+                        u_names=["crane.F", "crane.M"], u_sequential=u_seq, gamma=gamma, trajectory=world,
+                        stats=stats)
+
+
+def carriage_model(scene):
+    from flexible.diagnostics import carriage_matrices
+    return carriage_matrices(scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"],
+                             scene["carriage.stiffness"])
+
+
+def plan_carriage(scene, trajectory=None):
+    """Force on the carriage of Ex. 3.15 that moves the oscillator's mass along a prescribed horizontal path.
+
+    Returns
+    -------
+    DiscretePlan
+        ``q = (x_1, s, x_2)`` (carriage, spring stretch, tracked mass); ``u = (F,)``.
+    """
+    from flexible.diagnostics import diagnose
+    from flexible.normal_form import linear_inverse
+    t_wall = time.perf_counter()
+    t = _grid(scene)
+    start = [0.0] if scene["trajectory.origin"] == "equilibrium" else scene["trajectory.start"]
+    world = trajectory or build_trajectory(scene, "trajectory", start, [0.0])
+    _at_rest_at_start(scene, world, t)
+    x_rest = float(world.position(t[:1])[0, 0])
+    M, K, B, H = carriage_model(scene)
+    relative = world.shifted([-x_rest])
+    f, q, info = linear_inverse(M, K, B, H, relative, t)
+    d = diagnose(M, K, B, H)
+    tt, qs, qd, qa, w = (ca.SX.sym(n, k) for n, k in (("t", 1), ("q", 2), ("qd", 2), ("qa", 2), ("w", 1)))
+    g = ca.substitute(relative.expr[0], relative.t, tt)
+    R = ca.Function("carriage_dae", [tt, qs, qd, qa, w],
+                    [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)])
+    u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0])
+    seq["index"] = d.index
+    zeros = [[float(z.real), float(z.imag)] for z in d.zeros]
+    stats = {"realisation": {"rank": d.rank, "of": 1, "class": d.realisation, "norm_P": float(np.abs(d.P).max())},
+             "index": d.index, "relative_degree": d.relative_degree, "internal_dynamics": d.internal_dynamics,
+             "internal_dynamics_size": info["internal_dynamics_size"], "zeros": zeros,
+             "derivatives_of_path": info["derivatives"], "sequential": {"bdf2": seq}, "time_steps": len(t) - 1,
+             "peak_force_N": float(np.abs(f).max()), "angle_rad": scene["carriage.angle"],
+             "runtime_s": time.perf_counter() - t_wall}
+    x1 = q[:, 0] + x_rest
+    gamma = world.position(t)
+    return DiscretePlan(kind="carriage", scene_name=scene["scene.name"], t=t,
+                        q=np.column_stack([x1, q[:, 1], gamma[:, 0]]), q_names=["x1", "s", "x2"], u=f[:, None],
+                        u_names=["carriage.F"], u_sequential={} if u_b is None else {"bdf2": u_b}, gamma=gamma,
+                        trajectory=world, stats=stats)
+
+
+def plan_discrete(scene, trajectory=None):
+    """:func:`plan_crane` or :func:`plan_carriage` by ``scene.kind``."""
+    return (plan_crane if scene["scene.kind"] == "crane" else plan_carriage)(scene, trajectory)
+
+
+def _path_length(points):
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+
+def _driven_rk4(ode, y0, t, u, substeps):
+    """Integrate ``y' = ode(y, u(t))`` with ``u`` linear between the nodes ``t``: RK4, ``substeps`` per interval.
+
+    One CasADi ``mapaccum`` runs all intervals in a single call; the states at the nodes are returned.
+    """
+    n_y, n_u = len(y0), u.shape[1]
+    y, ua, ub, h = ca.SX.sym("y", n_y), ca.SX.sym("ua", n_u), ca.SX.sym("ub", n_u), ca.SX.sym("h")
+    yk = y
+    for j in range(substeps):
+        th0, th1 = j / substeps, (j + 1) / substeps
+        dt = h / substeps
+
+        def uu(th):
+            return ua + th * (ub - ua)
+        k1 = ode(yk, uu(th0))
+        k2 = ode(yk + dt / 2 * k1, uu((th0 + th1) / 2))
+        k3 = ode(yk + dt / 2 * k2, uu((th0 + th1) / 2))
+        k4 = ode(yk + dt * k3, uu(th1))
+        yk = yk + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    step = ca.Function("step", [y, ua, ub, h], [yk])
+    N = len(t) - 1
+    run = step.mapaccum("run", N)
+    Y = np.asarray(run(np.asarray(y0, float), u[:-1].T, u[1:].T, np.diff(t)[None, :]))
+    return np.vstack([np.asarray(y0, float)[None, :], Y.T])
+
+
+def verify_discrete(result, scene, steps=None):
+    """Forward integration driven by the plan's actuation (linear in time), in other coordinates than the plan's.
+
+    RK4 with ``verify.steps`` steps over the window (default four per time
+    node interval), the actuation linear between the plan's nodes.
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+    """
+    from ffcontrol.verify.result import Verification
+    t_wall = time.perf_counter()
+    n = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    substeps = max(1, -(-n // (len(result.t) - 1)))
+    y_s = ca.SX.sym("y", 6 if result.kind == "crane" else 4)
+    if result.kind == "crane":
+        from multibody.crane import generalised_model
+        p = crane_parameters(scene)
+        Mf, rest, load, _ = generalised_model(p)
+
+        def ode(y, u):
+            return ca.vertcat(y[3:], ca.solve(Mf(y[:3]), rest(y[:3], y[3:]) + ca.vertcat(u[0], u[1] / p.pulley_radius,
+                                                                                          0)))
+        y0 = np.concatenate([result.q[0, :3], np.zeros(3)])
+        model = "crane in generalised coordinates (s, l, phi), Lagrange equations of (3.32) by CasADi AD"
+    else:
+        M, K, B, H = carriage_model(scene)
+        Mi, Bc, Kc = ca.DM(np.linalg.inv(M)), ca.DM(B[0]), ca.DM(K)
+
+        def ode(y, u):
+            return ca.vertcat(y[2:], Mi @ (Bc * u[0] - Kc @ y[:2]))
+        y0 = np.array([result.q[0, 0], 0.0, 0.0, 0.0])
+        model = "carriage (3.56) in (x_1, s)"
+    Y = _driven_rk4(ode, y0, result.t, result.u, substeps)
+    if not np.all(np.isfinite(Y)):
+        bad = int(np.argmax(~np.all(np.isfinite(Y), axis=1)))
+        raise RuntimeError(f"the forward integration became non-finite at t = {result.t[bad]:.4g} s")
+    if result.kind == "crane":
+        xz = np.asarray(load.map(len(Y))(Y[:, :3].T)).T
+        simulated = np.column_stack([xz[:, 0], -xz[:, 1]])
+    else:
+        simulated = (Y[:, 0] + H[0, 1] * Y[:, 1])[:, None]
+    prescribed = result.trajectory.position(result.t)
+    error = np.linalg.norm(simulated - prescribed, axis=1)
+    return Verification(t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=error,
+                        distance=_path_length(prescribed), runtime_s=time.perf_counter() - t_wall,
+                        settings={"model": model, "integrator": f"RK4, {substeps} steps per time node interval",
+                                  "steps": substeps * (len(result.t) - 1), "elements": 0,
+                                  "actuation": "linear between the plan's time nodes"})
+
+
+def write_discrete(result, directory, plots=False):
+    """``result.npz``, ``summary.json``, optional ``verification.npz`` and plots, all or nothing."""
+    import json
+
+    from ffcontrol.output import atomic_directory
+    with atomic_directory(directory) as (tmp, written):
+        np.savez(tmp / "result.npz", **result.arrays())
+        (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+        if result.verification is not None:
+            np.savez(tmp / "verification.npz", **result.verification.arrays())
+        if plots:
+            from ffcontrol.viz.discrete import write_discrete_plots
+            write_discrete_plots(result, tmp)
+    return written

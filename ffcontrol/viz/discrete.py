@@ -1,0 +1,109 @@
+"""Plots of a crane or carriage plan (:mod:`ffcontrol.discrete`).
+
+* ``actuation.png``: the exact actuation (flat or normal-form inverse) and
+  the sequential BDF2 routes over time;
+* ``coordinates.png``: the coordinates of the plan;
+* ``crane_snapshots.png`` (crane): rail, trolley, rope and load at several times;
+* ``tracking_error.png`` (verified plans): forward simulation against the path.
+"""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+DPI = 110
+_LABELS = {"crane.F": "force on the trolley F [N]", "crane.M": "torque on the pulley M [N m]",
+           "carriage.F": "force on the carriage F [N]"}
+_ROUTES = {"bdf2_minimal_extension": "BDF2, minimal extension (index 3)", "bdf2_index5": "BDF2 on (3.64) (index 5)",
+           "bdf2": "BDF2 on the DAE"}
+
+
+def _figure(rows, cols=1, size=(8.0, 3.0)):
+    fig = Figure(figsize=(size[0], size[1] * rows), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, [fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)]
+
+
+def _save(fig, path):
+    fig.savefig(path, dpi=DPI)
+    fig.clear()
+    return pathlib.Path(path)
+
+
+def actuation_figure(plan):
+    exact = "flat inverse (AD)" if plan.kind == "crane" else "normal-form inverse (AD)"
+    fig, axes = _figure(len(plan.u_names))
+    for k, (ax, name) in enumerate(zip(axes, plan.u_names)):
+        ax.plot(plan.t, plan.u[:, k], lw=2.0, color="k", label=exact)
+        for route, u in plan.u_sequential.items():
+            ax.plot(plan.t, u[:, k], lw=1.0, ls="--", label=_ROUTES.get(route, route))
+        ax.set_ylabel(_LABELS.get(name, name))
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    axes[-1].set_xlabel("t [s]")
+    st = plan.stats
+    cls = (st["realisation"]["redundant"]["class"] if plan.kind == "crane" else st["realisation"]["class"])
+    axes[0].set_title(f"{plan.scene_name}: {cls} realisation, index {st['index']}")
+    return fig
+
+
+def coordinates_figure(plan):
+    fig, axes = _figure(1, size=(8.0, 3.5))
+    ax = axes[0]
+    for k, name in enumerate(plan.q_names):
+        ax.plot(plan.t, plan.q[:, k], label=name)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("coordinate [m, rad]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def crane_snapshots_figure(plan, count=7):
+    fig, axes = _figure(1, size=(8.0, 4.5))
+    ax = axes[0]
+    s, x, y = plan.q[:, 0], plan.q[:, 3], plan.q[:, 4]
+    ax.axhline(0.0, color="0.4", lw=2)
+    ax.plot(x, y, color="C0", lw=1, label="load path")
+    t0, tf = plan.trajectory.t0, plan.trajectory.tf
+    t0 = plan.t[0] if t0 is None else max(t0, plan.t[0])
+    tf = plan.t[-1] if tf is None else min(tf, plan.t[-1])
+    picks = np.searchsorted(plan.t, np.linspace(t0, tf, count)).clip(0, len(plan.t) - 1)
+    for j, i in enumerate(picks):
+        c = (0.75 * j / max(count - 1, 1),) * 3
+        ax.plot([s[i], x[i]], [0.0, y[i]], color=c, lw=1)
+        ax.plot(s[i], 0.0, "s", color=c, ms=8)
+        ax.plot(x[i], y[i], "o", color=c, ms=6)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("trolley, rope and load during the motion (dark: early, light: late)")
+    ax.legend(loc="best", fontsize=8)
+    return fig
+
+
+def tracking_figure(plan):
+    ver = plan.verification
+    fig, axes = _figure(1)
+    axes[0].plot(ver.t, ver.error)
+    axes[0].set_xlabel("t [s]")
+    axes[0].set_ylabel("tracking error [m]")
+    axes[0].set_title(f"forward check: {ver.settings['model']}")
+    axes[0].grid(alpha=0.3)
+    return fig
+
+
+def write_discrete_plots(plan, directory):
+    """Write the PNGs of a crane or carriage plan into ``directory``; returns their paths."""
+    directory = pathlib.Path(directory)
+    out = [_save(actuation_figure(plan), directory / "actuation.png"),
+           _save(coordinates_figure(plan), directory / "coordinates.png")]
+    if plan.kind == "crane":
+        out.append(_save(crane_snapshots_figure(plan), directory / "crane_snapshots.png"))
+    if plan.verification is not None:
+        out.append(_save(tracking_figure(plan), directory / "tracking_error.png"))
+    return out
