@@ -100,8 +100,9 @@ SCHEMA = [
         "cooperative `transport` of a rigid body by four ropes, or the rotational `arm` of Sec. 5.2 (two rigid "
         "links and a beam); the discrete examples of Ch. 3, the overhead `crane` (Ex. 3.11, 3.17, 3.22) and "
         "the oscillator on a `carriage` (Ex. 3.15); or what is simulated forward without actuation: the "
-        "`pendulum` of Ex. 5.2 (`ffcontrol simulate`); default from the tables present.",
-        choices=("rope", "beam", "transport", "arm", "crane", "carriage", "pendulum")),
+        "`pendulum` of Ex. 5.2 (`ffcontrol simulate`); the plane-stress `membrane` of Ex. 4.31; default from the "
+        "tables present.",
+        choices=("rope", "beam", "transport", "arm", "membrane", "crane", "carriage", "pendulum")),
     Key("gravity", "vector", [0.0, -9.81],
         "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
@@ -161,6 +162,23 @@ SCHEMA = [
         choices=("up", "down")),
     Key("arm.singular_margin", "float", 0.05, "Least admissible |sin q2| along the path: closer to a "
         "stretched or folded arm the plan is refused as singular.", positive=True, maximum=1.0),
+    Key("membrane.E", "float", None, "Young's modulus of the plane-stress St. Venant-Kirchhoff law.", "Pa",
+        required=True, positive=True),
+    Key("membrane.nu", "float", None, "Poisson's ratio.", "", required=True, minimum=0.0, maximum=0.499),
+    Key("membrane.rho", "float", None, "Mass density.", "kg/m^3", required=True, positive=True),
+    Key("membrane.thickness", "float", 1.0, "Thickness: tractions are per unit reference edge length, masses "
+        "per unit reference area.", "m", positive=True),
+    Key("membrane.size", "vector2", None, "Edge lengths (s_1, s_2) of the rectangular reference domain.", "m",
+        required=True),
+    Key("membrane.origin", "vector2", [0.0, 0.0], "Reference position of the corner with the smallest s_1 and "
+        "s_2; the edge s_1 = origin_1 is actuated, the edge s_1 = origin_1 + size_1 follows the trajectory, the "
+        "other two are free.", "m"),
+    Key("membrane.elements", "int2", None, "Space elements (n_1, n_2) along s_1 and s_2 (trilinear space-time "
+        "hexahedra with time.elements along t).", required=True),
+    Key("membrane.traction_elements", "int", 1, "Linear pieces along the actuated edge that interpolate the "
+        "traction; the servo constraint is tested with the same functions.  1 (linear) keeps the edge straight "
+        "in the weak sense and is well posed; up to membrane.elements[1] (the thesis's nodal traction) the "
+        "discrete problem grows ill-conditioned exponentially with it (docs/membrane.md).", minimum=1),
     Key("crane.trolley_mass", "float", 1.0, "Mass of the trolley on the rail (m_1 of Ex. 3.11).", "kg",
         positive=True),
     Key("crane.load_mass", "float", 1.0, "Mass of the load on the rope (m_2).", "kg", positive=True),
@@ -256,6 +274,9 @@ _NOT_PENDULUM = {"time.elements", "verify.elements", "solver.method", "solver.to
                  "output.plots", "output.snapshots", "output.verify", "output.animate"}
 # a crane or a carriage is a small discrete system: a time grid, plots and a forward check, nothing else
 _DISCRETE = {"time.elements", "output.plots", "output.verify"}
+# a membrane is planned by the simultaneous Newton of the product assembly
+_MEMBRANE = {"solver.tolerance", "solver.max_iterations", "checks.causality", "checks.mesh", "output.animate",
+             "output.snapshots"}
 for _k in SCHEMA:
     if _k.path in _SHARED_ROPE:
         _k.when = {"scene.kind": ("rope", "transport", "pendulum"), **_k.when}
@@ -263,16 +284,18 @@ for _k in SCHEMA:
         _k.when = {"scene.kind": ("transport", "pendulum"), **_k.when}
     elif _k.path.startswith("pendulum."):
         _k.when = {"scene.kind": ("pendulum",), **_k.when}
+    elif _k.path in _MEMBRANE:
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "membrane"), **_k.when}
     elif _k.path in _DISCRETE:
-        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "crane", "carriage"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "membrane", "crane", "carriage"), **_k.when}
     elif _k.path in _NOT_PENDULUM:
         _k.when = {"scene.kind": ("rope", "beam", "transport", "arm"), **_k.when}
-    elif _k.path.startswith(("crane.", "carriage.")):
+    elif _k.path.startswith(("crane.", "carriage.", "membrane.")):
         _k.when = {"scene.kind": (_k.path.split(".")[0],), **_k.when}
     elif _k.path == "verify.spectral_radius":
         _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "pendulum"), **_k.when}
     elif _k.path == "gravity":
-        # the carriage moves horizontally and its spring force is taken from the rest length (Ex. 3.15)
+        # the carriage (Ex. 3.15) and the membrane (Ex. 4.31) move in a horizontal plane
         _k.when = {"scene.kind": ("rope", "beam", "transport", "arm", "crane", "pendulum"), **_k.when}
     elif _k.path.startswith("rope."):
         _k.when = {"scene.kind": ("rope",), **_k.when}
@@ -286,7 +309,7 @@ for _k in SCHEMA:
     elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path in ("solver.workers", "solver.executor"):
         _k.when = {"scene.kind": ("transport",), **_k.when}
     elif _k.path.startswith("trajectory."):
-        _k.when = {"scene.kind": ("rope", "beam", "arm", "crane", "carriage"), **_k.when}
+        _k.when = {"scene.kind": ("rope", "beam", "arm", "membrane", "crane", "carriage"), **_k.when}
 # the force keys of the end only apply to a force end
 for _k in SCHEMA:
     if _k.path.startswith("rope.end.force."):
@@ -364,6 +387,10 @@ def _check(key, value, dim):
         if not isinstance(value, list) or len(value) != 6:
             raise SceneError(f"{p}: must be a list of 6 numbers (got {value!r})")
         value = [number(v, "a list of numbers") for v in value]
+    elif key.kind == "int2":
+        if (not isinstance(value, list) or len(value) != 2 or
+                not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
+            raise SceneError(f"{p}: must be two integers >= 1 (got {value!r})")
     elif key.kind == "vector2":
         if not isinstance(value, list) or len(value) != 2:
             raise SceneError(f"{p}: must be a list of 2 numbers (got {value!r})")
@@ -401,6 +428,8 @@ class Scene(dict):
         """Fields per node: the spatial dimension of a rope, 3 for a planar beam."""
         if self["scene.kind"] == "carriage":
             return 1
+        if self["scene.kind"] == "membrane":
+            return 2
         return 3 if self["scene.kind"] in ("beam", "transport", "arm", "pendulum") else len(self["gravity"])
 
     def get(self, key, default=None):
@@ -445,13 +474,14 @@ def scene_from_dict(data, overrides=(), name=None):
         pendulum = "pendulum" in data or any(k.startswith("pendulum.") for k in flat)
         flat["scene.kind"] = ("arm" if "arm" in data or any(k.startswith("arm.") for k in flat) else
                               "crane" if "crane" in data or any(k.startswith("crane.") for k in flat) else
+                              "membrane" if any(k.startswith("membrane.") for k in flat) else
                               "carriage" if any(k.startswith("carriage.") for k in flat) else
                               "beam" if any(k.startswith("beam.") for k in flat) else
                               "pendulum" if pendulum else
                               "transport" if any(k.startswith("body.") for k in flat) else "rope")
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
     dim = 3 if flat["scene.kind"] in ("beam", "transport", "arm", "pendulum") else 1 if (
-        flat["scene.kind"] == "carriage") else (len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
+        flat["scene.kind"] == "carriage") else 2 if flat["scene.kind"] == "membrane" else (len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
     for key in SCHEMA:
@@ -519,6 +549,19 @@ def _cross_checks(scene):
                              "'absolute' and trajectory.start = [x, y] of the load, below the rail (y < 0)")
         if scene["trajectory.kind"] == "helix":
             raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
+    if scene["scene.kind"] == "membrane":
+        if scene["trajectory.kind"] not in ("constant", "line"):
+            raise SceneError(f"trajectory.kind: the membrane's edge translates; use 'line' (got "
+                             f"{scene['trajectory.kind']!r})")
+        if scene["trajectory.origin"] != "equilibrium":
+            raise SceneError("trajectory.origin: the membrane's trajectory is the displacement of its prescribed "
+                             "edge from the reference configuration; leave it 'equilibrium'")
+        n = scene["membrane.elements"]
+        if scene["membrane.traction_elements"] > n[1]:
+            raise SceneError(f"membrane.traction_elements: at most membrane.elements[1] = {n[1]} (got "
+                             f"{scene['membrane.traction_elements']})")
+        if not min(scene["membrane.size"]) > 0:
+            raise SceneError(f"membrane.size: must be two positive lengths (got {scene['membrane.size']!r})")
     if scene["scene.kind"] == "carriage" and scene["trajectory.kind"] not in ("constant", "line"):
         raise SceneError(f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
                          f"(got {scene['trajectory.kind']!r})")

@@ -117,3 +117,34 @@ class DirectSolver:
     @property
     def factor_nnz(self):
         return self._lu.L.nnz + self._lu.U.nnz
+
+
+class ChordSolver(DirectSolver):
+    """Sparse LU kept across Newton steps (the chord method), refactored only when convergence slows.
+
+    For a mildly nonlinear problem (the membrane's strains stay below 1 %)
+    the first tangent serves the later steps: each one then costs a
+    back-substitution instead of a factorisation.  The solver sees the
+    residuals it is asked to reduce; when one has not fallen below
+    ``slow`` times the previous, the next call factors the current tangent.
+    """
+
+    name = "chord"
+
+    def __init__(self, slow=0.5):
+        self.slow = slow
+        self._lu, self._last, self.factorisations = None, None, 0
+
+    def factor(self, J):
+        """Remember the tangent: a matrix, or a callable that builds it (only called if it is factored)."""
+        self._J = J
+        return self
+
+    def solve(self, rhs):
+        norm = float(np.max(np.abs(rhs)))
+        if self._lu is None or (self._last is not None and norm > self.slow * self._last):
+            J = self._J() if callable(self._J) else self._J
+            self._lu = spla.splu(sp.csc_matrix(J))
+            self.factorisations += 1
+        self._last = norm
+        return self._lu.solve(rhs)

@@ -1,0 +1,214 @@
+"""Planner of the plane-stress membrane (thesis Ex. 4.31): the traction on one edge that moves the opposite edge.
+
+The reference domain is the rectangle ``origin + [0, a_1] x [0, a_2]``.  The
+edge ``s_1 = origin_1`` is actuated by an unknown traction field, the edge
+``s_1 = origin_1 + a_1`` translates with the trajectory (its displacement
+from the reference configuration) and stays straight, and the edges
+``s_2 = const`` are free.  The space-time problem is the product assembly
+of :mod:`flexible.spacetime.product` on trilinear hexahedra, solved by
+Newton with a kept factorisation (:class:`flexible.spacetime.march.ChordSolver`).
+
+Why the traction is interpolated coarsely along the edge
+(``membrane.traction_elements``, default 1): with data on the whole
+prescribed edge (its position, and zero traction since it is not actuated)
+the inverse problem is a Cauchy problem across the membrane.  Along ``s_2``
+every mode of wave number ``k`` above ``omega / c`` grows like
+``exp(k a_1)`` from that edge to the other, so the discrete problem with a
+nodal traction (the thesis's 10 x 10 x 80, 40 480 unknowns) amplifies the
+finest modes by ``exp(pi n_2 a_1 / a_2)``: measured condition numbers are in
+``docs/membrane.md``.  Prescribing the edge's translation through ``p + 1``
+moments along it (``p`` linear pieces, tested with the functions that carry
+the traction) keeps what Ex. 4.31 asks for — the edge translates and stays
+straight on average and to first order — and leaves the finer shape of the
+edge to the forward dynamics, which is well posed.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffcontrol.planner import PlanError, build_trajectory
+
+
+@dataclass
+class MembranePlan:
+    """A planned membrane: nodal fields over space-time and the traction on the actuated edge.
+
+    Attributes
+    ----------
+    t : ndarray (n_t + 1,)
+    s1, s2 : ndarray
+        Reference coordinates of the node lines.
+    x, v : ndarray (n_t + 1, n_1 + 1, n_2 + 1, 2)
+        Positions and velocities.
+    traction : ndarray (n_t + 1, p + 1, 2)
+        Applied traction (force per unit reference edge length, what the
+        actuator applies) at the traction knots ``traction_s2`` of the
+        actuated edge, linear in between and in time.
+    gamma : ndarray (n_t + 1, 2)
+        Prescribed displacement of the prescribed edge.
+    """
+
+    scene_name: str
+    t: np.ndarray
+    s1: np.ndarray
+    s2: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    traction: np.ndarray
+    traction_s2: np.ndarray
+    gamma: np.ndarray
+    trajectory: object
+    stats: dict = field(default_factory=dict)
+    verification: object = None
+    kind: str = "membrane"
+    name: str = "membrane"
+
+    @property
+    def u(self):
+        """The traction as one column per knot and component, ``(n_t + 1, 2 (p + 1))``."""
+        return self.traction.reshape(len(self.t), -1)
+
+    @property
+    def u_names(self):
+        return [f"membrane.t{c}[{k}]" for k in range(len(self.traction_s2)) for c in "xy"]
+
+    def arrays(self):
+        return {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "membrane.s1": self.s1,
+                "membrane.s2": self.s2, "membrane.x": self.x, "membrane.v": self.v,
+                "membrane.traction": self.traction, "membrane.traction_s2": self.traction_s2,
+                "gamma": self.gamma}
+
+    def summary(self):
+        st = self.stats
+        out = {"scene": self.scene_name, "kind": "membrane", "runtime_s": st["runtime_s"],
+               "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
+               "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
+               "u_convention": "traction the actuator applies on the edge s_1 = origin_1, per unit reference "
+                               "length, at the knots membrane.traction_s2",
+               "subsystems": {"membrane": {k: v for k, v in st.items() if k != "runtime_s"}}}
+        if self.verification is not None:
+            out["verification"] = self.verification.summary()
+        return out
+
+
+def build_membrane(scene):
+    from flexible.models.membrane import Membrane
+    return Membrane(scene["membrane.E"], scene["membrane.nu"], scene["membrane.rho"], scene["membrane.thickness"])
+
+
+def traction_basis(s2, knots):
+    """Hat functions on ``knots`` at the edge nodes ``s2``: (len(s2), len(knots))."""
+    return np.stack([np.interp(s2, knots, np.eye(len(knots))[k]) for k in range(len(knots))], axis=1)
+
+
+def prepare_membrane(scene, trajectory=None):
+    """Mesh, model, trajectory and the checks that need no solve (causality, mesh)."""
+    from flexible.spacetime.elements import rectangle_mesh
+    model = build_membrane(scene)
+    (a1, a2), o = scene["membrane.size"], scene["membrane.origin"]
+    n1, n2 = scene["membrane.elements"]
+    mesh = rectangle_mesh(o, [a1, a2], n1, n2)
+    t = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
+    traj = trajectory or build_trajectory(scene, "trajectory", [0.0, 0.0], [0.0, 0.0])
+    cL, cT = model.wave_speeds()["plane_stress"]
+    travel = a1 / cT
+    window = traj.motion_window(t[0], t[-1])
+    if scene["checks.causality"] and window is not None:
+        if window[0] - travel < t[0] - 1e-12 or window[1] + travel > t[-1] + 1e-12:
+            raise PlanError(f"time.start/time.end: the motion on [{window[0]:g}, {window[1]:g}] s needs actuation "
+                            f"from {window[0] - travel:.4g} s to {window[1] + travel:.4g} s (the slowest wave, "
+                            f"c_T = {cT:.4g} m/s, crosses the membrane in {travel:.4g} s); the window is "
+                            f"[{t[0]:g}, {t[-1]:g}] s")
+    _, v0, a0 = traj.evaluate(t[:1])
+    if np.abs(v0).max() > 1e-9 or np.abs(a0).max() > 1e-9:
+        raise PlanError(f"trajectory.t0: the membrane starts at rest at time.start = {t[0]:g} s, so its edge must "
+                        "be at rest there")
+    h_t, h_s = t[1] - t[0], min(a1 / n1, a2 / n2)
+    if scene["checks.mesh"] and cT * h_t / h_s < 0.5:
+        raise PlanError(f"time.elements: the mesh is too fine in time against the space elements (c_T h_t / h_s "
+                        f"= {cT * h_t / h_s:.3g} < 1/2: the discrete problem then amplifies the fastest temporal "
+                        f"modes across the membrane); use at most about "
+                        f"{int(2 * cT * (t[-1] - t[0]) / h_s)} time elements or set checks.mesh = false")
+    p = scene["membrane.traction_elements"]
+    knots = o[1] + np.linspace(0.0, a2, p + 1)
+    return {"model": model, "mesh": mesh, "t": t, "trajectory": traj, "travel_time": travel, "knots": knots,
+            "wave_speeds": model.wave_speeds(), "window": window}
+
+
+def plan_membrane(scene, trajectory=None):
+    """Traction on the actuated edge of a membrane scene (Ex. 4.31).
+
+    Returns
+    -------
+    MembranePlan
+
+    Raises
+    ------
+    PlanError
+        The window is too short for the waves, the mesh too fine in time,
+        Newton fails, or the law stops being hyperbolic somewhere.
+    """
+    from flexible.spacetime.march import ChordSolver
+    from flexible.spacetime.newton import NewtonError, newton
+    from flexible.spacetime.product import ProductSystem
+    t_wall = time.perf_counter()
+    prep = prepare_membrane(scene, trajectory)
+    model, mesh, t, traj = prep["model"], prep["mesh"], prep["t"], prep["trajectory"]
+    n1, n2 = mesh.shape
+    basis = traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
+
+    def gamma(s, times):
+        return s[None, :, :] + traj.position(times)[:, None, :]
+
+    x0 = mesh.nodes.copy()
+    system = ProductSystem(model, mesh, t, x0, np.zeros_like(x0), np.zeros((len(prep["knots"]), 2)), "left", "right",
+                           gamma, basis=basis)
+    d = traj.position(t)
+    solver = ChordSolver()
+
+    def tangent(z):
+        # the chord method factors the first tangent and seldom another: build one only when asked
+        return (lambda: system.jacobian(z)[0]), system.residual(z)
+    try:
+        # from the reference configuration at rest (Sec. 4.3): carried with the edge, the first steps backtrack
+        z, info = newton(tangent, system.residual, system.initial_guess(), solver, tol=scene["solver.tolerance"],
+                         max_iterations=scene["solver.max_iterations"], atol=1e-13)
+    except NewtonError as exc:
+        raise PlanError(f"membrane: {exc}; with membrane.traction_elements = {scene['membrane.traction_elements']} "
+                        f"the discrete problem may be too ill-conditioned (see docs/membrane.md)") from None
+    X, V, F = system.unpack(z)
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
+        raise PlanError("membrane: the solution is not finite")
+    Fg = system._gradients(X).reshape(-1, 2, 2)
+    acoustic = model.acoustic_check(Fg)
+    if acoustic.min() <= 0:
+        k = int(np.argmin(acoustic))
+        raise PlanError(f"membrane: the law stops being hyperbolic (acoustic tensor not positive) near "
+                        f"t = {t[min(k // (Fg.shape[0] // (len(t) - 1)), len(t) - 2)]:.4g} s")
+    Eg = 0.5 * (np.einsum("kia,kib->kab", Fg, Fg) - np.eye(2))
+    strain = np.abs(np.linalg.eigvalsh(Eg)).max()
+    edge = X[:, mesh.boundaries["right"]] - gamma(mesh.nodes[mesh.boundaries["right"]], t)
+    # momentum balance: applied force = rate of the total momentum (no other external force)
+    mass = system.M_s.sum(axis=0).A1 * model.density
+    P_tot = np.einsum("n,tnc->tc", mass, V)
+    force = np.einsum("k,tkc->tc", system.M_f.sum(axis=0), F)
+    dP = np.gradient(P_tot, t, axis=0)
+    shape = (len(t), n1 + 1, n2 + 1, 2)
+    stats = {"unknowns": system.size, "mesh": {"n1": n1, "n2": n2, "n_t": len(t) - 1}, "jacobian_nonzeros": system.nnz,
+             "newton": {**{k: v for k, v in info.items() if k != "history"}, "factorisations": solver.factorisations,
+                        "history": info["history"]},
+             "traction_elements": scene["membrane.traction_elements"], "wave_speeds": prep["wave_speeds"],
+             "travel_time_s": prep["travel_time"], "max_green_strain": float(strain),
+             "least_acoustic_eigenvalue": float(acoustic.min()),
+             "edge_deviation_max_m": float(np.abs(edge).max()),
+             "momentum_balance_max_N": float(np.abs(dP - force)[1:-1].max()),
+             "peak_traction_N_per_m": float(np.abs(F).max()), "law": "St. Venant-Kirchhoff, plane stress",
+             "runtime_s": time.perf_counter() - t_wall}
+    s1 = np.unique(mesh.nodes[:, 0])
+    s2 = np.unique(mesh.nodes[:, 1])
+    return MembranePlan(scene_name=scene["scene.name"], t=t, s1=s1, s2=s2, x=X.reshape(shape), v=V.reshape(shape),
+                        traction=F, traction_s2=prep["knots"], gamma=d, trajectory=traj, stats=stats)

@@ -1,0 +1,136 @@
+"""Plane-stress hyperelastic membrane (thesis Sec. 2.3, Ex. 4.7, Ex. 4.31).
+
+Positions ``r(s, t)`` of a flat body with reference coordinates ``s`` in a
+plane, deformation gradient ``F = dr/ds`` (2 x 2), thickness ``h``.
+
+**Law: St. Venant–Kirchhoff in plane stress.** With the Green strain
+``E = (F^T F - I) / 2`` the 3-D St. Venant–Kirchhoff law is linear in ``E``,
+so the plane-stress condition ``S_33 = 0`` gives ``E_33 = -lambda / (lambda +
+2 mu) tr E`` exactly and the in-plane energy per unit reference area is
+
+    W = h (mu E : E + lambda_bar / 2 (tr E)^2),   lambda_bar = 2 lambda mu / (lambda + 2 mu) = E nu / (1 - nu^2).
+
+Why this law: its plane-stress reduction is exact and closed form (a
+compressible neo-Hookean needs a local Newton solve for the thickness
+stretch at every point), it is frame-indifferent and exact for large
+rotations, and its small-strain limit is the linear plane-stress law of
+Ex. 4.7, whose wave speeds the tests check.  Its known weakness, loss of
+ellipticity in strong compression (principal stretch below ``1 / sqrt(3)``
+in uniaxial compression), is far from the strains of Ex. 4.31 (below 1 %);
+:meth:`Membrane.acoustic_check` reports where the acoustic tensor stops
+being positive definite instead of returning numbers from a non-hyperbolic
+problem.
+
+The first Piola–Kirchhoff stress ``P = dW/dF`` and its tangent ``dP/dF``
+come from CasADi's AD of ``W``, evaluated for all quadrature points in one
+mapped call.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+
+class Membrane:
+    """Plane-stress St. Venant–Kirchhoff membrane.
+
+    Parameters
+    ----------
+    E, nu : float
+        Young's modulus [Pa] and Poisson's ratio (0 <= nu < 0.5).
+    rho : float
+        Mass density [kg/m^3].
+    thickness : float
+        [m]; forces are per unit reference length of an edge, masses per
+        unit reference area.
+
+    Attributes
+    ----------
+    n_fields : int
+        2 (planar positions).
+    density : float
+        Mass per unit reference area ``rho h``.
+    body_force : ndarray (2,)
+        Zero (the membrane of Ex. 4.31 moves in a horizontal plane).
+    """
+
+    n_fields = 2
+    dim = 2
+
+    def __init__(self, E, nu, rho, thickness=1.0, gravity=(0.0, 0.0)):
+        if not (E > 0 and rho > 0 and thickness > 0):
+            raise ValueError("E, rho and thickness must be positive")
+        if not 0 <= nu < 0.5:
+            raise ValueError(f"nu must lie in [0, 0.5) (got {nu!r})")
+        self.E, self.nu, self.rho, self.thickness = float(E), float(nu), float(rho), float(thickness)
+        self.mu = E / (2 * (1 + nu))
+        self.lam = E * nu / ((1 + nu) * (1 - 2 * nu))
+        self.lam_bar = E * nu / (1 - nu ** 2)
+        self.density = rho * thickness
+        self.body_force = self.density * np.asarray(gravity, float)
+        self._maps = {}
+        Fs = ca.SX.sym("F", 2, 2)
+        P = ca.reshape(ca.gradient(self.energy(Fs), ca.vec(Fs)), 2, 2)
+        A = ca.jacobian(ca.vec(P), ca.vec(Fs))
+        self._stress = ca.Function("P", [ca.vec(Fs)], [ca.densify(ca.vec(P))])
+        self._tangent = ca.Function("PA", [ca.vec(Fs)], [ca.densify(ca.vec(P)), ca.densify(ca.vec(A))])
+
+    def energy(self, F):
+        """Stored energy per unit reference area (CasADi)."""
+        Eg = 0.5 * (F.T @ F - ca.DM.eye(2))
+        tr = Eg[0, 0] + Eg[1, 1]
+        return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr ** 2)
+
+    def _call(self, which, Fg):
+        Fg = np.asarray(Fg, float)
+        n = len(Fg)
+        key = (which, n)
+        if key not in self._maps:
+            self._maps[key] = (self._stress if which == "P" else self._tangent).map(n)
+        # CasADi is column-major: vec(F) = (F11, F21, F12, F22)
+        outs = self._maps[key](Fg.transpose(0, 2, 1).reshape(n, 4).T)
+        outs = outs if isinstance(outs, (list, tuple)) else [outs]
+        P = np.asarray(outs[0]).T.reshape(n, 2, 2).transpose(0, 2, 1)
+        if which == "P":
+            return P
+        # A[k] = d vec(P) / d vec(F), both column-major: A_(i a),(j b) with vec index a * 2 + i
+        A = np.asarray(outs[1]).T.reshape(n, 4, 4).transpose(0, 2, 1)   # stored column by column
+        A = A.reshape(n, 2, 2, 2, 2)                 # (n, a, i, b, j) in column-major vec order
+        return P, A.transpose(0, 2, 1, 4, 3)         # (n, i, a, j, b)
+
+    def piola(self, Fg):
+        """First Piola–Kirchhoff stress (N, 2, 2) at deformation gradients ``Fg`` (N, 2, 2)."""
+        return self._call("P", Fg)
+
+    def piola_tangent(self, Fg):
+        """``P`` and ``A[k, i, a, j, b] = dP_ia / dF_jb`` at ``Fg``."""
+        return self._call("PA", Fg)
+
+    def wave_speeds(self):
+        """Longitudinal and transversal wave speeds of the linearised law (Ex. 4.7).
+
+        Returns
+        -------
+        dict
+            ``plane_stress`` and ``plane_strain``, each ``(c_L, c_T)`` [m/s].
+        """
+        mu, lam, rho = self.mu, self.lam, self.rho
+        cT = np.sqrt(mu / rho)
+        return {"plane_stress": (float(np.sqrt((self.lam_bar + 2 * mu) / rho)), float(cT)),
+                "plane_strain": (float(np.sqrt((lam + 2 * mu) / rho)), float(cT))}
+
+    def acoustic_check(self, Fg):
+        """Least eigenvalue of the acoustic tensor ``Q_ij(n) = A_iajb n_a n_b / density`` over directions ``n``.
+
+        Returns
+        -------
+        ndarray (N,)
+            Its minimum over 36 directions at each point; a value <= 0 means
+            that the equations have stopped being hyperbolic there.
+        """
+        _, A = self.piola_tangent(Fg)
+        ang = np.linspace(0.0, np.pi, 36, endpoint=False)
+        n = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+        Q = np.einsum("kiajb,da,db->kdij", A, n, n) / self.density
+        return np.linalg.eigvalsh(0.5 * (Q + Q.transpose(0, 1, 3, 2)))[..., 0].min(axis=1)

@@ -1,0 +1,318 @@
+"""Space-time assembly for a spatial finite-element mesh times a 1-D time mesh (thesis (4.76)-(4.85), Ex. 4.31).
+
+The weak form (4.80) of a continuum with positions ``r(s, t)``, ``s`` in a
+reference domain of any dimension, written for space-time elements that are
+tensor products of a spatial element (:mod:`flexible.spacetime.elements`)
+and a linear element in time.  With the test functions ``N_a(s) L_j(t)``,
+``j = 1 .. n_t``, and the velocities kept as unknowns (as the thesis's
+unknown counts do):
+
+* kinematics, every node ``a``:      ``C_t Q_a - M_t V_a = 0``;
+* momentum, every node:              ``rho (C_t (x) M_s) V + F_int(Q) - (M_t (x) M_f) f = F_ext``,
+  ``F_int = int int grad(N_a) L_j . P(F) ds dt`` with the first Piola-Kirchhoff
+  stress ``P`` of the model, and ``f`` the traction the actuator applies on
+  the actuated boundary ``dS_f``, interpolated like the positions;
+* servo constraint, imposed weakly on ``dS_eta``: ``(M_t (x) M_eta) Q - int int
+  N_a L_j gamma = 0``.
+
+Boundaries that are neither actuated nor prescribed are traction free
+(``dS_f u dS_eta != dS`` is allowed).  The Kronecker factors are the same as
+in :mod:`flexible.spacetime.assembly`, which keeps a specialised 1-D version
+with the block ordering of the space march; this module is the general one.
+A 1-D ``Line2`` mesh reproduces the 1-D system (tested), a ``Quad4`` mesh
+gives the trilinear hexahedra of the membrane.
+
+The constant part of the Jacobian is built once; each Newton step evaluates
+``P`` and ``dP/dF`` at all space-time quadrature points in one call and
+gathers the element tangents into a CSR pattern fixed at construction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from flexible.spacetime.mesh import gauss_01
+
+
+def _time_operators(n_t, h):
+    """``C_t`` and ``M_t``: rows test nodes 1..n_t, columns nodes 0..n_t (sparse)."""
+    r = np.arange(n_t)
+    j = r + 1
+    last = j == n_t
+    C = sp.coo_matrix((np.concatenate([np.full(n_t, -0.5), np.where(last, 0.5, 0.0), np.full(n_t - 1, 0.5)]),
+                       (np.concatenate([r, r, r[:-1]]), np.concatenate([j - 1, j, j[:-1] + 1]))),
+                      shape=(n_t, n_t + 1)).tocsr()
+    M = sp.coo_matrix((np.concatenate([np.full(n_t, h / 6), np.where(last, 2 * h / 6, 4 * h / 6),
+                                       np.full(n_t - 1, h / 6)]),
+                       (np.concatenate([r, r, r[:-1]]), np.concatenate([j - 1, j, j[:-1] + 1]))),
+                      shape=(n_t, n_t + 1)).tocsr()
+    return C, M
+
+
+class ProductSystem:
+    """Residual and exact tangent of the space-time inverse problem on a product mesh.
+
+    Parameters
+    ----------
+    model : object
+        ``n_fields`` (``m``), ``density`` (per reference volume), ``body_force``
+        (m,), ``piola(Fg) -> P`` and ``piola_tangent(Fg) -> (P, A)`` for
+        deformation gradients ``Fg`` (N, m, dim), ``P`` (N, m, dim), ``A``
+        (N, m, dim, m, dim).
+    space : flexible.spacetime.elements.SpaceMesh
+    times : ndarray (n_t + 1,)
+        Uniform time nodes.
+    x0, v0 : ndarray (n_nodes, m)
+        Positions and velocities at ``times[0]`` (given).
+    f0 : ndarray (n_act, m)
+        Applied traction at ``times[0]`` on the actuated boundary's nodes.
+    actuated, prescribed : str
+        Names of the actuated and servo-constrained boundaries of ``space``;
+        they must have equally many nodes.
+    gamma : callable
+        ``gamma(s, times) -> (T, P, m)``: prescribed positions of the points
+        ``s`` (P, dim) of the prescribed boundary.
+    space_quadrature, time_quadrature : int
+        Gauss points per direction.
+    basis : ndarray (n_b, n_modes), optional
+        Interpolation of the traction along the actuated boundary and test
+        functions of the servo constraint on the prescribed one, as values at
+        the boundaries' nodes (default: the mesh's own nodal functions).  A
+        coarser basis than the mesh makes the 2-D problem well posed (see
+        :mod:`flexible.models.membrane`); ``f0`` then holds ``n_modes`` rows.
+    """
+
+    def __init__(self, model, space, times, x0, v0, f0, actuated, prescribed, gamma, space_quadrature=2,
+                 time_quadrature=2, basis=None):
+        self.model, self.space = model, space
+        self.t = np.asarray(times, float)
+        self.n_t = n_t = len(self.t) - 1
+        self.h_t = h = float(self.t[1] - self.t[0])
+        self.m = m = model.n_fields
+        self.n_n = n_n = space.n_nodes
+        self.act = np.asarray(space.boundaries[actuated])
+        self.pre = np.asarray(space.boundaries[prescribed])
+        if len(self.act) != len(self.pre):
+            raise ValueError(f"the actuated boundary has {len(self.act)} nodes and the prescribed one "
+                             f"{len(self.pre)}: one basis serves both only with as many")
+        self.basis = np.eye(len(self.act)) if basis is None else np.asarray(basis, float)
+        self.n_modes = n_f = self.basis.shape[1]
+        self.x0 = np.asarray(x0, float).reshape(n_n, m)
+        self.v0 = np.asarray(v0, float).reshape(n_n, m)
+        self.f0 = np.asarray(f0, float).reshape(n_f, m)
+        self.n_field = n_t * n_n * m
+        self.size = 2 * self.n_field + n_t * n_f * m
+        self._element_data(space_quadrature, time_quadrature)
+        self.C_t, self.M_t = _time_operators(n_t, h)
+        # traction sum_k f_k phi_k on the actuated boundary, servo tested with the same phi_k
+        self.M_f = space.boundary_mass(actuated) @ self.basis              # (n_b, n_modes)
+        self.M_eta = self.basis.T @ space.boundary_mass(prescribed)        # (n_modes, n_b)
+        self.gamma_load = np.einsum("bk,tbm->tkm", self.basis, self._boundary_load(prescribed, gamma))
+        w_t = np.full(n_t, h)
+        w_t[-1] = h / 2
+        self.f_ext = w_t[:, None, None] * self.node_volume[None, :, None] * np.asarray(model.body_force)[None, None, :]
+        self._constant_jacobian()
+        self._tangent_pattern()
+
+    # -- geometry ------------------------------------------------------------
+    def _element_data(self, nq_s, nq_t):
+        sp_el = self.space.element
+        xi, w = sp_el.gauss(nq_s)
+        N, dN = sp_el.shape(xi)                                   # (P, k), (P, k, dim)
+        X = self.space.nodes[self.space.elements]                 # (E, k, dim)
+        J = np.einsum("eka,pkb->epab", X, dN)                     # dX/dxi
+        Jinv = np.linalg.inv(J)
+        detJ = np.linalg.det(J)
+        if np.any(detJ <= 0):
+            raise ValueError("a spatial element is inverted or degenerate")
+        self.grad = np.einsum("pkb,epba->epka", dN, Jinv)         # dN/ds (E, P, k, dim)
+        self.N = N
+        self.w_s = w[None, :] * detJ                              # (E, P)
+        tau, wt = gauss_01(nq_t)
+        self.Lt = np.stack([1 - tau, tau], axis=1)                # (Q, 2)
+        self.w_t = wt * self.h_t
+        # consistent spatial mass and nodal volumes
+        E, k = self.space.elements.shape
+        Me = np.einsum("ep,pa,pb->eab", self.w_s, N, N)
+        rows = np.repeat(self.space.elements, k, axis=1).ravel()
+        cols = np.tile(self.space.elements, (1, k)).ravel()
+        self.M_s = sp.coo_matrix((Me.ravel(), (rows, cols)), shape=(self.n_n, self.n_n)).tocsr()
+        self.node_volume = np.bincount(self.space.elements.ravel(), weights=np.einsum("ep,pa->ea", self.w_s, N).ravel(),
+                                       minlength=self.n_n)
+
+    def _boundary_load(self, name, gamma, order=3):
+        """``int int N_a L_j gamma`` on a boundary, (n_t, n_b, m)."""
+        idx = self.space.boundaries[name]
+        tau, wt = gauss_01(order)
+        tq = self.t[:-1, None] + self.h_t * tau[None, :]          # (n_t, order)
+        Lt = np.stack([1 - tau, tau], axis=1)
+        if self.space.element.dim == 1:
+            pts, Nb, wb = self.space.nodes[idx], np.ones((1, 1)), np.ones(1)
+            g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, 1, self.m)
+            per = np.einsum("kqpc,qd,q->kdpc", g, Lt, wt * self.h_t)           # (n_t, 2, 1, m)
+        else:
+            xy = self.space.nodes[idx]
+            xe, we = gauss_01(2)
+            seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+            pts = (xy[:-1, None, :] * (1 - xe)[None, :, None] + xy[1:, None, :] * xe[None, :, None]).reshape(-1, 2)
+            g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, len(seg), 2, self.m)
+            Le = np.stack([1 - xe, xe], axis=1)                   # (2 pts, 2 nodes)
+            # per time interval k, local time node d, segment e, local edge node b
+            gb = np.einsum("kqerc,qd,q,rb,er->kdebc", g, Lt, wt * self.h_t, Le, we[None, :] * seg[:, None])
+            per = np.zeros((self.n_t, 2, len(idx), self.m))
+            per[:, :, :-1] += gb[:, :, :, 0]
+            per[:, :, 1:] += gb[:, :, :, 1]
+        out = per[:, 1].copy()                                    # node k + 1 of interval k
+        out[:-1] += per[1:, 0]
+        return out
+
+    # -- index maps ----------------------------------------------------------
+    def _q(self, j, a, c):
+        return ((j - 1) * self.n_n + a) * self.m + c
+
+    def _f(self, j, b, c):
+        return 2 * self.n_field + ((j - 1) * self.n_modes + b) * self.m + c
+
+    def unpack(self, z):
+        """``X, V`` (n_t + 1, n_nodes, m) and the applied traction ``F`` (n_t + 1, n_act, m)."""
+        n_t, n_n, m = self.n_t, self.n_n, self.m
+        X = np.concatenate([self.x0[None], z[:self.n_field].reshape(n_t, n_n, m)])
+        V = np.concatenate([self.v0[None], z[self.n_field:2 * self.n_field].reshape(n_t, n_n, m)])
+        F = np.concatenate([self.f0[None], z[2 * self.n_field:].reshape(n_t, self.n_modes, m)])
+        return X, V, F
+
+    def pack(self, X, V, F):
+        return np.concatenate([X[1:].ravel(), V[1:].ravel(), F[1:].ravel()])
+
+    def initial_guess(self, X=None, V=None):
+        """Newton's start: the given fields (e.g. the initial state carried with the servo boundary), zero traction."""
+        n_t = self.n_t
+        X = np.repeat(self.x0[None], n_t + 1, axis=0) if X is None else X
+        V = np.repeat(self.v0[None], n_t + 1, axis=0) if V is None else V
+        return self.pack(X, V, np.repeat(self.f0[None], n_t + 1, axis=0))
+
+    # -- constant part ---------------------------------------------------------
+    def _constant_jacobian(self):
+        m, n_n, n_t = self.m, self.n_n, self.n_t
+        Im = sp.identity(m, format="csr")
+        In = sp.identity(n_n * m, format="csr")
+        # columns of time node 0 are data: keep nodes 1..n_t
+        C1, M1 = self.C_t[:, 1:], self.M_t[:, 1:]
+        Ms = sp.kron(self.M_s, Im)
+        n_f = self.n_modes
+        kin = sp.hstack([sp.kron(C1, In), -sp.kron(M1, In), sp.csr_matrix((self.n_field, n_t * n_f * m))])
+        Pa = sp.coo_matrix((np.ones(len(self.act)), (self.act, np.arange(len(self.act)))),
+                           shape=(n_n, len(self.act))).tocsr()
+        mom = sp.hstack([sp.csr_matrix((self.n_field, self.n_field)), self.model.density * sp.kron(C1, Ms),
+                         -sp.kron(M1, sp.kron(Pa @ sp.csr_matrix(self.M_f), Im))])
+        Pe = sp.coo_matrix((np.ones(len(self.pre)), (np.arange(len(self.pre)), self.pre)),
+                           shape=(len(self.pre), n_n)).tocsr()
+        servo = sp.hstack([sp.kron(M1, sp.kron(sp.csr_matrix(self.M_eta) @ Pe, Im)),
+                           sp.csr_matrix((n_t * n_f * m, self.n_field + n_t * n_f * m))])
+        # equation order: momentum rows share the Q numbering, kinematics the V one, servo the f one
+        self.J_const = sp.vstack([mom, kin, servo]).tocsr()
+        self._Pa, self._Pe = Pa, Pe
+
+    def _tangent_pattern(self):
+        """Global rows/columns of every element-tangent entry and their places in a fixed CSR pattern."""
+        n_t, m = self.n_t, self.m
+        el = self.space.elements
+        E, k = el.shape
+        kk = np.arange(n_t)[:, None, None, None, None]            # time interval
+        cc = np.arange(2)[None, None, :, None, None]              # local time node
+        aa = el[None, :, None, :, None]                           # spatial node
+        ii = np.arange(m)[None, None, None, None, :]
+        jn = np.broadcast_to(kk + cc, (n_t, E, 2, k, m))
+        node = np.broadcast_to(aa, (n_t, E, 2, k, m))
+        comp = np.broadcast_to(ii, (n_t, E, 2, k, m))
+        glob = self._q(jn, node, comp).reshape(n_t, E, 2 * k * m)
+        valid = (jn >= 1).reshape(n_t, E, 2 * k * m)
+        R = np.broadcast_to(glob[:, :, :, None], glob.shape + (glob.shape[-1],))
+        Cc = np.broadcast_to(glob[:, :, None, :], R.shape)
+        ok = (valid[:, :, :, None] & valid[:, :, None, :]).ravel()
+        self._tan_keep = ok
+        rows, cols = R.ravel()[ok], Cc.ravel()[ok]
+        Jc = self.J_const.tocoo()
+        all_r = np.concatenate([Jc.row, rows])
+        all_c = np.concatenate([Jc.col, cols])
+        key = all_r.astype(np.int64) * self.size + all_c
+        uniq, inv = np.unique(key, return_inverse=True)
+        self._slot = inv
+        self._nnz = len(uniq)
+        self._const_vals = Jc.data
+        r_u = (uniq // self.size).astype(np.int64)
+        self._indices = (uniq % self.size).astype(np.int32)
+        self._indptr = np.concatenate([[0], np.cumsum(np.bincount(r_u, minlength=self.size))])
+
+    @property
+    def nnz(self):
+        return self._nnz
+
+    # -- internal forces ---------------------------------------------------------
+    def _gradients(self, X):
+        """Deformation gradients at all quadrature points, (n_t, E, P, Q, m, dim), and the element values."""
+        Xe = X[:, self.space.elements]                            # (n_t + 1, E, k, m)
+        G0 = np.einsum("tekm,epkd->tepmd", Xe[:-1], self.grad)
+        G1 = np.einsum("tekm,epkd->tepmd", Xe[1:], self.grad)
+        return G0[:, :, :, None] * self.Lt[None, None, None, :, 0, None, None] + \
+            G1[:, :, :, None] * self.Lt[None, None, None, :, 1, None, None]
+
+    def internal_force(self, X, with_tangent=False):
+        """``F_int`` (n_t + 1, n_nodes, m) and, optionally, the element tangents (n_t, E, 2k m, 2k m)."""
+        n_t, m = self.n_t, self.m
+        E, k = self.space.elements.shape
+        dim = self.space.element.dim
+        Fg = self._gradients(X)
+        shape = Fg.shape
+        flat = Fg.reshape(-1, m, dim)
+        if with_tangent:
+            P, A = self.model.piola_tangent(flat)
+            A = A.reshape(shape[:4] + (m, dim, m, dim))
+        else:
+            P = self.model.piola(flat)
+        P = P.reshape(shape)
+        W = self.w_s[None, :, :, None] * self.w_t[None, None, None, :]          # (1, E, P, Q)
+        # local test functions grad(N_a) L_c: (E, P, Q, 2, k, dim)
+        B = self.grad[:, :, None, None, :, :] * self.Lt[None, None, :, :, None, None]
+        Fe = np.einsum("tepq,epqcad,tepqid->tecai", np.broadcast_to(W, (n_t,) + W.shape[1:]), B, P)
+        out = np.zeros((n_t + 1, self.n_n, m))
+        el = self.space.elements
+        for c in (0, 1):
+            np.add.at(out, (np.arange(c, n_t + c)[:, None, None], el[None, :, :]), Fe[:, :, c])
+        if not with_tangent:
+            return out
+        Ke = np.einsum("tepq,epqcax,tepqixjy,epqdby->tecaidbj", np.broadcast_to(W, (n_t,) + W.shape[1:]), B, A, B,
+                       optimize=True)
+        return out, Ke.reshape(n_t, E, 2 * k * m, 2 * k * m)
+
+    # -- residual and Jacobian -----------------------------------------------------
+    def residual(self, z):
+        return self._residual(*self.unpack(z))
+
+    def _residual(self, X, V, F, Fint=None):
+        if Fint is None:
+            Fint = self.internal_force(X)
+        n_t, m = self.n_t, self.m
+
+        def in_time(T, Y):              # T (n_t x n_t + 1) along the time axis of Y (n_t + 1, n, m)
+            return (T @ Y.reshape(len(Y), -1)).reshape(n_t, Y.shape[1], m)
+
+        def in_space(S, Y):             # S (n' x n) along the node axis of Y (T, n, m)
+            T_, n, _ = Y.shape
+            return (S @ Y.transpose(1, 0, 2).reshape(n, -1)).reshape(S.shape[0], T_, m).transpose(1, 0, 2)
+
+        kin = in_time(self.C_t, X) - in_time(self.M_t, V)
+        mom = (self.model.density * in_space(self.M_s, in_time(self.C_t, V)) + Fint[1:]
+               - in_space(self._Pa @ self.M_f, in_time(self.M_t, F)) - self.f_ext)
+        servo = in_space(sp.csr_matrix(self.M_eta), in_time(self.M_t, X[:, self.pre])) - self.gamma_load
+        return np.concatenate([mom.ravel(), kin.ravel(), servo.ravel()])
+
+    def jacobian(self, z):
+        """Exact tangent as CSR, and the residual at ``z``."""
+        X, V, F = self.unpack(z)
+        Fint, Ke = self.internal_force(X, with_tangent=True)
+        vals = np.concatenate([self._const_vals, Ke.ravel()[self._tan_keep]])
+        data = np.bincount(self._slot, weights=vals, minlength=self._nnz)
+        J = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.size, self.size))
+        return J, self._residual(X, V, F, Fint)
