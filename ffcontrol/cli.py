@@ -46,6 +46,8 @@ def _cmd_plan(args):
     _not_pendulum(scene)
     if scene["scene.kind"] in ("crane", "carriage"):
         return _plan_discrete(scene, args)
+    if scene["scene.kind"] == "membrane":
+        return _plan_membrane(scene, args)
     if scene["scene.kind"] == "transport":
         from ffcontrol.cascade import plan_transport
         result = plan_transport(scene, workers=args.workers, executor=args.executor)
@@ -173,11 +175,60 @@ def _plan_discrete(scene, args):
     return 0
 
 
+def _plan_membrane(scene, args):
+    from ffcontrol.membrane import plan_membrane, write_membrane
+    from ffcontrol.planner import PlanError
+    result = plan_membrane(scene)
+    if args.verify or scene["output.verify"]:
+        from ffcontrol.verify.membrane import verify_membrane
+        try:
+            result.verification = verify_membrane(result, scene)
+        except RuntimeError as exc:
+            raise PlanError(f"verification failed: {exc}") from None
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    written = write_membrane(result, out, plots=args.plots or scene["output.plots"],
+                             animate=args.animate or scene["output.animate"])
+    st = result.stats
+    nw = st["newton"]
+    print(f"{scene['scene.name']}: membrane {st['mesh']['n1']} x {st['mesh']['n2']} x {st['mesh']['n_t']} space-time "
+          f"elements, {st['unknowns']} unknowns, {nw['iterations']} Newton iterations ({nw['factorisations']} "
+          f"factorisation{'s' if nw['factorisations'] != 1 else ''}), relative residual {nw['residual']:.1e}, "
+          f"{st['runtime_s']:.3f} s")
+    cL, cT = st["wave_speeds"]["plane_stress"]
+    print(f"  wave speeds (plane stress) c_L {cL:.4g} m/s, c_T {cT:.4g} m/s; travel time across {st['travel_time_s']:.4g} s; "
+          f"largest Green strain {st['max_green_strain']:.3g}; peak traction {st['peak_traction_N_per_m']:.4g} N/m")
+    print(f"  prescribed edge: largest deviation from its target {st['edge_deviation_max_m']:.3e} m "
+          f"({st['traction_elements']} linear piece(s) of traction along the actuated edge)")
+    ver = result.verification
+    if ver is not None:
+        print(f"  verification ({ver.settings['model']}, {ver.runtime_s:.3f} s): tracking error of the prescribed "
+              f"edge max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m "
+              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled)")
+    for f in written:
+        print(f"  wrote {f}")
+    return 0
+
+
 def _cmd_check(args):
     from ffcontrol.planner import prepare
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    if scene["scene.kind"] == "membrane":
+        from ffcontrol.membrane import prepare_membrane
+        prep = prepare_membrane(scene)
+        n1, n2 = prep["mesh"].shape
+        nt = len(prep["t"]) - 1
+        p = scene["membrane.traction_elements"]
+        unknowns = 4 * (n1 + 1) * (n2 + 1) * nt + 2 * (p + 1) * nt
+        cL, cT = prep["wave_speeds"]["plane_stress"]
+        pl, _ = prep["wave_speeds"]["plane_strain"]
+        print(f"scene {scene['scene.name']}: valid (membrane)")
+        print(f"  wave speeds of the linearised law (Ex. 4.7): plane stress c_L {cL:.4g}, c_T {cT:.4g} m/s; plane "
+              f"strain c_L {pl:.4g} m/s; the slowest wave crosses the membrane in {prep['travel_time']:.4g} s")
+        print(f"  mesh {n1} x {n2} x {nt} hexahedra, {unknowns} unknowns; traction in {p} linear piece(s) along the "
+              f"actuated edge")
+        return 0
     if scene["scene.kind"] in ("crane", "carriage"):
         from ffcontrol.discrete import plan_discrete
         result = plan_discrete(scene)
@@ -347,37 +398,102 @@ def _cmd_diagnose(args):
     return 0
 
 
+def _relative_error(u, ref):
+    """Largest deviation of an actuation from the reference over the time nodes it reached, relative to
+    the reference's largest force (NaN if it reached none)."""
+    dev = np.abs(np.asarray(u, float) - ref)
+    return float(np.nanmax(dev)) / np.abs(ref).max() if np.any(np.isfinite(dev)) else float("nan")
+
+
 def _cmd_baseline(args):
-    """The sequential routes on a bar scene, against (2.22) and the space-time plan (thesis Ch. 3)."""
+    """The sequential routes on a bar scene, against (2.22), or on a string scene, against the space-time
+    plan (thesis Ch. 3); with --verify every actuation is driven through the Exudyn verifier."""
     import time as _time
-    import numpy as np
-    from ffcontrol.baselines import bar_problem, run
+    from ffcontrol.baselines import bar_problem, is_bar, run, string_problem
     from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
     from flexible.sequential import SequentialError
     scene = load_scene(args.scene, args.set)
-    _, t, _, exact = bar_problem(scene)
-    scale = np.abs(exact).max()
+    bar = is_bar(scene)
     t0 = _time.perf_counter()
-    ref = plan(scene)
-    print(f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
-          f"against (2.22), relative to its largest force")
-    print(f"  space-time FEM ({ref.stats['method']}): {np.abs(ref.u[:, 0] - exact).max() / scale:.3e} in "
-          f"{_time.perf_counter() - t0:.3f} s")
-    for kind in ("consistent", "trigonometric", "lumped"):
-        what = "basis" if kind == "trigonometric" else "mass"
+    if bar:
+        _, t, _, reference = bar_problem(scene)
+        ref = plan(scene)
+        problem = None
+        print(f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
+              f"against (2.22), relative to its largest force")
+        print(f"  space-time FEM ({ref.stats['method']}): "
+              f"{_relative_error(ref.u[:, 0], reference):.3e} in {_time.perf_counter() - t0:.3f} s")
+        kinds = ("consistent", "trigonometric", "lumped")
+    else:
+        problem = string_problem(scene)
+        ref = problem[1]
+        reference = ref.u
+        print(f"{scene['scene.name']}: string (d = {scene.dim}, {scene['rope.law']}) of {scene['rope.elements']} "
+              f"elements, {len(ref.t) - 1} time steps; error against the space-time plan "
+              f"({ref.stats['method']}, {_time.perf_counter() - t0:.3f} s) on the same mesh, relative to its "
+              f"largest force")
+        kinds = ("consistent",)
+    runs = []       # (label, actuation or None, info)
+    for kind in kinds:
+        label = f"sequential DAE, {kind} {'basis' if kind == 'trigonometric' else 'mass'}"
         try:
-            u, _, info = run(scene, "sequential", kind)
-            blew = "" if info["blew_up_at"] is None else f", runs away at t = {info['blew_up_at']:.3g} s"
-            print(f"  sequential DAE, {kind} {what}: {np.nanmax(np.abs(u - exact)) / scale:.3e} in "
-                  f"{info['runtime_s']:.3f} s{blew}")
+            u, _, info = run(scene, "sequential", kind, problem=problem)
         except SequentialError as exc:
-            print(f"  sequential DAE, {kind} {what}: refused: {exc}")
+            print(f"  {label}: refused: {exc}")
+            runs.append((label, None, {"refused": str(exc)}))
+            continue
+        if info["blew_up_at"] is not None:
+            how = f", runs away at t = {info['blew_up_at']:.3g} s"
+        elif info.get("failed"):
+            how = f", {info['integrator']}"
+        else:
+            how = ""
+        err = _relative_error(u, reference)
+        print(f"  {label}: " + ("no actuation" if np.isnan(err) else f"{err:.3e}") +
+              f" in {info['runtime_s']:.3f} s{how}")
+        runs.append((label, u, info))
     if args.ocp:
-        u, _, info = run(scene, "ocp")
-        print(f"  optimal control (IPOPT, consistent mass): {np.abs(u - exact).max() / scale:.3e} in "
-              f"{info['runtime_s']:.3f} s, tracking error {info['tracking_error']:.2e} m ({info['status']})")
+        u, _, info = run(scene, "ocp", problem=problem)
+        label = "optimal control (IPOPT, consistent mass)"
+        print(f"  {label}: {_relative_error(u, reference):.3e} in {info['runtime_s']:.3f} s, tracking error "
+              f"{info['tracking_error']:.2e} m ({info['status']})")
+        runs.append((label, u, info))
+    if args.verify:
+        _verify_baselines(scene, ref, runs)
     return 0
+
+
+def _verify_baselines(scene, ref, runs):
+    """Drive the Exudyn verifier with the space-time plan's actuation and with every baseline's."""
+    import dataclasses
+    from ffcontrol.planner import PlanError
+    from ffcontrol.verify import verify_rope
+    try:
+        ver = verify_rope(ref, scene)
+    except RuntimeError as exc:
+        raise PlanError(f"verification failed: {exc}") from None
+    print(f"verification (Exudyn, {ver.settings['elements']} segments, {ver.settings['steps']} steps): max "
+          f"tracking error of s = L")
+    print(f"  space-time FEM: {ver.max_error:.3e} m")
+    for label, u, info in runs:
+        if u is None:
+            print(f"  {label}: not verifiable: refused")
+            continue
+        u = np.asarray(u, float).reshape(ref.u.shape)
+        if not np.all(np.isfinite(u)):
+            if info.get("blew_up_at") is not None:
+                why = f"ran away at t = {info['blew_up_at']:.3g} s"
+            else:
+                why = f"no actuation to the end of the window ({info.get('integrator', 'not finite')})"
+            print(f"  {label}: not verifiable: {why}")
+            continue
+        try:
+            v = verify_rope(dataclasses.replace(ref, u=u, verification=None), scene)
+        except RuntimeError as exc:      # the forward simulation itself diverged
+            print(f"  {label}: the forward simulation failed: {exc}")
+            continue
+        print(f"  {label}: {v.max_error:.3e} m")
 
 
 def _cmd_bench(args):
@@ -426,9 +542,12 @@ def build_parser():
                     help="instead: the oscillator on a carriage of Ex. 3.15 with the spring inclined by ANGLE [rad]")
     pd.set_defaults(func=_cmd_diagnose)
     pl = sub.add_parser("baseline", help="the sequential routes (semi-discrete DAE, optimal control) on a bar "
-                        "scene, against (2.22) and the space-time plan")
+                        "scene, against (2.22) and the space-time plan, or on a string scene, against the "
+                        "space-time plan")
     pl.add_argument("scene")
     pl.add_argument("--ocp", action="store_true", help="also the optimal-control baseline (IPOPT; slow on fine meshes)")
+    pl.add_argument("--verify", action="store_true", help="drive the Exudyn verifier with the space-time plan's and "
+                    "every baseline's actuation; print their tracking errors")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     pl.set_defaults(func=_cmd_baseline)
     pb = sub.add_parser("bench", help="performance targets and the work-precision study; writes bench.csv, "

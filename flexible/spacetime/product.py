@@ -132,13 +132,16 @@ class ProductSystem:
         tau, wt = gauss_01(nq_t)
         self.Lt = np.stack([1 - tau, tau], axis=1)                # (Q, 2)
         self.w_t = wt * self.h_t
-        # consistent spatial mass and nodal volumes
+        # consistent spatial mass and nodal volumes, integrated exactly whatever the stiffness rule
         E, k = self.space.elements.shape
-        Me = np.einsum("ep,pa,pb->eab", self.w_s, N, N)
+        xm, wm = sp_el.gauss(2)
+        Nm, dNm = sp_el.shape(xm)
+        wm = wm[None, :] * np.linalg.det(np.einsum("eka,pkb->epab", X, dNm))
+        Me = np.einsum("ep,pa,pb->eab", wm, Nm, Nm)
         rows = np.repeat(self.space.elements, k, axis=1).ravel()
         cols = np.tile(self.space.elements, (1, k)).ravel()
         self.M_s = sp.coo_matrix((Me.ravel(), (rows, cols)), shape=(self.n_n, self.n_n)).tocsr()
-        self.node_volume = np.bincount(self.space.elements.ravel(), weights=np.einsum("ep,pa->ea", self.w_s, N).ravel(),
+        self.node_volume = np.bincount(self.space.elements.ravel(), weights=np.einsum("ep,pa->ea", wm, Nm).ravel(),
                                        minlength=self.n_n)
 
     def _boundary_load(self, name, gamma, order=3):
@@ -316,3 +319,30 @@ class ProductSystem:
         data = np.bincount(self._slot, weights=vals, minlength=self._nnz)
         J = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.size, self.size))
         return J, self._residual(X, V, F, Fint)
+
+
+class Continuum1DModel:
+    """A :class:`flexible.models.base.Continuum1D` whose energy depends on ``p = x_s`` only, seen by :class:`ProductSystem`.
+
+    The string's ``n = dW/dp`` is the first Piola–Kirchhoff stress of a 1-D
+    body (``F = p``, one column), so the same product assembly solves it on a
+    ``Line2`` mesh.
+    """
+
+    def __init__(self, model):
+        if model.uses_fields():
+            raise ValueError("the product assembly takes energies of the deformation gradient only")
+        inertia = np.asarray(model.inertia, float)
+        if not np.allclose(inertia, inertia[0]):
+            raise ValueError("the product assembly needs the same inertia for every field")
+        self.model, self.n_fields = model, model.n_fields
+        self.density, self.body_force = float(inertia[0]), np.asarray(model.body_force, float)
+
+    def piola(self, Fg):
+        p = Fg[:, :, 0]
+        return self.model.stress(np.zeros_like(p), p)[0][:, :, None]
+
+    def piola_tangent(self, Fg):
+        p = Fg[:, :, 0]
+        out = self.model.tangent(np.zeros_like(p), p)
+        return out[0][:, :, None], out[2][:, :, None, :, None]
