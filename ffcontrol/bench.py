@@ -53,8 +53,15 @@ CASES = {
     # a finer mesh shows what the parallel rope solves gain once they outweigh starting the workers
     "ex5_3_40x480_serial": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "serial"),
     "ex5_3_40x480_2workers": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "process"),
+    # the membrane of Ex. 4.31 at the thesis's mesh (issue 9) and its forward check
+    "ex4_31_10x10x80": ("ex4_31_membrane", [], 30.0, "plan"),
+    "ex4_31_verify": ("ex4_31_membrane", [], 30.0, "verify"),
+    # the discrete examples of Ch. 3 (issue 8)
+    "ex3_17_crane": ("ex3_17_crane", [], 1.0, "plan"),
+    "ex3_15_carriage": ("ex3_15_carriage", [], 1.0, "plan"),
 }
 MEMORY_TARGET_MB = 1024
+MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_verify": 4096}
 
 # study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
 STUDY = {
@@ -139,6 +146,28 @@ def _worker(spec):
                           "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
                           "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
         return
+    if scene["scene.kind"] == "membrane":
+        from ffcontrol.membrane import plan_membrane
+        result = plan_membrane(scene)
+        wall = time.perf_counter() - t0
+        if spec.get("timed") == "verify":
+            from ffcontrol.verify.membrane import verify_membrane
+            t0 = time.perf_counter()
+            verify_membrane(result, scene)
+            wall = time.perf_counter() - t0
+        st = result.stats
+        print(json.dumps({"wall_s": wall, "solve_s": st["newton"]["time_s"], "unknowns": st["unknowns"],
+                          "iterations": st["newton"]["iterations"],
+                          "mesh": f"{st['mesh']['n1']}x{st['mesh']['n2']}x{st['mesh']['n_t']}",
+                          "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+        return
+    if scene["scene.kind"] in ("crane", "carriage"):
+        from ffcontrol.discrete import plan_discrete
+        result = plan_discrete(scene)
+        print(json.dumps({"wall_s": time.perf_counter() - t0, "solve_s": None, "unknowns": result.u.size,
+                          "iterations": 0, "mesh": f"{len(result.t) - 1} steps", "peak_rss_mb": _rss_mb(),
+                          "base_rss_mb": base}))
+        return
     if scene["scene.kind"] == "arm":
         # the whole cascade (clamp, beam, inverse kinematics, Pinocchio, and its import) is timed
         from ffcontrol.arm import plan_arm
@@ -190,7 +219,8 @@ def _run_worker(spec, repeat):
         if proc.returncode:
             raise RuntimeError(f"bench worker failed for {spec}: {proc.stderr.strip().splitlines()[-1]}")
         runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
-    med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "solve_s", "peak_rss_mb", "base_rss_mb")}
+    med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "peak_rss_mb", "base_rss_mb")}
+    med["solve_s"] = None if runs[0]["solve_s"] is None else statistics.median(r["solve_s"] for r in runs)
     return {**runs[0], **med, "runs": repeat}
 
 
@@ -201,7 +231,7 @@ def run_targets(repeat):
         if timed == "verify":
             r["solve_s"] = None   # no Newton loop of its own
         r.update(case=case, target_s=target,
-                 met=bool(r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGET_MB))
+                 met=bool(r["wall_s"] < target and r["peak_rss_mb"] < MEMORY_TARGETS_MB.get(case, MEMORY_TARGET_MB)))
         rows.append(r)
     return rows
 

@@ -203,7 +203,9 @@ def _plan_membrane(scene, args):
     if ver is not None:
         print(f"  verification ({ver.settings['model']}, {ver.runtime_s:.3f} s): tracking error of the prescribed "
               f"edge max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m "
-              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled)")
+              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled); "
+              f"{ver.settings['max_tracking_error_during_motion_m']:.3e} m until the end of the motion, the rest a "
+              f"slow rigid rotation of the free membrane")
     for f in written:
         print(f"  wrote {f}")
     return 0

@@ -175,3 +175,25 @@ def test_bad_membrane_input(capsys, tmp_path, override, message, code):
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
     assert not out.exists()
+
+
+def test_membrane_plan_verifies_forward(capsys, tmp_path):
+    """The planned traction drives the independent Q4 model (twice as fine, lumped masses, central differences):
+    its prescribed edge follows the target to 0.07 % of the 1.41 m path during the motion at 4 x 4 x 40, ten
+    times closer than at 2 x 2 x 20 (measured 9.0e-3, 9.5e-4 m), with the energy balance of the forward run
+    closed to 1e-4."""
+    from ffcontrol.membrane import plan_membrane
+    from ffcontrol.verify.membrane import verify_membrane
+    errs = []
+    for n in (2, 4):
+        scene = small(n, 10 * n, ["checks.mesh=false"])
+        v = verify_membrane(plan_membrane(scene), scene)
+        errs.append(v.settings["max_tracking_error_during_motion_m"])
+        assert v.settings["energy_balance_relative"] < 1e-4
+    assert errs[1] < 1e-3 * v.distance and errs[0] > 5 * errs[1], errs
+    out = tmp_path / "v"
+    assert main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", "time.elements=40",
+                 "--verify", "--out", str(out)]) == 0
+    assert "verification (independent Q4 membrane, 8 x 8 elements" in capsys.readouterr().out
+    s = json.loads((out / "summary.json").read_text())
+    assert s["verification"]["max_tracking_error_during_motion_m"] == pytest.approx(errs[1])
