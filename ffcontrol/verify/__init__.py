@@ -5,7 +5,9 @@ the *reported* actuation interpolated in time, integrates it without
 numerical damping and compares the simulated motion of the prescribed point
 with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
 ``transport``, ``arm``) returning a :class:`Verification`.
-Exudyn is imported only inside the verifiers.
+Exudyn is imported only inside the verifiers.  The membrane has no fitting
+Exudyn element; ``membrane`` drives an independent semi-discrete model
+(:mod:`flexible.membrane_forward`) instead.
 """
 
 from ffcontrol.verify.arm import verify_arm
@@ -20,7 +22,8 @@ def verify(result, scene, elements=None, steps=None):
 
     Parameters
     ----------
-    result : ffcontrol.planner.Plan, ffcontrol.cascade.TransportPlan or ffcontrol.arm.ArmPlan
+    result : ffcontrol.planner.Plan, ffcontrol.cascade.TransportPlan, ffcontrol.arm.ArmPlan or
+        ffcontrol.membrane.MembranePlan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
     elements, steps : int, optional
@@ -36,6 +39,9 @@ def verify(result, scene, elements=None, steps=None):
         return verify_transport(result, scene, elements=elements, steps=steps)
     if result.kind == "arm":
         return verify_arm(result, scene, elements=elements, steps=steps)
+    if result.kind == "membrane":
+        from ffcontrol.verify.membrane import verify_membrane
+        return verify_membrane(result, scene, steps=steps)
     return verify_rope(result, scene, elements=elements, steps=steps)
 
 
