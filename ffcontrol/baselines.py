@@ -1,5 +1,11 @@
-"""The sequential baselines on a bar scene (docs/why_spacetime.md): shared by ``ffcontrol baseline``,
-``ffcontrol bench --methods all`` and the tests."""
+"""The sequential baselines (docs/why_spacetime.md): shared by ``ffcontrol baseline``,
+``ffcontrol bench --methods all`` and the tests.
+
+Two kinds of rope scene have them: the linear bar (``d = 1``, ``rope.law =
+'linear'``), measured against the analytic actuation (2.22), and the
+geometrically exact string (any other rope scene), measured against the
+space-time plan on the same mesh, for there is no analytic solution.
+"""
 
 from __future__ import annotations
 
@@ -43,17 +49,74 @@ def bar_problem(scene):
     return model, t, displacement, exact
 
 
-def run(scene, method, discretisation="consistent"):
-    """One baseline on a bar scene at its mesh: ``method`` is ``"sequential"`` or ``"ocp"``.
+def is_bar(scene):
+    """Whether a scene is the linear bar (``True``), a string (``False``); other scenes raise SceneError."""
+    if scene["scene.kind"] != "rope":
+        raise SceneError(f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got "
+                         f"{scene['scene.kind']!r})")
+    return scene.dim == 1 and scene["rope.law"] == "linear"
+
+
+def string_problem(scene):
+    """What the baselines need of a string scene.
 
     Returns
     -------
-    u : ndarray (N,)
-        Applied actuation at the time nodes (NaN where a sequential run did not get).
-    exact : ndarray (N,)
-    info : dict
-        From :func:`flexible.sequential.sequential_bar` or :func:`flexible.optimal_control.ocp_bar`.
+    prep : dict
+        :func:`ffcontrol.planner.prepare` of the scene (``model``, ``servo``, ``mesh``, ``X0``, ...).
+    reference : ffcontrol.planner.Plan
+        The space-time plan of the scene, on its mesh: the reference, for a string has no analytic
+        actuation.
+
+    Raises
+    ------
+    SceneError
+        The scene is not a rope, or it is the linear bar (:func:`bar_problem`).
     """
+    from ffcontrol.planner import plan
+    if is_bar(scene):
+        raise SceneError("scene.kind: a linear bar's baselines are measured against (2.22): use bar_problem")
+    return prepare(scene), plan(scene)
+
+
+def run(scene, method, discretisation="consistent", problem=None):
+    """One baseline on a bar or string scene at its mesh: ``method`` is ``"sequential"`` or ``"ocp"``.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene: the linear bar (``d = 1``, ``rope.law = 'linear'``) or a string.
+    method : {"sequential", "ocp"}
+    discretisation : {"consistent", "trigonometric", "lumped"}
+        Of the bar; a string has consistent masses only.
+    problem : tuple, optional
+        :func:`string_problem` of the scene, if already at hand (a string scene only; it saves the
+        space-time solve).
+
+    Returns
+    -------
+    u : ndarray (N,) for the bar, (N, d) for a string
+        Applied actuation at the time nodes (NaN where a sequential run did not get).
+    reference : ndarray, same shape
+        The analytic actuation (2.22) of the bar; the space-time plan's actuation of a string.
+    info : dict
+        From :func:`flexible.sequential.sequential_bar`, :func:`flexible.optimal_control.ocp_bar`,
+        :func:`flexible.sequential.sequential_string` or :func:`flexible.optimal_control.ocp_string`.
+    """
+    if method not in ("sequential", "ocp"):
+        raise ValueError(f"method must be 'sequential' or 'ocp' (got {method!r})")
+    if not is_bar(scene):
+        if discretisation != "consistent":
+            raise ValueError(f"the string baselines have consistent masses only (got {discretisation!r})")
+        prep, ref = problem if problem is not None else string_problem(scene)
+        args = (prep["model"], scene["rope.elements"], prep["servo"], prep["mesh"].t, prep["X0"])
+        if method == "sequential":
+            from flexible.sequential import sequential_string
+            u, info = sequential_string(*args)
+        else:
+            from flexible.optimal_control import ocp_string
+            u, info = ocp_string(*args)
+        return u, ref.u, info
     model, t, displacement, exact = bar_problem(scene)
     p = scene["rope.elements"]
     if method == "sequential":
@@ -64,6 +127,4 @@ def run(scene, method, discretisation="consistent"):
     elif method == "ocp":
         from flexible.optimal_control import ocp_bar
         u, info = ocp_bar(p, discretisation, displacement, t, model.EA, model.rhoA, model.length)
-    else:
-        raise ValueError(f"method must be 'sequential' or 'ocp' (got {method!r})")
     return u, exact, info

@@ -10,6 +10,7 @@ from ffcontrol.scene import load_scene
 from flexible.sequential import SequentialError, sequential_bar
 
 BAR = Path(__file__).resolve().parents[1] / "examples" / "ex4_23_bar.toml"
+STRING = BAR.parent / "ex4_24_string_line.toml"
 SMOOTH = ["trajectory.profile='composite_step'"]
 
 
@@ -56,7 +57,8 @@ def test_cli_baseline(capsys):
     out = capsys.readouterr().out
     assert "space-time FEM (stfem-recursive): 5.83" in out and "runs away at t =" in out
     assert "lumped mass: refused" in out and "index 2p + 3 = 13" in out
-    assert main(["baseline", str(Path(BAR).parent / "ex4_24_string_line.toml")]) == 2
+    assert main(["baseline", str(BAR.parent / "ex4_30_beam_line.toml")]) == 2
+    assert "the baselines solve a rope scene" in capsys.readouterr().err
     assert main(["diagnose", "--carriage", "0.0"]) == 0 and "tangential, index 5" in capsys.readouterr().out
 
 
@@ -76,3 +78,65 @@ def test_sequential_string_runs_away():
     fine = plan(load_scene(ex, ["rope.elements=25", "time.elements=75"] + SMOOTH))
     ref = np.stack([np.interp(coarse.t, fine.t, fine.u[:, k]) for k in range(2)], axis=1)
     assert np.abs(coarse.u - ref).max() < 0.05 * np.abs(ref).max()
+
+
+def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
+    """The tracking-cost OCP of the geometrically exact string (Ex. 4.24, C3 motion), on meshes at the
+    ST-FEM's Courant limit c h_t / h_s ~ 1/2: the end follows to 2e-5 m, and the actuation's distance to the
+    space-time plan on the same mesh falls as both are refined (measured 9.0e-2 at 5 x 30, 2.2e-2 at
+    10 x 60, 1.9e-3 at 20 x 120)."""
+    from ffcontrol.baselines import run
+    from flexible.optimal_control import ocp_string
+    errors = []
+    for n in (5, 10):
+        scene = load_scene(STRING, [f"rope.elements={n}", f"time.elements={6 * n}"] + SMOOTH)
+        u, ref, info = run(scene, "ocp")
+        assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-4
+        np.testing.assert_allclose(u[[0, -1]], [[0.0, 9.81]] * 2, atol=1e-9)   # rest to rest: holds the weight
+        errors.append(np.abs(u - ref).max() / np.abs(ref).max())
+    assert errors[1] < errors[0] / 2, errors
+    prep = prepare(scene)
+    from flexible.models.string import String
+    from flexible.optimal_control import string_internal_force
+    from flexible.semidiscrete import internal_force
+    X = prep["X0"] + 0.05 * np.random.default_rng(0).standard_normal(prep["X0"].shape)
+    for law in ("hyperelastic", "linear"):      # the CasADi force is the planner's
+        model = String(3.0, 1.5, 1.0, [0.0, -9.81], law=law)
+        F = np.asarray(string_internal_force(model, 10)(X.ravel())).reshape(X.shape)
+        np.testing.assert_allclose(F, internal_force(model, np.linspace(0, 1, 11), X), rtol=1e-12, atol=1e-12)
+    prep["model"].law = "neo-hookean"
+    with pytest.raises(ValueError, match="'hyperelastic' and 'linear'"):
+        ocp_string(prep["model"], 10, prep["servo"], prep["mesh"].t, prep["X0"])
+
+
+def _verified(out):
+    """Tracking errors [m] of the `baseline --verify` section, by label (a string where not verifiable)."""
+    rows = {}
+    for line in out.split("verification (Exudyn")[1].splitlines()[1:]:
+        label, _, value = line.strip().partition(": ")
+        rows[label] = float(value.split()[0]) if value.endswith(" m") else value
+    return rows
+
+
+def test_cli_baseline_verify(capsys):
+    """`baseline --verify` drives the Exudyn chain with every actuation.  String (Ex. 4.24, 5 x 30): the
+    OCP's actuation tracks like the space-time plan's (measured 0.18 m and 0.15 m with the verifier's 10
+    segments, its own discretisation error; 2e-5 m in the OCP's model).  Bar (5 x 20): the OCP's force,
+    14 times off (2.22) although the tip follows to 4e-4 m in the OCP's own model, misses by 2.3 m in the
+    verifier against the plan's 0.05 m.  A run-away is reported, not simulated."""
+    from ffcontrol.cli import main
+    assert main(["baseline", str(STRING), "--ocp", "--verify", "--set", "rope.elements=5", "--set",
+                 "time.elements=30"] + [a for s in SMOOTH for a in ("--set", s)]) == 0
+    out = capsys.readouterr().out
+    own = float(out.split("optimal control (IPOPT, consistent mass): ")[1].split("tracking error ")[1].split()[0])
+    ver = _verified(out)
+    st, ocp = ver["space-time FEM"], ver["optimal control (IPOPT, consistent mass)"]
+    assert own < 1e-4 and 0.2 * st < ocp < 2 * st + own
+    assert ver["sequential DAE, consistent mass"].startswith("not verifiable: ran away at t = 3.0")
+    assert main(["baseline", str(BAR), "--ocp", "--verify", "--set", "rope.elements=5", "--set",
+                 "time.elements=20"] + [a for s in SMOOTH for a in ("--set", s)]) == 0
+    ver = _verified(capsys.readouterr().out)
+    st, ocp = ver["space-time FEM"], ver["optimal control (IPOPT, consistent mass)"]
+    assert st < 0.1 and ocp > 10 * st
+    assert ver["sequential DAE, consistent mass"].startswith("not verifiable: ran away at t = 1.8")
+    assert ver["sequential DAE, lumped mass"] == "not verifiable: refused"
