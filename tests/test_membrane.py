@@ -197,3 +197,27 @@ def test_membrane_plan_verifies_forward(capsys, tmp_path):
     assert "verification (independent Q4 membrane, 8 x 8 elements" in capsys.readouterr().out
     s = json.loads((out / "summary.json").read_text())
     assert s["verification"]["max_tracking_error_during_motion_m"] == pytest.approx(errs[1])
+
+
+def test_small_amplitude_limit_is_linear_plane_stress():
+    """Moved by 1e-3 m and 2e-3 m along s_1, the nonlinear membrane's traction approaches that of linear plane-
+    stress elasticity (Ex. 4.7, the law of the wave speed (4.44)): the relative difference is O(amplitude),
+    halving with it (measured 1.7e-6, 8.5e-7)."""
+    from ffcontrol.membrane import prepare_membrane, traction_basis
+    from flexible.models.membrane import LinearMembrane
+    from flexible.spacetime.march import DirectSolver
+    from flexible.spacetime.newton import newton
+    diffs = []
+    for amp in (2e-3, 1e-3):
+        scene = small(3, 30, [f"trajectory.displacement=[{amp}, 0.0]"])
+        prep = prepare_membrane(scene)
+        mesh, t, traj = prep["mesh"], prep["t"], prep["trajectory"]
+        basis = traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
+        F = {}
+        for name, model in (("svk", prep["model"]), ("linear", LinearMembrane(100.0, 0.3, 1.0))):
+            S = ProductSystem(model, mesh, t, mesh.nodes, 0 * mesh.nodes, np.zeros((2, 2)), "left", "right",
+                              lambda s, tt: s[None] + traj.position(tt)[:, None, :], basis=basis)
+            z, _ = newton(S.jacobian, S.residual, S.initial_guess(), DirectSolver(), tol=1e-10)
+            F[name] = S.unpack(z)[2]
+        diffs.append(np.abs(F["svk"] - F["linear"]).max() / np.abs(F["linear"]).max())
+    assert diffs[1] < 1e-2 and 1.8 < diffs[0] / diffs[1] < 2.2, diffs

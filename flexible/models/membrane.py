@@ -58,6 +58,8 @@ class Membrane:
     n_fields = 2
     dim = 2
 
+    law = "St. Venant-Kirchhoff, plane stress"
+
     def __init__(self, E, nu, rho, thickness=1.0, gravity=(0.0, 0.0)):
         if not (E > 0 and rho > 0 and thickness > 0):
             raise ValueError("E, rho and thickness must be positive")
@@ -134,3 +136,18 @@ class Membrane:
         n = np.stack([np.cos(ang), np.sin(ang)], axis=1)
         Q = np.einsum("kiajb,da,db->kdij", A, n, n) / self.density
         return np.linalg.eigvalsh(0.5 * (Q + Q.transpose(0, 1, 3, 2)))[..., 0].min(axis=1)
+
+
+class LinearMembrane(Membrane):
+    """Linear plane-stress elasticity (Ex. 4.7): ``W = h (mu eps : eps + lambda_bar / 2 (tr eps)^2)``, ``eps = sym(F - I)``.
+
+    Not frame-indifferent: the small-amplitude reference for :class:`Membrane`.
+    """
+
+    law = "linear elastic, plane stress"
+
+    def energy(self, F):
+        G = F - ca.DM.eye(2)
+        eps = 0.5 * (G + G.T)
+        tr = eps[0, 0] + eps[1, 1]
+        return self.thickness * (self.mu * ca.sumsqr(eps) + 0.5 * self.lam_bar * tr ** 2)
