@@ -141,7 +141,9 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
     M_RF, M_Rc = (N_B @ M)[:, free], (N_B @ M)[:, c]
     cond = np.linalg.cond(M_RF)
     if not np.isfinite(cond) or cond > 1e12:
-        raise SequentialError(f"the reduced system is not an ODE (its mass matrix has condition {cond:.1e})")
+        raise SequentialError(f"the reduced system is numerically not an ODE: its mass matrix has condition {cond:.1e} "
+                              f"(singular for lumped masses, exponentially ill-conditioned with the number of "
+                              f"consistent elements)")
     A_inv = np.linalg.inv(M_RF)
     times = np.asarray(times, float)
     g_all, _ = prescribed(times)
