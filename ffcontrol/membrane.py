@@ -139,6 +139,18 @@ def prepare_membrane(scene, trajectory=None):
             "wave_speeds": model.wave_speeds(), "window": window}
 
 
+def _loss_of_hyperbolicity(system, model, mesh, t, X):
+    """Least acoustic eigenvalue at every quadrature point, and where it is not positive (or None)."""
+    grads = system.gradients(X)                           # (n_t, E, P, Q, 2, 2)
+    acoustic = model.acoustic_check(grads.reshape(-1, 2, 2))
+    if acoustic.min() > 0:
+        return acoustic, None
+    k, e = np.unravel_index(int(np.argmin(acoustic)), grads.shape[:4])[:2]
+    centre = mesh.nodes[mesh.elements[e]].mean(axis=0)
+    return acoustic, (f"the acoustic tensor is not positive in the element at s = ({centre[0]:.4g}, "
+                      f"{centre[1]:.4g}) m between t = {t[k]:.4g} and {t[k + 1]:.4g} s")
+
+
 def plan_membrane(scene, trajectory=None):
     """Traction on the actuated edge of a membrane scene (Ex. 4.31).
 
@@ -178,17 +190,21 @@ def plan_membrane(scene, trajectory=None):
         z, info = newton(tangent, system.residual, system.initial_guess(), solver, tol=scene["solver.tolerance"],
                          max_iterations=scene["solver.max_iterations"], atol=1e-13)
     except NewtonError as exc:
-        raise PlanError(f"membrane: {exc}; with membrane.traction_elements = {scene['membrane.traction_elements']} "
-                        f"the discrete problem may be too ill-conditioned (see docs/membrane.md)") from None
+        where = None if exc.z is None or not np.all(np.isfinite(exc.z)) else \
+            _loss_of_hyperbolicity(system, model, mesh, t, system.unpack(exc.z)[0])[1]
+        if where is not None:
+            raise PlanError(f"membrane: {exc}; most likely because the law stops being hyperbolic: in its last iterate "
+                            f"{where} (the motion compresses the membrane too much)") from None
+        p = scene["membrane.traction_elements"]
+        raise PlanError(f"membrane: {exc}" + (f"; with membrane.traction_elements = {p} the discrete problem is "
+                                              f"ill-conditioned (see docs/membrane.md)" if p > 1 else "")) from None
     X, V, F = system.unpack(z)
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
         raise PlanError("membrane: the solution is not finite")
-    Fg = system._gradients(X).reshape(-1, 2, 2)
-    acoustic = model.acoustic_check(Fg)
-    if acoustic.min() <= 0:
-        k = int(np.argmin(acoustic))
-        raise PlanError(f"membrane: the law stops being hyperbolic (acoustic tensor not positive) near "
-                        f"t = {t[min(k // (Fg.shape[0] // (len(t) - 1)), len(t) - 2)]:.4g} s")
+    acoustic, where = _loss_of_hyperbolicity(system, model, mesh, t, X)
+    if where is not None:
+        raise PlanError(f"membrane: the law stops being hyperbolic: {where}")
+    Fg = system.gradients(X).reshape(-1, 2, 2)
     Eg = 0.5 * (np.einsum("kia,kib->kab", Fg, Fg) - np.eye(2))
     strain = np.abs(np.linalg.eigvalsh(Eg)).max()
     edge = X[:, mesh.boundaries["right"]] - gamma(mesh.nodes[mesh.boundaries["right"]], t)

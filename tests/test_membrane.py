@@ -221,3 +221,15 @@ def test_small_amplitude_limit_is_linear_plane_stress():
             F[name] = S.unpack(z)[2]
         diffs.append(np.abs(F["svk"] - F["linear"]).max() / np.abs(F["linear"]).max())
     assert diffs[1] < 1e-2 and 1.8 < diffs[0] / diffs[1] < 2.2, diffs
+
+
+def test_violent_compression_is_refused_with_place_and_time(capsys, tmp_path):
+    """A soft membrane pushed back fast is compressed beyond the St. Venant-Kirchhoff law's ellipticity:
+    refused with the element and the time where the acoustic tensor stops being positive."""
+    out = tmp_path / "c"
+    code = main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", "time.elements=40",
+                 "--set", "trajectory.displacement=[-0.3, 0.0]", "--set", "membrane.E=0.5", "--set",
+                 "trajectory.tf=2.5", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 3 and "stops being hyperbolic" in err and "element at s = (" in err and "between t =" in err, err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()

@@ -253,7 +253,7 @@ class ProductSystem:
         return self._nnz
 
     # -- internal forces ---------------------------------------------------------
-    def _gradients(self, X):
+    def gradients(self, X):
         """Deformation gradients at all quadrature points, (n_t, E, P, Q, m, dim), and the element values."""
         Xe = X[:, self.space.elements]                            # (n_t + 1, E, k, m)
         G0 = np.einsum("tekm,epkd->tepmd", Xe[:-1], self.grad)
@@ -266,7 +266,7 @@ class ProductSystem:
         n_t, m = self.n_t, self.m
         E, k = self.space.elements.shape
         dim = self.space.element.dim
-        Fg = self._gradients(X)
+        Fg = self.gradients(X)
         shape = Fg.shape
         flat = Fg.reshape(-1, m, dim)
         if with_tangent:
