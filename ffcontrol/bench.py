@@ -56,9 +56,9 @@ CASES = {
     # the membrane of Ex. 4.31 at the thesis's mesh (issue 9) and its forward check
     "ex4_31_10x10x80": ("ex4_31_membrane", [], 30.0, "plan"),
     "ex4_31_verify": ("ex4_31_membrane", [], 30.0, "verify"),
-    # the discrete examples of Ch. 3 (issue 8)
+    # the discrete examples of Ch. 3 (issue 8); the carriage's time is mostly importing python-control
     "ex3_17_crane": ("ex3_17_crane", [], 1.0, "plan"),
-    "ex3_15_carriage": ("ex3_15_carriage", [], 1.0, "plan"),
+    "ex3_15_carriage": ("ex3_15_carriage", [], 2.0, "plan"),
 }
 MEMORY_TARGET_MB = 1024
 MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_verify": 4096}
