@@ -147,7 +147,8 @@ def _discrete_lines(result):
 
 
 def _plan_discrete(scene, args):
-    from ffcontrol.discrete import plan_discrete, verify_discrete, write_discrete
+    from ffcontrol.discrete import plan_discrete, verify_discrete
+    from ffcontrol.planner import write_results
     from ffcontrol.planner import PlanError
     if args.animate or scene.get("output.animate"):
         raise PlanError("--animate: there is no animation of the discrete examples (crane, carriage); "
@@ -159,7 +160,7 @@ def _plan_discrete(scene, args):
         except RuntimeError as exc:
             raise PlanError(f"verification failed: {exc}") from None
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    written = write_discrete(result, out, plots=args.plots or scene["output.plots"])
+    written = write_results(result, out, plots=args.plots or scene["output.plots"])
     what = "overhead crane" if result.kind == "crane" else "oscillator on a carriage"
     print(f"{scene['scene.name']}: {what}, {result.stats['time_steps']} time steps, "
           f"{result.stats['runtime_s']:.3f} s")
@@ -176,7 +177,8 @@ def _plan_discrete(scene, args):
 
 
 def _plan_membrane(scene, args):
-    from ffcontrol.membrane import plan_membrane, write_membrane
+    from ffcontrol.membrane import plan_membrane
+    from ffcontrol.planner import write_results
     from ffcontrol.planner import PlanError
     result = plan_membrane(scene)
     if args.verify or scene["output.verify"]:
@@ -186,8 +188,8 @@ def _plan_membrane(scene, args):
         except RuntimeError as exc:
             raise PlanError(f"verification failed: {exc}") from None
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    written = write_membrane(result, out, plots=args.plots or scene["output.plots"],
-                             animate=args.animate or scene["output.animate"])
+    written = write_results(result, out, plots=args.plots or scene["output.plots"],
+                            snapshots=scene["output.snapshots"], animate=args.animate or scene["output.animate"])
     st = result.stats
     nw = st["newton"]
     print(f"{scene['scene.name']}: membrane {st['mesh']['n1']} x {st['mesh']['n2']} x {st['mesh']['n_t']} space-time "

@@ -287,7 +287,6 @@ def verify_discrete(result, scene, steps=None):
     t_wall = time.perf_counter()
     n = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     substeps = max(1, -(-n // (len(result.t) - 1)))
-    y_s = ca.SX.sym("y", 6 if result.kind == "crane" else 4)
     if result.kind == "crane":
         from multibody.crane import generalised_model
         p = crane_parameters(scene)
@@ -323,18 +322,3 @@ def verify_discrete(result, scene, steps=None):
                                   "steps": substeps * (len(result.t) - 1), "elements": 0,
                                   "actuation": "linear between the plan's time nodes"})
 
-
-def write_discrete(result, directory, plots=False):
-    """``result.npz``, ``summary.json``, optional ``verification.npz`` and plots, all or nothing."""
-    import json
-
-    from ffcontrol.output import atomic_directory
-    with atomic_directory(directory) as (tmp, written):
-        np.savez(tmp / "result.npz", **result.arrays())
-        (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
-        if result.verification is not None:
-            np.savez(tmp / "verification.npz", **result.verification.arrays())
-        if plots:
-            from ffcontrol.viz.discrete import write_discrete_plots
-            write_discrete_plots(result, tmp)
-    return written

@@ -229,21 +229,3 @@ def plan_membrane(scene, trajectory=None):
     return MembranePlan(scene_name=scene["scene.name"], t=t, s1=s1, s2=s2, x=X.reshape(shape), v=V.reshape(shape),
                         traction=F, traction_s2=prep["knots"], gamma=d, trajectory=traj, stats=stats)
 
-
-def write_membrane(result, directory, plots=False, animate=False):
-    """``result.npz``, ``summary.json``, optional ``verification.npz``, plots and ``animation.html``, all or nothing."""
-    import json
-
-    from ffcontrol.output import atomic_directory
-    with atomic_directory(directory) as (tmp, written):
-        np.savez(tmp / "result.npz", **result.arrays())
-        (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
-        if result.verification is not None:
-            np.savez(tmp / "verification.npz", **result.verification.arrays())
-        if plots:
-            from ffcontrol.viz.membrane import write_membrane_plots
-            write_membrane_plots(result, tmp)
-        if animate:
-            from ffcontrol.viz.membrane_animation import write_membrane_animation
-            write_membrane_animation(result, tmp / "animation.html")
-    return written

@@ -516,10 +516,24 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
         (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
         if result.verification is not None:
             np.savez(tmp / "verification.npz", **result.verification.arrays())
+        kind = getattr(result, "kind", "rope")
         if plots:
-            from ffcontrol.viz.plots import write_plots
-            write_plots(result, tmp, snapshots=snapshots)
+            if kind == "membrane":
+                from ffcontrol.viz.membrane import write_membrane_plots
+                write_membrane_plots(result, tmp, snapshots=snapshots)
+            elif kind in ("crane", "carriage"):
+                from ffcontrol.viz.discrete import write_discrete_plots
+                write_discrete_plots(result, tmp)
+            else:
+                from ffcontrol.viz.plots import write_plots
+                write_plots(result, tmp, snapshots=snapshots)
         if animate:
-            from ffcontrol.viz.animation import write_animation
-            write_animation(result, tmp / "animation.html")
+            if kind == "membrane":
+                from ffcontrol.viz.membrane_animation import write_membrane_animation
+                write_membrane_animation(result, tmp / "animation.html")
+            elif kind in ("crane", "carriage"):
+                raise ValueError(f"there is no animation of a {kind} plan; --plots draws it")
+            else:
+                from ffcontrol.viz.animation import write_animation
+                write_animation(result, tmp / "animation.html")
     return written

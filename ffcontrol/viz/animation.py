@@ -179,7 +179,7 @@ _ROOT = "plan"
 
 # ---------------------------------------------------------------- inputs
 
-def _array(plan, name, ndim):
+def plan_array(plan, name, ndim):
     """Attribute ``name`` of the plan as a finite float array of ``ndim`` dimensions."""
     try:
         value = getattr(plan, name)
@@ -205,7 +205,7 @@ def _listed(plan, key, default):
 
 def _times(plan):
     """``plan.t``, checked: at least two nodes, strictly increasing."""
-    t = _array(plan, "t", 1)
+    t = plan_array(plan, "t", 1)
     if t.size < 2:
         raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
     if not np.all(np.diff(t) > 0):
@@ -219,9 +219,9 @@ def _checked_plan(plan):
     if kind not in ("rope", "beam"):
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     t = _times(plan)
-    x = _array(plan, "x", 3)
-    u = _array(plan, "u", 2)
-    gamma = _array(plan, "gamma", 2)
+    x = plan_array(plan, "x", 3)
+    u = plan_array(plan, "u", 2)
+    gamma = plan_array(plan, "gamma", 2)
     n_t1, n_s1, d = x.shape
     if d not in (1, 2, 3):
         raise ValueError(f"plan.x must have 1, 2 or 3 coordinates per node, got {d}")
@@ -852,7 +852,7 @@ def _checked_arm(plan):
     out = dict(t=t)
     for name, shape in (("u", (_ARM_JOINTS,)), ("q", (_ARM_JOINTS,)),
                         ("joints", (_ARM_JOINTS, 2))):
-        a = _array(plan, name, 1 + len(shape))
+        a = plan_array(plan, name, 1 + len(shape))
         if a.shape != (t.size,) + shape:
             raise ValueError(f"plan.{name} must have shape {(t.size,) + shape}, got {a.shape}")
         out[name] = a
@@ -1002,8 +1002,8 @@ def _box_geometry(body):
 def _checked_transport(plan):
     """Arrays of a transport plan after checking their shapes and values."""
     t = _times(plan)
-    pose = _array(plan, "pose", 2)
-    contact = _array(plan, "contact", 3)
+    pose = plan_array(plan, "pose", 2)
+    contact = plan_array(plan, "contact", 3)
     if pose.shape != (t.size, 12):
         raise ValueError(f"plan.pose must have shape {(t.size, 12)}, got {pose.shape}")
     if contact.shape != (t.size, _ROPES, 3):
@@ -1509,8 +1509,12 @@ def write_animation(plan, path, **kw):
     ValueError
         As :func:`animation_html`.
     """
+    return write_page(animation_html(plan, **kw), path)
+
+
+def write_page(page, path):
+    """Write an HTML page into a temporary file next to ``path`` that then replaces it; returns the path."""
     path = pathlib.Path(path)
-    page = animation_html(plan, **kw)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:

@@ -12,31 +12,18 @@ from __future__ import annotations
 import pathlib
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
-DPI = 110
+from ffcontrol.viz.plots import new_axes, save_figure
+
 _LABELS = {"crane.F": "force on the trolley F [N]", "crane.M": "torque on the pulley M [N m]",
            "carriage.F": "force on the carriage F [N]"}
 _ROUTES = {"bdf2_minimal_extension": "BDF2, minimal extension (index 3)", "bdf2_index5": "BDF2 on (3.64) (index 5)",
            "bdf2": "BDF2 on the DAE"}
 
 
-def _figure(rows, cols=1, size=(8.0, 3.0)):
-    fig = Figure(figsize=(size[0], size[1] * rows), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig, [fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)]
-
-
-def _save(fig, path):
-    fig.savefig(path, dpi=DPI)
-    fig.clear()
-    return pathlib.Path(path)
-
-
 def actuation_figure(plan):
     exact = "flat inverse (AD)" if plan.kind == "crane" else "normal-form inverse (AD)"
-    fig, axes = _figure(len(plan.u_names))
+    fig, axes = new_axes(len(plan.u_names))
     for k, (ax, name) in enumerate(zip(axes, plan.u_names)):
         ax.plot(plan.t, plan.u[:, k], lw=2.0, color="k", label=exact)
         for route, u in plan.u_sequential.items():
@@ -52,7 +39,7 @@ def actuation_figure(plan):
 
 
 def coordinates_figure(plan):
-    fig, axes = _figure(1, size=(8.0, 3.5))
+    fig, axes = new_axes(1, size=(8.0, 3.5))
     ax = axes[0]
     for k, name in enumerate(plan.q_names):
         ax.plot(plan.t, plan.q[:, k], label=name)
@@ -64,7 +51,7 @@ def coordinates_figure(plan):
 
 
 def crane_snapshots_figure(plan, count=7):
-    fig, axes = _figure(1, size=(8.0, 4.5))
+    fig, axes = new_axes(1, size=(8.0, 4.5))
     ax = axes[0]
     s, x, y = plan.q[:, 0], plan.q[:, 3], plan.q[:, 4]
     ax.axhline(0.0, color="0.4", lw=2)
@@ -88,7 +75,7 @@ def crane_snapshots_figure(plan, count=7):
 
 def tracking_figure(plan):
     ver = plan.verification
-    fig, axes = _figure(1)
+    fig, axes = new_axes(1)
     axes[0].plot(ver.t, ver.error)
     axes[0].set_xlabel("t [s]")
     axes[0].set_ylabel("tracking error [m]")
@@ -100,10 +87,10 @@ def tracking_figure(plan):
 def write_discrete_plots(plan, directory):
     """Write the PNGs of a crane or carriage plan into ``directory``; returns their paths."""
     directory = pathlib.Path(directory)
-    out = [_save(actuation_figure(plan), directory / "actuation.png"),
-           _save(coordinates_figure(plan), directory / "coordinates.png")]
+    out = [save_figure(actuation_figure(plan), directory / "actuation.png"),
+           save_figure(coordinates_figure(plan), directory / "coordinates.png")]
     if plan.kind == "crane":
-        out.append(_save(crane_snapshots_figure(plan), directory / "crane_snapshots.png"))
+        out.append(save_figure(crane_snapshots_figure(plan), directory / "crane_snapshots.png"))
     if plan.verification is not None:
-        out.append(_save(tracking_figure(plan), directory / "tracking_error.png"))
+        out.append(save_figure(tracking_figure(plan), directory / "tracking_error.png"))
     return out

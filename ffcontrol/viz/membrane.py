@@ -25,21 +25,9 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from ffcontrol.viz.membrane_animation import checked_membrane, edge_traction, resample, target_edge
+from ffcontrol.viz.plots import DPI, new_axes, save_figure
 
-DPI = 110
 _KNOT_COLOURS = matplotlib.colormaps["tab10"]
-
-
-def _figure(rows, cols=1, size=(8.0, 3.0)):
-    fig = Figure(figsize=(size[0], size[1] * rows), dpi=DPI, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig, [fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)]
-
-
-def _save(fig, path):
-    fig.savefig(path, dpi=DPI)
-    fig.clear()
-    return pathlib.Path(path)
 
 
 def _shade_window(ax, window, label=None):
@@ -55,7 +43,7 @@ def snapshots_figure(plan, snapshots=9, data=None):
     target = resample(d["t"], target_edge(d), times)
     cmap = matplotlib.colormaps["viridis"]
     norm = Normalize(times[0], times[-1] if times.size > 1 else times[0] + 1.0)
-    fig, axes = _figure(1, size=(8.0, 6.5))
+    fig, axes = new_axes(1, size=(8.0, 6.5))
     ax = axes[0]
     # reference configuration
     ref = np.array([[d["s1"][0], d["s2"][0]], [d["s1"][-1], d["s2"][0]], [d["s1"][-1], d["s2"][-1]],
@@ -135,7 +123,7 @@ def edge_deviation(data):
 def edge_deviation_figure(plan, data=None):
     d = data or checked_membrane(plan)
     worst, mean = edge_deviation(d)
-    fig, axes = _figure(1, size=(8.0, 3.5))
+    fig, axes = new_axes(1, size=(8.0, 3.5))
     ax = axes[0]
     _shade_window(ax, d["window"], label="motion of the prescribed edge")
     ax.plot(d["t"], worst, color="C3", lw=1.5, label="max over the edge's nodes of |x - (reference + gamma)|")
@@ -154,7 +142,7 @@ def edge_deviation_figure(plan, data=None):
 
 def tracking_figure(plan):
     ver = plan.verification
-    fig, axes = _figure(1)
+    fig, axes = new_axes(1)
     ax = axes[0]
     ax.plot(ver.t, ver.error)
     ax.set_xlabel("t [s]")
@@ -177,9 +165,9 @@ def write_membrane_plots(plan, directory, snapshots=9):
     """
     directory = pathlib.Path(directory)
     data = checked_membrane(plan)
-    out = [_save(snapshots_figure(plan, snapshots, data), directory / "membrane_snapshots.png"),
-           _save(traction_figure(plan, data), directory / "traction.png"),
-           _save(edge_deviation_figure(plan, data), directory / "edge_deviation.png")]
+    out = [save_figure(snapshots_figure(plan, snapshots, data), directory / "membrane_snapshots.png"),
+           save_figure(traction_figure(plan, data), directory / "traction.png"),
+           save_figure(edge_deviation_figure(plan, data), directory / "edge_deviation.png")]
     if getattr(plan, "verification", None) is not None:
-        out.append(_save(tracking_figure(plan), directory / "tracking_error.png"))
+        out.append(save_figure(tracking_figure(plan), directory / "tracking_error.png"))
     return out

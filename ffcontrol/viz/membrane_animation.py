@@ -22,34 +22,16 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
-import pathlib
-import tempfile
 
 import numpy as np
+
+from ffcontrol.viz.animation import plan_array, write_page
 
 MAX_FRAMES = 300
 DECIMALS = 5
 
 
 # ---------------------------------------------------------------- inputs
-
-def _array(plan, name, ndim):
-    """Attribute ``name`` of the plan as a finite float array of ``ndim`` dimensions."""
-    try:
-        value = getattr(plan, name)
-    except AttributeError:
-        raise ValueError(f"plan has no attribute {name!r}") from None
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"plan.{name} is not a numeric array: {exc}") from None
-    if a.ndim != ndim:
-        raise ValueError(f"plan.{name} must have {ndim} dimensions, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"plan.{name} contains non-finite values")
-    return a
-
 
 def checked_membrane(plan):
     """The arrays of a membrane plan after checking their shapes and values.
@@ -65,13 +47,13 @@ def checked_membrane(plan):
         If an array is missing, not numeric, non-finite or of the wrong shape,
         or if ``t``, ``s1``, ``s2`` or ``traction_s2`` are not strictly increasing.
     """
-    t = _array(plan, "t", 1)
-    s1 = _array(plan, "s1", 1)
-    s2 = _array(plan, "s2", 1)
-    x = _array(plan, "x", 4)
-    traction = _array(plan, "traction", 3)
-    knots = _array(plan, "traction_s2", 1)
-    gamma = _array(plan, "gamma", 2)
+    t = plan_array(plan, "t", 1)
+    s1 = plan_array(plan, "s1", 1)
+    s2 = plan_array(plan, "s2", 1)
+    x = plan_array(plan, "x", 4)
+    traction = plan_array(plan, "traction", 3)
+    knots = plan_array(plan, "traction_s2", 1)
+    gamma = plan_array(plan, "gamma", 2)
     if t.size < 2:
         raise ValueError(f"plan.t needs at least two time nodes, got {t.size}")
     for name, a in (("t", t), ("s1", s1), ("s2", s2), ("traction_s2", knots)):
@@ -432,18 +414,4 @@ def write_membrane_animation(plan, path, fps=25, duration=None, title=None):
         If an array of the plan is missing, non-finite or of the wrong
         shape, or ``fps`` or ``duration`` are not positive numbers.
     """
-    path = pathlib.Path(path)
-    page = membrane_animation_html(plan, fps, duration, title)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(page)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
+    return write_page(membrane_animation_html(plan, fps, duration, title), path)

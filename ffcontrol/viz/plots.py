@@ -211,7 +211,15 @@ def _new_figure(kind, dim, body="rope"):
     return fig
 
 
-def _save(fig, path):
+def new_axes(rows, cols=1, size=(8.0, 3.0)):
+    """A constrained-layout figure of ``rows x cols`` axes, each ``size`` inches (width, height per row)."""
+    fig = Figure(figsize=(size[0], size[1] * rows), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, [fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)]
+
+
+def save_figure(fig, path):
+    """Write ``fig`` as PNG and free its artists; returns the path."""
     path = pathlib.Path(path)
     try:
         fig.savefig(path, dpi=DPI)
@@ -466,7 +474,7 @@ def plot_actuation(plan, path):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
-    return _save(actuation_figure(plan), path)
+    return save_figure(actuation_figure(plan), path)
 
 
 # --------------------------------------------------------------- snapshots
@@ -884,7 +892,7 @@ def plot_snapshots(plan, path, count=9):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
-    return _save(snapshots_figure(plan, count), path)
+    return save_figure(snapshots_figure(plan, count), path)
 
 
 # ----------------------------------------------------------------- stretch
@@ -1007,7 +1015,7 @@ def plot_stretch(plan, path):
     ValueError
         If the shapes of the plan's arrays do not fit together.
     """
-    return _save(stretch_figure(plan), path)
+    return save_figure(stretch_figure(plan), path)
 
 
 # --------------------------------------------------------------- transport
@@ -1831,5 +1839,5 @@ def write_plots(plan, directory, snapshots=9):
         If the shapes of the plan's arrays do not fit together.
     """
     directory = pathlib.Path(directory)
-    return [_save(build(), directory / f"{name}.png")
+    return [save_figure(build(), directory / f"{name}.png")
             for name, build in _figure_builders(plan, snapshots)]

@@ -151,7 +151,7 @@ class ProductSystem:
         tq = self.t[:-1, None] + self.h_t * tau[None, :]          # (n_t, order)
         Lt = np.stack([1 - tau, tau], axis=1)
         if self.space.element.dim == 1:
-            pts, Nb, wb = self.space.nodes[idx], np.ones((1, 1)), np.ones(1)
+            pts = self.space.nodes[idx]
             g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, 1, self.m)
             per = np.einsum("kqpc,qd,q->kdpc", g, Lt, wt * self.h_t)           # (n_t, 2, 1, m)
         else:
