@@ -147,8 +147,9 @@ def _discrete_lines(result):
 
 
 def _plan_discrete(scene, args):
-    from ffcontrol.discrete import plan_discrete, verify_discrete
+    from ffcontrol.discrete import plan_discrete
     from ffcontrol.planner import write_results
+    from ffcontrol.verify import verify
     from ffcontrol.planner import PlanError
     if args.animate or scene.get("output.animate"):
         raise PlanError("--animate: there is no animation of the discrete examples (crane, carriage); "
@@ -156,7 +157,7 @@ def _plan_discrete(scene, args):
     result = plan_discrete(scene)
     if args.verify or scene["output.verify"]:
         try:
-            result.verification = verify_discrete(result, scene)
+            result.verification = verify(result, scene)
         except RuntimeError as exc:
             raise PlanError(f"verification failed: {exc}") from None
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
@@ -182,9 +183,9 @@ def _plan_membrane(scene, args):
     from ffcontrol.planner import PlanError
     result = plan_membrane(scene)
     if args.verify or scene["output.verify"]:
-        from ffcontrol.verify.membrane import verify_membrane
+        from ffcontrol.verify import verify
         try:
-            result.verification = verify_membrane(result, scene)
+            result.verification = verify(result, scene)
         except RuntimeError as exc:
             raise PlanError(f"verification failed: {exc}") from None
     out = Path(args.out) if args.out else Path("results") / scene["scene.name"]

@@ -7,7 +7,8 @@ with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
 ``transport``, ``arm``) returning a :class:`Verification`.
 Exudyn is imported only inside the verifiers.  The membrane has no fitting
 Exudyn element; ``membrane`` drives an independent semi-discrete model
-(:mod:`flexible.membrane_forward`) instead.
+(:mod:`flexible.membrane_forward`) instead, and the crane and the carriage
+of Ch. 3 are integrated in other coordinates (:func:`ffcontrol.discrete.verify_discrete`).
 """
 
 from ffcontrol.verify.arm import verify_arm
@@ -23,7 +24,7 @@ def verify(result, scene, elements=None, steps=None):
     Parameters
     ----------
     result : ffcontrol.planner.Plan, ffcontrol.cascade.TransportPlan, ffcontrol.arm.ArmPlan or
-        ffcontrol.membrane.MembranePlan
+        ffcontrol.membrane.MembranePlan or ffcontrol.discrete.DiscretePlan
     scene : ffcontrol.scene.Scene
         Supplies the verification settings (``verify.*``).
     elements, steps : int, optional
@@ -42,6 +43,9 @@ def verify(result, scene, elements=None, steps=None):
     if result.kind == "membrane":
         from ffcontrol.verify.membrane import verify_membrane
         return verify_membrane(result, scene, steps=steps)
+    if result.kind in ("crane", "carriage"):
+        from ffcontrol.discrete import verify_discrete
+        return verify_discrete(result, scene, steps=steps)
     return verify_rope(result, scene, elements=elements, steps=steps)
 
 
