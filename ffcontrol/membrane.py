@@ -140,14 +140,14 @@ def prepare_membrane(scene, trajectory=None):
 
 
 def _loss_of_hyperbolicity(system, model, mesh, t, X):
-    """Least acoustic eigenvalue at every quadrature point, and where it is not positive (or None)."""
+    """Deformation gradients at the quadrature points, and where the acoustic tensor is not positive (or None)."""
     grads = system.gradients(X)                           # (n_t, E, P, Q, 2, 2)
     acoustic = model.acoustic_check(grads.reshape(-1, 2, 2))
     if acoustic.min() > 0:
-        return acoustic, None
+        return grads, acoustic, None
     k, e = np.unravel_index(int(np.argmin(acoustic)), grads.shape[:4])[:2]
     centre = mesh.nodes[mesh.elements[e]].mean(axis=0)
-    return acoustic, (f"the acoustic tensor is not positive in the element at s = ({centre[0]:.4g}, "
+    return grads, acoustic, (f"the acoustic tensor is not positive in the element at s = ({centre[0]:.4g}, "
                       f"{centre[1]:.4g}) m between t = {t[k]:.4g} and {t[k + 1]:.4g} s")
 
 
@@ -191,7 +191,7 @@ def plan_membrane(scene, trajectory=None):
                          max_iterations=scene["solver.max_iterations"], atol=1e-13)
     except NewtonError as exc:
         where = None if exc.z is None or not np.all(np.isfinite(exc.z)) else \
-            _loss_of_hyperbolicity(system, model, mesh, t, system.unpack(exc.z)[0])[1]
+            _loss_of_hyperbolicity(system, model, mesh, t, system.unpack(exc.z)[0])[2]
         if where is not None:
             raise PlanError(f"membrane: {exc}; most likely because the law stops being hyperbolic: in its last iterate "
                             f"{where} (the motion compresses the membrane too much)") from None
@@ -201,10 +201,10 @@ def plan_membrane(scene, trajectory=None):
     X, V, F = system.unpack(z)
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
         raise PlanError("membrane: the solution is not finite")
-    acoustic, where = _loss_of_hyperbolicity(system, model, mesh, t, X)
+    grads, acoustic, where = _loss_of_hyperbolicity(system, model, mesh, t, X)
     if where is not None:
         raise PlanError(f"membrane: the law stops being hyperbolic: {where}")
-    Fg = system.gradients(X).reshape(-1, 2, 2)
+    Fg = grads.reshape(-1, 2, 2)
     Eg = 0.5 * (np.einsum("kia,kib->kab", Fg, Fg) - np.eye(2))
     strain = np.abs(np.linalg.eigvalsh(Eg)).max()
     edge = X[:, mesh.boundaries["right"]] - gamma(mesh.nodes[mesh.boundaries["right"]], t)
