@@ -186,7 +186,6 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     d, ne, N = model.n_fields, int(n_elements), len(times)
     nn = ne + 1
     n = nn * d
-    h_s = model.length / ne
     if N < 2 or not np.allclose(np.diff(times), times[1] - times[0], rtol=1e-9, atol=0):
         raise ValueError("ocp_string needs a uniform time grid of at least two nodes")
     h = float(times[1] - times[0])
@@ -194,18 +193,11 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     if X0.shape != (nn, d):
         raise ValueError(f"X0 must have shape ({nn}, {d}) (got {X0.shape})")
 
-    # consistent masses with the end mass, as in sequential_string (nodes major, fields minor)
-    Ms = np.zeros((nn, nn))
-    for e in range(ne):
-        Ms[e:e + 2, e:e + 2] += model.rhoA * h_s / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
-    Ms[-1, -1] += model.end.mass
-    Md = ca.sparsify(ca.DM(np.kron(Ms, np.eye(d))))
-    # known loads: consistent body force, the end mass's weight and a prescribed end force
-    w = np.full(nn, h_s)
-    w[[0, -1]] = h_s / 2
-    ext = np.repeat((w[:, None] * model.body_force[None, :]).ravel()[:, None], N, axis=1)
-    ext[-d:] += model.end_load(times).T
-    Ext = ca.DM(ext)
+    from flexible.semidiscrete import consistent_mass, external_force
+    # the semi-discrete model of sequential_string: consistent masses with the end mass, consistent loads
+    Md = ca.sparsify(ca.DM(consistent_mass(model, ne)))
+    s = np.linspace(0.0, model.length, nn)
+    Ext = ca.DM(np.stack([external_force(model, s, tt).ravel() for tt in times], axis=1))
 
     f_int = f_int.map(N)                              # all time nodes at once
     Bt = ca.DM.zeros(n, d)

@@ -215,29 +215,18 @@ def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
     info : dict
         As :func:`reduced_forward`, plus ``runtime_s``.
     """
-    from flexible.semidiscrete import internal_force
+    from flexible.semidiscrete import consistent_mass, external_force, internal_force
     t_wall = time.perf_counter()
     d = model.n_fields
     s = np.linspace(0.0, model.length, n_elements + 1)
-    h = s[1] - s[0]
-    Ms = np.zeros((n_elements + 1, n_elements + 1))
-    for e in range(n_elements):
-        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
-    Ms[-1, -1] += model.end.mass
-    M = np.kron(Ms, np.eye(d))
-    # consistent body force, the end mass's weight and a prescribed end force at s = L
-    w = np.full(n_elements + 1, h)
-    w[[0, -1]] = h / 2
-    body = (w[:, None] * model.rhoA * np.asarray(model.gravity)[None, :])
+    M = consistent_mass(model, n_elements)
     B = np.zeros((d, M.shape[0]))
     B[:, :d] = np.eye(d)
     c = list(range(n_elements * d, (n_elements + 1) * d))
 
     def force(q, t=None):
-        X = q.reshape(-1, d)
-        ext = body.copy()
-        ext[-1] += model.end_load(np.array([0.0 if t is None else t]))[0]
-        return (internal_force(model, s, X) - ext).ravel()
+        # consistent body force, the end mass's weight and a prescribed end force at s = L
+        return (internal_force(model, s, q.reshape(-1, d)) - external_force(model, s, 0.0 if t is None else t)).ravel()
 
     def prescribed(tt):
         return servo.position(tt), servo.acceleration(tt)
