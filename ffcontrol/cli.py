@@ -39,8 +39,23 @@ def _not_pendulum(scene):
         raise SceneError("scene.kind: a pendulum scene has nothing to plan; run `ffcontrol simulate` on it")
 
 
+def _verify_and_write(result, scene, args):
+    """Verify the plan if asked (by the flag or the scene), then write its files; returns their paths."""
+    from ffcontrol.planner import PlanError, write_results
+    if args.verify or scene["output.verify"]:
+        from ffcontrol.verify import verify
+        try:
+            result.verification = verify(result, scene)
+        except RuntimeError as exc:
+            raise PlanError(f"verification failed: {exc}") from None
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    return write_results(result, out, plots=args.plots or scene["output.plots"],
+                         snapshots=scene.get("output.snapshots") or 9,
+                         animate=args.animate or bool(scene.get("output.animate")))
+
+
 def _cmd_plan(args):
-    from ffcontrol.planner import plan, write_results
+    from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
@@ -56,17 +71,7 @@ def _cmd_plan(args):
         result = plan_arm(scene)
     else:
         result = plan(scene)
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    plots = args.plots or scene["output.plots"]
-    animate = args.animate or scene["output.animate"]
-    if args.verify or scene["output.verify"]:
-        from ffcontrol.planner import PlanError
-        from ffcontrol.verify import verify
-        try:
-            result.verification = verify(result, scene)
-        except RuntimeError as exc:
-            raise PlanError(f"verification failed: {exc}") from None
-    written = write_results(result, out, plots=plots, snapshots=scene["output.snapshots"], animate=animate)
+    written = _verify_and_write(result, scene, args)
     st = result.stats
     if result.kind == "transport":
         sm = result.summary()
@@ -148,20 +153,12 @@ def _discrete_lines(result):
 
 def _plan_discrete(scene, args):
     from ffcontrol.discrete import plan_discrete
-    from ffcontrol.planner import write_results
-    from ffcontrol.verify import verify
     from ffcontrol.planner import PlanError
     if args.animate or scene.get("output.animate"):
         raise PlanError("--animate: there is no animation of the discrete examples (crane, carriage); "
                         "--plots draws them")
     result = plan_discrete(scene)
-    if args.verify or scene["output.verify"]:
-        try:
-            result.verification = verify(result, scene)
-        except RuntimeError as exc:
-            raise PlanError(f"verification failed: {exc}") from None
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    written = write_results(result, out, plots=args.plots or scene["output.plots"])
+    written = _verify_and_write(result, scene, args)
     what = "overhead crane" if result.kind == "crane" else "oscillator on a carriage"
     print(f"{scene['scene.name']}: {what}, {result.stats['time_steps']} time steps, "
           f"{result.stats['runtime_s']:.3f} s")
@@ -179,18 +176,8 @@ def _plan_discrete(scene, args):
 
 def _plan_membrane(scene, args):
     from ffcontrol.membrane import plan_membrane
-    from ffcontrol.planner import write_results
-    from ffcontrol.planner import PlanError
     result = plan_membrane(scene)
-    if args.verify or scene["output.verify"]:
-        from ffcontrol.verify import verify
-        try:
-            result.verification = verify(result, scene)
-        except RuntimeError as exc:
-            raise PlanError(f"verification failed: {exc}") from None
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    written = write_results(result, out, plots=args.plots or scene["output.plots"],
-                            snapshots=scene["output.snapshots"], animate=args.animate or scene["output.animate"])
+    written = _verify_and_write(result, scene, args)
     st = result.stats
     nw = st["newton"]
     print(f"{scene['scene.name']}: membrane {st['mesh']['n1']} x {st['mesh']['n2']} x {st['mesh']['n_t']} space-time "
