@@ -219,7 +219,8 @@ def _cmd_check(args):
         print(f"  wave speeds of the linearised law (Ex. 4.7): plane stress c_L {cL:.4g}, c_T {cT:.4g} m/s; plane "
               f"strain c_L {pl:.4g} m/s; the slowest wave crosses the membrane in {prep['travel_time']:.4g} s")
         print(f"  mesh {n1} x {n2} x {nt} hexahedra, {unknowns} unknowns; traction in {p} linear piece(s) along the "
-              f"actuated edge")
+              f"actuated edge; memory is that of one sparse LU, whose fill grows faster than the unknowns "
+              f"(measured: 885 MB in all for the 39 040 of Ex. 4.31 at 10 x 10 x 80)")
         return 0
     if scene["scene.kind"] in ("crane", "carriage"):
         from ffcontrol.discrete import plan_discrete
