@@ -141,9 +141,11 @@ def test_nodal_traction_is_ill_conditioned():
     assert cond[3, 1] / cond[2, 1] < 1e2, cond
     from ffcontrol.membrane import prepare_membrane
     prep = prepare_membrane(load_scene(EXAMPLE, ["membrane.traction_elements=10"]))
-    n1, n2 = prep["mesh"].shape
-    nt = len(prep["t"]) - 1
-    assert 4 * (n1 + 1) * (n2 + 1) * nt + 2 * (10 + 1) * nt == 40480
+    mesh = prep["mesh"]
+    S = ProductSystem(m, mesh, prep["t"], mesh.nodes, 0 * mesh.nodes, np.zeros((11, 2)), "left", "right",
+                      lambda s, tt: s[None] + 0 * tt[:, None, None],
+                      basis=traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"]))
+    assert S.size == 40480
 
 
 def test_membrane_plans_from_the_cli(capsys, tmp_path):
