@@ -29,6 +29,14 @@ import numpy as np
 from flexible.diagnostics import bar_matrices
 
 
+def _solve(opti):
+    """IPOPT's solution and status; a failed solve reports its last iterate rather than nothing."""
+    try:
+        return opti.solve(), "Solve_Succeeded"
+    except RuntimeError:
+        return opti.debug, opti.stats().get("return_status", "failed")
+
+
 def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, weight=1e6, effort=1e-4,
             rest_at_end=True):
     """Actuation of the semi-discrete bar by direct transcription and IPOPT.
@@ -81,12 +89,7 @@ def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, wei
     miss = ca.DM(H) @ Q - ca.DM(g).T
     opti.minimize(weight * h * ca.sumsqr(miss) + effort * h * ca.sumsqr(U))
     opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-12})
-    try:
-        sol = opti.solve()
-        status = "Solve_Succeeded"
-    except RuntimeError:            # report the last iterate with its status rather than nothing
-        sol = opti.debug
-        status = opti.stats().get("return_status", "failed")
+    sol, status = _solve(opti)
     u = np.asarray(sol.value(U)).ravel()
     track = np.abs(np.asarray(sol.value(miss)).ravel()).max()
     return u, {"runtime_s": time.perf_counter() - t_wall, "tracking_error": float(track),
@@ -236,12 +239,7 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     # (20 x 60: 0.5 s per iteration and no convergence in 500, against 7 iterations in 0.4 s without)
     opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500,
                                                  "mumps_scaling": 0, "mumps_permuting_scaling": 0})
-    try:
-        sol = opti.solve()
-        status = "Solve_Succeeded"
-    except RuntimeError:            # report the last iterate with its status rather than nothing
-        sol = opti.debug
-        status = opti.stats().get("return_status", "failed")
+    sol, status = _solve(opti)
     u = np.asarray(sol.value(U)).reshape(d, N).T
     track = np.linalg.norm(np.asarray(sol.value(miss)).reshape(d, N), axis=0).max()
     return u, {"runtime_s": time.perf_counter() - t_wall, "tracking_error": float(track),

@@ -7,7 +7,6 @@ skipped test would hide that the page was never rendered.
 
 import json
 import re
-import shutil
 import stat
 import subprocess
 import sys
@@ -22,8 +21,9 @@ from ffcontrol import load_scene, plan
 from ffcontrol.cascade import plan_transport
 from ffcontrol.viz.animation import animation_html, write_animation
 
+from browser import body_data, run_chromium
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-BROWSER_TIMEOUT = 60
 MAX_BYTES = 5 * 1024 * 1024
 
 # (example, overrides): a planar string with end mass and a spatial helix
@@ -43,38 +43,6 @@ def plans():
 def pages(plans, tmp_path_factory):
     out = tmp_path_factory.mktemp("animation")
     return {key: write_animation(p, out / f"{key}.html") for key, p in plans.items()}
-
-
-@pytest.fixture(scope="module")
-def chromium():
-    exe = shutil.which("chromium")
-    if exe is None:
-        pytest.fail("chromium is not on PATH; the animation tests need it to render the "
-                    "page (Debian: apt-get install chromium)")
-    return exe
-
-
-def run_chromium(exe, tmp_path, page, *mode):
-    profile = tmp_path / f"profile-{len(list(tmp_path.iterdir()))}"
-    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu",
-           "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--no-first-run", "--disable-quic",
-           f"--user-data-dir={profile}", "--window-size=1024,768",
-           "--virtual-time-budget=3000", *mode, page.resolve().as_uri()]
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT)
-    except subprocess.TimeoutExpired:
-        pytest.fail(f"chromium did not finish within {BROWSER_TIMEOUT} s: {' '.join(cmd)}")
-    assert proc.returncode == 0, f"chromium failed ({proc.returncode}):\n{proc.stderr[-3000:]}"
-    return proc.stdout
-
-
-def body_data(dom):
-    """The data-* attributes of <body> in a dumped DOM."""
-    m = re.search(r"<body([^>]*)>", dom)
-    assert m, "no <body> in the dumped DOM"
-    attrs = dict(re.findall(r'data-([\w-]+)="([^"]*)"', m.group(1)))
-    return {k: v.replace("&quot;", '"').replace("&amp;", "&") for k, v in attrs.items()}
 
 
 def embedded(a):

@@ -8,9 +8,7 @@ missing chromium fails the browser tests instead of skipping them.
 import dataclasses
 import json
 import re
-import shutil
 import stat
-import subprocess
 import types
 from html.parser import HTMLParser
 from pathlib import Path
@@ -25,8 +23,9 @@ from ffcontrol.viz.membrane import edge_deviation, write_membrane_plots
 from ffcontrol.viz.membrane_animation import (MAX_FRAMES, checked_membrane, membrane_animation_html,
                                               write_membrane_animation)
 
+from browser import body_data, run_chromium
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-BROWSER_TIMEOUT = 60
 PNGS = ["membrane_snapshots.png", "traction.png", "edge_deviation.png"]
 
 
@@ -39,15 +38,6 @@ def plan():
 @pytest.fixture(scope="module")
 def page(plan, tmp_path_factory):
     return write_membrane_animation(plan, tmp_path_factory.mktemp("membrane_page") / "membrane.html")
-
-
-@pytest.fixture(scope="module")
-def chromium():
-    exe = shutil.which("chromium")
-    if exe is None:
-        pytest.fail("chromium is not on PATH; the membrane animation tests need it to render the page "
-                    "(Debian: apt-get install chromium)")
-    return exe
 
 
 def at_time(p, t, values):
@@ -213,33 +203,12 @@ def test_invalid_plans_are_refused(plan, tmp_path):
 
 # --------------------------------------------------------- the browser
 
-def run_chromium(exe, tmp_path, page, *mode):
-    profile = tmp_path / f"profile-{len(list(tmp_path.iterdir()))}"
-    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu",
-           "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--no-first-run", "--disable-quic", "--enable-logging=stderr", "--v=0",
-           f"--user-data-dir={profile}", "--window-size=1024,900",
-           "--virtual-time-budget=3000", *mode, page.resolve().as_uri()]
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT)
-    except subprocess.TimeoutExpired:
-        pytest.fail(f"chromium did not finish within {BROWSER_TIMEOUT} s: {' '.join(cmd)}")
-    assert proc.returncode == 0, f"chromium failed ({proc.returncode}):\n{proc.stderr[-3000:]}"
-    console = [line for line in proc.stderr.splitlines() if "CONSOLE" in line and "Uncaught" in line]
-    assert console == [], "JavaScript errors:\n" + "\n".join(console)
-    return proc.stdout
-
-
-def body_data(dom):
-    """The data-* attributes of <body> in a dumped DOM."""
-    m = re.search(r"<body([^>]*)>", dom)
-    assert m, "no <body> in the dumped DOM"
-    attrs = dict(re.findall(r'data-([\w-]+)="([^"]*)"', m.group(1)))
-    return {k: v.replace("&quot;", '"').replace("&amp;", "&") for k, v in attrs.items()}
+def run_chromium_js(exe, tmp_path, page, *mode):
+    return run_chromium(exe, tmp_path, page, *mode, window="1024,900", js_errors=True)
 
 
 def test_page_plays_in_chromium(page, chromium, tmp_path):
-    data = body_data(run_chromium(chromium, tmp_path, page, "--dump-dom"))
+    data = body_data(run_chromium_js(chromium, tmp_path, page, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     assert data.get("ready") == "1", f"page did not get ready: {data}"
     # it plays on its own: 3 s of (virtual) time at 25 fps of a 6 s plan played in real time
@@ -264,14 +233,14 @@ def test_scrubbed_frame_in_chromium(page, chromium, tmp_path):
     k = 67                                         # t = 2.68 s, traction near its peak
     probe = tmp_path / "probe.html"
     probe.write_text(page.read_text(encoding="utf-8").replace("</body>", _PROBE % {"frame": k}), encoding="utf-8")
-    data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
+    data = body_data(run_chromium_js(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
     assert got == {"frame": k, "button": "play", "label": "t = 2.680 s (edge moving)"}
     assert data["frame"] == str(k)                 # paused: still there after the time budget
 
     png = tmp_path / "shot.png"
-    run_chromium(chromium, tmp_path, probe, f"--screenshot={png}")
+    run_chromium_js(chromium, tmp_path, probe, f"--screenshot={png}")
     image = imread(png)[..., :3]
     r, g, b = (image[..., c] for c in range(3))
     mesh = (b > 0.55) & (r < 0.3) & (g > 0.25) & (g < 0.5)        # #1f5fa8
