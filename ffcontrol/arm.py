@@ -193,6 +193,8 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     """
     from multibody.inverse_kinematics import KinematicsError
     t_wall = time.perf_counter()
+    from ffcontrol.memory import require_fits
+    require_fits(scene)   # from the mesh sizes, before the clamp's equilibria and the beam
     if trajectory is None:
         start = scene["trajectory.start"]
     else:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -133,8 +134,17 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
     """
     import scipy.sparse as sp
     N = len(t)
-    n0, dn = body.contact_forces_affine(pose, acc, gravity)
     up = _up(gravity)
+    # the four pulls along 'up' add up to M (x'' - g) . up whatever the stress: a margin above a quarter of
+    # that is infeasible, and is refused before OSQP spends its iterations finding out
+    total = body.mass * (acc[:, :3] - np.asarray(gravity, float)) @ up
+    j = int(np.argmin(total))
+    if 4 * margin > total[j] + 1e-9 * max(1.0, margin):
+        raise TransportError(f"stress.margin: no internal stress keeps all ropes pulling with stress.margin = "
+                             f"{margin:g} N: the motion leaves the four ropes {total[j]:.4g} N of pull along 'up' "
+                             f"at t = {t[j]:.4g} s, so one of them misses it by at least {margin - total[j] / 4:.3g} N "
+                             f"(lower the margin or slow the maneuver)")
+    n0, dn = body.contact_forces_affine(pose, acc, gravity)
     nv, n_slack = 6 * N, 4 * N
     # contact forces as an affine map of lam: n = A_f lam + b_f (block diagonal in time)
     A_f = sp.block_diag([dn[j].reshape(6, 12).T for j in range(N)], format="csr")
@@ -236,17 +246,49 @@ def _solve_rope(job):
     return plan(scene, trajectory=servo, end_force=force)
 
 
-def _executor(scene, workers=None, executor=None):
-    spec = executor or scene["solver.executor"]
-    n = workers or scene["solver.workers"]
+def _executor(scene, workers=None, executor=None, jobs=4):
+    """The pool for the rope solves: ``(executor or None for serial, description, close)``.
+
+    ``executor`` (the ``--executor`` option) overrides ``solver.executor``, ``workers`` (``--workers``)
+    ``solver.workers``; both are checked as the scene's keys are.  A dask scheduler that does not answer
+    within ``solver.executor_timeout`` seconds is refused with a :class:`SceneError` naming the key.
+    """
+    from ffcontrol.scene import SceneError, check_executor
+    key = "solver.executor" if executor is None else "--executor"
+    spec = scene["solver.executor"] if executor is None else check_executor(executor, key)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SceneError(f"--workers: must be an integer >= 1 (got {workers!r})")
+    # more processes than ropes would only idle (and a fork per worker is not free)
+    n = min(workers or scene["solver.workers"], jobs)
     if spec == "serial" or n == 1:
-        return None, "serial"
+        return None, "serial", lambda: None
     if spec == "process":
-        return cf.ProcessPoolExecutor(max_workers=n), f"process pool ({n} workers)"
-    from distributed import Client      # dask is optional: only a scene that asks for it needs it
-    target = spec[len("dask://"):] if spec.startswith("dask://") else None
-    client = Client(f"tcp://{target}") if target else Client(scheduler_file=spec)
-    return client.get_executor(), f"dask ({spec})"
+        pool = cf.ProcessPoolExecutor(max_workers=n)
+        return pool, f"process pool ({n} workers)", pool.shutdown
+    try:
+        from distributed import Client      # dask is optional: only a scene that asks for it needs it
+    except ImportError:
+        raise SceneError(f"{key}: {spec} needs dask.distributed (pip install 'ffcontrol[dask]')") from None
+    if spec.startswith("dask://"):
+        address = f"tcp://{spec[len('dask://'):]}"
+    else:           # a scheduler file, checked when the scene was read; read it once, never wait for it
+        import json
+        try:
+            address = json.loads(Path(spec).read_text())["address"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise SceneError(f"{key}: {spec} is no longer a readable dask scheduler file") from None
+    timeout = scene["solver.executor_timeout"]
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except OSError:             # refused, unreachable, unknown host, or no answer in time
+        raise SceneError(f"{key}: no dask scheduler answers at {address} within {timeout:g} s "
+                         f"(solver.executor_timeout)") from None
+    pool = client.get_executor()
+
+    def close():
+        pool.shutdown()
+        client.close()
+    return pool, f"dask ({spec})", close
 
 
 def prepare_transport(scene, pose=None, stress=None):
@@ -315,7 +357,8 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
     workers : int, optional
         Overrides ``solver.workers``.
     executor : str or concurrent.futures.Executor, optional
-        ``"serial"``, ``"process"``, a dask address, or an executor to use as is.
+        Overrides ``solver.executor``: ``"serial"``, ``"process"``, ``"dask://HOST:PORT"``, the path
+        of a dask scheduler file, or an executor to use as is.
     pose : Trajectory, optional
         Any pose path ``(x, d1, d2, d3)`` (12 components, a CasADi expression
         of time) instead of the scene's ``pose.*``; its directors must stay
@@ -336,21 +379,25 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
         a rope that would have to push.
     ffcontrol.planner.PlanError
         A rope problem fails its checks (it names the rope).
+    ffcontrol.scene.SceneError
+        ``executor`` or ``workers`` is not one ``solver.executor`` or ``solver.workers`` accepts, or
+        the dask scheduler does not answer within ``solver.executor_timeout`` seconds.
     """
     t_wall = time.perf_counter()
-    prep = prepare_transport(scene, pose, stress)
-    jobs, up = prep["jobs"], prep["up"]
-    t_ropes = time.perf_counter()
+    from ffcontrol.memory import require_fits
+    require_fits(scene, workers=workers, executor=executor)   # from the mesh sizes, before anything is built
+    # the executor first: an unreachable dask scheduler is refused before any work
     if executor is not None and not isinstance(executor, str):
-        pool, how = executor, type(executor).__name__
-        ropes = list(pool.map(_solve_rope, jobs))
+        pool, how, close = executor, type(executor).__name__, lambda: None
     else:
-        pool, how = _executor(scene, workers, executor)
-        if pool is None:
-            ropes = [_solve_rope(j) for j in jobs]
-        else:
-            with pool:
-                ropes = list(pool.map(_solve_rope, jobs))
+        pool, how, close = _executor(scene, workers, executor)
+    try:
+        prep = prepare_transport(scene, pose, stress)
+        jobs, up = prep["jobs"], prep["up"]
+        t_ropes = time.perf_counter()
+        ropes = [_solve_rope(j) for j in jobs] if pool is None else list(pool.map(_solve_rope, jobs))
+    finally:
+        close()
     t_done = time.perf_counter()
     contact = prep["contact"]
     stats = {"runtime_s": t_done - t_wall, "body_s": t_ropes - t_wall, "ropes_s": t_done - t_ropes,

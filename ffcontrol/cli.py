@@ -1,36 +1,33 @@
-"""The ``ffcontrol`` command line: plan, check, simulate, examples, bench.
+"""The ``ffcontrol`` command line: plan, check, simulate, examples, bench, diagnose, baseline.
 
-Exit codes: 0 success, 2 invalid scene or arguments, 3 the problem cannot be
-solved as posed (failed check, slack rope, Newton failure) or a forward
-simulation fails.  Errors are one line on stderr; nothing is written when a
-command fails.
+Exit codes:
+
+* 0 — done;
+* 1 — internal error, a bug of ffcontrol (please report it);
+* 2 — invalid input: a scene value, an option or an output path (nothing written);
+* 3 — the problem cannot be planned as posed: causality, slack rope, Newton failure,
+  memory, or a forward simulation that cannot run (nothing written);
+* 4 — planned, but the forward verification missed its tolerance or diverged (the
+  results are written as evidence, with ``"passed": false``).
+
+Errors are one line on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
+import os
+import re
 import shutil
 import sys
+
 from pathlib import Path
 
-EXIT_SCENE, EXIT_PLAN = 2, 3
+import numpy as np
 
+from ffcontrol.scene import examples_dir
 
-def examples_dir():
-    """Folder of the shipped example scenes.
-
-    An installed ffcontrol carries them as the package ``ffcontrol.examples``
-    (the top-level ``examples/`` folder); a source tree used without
-    installing has them next to the package.
-    """
-    try:
-        import ffcontrol.examples as ex
-        return Path(ex.__file__).parent
-    except ModuleNotFoundError:
-        import ffcontrol
-        return Path(ffcontrol.__file__).resolve().parents[1] / "examples"
+EXIT_INTERNAL, EXIT_INPUT, EXIT_PLAN, EXIT_VERIFY = 1, 2, 3, 4
 
 
 def _not_pendulum(scene):
@@ -39,26 +36,64 @@ def _not_pendulum(scene):
         raise SceneError("scene.kind: a pendulum scene has nothing to plan; run `ffcontrol simulate` on it")
 
 
+def _out_dir(args, scene):
+    return Path(args.out) if args.out else Path("results") / scene["scene.name"]
+
+
 def _verify_and_write(result, scene, args):
-    """Verify the plan if asked (by the flag or the scene), then write its files; returns their paths."""
-    from ffcontrol.planner import PlanError, write_results
+    """Verify the plan if asked (by the flag or the scene), then write its files; returns their paths.
+
+    A forward simulation that cannot run to the end is a failed verification, not a failed plan:
+    the plan is written with ``passed: false`` and the reason.
+    """
+    from ffcontrol.planner import write_results
     if args.verify or scene["output.verify"]:
-        from ffcontrol.verify import verify
+        from ffcontrol.verify import Verification, tolerance, verify
         try:
             result.verification = verify(result, scene)
         except RuntimeError as exc:
-            raise PlanError(f"verification failed: {exc}") from None
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    return write_results(result, out, plots=args.plots or scene["output.plots"],
+            result.verification = Verification.failed(exc).judge(tolerance(result.kind, scene))
+    return write_results(result, _out_dir(args, scene), plots=args.plots or scene["output.plots"],
                          snapshots=scene.get("output.snapshots") or 9,
                          animate=args.animate or bool(scene.get("output.animate")))
 
 
+def _verification_line(ver):
+    """The verdict printed after the tracking errors: passed, or why not."""
+    if ver.failure is not None:
+        return f"  verification FAILED: the forward simulation could not finish: {ver.failure}"
+    state = "passed" if ver.passed else "FAILED"
+    size = (f"{100 * ver.max_error / ver.scale:.3g} % of the {ver.scale:.4g} m {ver.relative_to}" if ver.scale > 0
+            else f"{ver.max_error:.3e} m")
+    return (f"  verification {state}: max tracking error {size} (tolerance {100 * ver.tolerance:.3g} %)"
+            + ("" if ver.stopped_at is None else f"; diverged, stopped at t = {ver.stopped_at:.4g} s"))
+
+
+def _finish(result, written):
+    """Print the written files and the verdict; the exit code (4 if the verification failed)."""
+    ver = result.verification
+    if ver is not None:
+        print(_verification_line(ver))
+    for f in written:
+        print(f"  wrote {f}")
+    if ver is not None and ver.passed is False:
+        folder = written[0].parent if written else "the result folder"
+        print(f"ffcontrol: verification failed: {ver.verdict()}; the results in {folder} say passed = false",
+              file=sys.stderr)
+        return EXIT_VERIFY
+    return 0
+
+
 def _cmd_plan(args):
+    from ffcontrol.output import check_destination
     from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    # a destination that cannot take the results is refused before anything is planned
+    check_destination(_out_dir(args, scene), "--out" if args.out else "results folder")
+    from ffcontrol.memory import require_fits
+    require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)   # before anything is built
     if scene["scene.kind"] in ("crane", "carriage"):
         return _plan_discrete(scene, args)
     if scene["scene.kind"] == "membrane":
@@ -103,21 +138,17 @@ def _cmd_plan(args):
         print(f"  max relative error against the analytic bar solution (2.22): "
               f"{st['analytic_relative_error_max']:.3e}")
     ver = result.verification
-    if ver is not None:
-        rel = ver.summary()["max_tracking_error_relative"]
+    if ver is not None and ver.failure is None:
         unit = {"beam": "beam elements", "arm": "beam elements", "transport": "segments per rope"}.get(result.kind, "segments")
         print(f"  verification (Exudyn, {ver.settings['elements']} {unit}, {ver.settings['steps']} steps, "
               f"{ver.runtime_s:.3f} s): tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
-              + (f" ({100 * rel:.3f} % of the {ver.distance:.3g} m travelled)" if rel is not None else "")
               + (f"; angle max {ver.settings['max_theta_error_rad']:.3e} rad"
                  if ver.settings.get("max_theta_error_rad") is not None else "")
               + (f"; orientation max {ver.settings['max_orientation_error_rad']:.3e} rad"
                  if ver.settings.get("max_orientation_error_rad") is not None else "")
               + (f"; the open-loop motion diverged and was stopped at t = {ver.settings['stopped_at_s']:.4g} s"
                  if ver.settings.get("stopped_at_s") is not None else ""))
-    for f in written:
-        print(f"  wrote {f}")
-    return 0
+    return _finish(result, written)
 
 
 def _discrete_lines(result):
@@ -165,13 +196,10 @@ def _plan_discrete(scene, args):
     for line in _discrete_lines(result):
         print(line)
     ver = result.verification
-    if ver is not None:
+    if ver is not None and ver.failure is None:
         print(f"  verification ({ver.settings['model']}, {ver.settings['integrator']}, {ver.runtime_s:.3f} s): "
-              f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m "
-              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled)")
-    for f in written:
-        print(f"  wrote {f}")
-    return 0
+              f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m")
+    return _finish(result, written)
 
 
 def _plan_membrane(scene, args):
@@ -190,37 +218,39 @@ def _plan_membrane(scene, args):
     print(f"  prescribed edge: largest deviation from its target {st['edge_deviation_max_m']:.3e} m "
           f"({st['traction_elements']} linear piece(s) of traction along the actuated edge)")
     ver = result.verification
-    if ver is not None:
+    if ver is not None and ver.failure is None:
         print(f"  verification ({ver.settings['model']}, {ver.runtime_s:.3f} s): tracking error of the prescribed "
-              f"edge max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m "
-              f"({100 * ver.max_error / ver.distance:.3f} % of the {ver.distance:.3g} m travelled); "
-              f"{ver.settings['max_tracking_error_during_motion_m']:.3e} m until the end of the motion, the rest a "
-              f"slow rigid rotation of the free membrane")
-    for f in written:
-        print(f"  wrote {f}")
-    return 0
+              f"edge max {ver.max_error:.3e} m (at t = {ver.worst_time:.4g} s), RMS {ver.rms_error:.3e} m"
+              + ("" if result.trajectory.tf is None else
+                 f"; max {ver.settings['max_tracking_error_during_motion_m']:.3e} m until the end of the motion at "
+                 f"t = {result.trajectory.tf:.4g} s"))
+    return _finish(result, written)
 
 
 def _cmd_check(args):
+    from ffcontrol.memory import describe, product_counts, require_fits, spacetime_counts
     from ffcontrol.planner import prepare
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
+    # memory from the mesh sizes alone: what cannot fit is refused before anything is built
+    est = require_fits(scene, out=sys.stdout)
     if scene["scene.kind"] == "membrane":
         from ffcontrol.membrane import prepare_membrane
         prep = prepare_membrane(scene)
         n1, n2 = prep["mesh"].shape
         nt = len(prep["t"]) - 1
         p = scene["membrane.traction_elements"]
-        unknowns = 4 * (n1 + 1) * (n2 + 1) * nt + 2 * (p + 1) * nt
+        counts = product_counts(n1, n2, nt, p)
         cL, cT = prep["wave_speeds"]["plane_stress"]
         pl, _ = prep["wave_speeds"]["plane_strain"]
         print(f"scene {scene['scene.name']}: valid (membrane)")
         print(f"  wave speeds of the linearised law (Ex. 4.7): plane stress c_L {cL:.4g}, c_T {cT:.4g} m/s; plane "
               f"strain c_L {pl:.4g} m/s; the slowest wave crosses the membrane in {prep['travel_time']:.4g} s")
-        print(f"  mesh {n1} x {n2} x {nt} hexahedra, {unknowns} unknowns; traction in {p} linear piece(s) along the "
-              f"actuated edge; memory is that of one sparse LU, whose fill grows faster than the unknowns "
-              f"(measured: 885 MB in all for the 39 040 of Ex. 4.31 at 10 x 10 x 80)")
+        print(f"  mesh {n1} x {n2} x {nt} hexahedra, {counts['unknowns']} unknowns, {counts['nonzeros']} Jacobian "
+              f"nonzeros; traction in {p} linear piece(s) along the actuated edge")
+        print(f"  solver: {est.how}")
+        print(f"  {describe(est)}")
         return 0
     if scene["scene.kind"] in ("crane", "carriage"):
         from ffcontrol.discrete import plan_discrete
@@ -229,9 +259,10 @@ def _cmd_check(args):
               f"nothing larger to check, it was planned in {result.stats['runtime_s']:.3f} s)")
         for line in _discrete_lines(result):
             print(line)
+        print(f"  {describe(est)}")
         return 0
     if scene["scene.kind"] == "transport":
-        return _check_transport(scene)
+        return _check_transport(scene, est)
     if scene["scene.kind"] == "arm":
         from ffcontrol.arm import check_arm
         prep, scene, arm_lines = check_arm(scene)
@@ -239,14 +270,10 @@ def _cmd_check(args):
         prep, arm_lines = prepare(scene), []
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
-    from flexible.spacetime import SpaceTimeSystem
-    system = SpaceTimeSystem(model, mesh, prep["X0"], 0 * prep["X0"], prep["f0"], prep["servo"].position,
-                             servo_components=prep["servo_components"],
-                             actuated_components=prep["actuated_components"])
-    unknowns = system.size
-    # peak memory grows with the Jacobian's nonzeros (pattern set-up, element tangents, the matrix
-    # and its blocks): about 130 bytes each, measured with `ffcontrol bench` on Ex. 4.24 and the bar
-    mem_mb = 130 * system.nnz / 1e6
+    # the counts of the space-time system in closed form: nothing of its size is built here
+    counts = spacetime_counts(mesh.n_s, mesh.n_t, m, len(prep["servo_components"]))
+    complete = len(prep["servo_components"]) == m
+    unknowns = counts["unknowns"]
     c = prep["wave_speeds"]
     print(f"scene {scene['scene.name']}: valid")
     if prep["kind"] == "beam":
@@ -264,22 +291,21 @@ def _cmd_check(args):
     w = prep["window"]
     print(f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
           f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
-    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {system.nnz} Jacobian nonzeros, "
-          f"estimated memory of the simultaneous solver {mem_mb:.0f} MB (plus about 70 MB for Python and the "
-          f"libraries; the recursive one needs a few slabs' worth)")
+    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {counts['nonzeros']} Jacobian nonzeros")
     method = scene["solver.method"]
-    if method == "stfem-recursive" and not system.complete:
+    if method == "stfem-recursive" and not complete:
         method = "stfem"
     if method == "stfem-recursive":
         how = (f"recursive space stepping: {mesh.n_s + 1} slabs, iteration matrix {2 * mesh.n_t * m} unknowns per "
                f"slab (simultaneous: {unknowns})")
     elif method == "stfem":
-        how = ("simultaneous Newton, " + (f"linear solver {scene['solver.linear_solver']}" if system.complete
+        how = ("simultaneous Newton, " + (f"linear solver {scene['solver.linear_solver']}" if complete
                                           else "direct sparse LU (partial servo: both ends couple)"))
     else:
         how = "method of characteristics"
     print(f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep "
           f"c h_t / h_s >= 1/2)")
+    print(f"  {describe(est)}")
     for line in arm_lines:
         print(line)
     return 0
@@ -288,13 +314,15 @@ def _cmd_check(args):
 def _cmd_simulate(args):
     from ffcontrol.scene import load_scene
     from ffcontrol.simulate import simulate, write_simulation
+    from ffcontrol.output import check_destination
     scene = load_scene(args.scene, args.set)
+    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
+    check_destination(out, "--out" if args.out else "results folder")
     try:
         sim = simulate(scene)
     except RuntimeError as exc:
         print(f"ffcontrol: simulation failed: {exc}", file=sys.stderr)
         return EXIT_PLAN
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
     written = write_simulation(sim, out)
     sm = sim.summary()
     drift = sm["max_relative_energy_drift"]
@@ -314,8 +342,9 @@ def _cmd_simulate(args):
     return 0
 
 
-def _check_transport(scene):
+def _check_transport(scene, est):
     from ffcontrol.cascade import prepare_transport
+    from ffcontrol.memory import describe, spacetime_counts
     from ffcontrol.planner import prepare
     tp = prepare_transport(scene)
     body, pull = tp["body"], tp["contact"] @ tp["up"]
@@ -327,10 +356,12 @@ def _check_transport(scene):
     for k, (rope_scene, servo, force) in enumerate(tp["jobs"]):
         prep = prepare(rope_scene, servo, force)
         mesh, m = prep["mesh"], prep["model"].n_fields
-        unknowns = (mesh.n_s + 1) * 2 * mesh.n_t * m + mesh.n_t * m
+        unknowns = spacetime_counts(mesh.n_s, mesh.n_t, m)["unknowns"]
         print(f"  rope{k + 1}: equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
               f"{prep['stretch0'].max():.4g}, travel time {prep['travel_time']:.4g} s, {unknowns} unknowns, "
               f"march stability estimate {prep['amplification']:.3g}")
+    print(f"  solver: {est.how}")
+    print(f"  {describe(est)}")
     return 0
 
 
@@ -354,7 +385,10 @@ def _cmd_examples(args):
 def _cmd_diagnose(args):
     """Tab. 3.1 class, index, zeros and internal dynamics of the semi-discrete bar (thesis Ch. 3)."""
     import json
+    from ffcontrol.output import check_file_destination, write_text_atomic
     from flexible.diagnostics import DISCRETISATIONS, diagnose_bar
+    if args.json:
+        check_file_destination(args.json, "--json")
     if args.carriage is not None:
         from flexible.diagnostics import carriage_matrices, diagnose
         d = diagnose(*carriage_matrices(args.carriage)).summary()
@@ -386,7 +420,7 @@ def _cmd_diagnose(args):
             print(f"{kind:>14s} {p:3d} {d['norm_P']:13.3e} {d['realisation']:>11s} {d['index']:5d} "
                   f"{d['internal_dynamics']:>17s}  {mz}")
     if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+        write_text_atomic(args.json, json.dumps(rows, indent=2) + "\n")
         print(f"wrote {args.json}")
     return 0
 
@@ -494,9 +528,59 @@ def _cmd_bench(args):
     return bench_main(args)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose refusals are one line, ``ffcontrol: invalid input: OPTION: why``, exit 2.
+
+    (argparse prints its usage before the error; the subcommands' parsers are of this class too.)
+    """
+
+    def error(self, message):
+        message = re.sub(r"^argument ([^:/ ]+)(?:/[^: ]+)*: ", r"\1: ", message)
+        self.exit(EXIT_INPUT, f"ffcontrol: invalid input: {message}\n")
+
+
+def _integer(minimum, maximum=None):
+    """argparse type: an integer in [minimum, maximum]; the parser names the option."""
+    def integer(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer (got {text!r})") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum} (got {value})")
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"must be <= {maximum} (got {value})")
+        return value
+    return integer
+
+
+def _angle(text):
+    """argparse type of ``diagnose --carriage``: the range of ``carriage.angle``, [0, pi/2]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number (got {text!r})") from None
+    if not 0 <= value <= np.pi / 2:
+        raise argparse.ArgumentTypeError(f"must be an angle in [0, pi/2] rad (got {text})")
+    return value
+
+
+def _executor_option(text):
+    """argparse type of ``--executor``: what ``solver.executor`` accepts, checked the same way."""
+    from ffcontrol.scene import _executor_problem
+    problem = _executor_problem(text)
+    if problem is not None:
+        raise argparse.ArgumentTypeError(problem)
+    return text
+
+
+# diagnose: from 41 elements on the controllability matrices of the bar overflow double precision; 30 keeps a margin
+MAX_DIAGNOSE_ELEMENTS = 30
+
+
 def build_parser():
-    p = argparse.ArgumentParser(prog="ffcontrol", description="Feedforward control of flexible systems by "
-                                "space-time finite elements.")
+    p = _Parser(prog="ffcontrol", description="Feedforward control of flexible systems by "
+                "space-time finite elements.")
     sub = p.add_subparsers(dest="command", required=True)
     pp = sub.add_parser("plan", help="solve a scene and write results")
     pp.add_argument("scene")
@@ -505,9 +589,10 @@ def build_parser():
     pp.add_argument("--verify", action="store_true",
                     help="prove the plan by an Exudyn forward simulation; writes verification.npz")
     pp.add_argument("--animate", action="store_true", help="write animation.html (self-contained, offline)")
-    pp.add_argument("--workers", type=int, help="parallel rope solves of a transport scene (solver.workers)")
-    pp.add_argument("--executor", help="serial, process, dask://HOST:PORT or a dask scheduler file "
-                    "(solver.executor)")
+    pp.add_argument("--workers", type=_integer(1), help="parallel rope solves of a transport scene, >= 1 "
+                    "(solver.workers)")
+    pp.add_argument("--executor", type=_executor_option, help="serial, process, dask://HOST:PORT or the path of a "
+                    "dask scheduler file (solver.executor)")
     pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a scene value by its dotted key (repeatable)")
     pp.set_defaults(func=_cmd_plan)
@@ -528,11 +613,13 @@ def build_parser():
     pd = sub.add_parser("diagnose", help="why the sequential route fails: realisation class, index and internal "
                         "dynamics of semi-discrete bars (thesis Ch. 3)")
     pd.add_argument("--discretisation", default="all", choices=("all", "lumped", "consistent", "trigonometric"))
-    pd.add_argument("--elements", type=int, default=6, help="largest number of elements / basis functions")
+    pd.add_argument("--elements", type=_integer(1, MAX_DIAGNOSE_ELEMENTS), default=6,
+                    help=f"largest number of elements / basis functions, 1..{MAX_DIAGNOSE_ELEMENTS}")
     pd.add_argument("--json", help="also write the table as JSON")
     pd.add_argument("--crane", action="store_true", help="instead: the overhead crane of Ex. 3.17")
-    pd.add_argument("--carriage", type=float, metavar="ANGLE",
-                    help="instead: the oscillator on a carriage of Ex. 3.15 with the spring inclined by ANGLE [rad]")
+    pd.add_argument("--carriage", type=_angle, metavar="ANGLE",
+                    help="instead: the oscillator on a carriage of Ex. 3.15 with the spring inclined by ANGLE [rad], "
+                    "0..pi/2")
     pd.set_defaults(func=_cmd_diagnose)
     pl = sub.add_parser("baseline", help="the sequential routes (semi-discrete DAE, optimal control) on a bar "
                         "scene, against (2.22) and the space-time plan, or on a string scene, against the "
@@ -543,20 +630,28 @@ def build_parser():
                     "every baseline's actuation; print their tracking errors")
     pl.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     pl.set_defaults(func=_cmd_baseline)
-    pb = sub.add_parser("bench", help="performance targets and the work-precision study; writes bench.csv, "
-                        "forward.csv, error_vs_runtime.png and bench.md")
-    pb.add_argument("--repeat", type=int, default=5, help="runs per target case (median reported; the study uses "
-                    "at most 3)")
-    pb.add_argument("--out", default="bench", help="output directory (default ./bench)")
-    pb.add_argument("--targets-only", action="store_true", help="only the target cases, no study")
-    pb.add_argument("--quick", action="store_true", help="a small study on coarse meshes (a first look, and the tests)")
-    pb.add_argument("--methods", choices=("ffcontrol", "all"), default="ffcontrol",
-                    help="all: the sequential baselines (semi-discrete DAE, optimal control) join the bar")
+    pb = sub.add_parser("bench", help="measure every table of docs/performance.md: performance targets (reported "
+                        "as met or missed, exit code 0 either way), work-precision, accuracy and solver studies; "
+                        "writes bench.md, bench.json, targets.csv, bench.csv, forward.csv and error_vs_runtime.png")
+    pb.add_argument("--repeat", type=_integer(1), default=5, help="runs per target case, >= 1 (median reported; the "
+                    "studies use at most 3)")
+    pb.add_argument("--out", default="bench", help="output folder, replaced as a whole (default ./bench)")
+    pb.add_argument("--targets-only", action="store_true", help="only the target cases, no studies")
+    pb.add_argument("--quick", action="store_true", help="every study on coarse meshes, targets without the membrane "
+                    "(a first look, and the tests)")
+    pb.add_argument("--methods", choices=("all", "ffcontrol"), default="all",
+                    help="all (default): the sequential baselines (semi-discrete DAE, optimal control) join the bar "
+                    "in the work-precision study; ffcontrol: only ffcontrol's solvers (shorter)")
+    pb.add_argument("--docs", metavar="FILE", help="also replace the text between the <!-- bench:NAME --> and "
+                    "<!-- /bench:NAME --> markers of FILE (e.g. docs/performance.md) by this run's sections, and copy "
+                    "the plot to img/ beside FILE; a full run only")
     pb.set_defaults(func=_cmd_bench)
     return p
 
 
 def main(argv=None):
+    """Run one command; returns its exit code (see the module docstring)."""
+    from ffcontrol.errors import InputError
     from ffcontrol.scene import SceneError
     from ffcontrol.planner import PlanError
     from ffcontrol.cascade import TransportError
@@ -565,13 +660,28 @@ def main(argv=None):
         return args.func(args)
     except SceneError as exc:
         print(f"ffcontrol: scene error: {exc}", file=sys.stderr)
-        return EXIT_SCENE
+        return EXIT_INPUT
+    except InputError as exc:
+        print(f"ffcontrol: invalid input: {exc}", file=sys.stderr)
+        return EXIT_INPUT
     except (PlanError, TransportError) as exc:
         print(f"ffcontrol: cannot plan: {exc}", file=sys.stderr)
         return EXIT_PLAN
-    except ValueError as exc:  # invalid values caught below the scene layer (e.g. a non-finite trajectory)
-        print(f"ffcontrol: invalid input: {exc}", file=sys.stderr)
-        return EXIT_SCENE
+    except BrokenPipeError:        # the reader went away (`ffcontrol examples | head`): nothing to report
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        print("ffcontrol: interrupted; nothing written", file=sys.stderr)
+        return 130
+    except Exception as exc:       # a bug of ffcontrol, not the user's input
+        import traceback
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        print(f"ffcontrol: internal error: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:"
+              f"{where.lineno}); this is a bug, please report it with the scene and the command; "
+              f"FFCONTROL_DEBUG=1 shows the traceback", file=sys.stderr)
+        if os.environ.get("FFCONTROL_DEBUG"):
+            traceback.print_exc()
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -215,8 +215,17 @@ def plan_carriage(scene, trajectory=None):
     x_rest = float(world.position(t[:1])[0, 0])
     M, K, B, H = carriage_model(scene)
     relative = world.shifted([-x_rest])
-    f, q, info = linear_inverse(M, K, B, H, relative, t)
     d = diagnose(M, K, B, H)
+    # the internal dynamics are integrated by RK4 in 8 steps per time step: stable for |zero| h / 8 < 2.8
+    h, fastest = float(t[1] - t[0]), max((abs(z) for z in d.zeros), default=0.0)
+    if fastest * h / 8 > 2.5:
+        raise PlanError(f"time.elements: time steps of {h:.4g} s are too long for the carriage's internal dynamics "
+                        f"(zeros up to {fastest:.4g} rad/s): use at least "
+                        f"{int(np.ceil(fastest * (t[-1] - t[0]) / 20))} time elements")
+    f, q, info = linear_inverse(M, K, B, H, relative, t)
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(q))):
+        raise PlanError("time.elements: the carriage's actuation is not finite on this time grid; use more time "
+                        "elements")
     tt, qs, qd, qa, w = (ca.SX.sym(n, k) for n, k in (("t", 1), ("q", 2), ("qd", 2), ("qa", 2), ("w", 1)))
     g = ca.substitute(relative.expr[0], relative.t, tt)
     R = ca.Function("carriage_dae", [tt, qs, qd, qa, w],
@@ -318,6 +327,8 @@ def verify_discrete(result, scene, steps=None):
     error = np.linalg.norm(simulated - prescribed, axis=1)
     return Verification(t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=error,
                         distance=_path_length(prescribed), runtime_s=time.perf_counter() - t_wall,
+                        # the crane's rope length at the start; the carriage has no length of its own
+                        size=float(result.q[0, 1]) if result.kind == "crane" else 0.0,
                         settings={"model": model, "integrator": f"RK4, {substeps} steps per time node interval",
                                   "steps": substeps * (len(result.t) - 1), "elements": 0,
                                   "actuation": "linear between the plan's time nodes"})

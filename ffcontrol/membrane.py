@@ -168,6 +168,8 @@ def plan_membrane(scene, trajectory=None):
     from flexible.spacetime.newton import NewtonError, newton
     from flexible.spacetime.product import ProductSystem
     t_wall = time.perf_counter()
+    from ffcontrol.memory import require_fits
+    require_fits(scene)   # from the mesh sizes, before the spatial mesh or the system is built
     prep = prepare_membrane(scene, trajectory)
     model, mesh, t, traj = prep["model"], prep["mesh"], prep["t"], prep["trajectory"]
     n1, n2 = mesh.shape

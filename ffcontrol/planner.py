@@ -25,12 +25,12 @@ from flexible.spacetime.march import SingularBlockError
 from flexible.spacetime.recursive import SlabMarch, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
+from ffcontrol.errors import PlanError  # noqa: E402,F401  (planner.PlanError is part of its API)
+
 # largest tolerated growth of high temporal frequencies from s = L to s = 0
 MAX_AMPLIFICATION = 100.0
 
 
-class PlanError(RuntimeError):
-    """The problem cannot be solved as posed; the message says where and why."""
 
 
 @dataclass
@@ -135,6 +135,10 @@ def build_trajectory(scene, prefix, start, gravity):
         if kind == "line":
             traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
         elif kind == "arc":
+            if not np.hypot(*(np.asarray(start[:2], float) - scene[f"{prefix}.center"])) > 0:
+                from ffcontrol.scene import SceneError
+                raise SceneError(f"{prefix}.center: must differ from the start point of the arc, "
+                                 f"{np.round(np.asarray(start, float), 6).tolist()}")
             traj = tr.arc(start, scene[f"{prefix}.center"], scene[f"{prefix}.sweep"], **common)
         else:
             axis = scene[f"{prefix}.axis"]
@@ -425,6 +429,8 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
         Failed checks, slack solution, or Newton failure.
     """
     t_wall = time.perf_counter()
+    from ffcontrol.memory import require_fits
+    require_fits(scene, linear_solver=linear_solver)   # from the mesh sizes, before the equilibrium or any array
     prep = prepare(scene, trajectory, end_force)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
@@ -498,12 +504,23 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
 
 
 
+def _finite(what, arrays):
+    """``arrays``, refused if any number in them is not finite: a result is never written with a NaN."""
+    for key, value in arrays.items():
+        value = np.asarray(value)
+        if value.dtype.kind in "fc" and not np.all(np.isfinite(value)):
+            raise PlanError(f"the plan's {key} holds values that are not finite; nothing written to {what}")
+    return arrays
+
+
 def write_results(result, directory, plots=False, snapshots=9, animate=False):
     """Write ``result.npz``, ``summary.json``, and optionally ``verification.npz``
     (if the result was verified), PNG plots and ``animation.html``.
 
-    Everything is written into a temporary directory first and moved into
-    ``directory`` only when complete, so a failure leaves no partial files.
+    Everything is written into a folder beside ``directory`` and swapped in
+    whole when complete (:func:`ffcontrol.output.atomic_directory`): a failure
+    leaves no partial files, and no file of an earlier run survives beside the
+    new ones.
 
     Returns
     -------
@@ -511,11 +528,18 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
         The files written.
     """
     from ffcontrol.output import atomic_directory
+    arrays = _finite("result.npz", result.arrays())
+    verified = result.verification is not None and result.verification.failure is None
+    evidence = _finite("verification.npz", result.verification.arrays()) if verified else None
+    try:
+        summary = json.dumps(result.summary(), indent=2, allow_nan=False) + "\n"
+    except ValueError:
+        raise PlanError("the plan's summary holds a value that is not finite; nothing written") from None
     with atomic_directory(directory) as (tmp, written):
-        np.savez(tmp / "result.npz", **result.arrays())
-        (tmp / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
-        if result.verification is not None:
-            np.savez(tmp / "verification.npz", **result.verification.arrays())
+        np.savez(tmp / "result.npz", **arrays)
+        (tmp / "summary.json").write_text(summary)
+        if verified:
+            np.savez(tmp / "verification.npz", **evidence)
         kind = getattr(result, "kind", "rope")
         if plots:
             if kind == "membrane":
@@ -532,7 +556,8 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
                 from ffcontrol.viz.membrane_animation import write_membrane_animation
                 write_membrane_animation(result, tmp / "animation.html")
             elif kind in ("crane", "carriage"):
-                raise ValueError(f"there is no animation of a {kind} plan; --plots draws it")
+                from ffcontrol.errors import InputError
+                raise InputError(f"--animate: there is no animation of a {kind} plan; --plots draws it")
             else:
                 from ffcontrol.viz.animation import write_animation
                 write_animation(result, tmp / "animation.html")

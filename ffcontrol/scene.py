@@ -10,14 +10,18 @@ defaults and which keys apply to which kinds; ``docs/scenes.md`` lists it
 from __future__ import annotations
 
 import difflib
+import ipaddress
+import json
 import math
 import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ffcontrol.errors import InputError
 
-class SceneError(ValueError):
+
+class SceneError(InputError):
     """A scene file or override is invalid; the message names the key."""
 
 
@@ -39,6 +43,13 @@ class Key:
     when: dict = field(default_factory=dict)   # other key -> allowed values
 
 
+# Numbers are SI; a magnitude beyond LARGEST, or a positive quantity (a stiffness, a length, a mass ...)
+# below SMALLEST, is a typo or a unit slip, and would only overflow or divide by zero further on.
+LARGEST, SMALLEST = 1e12, 1e-12
+# a polynomial profile of degree 2k + 1; beyond, it is all but a step
+MAX_SMOOTHNESS = 20
+
+
 def _trajectory_keys(prefix, unit, force=False):
     what = "force" if force else "trajectory"
     kinds = ("constant", "line") if force else ("constant", "line", "helix", "arc")
@@ -56,7 +67,7 @@ def _trajectory_keys(prefix, unit, force=False):
         Key(f"{prefix}.tf", "float", None, "End of the motion.", "s", required=True,
             when={f"{prefix}.kind": ("line", "helix", "arc")}),
         Key(f"{prefix}.smoothness", "int", 3, "Vanishing derivatives at both ends (polynomial).",
-            minimum=1, when={f"{prefix}.profile": ("polynomial",)}),
+            minimum=1, maximum=MAX_SMOOTHNESS, when={f"{prefix}.profile": ("polynomial",)}),
         Key(f"{prefix}.displacement", "vector", None, f"Change of the {what} from start to end (line).",
             unit, required=True, when={f"{prefix}.kind": ("line",)}),
     ]
@@ -86,7 +97,8 @@ def _trajectory_keys(prefix, unit, force=False):
         Key(f"{prefix}.noise.amplitude", "float", 0.0,
             "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
             nonnegative=True),
-        Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation."),
+        Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation (of numpy's random generator).",
+            nonnegative=True),
         Key(f"{prefix}.noise.spacing", "float", 0.5, "Knot spacing of the perturbation spline.", "s",
             positive=True),
     ]
@@ -216,7 +228,8 @@ SCHEMA = [
     Key("pose.translation_profile", "choice", None, "Time profile of the translation; Ex. 5.3 (5.11) uses "
         "`double_composite_step` = (1 - cos(pi y))/2, y the composite step.",
         choices=("smooth_step", "composite_step", "polynomial", "double_composite_step")),
-    Key("pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1),
+    Key("pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1,
+        maximum=MAX_SMOOTHNESS),
     Key("pose.t0", "float", None, "Start of the maneuver.", "s", required=True),
     Key("pose.tf", "float", None, "End of the maneuver.", "s", required=True),
     Key("stress.kind", "choice", "prescribed", "Internal stress Lambda of the body (Rem. 5.1): `prescribed` "
@@ -232,7 +245,11 @@ SCHEMA = [
         "forces (optimal stress).", nonnegative=True),
     Key("solver.workers", "int", 2, "Parallel rope solves (transport); 1 solves them in this process.", minimum=1),
     Key("solver.executor", "str", "process", "`process` (a process pool of solver.workers), `serial`, or a "
-        "dask.distributed scheduler: `dask://HOST:PORT` or the path of a scheduler file."),
+        "dask.distributed scheduler: `dask://HOST:PORT` (a host name or IP address, an IPv6 one in brackets, "
+        "and a port 1..65535) or the path of an existing scheduler file (JSON with the scheduler's `address`, "
+        "relative to the working directory); anything else is refused when the scene is read."),
+    Key("solver.executor_timeout", "float", 10.0, "Seconds to wait for the dask scheduler of solver.executor "
+        "to answer; a scheduler that does not is refused (exit code 2).", "s", positive=True, maximum=3600.0),
     Key("solver.method", "choice", "stfem-recursive",
         "`stfem-recursive`: space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each "
         "slab a small banded Newton solve (the default: the fastest, same solution); `stfem`: Newton on all "
@@ -240,11 +257,11 @@ SCHEMA = [
         "fields are prescribed at s = L); `moc`: method of characteristics (ropes and bars).",
         choices=("stfem-recursive", "stfem", "moc")),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
-    Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1),
+    Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1, maximum=1000),
     Key("solver.linear_solver", "choice", "march",
         "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); `direct`: sparse LU "
         "of the whole system (for checks; fills badly on large meshes).", choices=("march", "direct")),
-    Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1),
+    Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1, maximum=10),
     Key("checks.causality", "bool", True, "Refuse a time window shorter than the motion plus the wave "
         "travel time at both ends (Rem. 4.9)."),
     Key("checks.mesh", "bool", True, "Refuse a mesh whose time elements are so short against the space "
@@ -254,10 +271,15 @@ SCHEMA = [
         "default 2 x rope.elements.", minimum=1),
     Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements "
         "(pendulum: 200 per second of the time window).", minimum=1),
+    Key("verify.tolerance", "float", None, "Largest admissible tracking error of the forward check, relative "
+        "to the distance the tracked point travels (to the system's length if it does not move); above it, or if "
+        "the forward motion diverges, `plan --verify` exits with code 4.  The default depends on the kind "
+        "(`ffcontrol.verify.DEFAULT_TOLERANCE`, tabulated in docs/verification.md).",
+        positive=True),
     Key("verify.spectral_radius", "float", 1.0, "Spectral radius of the generalised-alpha integrator; "
         "1 = no numerical damping.", minimum=0.0, maximum=1.0),
     Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
-    Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2),
+    Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2, maximum=100),
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
     Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
 ]
@@ -273,7 +295,7 @@ _NOT_PENDULUM = {"time.elements", "verify.elements", "solver.method", "solver.to
                  "solver.linear_solver", "solver.time_quadrature", "checks.causality", "checks.mesh",
                  "output.plots", "output.snapshots", "output.verify", "output.animate"}
 # a crane or a carriage is a small discrete system: a time grid, plots and a forward check, nothing else
-_DISCRETE = {"time.elements", "output.plots", "output.verify"}
+_DISCRETE = {"time.elements", "output.plots", "output.verify", "verify.tolerance"}
 # a membrane is planned by the simultaneous Newton of the product assembly
 _MEMBRANE = {"solver.tolerance", "solver.max_iterations", "checks.causality", "checks.mesh", "output.animate",
              "output.snapshots"}
@@ -306,7 +328,8 @@ for _k in SCHEMA:
         _k.when = {"scene.kind": ("beam", "arm"), **_k.when}
     elif _k.path.startswith("arm."):
         _k.when = {"scene.kind": ("arm",), **_k.when}
-    elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path in ("solver.workers", "solver.executor"):
+    elif _k.path.split(".")[0] in ("body", "pose", "stress") or _k.path.startswith(("solver.workers",
+                                                                                         "solver.executor")):
         _k.when = {"scene.kind": ("transport",), **_k.when}
     elif _k.path.startswith("trajectory."):
         _k.when = {"scene.kind": ("rope", "beam", "arm", "membrane", "crane", "carriage"), **_k.when}
@@ -338,6 +361,75 @@ def _unknown(path, what="key"):
     return f"{path}: unknown {what}{hint}"
 
 
+_LABEL = r"[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}[A-Za-z0-9])?"
+_HOSTNAME = re.compile(rf"(?=.{{1,253}}$){_LABEL}(?:\.{_LABEL})*")
+EXECUTORS = "serial, process, dask://HOST:PORT or the path of an existing dask scheduler file"
+
+
+def _executor_problem(value):
+    """Why ``value`` is not an executor (see ``solver.executor``), or None if it is one."""
+    if not isinstance(value, str):
+        return f"must be {EXECUTORS} (got {value!r})"
+    if value in ("serial", "process"):
+        return None
+    if value.startswith("dask://"):
+        host, colon, port = value[len("dask://"):].rpartition(":")
+        if not colon:
+            return f"must be dask://HOST:PORT with a port (got {value!r})"
+        if host.startswith("[") and host.endswith("]"):
+            try:
+                ipaddress.IPv6Address(host[1:-1])
+            except ValueError:
+                return f"{host} is not an IPv6 address (got {value!r})"
+        elif re.fullmatch(r"[0-9.]+", host):
+            try:
+                ipaddress.IPv4Address(host)
+            except ValueError:
+                return f"{host!r} is not an IPv4 address (got {value!r})"
+        elif not _HOSTNAME.fullmatch(host):
+            return f"{host!r} is not a host name (got {value!r})"
+        if not (port.isascii() and port.isdigit() and len(port) <= 5) or not 1 <= int(port) <= 65535:
+            return f"the port must be an integer 1..65535 (got {value!r})"
+        return None
+    path = Path(value)
+    try:
+        found = "" if path.is_file() else ": a folder" if path.is_dir() else ": no such file"
+    except (OSError, ValueError):       # a name too long, a NUL character
+        found = ": not a file name"
+    if not value or found:
+        return f"must be {EXECUTORS} (got {value!r}{found if value else ''})"
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        return f"{value} is not a dask scheduler file (cannot read it as JSON: {str(exc).splitlines()[0]})"
+    if not isinstance(data, dict) or not isinstance(data.get("address"), str) or "://" not in data["address"]:
+        return f"{value} is not a dask scheduler file (no \"address\" such as \"tcp://HOST:PORT\" in it)"
+    return None
+
+
+def check_executor(value, key="solver.executor"):
+    """Refuse anything but an executor ``solver.executor`` accepts; returns ``value``.
+
+    Parameters
+    ----------
+    value : str
+        ``serial``, ``process``, ``dask://HOST:PORT`` (host name, IPv4 address or bracketed IPv6
+        address; port 1..65535) or the path of an existing scheduler file (a JSON object with an
+        ``address``).
+    key : str
+        The key or option the value came from, for the message.
+
+    Raises
+    ------
+    SceneError
+        Naming ``key``.
+    """
+    problem = _executor_problem(value)
+    if problem is not None:
+        raise SceneError(f"{key}: {problem}")
+    return value
+
+
 def parse_value(text):
     """Value of ``--set KEY=VALUE``: a TOML value, else the plain string."""
     try:
@@ -354,6 +446,8 @@ def _check(key, value, dim):
             raise SceneError(f"{p}: must be {what} (got {v!r})")
         if not math.isfinite(v):
             raise SceneError(f"{p}: must be finite (got {v!r})")
+        if abs(v) > LARGEST:
+            raise SceneError(f"{p}: must be at most {LARGEST:g} in magnitude, in SI units (got {v!r})")
         return float(v)
 
     if key.kind == "float":
@@ -369,6 +463,8 @@ def _check(key, value, dim):
             raise SceneError(f"{p}: must be a string (got {value!r})")
         if p in ("rope.name", "beam.name") and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
             raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
+        if p == "solver.executor":
+            check_executor(value, p)
     elif key.kind == "choice":
         if value not in key.choices:
             raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")
@@ -408,6 +504,8 @@ def _check(key, value, dim):
     if key.kind in ("float", "int"):
         if key.positive and not value > 0:
             raise SceneError(f"{p}: must be > 0 (got {value!r})")
+        if key.positive and key.kind == "float" and value < SMALLEST:
+            raise SceneError(f"{p}: must be at least {SMALLEST:g}, in SI units (got {value!r})")
         if key.nonnegative and not value >= 0:
             raise SceneError(f"{p}: must be >= 0 (got {value!r})")
         if key.minimum is not None and value < key.minimum:
@@ -505,10 +603,37 @@ def _cross_checks(scene):
     if not scene["time.end"] > scene["time.start"]:
         raise SceneError(f"time.end: must be greater than time.start (got {scene['time.end']!r} <= "
                          f"{scene['time.start']!r})")
+    if scene.get("time.elements") is not None:
+        # a time step must be representable: not below SMALLEST, nor below the resolution of the times
+        h = (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
+        least = max(SMALLEST, 1e-9 * max(abs(scene["time.start"]), abs(scene["time.end"])))
+        if not h >= least:
+            raise SceneError(f"time.elements: a time step (time.end - time.start) / time.elements = {h:.3g} s is "
+                             f"below {least:.3g} s, too short to compute with; use fewer elements or a longer "
+                             f"window (got {scene['time.elements']})")
     for prefix in ("trajectory", "rope.end.force"):
-        if scene.get(f"{prefix}.kind") in ("line", "helix") and scene.get(f"{prefix}.tf") is not None:
+        if scene.get(f"{prefix}.kind") in ("line", "helix", "arc") and scene.get(f"{prefix}.tf") is not None:
             if not scene[f"{prefix}.tf"] > scene[f"{prefix}.t0"]:
                 raise SceneError(f"{prefix}.tf: must be greater than {prefix}.t0 (got {scene[prefix + '.tf']!r})")
+    if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("time.elements") is not None:
+        t0, tf = scene.get("trajectory.t0"), scene.get("trajectory.tf")
+        if t0 is not None and not scene["time.start"] <= t0 < tf <= scene["time.end"]:
+            raise SceneError(f"trajectory.noise.amplitude: the perturbed motion [trajectory.t0, trajectory.tf] = "
+                             f"[{t0:g}, {tf:g}] s must lie in the time window [{scene['time.start']:g}, "
+                             f"{scene['time.end']:g}] s")
+        h = (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
+        if scene["trajectory.noise.spacing"] < h:
+            raise SceneError(f"trajectory.noise.spacing: must be at least the time step (time.end - time.start) / "
+                             f"time.elements = {h:.4g} s, finer noise is not resolved (got "
+                             f"{scene['trajectory.noise.spacing']!r})")
+    # directions are normalised further on: a zero one (or one whose square underflows) has no direction
+    for k in ("rope.direction", "trajectory.axis", "pose.axis"):
+        if scene.get(k) is not None and not sum(x * x for x in scene[k]) > 0:
+            raise SceneError(f"{k}: must not be zero (got {scene[k]!r})")
+    if (scene.get("trajectory.kind") == "arc" and scene.get("trajectory.origin") == "absolute"
+            and scene["trajectory.start"][:2] == scene["trajectory.center"]):
+        raise SceneError(f"trajectory.center: must differ from the start point of the arc (got "
+                         f"{scene['trajectory.center']!r})")
     if scene.get("trajectory.origin") == "absolute" and scene.get("rope.anchor") is not None:
         raise SceneError("rope.anchor: does not apply when trajectory.origin = 'absolute' "
                          "(the rope hangs above trajectory.start)")
@@ -521,17 +646,33 @@ def _cross_checks(scene):
             raise SceneError("body.box: give either body.box or body.inertia")
         if not scene["pose.tf"] > scene["pose.t0"]:
             raise SceneError(f"pose.tf: must be greater than pose.t0 (got {scene['pose.tf']!r})")
+        if scene["stress.kind"] == "optimal" and scene["time.elements"] < 3:
+            raise SceneError(f"time.elements: an optimal stress is a cubic spline through at least 4 time nodes, "
+                             f"so at least 3 time elements (got {scene['time.elements']})")
+        if not sum(g * g for g in scene["gravity"]) > 0:
+            raise SceneError("gravity: a transport scene needs gravity: the ropes pull the body 'up', against it "
+                             f"(got {scene['gravity']!r})")
     if scene["scene.kind"] == "pendulum":
         if len(scene["gravity"]) != 3:
             raise SceneError(f"gravity: a pendulum scene is 3-D (got {len(scene['gravity'])} components)")
         if (scene["body.box"] is None) == (scene["body.inertia"] is None):
             raise SceneError("body.box: give either body.box or body.inertia")
+    if scene["scene.kind"] in ("transport", "pendulum"):
         for k in ("body.box", "body.inertia"):
-            if scene[k] is not None and not min(scene[k]) > 0:
-                raise SceneError(f"{k}: must be three positive numbers (got {scene[k]!r})")
-        if scene["pendulum.attachment"] is None and scene["body.box"] is None:
+            if scene[k] is not None and not min(scene[k]) >= SMALLEST:
+                raise SceneError(f"{k}: must be three positive numbers, at least {SMALLEST:g} (got {scene[k]!r})")
+        J = scene["body.inertia"]
+        if J is not None and any(J[i] > J[(i + 1) % 3] + J[(i + 2) % 3] for i in range(3)):
+            raise SceneError(f"body.inertia: the principal moments of a body satisfy J1 <= J2 + J3 (and so on "
+                             f"cyclically) (got {J!r})")
+        if scene["scene.kind"] == "pendulum" and scene["pendulum.attachment"] is None and scene["body.box"] is None:
             raise SceneError("pendulum.attachment: missing (required with body.inertia, m)")
     if scene["scene.kind"] == "arm":
+        for i in (1, 2):
+            com, length = scene[f"arm.link{i}.com"], scene[f"arm.link{i}.length"]
+            if com is not None and not 0 <= com <= length:
+                raise SceneError(f"arm.link{i}.com: must lie on the link, in [0, arm.link{i}.length = {length:g}] m "
+                                 f"(got {com!r})")
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: an arm scene is planar, 2 components (got {len(scene['gravity'])})")
         if scene["trajectory.origin"] != "absolute":
@@ -560,8 +701,9 @@ def _cross_checks(scene):
         if scene["membrane.traction_elements"] > n[1]:
             raise SceneError(f"membrane.traction_elements: at most membrane.elements[1] = {n[1]} (got "
                              f"{scene['membrane.traction_elements']})")
-        if not min(scene["membrane.size"]) > 0:
-            raise SceneError(f"membrane.size: must be two positive lengths (got {scene['membrane.size']!r})")
+        if not min(scene["membrane.size"]) >= SMALLEST:
+            raise SceneError(f"membrane.size: must be two positive lengths, at least {SMALLEST:g} m (got "
+                             f"{scene['membrane.size']!r})")
     if scene["scene.kind"] == "carriage" and scene["trajectory.kind"] not in ("constant", "line"):
         raise SceneError(f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
                          f"(got {scene['trajectory.kind']!r})")
@@ -577,6 +719,21 @@ def _cross_checks(scene):
         raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
     if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
         raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")
+
+
+def examples_dir():
+    """Folder of the shipped example scenes.
+
+    An installed ffcontrol carries them as the package ``ffcontrol.examples``
+    (the top-level ``examples/`` folder); a source tree used without
+    installing has them next to the package.
+    """
+    try:
+        import ffcontrol.examples as ex
+        return Path(ex.__file__).parent
+    except ModuleNotFoundError:
+        import ffcontrol
+        return Path(ffcontrol.__file__).resolve().parents[1] / "examples"
 
 
 def load_scene(path, overrides=()):
@@ -603,14 +760,27 @@ def _toml(value):
     return repr(value)
 
 
+def _range(key):
+    """The values a number key accepts, for the reference table: ``[low, high]``, ``≥ low``."""
+    if key.kind not in ("float", "int"):
+        return ""
+    low = (SMALLEST if key.kind == "float" else 1) if key.positive else 0 if key.nonnegative else key.minimum
+    high = key.maximum
+    if key.kind == "float":
+        low, high = -LARGEST if low is None else low, LARGEST if high is None else high
+    if low is None:
+        return "" if high is None else f"≤ {high:.4g}"
+    return f"≥ {low:.4g}" if high is None else f"[{low:.4g}, {high:.4g}]"
+
+
 def schema_markdown():
     """The key reference as a Markdown table (used for docs/scenes.md)."""
-    rows = ["| key | type | unit | default | applies when | meaning |", "|---|---|---|---|---|---|"]
+    rows = ["| key | type | unit | default | range | applies when | meaning |", "|---|---|---|---|---|---|---|"]
     for k in SCHEMA:
         kind = k.kind if k.kind != "choice" else " \\| ".join(f"`{c}`" for c in k.choices)
         default = "required" if k.required else ("—" if k.default is None else f"`{_toml(k.default)}`")
         when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
-        rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {when} | {k.doc} |")
+        rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {_range(k)} | {when} | {k.doc} |")
     return "\n".join(rows)
 
 

@@ -5,14 +5,22 @@ import subprocess
 
 import pytest
 
-BROWSER_TIMEOUT = 60
+# A guard against a hung browser only, not a performance limit: on a loaded machine one software-WebGL
+# run of a meshcat page has taken 100 s (Chromium's virtual time does not bound the frames it renders).
+BROWSER_TIMEOUT = 300
+# The window a DOM dump renders in: what is read back is the page's state, not its pixels, and software
+# WebGL costs in proportion to the pixels of every frame (measured 6-7 s here against 15-100 s at 1024 x 768).
+DOM_WINDOW = "480,360"
 
 
-def run_chromium(exe, tmp_path, page, *mode, window="1024,768", js_errors=False):
+def run_chromium(exe, tmp_path, page, *mode, window=None, js_errors=False):
     """Run ``page`` in headless Chromium with ``mode`` (``--dump-dom``, ``--screenshot=...``); its stdout.
 
+    ``window`` defaults to 1024 x 768 for a screenshot and to the small ``DOM_WINDOW`` otherwise.
     With ``js_errors`` Chromium logs to stderr and an uncaught JavaScript error fails the test.
     """
+    if window is None:
+        window = "1024,768" if any(m.startswith("--screenshot") for m in mode) else DOM_WINDOW
     profile = tmp_path / f"profile-{len(list(tmp_path.iterdir()))}"
     logging = ["--enable-logging=stderr", "--v=0"] if js_errors else []
     cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu",

@@ -1,8 +1,10 @@
 """Tests of the self-contained meshcat animation page (ffcontrol.viz.animation).
 
-The page is rendered in headless Chromium (SwiftShader WebGL).  Chromium is a
-test dependency: without it the browser tests fail rather than skip, since a
-skipped test would hide that the page was never rendered.
+The page is rendered in headless Chromium (SwiftShader WebGL).  Without
+``chromium`` on PATH the browser tests are skipped with the install hint;
+CI sets ``FFCONTROL_REQUIRE_BROWSER=1``, under which they fail instead, since
+a skipped test there would hide that the page was never rendered
+(tests/conftest.py).
 """
 
 import json
@@ -130,16 +132,18 @@ def test_invalid_plans_are_refused(plans):
             animation_html(p, **kw)
 
 
-def test_import_does_not_load_meshcat():
+def test_import_does_not_load_meshcat(tmp_path):
+    # run outside the checkout, so that it is the installed package that is imported
     code = ("import sys, ffcontrol, ffcontrol.viz.animation; "
             "sys.exit('meshcat' in sys.modules)")
-    assert subprocess.run([sys.executable, "-c", code], cwd=EXAMPLES.parent,
+    assert subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
                           timeout=60).returncode == 0
 
 
 # --------------------------------------------------------- the browser
 
 @pytest.mark.parametrize("key", CASES)
+@pytest.mark.slow
 def test_page_renders_in_chromium(pages, chromium, tmp_path, key):
     page = pages[key]
     data = body_data(run_chromium(chromium, tmp_path, page, "--dump-dom"))
@@ -270,6 +274,7 @@ def test_beam_caption_follows_servo_and_actuation(beam_plans):
                                                 "u": p.u[:, :2], "gamma": p.gamma[:, :2]}))
 
 
+@pytest.mark.slow
 def test_beam_page_renders_in_chromium(beam_pages, chromium, tmp_path):
     page = beam_pages["plain"]
     data = body_data(run_chromium(chromium, tmp_path, page, "--dump-dom"))
@@ -444,6 +449,7 @@ def test_transport_caption_without_contact_arrows_or_box(transport):
         animation_html(types.SimpleNamespace(**{**vars(no_box), "contact": p.contact[:-1]}))
 
 
+@pytest.mark.slow
 def test_transport_page_renders_in_chromium(transport_page, chromium, tmp_path):
     data = body_data(run_chromium(chromium, tmp_path, transport_page, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
@@ -500,6 +506,7 @@ window.addEventListener("load", function () {
 </body>"""
 
 
+@pytest.mark.slow
 def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromium, tmp_path):
     """Seek the transport animation in the browser and compare what is drawn with the plan."""
     p = transport
@@ -617,6 +624,7 @@ def test_arm_page_is_self_contained(arm, arm_page):
         animation_html(types.SimpleNamespace(**{**good, "t": arm.t * 1.5}))
 
 
+@pytest.mark.slow
 def test_arm_page_renders_in_chromium(arm_page, chromium, tmp_path):
     data = body_data(run_chromium(chromium, tmp_path, arm_page, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []

@@ -1,11 +1,15 @@
 """Planar geometrically exact beam: wave speeds, stiff limit, momentum, convergence, tangent, inputs."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from ffcontrol import load_scene, plan, scene_from_dict
 from flexible.models.beam import PlanarBeam
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def _beam(**kw):
@@ -94,7 +98,7 @@ def test_ad_tangent_of_the_beam_equals_finite_differences():
 
 def _stiff(nt):
     k = 1e4
-    return load_scene("examples/ex4_29_beam_circle.toml",
+    return load_scene(EXAMPLES / "ex4_29_beam_circle.toml",
                       [f"beam.EA={k}", f"beam.GA={k}", f"beam.EI={k}", f"time.elements={nt}", "time.end=5.0"])
 
 
@@ -129,7 +133,7 @@ def test_stiff_beam_moves_like_a_rigid_rod():
 def test_momentum_balance_of_the_beam(stem):
     """Rest to rest: the linear impulse of the applied force vanishes up to the final momentum
     (exactly, discretely), and the angular impulse about the origin nearly vanishes."""
-    r = plan(load_scene(f"examples/{stem}.toml"))
+    r = plan(load_scene(EXAMPLES / f"{stem}.toml"))
     t, u, x, v = r.t, r.u, r.x, r.v
     ht, hs = t[1] - t[0], r.s[1] - r.s[0]
     w = np.full(len(r.s), hs)
@@ -149,12 +153,13 @@ def test_momentum_balance_of_the_beam(stem):
     assert abs(np.trapezoid(torque, t)) < 0.02 * np.trapezoid(np.abs(torque), t)
 
 
+@pytest.mark.slow
 def test_self_convergence_order_two():
     """Ex. 4.29 (composite step, C^3): differences between successive meshes (10 x 50 up to
     80 x 400) fall with an order approaching 2 (measured 1.72, 1.88)."""
     us = []
     for ns in (10, 20, 40, 80):
-        r = plan(load_scene("examples/ex4_29_beam_circle.toml", [f"beam.elements={ns}", f"time.elements={5 * ns}"]))
+        r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [f"beam.elements={ns}", f"time.elements={5 * ns}"]))
         us.append(r.u[:: ns // 10])            # on the coarsest time nodes
     diffs = [np.max(np.abs(us[k + 1] - us[k])) for k in range(3)]
     orders = np.log2(np.array(diffs[:-1]) / np.array(diffs[1:]))
@@ -164,7 +169,7 @@ def test_self_convergence_order_two():
 def test_unknowns_match_the_thesis_count():
     """Ex. 4.29 at 10 x 50: the thesis's 3450 unknowns are 11*50*3 positions + as many velocities
     + 50*3 actuation values, i.e. velocities kept (not eliminated)."""
-    r = plan(load_scene("examples/ex4_29_beam_circle.toml"))
+    r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml"))
     assert r.stats["unknowns"] == 3450 == 11 * 50 * 3 * 2 + 50 * 3
 
 
@@ -202,4 +207,4 @@ def test_partial_servo_pinned_beam():
 def test_bad_beam_input(override, text):
     from ffcontrol.scene import SceneError
     with pytest.raises(SceneError, match=text.replace("[", r"\[")):
-        load_scene("examples/ex4_29_beam_circle.toml", [override])
+        load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [override])

@@ -1,5 +1,6 @@
 """Cooperative transport: rigid body as Cosserat point, allocation, internal stress, cascade planner."""
 
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,7 +10,7 @@ from ffcontrol.cascade import TransportError, plan_transport
 from ffcontrol.scene import SceneError
 from multibody.cosserat import DegenerateAttachmentError, RigidBody, stress_matrix
 
-EX = "examples/ex5_3_cooperative.toml"
+EX = str(Path(__file__).resolve().parents[1] / "examples" / "ex5_3_cooperative.toml")
 SMALL = ["rope.elements=5", "time.elements=60"]
 
 
@@ -106,13 +107,15 @@ def test_cascade_is_consistent_with_the_whole_system():
     m = scene["body.mass"] + 4 * scene["rope.rhoA"] * scene["rope.L"]
     np.testing.assert_allclose(U[0].sum(axis=0), [0, 0, m * 9.81], atol=1e-8)
     impulse = np.trapezoid(U.sum(axis=1) - m * np.array([0, 0, 9.81]), p.t, axis=0)
-    assert np.max(np.abs(impulse)) < 1e-3 * m * 9.81 * (p.t[-1] - p.t[0])
+    # measured 3.4e-10 of m g T here (2.4e-8 at 30, 5.3e-12 at 120 time elements: it vanishes fast)
+    assert np.max(np.abs(impulse)) < 1e-9 * m * 9.81 * (p.t[-1] - p.t[0])
     # each rope's end follows its attachment point up to the weak servo constraint's O(h_t^2)
     # (an L2 projection in time: 6 mm at h_t = 0.2 s, 1.5 mm at 0.1 s)
     for r, k in zip(p.ropes, range(4)):
         np.testing.assert_allclose(r.x[:, -1], p.body.attachment_points(p.pose)[:, k], atol=1e-2)
 
 
+@pytest.mark.slow
 def test_serial_process_and_dask_give_identical_plans():
     scene = load_scene(EX, SMALL)
     serial = plan_transport(scene, executor="serial")
@@ -129,7 +132,10 @@ def test_serial_process_and_dask_give_identical_plans():
 
 def test_python_pose_and_time_varying_stress():
     """Any CasADi pose path and a time function for Lambda can be given in Python; a Lambda that
-    ramps between two admissible constants gives contact forces between theirs."""
+    ramps between two admissible constants gives contact forces between theirs: the contact forces
+    are affine in Lambda (5.8), so along the same pose they are the constants' plans' contact forces
+    interpolated with the ramp's own weight y(t) (measured: equal to round-off, the two constants'
+    contact forces 0.75 N apart)."""
     import casadi as ca
     scene = load_scene(EX, SMALL)
     t = ca.SX.sym("t")
@@ -143,6 +149,12 @@ def test_python_pose_and_time_varying_stress():
         ca.Function("y", [t], [y]).map(len(p.t))(p.t)).ravel(), atol=1e-12)
     np.testing.assert_allclose(p.pose[-1, :3], [2.0, 0.0, 0.5], atol=1e-12)
     np.testing.assert_allclose(p.contact[0].sum(axis=0), [0, 0, 9.81], atol=1e-9)
+    low, high = (plan_transport(load_scene(EX, SMALL + [f"stress.lambda=[0.0, 0.0, {v}, 0.0, 0.0, 0.0]"]),
+                                executor="serial", pose=pose).contact for v in (4.0, 5.5))
+    weight = ((p.stress[:, 2] - 4.0) / 1.5)[:, None, None]
+    assert np.abs(high - low).max() > 0.5                    # the premise: the stress matters
+    np.testing.assert_allclose(p.contact, low + weight * (high - low), atol=1e-12 * np.abs(p.contact).max())
+    assert np.all(np.minimum(low, high) - 1e-12 <= p.contact) and np.all(p.contact <= np.maximum(low, high) + 1e-12)
     bad = tr.Trajectory(ca.vertcat(0 * t, 0 * t, 0 * t, 2 * R), t)
     with pytest.raises(ValueError, match="orthonormal"):
         plan_transport(scene, executor="serial", pose=bad)

@@ -129,6 +129,7 @@ STRINGS = {
 
 
 @pytest.mark.parametrize("stem", list(STRINGS))
+@pytest.mark.slow
 def test_strings_agree_with_stfem_under_refinement(example, stem):
     """C3 data (composite step): the MOC - ST-FEM difference shrinks with order 2 and both approach
     one limit.  Measured (max of |u| relative), 4.24: differences 1.9e-3, 4.1e-4, 1.0e-4, 3.0e-5;
@@ -173,21 +174,21 @@ def test_thesis_examples_agree_with_stfem(example, stem, tol_max, tol_rms):
     assert np.max(np.abs(err)) / scale < tol_max
     assert np.sqrt(np.mean(np.sum(err**2, axis=1)) / np.mean(np.sum(p.u**2, axis=1))) < tol_rms
     # at rest at both ends of the window: the suspension force g (rhoA L + M), applied upwards
-    # (to 1e-7: the interpolation spreads a tiny precursor beyond the cone of Rem. 4.9)
+    # (to 1e-7: the interpolation spreads a tiny precursor beyond the cone of Rem. 4.9; measured
+    # 1.1e-7, 3.5e-11, 9e-16 relative for the three scenes)
     m = prepare(scene)["model"]
     u_rest = -m.total_mass() * m.gravity
-    assert np.max(np.abs(r.u[[0, -1]] - u_rest)) < 1e-6 * np.max(np.abs(u_rest))
+    assert np.max(np.abs(r.u[[0, -1]] - u_rest)) < 3e-7 * np.max(np.abs(u_rest))
     assert np.max(r.iterations) <= 4
 
 
-def test_ex4_24_runtime_at_the_accuracy_of_the_50x150_stfem(example):
+def test_ex4_24_coarse_moc_at_the_accuracy_of_the_50x150_stfem(example):
     """25 x 75 MOC against the 50 x 150 ST-FEM, equally accurate (measured max errors against 400 x 1200
-    MOC / ST-FEM references: 6.3e-4 / 7.6e-4 and 6.8e-4 / 7.3e-4): they agree to 1e-3, and the MOC
-    takes well under the 2 s target (measured 0.057 s; the ST-FEM plan 0.095 s)."""
+    MOC / ST-FEM references: 6.3e-4 / 7.6e-4 and 6.8e-4 / 7.3e-4): they agree to 1e-3.  How long
+    either takes is measured by ``ffcontrol bench``, not asserted here."""
     r, _ = _moc(_scene(example, "ex4_24_string_line", 25, 75))
     p = plan(_scene(example, "ex4_24_string_line"))
     assert np.max(np.abs(r.u - _on(r.t, p.t, p.u))) / np.max(np.abs(p.u)) < 1e-3
-    assert r.runtime < 2.0
 
 
 # -- 4. slack and bad input -----------------------------------------------------------------------

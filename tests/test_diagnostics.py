@@ -108,6 +108,7 @@ def test_carriage_oscillator_of_ex_3_15():
     np.testing.assert_allclose(np.sort(np.abs(diagnose(*carriage_matrices(np.pi / 2)).zeros.imag)), [1, 1])
 
 
+@pytest.mark.slow
 def test_overhead_crane_of_ex_3_17():
     """Ex. 3.17: tangential in redundant coordinates (index 5), mixed in generalised ones; its flat inverse
     (the load path's fourth derivatives by AD) drives a forward simulation in generalised coordinates

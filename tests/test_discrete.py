@@ -73,6 +73,7 @@ def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
     assert r.stats["realisation"]["generalised"]["class"] == "mixed"
 
 
+@pytest.mark.slow
 def test_normal_form_inverse_against_the_dae_and_the_reduced_ode():
     """The normal-form inverse of :mod:`flexible.normal_form` against two independent sequential routes:
     BDF2 on the carriage's DAE (index 3 at phi = pi/4, order 2), and the Radau integration of the consistent
@@ -113,7 +114,9 @@ def _example(stem):
 
 def test_crane_and_carriage_plan_from_the_cli(capsys, tmp_path):
     out = tmp_path / "crane"
-    assert main(["plan", str(_example(CRANE)), "--verify", "--plots", "--set", "time.elements=100",
+    # 200 steps: at 100 the forward check's linear interpolation of the actuation alone costs 0.8 % of the
+    # path, above the crane's default tolerance, and the CLI would rightly exit 4
+    assert main(["plan", str(_example(CRANE)), "--verify", "--plots", "--set", "time.elements=200",
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "tangential in redundant coordinates" in text and "index 5" in text and "minimal extension" in text

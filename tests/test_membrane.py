@@ -104,6 +104,7 @@ def test_discrete_momentum_balance(plan4):
     assert np.abs(force).max() > 0.1
 
 
+@pytest.mark.slow
 def test_membrane_self_convergence():
     """Refining space and time together, the traction converges (knot values at common times; measured
     differences 1.13 and 0.24 N/m, 2x2x20 -> 4x4x40 -> 8x8x80), and the prescribed edge's deviation from its
@@ -120,6 +121,7 @@ def test_membrane_self_convergence():
     assert np.log2(dev[2] / dev[4]) > 1.7 and np.log2(dev[4] / dev[8]) > 1.7, dev
 
 
+@pytest.mark.slow
 def test_nodal_traction_is_ill_conditioned():
     """With the thesis's nodal traction (traction_elements = n_2) the discrete problem is a Cauchy problem
     across the membrane: its condition number grows by about 1e6 from 2x2 to 3x3 elements (measured 5e8, 6e14),
@@ -204,7 +206,7 @@ def test_membrane_plan_verifies_forward(capsys, tmp_path):
 def test_small_amplitude_limit_is_linear_plane_stress():
     """Moved by 1e-3 m and 2e-3 m along s_1, the nonlinear membrane's traction approaches that of linear plane-
     stress elasticity (Ex. 4.7, the law of the wave speed (4.44)): the relative difference is O(amplitude),
-    halving with it (measured 1.7e-6, 8.5e-7)."""
+    halving with it (measured 1.7e-6, 8.5e-7; ratio 2.0)."""
     from ffcontrol.membrane import prepare_membrane, traction_basis
     from flexible.models.membrane import LinearMembrane
     from flexible.spacetime.march import DirectSolver
@@ -222,7 +224,7 @@ def test_small_amplitude_limit_is_linear_plane_stress():
             z, _ = newton(S.jacobian, S.residual, S.initial_guess(), DirectSolver(), tol=1e-10)
             F[name] = S.unpack(z)[2]
         diffs.append(np.abs(F["svk"] - F["linear"]).max() / np.abs(F["linear"]).max())
-    assert diffs[1] < 1e-2 and 1.8 < diffs[0] / diffs[1] < 2.2, diffs
+    assert diffs[1] < 3e-6 and 1.8 < diffs[0] / diffs[1] < 2.2, diffs
 
 
 def test_violent_compression_is_refused_with_place_and_time(capsys, tmp_path):

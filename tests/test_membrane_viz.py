@@ -2,7 +2,8 @@
 (ffcontrol.viz.membrane_animation), on a coarse Ex. 4.31 (4 x 4 x 40 elements).
 
 The page is rendered in headless Chromium; as in tests/test_animation.py, a
-missing chromium fails the browser tests instead of skipping them.
+missing chromium skips the browser tests, or fails them under
+``FFCONTROL_REQUIRE_BROWSER=1`` (CI).
 """
 
 import dataclasses

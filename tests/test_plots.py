@@ -1,4 +1,3 @@
-import time
 import types
 from pathlib import Path
 
@@ -113,13 +112,14 @@ def test_wrong_shapes_raise(tmp_path):
         plot_actuation(plan, tmp_path / "x.png")
 
 
-def test_large_plan_is_fast(tmp_path):
-    # Also the only 3-D case with the optional attributes given.
+def test_large_3d_plan_with_the_optional_attributes(tmp_path):
+    # The only 3-D case with the optional attributes given, on a large plan (2001 x 201
+    # nodes); how long it takes is for ``ffcontrol bench``, not asserted here.
     plan = fake_plan(3, nt=2000, ns=200, analytic=True)
-    start = time.perf_counter()
-    write_plots(plan, tmp_path)
-    # Budget of the spec is 2 s; leave headroom for slow CI machines.
-    assert time.perf_counter() - start < 4.0
+    paths = write_plots(plan, tmp_path)
+    assert paths == [tmp_path / name for name in NAMES]
+    for path, kind in zip(paths, KINDS):
+        check_png(path, kind, 3)
 
 
 # ------------------------------------------------------------------ beams
@@ -429,6 +429,7 @@ def arm():
                                ["beam.elements=4", "time.elements=30"]))
 
 
+@pytest.mark.slow
 def test_arm_write_plots_creates_six_valid_pngs(tmp_path, arm):
     assert arm.kind == "arm" and arm.verification is None
     paths = write_plots(arm, tmp_path, snapshots=5)

@@ -42,7 +42,7 @@ def test_the_march_is_stable_along_the_slabs():
     slab of the linear bar needs one Newton step."""
     rec, sim = _both("ex4_23_bar", ["rope.elements=80", "time.elements=400"])
     per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]      # from s = L
-    assert per_line.max() < 1e-9
+    assert per_line.max() < 1e-10                                # measured 2.0e-11
     assert set(rec.stats["newton"]["per_slab"]) == {1}
     assert rec.stats["analytic_relative_error_max"] == pytest.approx(sim.stats["analytic_relative_error_max"],
                                                                      rel=1e-6)

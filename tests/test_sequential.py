@@ -14,6 +14,7 @@ STRING = BAR.parent / "ex4_24_string_line.toml"
 SMOOTH = ["trajectory.profile='composite_step'"]
 
 
+@pytest.mark.slow
 def test_sequential_inverse_blows_up_while_space_time_converges():
     """Consistent-mass bar, index 3 but unstable internal dynamics: the forward integration of the reduced
     DAE runs away, sooner on finer meshes (measured at 3.8 s for p = 2 and 2.1 s for p = 4 on a 4 s
@@ -50,6 +51,7 @@ def test_optimal_control_baseline_tracks_but_its_actuation_converges_slowly():
     assert errors[1] < errors[0] / 4 and errors[1] > 0.5    # converging, but still off by its own size
 
 
+@pytest.mark.slow
 def test_cli_baseline(capsys):
     from ffcontrol.cli import main
     assert main(["baseline", str(BAR), "--set", "rope.elements=5", "--set", "time.elements=20", "--set",
@@ -62,6 +64,7 @@ def test_cli_baseline(capsys):
     assert main(["diagnose", "--carriage", "0.0"]) == 0 and "tangential, index 5" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_sequential_string_runs_away():
     """The planar string of Ex. 4.24 (C3 motion), 5 elements with consistent masses: the reduced DAE's
     internal dynamics run away (measured at t = 3.05 s, error 5e4 times the actuation), while the
@@ -118,6 +121,7 @@ def _verified(out):
     return rows
 
 
+@pytest.mark.slow
 def test_cli_baseline_verify(capsys):
     """`baseline --verify` drives the Exudyn chain with every actuation.  String (Ex. 4.24, 5 x 30): the
     OCP's actuation tracks like the space-time plan's (measured 0.18 m and 0.15 m with the verifier's 10

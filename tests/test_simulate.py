@@ -9,6 +9,7 @@ import pytest
 
 from ffcontrol import load_scene
 from ffcontrol.cli import main
+from ffcontrol.output import MARKER
 from ffcontrol.scene import SceneError, scene_from_dict
 from ffcontrol.simulate import hanging_rotation, simulate
 
@@ -44,7 +45,8 @@ def test_energy_is_conserved_to_second_order(example, law, drifts):
         got.append(sm["max_relative_energy_drift"])
     rates = np.log2(np.array(got[:-1]) / got[1:])
     assert np.all(rates > 1.8), (got, rates)
-    np.testing.assert_allclose(got, drifts, rtol=0.1)
+    # bounded by twice the measured drifts (a better integrator may do better, not worse)
+    assert np.all(np.array(got) < 2 * np.array(drifts)), (got, drifts)
 
 
 def test_example_swings_and_its_rope_goes_slack(example):
@@ -61,8 +63,8 @@ def test_example_swings_and_its_rope_goes_slack(example):
     assert sm["max_relative_energy_drift"] < 2e-4
 
 
-@pytest.mark.parametrize("case, speed", [("cube", 1e-13), ("tilted", 1e-7)])
-def test_equilibrium_is_exact(case, speed):
+@pytest.mark.parametrize("case, speed, moved", [("cube", 1e-13, 2e-14), ("tilted", 3e-8, 2e-13)])
+def test_equilibrium_is_exact(case, speed, moved):
     """Without initial velocity nothing moves.  Measured over 2 s (400 steps): the cube hanging on the
     z axis moves by 1.8e-15 m, its rope masses by 3.6e-15 m at speeds below 1.4e-14 m/s.  An
     off-centre attachment under an inclined gravity, where the body first has to be turned so that
@@ -72,21 +74,22 @@ def test_equilibrium_is_exact(case, speed):
     3.4e-14 J.  That is the tolerance of Exudyn's modified Newton iteration, not the equilibrium:
     what each step leaves of the residual piles up in the velocities (over 8 s in 6400 steps they
     reach 3.3e-5 m/s with Exudyn's defaults and 6e-10 m/s with a full Newton to 1e-12, while a
-    tighter static equilibrium changes nothing); the shared integrator keeps Exudyn's defaults."""
+    tighter static equilibrium changes nothing); the shared integrator keeps Exudyn's defaults.
+    The bounds are 2 to 6 times these measurements."""
     if case == "cube":
         scene = _pendulum()
     else:
         scene = _pendulum(gravity=[1.0, 2.0, -9.0], body={"box": None, "inertia": [0.05, 0.07, 0.09]},
                           pendulum={"attachment": [0.3, -0.2, 0.8], "top": [1.0, 2.0, 3.0]})
     sim = simulate(scene)
-    assert np.abs(sim.body_position - sim.body_position[0]).max() < 1e-12
-    assert np.abs(sim.body_rotation - sim.body_rotation[0]).max() < 1e-12
-    assert np.abs(sim.rope_x - sim.rope_x[0]).max() < 1e-12
+    assert np.abs(sim.body_position - sim.body_position[0]).max() < moved
+    assert np.abs(sim.body_rotation - sim.body_rotation[0]).max() < moved
+    assert np.abs(sim.rope_x - sim.rope_x[0]).max() < moved
     assert np.abs(sim.rope_v[:, :-1]).max() < 1e-13
     assert np.abs(sim.rope_v).max() < speed and np.abs(sim.body_velocity).max() < speed
     np.testing.assert_allclose(sim.rope_x[0, 0], scene["pendulum.top"], atol=1e-14)
     sm = sim.summary()
-    assert sm["max_relative_energy_drift"] is None and sm["max_energy_drift"] < 1e-12
+    assert sm["max_relative_energy_drift"] is None and sm["max_energy_drift"] < 1e-13
     if case == "tilted":
         # the centre lies on the rope's line, below the joint
         joint = sim.body_position[0] + sim.body_rotation[0] @ np.array([0.3, -0.2, 0.8])
@@ -126,14 +129,16 @@ def test_cli_writes_files(capsys, tmp_path, example):
     text, err = capsys.readouterr()
     assert code == 0, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ex5_2"]       # no temporary directory left
-    assert sorted(p.name for p in out.iterdir()) == ["simulation.npz", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "simulation.npz", "summary.json"]
     summary = json.loads((out / "summary.json").read_text())
     with np.load(out / "simulation.npz") as res:
         n = len(res["t"])
         assert n == 201 and res["t"][-1] == pytest.approx(5.0)
         assert res["body.position"].shape == (n, 3) and res["body.rotation"].shape == (n, 3, 3)
         assert res["rope.x"].shape == (n, 21, 3) and res["rope.stretch"].shape == (n, 20)
-        assert res["energy.total"][0] == pytest.approx(summary["energy_start"])
+        # released from equilibrium: all of it is the kinetic energy of the cube and of the half
+        # rope segment at its end, 1/2 (0.1 + 0.5/20) |(2, -5, 0)|^2
+        assert res["energy.total"][0] == pytest.approx(0.5 * (0.1 + 0.5 / 20) * 29, rel=1e-12)
     assert summary["steps"] == 200 and summary["slack"]["occurs"]
     assert "relative drift" in text and "goes slack" in text and text.count("\n") == 3
 

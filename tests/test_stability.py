@@ -51,13 +51,14 @@ def test_fast_maneuver_near_the_travel_time():
 
 def test_noisy_data_depend_stably_on_the_perturbation():
     """Rem. 4.28: the actuation's change is proportional to the data's (Hadamard stability at this mesh):
-    measured 19.5 N per m of path perturbation for amplitudes 1e-3 .. 0.05."""
+    measured 19.46, 19.49, 19.58 N per m of path perturbation for amplitudes 1e-3, 0.01, 0.05 (0.5 %
+    apart); the bounds are 4x that spread and 2x the ratio."""
     ref = plan(load_scene(EX425, BASE))
     ratios = []
     for amp in (0.01, 0.05):
         p = _ok(plan(load_scene(EX425, BASE + [f"trajectory.noise.amplitude={amp}"])))
         ratios.append(np.abs(p.u - ref.u).max() / np.abs(p.gamma - ref.gamma).max())
-    assert ratios[0] == pytest.approx(ratios[1], rel=0.05) and ratios[0] < 100
+    assert ratios[0] == pytest.approx(ratios[1], rel=0.02) and ratios[0] < 40
 
 
 def test_stiff_free_end_is_refused_with_a_place():

@@ -42,6 +42,7 @@ def _errors(example, stem):
     return err
 
 
+@pytest.mark.slow
 def test_tracking_error_converges_with_order_two_in_the_horizontal_plane(example):
     """(5.13) without gravity in the plane: plan and verifier refined together by 2x per level.
 
@@ -53,6 +54,7 @@ def test_tracking_error_converges_with_order_two_in_the_horizontal_plane(example
         assert np.all(_rates(err[key]) > 1.8), (key, _rates(err[key]))
 
 
+@pytest.mark.slow
 def test_tracking_error_converges_under_gravity(example):
     """The vertical example: measured tool position 9.70e-3, 3.06e-3, 1.11e-3 m (rates 1.66, 1.47;
     a fourth level 80x480 gives 3.23e-4 m, 1.78), below 0.1 % of the 3.14 m path from 20x120 on.
@@ -71,8 +73,8 @@ def _rest_scene(example, overrides):
 
 def test_rest_torques_hold_the_arm_still(example):
     """The torques of a plan at rest hold the arm where it is: on the plan's own beam mesh the
-    Exudyn arm starts in exactly the plan's equilibrium and stays there (measured drift 4.6e-12 m,
-    joint angles 1.1e-11 rad over 2 s), which checks gravity on every body, the hub and tool, the
+    Exudyn arm starts in exactly the plan's equilibrium and stays there (measured drift 4.8e-12 m,
+    beam angle 1.3e-12 rad, joint angles 9.8e-12 rad over 2 s), which checks gravity on every body, the hub and tool, the
     joints, and the sign and body of each of the five torques at once (all three are far from
     zero).  On the verifier's default mesh the offset is the difference of the two meshes'
     equilibria (3.9e-5 m), and it stays of that size (5.9e-5 m at most) over the 2 s."""
@@ -80,8 +82,8 @@ def test_rest_torques_hold_the_arm_still(example):
     result = plan_arm(scene)
     assert np.all(np.abs(result.u[0]) > 5.0)
     same = verify_arm(result, scene, elements=8)
-    assert same.max_error < 1e-9 and same.settings["max_theta_error_rad"] < 1e-9
-    assert max(same.settings["max_joint_angle_error_rad"].values()) < 1e-9
+    assert same.max_error < 3e-11 and same.settings["max_theta_error_rad"] < 3e-11
+    assert max(same.settings["max_joint_angle_error_rad"].values()) < 3e-11
     finer = verify_arm(result, scene)
     assert finer.settings["elements"] == 16
     assert 1e-5 < finer.settings["initial_offset"] < 1e-4 and finer.max_error < 2e-4
@@ -92,13 +94,17 @@ def test_divergence_is_reported(capsys, tmp_path, example):
     torques alone the arm is an inverted pendulum (growth rates 3.7 to 5 1/s), so the open-loop
     check leaves the path (at about 3.6 s).  The verifier stops there instead of following the
     tumbling arm with ever smaller steps (unstopped, Exudyn had not finished after 10 minutes) and
-    says so; the CLI still writes the results."""
+    says so; the CLI writes the results as evidence and exits with code 4, whatever the tolerance."""
     out = tmp_path / "arm"
     code = main(["plan", str(example("ex5_arm_horizontal")), "--out", str(out), "--verify",
-                 "--set", "gravity=[0.0, -9.81]", "--set", "beam.elements=10", "--set", "time.elements=60"])
-    text = capsys.readouterr().out
-    assert code == 0 and "tracking error max" in text and "diverged and was stopped at t =" in text
+                 "--set", "gravity=[0.0, -9.81]", "--set", "beam.elements=10", "--set", "time.elements=60",
+                 "--set", "verify.tolerance=1e6"])
+    captured = capsys.readouterr()
+    text, err = captured.out, captured.err
+    assert code == 4 and "tracking error max" in text and "diverged and was stopped at t =" in text
+    assert len(err.strip().splitlines()) == 1 and "diverged" in err
     summary = json.loads((out / "summary.json").read_text())["verification"]
+    assert summary["passed"] is False
     assert summary["elements"] == 20 and summary["steps"] == 240
     assert summary["units"]["tracking_error"] == "m"
     assert summary["distance_travelled"] == pytest.approx(np.pi, rel=1e-6)   # quarter circle, radius 2

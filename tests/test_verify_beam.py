@@ -86,11 +86,14 @@ def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
         assert v["prescribed"].shape == v["simulated"].shape == (n, 2)
         assert v["theta_error"].shape == v["theta_simulated"].shape == (n,)
         assert v["top_simulated"].shape == v["top_plan"].shape == (n, 3)
-        np.testing.assert_allclose(np.linalg.norm(v["simulated"] - v["prescribed"], axis=1), v["error"])
-        np.testing.assert_allclose(v["theta_simulated"] - v["theta_prescribed"], v["theta_error"])
-        assert summary["max_tracking_error"] == pytest.approx(v["error"].max())
-        assert summary["max_theta_error_rad"] == pytest.approx(np.abs(v["theta_error"]).max())
         assert v["t"][0] == pytest.approx(0.0) and v["t"][-1] == pytest.approx(6.0)
+        # the scene's quarter circle about the origin, (1, 0) to (0, 1), turning from 0 to pi/2
+        np.testing.assert_allclose(np.linalg.norm(v["prescribed"], axis=1), 1.0, atol=1e-12)
+        np.testing.assert_allclose(v["prescribed"][[0, -1]], [[1.0, 0.0], [0.0, 1.0]], atol=1e-12)
+        np.testing.assert_allclose(v["theta_prescribed"][[0, -1]], [0.0, np.pi / 2], atol=1e-12)
+        # the simulated end arrives there (measured 9.1e-4 m and 2.1e-3 rad off)
+        assert np.linalg.norm(v["simulated"][-1] - [0.0, 1.0]) < 3e-3
+        assert abs(v["theta_simulated"][-1] - np.pi / 2) < 5e-3
     # the end travels a quarter circle of radius 1
     assert summary["distance_travelled"] == pytest.approx(np.pi / 2, rel=1e-6)
     assert summary["max_tracking_error"] < 0.03
@@ -140,14 +143,14 @@ def _hanging_beam(elements):
 def test_gravity_and_end_body_hold_the_plans_equilibrium():
     """A cantilever bent by gravity with a rigid end body, held by the plan's constant force and
     torque: on the plan's own mesh the Exudyn beam (with the axial correction) is exactly in
-    equilibrium (measured 5e-15 m), which checks gravity, end body, torque sign, the curved initial
+    equilibrium (measured 1.1e-13 m and 7e-15 rad), which checks gravity, end body, torque sign, the curved initial
     state and the law at once.  Exudyn's linear axial law alone drifts by 7e-3 m and 0.026 rad
     (stretch 0.975..1.15); on the default finer mesh the offset is the mesh difference (1.3e-3 m)."""
     scene = _hanging_beam(8)
     result = plan(scene)
     assert result.u[0, 2] > 7.0        # the torque holds the beam up: the sign convention matters
     same = verify_beam(result, scene, elements=8)
-    assert same.max_error < 1e-10 and same.settings["max_theta_error_rad"] < 1e-10
+    assert same.max_error < 5e-13 and same.settings["max_theta_error_rad"] < 5e-13
     linear = verify_beam(result, scene, elements=8, axial_law="linear")
     assert linear.max_error > 3e-3 and linear.settings["max_theta_error_rad"] > 0.01
     finer = verify(result, scene)

@@ -26,6 +26,7 @@ def _planned(example, stem=STEM, sets=()):
     return plan_transport(scene, executor="serial"), scene
 
 
+@pytest.mark.slow
 def test_pose_tracking_error_converges(example):
     """Ex. 5.3 on (rope.elements, time.elements) = (5, 60), (10, 120), (20, 240), verified on twice
     the segments and four times the steps.  Measured errors of the centre 2.85e-2, 7.24e-3,
@@ -47,28 +48,37 @@ def test_pose_tracking_error_converges(example):
 
 def test_constant_actuation_leaves_the_body_behind(example):
     """The check is not trivially satisfied: holding every rope top with its initial force keeps
-    the body where it started (to 1e-12 m, since each chain starts in its own equilibrium and the
-    body in its), the whole 3.46 m displacement and the turn by pi away from its target."""
+    the body where it started (measured 1.8e-13 m, since each chain starts in its own equilibrium and
+    the body in its), the whole 3.46 m displacement and the turn by pi away from its target."""
     result, scene = _planned(example, sets=["rope.elements=5", "time.elements=60"])
     good = verify(result, scene)
     for rope in result.ropes:
         rope.u = np.tile(rope.u[0], (len(rope.t), 1))
     bad = verify(result, scene)
     assert good.max_error < 0.05 and good.settings["max_orientation_error_rad"] < 0.03
-    assert np.abs(bad.simulated - bad.simulated[0]).max() < 1e-9
-    assert bad.error[-1] == pytest.approx(np.sqrt(12), rel=1e-6)
-    assert bad.extra["orientation_error"][-1] == pytest.approx(np.pi, rel=1e-6)
+    assert np.abs(bad.simulated - bad.simulated[0]).max() < 1e-12
+    assert bad.error[-1] == pytest.approx(np.sqrt(12), rel=1e-10)
+    assert bad.extra["orientation_error"][-1] == pytest.approx(np.pi, rel=1e-10)
 
 
 def test_inclined_ropes_are_verified(example):
     """With the optimal internal stress the ropes pull at an angle, so the chains start inclined
     and the joints carry sideways forces; the plan is verified as closely as with vertical ropes
-    (measured 7.06e-3 m and 3.63e-3 rad)."""
+    (measured 7.06e-3 m and 3.63e-3 rad).  The inclined start is a true equilibrium of the forward
+    model: with every top held at its initial force, body and chains stay where they start (measured
+    3.2e-14 m for the centre, 4.1e-14 for the rotation matrix, 8.5e-14 m for the tops over the 12 s),
+    so the body's weight, the four inclined contact forces and the chains' equilibria balance."""
     result, scene = _planned(example, "ex5_3_cooperative_optimal")
     assert np.abs(result.contact[:, :, :2]).max() > 0.1             # the premise: sideways pulls
     v = verify(result, scene)
     assert v.max_error < 1e-2 and v.settings["max_orientation_error_rad"] < 5e-3
-    assert v.settings["initial_offset"] == 0.0 and v.settings["initial_orientation_offset_rad"] == 0.0
+    for rope in result.ropes:
+        rope.u = np.tile(rope.u[0], (len(rope.t), 1))
+    held = verify(result, scene)
+    # round-off level; the bound leaves a margin of about 10x for other BLAS and Exudyn builds
+    assert np.abs(held.simulated - held.simulated[0]).max() < 1e-12
+    assert np.abs(held.extra["rotation_simulated"] - held.extra["rotation_simulated"][0]).max() < 1e-12
+    assert np.abs(held.extra["top_simulated"] - held.extra["top_simulated"][0]).max() < 1e-12
 
 
 def test_rotation_angle_is_accurate_for_small_and_large_angles():
@@ -95,9 +105,14 @@ def test_cli_verifies_a_transport(capsys, tmp_path, example):
         assert v["prescribed"].shape == v["simulated"].shape == (len(v["t"]), 3)
         assert v["rotation_simulated"].shape == (len(v["t"]), 3, 3)
         assert v["t"][0] == pytest.approx(-1.0) and v["t"][-1] == pytest.approx(11.0)
-        np.testing.assert_allclose(np.linalg.norm(v["simulated"] - v["prescribed"], axis=1), v["error"])
-        np.testing.assert_allclose(rotation_angle(v["rotation_simulated"], v["rotation_prescribed"]),
-                                   v["orientation_error"])
-        assert summary["max_tracking_error"] == pytest.approx(v["error"].max())
-        assert summary["max_orientation_error_rad"] == pytest.approx(v["orientation_error"].max())
+        # the scene's pose, rest to rest: from the origin, unturned, to (2, 2, 2) turned by pi about z
+        turned = np.diag([-1.0, -1.0, 1.0])
+        np.testing.assert_allclose(v["prescribed"][[0, -1]], [[0, 0, 0], [2, 2, 2]], atol=1e-12)
+        np.testing.assert_allclose(v["rotation_prescribed"][[0, -1]], [np.eye(3), turned], atol=1e-12)
+        # ... and the simulated body arrives there (measured 2.2e-3 m and 2.2e-3 rad off) nearly at rest
+        # (the ropes' swing leaves 0.0125 m/s, 0.74 % of the peak speed 1.68 m/s)
+        assert np.linalg.norm(v["simulated"][-1] - [2, 2, 2]) < 5e-3
+        assert rotation_angle(v["rotation_simulated"][-1:], turned[None])[0] < 5e-3
+        speed = np.linalg.norm(np.diff(v["simulated"], axis=0), axis=1) / np.diff(v["t"])
+        assert speed[-1] < 0.02 * speed.max()
     assert summary["max_tracking_error"] < 1e-2 and summary["max_orientation_error_rad"] < 5e-3

@@ -18,8 +18,21 @@ from ffcontrol.verify.rope import verify_rope
 from ffcontrol.verify.transport import verify_transport
 
 
+#: default ``verify.tolerance`` per kind: the largest tracking error, relative to the distance the
+#: tracked point travels, that a plan may show in its forward check.  Each is about three times
+#: the worst example of its kind at the examples' meshes (docs/verification.md tabulates them).
+DEFAULT_TOLERANCE = {"rope": 0.03, "beam": 0.05, "arm": 0.02, "transport": 0.01, "membrane": 0.01,
+                     "crane": 0.005, "carriage": 0.005}
+
+
+def tolerance(kind, scene):
+    """The tolerance a plan of ``kind`` is judged against: ``verify.tolerance`` or the kind's default."""
+    value = scene.get("verify.tolerance")
+    return DEFAULT_TOLERANCE[kind] if value is None else float(value)
+
+
 def verify(result, scene, elements=None, steps=None):
-    """Verify a plan by forward simulation; dispatches on the plan's kind.
+    """Verify a plan by forward simulation and judge it against ``verify.tolerance``.
 
     Parameters
     ----------
@@ -33,7 +46,12 @@ def verify(result, scene, elements=None, steps=None):
     Returns
     -------
     Verification
+        With ``tolerance`` set; ``passed`` says whether the plan tracked within it.
     """
+    return _simulate(result, scene, elements, steps).judge(tolerance(result.kind, scene))
+
+
+def _simulate(result, scene, elements, steps):
     if result.kind == "beam":
         return verify_beam(result, scene, elements=elements, steps=steps)
     if result.kind == "transport":
@@ -49,4 +67,5 @@ def verify(result, scene, elements=None, steps=None):
     return verify_rope(result, scene, elements=elements, steps=steps)
 
 
-__all__ = ["Verification", "verify", "verify_arm", "verify_beam", "verify_rope", "verify_transport"]
+__all__ = ["DEFAULT_TOLERANCE", "Verification", "tolerance", "verify", "verify_arm", "verify_beam", "verify_rope",
+           "verify_transport"]

@@ -223,6 +223,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     return Verification(
         t=t, prescribed=target[:, :2], simulated=tool[:, :2], error=error,
         distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        size=float(l1.length + l2.length + model.length),
         settings={"model": "Exudyn ObjectRigidBody2D links, ObjectJointRevolute2D joints, "
                            "ObjectBeamGeometricallyExact2D beam",
                   "elements": n, "steps": n_steps, "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,

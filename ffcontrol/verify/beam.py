@@ -335,6 +335,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     return Verification(
         t=t, prescribed=target[:, tracked], simulated=end[:, tracked], error=error,
         distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1], tracked), runtime_s=runtime,
+        size=float(model.length),
         settings={"model": "Exudyn ObjectBeamGeometricallyExact2D", "elements": n, "steps": n_steps,
                   "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
                   "spectral_radius": spectral_radius,

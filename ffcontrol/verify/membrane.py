@@ -58,7 +58,7 @@ def verify_membrane(result, scene, refine=REFINE, steps=None):
     return Verification(
         t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=gap.max(axis=1),
         distance=float(np.sum(np.linalg.norm(np.diff(result.gamma, axis=0), axis=1))),
-        runtime_s=time.perf_counter() - t_wall,
+        runtime_s=time.perf_counter() - t_wall, size=float(scene["membrane.size"][0]),
         settings={"model": f"independent Q4 membrane, {refine * n1} x {refine * n2} elements, lumped mass, "
                            f"central differences", "elements": refine * n1 * refine * n2,
                   "steps": int(info["steps"]), "time_step_s": float(info["dt"]),

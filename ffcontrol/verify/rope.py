@@ -190,7 +190,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     from ffcontrol.verify.result import Verification
     return Verification(
         t=t, prescribed=prescribed, simulated=simulated, error=error,
-        distance=path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        distance=path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime, size=float(model.length),
         settings={"model": "Exudyn chain of point masses", "elements": n, "steps": n_steps,
                   "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
                   "spectral_radius": float(scene["verify.spectral_radius"]),

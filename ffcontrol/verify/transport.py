@@ -177,7 +177,7 @@ def verify_transport(result, scene, elements=None, steps=None):
     distance = float(np.trapezoid(np.linalg.norm(result.trajectory.velocity(t_fine)[:, :3], axis=1), t_fine))
     from ffcontrol.verify.result import Verification
     return Verification(
-        t=t, prescribed=prescribed, simulated=simulated, error=error, distance=distance, runtime_s=runtime,
+        t=t, prescribed=prescribed, simulated=simulated, error=error, distance=distance, runtime_s=runtime, size=float(L),
         settings={"model": "Exudyn rigid body on four point-mass rope chains", "elements": n, "ropes": len(tops),
                   "steps": n_steps, "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
                   "integrator": "generalized-alpha", "spectral_radius": float(scene["verify.spectral_radius"]),
