@@ -40,6 +40,14 @@ def _out_dir(args, scene):
     return Path(args.out) if args.out else Path("results") / scene["scene.name"]
 
 
+def _checked_out_dir(args, scene):
+    """The results folder, refused before any work if it cannot take the results whole."""
+    from ffcontrol.output import check_destination
+    out = _out_dir(args, scene)
+    check_destination(out, "--out" if args.out else "results folder")
+    return out
+
+
 def _verify_and_write(result, scene, args):
     """Verify the plan if asked (by the flag or the scene), then write its files; returns their paths.
 
@@ -85,13 +93,12 @@ def _finish(result, written):
 
 
 def _cmd_plan(args):
-    from ffcontrol.output import check_destination
     from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
     _not_pendulum(scene)
     # a destination that cannot take the results is refused before anything is planned
-    check_destination(_out_dir(args, scene), "--out" if args.out else "results folder")
+    _checked_out_dir(args, scene)
     from ffcontrol.memory import require_fits
     require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)   # before anything is built
     if scene["scene.kind"] in ("crane", "carriage"):
@@ -314,10 +321,8 @@ def _cmd_check(args):
 def _cmd_simulate(args):
     from ffcontrol.scene import load_scene
     from ffcontrol.simulate import simulate, write_simulation
-    from ffcontrol.output import check_destination
     scene = load_scene(args.scene, args.set)
-    out = Path(args.out) if args.out else Path("results") / scene["scene.name"]
-    check_destination(out, "--out" if args.out else "results folder")
+    out = _checked_out_dir(args, scene)
     try:
         sim = simulate(scene)
     except RuntimeError as exc:
