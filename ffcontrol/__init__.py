@@ -11,10 +11,11 @@ Typical use::
 """
 
 from ffcontrol import trajectories
-from ffcontrol.scene import load_scene, scene_from_dict, SceneError
-from ffcontrol.planner import plan, PlanError, write_results
-from ffcontrol.arm import plan_arm
+from ffcontrol.api import plan, verify, write_results
+from ffcontrol.errors import InputError, PlanError, SceneError
+from ffcontrol.kinds import Kind, register
+from ffcontrol.scene import load_scene, scene_from_dict
 
-__all__ = ["trajectories", "load_scene", "scene_from_dict", "SceneError", "plan", "plan_arm", "PlanError",
-           "write_results"]
+__all__ = ["InputError", "Kind", "PlanError", "SceneError", "load_scene", "plan", "register", "scene_from_dict",
+           "trajectories", "verify", "write_results"]
 __version__ = "0.1.0"

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ffcontrol.planner import prepare
-from ffcontrol.scene import SceneError
+from ffcontrol.errors import SceneError
 from flexible.analytic import bar_actuation
 
 

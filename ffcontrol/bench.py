@@ -222,63 +222,25 @@ def _load(stem, overrides):
 
 
 # the modules a plan of each kind imports when it runs (ffcontrol's own and the third-party ones)
-_PLAN_MODULES = {"transport": ["ffcontrol.cascade"], "membrane": ["ffcontrol.membrane", "flexible.spacetime.product"],
-                 "crane": ["ffcontrol.discrete", "multibody.crane"], "carriage": ["ffcontrol.discrete", "control"],
-                 "arm": ["ffcontrol.arm", "pinocchio"]}
-_VERIFY_MODULES = {"membrane": ["flexible.membrane_forward"], "crane": [], "carriage": []}
-
-
 def _preload(kind, timed, method=None):
     """Import what the timed call needs, and only that, so that no row's time is an import's."""
-    names = ["ffcontrol.planner"] + _PLAN_MODULES.get(kind, [])
+    names = ["ffcontrol.planner", *kind.plan_modules]
     if method == "moc":
         names.append("flexible.characteristics")
     if timed == "verify":
-        names += ["ffcontrol.verify"] + _VERIFY_MODULES.get(kind, ["exudyn"])
+        names += ["ffcontrol.verify", *kind.verify_modules]
     for name in names:
         importlib.import_module(name)
 
 
 def _plan_kind(scene, timed):
     """Plan a scene of any kind; returns (what the verifier takes, the row's solver fields)."""
-    kind = scene["scene.kind"]
-    if kind == "transport":
-        from ffcontrol.cascade import plan_transport
-        result = plan_transport(scene, workers=2, executor="serial" if timed == "verify" else timed)
-        sm = result.summary()
-        return result, {"solve_s": result.stats["ropes_s"], "unknowns": sm["unknowns"],
-                        "iterations": sm["newton_iterations"],
-                        "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}"}
-    if kind == "membrane":
-        from ffcontrol.membrane import plan_membrane
-        result = plan_membrane(scene)
-        st = result.stats
-        return result, {"solve_s": st["newton"]["time_s"], "unknowns": st["unknowns"],
-                        "iterations": st["newton"]["iterations"],
-                        "mesh": f"{st['mesh']['n1']}x{st['mesh']['n2']}x{st['mesh']['n_t']}",
-                        "factorisations": int(st["newton"]["factorisations"]),
-                        "jacobian_nonzeros": int(st["jacobian_nonzeros"]),
-                        "peak_traction_N_per_m": float(st["peak_traction_N_per_m"]),
-                        "max_green_strain": float(st["max_green_strain"]),
-                        "edge_deviation_m": float(st["edge_deviation_max_m"])}
-    if kind in ("crane", "carriage"):
-        from ffcontrol.discrete import plan_discrete
-        result = plan_discrete(scene)
-        return result, {"solve_s": None, "unknowns": result.u.size, "iterations": 0,
-                        "mesh": f"{len(result.t) - 1} steps"}
-    if kind == "arm":
-        from ffcontrol.arm import plan_arm
-        result = plan_arm(scene)
-        st = result.beam.stats       # the solver figures are the beam's
-    else:
-        from ffcontrol.planner import plan
-        result = plan(scene)
-        st = result.stats
-    out = {"solve_s": st["solve_s"], "unknowns": st["unknowns"], "iterations": st["newton"]["iterations"],
-           "mesh": f"{st['mesh']['n_s']}x{st['mesh']['n_t']}"}
-    if "analytic_relative_error_max" in st:
-        out["error"] = st["analytic_relative_error_max"]
-    return result, out
+    from ffcontrol import kinds
+    kind = kinds.get(scene["scene.kind"])
+    # a plan with independent solves (the transport's ropes) is timed on the executor the case names
+    executor = None if timed == "plan" else "serial" if timed == "verify" else timed
+    result = kind.plan(scene, workers=2, executor=executor)
+    return result, kind.bench_fields(result, scene)
 
 
 def _worker(spec):
@@ -286,7 +248,8 @@ def _worker(spec):
     # a study names its method; a target case may set solver.method in its own overrides
     scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     timed = spec.get("timed", "plan")
-    _preload(scene["scene.kind"], timed, spec.get("method"))
+    from ffcontrol import kinds
+    _preload(kinds.get(scene["scene.kind"]), timed, spec.get("method"))
     base = _rss_mb()
     if spec.get("method") in BASELINES:
         print(json.dumps({**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
@@ -304,7 +267,8 @@ def _worker(spec):
                    forward_model=v.settings.get("model"), forward_steps=v.settings.get("steps"),
                    tracking_during_motion_m=v.settings.get("max_tracking_error_during_motion_m"))
     if spec.get("save"):
-        field = "traction" if scene["scene.kind"] == "membrane" else "u"
+        from ffcontrol import kinds
+        field = kinds.get(scene["scene.kind"]).actuation_field
         np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
     print(json.dumps({**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
 

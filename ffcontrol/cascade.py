@@ -97,7 +97,7 @@ def build_body(scene):
         return RigidBody(scene["body.mass"], scene["body.attachments"],
                          inertia=scene["body.inertia"], box=scene["body.box"])
     except DegenerateAttachmentError as exc:
-        from ffcontrol.scene import SceneError
+        from ffcontrol.errors import SceneError
         raise SceneError(f"body.attachments: {exc}") from None
 
 
@@ -253,7 +253,8 @@ def _executor(scene, workers=None, executor=None, jobs=4):
     ``solver.workers``; both are checked as the scene's keys are.  A dask scheduler that does not answer
     within ``solver.executor_timeout`` seconds is refused with a :class:`SceneError` naming the key.
     """
-    from ffcontrol.scene import SceneError, check_executor
+    from ffcontrol.errors import SceneError
+    from ffcontrol.executors import check_executor
     key = "solver.executor" if executor is None else "--executor"
     spec = scene["solver.executor"] if executor is None else check_executor(executor, key)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):

@@ -30,12 +30,6 @@ from ffcontrol.scene import examples_dir
 EXIT_INTERNAL, EXIT_INPUT, EXIT_PLAN, EXIT_VERIFY = 1, 2, 3, 4
 
 
-def _not_pendulum(scene):
-    from ffcontrol.scene import SceneError
-    if scene["scene.kind"] == "pendulum":
-        raise SceneError("scene.kind: a pendulum scene has nothing to plan; run `ffcontrol simulate` on it")
-
-
 def _out_dir(args, scene):
     return Path(args.out) if args.out else Path("results") / scene["scene.name"]
 
@@ -54,7 +48,7 @@ def _verify_and_write(result, scene, args):
     A forward simulation that cannot run to the end is a failed verification, not a failed plan:
     the plan is written with ``passed: false`` and the reason.
     """
-    from ffcontrol.planner import write_results
+    from ffcontrol.results import write_results
     if args.verify or scene["output.verify"]:
         from ffcontrol.verify import Verification, tolerance, verify
         try:
@@ -93,227 +87,38 @@ def _finish(result, written):
 
 
 def _cmd_plan(args):
-    from ffcontrol.planner import plan
+    from ffcontrol import kinds
+    from ffcontrol.memory import require_fits
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
-    _not_pendulum(scene)
+    kind = kinds.get(scene["scene.kind"])
+    kind.refuse_plan(scene)
     # a destination that cannot take the results is refused before anything is planned
     _checked_out_dir(args, scene)
-    from ffcontrol.memory import require_fits
     require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)   # before anything is built
-    if scene["scene.kind"] in ("crane", "carriage"):
-        return _plan_discrete(scene, args)
-    if scene["scene.kind"] == "membrane":
-        return _plan_membrane(scene, args)
-    if scene["scene.kind"] == "transport":
-        from ffcontrol.cascade import plan_transport
-        result = plan_transport(scene, workers=args.workers, executor=args.executor)
-    elif scene["scene.kind"] == "arm":
-        from ffcontrol.arm import plan_arm
-        result = plan_arm(scene)
-    else:
-        result = plan(scene)
-    written = _verify_and_write(result, scene, args)
-    st = result.stats
-    if result.kind == "transport":
-        sm = result.summary()
-        print(f"{scene['scene.name']}: body and {len(result.ropes)} ropes, {sm['unknowns']} unknowns, at most "
-              f"{sm['newton_iterations']} Newton iterations, {st['runtime_s']:.3f} s ({st['executor']})")
-        print(f"  internal stress {st['stress_kind']}; least pull of a rope on the body {st['min_pull_N']:.4g} N")
-        for r in result.ropes:
-            print(f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
-                  f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N")
-    elif result.kind == "arm":
-        bs = result.beam.stats
-        print(f"{scene['scene.name']}: beam {bs['unknowns']} unknowns, {bs['newton']['iterations']} Newton "
-              f"iterations, relative residual {bs['newton']['residual']:.1e}; arm {st['runtime_s']:.3f} s in all")
-        ms = st["min_abs_sin_q2"]
-        print(f"  clamp angle at rest {st['clamp_angle_at_rest_rad']:.4g} rad; elbow {st['elbow']}, least "
-              f"|sin q2| {ms['value']:.3g} at t = {ms['t']:.4g} s; IK residual {st['ik_residual_max_m']:.1e} m")
-        print("  peak torques " + ", ".join(f"{k} {v:.4g} N m" for k, v in st["peak_torque_Nm"].items()))
-    else:
-        if st["method"] == "stfem-recursive":
-            how = (f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
-                   f"unknowns, at most {st['newton']['iterations']} Newton iterations per slab")
-        else:
-            how = f"{st['method']}, {st['newton']['iterations']} Newton iterations"
-        print(f"{scene['scene.name']}: {st['unknowns']} unknowns, {how}, relative residual "
-              f"{st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
-        print(f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
-              f"min {st['measure']} {st['min_stretch']['value']:.4g}")
-    if "analytic_relative_error_max" in st:
-        print(f"  max relative error against the analytic bar solution (2.22): "
-              f"{st['analytic_relative_error_max']:.3e}")
-    ver = result.verification
-    if ver is not None and ver.failure is None:
-        unit = {"beam": "beam elements", "arm": "beam elements", "transport": "segments per rope"}.get(result.kind, "segments")
-        print(f"  verification (Exudyn, {ver.settings['elements']} {unit}, {ver.settings['steps']} steps, "
-              f"{ver.runtime_s:.3f} s): tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
-              + (f"; angle max {ver.settings['max_theta_error_rad']:.3e} rad"
-                 if ver.settings.get("max_theta_error_rad") is not None else "")
-              + (f"; orientation max {ver.settings['max_orientation_error_rad']:.3e} rad"
-                 if ver.settings.get("max_orientation_error_rad") is not None else "")
-              + (f"; the open-loop motion diverged and was stopped at t = {ver.settings['stopped_at_s']:.4g} s"
-                 if ver.settings.get("stopped_at_s") is not None else ""))
-    return _finish(result, written)
-
-
-def _discrete_lines(result):
-    """What a crane or carriage plan says about the realisation, the index and the sequential route."""
-    st = result.stats
-    if result.kind == "crane":
-        r = st["realisation"]
-        yield (f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "
-               f"{r['redundant']['rank']} of 2), {r['generalised']['class']} in generalised ones (rank "
-               f"{r['generalised']['rank']}); index {st['index']} (the actuation needs the path's derivatives up to "
-               f"order {st['derivatives_of_path']}), {st['reduced_index']} after the minimal extension (Ex. 3.22)")
-        yield (f"  least rope tension {st['rope_tension_min_N']['value']:.4g} N at t = "
-               f"{st['rope_tension_min_N']['t']:.4g} s; peak force {st['peak_force_N']:.4g} N, peak torque "
-               f"{st['peak_torque_Nm']:.4g} N m")
-        routes = (("minimal_extension", "BDF2 on the minimal extension (index 3)"),
-                  ("index5", "BDF2 on (3.64) as it stands (index 5)"))
-    else:
-        r = st["realisation"]
-        zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st["zeros"]) or "none"
-        yield (f"  servo constraint: {r['class']} (H M^-1 B^T = {r['norm_P']:.4g}), relative degree "
-               f"{st['relative_degree']}, index {st['index']}; internal dynamics {st['internal_dynamics']} "
-               f"({st['internal_dynamics_size']} states, zeros: {zeros}); peak force {st['peak_force_N']:.4g} N")
-        routes = (("bdf2", "BDF2 on the servo-constrained DAE"),)
-    for key, what in routes:
-        info = st["sequential"][key]
-        if "failed" in info:
-            yield f"  sequential route, {what}: failed: {info['failed']}"
-        else:
-            diff = ", ".join(f"{d:.2e}" for d in info["max_relative_difference"])
-            yield (f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
-                   f"step-matrix condition {info['step_condition']:.1e}")
-
-
-def _plan_discrete(scene, args):
-    from ffcontrol.discrete import plan_discrete
-    from ffcontrol.planner import PlanError
     if args.animate or scene.get("output.animate"):
-        raise PlanError("--animate: there is no animation of the discrete examples (crane, carriage); "
-                        "--plots draws them")
-    result = plan_discrete(scene)
+        kind.refuse_animation()
+    result = kind.plan(scene, workers=args.workers, executor=args.executor)
     written = _verify_and_write(result, scene, args)
-    what = "overhead crane" if result.kind == "crane" else "oscillator on a carriage"
-    print(f"{scene['scene.name']}: {what}, {result.stats['time_steps']} time steps, "
-          f"{result.stats['runtime_s']:.3f} s")
-    for line in _discrete_lines(result):
+    for line in kind.report(result, scene):
         print(line)
     ver = result.verification
     if ver is not None and ver.failure is None:
-        print(f"  verification ({ver.settings['model']}, {ver.settings['integrator']}, {ver.runtime_s:.3f} s): "
-              f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m")
-    return _finish(result, written)
-
-
-def _plan_membrane(scene, args):
-    from ffcontrol.membrane import plan_membrane
-    result = plan_membrane(scene)
-    written = _verify_and_write(result, scene, args)
-    st = result.stats
-    nw = st["newton"]
-    print(f"{scene['scene.name']}: membrane {st['mesh']['n1']} x {st['mesh']['n2']} x {st['mesh']['n_t']} space-time "
-          f"elements, {st['unknowns']} unknowns, {nw['iterations']} Newton iterations ({nw['factorisations']} "
-          f"factorisation{'s' if nw['factorisations'] != 1 else ''}), relative residual {nw['residual']:.1e}, "
-          f"{st['runtime_s']:.3f} s")
-    cL, cT = st["wave_speeds"]["plane_stress"]
-    print(f"  wave speeds (plane stress) c_L {cL:.4g} m/s, c_T {cT:.4g} m/s; travel time across {st['travel_time_s']:.4g} s; "
-          f"largest Green strain {st['max_green_strain']:.3g}; peak traction {st['peak_traction_N_per_m']:.4g} N/m")
-    print(f"  prescribed edge: largest deviation from its target {st['edge_deviation_max_m']:.3e} m "
-          f"({st['traction_elements']} linear piece(s) of traction along the actuated edge)")
-    ver = result.verification
-    if ver is not None and ver.failure is None:
-        print(f"  verification ({ver.settings['model']}, {ver.runtime_s:.3f} s): tracking error of the prescribed "
-              f"edge max {ver.max_error:.3e} m (at t = {ver.worst_time:.4g} s), RMS {ver.rms_error:.3e} m"
-              + ("" if result.trajectory.tf is None else
-                 f"; max {ver.settings['max_tracking_error_during_motion_m']:.3e} m until the end of the motion at "
-                 f"t = {result.trajectory.tf:.4g} s"))
+        for line in kind.verification_report(result, ver):
+            print(line)
     return _finish(result, written)
 
 
 def _cmd_check(args):
-    from ffcontrol.memory import describe, product_counts, require_fits, spacetime_counts
-    from ffcontrol.planner import prepare
+    from ffcontrol import kinds
+    from ffcontrol.memory import require_fits
     from ffcontrol.scene import load_scene
     scene = load_scene(args.scene, args.set)
-    _not_pendulum(scene)
+    kind = kinds.get(scene["scene.kind"])
+    kind.refuse_plan(scene)
     # memory from the mesh sizes alone: what cannot fit is refused before anything is built
     est = require_fits(scene, out=sys.stdout)
-    if scene["scene.kind"] == "membrane":
-        from ffcontrol.membrane import prepare_membrane
-        prep = prepare_membrane(scene)
-        n1, n2 = prep["mesh"].shape
-        nt = len(prep["t"]) - 1
-        p = scene["membrane.traction_elements"]
-        counts = product_counts(n1, n2, nt, p)
-        cL, cT = prep["wave_speeds"]["plane_stress"]
-        pl, _ = prep["wave_speeds"]["plane_strain"]
-        print(f"scene {scene['scene.name']}: valid (membrane)")
-        print(f"  wave speeds of the linearised law (Ex. 4.7): plane stress c_L {cL:.4g}, c_T {cT:.4g} m/s; plane "
-              f"strain c_L {pl:.4g} m/s; the slowest wave crosses the membrane in {prep['travel_time']:.4g} s")
-        print(f"  mesh {n1} x {n2} x {nt} hexahedra, {counts['unknowns']} unknowns, {counts['nonzeros']} Jacobian "
-              f"nonzeros; traction in {p} linear piece(s) along the actuated edge")
-        print(f"  solver: {est.how}")
-        print(f"  {describe(est)}")
-        return 0
-    if scene["scene.kind"] in ("crane", "carriage"):
-        from ffcontrol.discrete import plan_discrete
-        result = plan_discrete(scene)
-        print(f"scene {scene['scene.name']}: valid ({scene['scene.kind']}, {result.stats['time_steps']} time steps; "
-              f"nothing larger to check, it was planned in {result.stats['runtime_s']:.3f} s)")
-        for line in _discrete_lines(result):
-            print(line)
-        print(f"  {describe(est)}")
-        return 0
-    if scene["scene.kind"] == "transport":
-        return _check_transport(scene, est)
-    if scene["scene.kind"] == "arm":
-        from ffcontrol.arm import check_arm
-        prep, scene, arm_lines = check_arm(scene)
-    else:
-        prep, arm_lines = prepare(scene), []
-    mesh, model = prep["mesh"], prep["model"]
-    m = model.n_fields
-    # the counts of the space-time system in closed form: nothing of its size is built here
-    counts = spacetime_counts(mesh.n_s, mesh.n_t, m, len(prep["servo_components"]))
-    complete = len(prep["servo_components"]) == m
-    unknowns = counts["unknowns"]
-    c = prep["wave_speeds"]
-    print(f"scene {scene['scene.name']}: valid")
-    if prep["kind"] == "beam":
-        from flexible.models.beam import COMPONENTS
-        print(f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
-              f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
-              f"{[('fx', 'fy', 'm')[c] for c in prep['actuated_components']]}; axial stretch "
-              f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}")
-    else:
-        print(f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
-              f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
-              f"{prep['stretch0'].max():.4g}")
-    print(f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
-          f"{c[:, 0].max():.4g} m/s, fastest {c[:, -1].min():.4g} .. {c[:, -1].max():.4g} m/s")
-    w = prep["window"]
-    print(f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
-          f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
-    print(f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {counts['nonzeros']} Jacobian nonzeros")
-    method = scene["solver.method"]
-    if method == "stfem-recursive" and not complete:
-        method = "stfem"
-    if method == "stfem-recursive":
-        how = (f"recursive space stepping: {mesh.n_s + 1} slabs, iteration matrix {2 * mesh.n_t * m} unknowns per "
-               f"slab (simultaneous: {unknowns})")
-    elif method == "stfem":
-        how = ("simultaneous Newton, " + (f"linear solver {scene['solver.linear_solver']}" if complete
-                                          else "direct sparse LU (partial servo: both ends couple)"))
-    else:
-        how = "method of characteristics"
-    print(f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep "
-          f"c h_t / h_s >= 1/2)")
-    print(f"  {describe(est)}")
-    for line in arm_lines:
+    for line in kind.check(scene, est):
         print(line)
     return 0
 
@@ -344,29 +149,6 @@ def _cmd_simulate(args):
           f"{slack_text}; the body moves up to {sm['max_body_displacement']:.4g} m.")
     for f in written:
         print(f"  wrote {f}")
-    return 0
-
-
-def _check_transport(scene, est):
-    from ffcontrol.cascade import prepare_transport
-    from ffcontrol.memory import describe, spacetime_counts
-    from ffcontrol.planner import prepare
-    tp = prepare_transport(scene)
-    body, pull = tp["body"], tp["contact"] @ tp["up"]
-    print(f"scene {scene['scene.name']}: valid")
-    print(f"  body: mass {body.mass:g} kg, Euler tensor diag {np.round(np.diag(body.euler), 4).tolist()}, "
-          f"attachments span a tetrahedron; internal stress {scene['stress.kind']}")
-    print(f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope {int(np.argmin(pull.min(axis=0))) + 1}),"
-          f" largest force {np.linalg.norm(tp['contact'], axis=2).max():.4g} N")
-    for k, (rope_scene, servo, force) in enumerate(tp["jobs"]):
-        prep = prepare(rope_scene, servo, force)
-        mesh, m = prep["mesh"], prep["model"].n_fields
-        unknowns = spacetime_counts(mesh.n_s, mesh.n_t, m)["unknowns"]
-        print(f"  rope{k + 1}: equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
-              f"{prep['stretch0'].max():.4g}, travel time {prep['travel_time']:.4g} s, {unknowns} unknowns, "
-              f"march stability estimate {prep['amplification']:.3g}")
-    print(f"  solver: {est.how}")
-    print(f"  {describe(est)}")
     return 0
 
 
@@ -572,8 +354,8 @@ def _angle(text):
 
 def _executor_option(text):
     """argparse type of ``--executor``: what ``solver.executor`` accepts, checked the same way."""
-    from ffcontrol.scene import _executor_problem
-    problem = _executor_problem(text)
+    from ffcontrol.executors import executor_problem
+    problem = executor_problem(text)
     if problem is not None:
         raise argparse.ArgumentTypeError(problem)
     return text
@@ -657,7 +439,7 @@ def build_parser():
 def main(argv=None):
     """Run one command; returns its exit code (see the module docstring)."""
     from ffcontrol.errors import InputError
-    from ffcontrol.scene import SceneError
+    from ffcontrol.errors import SceneError
     from ffcontrol.planner import PlanError
     from ffcontrol.cascade import TransportError
     args = build_parser().parse_args(argv)

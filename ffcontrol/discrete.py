@@ -247,11 +247,6 @@ def plan_carriage(scene, trajectory=None):
                         trajectory=world, stats=stats)
 
 
-def plan_discrete(scene, trajectory=None):
-    """:func:`plan_crane` or :func:`plan_carriage` by ``scene.kind``."""
-    return (plan_crane if scene["scene.kind"] == "crane" else plan_carriage)(scene, trajectory)
-
-
 def _path_length(points):
     return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
 
@@ -282,54 +277,66 @@ def _driven_rk4(ode, y0, t, u, substeps):
     return np.vstack([np.asarray(y0, float)[None, :], Y.T])
 
 
-def verify_discrete(result, scene, steps=None):
+def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
     """Forward integration driven by the plan's actuation (linear in time), in other coordinates than the plan's.
 
-    RK4 with ``verify.steps`` steps over the window (default four per time
-    node interval), the actuation linear between the plan's nodes.
-
-    Returns
-    -------
-    ffcontrol.verify.Verification
+    RK4 with ``verify.steps`` steps over the window (default four per time node interval), the
+    actuation linear between the plan's nodes; ``simulated_point`` maps the states to the tracked point.
     """
     from ffcontrol.verify.result import Verification
     t_wall = time.perf_counter()
     n = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     substeps = max(1, -(-n // (len(result.t) - 1)))
-    if result.kind == "crane":
-        from multibody.crane import generalised_model
-        p = crane_parameters(scene)
-        Mf, rest, load, _ = generalised_model(p)
-
-        def ode(y, u):
-            return ca.vertcat(y[3:], ca.solve(Mf(y[:3]), rest(y[:3], y[3:]) + ca.vertcat(u[0], u[1] / p.pulley_radius,
-                                                                                          0)))
-        y0 = np.concatenate([result.q[0, :3], np.zeros(3)])
-        model = "crane in generalised coordinates (s, l, phi), Lagrange equations of (3.32) by CasADi AD"
-    else:
-        M, K, B, H = carriage_model(scene)
-        Mi, Bc, Kc = ca.DM(np.linalg.inv(M)), ca.DM(B[0]), ca.DM(K)
-
-        def ode(y, u):
-            return ca.vertcat(y[2:], Mi @ (Bc * u[0] - Kc @ y[:2]))
-        y0 = np.array([result.q[0, 0], 0.0, 0.0, 0.0])
-        model = "carriage (3.56) in (x_1, s)"
     Y = _driven_rk4(ode, y0, result.t, result.u, substeps)
     if not np.all(np.isfinite(Y)):
         bad = int(np.argmax(~np.all(np.isfinite(Y), axis=1)))
         raise RuntimeError(f"the forward integration became non-finite at t = {result.t[bad]:.4g} s")
-    if result.kind == "crane":
-        xz = np.asarray(load.map(len(Y))(Y[:, :3].T)).T
-        simulated = np.column_stack([xz[:, 0], -xz[:, 1]])
-    else:
-        simulated = (Y[:, 0] + H[0, 1] * Y[:, 1])[:, None]
+    simulated = simulated_point(Y)
     prescribed = result.trajectory.position(result.t)
     error = np.linalg.norm(simulated - prescribed, axis=1)
     return Verification(t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=error,
-                        distance=_path_length(prescribed), runtime_s=time.perf_counter() - t_wall,
-                        # the crane's rope length at the start; the carriage has no length of its own
-                        size=float(result.q[0, 1]) if result.kind == "crane" else 0.0,
+                        distance=_path_length(prescribed), runtime_s=time.perf_counter() - t_wall, size=size,
                         settings={"model": model, "integrator": f"RK4, {substeps} steps per time node interval",
                                   "steps": substeps * (len(result.t) - 1), "elements": 0,
                                   "actuation": "linear between the plan's time nodes"})
 
+
+def verify_crane(result, scene, steps=None):
+    """The crane's plan driven forward in generalised coordinates (s, l, phi).
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+    """
+    from multibody.crane import generalised_model
+    p = crane_parameters(scene)
+    Mf, rest, load, _ = generalised_model(p)
+
+    def ode(y, u):
+        return ca.vertcat(y[3:], ca.solve(Mf(y[:3]), rest(y[:3], y[3:]) + ca.vertcat(u[0], u[1] / p.pulley_radius, 0)))
+
+    def point(Y):
+        xz = np.asarray(load.map(len(Y))(Y[:, :3].T)).T
+        return np.column_stack([xz[:, 0], -xz[:, 1]])
+    y0 = np.concatenate([result.q[0, :3], np.zeros(3)])
+    # relative to the crane's rope length at the start
+    return _verification(result, scene, steps, ode, y0, "crane in generalised coordinates (s, l, phi), Lagrange "
+                         "equations of (3.32) by CasADi AD", point, float(result.q[0, 1]))
+
+
+def verify_carriage(result, scene, steps=None):
+    """The carriage's plan driven forward in the coordinates (x_1, s) of (3.56).
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+    """
+    M, K, B, H = carriage_model(scene)
+    Mi, Bc, Kc = ca.DM(np.linalg.inv(M)), ca.DM(B[0]), ca.DM(K)
+
+    def ode(y, u):
+        return ca.vertcat(y[2:], Mi @ (Bc * u[0] - Kc @ y[:2]))
+    y0 = np.array([result.q[0, 0], 0.0, 0.0, 0.0])
+    # the carriage has no length of its own: the error is relative to the distance travelled
+    return _verification(result, scene, steps, ode, y0, "carriage (3.56) in (x_1, s)",
+                         lambda Y: (Y[:, 0] + H[0, 1] * Y[:, 1])[:, None], 0.0)

@@ -17,3 +17,7 @@ class InputError(ValueError):
 
 class PlanError(RuntimeError):
     """The problem cannot be solved as posed; the message says where and why."""
+
+
+class SceneError(InputError):
+    """A scene file or override is invalid; the message names the key."""

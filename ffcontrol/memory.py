@@ -33,13 +33,15 @@ nothing of the mesh's size, so a scene with 10^8 elements is refused at
 once.
 """
 
+
 from __future__ import annotations
 
 import os
 import warnings
 from dataclasses import dataclass, field
 
-F8, I8, I4 = 8, 8, 4          # bytes of a float64 value, an int64 index, an int32 index
+from ffcontrol import kinds
+from ffcontrol.footprint import fmt
 
 
 class MemoryWarning(UserWarning):
@@ -92,16 +94,6 @@ class MemoryEstimate:
         return max(self.items, key=self.items.get)
 
 
-def fmt(nbytes):
-    """Bytes as a short human string (``'310 GB'``, ``'42.1 MB'``)."""
-    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
-        if nbytes >= size:
-            v = nbytes / size
-            return f"{v:.3g} {unit}"
-    return f"{int(nbytes)} B"
-
-
-# -- the machine -------------------------------------------------------------
 def available_bytes():
     """Memory available to a new allocation without swapping: ``MemAvailable`` of /proc/meminfo.
 
@@ -133,409 +125,20 @@ def current_bytes():
 
 
 # -- closed-form counts ----------------------------------------------------------
-def spacetime_counts(n_s, n_t, m, n_servo=None):
-    """Unknowns and Jacobian nonzeros of :class:`flexible.spacetime.SpaceTimeSystem`.
-
-    Parameters
-    ----------
-    n_s, n_t : int
-        Elements along ``s`` and ``t``.
-    m : int
-        Fields per node.
-    n_servo : int, optional
-        Fields prescribed at ``s = L`` (and actuated at ``s = 0``); default all.
-
-    Returns
-    -------
-    dict
-        ``unknowns`` (``system.size``), ``nonzeros`` (of the whole pattern,
-        ``system.nnz``), ``kept`` (of the Jacobian after dropping the free
-        fields' rows and columns), ``constant`` and ``stencil`` (the two parts
-        of the pattern), ``diagonal`` (entries inside the march's diagonal
-        blocks) and ``bandwidth`` (half-bandwidth of the better of a
-        line-major and a time-major ordering).
-
-    Notes
-    -----
-    In time a first-derivative row ``C_t`` has ``2 n_t - 1`` entries, a mass
-    row ``M_t`` and a bilinear stencil ``3 n_t - 2`` (the first test node has
-    no left neighbour among the unknowns); along ``s`` a line couples to
-    itself and its neighbours, ``3 n_s + 1`` pairs of lines.  The pattern is
-    ``C_t Q`` and ``M_t V`` on every line (kinematics), ``(M_s x C_t) V`` on
-    neighbouring lines, ``M_t f`` and ``M_t Q_N`` (actuation and servo), and
-    the ``m x m`` element tangents on the ``3 x 3`` node stencil.
-    """
-    k = m if n_servo is None else n_servo
-    ns, nt = n_s, n_t
-    c_row, m_row, pairs = 2 * nt - 1, 3 * nt - 2, 3 * ns + 1
-    constant = m * ((ns + 1) * c_row + pairs * c_row + (ns + 1) * m_row + 2 * m_row)
-    stencil = m * m * pairs * m_row
-    full = (ns + 1) * 2 * nt * m + nt * m
-    diagonal = ns * m * m * m_row + ns * m * c_row + (ns + 1) * m * (c_row + m_row) + 2 * m * m_row
-    # time-major: per time node f, then (Q, V) of every line (rows: momentum and kinematics of each line, then
-    # the servo), a row reaching the next time node's neighbour line; line-major: the assembly's own blocks,
-    # the momentum of a line reaching two lines back
-    bandwidth = min(m * (2 * ns + 7), 4 * nt * m + 2 * m - 1)
-    return {"unknowns": full - (m - k) * nt, "nonzeros": constant + stencil,
-            "kept": constant + stencil - 2 * (m - k) * m_row, "constant": constant, "stencil": stencil,
-            "diagonal": diagonal, "bandwidth": bandwidth}
-
-
-def traction_nonzeros(n_2, p):
-    """Nonzeros of the membrane's edge matrix ``M_f`` (edge mass times hat functions, ``n_2 + 1`` x ``p + 1``).
-
-    Hat ``k`` is nonzero at the edge nodes ``a`` with ``(k - 1) n_2 < a p < (k + 1) n_2``; the
-    tridiagonal edge mass spreads that range by one node to each side.
-    """
-    total = 0
-    for k in range(p + 1):
-        lo = max(0, ((k - 1) * n_2) // p + 1)
-        hi = min(n_2, -(-((k + 1) * n_2) // p) - 1)
-        if lo <= hi:
-            total += min(hi + 1, n_2) - max(lo - 1, 0) + 1
-    return total
-
-
-def product_counts(n_1, n_2, n_t, p, m=2):
-    """Unknowns and Jacobian nonzeros of the membrane's :class:`flexible.spacetime.product.ProductSystem`.
-
-    Parameters
-    ----------
-    n_1, n_2 : int
-        Quadrilaterals along ``s_1`` and ``s_2``.
-    n_t : int
-        Time elements.
-    p : int
-        Linear pieces of the traction (``membrane.traction_elements``).
-
-    Returns
-    -------
-    dict
-        ``unknowns``, ``nonzeros``, ``constant`` (entries of the constant
-        part, explicit zeros included), ``tangent`` (element-tangent entries
-        before they are summed), ``bandwidth`` (time-major, positions and
-        velocities of each node interleaved).
-
-    Notes
-    -----
-    Nodes sharing a quadrilateral: ``(3 n_1 + 1)(3 n_2 + 1)`` pairs.  Per row
-    of the time stencil (``3 n_t - 2``) the Jacobian holds the ``m x m``
-    tangents on those pairs, the consistent mass on them in dense ``m x m``
-    blocks (``scipy.sparse.kron`` with a small identity stores full blocks),
-    the kinematics' ``C_t`` and ``M_t`` on every node component, and the
-    traction and servo couplings ``M_f`` in dense ``m x m`` blocks.
-    """
-    n_n = (n_1 + 1) * (n_2 + 1)
-    pairs = (3 * n_1 + 1) * (3 * n_2 + 1)
-    rows_t = 3 * n_t - 2
-    nz_f = traction_nonzeros(n_2, p)
-    n_modes = p + 1
-    constant = rows_t * (m * m * pairs + 2 * m * n_n + 2 * m * m * nz_f)
-    k = 4                                          # nodes of a quadrilateral
-    E = n_1 * n_2
-    tangent = E * ((2 * k * m) ** 2 * (n_t - 1) + (k * m) ** 2)
-    return {"unknowns": 2 * n_t * n_n * m + n_t * n_modes * m, "nonzeros": constant + rows_t * m * m * pairs,
-            "constant": constant, "tangent": tangent, "bandwidth": 2 * m * (2 * n_n + n_modes) - 1,
-            "nodes": n_n}
-
-
-# -- phases ------------------------------------------------------------------------
-def _largest(phases):
-    """The phase with the largest sum: (its name, its items)."""
-    name, items = max(phases.items(), key=lambda kv: sum(kv[1].values()))
-    return name, {k: int(v) for k, v in sorted(items.items(), key=lambda kv: -kv[1]) if v > 0}
-
-
-def _bounds(phases, lu=None):
-    """Total and items of the largest phase; with a sparse LU of unknown fill ``lu = (lower, upper)`` bytes,
-    the items named "sparse LU..." hold the upper bound, and ``lower`` is the largest phase with one LU of
-    the lower bound instead."""
-    name, items = _largest(phases)
-    total = sum(items.values())
-    lower, lower_items = total, items
-    if lu is not None:
-        least = "sparse LU (at least the Jacobian's own entries)"
-        low = {k: {(least if n.startswith("sparse LU") else n): (lu[0] if n.startswith("sparse LU") else v)
-                   for n, v in it.items()} for k, it in phases.items()}
-        lower_items = _largest(low)[1]
-        lower = sum(lower_items.values())
-    return {"total": total, "items": items, "phase": name, "lower": lower, "lower_items": lower_items,
-            "notes": [] if lu is None else [f"sparse LU: {fmt(lu[0])} .. {fmt(lu[1])}"]}
-
-
-def _post_check(n_s, n_t, m, held):
-    """The planner's checks on a 1-D solution: stretch and wave speeds of every element at every time node."""
-    P = (n_t + 1) * n_s
-    return {**held,
-            "strain and wave speeds of the solution (element midpoints, tangents, eigenvalues)":
-                F8 * P * (2 + 5 * m + 7 * m * m)}
-
-
-def _equilibrium(n_s, m):
-    """The semi-discrete static equilibrium (Newton with a sparse LU of a block-tridiagonal matrix)."""
-    nnz = m * m * (3 * n_s + 1)
-    n = (n_s + 1) * m
-    return {"equilibrium: element tangents and their sparse matrix": F8 * 4 * m * m * n_s * 4 + I8 * 8 * m * m * n_s
-            + 12 * 4 * m * m * n_s,
-            "equilibrium: stiffness copies and LU (band bound)": 4 * 12 * nnz + 12 * n * (6 * m - 2)}
-
-
-def _residual(n_s, n_t, m, R, fields):
-    """What one evaluation of the whole space-time residual allocates (unpacking, quadrature values, forces)."""
-    Nn, E = (n_s + 1) * (n_t + 1), n_s * n_t
-    return {"space-time residual: nodal fields": F8 * 3 * Nn * m,
-            f"space-time residual: corners and forces of {E:.2g} elements": F8 * E * m * (8 + (4 if fields else 0)),
-            # p, x, the stresses n, m and the constitutive law's temporaries
-            f"space-time residual: values at {E * R:.2g} quadrature points": F8 * 5 * E * R * m}
-
-
-def _jacobian_phase(n_s, n_t, m, R, fields, counts, complete):
-    """One Jacobian assembly (``SpaceTimeSystem.jacobian``) at its peak, beyond what persists."""
-    Nn, E = (n_s + 1) * (n_t + 1), n_s * n_t
-    nnz = counts["nonzeros"]
-    Q = E * R * m
-    ke = F8 * 16 * E * m * m                      # element tangents (E, 4, 4, m, m)
-    common = {"Jacobian assembly: nodal fields and internal force": F8 * 3 * Nn * m}
-    subs = [
-        # corners, quadrature values, the model's stresses and four tangent blocks, element forces, tangents
-        {**common, f"Jacobian assembly: quadrature-point and element tangents of {E:.2g} elements":
-            F8 * (4 * E * m + 4 * Q + 5 * Q * m + 4 * E * m * (2 if fields else 1)) + ke * (2 if fields else 1)},
-        # element tangents summed into the 3 x 3 node stencil, flattened and masked
-        {**common, f"Jacobian assembly: element tangents of {E:.2g} elements and the node stencil":
-            ke + F8 * (9 * m * m * Nn + 9 * m * m * (n_s + 1) * n_t + counts["stencil"])},
-        # the gathered values, their CSR order (and the slices of a partial servo), the residual
-        {**common, f"Jacobian assembly: element tangents of {E:.2g} elements": ke,
-         f"Jacobian assembly: values of {nnz:.2g} nonzeros and their CSR copy":
-             F8 * 2 * nnz + (0 if complete else 2 * 12 * nnz),
-         "Jacobian assembly: residual at the iterate": F8 * (6 * Nn * m + counts["unknowns"])}]
-    return max(subs, key=lambda d: sum(d.values()))
-
-
-def _estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
-    """Phases of a 1-D plan (rope or beam) and their items."""
-    complete = n_servo == m
-    counts = spacetime_counts(n_s, n_t, m, n_servo)
-    size, nnz = counts["unknowns"], counts["nonzeros"]
-    Nn, E = (n_s + 1) * (n_t + 1), n_s * n_t
-    field_b = F8 * Nn * m
-    f_ext = F8 * (n_s + 1) * n_t * m
-    S9 = 9 * m * m * (n_s + 1) * n_t
-    phases = {"static equilibrium": _equilibrium(n_s, m)}
-    if method == "stfem-recursive" and not complete:
-        method = "stfem"
-    if method == "stfem" and not complete:
-        linear_solver = "direct"
-    held_result = {"solution fields x, v" + (" and contact forces" if complete else ""):
-                   field_b * (3 if complete else 2)}
-    lu = None
-    if method == "moc":
-        d = m
-        F = 2 if d == 1 else 4
-        J = n_t + 1
-        nu = 2 * d + F
-        line = F8 * J * (2 * nu * nu + 3 * nu + 4 * F * 2 * d + 8 * F * d * d) + F8 * 8 * (J + 6) * 2 * d
-        net = F8 * n_s * J * F
-        states = F8 * 2 * Nn * d
-        phases["characteristics: marching the lines"] = {
-            f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
-            "one line's Newton (dense node systems, spline of the known line)": line}
-        phases["characteristics: positions and speeds of the solution"] = {
-            f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
-            f"material law and positions at {Nn:.2g} nodes": F8 * Nn * (d + 16)}
-        if d == 1:   # the Riemann invariants (4.47): the law integrated by 8 Gauss points at every node
-            phases["characteristics: Riemann invariants"] = {
-                f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
-                "solution fields x, v, n": 3 * field_b,
-                f"material law at 8 points of each of {Nn:.2g} nodes": F8 * 8 * Nn * (d + 16)}
-        phases["checks on the solution"] = _post_check(n_s, n_t, m, {
-            "solution fields x, v, n": 3 * field_b, f"characteristic net ({F} feet per node)": net})
-        solver = "moc"
-        how = (f"method of characteristics: {n_s} lines of {J} nodes, {nu} unknowns per node; the net and the "
-               f"states of all {Nn:.3g} nodes are kept")
-        unknowns, nonzeros = n_s * J * nu, None
-    elif method == "stfem-recursive":
-        slab = 2 * n_t * m
-        band = F8 * (3 * (4 * m - 1) + 1) * slab + F8 * 12 * n_t * m * m * 3
-        phases["slab march"] = {"right-hand side f_ext": f_ext, "lines X, V": 2 * field_b,
-                                f"one slab's band matrix ({slab} unknowns) and blocks": band}
-        phases["residual of the whole system (tolerance and final check)"] = {
-            "right-hand side f_ext": f_ext, "lines X, V": 2 * field_b, "unknown vector": F8 * size,
-            **_residual(n_s, n_t, m, R, fields)}
-        phases["initial guess"] = {"right-hand side f_ext": f_ext, "lines X, V": 2 * field_b,
-                                   "unknown vector and its packing": F8 * 3 * size}
-        phases["checks on the solution"] = _post_check(n_s, n_t, m, held_result)
-        solver = "stfem-recursive"
-        how = (f"recursive space stepping over {n_s + 1} slabs of {slab} unknowns; the peak is an evaluation of "
-               f"the whole space-time residual ({E:.3g} elements), never a matrix of the whole system")
-        unknowns, nonzeros = size, None
-    else:
-        st = counts["stencil"]
-        c = counts["constant"]
-        phases["Jacobian pattern set-up"] = {
-            "right-hand side f_ext": f_ext, "unknown vector": F8 * size,
-            f"pattern of {nnz:.2g} nonzeros: row and column indices, sort order, CSR indices":
-                I8 * 4 * nnz + I4 * nnz + I8 * 2 * (size + 1) + I8 * (st + S9),
-            "pattern: constant values and masks": F8 * 2 * c + S9}
-        pattern = {f"Jacobian pattern of {nnz:.2g} nonzeros (gather order, CSR indices, mask, constants)":
-                   I8 * nnz + I4 * nnz + I8 * (size + 1) + F8 * c + S9}
-        vectors = {"right-hand side f_ext": f_ext, "Newton vectors (iterate, step, residuals)": F8 * 5 * size}
-        jac = _jacobian_phase(n_s, n_t, m, R, fields, counts, complete)
-        kept_b = F8 * counts["kept"] + (0 if complete else I4 * counts["kept"] + I4 * (size + 1))
-        if linear_solver == "march":
-            off = nnz - counts["diagonal"]
-            march = {"space march: index maps of every block": I8 * nnz + (I8 + I4) * off
-                     + 3 * I8 * (2 * n_t * m + counts["diagonal"] // max(n_s, 1))}
-            phases["Newton step"] = {**pattern, **vectors, **march,
-                                     f"the previous Jacobian's {nnz:.2g} values": F8 * nnz, **jac}
-            solver = "stfem (march)"
-            how = (f"simultaneous Newton on {size} unknowns, Jacobian of {nnz:.3g} nonzeros solved by block "
-                   f"forward substitution; the peak is assembling a Jacobian while the last one is held")
-        else:
-            b = counts["bandwidth"]
-            lu_hi, lu_lo = 12 * size * (3 * b + 1), 12 * counts["kept"]
-            csc = 12 * counts["kept"] + I4 * (size + 1)
-            base = {**pattern, **vectors, f"Jacobian of {counts['kept']:.2g} nonzeros (CSR)": kept_b}
-            phases["Newton step: factorisation"] = {**base, "its CSC copy for SuperLU": csc,
-                                                    f"sparse LU of {size} unknowns, new and previous factors "
-                                                    f"(band bound, half-bandwidth {b})": 2 * lu_hi}
-            phases["Newton step: assembly"] = {**base, f"sparse LU of {size} unknowns (band bound, half-bandwidth "
-                                                       f"{b})": lu_hi, **jac}
-            lu = (lu_lo, lu_hi)
-            solver = "stfem (direct sparse LU)"
-            how = (f"simultaneous Newton on {size} unknowns with a sparse LU of the Jacobian ({counts['kept']:.3g} "
-                   f"nonzeros): its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and "
-                   f"{fmt(lu_hi)} (band LU of half-bandwidth {b}); a refactorisation holds the old factors "
-                   f"until the new ones are done")
-        phases["checks on the solution"] = _post_check(n_s, n_t, m, held_result)
-        unknowns, nonzeros = size, nnz
-    return dict(solver=solver, how=how, unknowns=unknowns, nonzeros=nonzeros, **_bounds(phases, lu))
-
-
-def _estimate_membrane(n_1, n_2, n_t, p):
-    m, dim, k, P, Qt = 2, 2, 4, 4, 2               # fields, reference dimension, nodes, Gauss points in space, in time
-    c = product_counts(n_1, n_2, n_t, p, m)
-    N, nnz, n_n = c["unknowns"], c["nonzeros"], c["nodes"]
-    E, T = n_1 * n_2, c["tangent"] + c["constant"]
-    te = n_t * E
-    pts = te * P * Qt
-    loc = 2 * k * m
-    system = {f"system: slots of {T:.2g} tangent and constant entries, mask, CSR indices":
-              I8 * T + loc * loc * te + I4 * nnz + I8 * (N + 1) + (F8 + 12) * c["constant"] + I4 * (N + 1),
-              "system: loads and element data": F8 * (n_t * n_n * m * 2 + E * P * (k * dim + 2) * 2)}
-    vectors = {"Newton vectors (iterate, step, residuals)": F8 * 6 * N}
-    phases = {"system set-up (pattern of the tangents)": {
-        "system: loads and element data": system["system: loads and element data"],
-        "tangent rows and columns": I8 * 2 * c["tangent"] + I8 * loc * te + loc * te + loc * loc * te,
-        f"keys of {T:.2g} entries and their sort (np.unique)": I8 * 3 * T + 49 * T + I4 * c["constant"]}}
-    fields = F8 * 2 * (n_t + 1) * n_n * m
-    grads = F8 * pts * m * dim
-    ke = F8 * te * loc * loc
-    jac = {"Jacobian assembly: fields and deformation gradients": fields + F8 * (n_t + 1) * E * k * m
-           + F8 * 2 * te * P * m * dim + 3 * grads,
-           "Jacobian assembly: stress tangents and element tangents": 2 * F8 * pts * (m * dim) ** 2 + 2 * ke
-           + F8 * E * P * Qt * 2 * k * dim + F8 * te * 2 * k * m,
-           "Jacobian assembly: values": F8 * T + F8 * c["tangent"] + F8 * nnz}
-    lu_hi = 12 * N * (3 * c["bandwidth"] + 1)
-    lu_lo = 12 * nnz
-    J = {f"Jacobian of {nnz:.2g} nonzeros (CSR values)": F8 * nnz, "its CSC copy for SuperLU": 12 * nnz + I4 * (N + 1)}
-    lu_name = f"sparse LU of {N} unknowns (band bound, half-bandwidth {c['bandwidth']})"
-    phases["Newton: assembly"] = {**system, **vectors, **jac}
-    phases["Newton: factorisation"] = {**system, **vectors, **J, lu_name: lu_hi}
-    acoustic = {f"hyperbolicity check: acoustic tensors at {pts:.2g} quadrature points in 36 directions":
-                F8 * pts * (2 * 36 * 4 + 36 * 2) + F8 * pts * ((m * dim) ** 2 + 2 * m * dim) + fields}
-    phases["checks on the solution (the LU is still held)"] = {**system, **acoustic, lu_name: lu_hi}
-    how = (f"simultaneous Newton on {N} unknowns, one sparse LU (SuperLU, COLAMD) of the Jacobian's {nnz:.3g} "
-           f"nonzeros: its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and {fmt(lu_hi)} (band LU "
-           f"of half-bandwidth {c['bandwidth']})")
-    return dict(solver="membrane: simultaneous Newton, one sparse LU", how=how, unknowns=N, nonzeros=nnz,
-                **_bounds(phases, (lu_lo, lu_hi)))
-
-
-def _estimate_discrete(n_t):
-    # the path and its derivatives up to order 4, the flat inverse, coordinates, actuation,
-    # and two BDF2 routes with their states and multipliers: about 75 numbers per time node
-    b = F8 * (n_t + 1) * 75
-    return dict(solver="discrete", how=f"{n_t} time steps of a system with a handful of coordinates",
-                unknowns=None, nonzeros=None, **_bounds({"plan": {"time-node arrays (path, inverse, BDF2 routes)": b}}))
-
-
-def _rope_args(scene, kind):
-    from flexible.models.beam import PlanarBeam
-    from flexible.models.string import String
-    if kind in ("beam", "arm"):
-        m, n_s, fields, q = 3, scene["beam.elements"], True, PlanarBeam.space_quadrature
-        n_servo = 3 if kind == "arm" else len(scene["beam.servo"])
-    else:
-        m, n_s, fields, q = scene.dim if kind == "rope" else 3, scene["rope.elements"], False, String.space_quadrature
-        n_servo = m
-    return dict(n_s=n_s, n_t=scene["time.elements"], m=m, R=q * scene["solver.time_quadrature"], fields=fields,
-                method=scene["solver.method"], linear_solver=scene["solver.linear_solver"], n_servo=n_servo)
-
-
-def _estimate_sizes(scene, sizes, parallel=None):
-    """The estimate as a dict for the mesh ``sizes`` (key -> value) in place of the scene's."""
-    kind = scene["scene.kind"]
-    get = lambda key: sizes.get(key, scene.get(key))    # noqa: E731
-    if kind == "membrane":
-        n1, n2 = get("membrane.elements")
-        return _estimate_membrane(n1, n2, get("time.elements"), scene["membrane.traction_elements"])
-    if kind in ("crane", "carriage"):
-        return _estimate_discrete(get("time.elements"))
-    args = _rope_args(scene, kind)
-    ns_key = "beam.elements" if kind in ("beam", "arm") else "rope.elements"
-    args.update(n_s=get(ns_key), n_t=get("time.elements"))
-    one = _estimate_1d(**args)
-    if kind != "transport":
-        return one
-    if parallel is None:
-        parallel = _parallel(scene)
-    n_s, n_t, m = args["n_s"], args["n_t"], args["m"]
-    result = F8 * (n_s + 1) * (n_t + 1) * m * 3 + F8 * (n_t + 1) * n_s * 2
-    items = {f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
-             "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
-             # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
-             # (6) and the rows of its quadratic programme (18)
-             "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60}
-    where = (f"each in its own worker process, {parallel} at once" if parallel > 1
-             else "one after the other in this process")
-    total = sum(items.values())
-    return dict(total=total, items=items, solver=f"transport: four ropes, {one['solver']}",
-                how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
-                lower=total - parallel * (one["total"] - one["lower"]), lower_items=items, unknowns=one["unknowns"],
-                nonzeros=one["nonzeros"], phase=one["phase"], notes=one["notes"])
-
-
-def _parallel(scene, workers=None, executor=None):
-    """Rope solves of a transport that run at once (each in its own process unless serial)."""
-    spec = executor if executor is not None else scene["solver.executor"]
-    n = workers or scene["solver.workers"]
-    if not isinstance(spec, str):        # an Executor given as is: as many at once as there are ropes
-        return 4
-    return 1 if spec == "serial" or n <= 1 else min(n, 4)
-
-
-def _mesh_keys(scene):
-    kind = scene["scene.kind"]
-    if kind == "membrane":
-        return ["membrane.elements", "time.elements"]
-    if kind in ("crane", "carriage"):
-        return ["time.elements"]
-    return ["beam.elements" if kind in ("beam", "arm") else "rope.elements", "time.elements"]
-
-
 def _dominant_key(scene, total, parallel=None):
     """The mesh key whose doubling grows the estimate most (ties: the one with more elements)."""
-    keys = _mesh_keys(scene)
+    kind = kinds.get(scene["scene.kind"])
+    keys = kind.mesh_keys(scene)
     if len(keys) == 1:
         return keys[0]
     growth = {}
     for key in keys:
         value = scene[key]
         if isinstance(value, (list, tuple)):
-            g = max(_estimate_sizes(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]},
-                                    parallel)["total"] for i in range(len(value)))
+            g = max(kind.footprint(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]},
+                                   parallel)["total"] for i in range(len(value)))
         else:
-            g = _estimate_sizes(scene, {key: 2 * value}, parallel)["total"]
+            g = kind.footprint(scene, {key: 2 * value}, parallel)["total"]
         size = value[0] * value[1] if isinstance(value, (list, tuple)) else value
         growth[key] = (round(g / max(total, 1), 1), size)
     return max(keys, key=lambda k: growth[k])
@@ -557,13 +160,14 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
     -------
     MemoryEstimate
     """
-    if scene["scene.kind"] == "pendulum":
-        raise ValueError("a pendulum scene has nothing to plan")
+    kind = kinds.get(scene["scene.kind"])
+    if not kind.planned:
+        raise ValueError(f"a {kind.name} scene has nothing to plan")
     if linear_solver is not None and "solver.linear_solver" in scene:
         scene = type(scene)(scene)
         scene["solver.linear_solver"] = linear_solver
-    parallel = _parallel(scene, workers, executor) if scene["scene.kind"] == "transport" else None
-    e = _estimate_sizes(scene, {}, parallel)
+    parallel = kind.parallel(scene, workers, executor)
+    e = kind.footprint(scene, {}, parallel)
     return MemoryEstimate(total=int(e["total"]), items=e["items"], solver=e["solver"], how=e["how"],
                           key=_dominant_key(scene, e["total"], parallel), lower=int(e["lower"]),
                           lower_items=e["lower_items"],
@@ -610,7 +214,7 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
         memory; the one-line message names the dominant mesh key.
     """
     from ffcontrol.errors import PlanError
-    if scene["scene.kind"] == "pendulum":
+    if not kinds.get(scene["scene.kind"]).planned:
         return None
     est = estimate(scene, workers, executor, linear_solver)
     available = available_bytes() if available is None else available

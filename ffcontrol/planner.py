@@ -136,7 +136,7 @@ def build_trajectory(scene, prefix, start, gravity):
             traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
         elif kind == "arc":
             if not np.hypot(*(np.asarray(start[:2], float) - scene[f"{prefix}.center"])) > 0:
-                from ffcontrol.scene import SceneError
+                from ffcontrol.errors import SceneError
                 raise SceneError(f"{prefix}.center: must differ from the start point of the arc, "
                                  f"{np.round(np.asarray(start, float), 6).tolist()}")
             traj = tr.arc(start, scene[f"{prefix}.center"], scene[f"{prefix}.sweep"], **common)
@@ -500,65 +500,3 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
                 end_mass=model.end_mass if beam else model.end.mass, kind=prep["kind"],
                 field_names=model.field_names, trajectory=prep["servo"],
                 contact=contact, stats=stats)
-
-
-
-
-def _finite(what, arrays):
-    """``arrays``, refused if any number in them is not finite: a result is never written with a NaN."""
-    for key, value in arrays.items():
-        value = np.asarray(value)
-        if value.dtype.kind in "fc" and not np.all(np.isfinite(value)):
-            raise PlanError(f"the plan's {key} holds values that are not finite; nothing written to {what}")
-    return arrays
-
-
-def write_results(result, directory, plots=False, snapshots=9, animate=False):
-    """Write ``result.npz``, ``summary.json``, and optionally ``verification.npz``
-    (if the result was verified), PNG plots and ``animation.html``.
-
-    Everything is written into a folder beside ``directory`` and swapped in
-    whole when complete (:func:`ffcontrol.output.atomic_directory`): a failure
-    leaves no partial files, and no file of an earlier run survives beside the
-    new ones.
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written.
-    """
-    from ffcontrol.output import atomic_directory
-    arrays = _finite("result.npz", result.arrays())
-    verified = result.verification is not None and result.verification.failure is None
-    evidence = _finite("verification.npz", result.verification.arrays()) if verified else None
-    try:
-        summary = json.dumps(result.summary(), indent=2, allow_nan=False) + "\n"
-    except ValueError:
-        raise PlanError("the plan's summary holds a value that is not finite; nothing written") from None
-    with atomic_directory(directory) as (tmp, written):
-        np.savez(tmp / "result.npz", **arrays)
-        (tmp / "summary.json").write_text(summary)
-        if verified:
-            np.savez(tmp / "verification.npz", **evidence)
-        kind = getattr(result, "kind", "rope")
-        if plots:
-            if kind == "membrane":
-                from ffcontrol.viz.membrane import write_membrane_plots
-                write_membrane_plots(result, tmp, snapshots=snapshots)
-            elif kind in ("crane", "carriage"):
-                from ffcontrol.viz.discrete import write_discrete_plots
-                write_discrete_plots(result, tmp)
-            else:
-                from ffcontrol.viz.plots import write_plots
-                write_plots(result, tmp, snapshots=snapshots)
-        if animate:
-            if kind == "membrane":
-                from ffcontrol.viz.membrane_animation import write_membrane_animation
-                write_membrane_animation(result, tmp / "animation.html")
-            elif kind in ("crane", "carriage"):
-                from ffcontrol.errors import InputError
-                raise InputError(f"--animate: there is no animation of a {kind} plan; --plots draws it")
-            else:
-                from ffcontrol.viz.animation import write_animation
-                write_animation(result, tmp / "animation.html")
-    return written

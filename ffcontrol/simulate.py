@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffcontrol.scene import SceneError
+from ffcontrol.errors import SceneError
 from ffcontrol.verify.integrate import integrate
 from ffcontrol.verify.rope import add_chain, lumped_masses
 
@@ -358,10 +358,8 @@ def simulate(scene, steps=None):
         If the scene is not a pendulum (a planned scene is simulated by
         ``ffcontrol plan --verify``).
     """
-    if scene["scene.kind"] != "pendulum":
-        raise SceneError(f"scene.kind: only a pendulum scene is simulated (got {scene['scene.kind']!r}; "
-                         "verify a plan with `ffcontrol plan --verify`)")
-    return simulate_pendulum(scene, steps=steps)
+    from ffcontrol import kinds
+    return kinds.get(scene["scene.kind"]).simulate(scene, steps=steps)
 
 
 def write_simulation(sim, directory):

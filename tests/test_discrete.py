@@ -58,14 +58,14 @@ def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
     """With non-unit parameters the hand-written flat inverse (redundant coordinates) and the Lagrangian of
     (3.32) differentiated by AD (generalised coordinates) are independent models; the forward check's
     error falls with order 2 in the time step (the actuation is linear between the nodes)."""
-    from ffcontrol.discrete import plan_crane, verify_discrete
+    from ffcontrol.discrete import plan_crane, verify_crane
     base = ["crane.trolley_mass=2.0", "crane.load_mass=0.5", "crane.pulley_inertia=0.3",
             "crane.pulley_radius=0.2", "gravity=[0.0, -9.81]", "trajectory.displacement=[2.0, 0.3]"]
     errors = []
     for n in (100, 200):
         scene = load_scene(_example(CRANE), base + [f"time.elements={n}", f"verify.steps={8 * n}"])
         r = plan_crane(scene)
-        errors.append(verify_discrete(r, scene).max_error)
+        errors.append(verify_crane(r, scene).max_error)
     assert np.log2(errors[0] / errors[1]) > 1.9, errors
     # at rest the pulley holds the load (torque -r m2 g) and the trolley needs no force
     assert r.u[0, 1] == pytest.approx(-0.2 * 0.5 * 9.81) and r.u[0, 0] == pytest.approx(0.0, abs=1e-12)

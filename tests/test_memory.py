@@ -13,8 +13,8 @@ import pytest
 
 from ffcontrol import memory
 from ffcontrol.cli import main
-from ffcontrol.memory import (MemoryWarning, available_bytes, current_bytes, estimate, product_counts, require_fits,
-                              spacetime_counts)
+from ffcontrol.footprint import product_counts, spacetime_counts
+from ffcontrol.memory import MemoryWarning, available_bytes, current_bytes, estimate, require_fits
 from ffcontrol.planner import PlanError
 from ffcontrol.scene import Scene, load_scene
 

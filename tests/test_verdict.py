@@ -9,7 +9,7 @@ import pytest
 from ffcontrol.cli import EXIT_VERIFY, main
 from ffcontrol.planner import plan
 from ffcontrol.scene import load_scene
-from ffcontrol.verify import DEFAULT_TOLERANCE, verify
+from ffcontrol.verify import default_tolerance, verify
 
 # every example that plans, on a mesh coarse enough for the suite
 COARSE = {
@@ -65,7 +65,7 @@ def test_the_example_passes_at_its_default_tolerance(stem, kind, example, tmp_pa
     assert main(["plan", str(example(stem)), "--out", str(out), "--verify"]) == 0
     assert "verification passed" in capsys.readouterr().out
     ver = json.loads((out / "summary.json").read_text())["verification"]
-    assert ver["passed"] is True and ver["tolerance"] == DEFAULT_TOLERANCE[kind]
+    assert ver["passed"] is True and ver["tolerance"] == default_tolerance(kind)
     assert ver["max_tracking_error"] <= ver["tolerance_m"]
 
 
@@ -83,7 +83,7 @@ def test_a_perturbed_actuation_fails(example, factor):
 
 
 def test_a_forward_simulation_that_cannot_finish_fails_the_verification(example, tmp_path, capsys, monkeypatch):
-    import ffcontrol.verify as v
+    import ffcontrol.verify.rope as v
 
     def broken(*args, **kwargs):
         raise RuntimeError("the integrator stopped at t = 1.5 s")

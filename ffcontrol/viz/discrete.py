@@ -21,8 +21,8 @@ _ROUTES = {"bdf2_minimal_extension": "BDF2, minimal extension (index 3)", "bdf2_
            "bdf2": "BDF2 on the DAE"}
 
 
-def actuation_figure(plan):
-    exact = "flat inverse (AD)" if plan.kind == "crane" else "normal-form inverse (AD)"
+def actuation_figure(plan, exact, realisation):
+    """The exact actuation (by the inverse named ``exact``) against the sequential routes'."""
     fig, axes = new_axes(len(plan.u_names))
     for k, (ax, name) in enumerate(zip(axes, plan.u_names)):
         ax.plot(plan.t, plan.u[:, k], lw=2.0, color="k", label=exact)
@@ -32,9 +32,7 @@ def actuation_figure(plan):
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    st = plan.stats
-    cls = (st["realisation"]["redundant"]["class"] if plan.kind == "crane" else st["realisation"]["class"])
-    axes[0].set_title(f"{plan.scene_name}: {cls} realisation, index {st['index']}")
+    axes[0].set_title(f"{plan.scene_name}: {realisation} realisation, index {plan.stats['index']}")
     return fig
 
 
@@ -84,13 +82,24 @@ def tracking_figure(plan):
     return fig
 
 
-def write_discrete_plots(plan, directory):
-    """Write the PNGs of a crane or carriage plan into ``directory``; returns their paths."""
+def write_discrete_plots(plan, directory, exact, realisation, extra=()):
+    """Write the PNGs of a crane or carriage plan into ``directory``; returns their paths.
+
+    Parameters
+    ----------
+    plan : ffcontrol.discrete.DiscretePlan
+    directory : str or os.PathLike
+    exact : str
+        Name of the exact inverse the plan's actuation comes from.
+    realisation : str
+        Class of the servo constraint's realisation (Tab. 3.1), for the title.
+    extra : sequence of (str, callable)
+        Further figures of the kind: file stem and a function of the plan returning the figure.
+    """
     directory = pathlib.Path(directory)
-    out = [save_figure(actuation_figure(plan), directory / "actuation.png"),
+    out = [save_figure(actuation_figure(plan, exact, realisation), directory / "actuation.png"),
            save_figure(coordinates_figure(plan), directory / "coordinates.png")]
-    if plan.kind == "crane":
-        out.append(save_figure(crane_snapshots_figure(plan), directory / "crane_snapshots.png"))
+    out += [save_figure(build(plan), directory / f"{stem}.png") for stem, build in extra]
     if plan.verification is not None:
         out.append(save_figure(tracking_figure(plan), directory / "tracking_error.png"))
     return out

@@ -1,0 +1,80 @@
+"""Where the independent solves of a plan run: the values ``solver.executor`` and ``--executor`` accept."""
+
+from __future__ import annotations
+
+import ipaddress
+import json
+import re
+from pathlib import Path
+
+from ffcontrol.errors import SceneError
+
+
+_LABEL = r"[A-Za-z0-9](?:[A-Za-z0-9-]{0,61}[A-Za-z0-9])?"
+_HOSTNAME = re.compile(rf"(?=.{{1,253}}$){_LABEL}(?:\.{_LABEL})*")
+EXECUTORS = "serial, process, dask://HOST:PORT or the path of an existing dask scheduler file"
+
+
+def executor_problem(value):
+    """Why ``value`` is not an executor (see ``solver.executor``), or None if it is one."""
+    if not isinstance(value, str):
+        return f"must be {EXECUTORS} (got {value!r})"
+    if value in ("serial", "process"):
+        return None
+    if value.startswith("dask://"):
+        host, colon, port = value[len("dask://"):].rpartition(":")
+        if not colon:
+            return f"must be dask://HOST:PORT with a port (got {value!r})"
+        if host.startswith("[") and host.endswith("]"):
+            try:
+                ipaddress.IPv6Address(host[1:-1])
+            except ValueError:
+                return f"{host} is not an IPv6 address (got {value!r})"
+        elif re.fullmatch(r"[0-9.]+", host):
+            try:
+                ipaddress.IPv4Address(host)
+            except ValueError:
+                return f"{host!r} is not an IPv4 address (got {value!r})"
+        elif not _HOSTNAME.fullmatch(host):
+            return f"{host!r} is not a host name (got {value!r})"
+        if not (port.isascii() and port.isdigit() and len(port) <= 5) or not 1 <= int(port) <= 65535:
+            return f"the port must be an integer 1..65535 (got {value!r})"
+        return None
+    path = Path(value)
+    try:
+        found = "" if path.is_file() else ": a folder" if path.is_dir() else ": no such file"
+    except (OSError, ValueError):       # a name too long, a NUL character
+        found = ": not a file name"
+    if not value or found:
+        return f"must be {EXECUTORS} (got {value!r}{found if value else ''})"
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        return f"{value} is not a dask scheduler file (cannot read it as JSON: {str(exc).splitlines()[0]})"
+    if not isinstance(data, dict) or not isinstance(data.get("address"), str) or "://" not in data["address"]:
+        return f"{value} is not a dask scheduler file (no \"address\" such as \"tcp://HOST:PORT\" in it)"
+    return None
+
+
+def check_executor(value, key="solver.executor"):
+    """Refuse anything but an executor ``solver.executor`` accepts; returns ``value``.
+
+    Parameters
+    ----------
+    value : str
+        ``serial``, ``process``, ``dask://HOST:PORT`` (host name, IPv4 address or bracketed IPv6
+        address; port 1..65535) or the path of an existing scheduler file (a JSON object with an
+        ``address``).
+    key : str
+        The key or option the value came from, for the message.
+
+    Raises
+    ------
+    SceneError
+        Naming ``key``.
+    """
+    problem = executor_problem(value)
+    if problem is not None:
+        raise SceneError(f"{key}: {problem}")
+    return value
+

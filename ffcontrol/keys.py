@@ -1,0 +1,241 @@
+"""Scene keys: what one dotted key of a scene file is, how its value is checked, and the keys every
+kind shares (the scene itself, gravity, time, the trajectory, the solver, the checks, verification and
+output).  Each kind of system adds its own keys (:mod:`ffcontrol.kinds`); :mod:`ffcontrol.scene` puts
+them together into the schema.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+from ffcontrol.errors import SceneError
+
+
+@dataclass
+class Key:
+    """One scene key: its type, default, unit and meaning."""
+
+    path: str
+    kind: str                    # float, int, bool, str, choice, vector, vector3
+    default: object = None
+    doc: str = ""
+    unit: str = ""
+    required: bool = False
+    choices: tuple = ()
+    positive: bool = False
+    nonnegative: bool = False
+    minimum: float | None = None
+    maximum: float | None = None
+    when: dict = field(default_factory=dict)   # other key -> allowed values
+    identifier: bool = False     # a name used in result keys: letters, digits, _
+    check: object = None         # a further check of the value: check(value, path) raises SceneError
+
+
+# Numbers are SI; a magnitude beyond LARGEST, or a positive quantity (a stiffness, a length, a mass ...)
+# below SMALLEST, is a typo or a unit slip, and would only overflow or divide by zero further on.
+LARGEST, SMALLEST = 1e12, 1e-12
+# a polynomial profile of degree 2k + 1; beyond, it is all but a step
+MAX_SMOOTHNESS = 20
+
+
+
+def trajectory_keys(prefix, unit, force=False):
+    what = "force" if force else "trajectory"
+    kinds = ("constant", "line") if force else ("constant", "line", "helix", "arc")
+    keys = [
+        Key(f"{prefix}.kind", "choice", "constant", f"Shape of the {what}; `constant` stays at rest "
+            "(a plan given a trajectory in Python needs no table).",
+            choices=kinds),
+        Key(f"{prefix}.profile", "choice", "smooth_step",
+            "Time profile y(t) from 0 to 1: `smooth_step` (4.101, C1), `composite_step` "
+            "(4.105, C3), `polynomial` (rest-to-rest polynomial, C^smoothness).",
+            choices=("smooth_step", "composite_step", "polynomial"),
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
+        Key(f"{prefix}.t0", "float", None, "Start of the motion.", "s", required=True,
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
+        Key(f"{prefix}.tf", "float", None, "End of the motion.", "s", required=True,
+            when={f"{prefix}.kind": ("line", "helix", "arc")}),
+        Key(f"{prefix}.smoothness", "int", 3, "Vanishing derivatives at both ends (polynomial).",
+            minimum=1, maximum=MAX_SMOOTHNESS, when={f"{prefix}.profile": ("polynomial",)}),
+        Key(f"{prefix}.displacement", "vector", None, f"Change of the {what} from start to end (line).",
+            unit, required=True, when={f"{prefix}.kind": ("line",)}),
+    ]
+    if force:
+        keys.insert(1, Key(f"{prefix}.start", "vector", None, "Force at the start (and all along for constant).",
+                           unit, required=True))
+        return keys
+    keys += [
+        Key(f"{prefix}.origin", "choice", "equilibrium",
+            "`equilibrium`: the path starts at the equilibrium position of the tracked end (the rope "
+            "hangs from `rope.anchor`); `absolute`: it starts at `trajectory.start` and the rope hangs above it.",
+            choices=("equilibrium", "absolute")),
+        Key(f"{prefix}.start", "vector", None, "Start point of the path (origin = absolute only).", unit,
+            required=True, when={f"{prefix}.origin": ("absolute",)}),
+        Key(f"{prefix}.radius", "float", 1.0, "Helix radius (4.103).", unit, positive=True,
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.turns", "float", 1.0, "Helix turns.", positive=True, when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.height", "float", 5.0, "Rise of the helix along its axis (z_f of (4.103)).", unit,
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.axis", "vector", None, "Helix axis; default against gravity.",
+            when={f"{prefix}.kind": ("helix",)}),
+        Key(f"{prefix}.center", "vector2", None, "Centre of the arc (planar scenes; the end moves on the "
+            "circle through its start, a beam end turns with it, (4.104)).", unit, required=True,
+            when={f"{prefix}.kind": ("arc",)}),
+        Key(f"{prefix}.sweep", "float", None, "Angle the arc turns through, counter-clockwise.", "rad",
+            required=True, when={f"{prefix}.kind": ("arc",)}),
+        Key(f"{prefix}.noise.amplitude", "float", 0.0,
+            "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
+            nonnegative=True),
+        Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation (of numpy's random generator).",
+            nonnegative=True),
+        Key(f"{prefix}.noise.spacing", "float", 0.5, "Knot spacing of the perturbation spline.", "s",
+            positive=True),
+    ]
+    return keys
+
+
+def check_value(key, value, dim):
+    """``value`` checked (and converted) against ``key``; ``dim`` is the length of a position vector."""
+    p = key.path
+
+    def number(v, what="a number"):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise SceneError(f"{p}: must be {what} (got {v!r})")
+        if not math.isfinite(v):
+            raise SceneError(f"{p}: must be finite (got {v!r})")
+        if abs(v) > LARGEST:
+            raise SceneError(f"{p}: must be at most {LARGEST:g} in magnitude, in SI units (got {v!r})")
+        return float(v)
+
+    if key.kind == "float":
+        value = number(value)
+    elif key.kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"{p}: must be an integer (got {value!r})")
+    elif key.kind == "bool":
+        if not isinstance(value, bool):
+            raise SceneError(f"{p}: must be true or false (got {value!r})")
+    elif key.kind == "str":
+        if not isinstance(value, str):
+            raise SceneError(f"{p}: must be a string (got {value!r})")
+        if key.identifier and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
+            raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
+    elif key.kind == "choice":
+        if value not in key.choices:
+            raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "names":
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise SceneError(f"{p}: must be a list of names from {', '.join(key.choices)} (got {value!r})")
+        bad = [v for v in value if v not in key.choices]
+        if bad or len(set(value)) != len(value) or not value:
+            raise SceneError(f"{p}: must be distinct names from {', '.join(key.choices)} (got {value!r})")
+    elif key.kind == "points":
+        if (not isinstance(value, list) or len(value) != 4
+                or not all(isinstance(r, list) and len(r) == 3 for r in value)):
+            raise SceneError(f"{p}: must be four points [x, y, z] (got {value!r})")
+        value = [[number(v, "a list of four points") for v in r] for r in value]
+    elif key.kind == "vector6":
+        if not isinstance(value, list) or len(value) != 6:
+            raise SceneError(f"{p}: must be a list of 6 numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
+    elif key.kind == "int2":
+        if (not isinstance(value, list) or len(value) != 2 or
+                not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
+            raise SceneError(f"{p}: must be two integers >= 1 (got {value!r})")
+    elif key.kind == "vector2":
+        if not isinstance(value, list) or len(value) != 2:
+            raise SceneError(f"{p}: must be a list of 2 numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
+    elif key.kind == "vector":
+        if not isinstance(value, list):
+            raise SceneError(f"{p}: must be a list of numbers (got {value!r})")
+        value = [number(v, "a list of numbers") for v in value]
+        n = 3 if p.endswith(".axis") else dim
+        if p == "gravity":
+            if len(value) not in (1, 2, 3):
+                raise SceneError(f"{p}: must have 1, 2 or 3 components (got {len(value)})")
+        elif len(value) != n:
+            raise SceneError(f"{p}: must have {n} components like gravity (got {len(value)})")
+    if key.kind in ("float", "int"):
+        if key.positive and not value > 0:
+            raise SceneError(f"{p}: must be > 0 (got {value!r})")
+        if key.positive and key.kind == "float" and value < SMALLEST:
+            raise SceneError(f"{p}: must be at least {SMALLEST:g}, in SI units (got {value!r})")
+        if key.nonnegative and not value >= 0:
+            raise SceneError(f"{p}: must be >= 0 (got {value!r})")
+        if key.minimum is not None and value < key.minimum:
+            raise SceneError(f"{p}: must be >= {key.minimum:g} (got {value!r})")
+        if key.maximum is not None and value > key.maximum:
+            raise SceneError(f"{p}: must be <= {key.maximum:g} (got {value!r})")
+    if key.check is not None:
+        key.check(value, p)
+    return value
+
+
+# the keys before any kind's own (``scene.kind`` is added by the schema, which knows the kinds)
+HEAD = [
+    Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
+    Key("scene.description", "str", "", "Free text."),
+    Key("gravity", "vector", [0.0, -9.81],
+        "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
+    Key("time.start", "float", 0.0, "Start of the time window.", "s"),
+    Key("time.end", "float", None, "End of the time window.", "s", required=True),
+    Key("time.elements", "int", None, "Space-time elements along t (n_t).", required=True, minimum=1),
+]
+
+# the keys after the kinds' own: the trajectory of the tracked point, the solver, checks,
+# verification and output
+TAIL = [
+    *trajectory_keys("trajectory", "m"),
+    Key("solver.method", "choice", "stfem-recursive",
+        "`stfem-recursive`: space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each "
+        "slab a small banded Newton solve (the default: the fastest, same solution); `stfem`: Newton on all "
+        "unknowns at once (solver.linear_solver chooses its linear solver; used by itself when only some "
+        "fields are prescribed at s = L); `moc`: method of characteristics (ropes and bars).",
+        choices=("stfem-recursive", "stfem", "moc")),
+    Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
+    Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1, maximum=1000),
+    Key("solver.linear_solver", "choice", "march",
+        "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); `direct`: sparse LU "
+        "of the whole system (for checks; fills badly on large meshes).", choices=("march", "direct")),
+    Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1, maximum=10),
+    Key("checks.causality", "bool", True, "Refuse a time window shorter than the motion plus the wave "
+        "travel time at both ends (Rem. 4.9)."),
+    Key("checks.mesh", "bool", True, "Refuse a mesh whose time elements are so short against the space "
+        "elements that the discrete problem amplifies high temporal frequencies along s (keep "
+        "c h_t / h_s >= 1/2; see docs/theory.md)."),
+    Key("verify.elements", "int", None, "Point masses - 1 of the Exudyn chain that verifies the plan; "
+        "default 2 x rope.elements.", minimum=1),
+    Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements "
+        "(pendulum: 200 per second of the time window).", minimum=1),
+    Key("verify.tolerance", "float", None, "Largest admissible tracking error of the forward check, relative "
+        "to the distance the tracked point travels (to the system's length if it does not move); above it, or if "
+        "the forward motion diverges, `plan --verify` exits with code 4.  The default depends on the kind "
+        "(`Kind.tolerance` of its kind, tabulated in docs/verification.md).",
+        positive=True),
+    Key("verify.spectral_radius", "float", 1.0, "Spectral radius of the generalised-alpha integrator; "
+        "1 = no numerical damping.", minimum=0.0, maximum=1.0),
+    Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
+    Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2, maximum=100),
+    Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
+    Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
+]
+
+#: the keys of every kind
+UNIVERSAL = ("scene", "time.start", "time.end", "verify.steps")
+# Groups of the other shared keys, which a kind takes by naming them in its ``uses``; a pattern
+# names a key or a whole table.
+PLANNED = ("time.elements", "output.plots", "output.verify", "verify.tolerance")
+SPACE_TIME = ("solver.tolerance", "solver.max_iterations", "checks.causality", "checks.mesh", "output.animate",
+              "output.snapshots")
+CONTINUUM_1D = ("verify.elements", "solver.method", "solver.linear_solver", "solver.time_quadrature",
+                "verify.spectral_radius")
+GRAVITY = ("gravity",)
+TRAJECTORY = ("trajectory",)
+
+
+def matches(path, pattern):
+    """Whether the key ``path`` is ``pattern`` or lies in the table ``pattern``."""
+    return path == pattern or path.startswith(pattern + ".")

@@ -1,0 +1,149 @@
+"""What a kind of system tells the rest of ffcontrol: the :class:`Kind` protocol with its defaults."""
+
+from __future__ import annotations
+
+from ffcontrol.errors import PlanError, SceneError
+from ffcontrol.keys import matches
+
+
+class Kind:
+    """One kind of system a scene can describe (subclass it, override what differs, register it).
+
+    Class attributes
+    ----------------
+    name : str
+        The value of ``scene.kind``.
+    summary : str
+        What it is, for the reference of ``scene.kind`` (Markdown, one phrase).
+    uses : tuple of str
+        The shared keys (see :mod:`ffcontrol.keys`) and other kinds' keys it takes, by key or table.
+    tables : tuple of str
+        The tables whose keys, when present in a scene without ``scene.kind``, make it this kind.
+    infer_rank : int
+        Order in which kinds claim a scene without ``scene.kind`` (lower first).
+    tolerance : float
+        Default ``verify.tolerance``: about three times the worst tracking error of its examples.
+    animated : bool
+        Whether it has an animation page (``--animate``).
+    planned : bool
+        Whether its scenes are planned (``ffcontrol plan``) rather than only simulated.
+    """
+
+    name = ""
+    summary = ""
+    uses: tuple = ()
+    tables: tuple = ()
+    infer_rank = 100
+    tolerance = 0.01
+    animated = True
+    planned = True
+
+    # -- the scene --------------------------------------------------------------------------------
+    def keys(self):
+        """Its own scene keys (:class:`ffcontrol.keys.Key`), in the order they are checked."""
+        return []
+
+    def takes(self, path):
+        """Whether a shared key (or another kind's) applies to scenes of this kind."""
+        return any(matches(path, p) for p in self.uses)
+
+    def claims(self, data, flat):
+        """Whether a scene without ``scene.kind`` is of this kind (``data`` nested, ``flat`` dotted)."""
+        return any(k.startswith(t + ".") for t in self.tables for k in flat)
+
+    def fields(self, flat):
+        """Fields per node (the length of a position vector of the scene)."""
+        g = flat.get("gravity")
+        return len(g) if isinstance(g, list) else 2
+
+    def validate(self, scene):
+        """Checks across keys, after each key was checked on its own; raises :class:`SceneError`."""
+
+    # -- planning ----------------------------------------------------------------------------------
+    def refuse_plan(self, scene):
+        """Raise :class:`SceneError` if scenes of this kind are not planned."""
+        if not self.planned:
+            raise SceneError(f"scene.kind: a {self.name} scene has nothing to plan; run `ffcontrol simulate` on it")
+
+    def plan(self, scene, workers=None, executor=None, **options):
+        """The plan of a scene (an object with the members of :class:`ffcontrol.plan.Plan`).
+
+        ``workers`` and ``executor`` say where independent solves may run (kinds with one solve
+        ignore them); ``options`` are the kind planner's own (see :func:`ffcontrol.plan`).
+        """
+        raise SceneError(f"scene.kind: a {self.name} scene has nothing to plan")
+
+    def report(self, plan, scene):
+        """Lines the command line prints about a plan."""
+        return []
+
+    def check(self, scene, estimate):
+        """Lines ``ffcontrol check`` prints; builds nothing of the size of the plan."""
+        from ffcontrol.memory import describe
+        return [f"scene {scene['scene.name']}: valid ({self.name})", f"  {describe(estimate)}"]
+
+    def simulate(self, scene, steps=None):
+        """A forward simulation without actuation (``ffcontrol simulate``); most kinds have none."""
+        raise SceneError(f"scene.kind: only a pendulum scene is simulated (got {self.name!r}; "
+                         "verify a plan with `ffcontrol plan --verify`)")
+
+    # -- memory --------------------------------------------------------------------------------------
+    def mesh_keys(self, scene):
+        """The mesh sizes the memory of a plan grows with."""
+        return ["time.elements"]
+
+    def parallel(self, scene, workers=None, executor=None):
+        """Independent solves that run at once (None: the plan is one solve)."""
+        return None
+
+    def footprint(self, scene, sizes, parallel=None):
+        """The memory estimate (a dict, see :mod:`ffcontrol.footprint`) with ``sizes`` in place of the
+        scene's mesh sizes."""
+        raise NotImplementedError(f"no memory estimate for a {self.name} plan")
+
+    # -- verification --------------------------------------------------------------------------------
+    def verify(self, plan, scene, elements=None, steps=None):
+        """Forward simulation of the plan's actuation: a :class:`ffcontrol.verify.Verification`."""
+        raise NotImplementedError(f"no forward verification of a {self.name} plan")
+
+    def verification_report(self, plan, verification):
+        """Lines the command line prints about a finished forward check."""
+        v = verification
+        return [f"  verification ({v.settings.get('model', 'forward model')}, {v.runtime_s:.3f} s): tracking "
+                f"error max {v.max_error:.3e} m, RMS {v.rms_error:.3e} m"]
+
+    # -- figures and page ----------------------------------------------------------------------------
+    def write_figures(self, plan, directory, snapshots=9):
+        """Write the figures of a plan as PNG files into ``directory``; returns their paths.
+
+        The default draws a one-dimensional continuum (actuation, snapshots, stretch).
+        """
+        from ffcontrol.viz.plots import write_plots
+        return write_plots(plan, directory, snapshots=snapshots)
+
+    def write_page(self, plan, path):
+        """Write the animation page (HTML) of a plan to ``path``; the default shows a continuum."""
+        from ffcontrol.viz.animation import write_animation
+        return write_animation(plan, path)
+
+    def refuse_animation(self):
+        """Raise :class:`PlanError` before planning if ``--animate`` cannot be honoured."""
+        if not self.animated:
+            raise PlanError(f"--animate: there is no animation of a {self.name} plan; --plots draws it")
+
+    # -- benchmarks ----------------------------------------------------------------------------------
+    def bench_fields(self, plan, scene):
+        """Solver figures of a plan for a row of ``ffcontrol bench``."""
+        st = plan.stats
+        return {"solve_s": st.get("solve_s"), "unknowns": st.get("unknowns"),
+                "iterations": st.get("newton", {}).get("iterations"), "mesh": ""}
+
+    actuation_field = "u"
+    """The plan's attribute that holds its actuation at the time nodes."""
+    plan_modules: tuple = ()
+    """Modules a plan imports when it runs (the bench imports them before it starts the clock)."""
+    verify_modules: tuple = ("exudyn",)
+    """Modules a forward check imports when it runs."""
+
+    def __repr__(self):
+        return f"<kind {self.name} ({type(self).__module__})>"

@@ -1,0 +1,99 @@
+"""The planar geometrically exact beam (Simo-Reissner, thesis Ex. 2.11): Ex. 4.29 and 4.30."""
+
+from __future__ import annotations
+
+from ffcontrol.errors import SceneError
+from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY, Key
+from ffcontrol.kinds import continuum, register
+from ffcontrol.kinds.base import Kind
+
+KEYS = [
+    Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`).",
+        identifier=True),
+    Key("beam.EA", "float", None, "Axial stiffness (2.57).", "N", required=True, positive=True),
+    Key("beam.GA", "float", None, "Shear stiffness.", "N", required=True, positive=True),
+    Key("beam.EI", "float", None, "Bending stiffness.", "N m^2", required=True, positive=True),
+    Key("beam.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
+    Key("beam.rhoI", "float", None, "Rotary inertia per unit reference length.", "kg m", required=True,
+        positive=True),
+    Key("beam.L", "float", None, "Reference length of the straight, stress-free beam.", "m", required=True,
+        positive=True),
+    Key("beam.elements", "int", None, "Space-time elements along s (n_s).", required=True, minimum=1),
+    Key("beam.anchor", "vector", [0.0, 0.0, 0.0], "Pose (x, y, theta) of the actuated end s = 0 at "
+        "t = time.start (origin = equilibrium).", "m, m, rad"),
+    Key("beam.servo", "names", ["x", "y", "theta"], "Fields of s = L that follow the trajectory; the "
+        "others are free.", choices=("x", "y", "theta")),
+    Key("beam.actuation", "names", ["fx", "fy", "m"], "Actuated components at s = 0, as many as servo "
+        "fields; the others carry no load there.", choices=("fx", "fy", "m")),
+    Key("beam.end.mass", "float", 0.0, "Mass of a rigid body at s = L.", "kg", nonnegative=True),
+    Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
+        nonnegative=True),
+]
+#: the beam's keys the arm takes for its flexible link (it is clamped and servo-constrained whole)
+SHARED = tuple(k.path for k in KEYS if k.path not in ("beam.anchor", "beam.servo", "beam.actuation"))
+
+
+class Beam(Kind):
+    name = "beam"
+    summary = "a planar `beam` (geometrically exact, Ex. 2.11)"
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
+    tables = ("beam",)
+    infer_rank = 50
+    tolerance = 0.05
+
+    def keys(self):
+        return KEYS
+
+    def fields(self, flat):
+        return 3            # x, y and the angle of the cross-section
+
+    def validate(self, scene):
+        if len(scene["gravity"]) != 2:
+            raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")
+        if len(scene["beam.servo"]) != len(scene["beam.actuation"]):
+            raise SceneError(f"beam.actuation: {len(scene['beam.servo'])} servo fields need as many actuated "
+                             f"components (got {len(scene['beam.actuation'])})")
+        if scene.get("trajectory.kind") == "helix":
+            raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
+
+    def plan(self, scene, workers=None, executor=None, **options):
+        from ffcontrol.planner import plan
+        return plan(scene, **options)
+
+    def report(self, plan, scene):
+        return continuum.report(plan, scene)
+
+    def model_line(self, prep):
+        """The check's line about the model of a prepared beam."""
+        from flexible.models.beam import COMPONENTS
+        model = prep["model"]
+        return (f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
+                f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
+                f"{[('fx', 'fy', 'm')[c] for c in prep['actuated_components']]}; axial stretch "
+                f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}")
+
+    def check(self, scene, estimate):
+        from ffcontrol.planner import prepare
+        prep = prepare(scene)
+        return continuum.check(scene, estimate, prep, self.model_line(prep))
+
+    def mesh_keys(self, scene):
+        return ["beam.elements", "time.elements"]
+
+    def footprint(self, scene, sizes, parallel=None):
+        from flexible.models.beam import PlanarBeam
+        return continuum.footprint(scene, sizes, "beam.elements", 3, True, PlanarBeam.space_quadrature,
+                                   len(scene["beam.servo"]))
+
+    def verify(self, plan, scene, elements=None, steps=None):
+        from ffcontrol.verify.beam import verify_beam
+        return verify_beam(plan, scene, elements=elements, steps=steps)
+
+    def verification_report(self, plan, verification):
+        return continuum.exudyn_report(verification, "beam elements")
+
+    def bench_fields(self, plan, scene):
+        return continuum.bench_fields(plan.stats)
+
+
+KIND = register(Beam())

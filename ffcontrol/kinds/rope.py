@@ -1,0 +1,99 @@
+"""The rope (a string in d = 1, 2 or 3, the linear bar of Ex. 2.5): thesis Ex. 4.23-4.28."""
+
+from __future__ import annotations
+
+from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY, Key, trajectory_keys
+from ffcontrol.errors import SceneError
+from ffcontrol.kinds import continuum, register
+from ffcontrol.kinds.base import Kind
+
+#: the rope's keys the cooperative transport and the pendulum take for their ropes
+SHARED = ("rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements")
+
+
+KEYS = [
+    Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`).",
+        identifier=True),
+    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic or (2.8) linear.",
+        choices=("hyperelastic", "linear")),
+    Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
+    Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
+    Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
+    Key("rope.elements", "int", None, "Space-time elements along s (n_s); for a pendulum the segments of "
+        "its point-mass chain.", required=True, minimum=1),
+    Key("rope.anchor", "vector", None, "Position of the actuated end s = 0 at t = time.start "
+        "(origin = equilibrium); default the origin.", "m"),
+    Key("rope.direction", "vector", None, "Direction of the unstretched rope that starts the "
+        "equilibrium iteration; default along the resultant load, else +x.", ""),
+    Key("rope.end.kind", "choice", "free", "Condition at s = L: `free`, point `mass` (2.13) or "
+        "prescribed `force` (Rem. 2.3).", choices=("free", "mass", "force")),
+    Key("rope.end.mass", "float", None, "Point mass at s = L.", "kg", required=True, positive=True,
+        when={"rope.end.kind": ("mass",)}),
+    *trajectory_keys("rope.end.force", "N", force=True),
+]
+# the force keys of the end only apply to a force end
+for _k in KEYS:
+    if _k.path.startswith("rope.end.force."):
+        _k.when = {"rope.end.kind": ("force",), **_k.when}
+
+
+class Rope(Kind):
+    name = "rope"
+    summary = "a `rope` (a string in d = 1, 2 or 3; the bar of Ex. 2.5)"
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
+    tables = ("rope",)
+    infer_rank = 1000          # what a scene is when no other kind claims it
+    tolerance = 0.03
+
+    def keys(self):
+        return KEYS
+
+    def claims(self, data, flat):
+        return True
+
+    def validate(self, scene):
+        if scene.get("trajectory.origin") == "absolute" and scene.get("rope.anchor") is not None:
+            raise SceneError("rope.anchor: does not apply when trajectory.origin = 'absolute' "
+                             "(the rope hangs above trajectory.start)")
+        if scene.get("trajectory.kind") == "arc" and scene.dim != 2:
+            raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
+
+    def plan(self, scene, workers=None, executor=None, **options):
+        from ffcontrol.planner import plan
+        return plan(scene, **options)
+
+    def report(self, plan, scene):
+        return continuum.report(plan, scene)
+
+    def model_line(self, prep):
+        """The check's line about the model of a prepared rope."""
+        model, m = prep["model"], prep["model"].n_fields
+        return (f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
+                f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
+                f"{prep['stretch0'].max():.4g}")
+
+    def check(self, scene, estimate):
+        from ffcontrol.planner import prepare
+        prep = prepare(scene)
+        return continuum.check(scene, estimate, prep, self.model_line(prep))
+
+    def mesh_keys(self, scene):
+        return ["rope.elements", "time.elements"]
+
+    def footprint(self, scene, sizes, parallel=None):
+        from flexible.models.string import String
+        m = scene.dim
+        return continuum.footprint(scene, sizes, "rope.elements", m, False, String.space_quadrature, m)
+
+    def verify(self, plan, scene, elements=None, steps=None):
+        from ffcontrol.verify.rope import verify_rope
+        return verify_rope(plan, scene, elements=elements, steps=steps)
+
+    def verification_report(self, plan, verification):
+        return continuum.exudyn_report(verification, "segments")
+
+    def bench_fields(self, plan, scene):
+        return continuum.bench_fields(plan.stats)
+
+
+KIND = register(Rope())
