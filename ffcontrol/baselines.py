@@ -100,8 +100,9 @@ def run(scene, method, discretisation="consistent", problem=None):
     reference : ndarray, same shape
         The analytic actuation (2.22) of the bar; the space-time plan's actuation of a string.
     info : dict
-        From :func:`flexible.sequential.sequential_bar`, :func:`flexible.optimal_control.ocp_bar`,
-        :func:`flexible.sequential.sequential_string` or :func:`flexible.optimal_control.ocp_string`.
+        From :func:`flexible.sequential.dae.sequential_bar`, :func:`flexible.sequential.optimal_control.ocp_bar`,
+        :func:`flexible.sequential.dae.sequential_string` or
+        :func:`flexible.sequential.optimal_control.ocp_string`.
     """
     if method not in ("sequential", "ocp"):
         raise ValueError(f"method must be 'sequential' or 'ocp' (got {method!r})")
@@ -111,20 +112,20 @@ def run(scene, method, discretisation="consistent", problem=None):
         prep, ref = problem if problem is not None else string_problem(scene)
         args = (prep["model"], scene["rope.elements"], prep["servo"], prep["mesh"].t, prep["X0"])
         if method == "sequential":
-            from flexible.sequential import sequential_string
+            from flexible.sequential.dae import sequential_string
             u, info = sequential_string(*args)
         else:
-            from flexible.optimal_control import ocp_string
+            from flexible.sequential.optimal_control import ocp_string
             u, info = ocp_string(*args)
         return u, ref.u, info
     model, t, displacement, exact = bar_problem(scene)
     p = scene["rope.elements"]
     if method == "sequential":
-        from flexible.sequential import sequential_bar
+        from flexible.sequential.dae import sequential_bar
         if discretisation == "trigonometric":
             p = max(p, 2)
         u, info = sequential_bar(p, discretisation, displacement, t, model.EA, model.rhoA, model.length)
     elif method == "ocp":
-        from flexible.optimal_control import ocp_bar
+        from flexible.sequential.optimal_control import ocp_bar
         u, info = ocp_bar(p, discretisation, displacement, t, model.EA, model.rhoA, model.length)
     return u, exact, info

@@ -225,7 +225,7 @@ def _load(stem, overrides):
 _PLAN_MODULES = {"transport": ["ffcontrol.cascade"], "membrane": ["ffcontrol.membrane", "flexible.spacetime.product"],
                  "crane": ["ffcontrol.discrete", "multibody.crane"], "carriage": ["ffcontrol.discrete", "control"],
                  "arm": ["ffcontrol.arm", "pinocchio"]}
-_VERIFY_MODULES = {"membrane": ["flexible.membrane_forward"], "crane": [], "carriage": []}
+_VERIFY_MODULES = {"membrane": ["ffcontrol.verify.membrane"], "crane": [], "carriage": []}
 
 
 def _preload(kind, timed, method=None):

@@ -391,11 +391,12 @@ def _cmd_diagnose(args):
     """Tab. 3.1 class, index, zeros and internal dynamics of the semi-discrete bar (thesis Ch. 3)."""
     import json
     from ffcontrol.output import check_file_destination, write_text_atomic
-    from flexible.diagnostics import DISCRETISATIONS, diagnose_bar
+    from flexible.sequential.diagnostics import DISCRETISATIONS, diagnose_bar
     if args.json:
         check_file_destination(args.json, "--json")
     if args.carriage is not None:
-        from flexible.diagnostics import carriage_matrices, diagnose
+        from flexible.sequential.diagnostics import diagnose
+        from multibody.carriage import carriage_matrices
         d = diagnose(*carriage_matrices(args.carriage)).summary()
         zeros = ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in d["zeros"]) or "none"
         print(f"oscillator on a carriage (Ex. 3.15), spring inclined by {args.carriage:g} rad: |H M^-1 B^T| = "
@@ -444,7 +445,7 @@ def _cmd_baseline(args):
     from ffcontrol.baselines import bar_problem, is_bar, run, string_problem
     from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
-    from flexible.sequential import SequentialError
+    from flexible.sequential.dae import SequentialError
     scene = load_scene(args.scene, args.set)
     bar = is_bar(scene)
     t0 = _time.perf_counter()

@@ -7,9 +7,9 @@ dynamics remain.  Each plan
 
 * computes the actuation **exactly** from the prescribed path and its
   derivatives by AD — the crane's flat inverse (:func:`multibody.crane.inverse`),
-  the carriage's normal-form inverse (:func:`flexible.normal_form.linear_inverse`);
+  the carriage's normal-form inverse (:func:`flexible.sequential.normal_form.linear_inverse`);
 * repeats it by the **sequential route**, BDF2 on the servo-constrained DAE
-  (:func:`flexible.bdf.bdf_dae`): for the crane in redundant coordinates
+  (:func:`flexible.sequential.bdf.bdf_dae`): for the crane in redundant coordinates
   both as it stands (index 5) and reduced by minimal extension (Ex. 3.22,
   index 3); for the carriage on (3.56) with the servo constraint;
 * reports the realisation class, the index and the internal dynamics;
@@ -101,7 +101,7 @@ def _at_rest_at_start(scene, traj, t):
 
 def _sequential(residual, n_q, n_w, t, q0, w_exact, columns):
     """Run the BDF2 route; its actuation, its largest difference to the exact one, or why it failed."""
-    from flexible.bdf import DAEError, bdf_dae
+    from flexible.sequential.bdf import DAEError, bdf_dae
     try:
         _, w, info = bdf_dae(residual, n_q, n_w, t, q0, w0=w_exact[0])
     except DAEError as exc:
@@ -192,7 +192,7 @@ def plan_crane(scene, trajectory=None):
 
 
 def carriage_model(scene):
-    from flexible.diagnostics import carriage_matrices
+    from multibody.carriage import carriage_matrices
     return carriage_matrices(scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"],
                              scene["carriage.stiffness"])
 
@@ -205,8 +205,8 @@ def plan_carriage(scene, trajectory=None):
     DiscretePlan
         ``q = (x_1, s, x_2)`` (carriage, spring stretch, tracked mass); ``u = (F,)``.
     """
-    from flexible.diagnostics import diagnose
-    from flexible.normal_form import linear_inverse
+    from flexible.sequential.diagnostics import diagnose
+    from flexible.sequential.normal_form import linear_inverse
     t_wall = time.perf_counter()
     t = _grid(scene)
     start = [0.0] if scene["trajectory.origin"] == "equilibrium" else scene["trajectory.start"]

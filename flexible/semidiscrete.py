@@ -81,16 +81,6 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     return F, K
 
 
-def consistent_mass(model, n_elements):
-    """Consistent mass matrix of linear elements plus the end mass at ``s = L``, nodes major, fields minor."""
-    h = model.length / n_elements
-    Ms = np.zeros((n_elements + 1, n_elements + 1))
-    for e in range(n_elements):
-        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
-    Ms[-1, -1] += model.end.mass
-    return np.kron(Ms, np.eye(model.n_fields))
-
-
 def external_force(model, s, t):
     """Consistent nodal loads: body force (3.7)_3 plus the end load at ``s = L``."""
     h = s[1] - s[0]

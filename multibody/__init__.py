@@ -5,6 +5,7 @@ allocation of rope forces at four attachment points.  ``multibody.chain``: plana
 rigid links in Pinocchio (kinematics, inverse dynamics with a tip wrench; the rotational arm of
 Sec. 5.2).  ``multibody.inverse_kinematics``: the least-squares inverse kinematics (5.15) in CasADi.
 ``multibody.crane``: the overhead crane of Ex. 3.11/3.17 (flat inverse, realisation class, forward check).
+``multibody.carriage``: the oscillator on a carriage of Ex. 3.15 (its linear model).
 Pinocchio is imported only when a chain is built.
 """
 

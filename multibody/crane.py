@@ -23,7 +23,7 @@ index — is *computed*, not asserted; CasADi's AD then evaluates it exactly.
 
 :func:`extended_residual` is the index reduction by minimal extension of
 Ex. 3.22 (the servo constraint's second derivative with the dummies
-``xi = (x'', z'')``), integrated in time by :func:`flexible.bdf.bdf_dae` as
+``xi = (x'', z'')``), integrated in time by :func:`flexible.sequential.bdf.bdf_dae` as
 the sequential route; :func:`simulate` is the forward check in the other
 (generalised) coordinates.
 """
@@ -178,7 +178,9 @@ def inverse(trajectory, times, p=CraneParameters()):
 
 
 def extended_residual(trajectory, p=CraneParameters(), extended=True):
-    """The servo-constrained crane (3.64) in redundant coordinates as a residual for :func:`flexible.bdf.bdf_dae`.
+    """The servo-constrained crane (3.64) in redundant coordinates as a residual for BDF2.
+
+    The residual is what :func:`flexible.sequential.bdf.bdf_dae` integrates.
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from flexible.diagnostics import bar_matrices, diagnose, diagnose_bar, state_space
+from flexible.sequential.diagnostics import bar_matrices, diagnose, diagnose_bar, state_space
 
 
 @pytest.mark.parametrize("p", [1, 2, 3, 4, 5])
@@ -97,7 +97,7 @@ def test_carriage_oscillator_of_ex_3_15():
     directly (orthogonal, index 3) while the vertical oscillation s'' + s = 0 stays behind as marginally
     stable internal dynamics.  (The thesis's list names phi = 0 orthogonal and phi = pi/2 tangential,
     the other way round.)"""
-    from flexible.diagnostics import carriage_matrices
+    from multibody.carriage import carriage_matrices
     flat = diagnose(*carriage_matrices(0.0))
     assert flat.realisation == "tangential" and flat.index == 5 and flat.internal_dynamics == "none"
     for phi in (np.pi / 4, np.pi / 2):

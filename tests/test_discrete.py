@@ -13,7 +13,7 @@ import pytest
 from ffcontrol import trajectories as tr
 from ffcontrol.cli import main
 from ffcontrol.scene import load_scene
-from flexible.bdf import bdf_dae
+from flexible.sequential.bdf import bdf_dae
 
 CRANE = "ex3_17_crane"
 CARRIAGE = "ex3_15_carriage"
@@ -75,14 +75,15 @@ def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
 
 @pytest.mark.slow
 def test_normal_form_inverse_against_the_dae_and_the_reduced_ode():
-    """The normal-form inverse of :mod:`flexible.normal_form` against two independent sequential routes:
+    """The normal-form inverse of :mod:`flexible.sequential.normal_form` against two independent sequential routes:
     BDF2 on the carriage's DAE (index 3 at phi = pi/4, order 2), and the Radau integration of the consistent
-    bar's reduced ODE (:func:`flexible.sequential.sequential_bar`) before its internal dynamics run away."""
+    bar's reduced ODE (:func:`flexible.sequential.dae.sequential_bar`) before its internal dynamics run away."""
     import casadi as ca
 
-    from flexible.diagnostics import bar_matrices, carriage_matrices
-    from flexible.normal_form import linear_inverse
-    from flexible.sequential import sequential_bar
+    from flexible.sequential.dae import sequential_bar
+    from flexible.sequential.diagnostics import bar_matrices
+    from flexible.sequential.normal_form import linear_inverse
+    from multibody.carriage import carriage_matrices
     path = tr.line([0.0], [1.0], profile="polynomial", t0=1.0, tf=4.0, smoothness=5)
     M, K, B, H = carriage_matrices(np.pi / 4)
     tt, qs, qd, qa, w = (ca.SX.sym(n, k) for n, k in (("t", 1), ("q", 2), ("qd", 2), ("qa", 2), ("w", 1)))

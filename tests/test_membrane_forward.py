@@ -1,9 +1,9 @@
-"""Independent forward model of the plane-stress membrane (flexible/membrane_forward.py)."""
+"""Independent forward model of the plane-stress membrane (ffcontrol/verify/membrane.py)."""
 
 import numpy as np
 import pytest
 
-from flexible.membrane_forward import MembraneFE, simulate_membrane
+from ffcontrol.verify.membrane import MembraneFE, simulate_membrane
 
 E, NU, RHO, H = 100.0, 0.3, 1.0, 1.0
 ORIGIN, SIZE = (0.5, 0.0), (0.5, 0.5)

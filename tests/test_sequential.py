@@ -7,7 +7,7 @@ import pytest
 
 from ffcontrol.planner import plan, prepare
 from ffcontrol.scene import load_scene
-from flexible.sequential import SequentialError, sequential_bar
+from flexible.sequential.dae import SequentialError, sequential_bar
 
 BAR = Path(__file__).resolve().parents[1] / "examples" / "ex4_23_bar.toml"
 STRING = BAR.parent / "ex4_24_string_line.toml"
@@ -69,7 +69,7 @@ def test_sequential_string_runs_away():
     """The planar string of Ex. 4.24 (C3 motion), 5 elements with consistent masses: the reduced DAE's
     internal dynamics run away (measured at t = 3.05 s, error 5e4 times the actuation), while the
     space-time plan on the same mesh is within a few per cent of a 25 x 75 one."""
-    from flexible.sequential import sequential_string
+    from flexible.sequential.dae import sequential_string
     ex = Path(BAR).parent / "ex4_24_string_line.toml"
     scene = load_scene(ex, ["rope.elements=5", "time.elements=15"] + SMOOTH)
     prep = prepare(scene)
@@ -89,7 +89,7 @@ def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
     space-time plan on the same mesh falls as both are refined (measured 9.0e-2 at 5 x 30, 2.2e-2 at
     10 x 60, 1.9e-3 at 20 x 120)."""
     from ffcontrol.baselines import run
-    from flexible.optimal_control import ocp_string
+    from flexible.sequential.optimal_control import ocp_string
     errors = []
     for n in (5, 10):
         scene = load_scene(STRING, [f"rope.elements={n}", f"time.elements={6 * n}"] + SMOOTH)
@@ -100,7 +100,7 @@ def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
     assert errors[1] < errors[0] / 2, errors
     prep = prepare(scene)
     from flexible.models.string import String
-    from flexible.optimal_control import string_internal_force
+    from flexible.sequential.optimal_control import string_internal_force
     from flexible.semidiscrete import internal_force
     X = prep["X0"] + 0.05 * np.random.default_rng(0).standard_normal(prep["X0"].shape)
     for law in ("hyperelastic", "linear"):      # the CasADi force is the planner's

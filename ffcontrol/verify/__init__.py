@@ -6,9 +6,9 @@ numerical damping and compares the simulated motion of the prescribed point
 with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
 ``transport``, ``arm``) returning a :class:`Verification`.
 Exudyn is imported only inside the verifiers.  The membrane has no fitting
-Exudyn element; ``membrane`` drives an independent semi-discrete model
-(:mod:`flexible.membrane_forward`) instead, and the crane and the carriage
-of Ch. 3 are integrated in other coordinates (:func:`ffcontrol.discrete.verify_discrete`).
+Exudyn element; ``membrane`` drives an independent semi-discrete model of its
+own instead, and the crane and the carriage of Ch. 3 are integrated in other
+coordinates (:func:`ffcontrol.discrete.verify_discrete`).
 """
 
 from ffcontrol.verify.arm import verify_arm

@@ -1,7 +1,7 @@
 """The optimal-control baseline: the servo constraint relaxed to a tracking cost, solved by IPOPT (CasADi).
 
 The route of the optimal-control literature for underactuated flexible
-systems: keep the semi-discrete model (:func:`flexible.diagnostics.bar_matrices`)
+systems: keep the semi-discrete model (:func:`flexible.sequential.diagnostics.bar_matrices`)
 as a dynamic constraint, transcribe it in time with the trapezoidal rule, and
 minimise
 
@@ -9,14 +9,14 @@ minimise
 
 over the whole horizon.  Because the horizon is optimised at once, the
 solution is not caught by the unstable internal dynamics that ruin the
-forward integration of :mod:`flexible.sequential` — it picks the bounded,
+forward integration of :mod:`flexible.sequential.dae` — it picks the bounded,
 non-causal inverse — but it tracks only approximately (the weights trade
 tracking error against effort) and solves one large NLP (here a QP) instead
 of marching.
 
 :func:`ocp_bar` does this for the linear bar, :func:`ocp_string` for the
 geometrically exact string (the semi-discrete model of
-:func:`flexible.sequential.sequential_string`, a nonlinear program).
+:func:`flexible.sequential.dae.sequential_string`, a nonlinear program).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from flexible.diagnostics import bar_matrices
+from flexible.sequential.diagnostics import bar_matrices
 
 
 def _solve(opti):
@@ -138,7 +138,7 @@ def string_internal_force(model, n_elements):
 def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, rest_at_end=True, guess=None):
     """Actuation of the semi-discrete geometrically exact string by direct transcription and IPOPT.
 
-    The model is that of :func:`flexible.sequential.sequential_string`:
+    The model is that of :func:`flexible.sequential.dae.sequential_string`:
     linear elements, consistent masses plus the end mass at ``s = L``, the
     consistent body force and end load, and the internal force of
     :func:`flexible.semidiscrete.internal_force` (one tension ``N(v) x_s / v``
@@ -196,7 +196,8 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     if X0.shape != (nn, d):
         raise ValueError(f"X0 must have shape ({nn}, {d}) (got {X0.shape})")
 
-    from flexible.semidiscrete import consistent_mass, external_force
+    from flexible.semidiscrete import external_force
+    from flexible.sequential.dae import consistent_mass
     # the semi-discrete model of sequential_string: consistent masses with the end mass, consistent loads
     Md = ca.sparsify(ca.DM(consistent_mass(model, ne)))
     s = np.linspace(0.0, model.length, nn)

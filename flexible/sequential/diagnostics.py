@@ -243,23 +243,6 @@ def diagnose(M, K, B, H, tol=1e-9):
                      flat_output=flat, controllable=controllable, kalman_condition=cond)
 
 
-def carriage_matrices(phi, m1=1.0, m2=1.0, k=1.0):
-    """The oscillator on a moving carriage of Ex. 3.15, (3.55)-(3.57), linear in ``q = (x_1, s)``.
-
-    A force on the carriage (``x_1``) must make the horizontal position
-    ``x_2 = x_1 + s cos(phi)`` of the mass on the spring (stretch ``s``,
-    inclined by ``phi``) follow ``gamma(t)``.
-
-    Returns
-    -------
-    M, K, B, H : ndarray
-    """
-    c = np.cos(phi)
-    M = np.array([[m1 + m2, m2 * c], [m2 * c, m2]])
-    K = np.array([[0.0, 0.0], [0.0, k]])
-    return M, K, np.array([[1.0, 0.0]]), np.array([[1.0, c]])
-
-
 def diagnose_bar(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):
     """:func:`diagnose` of :func:`bar_matrices`."""
     return diagnose(*bar_matrices(p, discretisation, EA, rhoA, L))

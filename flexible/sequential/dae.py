@@ -1,7 +1,7 @@
 """The sequential inverse of a semi-discrete bar: space first, then a DAE in time (thesis Sec. 3.2).
 
 The baseline that the space-time methods are measured against.  The bar is
-discretised by :func:`flexible.diagnostics.bar_matrices`; the servo
+discretised by :func:`flexible.sequential.diagnostics.bar_matrices`; the servo
 constraint ``H q = gamma`` prescribes one coordinate (the end node, or the
 first trigonometric coefficient), so the index reduction of Rem. 3.18 /
 Ex. 3.21 (minimal extension) amounts to substituting it: with ``q = (q_F,
@@ -15,12 +15,16 @@ integrated forward in time from rest (``scipy.integrate.solve_ivp``, Radau).
 
 * With a consistent mass matrix or the trigonometric basis the index is 3
   and ``M_RF`` is invertible, but the internal dynamics are unstable
-  (:mod:`flexible.diagnostics`): the forward integration grows like
+  (:mod:`flexible.sequential.diagnostics`): the forward integration grows like
   ``exp(z t)`` with ``z`` increasing with the mesh, so refining makes it
   worse.
 * With a lumped mass matrix ``M_RF`` is singular: the DAE has index
   ``2 p + 3`` and no ODE remains; its inverse needs ``2 p + 2`` derivatives
   of ``gamma`` (Ex. 3.16), which is refused here with that reason.
+
+:func:`sequential_string` takes the same route for the geometrically exact
+string, on consistent masses (:func:`consistent_mass`) and the internal and
+external forces of :mod:`flexible.semidiscrete`.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import null_space
 
-from flexible.diagnostics import bar_matrices
+from flexible.sequential.diagnostics import bar_matrices
 
 
 class SequentialError(RuntimeError):
@@ -195,6 +199,29 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
                "integrator": sol.message}
 
 
+def consistent_mass(model, n_elements):
+    """Consistent mass matrix of linear elements plus the end mass at ``s = L``, nodes major, fields minor.
+
+    Parameters
+    ----------
+    model : flexible.models.string.String
+        Supplies ``length``, ``rhoA``, ``n_fields`` and the end mass.
+    n_elements : int
+        Uniform elements along ``s``.
+
+    Returns
+    -------
+    ndarray ((n_elements + 1) m, (n_elements + 1) m)
+        With ``m = model.n_fields``.
+    """
+    h = model.length / n_elements
+    Ms = np.zeros((n_elements + 1, n_elements + 1))
+    for e in range(n_elements):
+        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+    Ms[-1, -1] += model.end.mass
+    return np.kron(Ms, np.eye(model.n_fields))
+
+
 def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
     """The sequential route for a (geometrically exact) string: consistent masses, servo at ``s = L``.
 
@@ -215,7 +242,7 @@ def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
     info : dict
         As :func:`reduced_forward`, plus ``runtime_s``.
     """
-    from flexible.semidiscrete import consistent_mass, external_force, internal_force
+    from flexible.semidiscrete import external_force, internal_force
     t_wall = time.perf_counter()
     d = model.n_fields
     s = np.linspace(0.0, model.length, n_elements + 1)

@@ -1,7 +1,7 @@
 """The inverse of a linear single-input servo-constraint problem through its normal form (Byrnes–Isidori).
 
 For ``M q'' + K q = B^T f``, ``H q = gamma(t)`` in first-order form ``x' = A x
-+ b f``, ``gamma = c x`` (:func:`flexible.diagnostics.state_space`) with
++ b f``, ``gamma = c x`` (:func:`flexible.sequential.diagnostics.state_space`) with
 relative degree ``r`` (``c A^k b = 0`` for ``k < r - 1``), the coordinates
 
     xi  = (c x, c A x, ..., c A^(r-1) x) = (gamma, gamma', ..., gamma^(r-1)),
@@ -101,7 +101,7 @@ def linear_inverse(M, K, B, H, trajectory, times, substeps=8):
         ``relative_degree``, ``index``, ``internal_dynamics_size``,
         ``derivatives`` (of gamma used), ``runtime_s``.
     """
-    from flexible.diagnostics import state_space
+    from flexible.sequential.diagnostics import state_space
     t_wall = time.perf_counter()
     A, b, c = state_space(M, K, B, H)
     n = len(A)
