@@ -550,7 +550,8 @@ def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromi
 def test_body_quaternions_reproduce_the_directors():
     """Every branch of the matrix-to-quaternion conversion (the largest of
     x, y, z or w), and no sign flip between neighbouring poses."""
-    from ffcontrol.viz.animation import _matrix, _quaternion_of_directors
+    from ffcontrol.viz.primitives import matrix
+    from ffcontrol.viz.transport_page import quaternion_of_directors
 
     rng = np.random.default_rng(3)
     axes = np.vstack([np.eye(3), rng.normal(size=(40, 3))])
@@ -565,16 +566,16 @@ def test_body_quaternions_reproduce_the_directors():
     # pose rows (x, d1, d2, d3) with the directors the columns of R
     pose = np.concatenate([np.zeros((len(rotations), 3)),
                            rotations.transpose(0, 2, 1).reshape(-1, 9)], axis=1)
-    q = _quaternion_of_directors(pose)
+    q = quaternion_of_directors(pose)
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
     for qk, rk in zip(q, rotations):
-        np.testing.assert_allclose(_matrix(qk, np.zeros(3))[:3, :3], rk, atol=1e-12)
+        np.testing.assert_allclose(matrix(qk, np.zeros(3))[:3, :3], rk, atol=1e-12)
     # a slow turn by 2 pi: neighbours stay on the same side
     angle = np.linspace(0.0, 2 * np.pi, 50)
     turn = np.zeros((50, 12))
     turn[:, 3], turn[:, 4], turn[:, 6], turn[:, 7], turn[:, 11] = (
         np.cos(angle), np.sin(angle), -np.sin(angle), np.cos(angle), 1.0)
-    q = _quaternion_of_directors(turn)
+    q = quaternion_of_directors(turn)
     assert np.all(np.sum(q[1:] * q[:-1], axis=1) > 0.9)
 
 

@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from ffcontrol.viz.animation import plan_array, write_page
+from ffcontrol.viz.page import write_page
+from ffcontrol.viz.primitives import plan_array
 
 MAX_FRAMES = 300
 DECIMALS = 5
