@@ -140,6 +140,8 @@ class Kind:
 
     actuation_field = "u"
     """The plan's attribute that holds its actuation at the time nodes."""
+    page_family = "ffcontrol.viz.continuum_page"
+    """The module that draws its animation page (``checked``, ``scene``, ``subtitle``, ``legend``)."""
     plan_modules: tuple = ()
     """Modules a plan imports when it runs (the bench imports them before it starts the clock)."""
     verify_modules: tuple = ("exudyn",)

@@ -8,7 +8,7 @@ with the prescription.  Each subsystem kind has its module (``rope``, ``beam``,
 Exudyn is imported only inside the verifiers.  The membrane has no fitting
 Exudyn element; ``membrane`` drives an independent semi-discrete model of its
 own instead, and the crane and the carriage of Ch. 3 are integrated in other
-coordinates (:func:`ffcontrol.discrete.verify_discrete`).
+coordinates (:func:`ffcontrol.discrete.verify_crane`, :func:`ffcontrol.discrete.verify_carriage`).
 """
 
 from ffcontrol import kinds

@@ -14,28 +14,31 @@ does not load it.
 
 from __future__ import annotations
 
-from ffcontrol.viz import arm_page, continuum_page, transport_page
+import importlib
+
 from ffcontrol.viz.page import frame_count, import_meshcat, page_html, write_page
 
 __all__ = ["animation_html", "write_animation"]
 
 
 def _family(plan):
-    """The page family drawing ``plan``.
+    """The page family drawing ``plan``: its kind's (:attr:`ffcontrol.kinds.Kind.page_family`).
 
     Parameters
     ----------
     plan : object
-        The plan; its ``kind`` picks the family, a rope or beam by default.
+        The plan; its ``kind`` picks the family, a rope's if it has none or one no kind is
+        registered under (whose page then refuses it with the reason).
 
     Returns
     -------
     module
-        The family's page module, with ``checked``, ``scene``, ``subtitle``
-        and ``legend``.
+        The family's page module, with ``checked``, ``scene``, ``subtitle`` and ``legend``.
     """
-    return {"transport": transport_page, "arm": arm_page}.get(getattr(plan, "kind", None),
-                                                              continuum_page)
+    from ffcontrol import kinds
+    name = getattr(plan, "kind", None)
+    kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
+    return importlib.import_module(kind.page_family)
 
 
 def animation_html(plan, fps=30, duration=None, title=None, contact=True):
