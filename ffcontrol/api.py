@@ -27,7 +27,7 @@ def plan(scene, **options):
     Returns
     -------
     Plan
-        With the members of :class:`ffcontrol.plan.Plan` (``t``, ``u``, ``u_names``,
+        With the members of :class:`ffcontrol.plan_protocol.Plan` (``t``, ``u``, ``u_names``,
         ``stats``, ``arrays()``, ``summary()``, ``verification``).
 
     Raises

@@ -22,19 +22,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import planner
 from ffcontrol.planner import PlanError
 
 
 @dataclass
-class ArmPlan:
+class ArmPlan(PlanMethods):
     """Planned rotational arm: the beam plan, the rigid links' motion and the three motor torques.
 
     Attributes
     ----------
     t : ndarray (n_t + 1,)
         Time nodes [s].
-    beam : ffcontrol.planner.Plan
+    beam : ffcontrol.planner.ContinuumPlan
         Space-time solution of the flexible arm (its ``u`` is the force and
         torque the hub applies to the beam at C).
     q, qd, qdd : ndarray (n_t + 1, 3)

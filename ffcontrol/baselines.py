@@ -64,7 +64,7 @@ def string_problem(scene):
     -------
     prep : dict
         :func:`ffcontrol.planner.prepare` of the scene (``model``, ``servo``, ``mesh``, ``X0``, ...).
-    reference : ffcontrol.planner.Plan
+    reference : ffcontrol.planner.ContinuumPlan
         The space-time plan of the scene, on its mesh: the reference, for a string has no analytic
         actuation.
 

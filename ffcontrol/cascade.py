@@ -21,6 +21,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
 from multibody.cosserat import RigidBody, DegenerateAttachmentError
 
@@ -30,7 +31,7 @@ class TransportError(RuntimeError):
 
 
 @dataclass
-class TransportPlan:
+class TransportPlan(PlanMethods):
     """Planned cooperative transport: the body's motion, its contact forces and four rope plans.
 
     Attributes
@@ -42,7 +43,7 @@ class TransportPlan:
         Forces the ropes apply to the body at its attachment points [N].
     stress : ndarray (n_t + 1, 6)
         Internal stress ``Lambda`` (components 11, 22, 33, 12, 13, 23).
-    ropes : list of ffcontrol.planner.Plan
+    ropes : list of ffcontrol.planner.ContinuumPlan
         The four rope plans (``rope1`` .. ``rope4``).
     u : ndarray (n_t + 1, 12)
         Applied forces at the four rope tops, stacked; ``u_names`` names them.

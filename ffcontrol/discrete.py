@@ -27,12 +27,13 @@ from dataclasses import asdict, dataclass, field
 import casadi as ca
 import numpy as np
 
+from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
 from ffcontrol.planner import PlanError, build_trajectory
 
 
 @dataclass
-class DiscretePlan:
+class DiscretePlan(PlanMethods):
     """Planned actuation of a crane or a carriage.
 
     Attributes

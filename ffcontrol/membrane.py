@@ -30,11 +30,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol.planner import PlanError, build_trajectory
 
 
 @dataclass
-class MembranePlan:
+class MembranePlan(PlanMethods):
     """A planned membrane: nodal fields over space-time and the traction on the actuated edge.
 
     Attributes

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
 from flexible.analytic import bar_actuation
 from flexible.models.base import EndCondition
@@ -34,7 +35,7 @@ MAX_AMPLIFICATION = 100.0
 
 
 @dataclass
-class Plan:
+class ContinuumPlan(PlanMethods):
     """Solved inverse dynamics of one continuum (a rope or a planar beam).
 
     Attributes
@@ -494,7 +495,7 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
         stats["analytic_relative_error_max"] = analytic_error
     beam = prep["kind"] == "beam"
     names = ["fx", "fy", "m"] if beam else [f"f{c}" for c in "xyz"[:d]]
-    return Plan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
+    return ContinuumPlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
                 u_names=[f"{name}.{c}" for c in names], gamma=gamma, stretch=stretch,
                 u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
                 end_mass=model.end_mass if beam else model.end.mass, kind=prep["kind"],

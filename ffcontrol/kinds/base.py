@@ -66,7 +66,7 @@ class Kind:
             raise SceneError(f"scene.kind: a {self.name} scene has nothing to plan; run `ffcontrol simulate` on it")
 
     def plan(self, scene, workers=None, executor=None, **options):
-        """The plan of a scene (an object with the members of :class:`ffcontrol.plan.Plan`).
+        """The plan of a scene (an object with the members of :class:`ffcontrol.plan_protocol.Plan`).
 
         ``workers`` and ``executor`` say where independent solves may run (kinds with one solve
         ignore them); ``options`` are the kind planner's own (see :func:`ffcontrol.plan`).

@@ -254,7 +254,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
 
     Parameters
     ----------
-    result : ffcontrol.planner.Plan
+    result : ffcontrol.planner.ContinuumPlan
         A plan of ``kind == "beam"``.
     scene : ffcontrol.scene.Scene
     elements, steps : int, optional

@@ -120,7 +120,7 @@ def verify_rope(result, scene, elements=None, steps=None):
 
     Parameters
     ----------
-    result : ffcontrol.planner.Plan
+    result : ffcontrol.planner.ContinuumPlan
     scene : ffcontrol.scene.Scene
     elements, steps : int, optional
         Override ``verify.elements`` and ``verify.steps``.

@@ -47,7 +47,7 @@ def animation_html(plan, fps=30, duration=None, title=None, contact=True):
     Parameters
     ----------
     plan : object
-        A rope or beam plan (e.g. :class:`ffcontrol.planner.Plan`) with the
+        A rope or beam plan (e.g. :class:`ffcontrol.planner.ContinuumPlan`) with the
         attributes ``t`` (n_t + 1,), ``x`` (n_t + 1, n_s + 1, d), ``u`` and
         ``gamma`` (n_t + 1, d), and optionally ``kind`` (``"rope"`` if
         missing; ``"beam"`` for a planar beam with d = 3 fields x, y,

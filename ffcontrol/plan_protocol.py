@@ -1,0 +1,111 @@
+"""What every plan is, whatever its kind: the :class:`Plan` protocol.
+
+A plan holds the actuation over the time nodes with a name per column, its arrays for
+``result.npz``, its summary for ``summary.json`` and, once checked, its forward verification.
+The plan classes of the kinds (:class:`ffcontrol.planner.ContinuumPlan`,
+:class:`ffcontrol.cascade.TransportPlan`, :class:`ffcontrol.arm.ArmPlan`,
+:class:`ffcontrol.membrane.MembranePlan`, :class:`ffcontrol.discrete.DiscretePlan`) add what their
+system has and take :meth:`PlanMethods.verify` and :meth:`PlanMethods.write` from
+:class:`PlanMethods`.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Plan(Protocol):
+    """The members every plan has.
+
+    Attributes
+    ----------
+    kind : str
+        The kind that planned it (a name in :mod:`ffcontrol.kinds`).
+    name, scene_name : str
+        Its own name (in result keys) and the scene's.
+    t : ndarray (n_t + 1,)
+        Time nodes [s].
+    u : ndarray (n_t + 1, k)
+        Actuation at the time nodes, one column per actuator component (SI units).
+    u_names : list of str
+        Name of each column of ``u``.
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed motion of the tracked point.
+    stats : dict
+        Solver statistics and checks (the plan's part of ``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Its forward check, once :meth:`verify` ran.
+    """
+
+    kind: str
+    name: str
+    scene_name: str
+    t: np.ndarray
+    trajectory: object
+    stats: dict
+    verification: object
+
+    @property
+    def u(self) -> np.ndarray: ...
+
+    @property
+    def u_names(self) -> list: ...
+
+    def arrays(self) -> dict:
+        """Arrays for ``result.npz``."""
+
+    def summary(self) -> dict:
+        """Content of ``summary.json``."""
+
+    def verify(self, scene, elements=None, steps=None):
+        """Prove the plan by its kind's forward simulation; sets and returns :attr:`verification`."""
+
+    def write(self, directory, plots=False, snapshots=9, animate=False):
+        """Write the result folder; returns the paths written."""
+
+
+class PlanMethods:
+    """What every plan class does the same way: verify itself and write its folder."""
+
+    def verify(self, scene, elements=None, steps=None):
+        """Prove the plan by its kind's forward simulation and judge it against ``verify.tolerance``.
+
+        Parameters
+        ----------
+        scene : ffcontrol.scene.Scene
+            The scene the plan was made from (its ``verify.*`` settings).
+        elements, steps : int, optional
+            Override ``verify.elements`` and ``verify.steps``.
+
+        Returns
+        -------
+        ffcontrol.verify.Verification
+            Also kept as :attr:`verification`, so :meth:`write` writes it.
+        """
+        from ffcontrol.verify import verify
+        self.verification = verify(self, scene, elements=elements, steps=steps)
+        return self.verification
+
+    def write(self, directory, plots=False, snapshots=9, animate=False):
+        """Write ``result.npz``, ``summary.json`` and, as asked, the verification, figures and page.
+
+        Parameters
+        ----------
+        directory : str or os.PathLike
+            The result folder; replaced whole (see :func:`ffcontrol.results.write_results`).
+        plots : bool, optional
+            Write the kind's PNG figures.
+        snapshots : int, optional
+            Configurations in the snapshot figure.
+        animate : bool, optional
+            Write ``animation.html``.
+
+        Returns
+        -------
+        list of pathlib.Path
+        """
+        from ffcontrol.results import write_results
+        return write_results(self, directory, plots=plots, snapshots=snapshots, animate=animate)
