@@ -11,11 +11,13 @@ from matplotlib.text import Text
 from ffcontrol import load_scene, plan
 from ffcontrol.cascade import plan_transport
 from ffcontrol.viz import write_plots
-from ffcontrol.viz.plots import (DPI, actuation_figure, contact_figure,
-                                 figure_size, plot_actuation,
-                                 plot_snapshots, plot_stretch,
-                                 snapshots_figure, stress_figure,
-                                 stretch_figure, tensions_figure)
+from ffcontrol.viz.continuum_figures import plot_stretch, stretch_figure
+from ffcontrol.viz.figure_tools import DPI
+from ffcontrol.viz.plots import (actuation_figure, figure_size,
+                                 plot_actuation, plot_snapshots,
+                                 snapshots_figure)
+from ffcontrol.viz.transport_figures import (contact_figure, stress_figure,
+                                             tensions_figure)
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -441,7 +443,7 @@ def test_arm_write_plots_creates_six_valid_pngs(tmp_path, arm):
 
 
 def test_arm_torques_are_the_plans_with_convention_and_window(arm):
-    from ffcontrol.viz.plots import torques_figure
+    from ffcontrol.viz.arm_figures import torques_figure
 
     fig = torques_figure(arm)
     # reached through the generic actuation figure as well
@@ -465,7 +467,7 @@ def test_arm_torques_are_the_plans_with_convention_and_window(arm):
 
 
 def test_arm_joint_angles_are_the_plans(arm):
-    from ffcontrol.viz.plots import joint_angles_figure
+    from ffcontrol.viz.arm_figures import joint_angles_figure
 
     fig = joint_angles_figure(arm)
     angles, rates = fig.axes[:2]
@@ -479,7 +481,7 @@ def test_arm_joint_angles_are_the_plans(arm):
 
 
 def test_arm_snapshots_draw_links_beam_and_paths(arm):
-    from ffcontrol.viz.plots import arm_snapshots_figure
+    from ffcontrol.viz.arm_figures import arm_snapshots_figure
 
     fig = snapshots_figure(arm, count=5)
     ax = fig.axes[0]

@@ -13,7 +13,7 @@ import pathlib
 
 import numpy as np
 
-from ffcontrol.viz.plots import new_axes, save_figure
+from ffcontrol.viz.figure_tools import new_axes, save_figure
 
 _LABELS = {"crane.F": "force on the trolley F [N]", "crane.M": "torque on the pulley M [N m]",
            "carriage.F": "force on the carriage F [N]"}

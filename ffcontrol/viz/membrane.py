@@ -25,7 +25,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from ffcontrol.viz.membrane_animation import checked_membrane, edge_traction, resample, target_edge
-from ffcontrol.viz.plots import DPI, new_axes, save_figure
+from ffcontrol.viz.figure_tools import DPI, new_axes, save_figure
 
 _KNOT_COLOURS = matplotlib.colormaps["tab10"]
 
