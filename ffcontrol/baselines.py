@@ -34,7 +34,7 @@ def bar_problem(scene):
     SceneError
         The scene is not a linear bar.
     """
-    if scene["scene.kind"] != "rope" or scene.dim != 1 or scene["rope.law"] != "linear":
+    if not _is_rope(scene) or scene.dim != 1 or scene["rope.law"] != "linear":
         raise SceneError("scene.kind: the baselines solve the linear bar (a rope scene with d = 1 and "
                          "rope.law = 'linear', like examples/ex4_23_bar.toml)")
     prep = prepare(scene)
@@ -49,9 +49,16 @@ def bar_problem(scene):
     return model, t, displacement, exact
 
 
+def _is_rope(scene):
+    """Whether the scene is of the rope kind, the only one the sequential baselines are written for."""
+    from ffcontrol import kinds
+    from ffcontrol.kinds.rope import KIND as ROPE
+    return kinds.get(scene["scene.kind"]) is ROPE
+
+
 def is_bar(scene):
     """Whether a scene is the linear bar (``True``), a string (``False``); other scenes raise SceneError."""
-    if scene["scene.kind"] != "rope":
+    if not _is_rope(scene):
         raise SceneError(f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got "
                          f"{scene['scene.kind']!r})")
     return scene.dim == 1 and scene["rope.law"] == "linear"

@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
+from ffcontrol import kinds
 from ffcontrol import trajectories as tr
 from flexible.analytic import bar_actuation
-from flexible.models.base import EndCondition
-from flexible.models.beam import PlanarBeam, COMPONENTS as BEAM_FIELDS
+from flexible.models.beam import PlanarBeam
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
@@ -155,28 +155,13 @@ def build_trajectory(scene, prefix, start, gravity):
 
 
 def build_model(scene, end_force=None):
-    """The continuum model of a scene: :class:`String` or :class:`PlanarBeam`."""
-    if scene["scene.kind"] == "beam":
-        return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
-                          scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
-                          end_mass=scene["beam.end.mass"], end_inertia=scene["beam.end.inertia"])
-    kind = scene["rope.end.kind"]
-    force = None
-    if kind == "force":
-        force = end_force if end_force is not None else build_trajectory(
-            scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
-    end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
-    return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
-                  law=scene["rope.law"], end=end)
+    """The continuum model of a rope or beam scene (:class:`String` or :class:`PlanarBeam`), from its kind."""
+    return kinds.get(scene["scene.kind"]).model(scene, end_force)
 
 
 def components(scene):
     """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``."""
-    if scene["scene.kind"] != "beam":
-        return list(range(scene.dim)), list(range(scene.dim))
-    servo = sorted(BEAM_FIELDS.index(c) for c in scene["beam.servo"])
-    actuated = sorted(("fx", "fy", "m").index(c) for c in scene["beam.actuation"])
-    return servo, actuated
+    return kinds.get(scene["scene.kind"]).components(scene)
 
 
 def _element_measure(model, s, X):
@@ -228,18 +213,15 @@ def prepare(scene, trajectory=None, end_force=None):
         Initial state not hyperbolic (slack or compressed rope), or a time
         window that violates causality.
     """
-    kind = scene["scene.kind"]
+    continuum = kinds.get(scene["scene.kind"])
+    kind = continuum.name
     name = scene[f"{kind}.name"]
-    model = build_model(scene, end_force)
+    model = continuum.model(scene, end_force)
     d, ns = model.n_fields, scene[f"{kind}.elements"]
-    servo_c, actuated_c = components(scene)
+    servo_c, actuated_c = continuum.components(scene)
     t_start, t_end = scene["time.start"], scene["time.end"]
     try:
-        if kind == "beam":
-            X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["beam.anchor"], t=t_start, held=actuated_c)
-        else:
-            X0, f0, eq_info = static_equilibrium(model, ns, anchor=scene["rope.anchor"],
-                                                 direction=scene["rope.direction"], t=t_start)
+        X0, f0, eq_info = static_equilibrium(model, ns, t=t_start, **continuum.equilibrium_options(scene, actuated_c))
     except EquilibriumError as exc:
         raise PlanError(f"{kind} '{name}': {exc}") from None
     s = np.linspace(0.0, model.length, ns + 1)
@@ -283,7 +265,7 @@ def prepare(scene, trajectory=None, end_force=None):
     # the reverse Courant condition belongs to the space-time FEM; characteristics have none
     if scene["checks.mesh"] and scene["solver.method"] != "moc" and amplification > MAX_AMPLIFICATION:
         raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
-    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, :2] if kind == "beam" else X0, axis=0), axis=1)))
+    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, :continuum.positions(model)], axis=0), axis=1)))
     return dict(amplification=amplification, name=name, kind=kind, model=model, mesh=mesh, X0=X0, f0=f0,
                 servo=servo, window=window, travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)),
                 equilibrium=eq_info, length0=length0, stretch0=stretch0, servo_components=servo_c,
@@ -488,16 +470,14 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
         "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma)[:, prep["servo_components"]])),
         "measure": model.measure_name,
     }
-    if prep["kind"] == "beam":
-        stats["servo"] = [BEAM_FIELDS[c] for c in prep["servo_components"]]
-        stats["actuation"] = [("fx", "fy", "m")[c] for c in prep["actuated_components"]]
+    continuum = kinds.get(prep["kind"])
+    stats.update(continuum.component_stats(prep["servo_components"], prep["actuated_components"]))
     if analytic_error is not None:
         stats["analytic_relative_error_max"] = analytic_error
-    beam = prep["kind"] == "beam"
-    names = ["fx", "fy", "m"] if beam else [f"f{c}" for c in "xyz"[:d]]
+    names = continuum.actuation_names(model)
     return ContinuumPlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
                 u_names=[f"{name}.{c}" for c in names], gamma=gamma, stretch=stretch,
                 u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
-                end_mass=model.end_mass if beam else model.end.mass, kind=prep["kind"],
+                end_mass=continuum.end_mass(model), kind=prep["kind"],
                 field_names=model.field_names, trajectory=prep["servo"],
                 contact=contact, stats=stats)

@@ -35,6 +35,7 @@ class Arm(Kind):
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED
     tables = ("arm",)
     plan_modules = ("ffcontrol.arm", "pinocchio")
+    figure_family = "ffcontrol.viz.arm_figures"
     page_family = "ffcontrol.viz.arm_page"
     infer_rank = 10
     tolerance = 0.02

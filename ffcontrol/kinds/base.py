@@ -140,6 +140,8 @@ class Kind:
 
     actuation_field = "u"
     """The plan's attribute that holds its actuation at the time nodes."""
+    figure_family = "ffcontrol.viz.continuum_figures"
+    """The module that draws its figures (``figures``, ``actuation``, ``snapshots``, ``size``)."""
     page_family = "ffcontrol.viz.continuum_page"
     """The module that draws its animation page (``checked``, ``scene``, ``subtitle``, ``legend``)."""
     plan_modules: tuple = ()

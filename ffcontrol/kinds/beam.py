@@ -29,6 +29,8 @@ KEYS = [
     Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
         nonnegative=True),
 ]
+#: the components of the actuation at s = 0: the force (fx, fy) and the torque m on the beam
+ACTUATION = ("fx", "fy", "m")
 #: the beam's keys the arm takes for its flexible link (it is clamped and servo-constrained whole)
 SHARED = tuple(k.path for k in KEYS if k.path not in ("beam.anchor", "beam.servo", "beam.actuation"))
 
@@ -56,6 +58,39 @@ class Beam(Kind):
         if scene.get("trajectory.kind") == "helix":
             raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
 
+    # -- the continuum's part of the planner (ffcontrol.planner) --------------------------------
+    def model(self, scene, end_force=None):
+        """The :class:`flexible.models.beam.PlanarBeam` of a beam scene."""
+        from flexible.models.beam import PlanarBeam
+        return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
+                          scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
+                          end_mass=scene["beam.end.mass"], end_inertia=scene["beam.end.inertia"])
+
+    def components(self, scene):
+        """The fields ``beam.servo`` constrains at s = L and the components ``beam.actuation`` drives at s = 0."""
+        from flexible.models.beam import COMPONENTS
+        servo = sorted(COMPONENTS.index(c) for c in scene["beam.servo"])
+        actuated = sorted(ACTUATION.index(c) for c in scene["beam.actuation"])
+        return servo, actuated
+
+    def equilibrium_options(self, scene, actuated):
+        """The equilibrium holds the anchor pose in the actuated components."""
+        return {"anchor": scene["beam.anchor"], "held": actuated}
+
+    def component_stats(self, servo, actuated):
+        from flexible.models.beam import COMPONENTS
+        return {"servo": [COMPONENTS[c] for c in servo], "actuation": [ACTUATION[c] for c in actuated]}
+
+    def actuation_names(self, model):
+        return list(ACTUATION)
+
+    def positions(self, model):
+        """x and y of the nodal fields x, y, theta are positions."""
+        return 2
+
+    def end_mass(self, model):
+        return model.end_mass
+
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import plan
         return plan(scene, **options)
@@ -69,7 +104,7 @@ class Beam(Kind):
         model = prep["model"]
         return (f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
                 f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
-                f"{[('fx', 'fy', 'm')[c] for c in prep['actuated_components']]}; axial stretch "
+                f"{[ACTUATION[c] for c in prep['actuated_components']]}; axial stretch "
                 f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}")
 
     def check(self, scene, estimate):

@@ -58,6 +58,42 @@ class Rope(Kind):
         if scene.get("trajectory.kind") == "arc" and scene.dim != 2:
             raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
 
+    # -- the continuum's part of the planner (ffcontrol.planner) --------------------------------
+    def model(self, scene, end_force=None):
+        """The :class:`flexible.models.string.String` of a rope scene (``end_force`` replaces its end's table)."""
+        from ffcontrol.planner import build_trajectory
+        from flexible.models.base import EndCondition
+        from flexible.models.string import String
+        kind = scene["rope.end.kind"]
+        force = None
+        if kind == "force":
+            force = end_force if end_force is not None else build_trajectory(
+                scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
+        end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
+        return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
+                      law=scene["rope.law"], end=end)
+
+    def components(self, scene):
+        """Every field is servo-constrained at s = L and actuated at s = 0."""
+        return list(range(scene.dim)), list(range(scene.dim))
+
+    def equilibrium_options(self, scene, actuated):
+        """How the static equilibrium starts: at the anchor, along the given direction."""
+        return {"anchor": scene["rope.anchor"], "direction": scene["rope.direction"]}
+
+    def component_stats(self, servo, actuated):
+        return {}
+
+    def actuation_names(self, model):
+        return [f"f{c}" for c in "xyz"[:model.n_fields]]
+
+    def positions(self, model):
+        """How many of the nodal fields are positions."""
+        return model.n_fields
+
+    def end_mass(self, model):
+        return model.end.mass
+
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import plan
         return plan(scene, **options)

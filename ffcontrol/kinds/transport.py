@@ -70,6 +70,7 @@ class Transport(Kind):
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + rope.SHARED
     tables = ("body",)
     plan_modules = ("ffcontrol.cascade",)
+    figure_family = "ffcontrol.viz.transport_figures"
     page_family = "ffcontrol.viz.transport_page"
     infer_rank = 70
     tolerance = 0.01

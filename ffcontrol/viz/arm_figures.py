@@ -457,3 +457,12 @@ def arm_figures(plan, snapshots):
             ("joint_angles", lambda: joint_angles_figure(plan)),
             ("arm_snapshots", lambda: arm_snapshots_figure(
                 plan, snapshots))] + beam
+
+
+# the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)
+figures, actuation, snapshots = arm_figures, torques_figure, arm_snapshots_figure
+
+
+def size(kind, dim, body=None):
+    """Figure size (w, h) [in] of a figure ``kind`` for an arm (``dim`` must be 2)."""
+    return figure_size(kind, dim)

@@ -536,3 +536,7 @@ def continuum_figures(plan, snapshots):
     return [("actuation", lambda: actuation_figure(plan)),
             ("snapshots", lambda: snapshots_figure(plan, snapshots)),
             ("stretch", lambda: stretch_figure(plan))]
+
+
+# the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)
+figures, actuation, snapshots, size = continuum_figures, actuation_figure, snapshots_figure, figure_size

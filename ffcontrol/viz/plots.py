@@ -17,13 +17,11 @@ canvas (:mod:`ffcontrol.viz.figure_tools`), so nothing touches the global
 state of ``pyplot``.
 """
 
+import importlib
 import pathlib
 import types
 from typing import Callable, NamedTuple
 
-from ffcontrol.viz import arm_figures as arm
-from ffcontrol.viz import continuum_figures as continuum
-from ffcontrol.viz import transport_figures as transport
 from ffcontrol.viz.figure_tools import save_figure
 
 __all__ = ["actuation_figure", "figure_builders", "figure_size",
@@ -40,20 +38,14 @@ class _Family(NamedTuple):
     size: Callable         # (figure kind, dim, plan kind) -> (w, h) [in]
 
 
-_CONTINUUM = _Family(continuum.continuum_figures, continuum.actuation_figure,
-                     continuum.snapshots_figure, continuum.figure_size)
-_TRANSPORT = _Family(transport.transport_figures,
-                     transport.transport_actuation_figure,
-                     transport.transport_snapshots_figure,
-                     lambda kind, dim, body: transport.figure_size(kind, dim))
-_ARM = _Family(arm.arm_figures, arm.torques_figure, arm.arm_snapshots_figure,
-               lambda kind, dim, body: arm.figure_size(kind, dim))
-
-
 def _family(plan):
-    """The figure family of a plan's kind; the continuum's for any other."""
-    families = {"transport": _TRANSPORT, "arm": _ARM}
-    return families.get(getattr(plan, "kind", None), _CONTINUUM)
+    """The figure family of a plan's kind (:attr:`ffcontrol.kinds.Kind.figure_family`); a rope's
+    for a plan without a kind, or with one no kind is registered under (whose figures refuse it)."""
+    from ffcontrol import kinds
+    name = getattr(plan, "kind", None)
+    kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
+    module = importlib.import_module(kind.figure_family)
+    return _Family(module.figures, module.actuation, module.snapshots, module.size)
 
 
 def figure_size(kind, dim, body="rope"):

@@ -509,3 +509,12 @@ def transport_figures(plan, snapshots):
             ("stress", lambda: stress_figure(plan)),
             ("snapshots", lambda: transport_snapshots_figure(
                 plan, snapshots))]
+
+
+# the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)
+figures, actuation, snapshots = transport_figures, transport_actuation_figure, transport_snapshots_figure
+
+
+def size(kind, dim, body=None):
+    """Figure size (w, h) [in] of a figure ``kind`` for a transport (``dim`` must be 3)."""
+    return figure_size(kind, dim)
