@@ -656,11 +656,11 @@ def _first_newton_matrix(stem, ns, nt):
 
 def run_march(repeat, cases, log=print):
     """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian."""
-    from flexible.spacetime import BlockMarch, DirectSolver
+    from flexible.spacetime import BlockForwardSubstitution, DirectSolver
     rows = []
     for label, (stem, ns, nt) in cases.items():
         system, J, R = _first_newton_matrix(stem, ns, nt)
-        march = BlockMarch(system.block_ranges())
+        march = BlockForwardSubstitution(system.block_ranges())
         t0 = time.perf_counter()
         march.factor(J).solve(-R)          # the first step builds the block orderings, later steps reuse them
         first = time.perf_counter() - t0

@@ -20,9 +20,10 @@ from flexible.models.base import EndCondition
 from flexible.models.beam import PlanarBeam, COMPONENTS as BEAM_FIELDS
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
-from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockMarch, DirectSolver
+from flexible.spacetime import (SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockForwardSubstitution,
+                                DirectSolver)
 from flexible.spacetime.march import SingularBlockError
-from flexible.spacetime.recursive import SlabMarch, contact_forces
+from flexible.spacetime.recursive import SpaceStepping, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
 from ffcontrol.errors import PlanError  # noqa: E402,F401  (planner.PlanError is part of its API)
@@ -349,9 +350,9 @@ def _solve_stfem(scene, prep, linear_solver=None):
         if method == "stfem-recursive":
             X, V, F = system.unpack(system.initial_guess(pose, rate))
             try:
-                F, slabs = SlabMarch(system).solve(X, V, tol=scene["solver.tolerance"], scale=scale,
-                                                   atol=1e-14 * force_scale,
-                                                   max_iterations=scene["solver.max_iterations"])
+                F, slabs = SpaceStepping(system).solve(X, V, tol=scene["solver.tolerance"], scale=scale,
+                                                       atol=1e-14 * force_scale,
+                                                       max_iterations=scene["solver.max_iterations"])
             except NewtonError as exc:   # X holds the lines found so far: a slack one explains it best
                 raise NewtonError(str(exc), system.pack(X, V, F)) from None
             z = system.pack(X, V, F)
@@ -360,7 +361,7 @@ def _solve_stfem(scene, prep, linear_solver=None):
                     "residual_abs": r_abs, "history": [], "per_slab": slabs["iterations"],
                     "total_iterations": int(sum(slabs["iterations"]))}
         else:
-            solver = BlockMarch(system.block_ranges()) if which == "march" else DirectSolver()
+            solver = BlockForwardSubstitution(system.block_ranges()) if which == "march" else DirectSolver()
             z, info = newton(system.jacobian, system.residual, system.initial_guess(pose, rate), solver,
                              tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
                              atol=1e-14 * force_scale, scale=scale)

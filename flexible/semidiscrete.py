@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from flexible.spacetime.mesh import gauss_01
+from flexible.spacetime.elements import band_matrix, gauss_01, mass_bands
 from flexible.spacetime.newton import newton, NewtonError
 
 
@@ -84,9 +84,7 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
 def consistent_mass(model, n_elements):
     """Consistent mass matrix of linear elements plus the end mass at ``s = L``, nodes major, fields minor."""
     h = model.length / n_elements
-    Ms = np.zeros((n_elements + 1, n_elements + 1))
-    for e in range(n_elements):
-        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+    Ms = band_matrix(mass_bands(h, n_elements, density=model.rhoA)).toarray()
     Ms[-1, -1] += model.end.mass
     return np.kron(Ms, np.eye(model.n_fields))
 

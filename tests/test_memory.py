@@ -44,7 +44,7 @@ def _system(scene):
 
 @pytest.mark.parametrize("stem, key, n_s, n_t, extra", ROPES, ids=[f"{r[0]}-{r[2]}x{r[3]}-{len(r[4])}" for r in ROPES])
 def test_spacetime_counts_are_the_assembled_ones(example, stem, key, n_s, n_t, extra):
-    from flexible.spacetime import BlockMarch
+    from flexible.spacetime import BlockForwardSubstitution
     system = _system(_scene(example, stem, key, n_s, n_t, extra))
     counts = spacetime_counts(n_s, n_t, system.m, len(system.servo_components))
     J, _ = system.jacobian(system.initial_guess())
@@ -55,7 +55,7 @@ def test_spacetime_counts_are_the_assembled_ones(example, stem, key, n_s, n_t, e
     coo = J.tocoo()
     assert np.abs(coo.row - coo.col).max() <= 4 * n_t * system.m + 2 * system.m - 1
     if system.complete:
-        march = BlockMarch(system.block_ranges()).factor(J)
+        march = BlockForwardSubstitution(system.block_ranges()).factor(J)
         assert sum(len(b["diag_pos"]) for b in march._blocks) == counts["diagonal"]
 
 

@@ -5,14 +5,16 @@ A model is a stored-energy density ``W(x, p)`` per unit reference length, where
 reference arc length ``s``, plus a constant diagonal inertia ``A`` and a
 constant body force ``C`` per unit reference length.  Internal forces and
 their tangents come from CasADi automatic differentiation of ``W``, evaluated
-for all quadrature points at once (``Function.map``), so a new model is a few
-lines of energy and nothing else.
+for all quadrature points at once (:class:`~flexible.models.pointwise.PointwiseFunction`),
+so a new model is a few lines of energy and nothing else.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+
+from flexible.models.pointwise import PointwiseFunction
 
 
 class Continuum1D:
@@ -53,66 +55,20 @@ class Continuum1D:
         raise NotImplementedError
 
     # -- derived, shared machinery -------------------------------------
-    def _functions(self):
-        if getattr(self, "_fun_cache", None) is None:
+    def _evaluator(self, which):
+        """The :class:`PointwiseFunction` of ``which`` ("stress" or "tangent"), built at its first use."""
+        if getattr(self, "_evaluators", None) is None:
             m = self.n_fields
             x = ca.SX.sym("x", m)
             p = ca.SX.sym("p", m)
             w = self.energy(x, p)
             n = ca.gradient(w, p)
             mx = ca.gradient(w, x)
-            # dense outputs: the buffer interface writes nonzeros only
-            d = ca.densify
-            stress = ca.Function("stress", [x, p], [d(n), d(mx)])
-            tangent = ca.Function(
-                "tangent", [x, p],
-                [d(n), d(mx), d(ca.jacobian(n, p)), d(ca.jacobian(n, x)),
-                 d(ca.jacobian(mx, p)), d(ca.jacobian(mx, x))])
-            self._fun_cache = {"stress": stress, "tangent": tangent, "maps": {}}
-        return self._fun_cache
-
-    _CHUNK = 4096
-
-    def _evaluate(self, which, x, p):
-        """Evaluate at N points through CasADi's buffer interface.
-
-        The buffer interface writes straight into numpy arrays (converting
-        ``DM`` results costs several times the evaluation).  Points go in
-        chunks of a fixed size, so a single mapped function serves every
-        mesh (building a map of a new size costs about as much as
-        evaluating it).
-        """
-        m = self.n_fields
-        x = np.ascontiguousarray(np.asarray(x, float).reshape(-1, m))
-        p = np.ascontiguousarray(np.asarray(p, float).reshape(-1, m))
-        count = len(x)
-        cache = self._functions()
-        if which not in cache["maps"]:
-            mapped = cache[which].map(self._CHUNK, "serial")
-            cache["maps"][which] = (mapped, *mapped.buffer())  # the buffer needs its Function alive
-        _, buf, run = cache["maps"][which]
-        shapes = [(m,), (m,)] + ([(m, m)] * 4 if which == "tangent" else [])
-        outs = [np.empty((count,) + sh) for sh in shapes]
-        C = self._CHUNK
-        for lo in range(0, count, C):
-            hi = min(lo + C, count)
-            if hi - lo == C:
-                xi, pi, oi = x[lo:hi], p[lo:hi], [o[lo:hi] for o in outs]
-            else:  # pad the last chunk with a harmless copy of its first point
-                pad = np.repeat(np.arange(lo, lo + 1), C - (hi - lo))
-                idx = np.concatenate([np.arange(lo, hi), pad])
-                xi, pi = x[idx], p[idx]
-                oi = [np.empty((C,) + sh) for sh in shapes]
-            buf.set_arg(0, memoryview(xi))
-            buf.set_arg(1, memoryview(pi))
-            for k, o in enumerate(oi):
-                buf.set_res(k, memoryview(o.reshape(-1)))
-            run()
-            if hi - lo != C:
-                for o, oc in zip(outs, oi):
-                    o[lo:hi] = oc[: hi - lo]
-        # a mapped (r x c) output is stored column-major, i.e. as (N, c, r)
-        return outs[:2] + [o.transpose(0, 2, 1) for o in outs[2:]]
+            self._evaluators = {
+                "stress": PointwiseFunction("stress", [x, p], [n, mx]),
+                "tangent": PointwiseFunction("tangent", [x, p], [n, mx, ca.jacobian(n, p), ca.jacobian(n, x),
+                                                                 ca.jacobian(mx, p), ca.jacobian(mx, x)])}
+        return self._evaluators[which]
 
     def stress(self, x, p):
         """Generalised stresses ``n = dW/dp`` and ``m = dW/dx``.
@@ -126,7 +82,8 @@ class Continuum1D:
         -------
         n, mx : ndarray, shape (N, m)
         """
-        return tuple(self._evaluate("stress", x, p))
+        n, mx = self._evaluator("stress")(x, p)
+        return n[:, :, 0], mx[:, :, 0]
 
     def tangent(self, x, p):
         """Stresses and the four Hessian blocks of ``W`` at N points.
@@ -138,7 +95,8 @@ class Continuum1D:
             ``n_p[k, i, j] = d n_i / d p_j`` at point ``k`` (the matrix H of
             (4.5) for a string), and likewise for the other blocks.
         """
-        return tuple(self._evaluate("tangent", x, p))
+        n, mx, *hessian = self._evaluator("tangent")(x, p)
+        return (n[:, :, 0], mx[:, :, 0], *hessian)
 
     def straight_configuration(self, s, anchor, direction=None, resultant=None):
         """Unstretched straight start of the equilibrium iteration.

@@ -22,14 +22,16 @@ being positive definite instead of returning numbers from a non-hyperbolic
 problem.
 
 The first Piola–Kirchhoff stress ``P = dW/dF`` and its tangent ``dP/dF``
-come from CasADi's AD of ``W``, evaluated for all quadrature points in one
-mapped call.
+come from CasADi's AD of ``W``, evaluated for all quadrature points at once
+(:class:`~flexible.models.pointwise.PointwiseFunction`).
 """
 
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+
+from flexible.models.pointwise import PointwiseFunction
 
 
 class Membrane:
@@ -71,12 +73,11 @@ class Membrane:
         self.lam_bar = E * nu / (1 - nu ** 2)
         self.density = rho * thickness
         self.body_force = self.density * np.asarray(gravity, float)
-        self._maps = {}
         Fs = ca.SX.sym("F", 2, 2)
         P = ca.reshape(ca.gradient(self.energy(Fs), ca.vec(Fs)), 2, 2)
-        A = ca.jacobian(ca.vec(P), ca.vec(Fs))
-        self._stress = ca.Function("P", [ca.vec(Fs)], [ca.densify(ca.vec(P))])
-        self._tangent = ca.Function("PA", [ca.vec(Fs)], [ca.densify(ca.vec(P)), ca.densify(ca.vec(A))])
+        A = ca.jacobian(ca.vec(P), ca.vec(Fs))      # d vec(P) / d vec(F), both column-major
+        self._stress = PointwiseFunction("P", [Fs], [P])
+        self._tangent = PointwiseFunction("PA", [Fs], [P, A])
 
     def energy(self, F):
         """Stored energy per unit reference area (CasADi)."""
@@ -84,30 +85,15 @@ class Membrane:
         tr = Eg[0, 0] + Eg[1, 1]
         return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr ** 2)
 
-    def _call(self, which, Fg):
-        Fg = np.asarray(Fg, float)
-        n = len(Fg)
-        key = (which, n)
-        if key not in self._maps:
-            self._maps[key] = (self._stress if which == "P" else self._tangent).map(n)
-        # CasADi is column-major: vec(F) = (F11, F21, F12, F22)
-        outs = self._maps[key](Fg.transpose(0, 2, 1).reshape(n, 4).T)
-        outs = outs if isinstance(outs, (list, tuple)) else [outs]
-        P = np.asarray(outs[0]).T.reshape(n, 2, 2).transpose(0, 2, 1)
-        if which == "P":
-            return P
-        # A[k] = d vec(P) / d vec(F), both column-major: A_(i a),(j b) with vec index a * 2 + i
-        A = np.asarray(outs[1]).T.reshape(n, 4, 4).transpose(0, 2, 1)   # stored column by column
-        A = A.reshape(n, 2, 2, 2, 2)                 # (n, a, i, b, j) in column-major vec order
-        return P, A.transpose(0, 2, 1, 4, 3)         # (n, i, a, j, b)
-
     def piola(self, Fg):
         """First Piola–Kirchhoff stress (N, 2, 2) at deformation gradients ``Fg`` (N, 2, 2)."""
-        return self._call("P", Fg)
+        return self._stress(Fg)[0]
 
     def piola_tangent(self, Fg):
         """``P`` and ``A[k, i, a, j, b] = dP_ia / dF_jb`` at ``Fg``."""
-        return self._call("PA", Fg)
+        P, A = self._tangent(Fg)
+        # vec index a * 2 + i (column-major) on both sides: A[k] reads (a, i, b, j)
+        return P, A.reshape(len(A), 2, 2, 2, 2).transpose(0, 2, 1, 4, 3)
 
     def wave_speeds(self):
         """Longitudinal and transversal wave speeds of the linearised law (Ex. 4.7).

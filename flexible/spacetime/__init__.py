@@ -3,6 +3,7 @@
 from flexible.spacetime.mesh import SpaceTimeMesh
 from flexible.spacetime.assembly import SpaceTimeSystem
 from flexible.spacetime.newton import newton, NewtonError
-from flexible.spacetime.march import BlockMarch, DirectSolver
+from flexible.spacetime.march import BlockForwardSubstitution, DirectSolver
 
-__all__ = ["SpaceTimeMesh", "SpaceTimeSystem", "newton", "NewtonError", "BlockMarch", "DirectSolver"]
+__all__ = ["SpaceTimeMesh", "SpaceTimeSystem", "newton", "NewtonError", "BlockForwardSubstitution",
+           "DirectSolver"]

@@ -18,14 +18,17 @@ servo constraint for ``b = 0``) with the kinematic equations of line ``i``;
 the last block holds the momentum equations of line 0.  Since the momentum
 equation of line ``i + 1`` involves lines ``i .. i + 2`` only, the Jacobian
 is block *lower triangular* in this ordering: the discrete counterpart of
-marching in space from the servo end (Tab. 4.1).  See
-:mod:`flexible.spacetime.march`.
+marching in space from the servo end (Tab. 4.1), which block forward
+substitution (:mod:`flexible.spacetime.march`) and the nonlinear space
+stepping (:mod:`flexible.spacetime.recursive`) exploit.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+
+from flexible.spacetime.elements import difference_bands, mass_bands
 
 
 class SpaceTimeSystem:
@@ -272,12 +275,11 @@ class SpaceTimeSystem:
         j = np.arange(1, nt + 1)
         Jj = j[None, :, None]
         C = np.arange(m)[None, None, :]
-        ht, hs = mesh.h_t, mesh.h_s
-        last = j == nt
         # time operators as (offset, coefficient over the test rows j) stencils
-        d_stencil = [(-1, np.full(nt, -0.5)), (0, np.where(last, 0.5, 0.0)), (1, np.where(last, 0.0, 0.5))]
-        m_stencil = [(-1, np.full(nt, ht / 6)), (0, np.where(last, 2 * ht / 6, 4 * ht / 6)),
-                     (1, np.where(last, 0.0, ht / 6))]
+        C_t, M_t = difference_bands(nt)[1:], mass_bands(mesh.h_t, nt)[1:]
+        d_stencil = [(off, C_t[:, off + 1]) for off in (-1, 0, 1)]
+        m_stencil = [(off, M_t[:, off + 1]) for off in (-1, 0, 1)]
+        M_s = mass_bands(mesh.h_s, ns)   # rows = lines 0..n_s
         rows, cols, vals = [], [], []
 
         def add(r, q, v, ok):
@@ -292,8 +294,7 @@ class SpaceTimeSystem:
             add(self._kin(I, Jj, C), self._q(I, jl, C), cf, ok)                       # C_t Q_i
             for di in (-1, 0, 1):                                                    # A (M_s x C_t) V
                 i2 = I + di
-                ms = np.where(di != 0, hs / 6, np.where((I == 0) | (I == ns), 2 * hs / 6, 4 * hs / 6))
-                mass = ms * self.model.inertia[None, None, :]
+                mass = M_s[:, di + 1][:, None, None] * self.model.inertia[None, None, :]
                 if di == 0:   # the point mass at s = L joins the diagonal of the last line
                     mass = mass + np.where(I == ns, 1.0, 0.0) * self.end_inertia[None, None, :]
                 add(self._mom(I, Jj, C), self._v(np.clip(i2, 0, ns), jl, C), mass * cf,
@@ -366,8 +367,8 @@ class SpaceTimeSystem:
         """Row/column ranges of the diagonal blocks of the block-triangular Jacobian.
 
         Only with every field prescribed at ``s = L`` and actuated at
-        ``s = 0``: then both ends carry full Cauchy data and the space march
-        applies.
+        ``s = 0``: then both ends carry full Cauchy data and block forward
+        substitution applies.
         """
         if not self.complete:
             raise ValueError("the space march needs every field prescribed at s = L and actuated at s = 0")

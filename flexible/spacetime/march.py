@@ -1,15 +1,21 @@
 """Linear solvers for the Newton steps of the space-time system.
 
-:class:`BlockMarch` exploits that the Jacobian is block lower triangular
-when unknowns and equations are ordered from the servo end to the actuated
-end (see :mod:`flexible.spacetime.assembly`): block forward substitution
-solves one space line after the other, each a small sparse system that
-couples neighbouring time nodes only.  This is the linear counterpart of the
-thesis's recursive space stepping (Tab. 4.1, Rem. 4.20) and costs
-O(n_s n_t); a generic sparse LU of the whole matrix fills badly instead.
+:class:`BlockForwardSubstitution` (``solver.linear_solver = "march"``) is
+linear: it solves one Newton step of the simultaneous iteration.  The
+Jacobian is block lower triangular when unknowns and equations are ordered
+from the servo end to the actuated end (see :mod:`flexible.spacetime.assembly`),
+so forward substitution solves one space line after the other, each a
+small sparse system that couples neighbouring time nodes only.  It is the
+linear counterpart of the nonlinear space stepping of
+:class:`flexible.spacetime.recursive.SpaceStepping` (Tab. 4.1, Rem. 4.20)
+and costs O(n_s n_t); a generic sparse LU of the whole matrix fills badly
+instead.
 
-:class:`DirectSolver` factorises the whole matrix with SuperLU; it serves as
-an independent check of the march and for systems without that structure.
+:class:`DirectSolver` (``solver.linear_solver = "direct"``) factorises the
+whole matrix with SuperLU; it checks the forward substitution independently
+and solves the systems without that structure (partial servo constraints).
+:class:`ChordSolver` keeps one such factorisation across Newton steps (the
+membrane).
 """
 
 from __future__ import annotations
@@ -22,11 +28,11 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
 class SingularBlockError(RuntimeError):
-    """A diagonal block of the march could not be factorised."""
+    """A diagonal block of the block forward substitution could not be factorised."""
 
 
-class BlockMarch:
-    """Block forward substitution for a block lower-triangular sparse matrix.
+class BlockForwardSubstitution:
+    """Block forward substitution for a block lower-triangular sparse matrix (a linear solver).
 
     Each diagonal block is reordered once by reverse Cuthill-McKee, which
     turns it into a narrow band (its rows couple neighbouring time nodes

@@ -4,18 +4,16 @@ The space-time domain ``[0, L] x [t_start, t_end]`` is cut into
 ``n_s x n_t`` rectangles.  Because the bilinear shape functions are tensor
 products ``N_a(s, t) = L_i(s) L_j(t)`` (thesis (4.92)), every integral of the
 weak form (4.80) factors into 1-D integrals along ``s`` and ``t``; this
-module holds those 1-D pieces.
+module applies those 1-D pieces (the linear-element stencils of
+:mod:`flexible.spacetime.elements`) with the mesh's step sizes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-
-def gauss_01(n):
-    """Gauss-Legendre points and weights on [0, 1]."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * (x + 1), 0.5 * w
+from flexible.spacetime.elements import (Line2, apply_difference, apply_mass, assemble_line, gauss_01,
+                                         line_weights)
 
 
 class SpaceTimeMesh:
@@ -58,24 +56,15 @@ class SpaceTimeMesh:
 
         ``y`` has the time nodes 0..n_t on axis -2 (shape (..., n_t+1, m)).
         """
-        h = self.h_t
-        out = np.empty(y.shape[:-2] + (self.n_t,) + y.shape[-1:])
-        out[..., :-1, :] = h / 6 * (y[..., :-2, :] + 4 * y[..., 1:-1, :] + y[..., 2:, :])
-        out[..., -1, :] = h / 6 * (y[..., -2, :] + 2 * y[..., -1, :])
-        return out
+        return apply_mass(y, self.h_t, axis=-2, first_row=1)
 
     def time_derivative(self, y):
         """``sum_l int L_j L_l' dt  y_l`` for test nodes j = 1..n_t."""
-        out = np.empty(y.shape[:-2] + (self.n_t,) + y.shape[-1:])
-        out[..., :-1, :] = 0.5 * (y[..., 2:, :] - y[..., :-2, :])
-        out[..., -1, :] = 0.5 * (y[..., -1, :] - y[..., -2, :])
-        return out
+        return apply_difference(y, axis=-2, first_row=1)
 
     def time_weights(self):
         """``int L_j dt`` for test nodes j = 1..n_t."""
-        w = np.full(self.n_t, self.h_t)
-        w[-1] = 0.5 * self.h_t
-        return w
+        return line_weights(self.h_t, self.n_t)[1:]
 
     def time_load(self, f, order=3):
         """``int L_j f(t) dt`` for j = 1..n_t by Gauss quadrature per element.
@@ -88,31 +77,19 @@ class SpaceTimeMesh:
         tau, w = gauss_01(order)
         tq = self.t[:-1, None] + self.h_t * tau[None, :]
         vals = np.asarray(f(tq.ravel()), float).reshape(self.n_t, order, -1)
-        left = np.einsum("q,kqc->kc", w * (1 - tau) * self.h_t, vals)  # weight of node k
-        right = np.einsum("q,kqc->kc", w * tau * self.h_t, vals)      # weight of node k+1
-        out = right.copy()
-        out[:-1] += left[1:]
-        return out
+        L = Line2.shape(tau[:, None])[0]
+        # contribution of element k to its node a
+        per = np.stack([np.einsum("q,kqc->kc", w * L[:, a] * self.h_t, vals) for a in (0, 1)], axis=1)
+        return assemble_line(per, first_row=1)
 
     # -- 1-D operators along s -------------------------------------------
     def space_mass(self, y):
         """Consistent mass ``sum_i' int L_i L_i' ds  y_i'`` along axis 0."""
-        h = self.h_s
-        out = np.empty_like(y)
-        if self.n_s == 1:
-            out[0] = h / 6 * (2 * y[0] + y[1])
-            out[1] = h / 6 * (y[0] + 2 * y[1])
-            return out
-        out[1:-1] = h / 6 * (y[:-2] + 4 * y[1:-1] + y[2:])
-        out[0] = h / 6 * (2 * y[0] + y[1])
-        out[-1] = h / 6 * (y[-2] + 2 * y[-1])
-        return out
+        return apply_mass(y, self.h_s, axis=0)
 
     def space_weights(self):
         """``int L_i ds`` for nodes i = 0..n_s."""
-        w = np.full(self.n_s + 1, self.h_s)
-        w[[0, -1]] = 0.5 * self.h_s
-        return w
+        return line_weights(self.h_s, self.n_s)
 
     def element_basis(self, n_space, n_time):
         """Shape functions of the bilinear element at its Gauss points.
@@ -127,9 +104,9 @@ class SpaceTimeMesh:
         """
         xi, wxi = gauss_01(n_space)
         tau, wtau = gauss_01(n_time)
-        ls = np.stack([1 - xi, xi])            # (2, r)
-        dls = np.array([-1.0, 1.0]) / self.h_s  # (2,)
-        lt = np.stack([1 - tau, tau])           # (2, q)
+        ls, dls = Line2.shape(xi[:, None])
+        ls, dls = ls.T, dls[0, :, 0] / self.h_s    # (2, r), (2,)
+        lt = Line2.shape(tau[:, None])[0].T       # (2, q)
         N = np.empty((4, n_space, n_time))
         G = np.empty((4, n_space, n_time))
         for a, (i, j) in enumerate(((0, 0), (1, 0), (0, 1), (1, 1))):

@@ -32,22 +32,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from flexible.spacetime.mesh import gauss_01
+from flexible.spacetime.elements import (Line2, assemble_line, band_matrix, difference_bands, gauss_01, line_weights,
+                                         mass_bands)
 
 
 def _time_operators(n_t, h):
     """``C_t`` and ``M_t``: rows test nodes 1..n_t, columns nodes 0..n_t (sparse)."""
-    r = np.arange(n_t)
-    j = r + 1
-    last = j == n_t
-    C = sp.coo_matrix((np.concatenate([np.full(n_t, -0.5), np.where(last, 0.5, 0.0), np.full(n_t - 1, 0.5)]),
-                       (np.concatenate([r, r, r[:-1]]), np.concatenate([j - 1, j, j[:-1] + 1]))),
-                      shape=(n_t, n_t + 1)).tocsr()
-    M = sp.coo_matrix((np.concatenate([np.full(n_t, h / 6), np.where(last, 2 * h / 6, 4 * h / 6),
-                                       np.full(n_t - 1, h / 6)]),
-                       (np.concatenate([r, r, r[:-1]]), np.concatenate([j - 1, j, j[:-1] + 1]))),
-                      shape=(n_t, n_t + 1)).tocsr()
-    return C, M
+    return band_matrix(difference_bands(n_t), first_row=1), band_matrix(mass_bands(h, n_t), first_row=1)
 
 
 class ProductSystem:
@@ -109,8 +100,7 @@ class ProductSystem:
         self.M_f = space.boundary_mass(actuated) @ self.basis              # (n_b, n_modes)
         self.M_eta = self.basis.T @ space.boundary_mass(prescribed)        # (n_modes, n_b)
         self.gamma_load = np.einsum("bk,tbm->tkm", self.basis, self._boundary_load(prescribed, gamma))
-        w_t = np.full(n_t, h)
-        w_t[-1] = h / 2
+        w_t = line_weights(h, n_t)[1:]
         self.f_ext = w_t[:, None, None] * self.node_volume[None, :, None] * np.asarray(model.body_force)[None, None, :]
         self._constant_jacobian()
         self._tangent_pattern()
@@ -130,7 +120,7 @@ class ProductSystem:
         self.N = N
         self.w_s = w[None, :] * detJ                              # (E, P)
         tau, wt = gauss_01(nq_t)
-        self.Lt = np.stack([1 - tau, tau], axis=1)                # (Q, 2)
+        self.Lt = Line2.shape(tau[:, None])[0]                    # (Q, 2)
         self.w_t = wt * self.h_t
         # consistent spatial mass and nodal volumes, integrated exactly whatever the stiffness rule
         E, k = self.space.elements.shape
@@ -149,7 +139,7 @@ class ProductSystem:
         idx = self.space.boundaries[name]
         tau, wt = gauss_01(order)
         tq = self.t[:-1, None] + self.h_t * tau[None, :]          # (n_t, order)
-        Lt = np.stack([1 - tau, tau], axis=1)
+        Lt = Line2.shape(tau[:, None])[0]
         if self.space.element.dim == 1:
             pts = self.space.nodes[idx]
             g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, 1, self.m)
@@ -157,18 +147,16 @@ class ProductSystem:
         else:
             xy = self.space.nodes[idx]
             xe, we = gauss_01(2)
+            Le = Line2.shape(xe[:, None])[0]                      # (2 pts, 2 nodes)
             seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
-            pts = (xy[:-1, None, :] * (1 - xe)[None, :, None] + xy[1:, None, :] * xe[None, :, None]).reshape(-1, 2)
+            pts = (xy[:-1, None, :] * Le[None, :, 0, None] + xy[1:, None, :] * Le[None, :, 1, None]).reshape(-1, 2)
             g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, len(seg), 2, self.m)
-            Le = np.stack([1 - xe, xe], axis=1)                   # (2 pts, 2 nodes)
             # per time interval k, local time node d, segment e, local edge node b
             gb = np.einsum("kqerc,qd,q,rb,er->kdebc", g, Lt, wt * self.h_t, Le, we[None, :] * seg[:, None])
             per = np.zeros((self.n_t, 2, len(idx), self.m))
             per[:, :, :-1] += gb[:, :, :, 0]
             per[:, :, 1:] += gb[:, :, :, 1]
-        out = per[:, 1].copy()                                    # node k + 1 of interval k
-        out[:-1] += per[1:, 0]
-        return out
+        return assemble_line(per, first_row=1)
 
     # -- index maps ----------------------------------------------------------
     def _q(self, j, a, c):

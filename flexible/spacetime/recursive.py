@@ -2,10 +2,11 @@
 
 The simultaneous solver applies Newton's method to all unknowns at once (and
 solves each linear system by block forward substitution,
-:class:`~flexible.spacetime.march.BlockMarch`).  The recursive solver instead
-marches from the servo end ``s = L`` to the actuated end: slab by slab it
-solves the *nonlinear* equations that determine the next space line, with a
-small Newton iteration of its own, given the lines already found.
+:class:`~flexible.spacetime.march.BlockForwardSubstitution`).  The recursive
+solver, :class:`SpaceStepping`, instead steps in space from the servo end
+``s = L`` to the actuated end: slab by slab it solves the *nonlinear*
+equations that determine the next space line, with a small Newton iteration
+of its own, given the lines already found.
 
 In the block ordering of :mod:`flexible.spacetime.assembly` this is exact:
 the equations of block ``b`` (the momentum balance of line ``i + 1`` and the
@@ -19,10 +20,10 @@ Per slab the unknowns are the positions and velocities of one line at the
 time nodes ``t_1 .. t_n``: ``2 n_t m`` unknowns whose matrix couples
 neighbouring time nodes only.  It is assembled straight into LAPACK band
 storage (time node by time node, positions and velocities interleaved) and
-solved by banded LU, so one slab costs O(n_t) and the whole march
+solved by banded LU, so one slab costs O(n_t) and the whole stepping
 O(n_s n_t); no matrix of the size of the space-time system is ever formed.
 
-After the march the slab contact forces ``f_i(t) = n(s_i, t)`` (Rem. 4.19,
+After the stepping the slab contact forces ``f_i(t) = n(s_i, t)`` (Rem. 4.19,
 Fig. 4.42 of the thesis) follow from each slab's balance at its lower line;
 for ``i = 0`` that is the actuation ``f(t) = n(0, t)``.
 """
@@ -36,23 +37,23 @@ from scipy.linalg import solve_banded
 from scipy.linalg.lapack import dgbsv
 
 from flexible.semidiscrete import internal_force as semidiscrete_force
+from flexible.spacetime.elements import apply_mass, difference_bands, element_weights, lapack_bands, mass_bands
 from flexible.spacetime.newton import NewtonError
 
 
 def _time_stencils(mesh):
     """Coefficients of ``C_t`` and ``M_t`` per test row ``j = 1..n_t`` and column offset ``-1, 0, +1``."""
-    nt, h = mesh.n_t, mesh.h_t
-    last = np.arange(1, nt + 1) == nt
-    C = np.zeros((nt, 3))
-    C[:, 0], C[:, 1], C[:, 2] = -0.5, np.where(last, 0.5, 0.0), np.where(last, 0.0, 0.5)
-    M = np.zeros((nt, 3))
-    M[:, 0], M[:, 1], M[:, 2] = h / 6, np.where(last, 2 * h / 6, 4 * h / 6), np.where(last, 0.0, h / 6)
+    C = difference_bands(mesh.n_t)[1:]
+    M = mass_bands(mesh.h_t, mesh.n_t)[1:]
     C[0, 0] = M[0, 0] = 0.0     # the column t_0 is the known initial line
     return C, M
 
 
-class SlabMarch:
-    """The recursive solver of one :class:`~flexible.spacetime.assembly.SpaceTimeSystem`.
+class SpaceStepping:
+    """Nonlinear space stepping: the recursive solver of one :class:`~flexible.spacetime.assembly.SpaceTimeSystem`.
+
+    A Newton iteration per slab, from ``s = L`` to ``s = 0``
+    (``solver.method = "stfem-recursive"``).
 
     Parameters
     ----------
@@ -66,6 +67,7 @@ class SlabMarch:
         self.system = system
         self.mesh, self.model, self.m = system.mesh, system.model, system.m
         self.C, self.M = _time_stencils(self.mesh)
+        self.S = mass_bands(self.mesh.h_s, self.mesh.n_s)     # space mass, rows = lines 0..n_s
         self.n = 2 * self.mesh.n_t * self.m
         self.kl = self.ku = 4 * self.m - 1
 
@@ -128,12 +130,12 @@ class SlabMarch:
     def _line_residual(self, i, X, V, fixed, with_tangent):
         """Equations of the slab that finds line ``i``: momentum of line ``i + 1``, kinematics of line ``i``."""
         mesh, sysm, m = self.mesh, self.system, self.m
-        ns, hs = mesh.n_s, mesh.h_s
+        ns = mesh.n_s
         out = sysm.internal_force(X[i:i + 2], with_tangent=with_tangent)
         F2, Ke = (out if with_tangent else (out, None))
         up = i + 1
-        mid = 2 * hs / 6 if up == ns else 4 * hs / 6
-        smass = hs / 6 * V[i] + mid * V[up] + (hs / 6 * V[up + 1] if up < ns else 0.0)
+        below, on, above = self.S[up]   # row up of the space mass M_s
+        smass = below * V[i] + on * V[up] + (above * V[up + 1] if up < ns else 0.0)
         mom = self.model.inertia * mesh.time_derivative(smass) + F2[1, 1:] + fixed
         if up == ns:
             mom += sysm.end_inertia * mesh.time_derivative(V[ns])
@@ -151,7 +153,7 @@ class SlabMarch:
         blocks = np.zeros((nt, 3, 2 * m, 2 * m))
         blocks[:, :, :m, :m] = K[1:]
         blocks[:, 0, :m, :m] *= (np.arange(1, nt + 1) > 1)[:, None, None]   # t_0 is known
-        blocks[:, :, :m, m:] = (hs / 6 * self.C)[:, :, None, None] * np.diag(self.model.inertia)
+        blocks[:, :, :m, m:] = (below * self.C)[:, :, None, None] * np.diag(self.model.inertia)
         self._kinematics_blocks(blocks)
         return R, blocks
 
@@ -191,9 +193,9 @@ class SlabMarch:
         V[i, 1:] = np.gradient(X[i], mesh.t, axis=0, edge_order=2)[1:]
         return True
 
-    # -- the march -------------------------------------------------------------
+    # -- the stepping ----------------------------------------------------------
     def solve(self, X, V, tol=1e-10, scale=1.0, atol=0.0, max_iterations=25, extrapolate=True):
-        """March from ``s = L`` to ``s = 0``.
+        """Step from ``s = L`` to ``s = 0``, one slab after the other.
 
         Parameters
         ----------
@@ -301,27 +303,25 @@ def contact_forces(system, X, V, lines=None):
     mesh, model = system.mesh, system.model
     hs, nt, ns = mesh.h_s, mesh.n_t, mesh.n_s
     lines = np.arange(ns + 1) if lines is None else np.asarray(lines)
-    own_body = 0.5 * hs * model.body_force[None, :] * mesh.time_weights()[:, None]
+    share = element_weights(hs)[0]            # int N_a ds of one node of an element
+    own_body = share * model.body_force[None, :] * mesh.time_weights()[:, None]
     s_el = np.array([0.0, hs])
     rhs, f0 = [], []
     for i in lines:   # one element row each: O(n_t)
         lower = i < ns
         e = i if lower else ns - 1
-        row = system.internal_force(X[e:e + 2])[0 if lower else 1, 1:]
-        near, far = (V[e], V[e + 1]) if lower else (V[e + 1], V[e])
-        inertia = model.inertia * mesh.time_derivative(hs / 6 * (2 * near + far))
-        static = semidiscrete_force(model, s_el, X[e:e + 2, 0], per_element=True)[0, 0 if lower else 1]
+        node = 0 if lower else 1
+        row = system.internal_force(X[e:e + 2])[node, 1:]
+        inertia = model.inertia * mesh.time_derivative(apply_mass(V[e:e + 2], hs)[node])
+        static = semidiscrete_force(model, s_el, X[e:e + 2, 0], per_element=True)[0, node]
         if lower:
             rhs.append(-(inertia + row - own_body))
-            f0.append(system.f0 if i == 0 else 0.5 * hs * model.body_force - static)
+            f0.append(system.f0 if i == 0 else share * model.body_force - static)
         else:
             rhs.append(inertia + row - own_body)
-            f0.append(static - 0.5 * hs * model.body_force)
+            f0.append(static - share * model.body_force)
     rhs, f0 = np.stack(rhs, axis=1), np.stack(f0)               # (n_t, k, m), (k, m)
-    h = mesh.h_t
-    rhs[0] -= h / 6 * f0
-    ab = np.zeros((3, nt))
-    ab[0, 1:], ab[1, :], ab[2, :-1] = h / 6, 4 * h / 6, h / 6
-    ab[1, -1] = 2 * h / 6
-    f = solve_banded((1, 1), ab, rhs.reshape(nt, -1)).reshape(rhs.shape)
+    M_t = mass_bands(mesh.h_t, nt)[1:]        # rows t_1 .. t_n; the column t_0 holds the known f0
+    rhs[0] -= M_t[0, 0] * f0
+    f = solve_banded((1, 1), lapack_bands(M_t), rhs.reshape(nt, -1)).reshape(rhs.shape)
     return np.concatenate([f0[None], f], axis=0)

@@ -1,0 +1,99 @@
+"""Numeric evaluation of a model's CasADi expressions at many points at once.
+
+A model writes its stored energy for one point, as a CasADi expression of
+that point's arguments (fields and slopes for a 1-D continuum, the
+deformation gradient for the membrane); its stresses and tangents are
+CasADi derivatives of it.  :class:`PointwiseFunction` turns such expressions
+into one numeric function of arrays of N points: a CasADi ``Function``
+mapped over a fixed number of points and called through CasADi's buffer
+interface, which writes straight into numpy arrays.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+
+class PointwiseFunction:
+    """CasADi expressions of one point, evaluated at N points per call.
+
+    Parameters
+    ----------
+    name : str
+        Name of the CasADi function.
+    inputs : list of casadi.SX
+        Purely symbolic arguments of one point (vectors or matrices).
+    outputs : list of casadi.SX
+        Expressions of ``inputs``; they are densified, since the buffer
+        interface writes nonzeros only.
+    chunk : int
+        Points per mapped call.  Points go in chunks of this size (the last
+        one padded), so one mapped function serves every number of points:
+        building a map of a new size costs about as much as evaluating it.
+
+    Notes
+    -----
+    An argument of shape ``(r, c)`` is passed as an array of N points that
+    reshapes to ``(N, r, c)`` (a vector argument as ``(N, r)``); an output of
+    shape ``(r, c)`` comes back as ``(N, r, c)``, in numpy's (row, column)
+    order.
+    """
+
+    def __init__(self, name, inputs, outputs, chunk=4096):
+        self.function = ca.Function(name, list(inputs), [ca.densify(o) for o in outputs])
+        self.chunk = int(chunk)
+        f = self.function
+        self._in = [(f.size1_in(k), f.size2_in(k)) for k in range(f.n_in())]
+        self._out = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
+        self._mapped = None
+
+    def __getstate__(self):
+        # the buffer of the mapped function cannot be pickled: it is rebuilt at the first call
+        state = self.__dict__.copy()
+        state["_mapped"] = None
+        return state
+
+    def _buffer(self):
+        if self._mapped is None:
+            mapped = self.function.map(self.chunk, "serial")
+            self._mapped = (mapped, *mapped.buffer())   # the buffer needs its Function alive
+        return self._mapped[1:]
+
+    def __call__(self, *args):
+        """Evaluate at N points.
+
+        Parameters
+        ----------
+        *args : ndarray
+            One array per input, the N points first (see the class notes).
+
+        Returns
+        -------
+        list of ndarray
+            One array per output, shape ``(N, r, c)``.
+        """
+        # CasADi stores matrices column-major: per point, a (r, c) argument is r * c numbers column by column
+        cols = [np.ascontiguousarray(np.asarray(a, float).reshape(-1, r, c).transpose(0, 2, 1)).reshape(-1, r * c)
+                for a, (r, c) in zip(args, self._in)]
+        count = len(cols[0])
+        buf, run = self._buffer()
+        sizes = [r * c for r, c in self._out]
+        outs = [np.empty((count, n)) for n in sizes]
+        C = self.chunk
+        for lo in range(0, count, C):
+            hi = min(lo + C, count)
+            if hi - lo == C:
+                ins, res = [a[lo:hi] for a in cols], [o[lo:hi] for o in outs]
+            else:  # pad the last chunk with a harmless copy of its first point
+                idx = np.concatenate([np.arange(lo, hi), np.repeat(lo, C - (hi - lo))])
+                ins, res = [a[idx] for a in cols], [np.empty((C, n)) for n in sizes]
+            for k, a in enumerate(ins):
+                buf.set_arg(k, memoryview(a))
+            for k, o in enumerate(res):
+                buf.set_res(k, memoryview(o.reshape(-1)))
+            run()
+            if hi - lo != C:
+                for o, oc in zip(outs, res):
+                    o[lo:hi] = oc[: hi - lo]
+        return [o.reshape(count, c, r).transpose(0, 2, 1) for o, (r, c) in zip(outs, self._out)]
