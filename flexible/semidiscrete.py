@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from flexible.spacetime.mesh import gauss_01
+from flexible.spacetime.elements import gauss_01
 from flexible.spacetime.newton import newton, NewtonError
 
 

@@ -214,10 +214,9 @@ def consistent_mass(model, n_elements):
     ndarray ((n_elements + 1) m, (n_elements + 1) m)
         With ``m = model.n_fields``.
     """
+    from flexible.spacetime.elements import band_matrix, mass_bands
     h = model.length / n_elements
-    Ms = np.zeros((n_elements + 1, n_elements + 1))
-    for e in range(n_elements):
-        Ms[e:e + 2, e:e + 2] += model.rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+    Ms = band_matrix(mass_bands(h, n_elements, density=model.rhoA)).toarray()
     Ms[-1, -1] += model.end.mass
     return np.kron(Ms, np.eye(model.n_fields))
 
