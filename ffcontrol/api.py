@@ -27,7 +27,7 @@ def plan(scene, **options):
     Returns
     -------
     Plan
-        With the members of :class:`ffcontrol.plan.Plan` (``t``, ``u``, ``u_names``,
+        With the members of :class:`ffcontrol.planner.Plan` (``t``, ``u``, ``u_names``,
         ``stats``, ``arrays()``, ``summary()``, ``verification``).
 
     Raises
@@ -48,13 +48,59 @@ def plan(scene, **options):
 def verify(result, scene, elements=None, steps=None):
     """Prove a plan by its kind's forward simulation and judge it against ``verify.tolerance``.
 
-    See :func:`ffcontrol.verify.verify`.
+    Parameters
+    ----------
+    result : Plan
+        A plan of any kind, as returned by :func:`plan`.
+    scene : ffcontrol.scene.Scene
+        The scene the plan was made from; supplies the ``verify.*`` settings.
+    elements, steps : int, optional
+        Override ``verify.elements`` and ``verify.steps``.
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+        With ``tolerance`` set; ``passed`` says whether the plan tracked within it.
+
+    See Also
+    --------
+    ffcontrol.verify.verify
     """
     from ffcontrol.verify import verify as _verify
     return _verify(result, scene, elements=elements, steps=steps)
 
 
 def write_results(result, directory, plots=False, snapshots=9, animate=False):
-    """Write a plan's result folder; see :func:`ffcontrol.results.write_results`."""
+    """Write a plan's result folder, whole or not at all.
+
+    Parameters
+    ----------
+    result : Plan
+        A plan of any kind, as returned by :func:`plan` (verified or not).
+    directory : str or pathlib.Path
+        The result folder; an existing one is replaced when the new one is complete.
+    plots : bool, optional
+        Also draw the kind's PNG figures.
+    snapshots : int, optional
+        Number of configurations in the snapshot figures.
+    animate : bool, optional
+        Also write ``animation.html`` (kinds that have an animation only).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        The plan holds values that are not finite.
+    ffcontrol.errors.InputError
+        ``animate`` for a kind without an animation, or an unusable destination.
+
+    See Also
+    --------
+    ffcontrol.results.write_results
+    """
     from ffcontrol.results import write_results as _write
     return _write(result, directory, plots=plots, snapshots=snapshots, animate=animate)

@@ -32,11 +32,15 @@ class ArmPlan:
 
     Attributes
     ----------
+    scene_name : str
+        ``scene.name`` of the arm scene.
     t : ndarray (n_t + 1,)
         Time nodes [s].
     beam : ffcontrol.planner.Plan
         Space-time solution of the flexible arm (its ``u`` is the force and
         torque the hub applies to the beam at C).
+    chain : multibody.chain.PlanarChain
+        The two rigid links, with the hub's mass at their tip.
     q, qd, qdd : ndarray (n_t + 1, 3)
         Relative joint angles ``(q1, q2, q3)`` at A, B, C [rad], rates and
         accelerations; ``q1 = Theta_1``, ``q1 + q2 = Theta_2`` of (5.15),
@@ -49,6 +53,21 @@ class ArmPlan:
         ``|F(q) - gamma_C|`` of the inverse kinematics [m].
     wrench_C : ndarray (n_t + 1, 3)
         Force and torque that the hub and beam apply to link 2 at C [N, N m].
+    hub_inertia : float
+        Rotary inertia of the hub about C [kg m^2].
+    elbow : {"up", "down"}
+        Branch of the inverse kinematics (``arm.elbow``).
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed tool pose of P.
+    stats : dict
+        Run times, the clamp angle at rest, the inverse-kinematics residual, the
+        least ``|sin q2|`` and the peak torques (the arm's part of ``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Set by :func:`ffcontrol.verify.verify`.
+    kind, name : str
+        ``"arm"``.
+    u_names : list of str
+        Names of the columns of ``u``.
     """
 
     scene_name: str
@@ -103,7 +122,20 @@ class ArmPlan:
 
 
 def build_chain(scene):
-    """The two rigid links of an arm scene as a :class:`multibody.chain.PlanarChain` and its kinematics."""
+    """The two rigid links of an arm scene as a :class:`multibody.chain.PlanarChain` and its kinematics.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        An arm scene (its ``arm.*`` keys and ``gravity``).
+
+    Returns
+    -------
+    chain : multibody.chain.PlanarChain
+        Links 1 and 2 from the base A, with the hub's mass at the tip C.
+    kinematics : multibody.inverse_kinematics.TwoLinkKinematics
+        The inverse kinematics of C.
+    """
     from multibody.chain import Link, PlanarChain
     from multibody.inverse_kinematics import TwoLinkKinematics
     links = [Link(scene[f"arm.link{i}.length"], scene[f"arm.link{i}.mass"], scene[f"arm.link{i}.com"],
@@ -120,10 +152,28 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
     a smooth function of the clamp angle; it is matched by the secant method,
     each step a static equilibrium of the clamped beam.
 
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        An arm scene.
+    tip_angle : float
+        Prescribed angle of the beam's tip at rest [rad].
+    tol : float, optional
+        Tolerance on the tip's miss [rad]; after the first step it is scaled by
+        ``1 + |tip_angle|``.
+    max_iterations : int, optional
+        Most secant steps.
+
     Returns
     -------
     float
         Clamp angle [rad].
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        No static equilibrium, or the secant method does not converge (a beam
+        too soft for gravity).
     """
     from flexible.semidiscrete import static_equilibrium, EquilibriumError
     model = planner.build_model(beam_scene(scene, [0.0, 0.0, 0.0]))
@@ -153,7 +203,21 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
 
 
 def beam_scene(scene, anchor):
-    """The beam sub-problem of an arm scene as a beam scene (fully servo-constrained and actuated)."""
+    """The beam sub-problem of an arm scene as a beam scene (fully servo-constrained and actuated).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        An arm scene.
+    anchor : sequence of 3 float
+        ``beam.anchor``: the clamp's pose ``(x, y, theta)`` at rest [m, m, rad].
+
+    Returns
+    -------
+    ffcontrol.scene.Scene
+        A copy of ``scene`` of kind ``beam``, servo-constrained in ``x, y, theta`` at
+        ``s = L`` and actuated in ``fx, fy, m`` at ``s = 0``.
+    """
     from ffcontrol.scene import Scene
     sub = Scene(scene)
     sub.update({"scene.kind": "beam", "beam.anchor": list(anchor), "beam.servo": ["x", "y", "theta"],
@@ -172,6 +236,8 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
         Tool pose ``(x, y, theta)`` of P in world coordinates instead of the
         scene's ``trajectory`` table.
     linear_solver : {"march", "direct"}, optional
+        Linear solver of the beam's Newton iteration; ``solver.linear_solver``
+        when omitted.
 
     Returns
     -------
@@ -245,6 +311,11 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
 
 def check_arm(scene):
     """What ``ffcontrol check`` says about an arm before the solve.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        An arm scene.
 
     Returns
     -------

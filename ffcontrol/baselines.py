@@ -19,6 +19,11 @@ from flexible.analytic import bar_actuation
 def bar_problem(scene):
     """What the baselines need of a linear bar scene.
 
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene with ``d = 1`` and ``rope.law = 'linear'``.
+
     Returns
     -------
     model : flexible.models.string.String
@@ -50,7 +55,23 @@ def bar_problem(scene):
 
 
 def is_bar(scene):
-    """Whether a scene is the linear bar (``True``), a string (``False``); other scenes raise SceneError."""
+    """Whether a scene is the linear bar (``True``) or a string (``False``).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene.
+
+    Returns
+    -------
+    bool
+        ``True`` for ``d = 1`` and ``rope.law = 'linear'``.
+
+    Raises
+    ------
+    SceneError
+        The scene is not a rope.
+    """
     if scene["scene.kind"] != "rope":
         raise SceneError(f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got "
                          f"{scene['scene.kind']!r})")
@@ -59,6 +80,11 @@ def is_bar(scene):
 
 def string_problem(scene):
     """What the baselines need of a string scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene that is not the linear bar.
 
     Returns
     -------

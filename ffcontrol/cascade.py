@@ -35,7 +35,10 @@ class TransportPlan:
 
     Attributes
     ----------
+    scene_name : str
+        ``scene.name`` of the transport scene.
     t : ndarray (n_t + 1,)
+        Time nodes [s].
     pose : ndarray (n_t + 1, 12)
         Prescribed ``(x, d1, d2, d3)`` of the body.
     contact : ndarray (n_t + 1, 4, 3)
@@ -44,6 +47,19 @@ class TransportPlan:
         Internal stress ``Lambda`` (components 11, 22, 33, 12, 13, 23).
     ropes : list of ffcontrol.planner.Plan
         The four rope plans (``rope1`` .. ``rope4``).
+    body : multibody.cosserat.RigidBody
+        The transported body.
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed pose path (12 components).
+    stats : dict
+        Run times, the executor, the stress kind, the least pull and the body's data (the
+        ``body`` part of ``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Set by :func:`ffcontrol.verify.verify`.
+    kind : str
+        ``"transport"``.
+    name : str
+        ``"body"``.
     u : ndarray (n_t + 1, 12)
         Applied forces at the four rope tops, stacked; ``u_names`` names them.
     """
@@ -63,13 +79,16 @@ class TransportPlan:
 
     @property
     def u(self):
+        """Applied forces at the four rope tops, side by side, shape (n_t + 1, 12) [N]."""
         return np.concatenate([r.u for r in self.ropes], axis=1)
 
     @property
     def u_names(self):
+        """Names of the columns of :attr:`u` (``rope1.fx`` ...)."""
         return [n for r in self.ropes for n in r.u_names]
 
     def arrays(self):
+        """Arrays for ``result.npz``: the body's (``body.*``) and every rope's."""
         out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "body.pose": self.pose,
                "body.contact": self.contact, "body.stress": self.stress,
                "body.attachments": self.body.attachments}
@@ -78,6 +97,7 @@ class TransportPlan:
         return out
 
     def summary(self):
+        """Content of ``summary.json``: the body's statistics and one entry per rope."""
         st = self.stats
         out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
                "newton_iterations": max(r.stats["newton"]["iterations"] for r in self.ropes),
@@ -93,6 +113,22 @@ class TransportPlan:
 
 
 def build_body(scene):
+    """The rigid body of a transport scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A transport scene (``body.mass``, ``body.attachments``, ``body.inertia`` or ``body.box``).
+
+    Returns
+    -------
+    multibody.cosserat.RigidBody
+
+    Raises
+    ------
+    ffcontrol.errors.SceneError
+        The attachment points span no tetrahedron.
+    """
     try:
         return RigidBody(scene["body.mass"], scene["body.attachments"],
                          inertia=scene["body.inertia"], box=scene["body.box"])
@@ -102,6 +138,18 @@ def build_body(scene):
 
 
 def build_pose(scene):
+    """The prescribed pose path of a transport scene's body, from its ``body.start`` and ``pose.*`` keys.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A transport scene.
+
+    Returns
+    -------
+    ffcontrol.trajectories.Trajectory
+        ``(x, d1, d2, d3)``, 12 components (:func:`ffcontrol.trajectories.pose`).
+    """
     return tr.pose(scene["body.start"], scene["pose.displacement"], axis=scene["pose.axis"],
                    angle=scene["pose.angle"], profile=scene["pose.profile"],
                    translation_profile=scene["pose.translation_profile"], t0=scene["pose.t0"],
@@ -122,9 +170,27 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
     solved with OSQP through CasADi.  The contact forces are affine in
     ``Lambda`` (:meth:`RigidBody.contact_forces_affine`).
 
+    Parameters
+    ----------
+    body : multibody.cosserat.RigidBody
+        The transported body.
+    pose, acc : ndarray (N, 12)
+        The body's pose ``(x, d1, d2, d3)`` at the time nodes and its second time derivative.
+    gravity : array_like, shape (3,)
+        Gravitational acceleration [m/s^2]; "up" is against it.
+    t : ndarray (N,)
+        Time nodes [s].
+    margin : float
+        Least pull of every rope along up [N].
+    cone_deg : float, optional
+        Half angle of the cone about up that every contact force must stay in [deg].
+    smoothing : float, optional
+        Weight of the stress's second differences relative to the forces.
+
     Returns
     -------
     lam : ndarray (N, 6)
+        Internal stress components (:data:`multibody.cosserat.STRESS_COMPONENTS`).
 
     Raises
     ------
@@ -203,7 +269,26 @@ def _stress_expression(t_sym, times, lam):
 
 
 def body_expressions(body, pose_traj, lam_expr, gravity):
-    """Contact forces (5.8) and attachment paths as CasADi expressions of the pose's time symbol."""
+    """Contact forces (5.8) and attachment paths as CasADi expressions of the pose's time symbol.
+
+    Parameters
+    ----------
+    body : multibody.cosserat.RigidBody
+        The transported body.
+    pose_traj : ffcontrol.trajectories.Trajectory
+        The pose path ``(x, d1, d2, d3)``; its time symbol ``t`` is the variable of the results.
+    lam_expr : casadi.SX or casadi.DM, shape (6,)
+        Internal stress components as an expression of the same time symbol (or constant).
+    gravity : array_like, shape (3,)
+        Gravitational acceleration [m/s^2].
+
+    Returns
+    -------
+    forces : list of 4 casadi.SX, shape (3,)
+        Forces ``n^k`` the ropes apply to the body [N].
+    points : list of 4 casadi.SX, shape (3,)
+        World positions of the attachment points [m].
+    """
     t = pose_traj.t
     g = pose_traj.expr
     acc = ca.jacobian(ca.jacobian(g, t), t)
@@ -223,7 +308,25 @@ def body_expressions(body, pose_traj, lam_expr, gravity):
 
 
 def rope_scene(scene, k, start, force0):
-    """The scene of rope ``k`` (1..4): the transport's rope data, end force and servo end point."""
+    """The scene of rope ``k`` (1..4): the transport's rope data, end force and servo end point.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A transport scene (its ``rope.*``, ``time.*``, ``solver.*``, ``checks.*`` and ``verify.*``).
+    k : int
+        Number of the rope, 1 to 4; the rope is called ``rope{k}``.
+    start : array_like, shape (3,)
+        Attachment point at the start: the constant trajectory of the rope's end ``s = L`` [m].
+    force0 : array_like, shape (3,)
+        Force on the rope's end ``s = L`` at the start (the reaction of the contact force) [N]:
+        the scene's constant end force, which the plan replaces by the time-varying one.
+
+    Returns
+    -------
+    ffcontrol.scene.Scene
+        A rope scene with a force end.
+    """
     from ffcontrol.scene import scene_from_dict
     data = {"gravity": scene["gravity"], "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
             "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
@@ -295,11 +398,21 @@ def _executor(scene, workers=None, executor=None, jobs=4):
 def prepare_transport(scene, pose=None, stress=None):
     """Everything before the rope solves: body, pose, internal stress, contact forces, rope jobs.
 
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A transport scene.
+    pose : ffcontrol.trajectories.Trajectory, optional
+        A pose path (12 components) instead of the scene's ``pose.*``.
+    stress : ffcontrol.trajectories.Trajectory, optional
+        A prescribed internal stress (6 components) instead of ``stress.*``.
+
     Returns
     -------
     dict
         ``body``, ``pose_traj``, ``times``, ``pose``, ``stress`` (grid values), ``contact``
-        (N, 4, 3) and ``jobs`` (one ``(scene, servo, end_force)`` per rope).
+        (N, 4, 3), ``jobs`` (one ``(scene, servo, end_force)`` per rope) and ``up`` (the unit
+        vector against gravity).
 
     Raises
     ------
@@ -354,7 +467,8 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
 
     Parameters
     ----------
-    scene : Scene
+    scene : ffcontrol.scene.Scene
+        ``scene.kind = "transport"``.
     workers : int, optional
         Overrides ``solver.workers``.
     executor : str or concurrent.futures.Executor, optional

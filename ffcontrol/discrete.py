@@ -38,14 +38,21 @@ class DiscretePlan:
     Attributes
     ----------
     kind : {"crane", "carriage"}
+        The system; also the plan's :attr:`name`.
+    scene_name : str
+        ``scene.name`` of the scene.
     t : ndarray (N,)
         Time nodes [s].
     q : ndarray (N, n)
         Coordinates named by ``q_names`` (world frame, y up).
+    q_names : list of str
+        ``["s", "l", "phi", "x", "y"]`` for the crane, ``["x1", "s", "x2"]`` for the carriage.
     u : ndarray (N, m)
         Actuation named by ``u_names``: the crane's force on the trolley [N]
         and torque on the pulley [N m] (positive winds the rope up), the
         carriage's horizontal force [N].
+    u_names : list of str
+        Names of the columns of ``u`` (``crane.F``, ``crane.M``; ``carriage.F``).
     u_sequential : dict
         Actuation of each sequential route that ran (name -> (N, m) array).
     gamma : ndarray (N, d)
@@ -53,6 +60,9 @@ class DiscretePlan:
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed path, world frame.
     stats : dict
+        Realisation class, index, sequential routes, peaks and run time (``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Set by :func:`ffcontrol.verify.verify`.
     """
 
     kind: str
@@ -70,6 +80,7 @@ class DiscretePlan:
 
     @property
     def name(self):
+        """The plan's name: its kind, ``"crane"`` or ``"carriage"``."""
         return self.kind
 
     def arrays(self):
@@ -119,6 +130,17 @@ def _z_down(traj):
 
 
 def crane_parameters(scene):
+    """The crane's parameters from a crane scene (``crane.*``; gravity is the scene's along ``-y``).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A crane scene.
+
+    Returns
+    -------
+    multibody.crane.CraneParameters
+    """
     from multibody.crane import CraneParameters
     return CraneParameters(trolley_mass=scene["crane.trolley_mass"], load_mass=scene["crane.load_mass"],
                            pulley_inertia=scene["crane.pulley_inertia"], pulley_radius=scene["crane.pulley_radius"],
@@ -192,6 +214,19 @@ def plan_crane(scene, trajectory=None):
 
 
 def carriage_model(scene):
+    """The matrices of a carriage scene's oscillator, (3.55)-(3.57).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A carriage scene (``carriage.angle``, ``carriage.mass``, ``carriage.oscillator_mass``,
+        ``carriage.stiffness``).
+
+    Returns
+    -------
+    M, K, B, H : ndarray
+        As :func:`multibody.carriage.carriage_matrices`.
+    """
     from multibody.carriage import carriage_matrices
     return carriage_matrices(scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"],
                              scene["carriage.stiffness"])
@@ -200,10 +235,24 @@ def carriage_model(scene):
 def plan_carriage(scene, trajectory=None):
     """Force on the carriage of Ex. 3.15 that moves the oscillator's mass along a prescribed horizontal path.
 
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        ``scene.kind = "carriage"``.
+    trajectory : ffcontrol.trajectories.Trajectory, optional
+        Horizontal path of the mass on the spring (one component) instead of the scene's
+        trajectory table.
+
     Returns
     -------
     DiscretePlan
         ``q = (x_1, s, x_2)`` (carriage, spring stretch, tracked mass); ``u = (F,)``.
+
+    Raises
+    ------
+    PlanError
+        The motion starts before the time window, the time steps are too long for the
+        internal dynamics, or the actuation is not finite on the time grid.
     """
     from flexible.sequential.diagnostics import diagnose
     from flexible.sequential.normal_form import linear_inverse
@@ -304,9 +353,25 @@ def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
 def verify_crane(result, scene, steps=None):
     """The crane's plan driven forward in generalised coordinates (s, l, phi).
 
+    Parameters
+    ----------
+    result : DiscretePlan
+        A crane plan.
+    scene : ffcontrol.scene.Scene
+        Its scene (the crane's parameters and ``verify.steps``).
+    steps : int, optional
+        RK4 steps over the window; ``verify.steps``, else four per time element.
+
     Returns
     -------
     ffcontrol.verify.Verification
+        The load's simulated path against the prescribed one; the size is the rope length
+        at the start.
+
+    Raises
+    ------
+    RuntimeError
+        The integration became non-finite.
     """
     from multibody.crane import generalised_model
     p = crane_parameters(scene)
@@ -327,9 +392,24 @@ def verify_crane(result, scene, steps=None):
 def verify_carriage(result, scene, steps=None):
     """The carriage's plan driven forward in the coordinates (x_1, s) of (3.56).
 
+    Parameters
+    ----------
+    result : DiscretePlan
+        A carriage plan.
+    scene : ffcontrol.scene.Scene
+        Its scene (the oscillator's parameters and ``verify.steps``).
+    steps : int, optional
+        RK4 steps over the window; ``verify.steps``, else four per time element.
+
     Returns
     -------
     ffcontrol.verify.Verification
+        The tracked mass's simulated horizontal position against the prescribed one.
+
+    Raises
+    ------
+    RuntimeError
+        The integration became non-finite.
     """
     M, K, B, H = carriage_model(scene)
     Mi, Bc, Kc = ca.DM(np.linalg.inv(M)), ca.DM(B[0]), ca.DM(K)

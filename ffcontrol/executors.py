@@ -16,7 +16,18 @@ EXECUTORS = "serial, process, dask://HOST:PORT or the path of an existing dask s
 
 
 def executor_problem(value):
-    """Why ``value`` is not an executor (see ``solver.executor``), or None if it is one."""
+    """Why ``value`` is not an executor (see ``solver.executor``), or None if it is one.
+
+    Parameters
+    ----------
+    value : object
+        A candidate for ``solver.executor`` or ``--executor``.
+
+    Returns
+    -------
+    str or None
+        The reason, phrased to follow the key's name; None for an accepted value.
+    """
     if not isinstance(value, str):
         return f"must be {EXECUTORS} (got {value!r})"
     if value in ("serial", "process"):

@@ -14,7 +14,18 @@ F8, I8, I4 = 8, 8, 4          # bytes of a float64 value, an int64 index, an int
 
 
 def fmt(nbytes):
-    """Bytes as a short human string (``'310 GB'``, ``'42.1 MB'``)."""
+    """Bytes as a short human string (``'310 GB'``, ``'42.1 MB'``).
+
+    Parameters
+    ----------
+    nbytes : int or float
+        A size in bytes (decimal units: 1 kB = 1000 B).
+
+    Returns
+    -------
+    str
+        Three significant digits and the largest unit not above the size.
+    """
     for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
         if nbytes >= size:
             v = nbytes / size
@@ -77,6 +88,17 @@ def traction_nonzeros(n_2, p):
 
     Hat ``k`` is nonzero at the edge nodes ``a`` with ``(k - 1) n_2 < a p < (k + 1) n_2``; the
     tridiagonal edge mass spreads that range by one node to each side.
+
+    Parameters
+    ----------
+    n_2 : int
+        Elements along the loaded edge (``s_2``).
+    p : int
+        Linear pieces of the traction.
+
+    Returns
+    -------
+    int
     """
     total = 0
     for k in range(p + 1):
@@ -98,6 +120,8 @@ def product_counts(n_1, n_2, n_t, p, m=2):
         Time elements.
     p : int
         Linear pieces of the traction (``membrane.traction_elements``).
+    m : int, optional
+        Fields per node (the membrane's two displacement components).
 
     Returns
     -------
@@ -105,7 +129,7 @@ def product_counts(n_1, n_2, n_t, p, m=2):
         ``unknowns``, ``nonzeros``, ``constant`` (entries of the constant
         part, explicit zeros included), ``tangent`` (element-tangent entries
         before they are summed), ``bandwidth`` (time-major, positions and
-        velocities of each node interleaved).
+        velocities of each node interleaved) and ``nodes``.
 
     Notes
     -----
@@ -203,7 +227,33 @@ def _jacobian_phase(n_s, n_t, m, R, fields, counts, complete):
 
 
 def estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
-    """Phases of a 1-D plan (rope or beam) and their items."""
+    """Phases of a 1-D plan (rope or beam) and their items.
+
+    Parameters
+    ----------
+    n_s, n_t : int
+        Elements along ``s`` and ``t``.
+    m : int
+        Fields per node.
+    R : int
+        Quadrature points per space-time element.
+    fields : bool
+        Whether the energy depends on the fields themselves, not only on their derivative
+        along ``s`` (a beam): the assembly then also holds ``dW/dx`` and its tangents.
+    method : {"stfem", "stfem-recursive", "moc"}
+        ``solver.method``.
+    linear_solver : {"march", "direct"}
+        ``solver.linear_solver`` (of ``"stfem"``; a partial servo constraint solves directly).
+    n_servo : int
+        Fields prescribed at ``s = L``.
+
+    Returns
+    -------
+    dict
+        ``solver`` and ``how`` (what is estimated), ``unknowns`` and ``nonzeros`` (None where no
+        matrix of the whole system is built), and from the largest phase ``total``, ``items``,
+        ``phase``, ``lower``, ``lower_items`` and ``notes`` [bytes].
+    """
     complete = n_servo == m
     counts = spacetime_counts(n_s, n_t, m, n_servo)
     size, nnz = counts["unknowns"], counts["nonzeros"]
@@ -303,6 +353,22 @@ def estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
 
 
 def estimate_membrane(n_1, n_2, n_t, p):
+    """Phases of a membrane plan (simultaneous Newton with one sparse LU) and their items.
+
+    Parameters
+    ----------
+    n_1, n_2 : int
+        Quadrilaterals along ``s_1`` and ``s_2``.
+    n_t : int
+        Time elements.
+    p : int
+        Linear pieces of the traction.
+
+    Returns
+    -------
+    dict
+        As :func:`estimate_1d`; the sparse LU gets a lower and an upper bound.
+    """
     m, dim, k, P, Qt = 2, 2, 4, 4, 2               # fields, reference dimension, nodes, Gauss points in space, in time
     c = product_counts(n_1, n_2, n_t, p, m)
     N, nnz, n_n = c["unknowns"], c["nonzeros"], c["nodes"]
@@ -343,6 +409,18 @@ def estimate_membrane(n_1, n_2, n_t, p):
 
 
 def estimate_discrete(n_t):
+    """The memory of a crane or carriage plan: a few dozen numbers per time node.
+
+    Parameters
+    ----------
+    n_t : int
+        Time steps.
+
+    Returns
+    -------
+    dict
+        As :func:`estimate_1d`.
+    """
     # the path and its derivatives up to order 4, the flat inverse, coordinates, actuation,
     # and two BDF2 routes with their states and multipliers: about 75 numbers per time node
     b = F8 * (n_t + 1) * 75

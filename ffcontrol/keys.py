@@ -15,7 +15,38 @@ from ffcontrol.errors import SceneError
 
 @dataclass
 class Key:
-    """One scene key: its type, default, unit and meaning."""
+    """One scene key: its type, default, unit and meaning.
+
+    Attributes
+    ----------
+    path : str
+        The dotted key (``"rope.EA"``).
+    kind : str
+        Type of the value, as :func:`check_value` checks it: ``float``, ``int``, ``bool``, ``str``,
+        ``choice``, ``names`` (distinct names from ``choices``), ``vector`` (a position-sized list;
+        three components for an ``.axis``), ``vector2``, ``vector6``, ``int2`` or ``points``
+        (four points in 3-D).
+    default : object
+        Value of an absent key that is not required (None: no value).
+    doc : str
+        One-paragraph meaning, for ``ffcontrol keys`` and the reference.
+    unit : str
+        SI unit of the value, empty if it has none.
+    required : bool
+        The key must be given whenever it applies.
+    choices : tuple of str
+        The values of a ``choice`` or ``names`` key.
+    positive, nonnegative : bool
+        A number must be ``> 0`` (and at least :data:`SMALLEST` for a float), or ``>= 0``.
+    minimum, maximum : float or None
+        Bounds of a number.
+    when : dict
+        The key applies only when each named key has one of the listed values.
+    identifier : bool
+        A string must be an identifier (it names result keys).
+    check : callable or None
+        A further check ``check(value, path)`` that raises :class:`ffcontrol.errors.SceneError`.
+    """
 
     path: str
     kind: str                    # float, int, bool, str, choice, vector, vector3
@@ -42,6 +73,21 @@ MAX_SMOOTHNESS = 20
 
 
 def trajectory_keys(prefix, unit, force=False):
+    """The keys of a path table (``trajectory``) or of a force table (an end force).
+
+    Parameters
+    ----------
+    prefix : str
+        The table's dotted name (``"trajectory"``, ``"rope.end.force"``).
+    unit : str
+        Unit of its start point, displacement and radius (``"m"``, ``"N"``).
+    force : bool, optional
+        A force table: constant or line only, a required start, no origin, helix, arc or noise.
+
+    Returns
+    -------
+    list of Key
+    """
     what = "force" if force else "trajectory"
     kinds = ("constant", "line") if force else ("constant", "line", "helix", "arc")
     keys = [
@@ -97,7 +143,27 @@ def trajectory_keys(prefix, unit, force=False):
 
 
 def check_value(key, value, dim):
-    """``value`` checked (and converted) against ``key``; ``dim`` is the length of a position vector."""
+    """``value`` checked (and converted) against ``key``.
+
+    Parameters
+    ----------
+    key : Key
+        The key the value is given for.
+    value : object
+        The value as parsed from TOML (or an override).
+    dim : int
+        Length of a position vector in this scene (the spatial dimension).
+
+    Returns
+    -------
+    object
+        The value, numbers as ``float`` where the key holds floats.
+
+    Raises
+    ------
+    ffcontrol.errors.SceneError
+        Naming the key, with what the value must be.
+    """
     p = key.path
 
     def number(v, what="a number"):
@@ -237,5 +303,17 @@ TRAJECTORY = ("trajectory",)
 
 
 def matches(path, pattern):
-    """Whether the key ``path`` is ``pattern`` or lies in the table ``pattern``."""
+    """Whether the key ``path`` is ``pattern`` or lies in the table ``pattern``.
+
+    Parameters
+    ----------
+    path : str
+        A dotted key.
+    pattern : str
+        A dotted key or table name.
+
+    Returns
+    -------
+    bool
+    """
     return path == pattern or path.startswith(pattern + ".")

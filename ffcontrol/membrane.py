@@ -39,7 +39,10 @@ class MembranePlan:
 
     Attributes
     ----------
+    scene_name : str
+        ``scene.name`` of the membrane scene.
     t : ndarray (n_t + 1,)
+        Time nodes [s].
     s1, s2 : ndarray
         Reference coordinates of the node lines.
     x, v : ndarray (n_t + 1, n_1 + 1, n_2 + 1, 2)
@@ -48,8 +51,19 @@ class MembranePlan:
         Applied traction (force per unit reference edge length, what the
         actuator applies) at the traction knots ``traction_s2`` of the
         actuated edge, linear in between and in time.
+    traction_s2 : ndarray (p + 1,)
+        The traction knots along the actuated edge [m].
     gamma : ndarray (n_t + 1, 2)
         Prescribed displacement of the prescribed edge.
+    trajectory : ffcontrol.trajectories.Trajectory
+        The prescribed displacement as a path.
+    stats : dict
+        Mesh, Newton, wave speeds, strain, hyperbolicity, edge deviation and momentum balance
+        (``summary.json``).
+    verification : ffcontrol.verify.Verification or None
+        Set by :func:`ffcontrol.verify.verify`.
+    kind, name : str
+        ``"membrane"``.
     """
 
     scene_name: str
@@ -74,15 +88,18 @@ class MembranePlan:
 
     @property
     def u_names(self):
+        """Names of the columns of :attr:`u`: ``membrane.tx[k]``, ``membrane.ty[k]`` per knot ``k``."""
         return [f"membrane.t{c}[{k}]" for k in range(len(self.traction_s2)) for c in "xy"]
 
     def arrays(self):
+        """Arrays for ``result.npz``."""
         return {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "membrane.s1": self.s1,
                 "membrane.s2": self.s2, "membrane.x": self.x, "membrane.v": self.v,
                 "membrane.traction": self.traction, "membrane.traction_s2": self.traction_s2,
                 "gamma": self.gamma}
 
     def summary(self):
+        """Content of ``summary.json``."""
         st = self.stats
         out = {"scene": self.scene_name, "kind": "membrane", "runtime_s": st["runtime_s"],
                "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
@@ -96,17 +113,62 @@ class MembranePlan:
 
 
 def build_membrane(scene):
+    """The membrane's law from a membrane scene (``membrane.E``, ``nu``, ``rho``, ``thickness``).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A membrane scene.
+
+    Returns
+    -------
+    flexible.models.membrane.Membrane
+    """
     from flexible.models.membrane import Membrane
     return Membrane(scene["membrane.E"], scene["membrane.nu"], scene["membrane.rho"], scene["membrane.thickness"])
 
 
 def traction_basis(s2, knots):
-    """Hat functions on ``knots`` at the edge nodes ``s2``: (len(s2), len(knots))."""
+    """Hat functions on ``knots`` at the edge nodes ``s2``.
+
+    Parameters
+    ----------
+    s2 : ndarray (n,)
+        Coordinates of the edge nodes [m].
+    knots : ndarray (p + 1,)
+        Increasing knots of the traction along the same edge [m].
+
+    Returns
+    -------
+    ndarray (n, p + 1)
+        Column ``k``: the piecewise linear function that is 1 at knot ``k`` and 0 at the others.
+    """
     return np.stack([np.interp(s2, knots, np.eye(len(knots))[k]) for k in range(len(knots))], axis=1)
 
 
 def prepare_membrane(scene, trajectory=None):
-    """Mesh, model, trajectory and the checks that need no solve (causality, mesh)."""
+    """Mesh, model, trajectory and the checks that need no solve (causality, mesh).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A membrane scene.
+    trajectory : ffcontrol.trajectories.Trajectory, optional
+        Displacement of the prescribed edge (2 components) instead of the scene's table.
+
+    Returns
+    -------
+    dict
+        ``model``, ``mesh`` (:class:`flexible.spacetime.elements.SpaceMesh`), ``t`` (time nodes),
+        ``trajectory``, ``travel_time`` (of the slowest wave across the membrane [s]), ``knots``,
+        ``wave_speeds`` and ``window`` (of the motion, or None).
+
+    Raises
+    ------
+    PlanError
+        The window is too short for the waves, the edge is not at rest at the start, or the
+        mesh is too fine in time (with ``checks.*`` on).
+    """
     from flexible.spacetime.elements import rectangle_mesh
     model = build_membrane(scene)
     (a1, a2), o = scene["membrane.size"], scene["membrane.origin"]
@@ -153,6 +215,13 @@ def _loss_of_hyperbolicity(system, model, mesh, t, X):
 
 def plan_membrane(scene, trajectory=None):
     """Traction on the actuated edge of a membrane scene (Ex. 4.31).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        ``scene.kind = "membrane"``.
+    trajectory : ffcontrol.trajectories.Trajectory, optional
+        Displacement of the prescribed edge (2 components) instead of the scene's table.
 
     Returns
     -------

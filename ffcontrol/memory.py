@@ -74,6 +74,8 @@ class MemoryEstimate:
         transport), from the closed-form counts.
     baseline : int
         Resident memory of this process when the estimate was made.
+    notes : list of str
+        Remarks on the estimate (the bounds of a sparse LU).
     """
 
     total: int
@@ -150,6 +152,7 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
+        A scene of a kind that is planned.
     workers, executor : optional
         For a transport: the overrides of ``solver.workers`` and
         ``solver.executor`` that :func:`ffcontrol.cascade.plan_transport` gets.
@@ -159,6 +162,11 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
     Returns
     -------
     MemoryEstimate
+
+    Raises
+    ------
+    ValueError
+        The scene's kind has nothing to plan (a pendulum).
     """
     kind = kinds.get(scene["scene.kind"])
     if not kind.planned:
@@ -175,7 +183,19 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
 
 
 def describe(est, available=None):
-    """One line for ``ffcontrol check``: the estimate, its largest part, what the process holds, what is available."""
+    """One line for ``ffcontrol check``: the estimate, its largest part, what the process holds, what is available.
+
+    Parameters
+    ----------
+    est : MemoryEstimate
+        From :func:`estimate`.
+    available : int, optional
+        Bytes available (default :func:`available_bytes`).
+
+    Returns
+    -------
+    str
+    """
     available = available_bytes() if available is None else available
     big = est.dominant
     span = (f"at least {fmt(est.lower)}, at most {fmt(est.total)}" if est.lower < est.total
@@ -195,6 +215,7 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
+        The scene to be planned.
     available : int, optional
         Bytes available (default :func:`available_bytes`).
     out : file, optional
@@ -205,7 +226,8 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
 
     Returns
     -------
-    MemoryEstimate
+    MemoryEstimate or None
+        None for a kind that is not planned.
 
     Raises
     ------

@@ -66,7 +66,20 @@ def _probe(path, option):
 
 
 def check_file_destination(path, option):
-    """Refuse, before any work, a file that cannot be written (a folder, or an unwritable place)."""
+    """Refuse, before any work, a file that cannot be written (a folder, or an unwritable place).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file to be written later.
+    option : str
+        The option or key that named it, for the message.
+
+    Raises
+    ------
+    ffcontrol.errors.InputError
+        ``path`` is a folder, or no file can be created where it points.
+    """
     path = Path(path)
     if path.is_dir():
         _refuse(option, path, "is a folder, not a file")
@@ -74,7 +87,15 @@ def check_file_destination(path, option):
 
 
 def write_text_atomic(path, text):
-    """Write ``text`` to ``path`` through a sibling temporary file, so the file is whole or absent."""
+    """Write ``text`` to ``path`` through a sibling temporary file, so the file is whole or absent.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file; missing parent folders are created, an existing file is replaced.
+    text : str
+        The whole content.
+    """
     path = Path(path)
     path.absolute().parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.absolute().parent)
@@ -97,6 +118,25 @@ def atomic_directory(directory, what="ffcontrol"):
     see :func:`check_destination`) is replaced as a unit: no file of an earlier run
     survives beside the new ones.  If the block raises, ``directory`` is left as it was
     and the temporary folder is removed.
+
+    Parameters
+    ----------
+    directory : str or pathlib.Path
+        The folder to (re)write.
+    what : str, optional
+        Recorded as ``written_by`` in the folder's marker file.
+
+    Yields
+    ------
+    tmp : pathlib.Path
+        The temporary folder to write into.
+    written : list of pathlib.Path
+        Empty inside the block; afterwards the files of the new ``directory`` (without the marker).
+
+    Raises
+    ------
+    ffcontrol.errors.InputError
+        ``directory`` may not be replaced (see :func:`check_destination`).
     """
     directory = Path(directory)
     check_destination(directory)

@@ -39,7 +39,10 @@ class Plan:
 
     Attributes
     ----------
-    name, scene_name : str
+    name : str
+        The continuum's name (``rope.name`` or ``beam.name``); it prefixes its result keys.
+    scene_name : str
+        ``scene.name`` of the scene.
     t : ndarray (n_t + 1,)
         Time nodes [s].
     s : ndarray (n_s + 1,)
@@ -52,6 +55,7 @@ class Plan:
         of the thesis (2.10) [N]; for a beam also the torque ``-m(0, t)``
         [N m].  Components that are not actuated are zero.
     u_names : list of str
+        Names of the columns of ``u`` (``rope.fx`` ...; ``beam.fx``, ``beam.fy``, ``beam.m``).
     gamma : ndarray (n_t + 1, d)
         Prescribed position of ``s = L`` at the time nodes [m].
     stretch : ndarray (n_t + 1, n_s)
@@ -65,6 +69,10 @@ class Plan:
         Wave travel time between the ends along the initial configuration [s].
     end_mass : float
         Point mass at ``s = L`` [kg] (0 for a free end).
+    kind : {"rope", "beam"}
+        The scene's kind.
+    field_names : tuple of str
+        Names of the ``m`` nodal fields (``x, y, z`` of a rope; ``x, y, theta`` of a beam).
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed motion ``gamma(t)`` of ``s = L`` (absolute).
     contact : ndarray (n_t + 1, n_s + 1, m) or None
@@ -125,7 +133,29 @@ class Plan:
 
 
 def build_trajectory(scene, prefix, start, gravity):
-    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``)."""
+    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        The scene holding the table.
+    prefix : str
+        The table's dotted name.
+    start : array_like
+        Start point of the path (or force at the start).
+    gravity : array_like
+        The scene's gravity; a helix without ``axis`` rises against it.
+
+    Returns
+    -------
+    ffcontrol.trajectories.Trajectory
+        Of the table's kind, with its noise if ``noise.amplitude`` is set.
+
+    Raises
+    ------
+    ffcontrol.errors.SceneError
+        An arc whose centre is its start point.
+    """
     kind = scene[f"{prefix}.kind"]
     if kind == "constant":
         traj = tr.constant(start)
@@ -154,7 +184,20 @@ def build_trajectory(scene, prefix, start, gravity):
 
 
 def build_model(scene, end_force=None):
-    """The continuum model of a scene: :class:`String` or :class:`PlanarBeam`."""
+    """The continuum model of a scene: :class:`String` or :class:`PlanarBeam`.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope or beam scene.
+    end_force : ffcontrol.trajectories.Trajectory, optional
+        Force on a rope's end ``s = L`` (``rope.end.kind = "force"``) instead of the scene's
+        ``rope.end.force`` table.
+
+    Returns
+    -------
+    flexible.models.string.String or flexible.models.beam.PlanarBeam
+    """
     if scene["scene.kind"] == "beam":
         return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
                           scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
@@ -170,7 +213,18 @@ def build_model(scene, end_force=None):
 
 
 def components(scene):
-    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``."""
+    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene (all fields of both) or a beam scene (``beam.servo``, ``beam.actuation``).
+
+    Returns
+    -------
+    servo, actuated : list of int
+        Sorted field indices.
+    """
     if scene["scene.kind"] != "beam":
         return list(range(scene.dim)), list(range(scene.dim))
     servo = sorted(BEAM_FIELDS.index(c) for c in scene["beam.servo"])
@@ -208,12 +262,15 @@ def prepare(scene, trajectory=None, end_force=None):
 
     Parameters
     ----------
-    scene : Scene
+    scene : ffcontrol.scene.Scene
+        A rope or beam scene.
     trajectory : Trajectory or (casadi.SX, casadi.SX), optional
         Replaces the scene's ``trajectory`` table: any CasADi expression of
         time.  With ``trajectory.origin = "equilibrium"`` it is the
         displacement of the tracked end from its equilibrium position (zero
         at ``time.start``); with ``"absolute"`` it is the position itself.
+    end_force : ffcontrol.trajectories.Trajectory, optional
+        Force on a rope's end ``s = L`` instead of the scene's table (see :func:`build_model`).
 
     Returns
     -------
@@ -410,6 +467,7 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
+        A rope or beam scene.
     linear_solver : {"march", "direct"}, optional
         Overrides ``solver.linear_solver``.
     trajectory : Trajectory or (casadi.SX, casadi.SX), optional

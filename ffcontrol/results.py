@@ -30,10 +30,31 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     leaves no partial files, and no file of an earlier run survives beside the
     new ones.
 
+    Parameters
+    ----------
+    result : Plan
+        A plan of any kind (its ``arrays()``, ``summary()`` and ``verification``).
+    directory : str or pathlib.Path
+        The result folder.
+    plots : bool, optional
+        Also draw the kind's PNG figures.
+    snapshots : int, optional
+        Number of configurations in the snapshot figures.
+    animate : bool, optional
+        Also write ``animation.html``.
+
     Returns
     -------
     list of pathlib.Path
         The files written.
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        ``result.npz``, ``verification.npz`` or ``summary.json`` would hold a number that is not
+        finite.
+    ffcontrol.errors.InputError
+        ``animate`` for a kind that has no animation, or a destination that cannot be written.
     """
     arrays = _finite("result.npz", result.arrays())
     verified = result.verification is not None and result.verification.failure is None

@@ -83,7 +83,19 @@ def _unknown(path, what="key"):
 
 
 def parse_value(text):
-    """Value of ``--set KEY=VALUE``: a TOML value, else the plain string."""
+    """Value of ``--set KEY=VALUE``: a TOML value, else the plain string.
+
+    Parameters
+    ----------
+    text : str
+        The ``VALUE`` part.
+
+    Returns
+    -------
+    object
+        The parsed TOML value (number, boolean, string, list ...), or ``text`` itself when it is
+        not valid TOML (so ``--set rope.name=a`` needs no quotes).
+    """
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
@@ -103,6 +115,19 @@ class Scene(dict):
         return kinds.get(self["scene.kind"]).fields(self)
 
     def get(self, key, default=None):
+        """The value of ``key``, or ``default`` if the scene has no such key.
+
+        Parameters
+        ----------
+        key : str
+            A dotted key.
+        default : object, optional
+            Returned for a key that does not apply to the scene (may be given by keyword).
+
+        Returns
+        -------
+        object
+        """
         return super().get(key, default)
 
 
@@ -223,7 +248,24 @@ def examples_dir():
 
 
 def load_scene(path, overrides=()):
-    """Read, validate and return the scene in ``path`` (TOML)."""
+    """Read, validate and return the scene in ``path`` (TOML).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A scene file; its stem is the default ``scene.name``.
+    overrides : iterable of str, optional
+        ``KEY=VALUE`` items applied after reading (as ``--set``).
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+        The file cannot be read, is not valid TOML, or fails validation.
+    """
     path = Path(path)
     try:
         text = path.read_text()

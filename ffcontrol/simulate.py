@@ -156,6 +156,7 @@ def hanging_rotation(attachment, gravity):
         The point it hangs from, body coordinates relative to the centre of
         mass.
     gravity : array_like, shape (3,)
+        Gravitational acceleration (only its direction matters).
 
     Returns
     -------
@@ -220,14 +221,38 @@ def pendulum_equilibrium(scene):
 
 
 def attachment_point(scene):
-    """``pendulum.attachment``, or the middle of the top face of ``body.box``."""
+    """``pendulum.attachment``, or the middle of the top face of ``body.box``.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A pendulum scene.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        The point the rope holds, body coordinates relative to the centre of mass [m].
+    """
     if scene["pendulum.attachment"] is not None:
         return np.asarray(scene["pendulum.attachment"], float)
     return np.array([0.0, 0.0, 0.5 * scene["body.box"][2]])
 
 
 def segment_stretch(x, h):
-    """Stretch of every segment of chains ``x`` (..., n + 1, 3) with reference length ``h``."""
+    """Stretch of every segment of chains of point masses.
+
+    Parameters
+    ----------
+    x : ndarray, shape (..., n + 1, 3)
+        Positions of the masses [m].
+    h : float
+        Reference length of a segment [m].
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        Current over reference length of every segment.
+    """
     return np.linalg.norm(np.diff(x, axis=-2), axis=-1) / h
 
 
@@ -237,6 +262,22 @@ def elastic_energy(stretch, EA, h, law):
     ``U(v) h`` per segment with ``U = EA/4 (v^2 - 2 ln v - 1)`` for the
     hyperelastic law (2.7) and ``U = EA/2 (v - 1)^2`` for the linear law
     (2.8): the energies whose derivatives are the chain's spring forces.
+
+    Parameters
+    ----------
+    stretch : array_like, shape (..., n)
+        Stretch ``v`` of every segment.
+    EA : float
+        Axial stiffness [N].
+    h : float
+        Reference length of a segment [m].
+    law : {"hyperelastic", "linear"}
+        The rope's law (any other name is taken as linear).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Energy of the chain [J].
     """
     v = np.asarray(stretch, float)
     U = EA / 4 * (v**2 - 2 * np.log(v) - 1) if law == "hyperelastic" else EA / 2 * (v - 1) ** 2
@@ -345,6 +386,7 @@ def simulate(scene, steps=None):
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
+        A pendulum scene.
     steps : int, optional
         Overrides ``verify.steps``.
 
@@ -367,6 +409,13 @@ def write_simulation(sim, directory):
 
     Both go into a temporary directory first and are moved into
     ``directory`` only when complete, so a failure leaves no partial files.
+
+    Parameters
+    ----------
+    sim : Simulation
+        From :func:`simulate`.
+    directory : str or pathlib.Path
+        The result folder (see :func:`ffcontrol.output.atomic_directory`).
 
     Returns
     -------

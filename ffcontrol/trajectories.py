@@ -79,12 +79,14 @@ class Trajectory:
         self._mapped = {}
 
     def __getstate__(self):
+        """The trajectory for pickling: its expression as a serialised CasADi function of ``t``."""
         # SX expressions do not pickle on their own; a serialised Function of
         # t does, and rebuilding the expression from it keeps t and expr tied
         f = ca.Function("expr", [self.t], [self.expr])
         return {"f": f.serialize(), "t0": self.t0, "tf": self.tf, "name": self.name}
 
     def __setstate__(self, state):
+        """Rebuild a pickled trajectory on a new time symbol."""
         t = ca.SX.sym("t")
         expr = ca.Function.deserialize(state["f"])(t)
         self.__init__(expr, t, t0=state["t0"], tf=state["tf"], name=state["name"])
@@ -112,19 +114,69 @@ class Trajectory:
         return result
 
     def position(self, times):
-        """Position at `times`, shape (N, dim)."""
+        """Position at `times`.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, dim)
+
+        Raises
+        ------
+        ValueError
+            A value is not finite.
+        """
         return self._samples(times, (0,))[0]
 
     def velocity(self, times):
-        """Velocity at `times`, shape (N, dim)."""
+        """Velocity at `times`.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, dim)
+
+        Raises
+        ------
+        ValueError
+            A value is not finite.
+        """
         return self._samples(times, (1,))[0]
 
     def acceleration(self, times):
-        """Acceleration at `times`, shape (N, dim)."""
+        """Acceleration at `times`.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, dim)
+
+        Raises
+        ------
+        ValueError
+            A value is not finite.
+        """
         return self._samples(times, (2,))[0]
 
     def evaluate(self, times):
         """Position, velocity and acceleration at `times` in one mapped call.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
 
         Returns
         -------
@@ -135,6 +187,13 @@ class Trajectory:
 
     def derivatives(self, times, order):
         """The position and its time derivatives up to `order`, exact by AD.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+        order : int
+            Highest derivative.
 
         Returns
         -------
@@ -158,7 +217,17 @@ class Trajectory:
         return out.transpose(1, 2, 0)
 
     def shifted(self, offset):
-        """Trajectory gamma(t) + `offset` (shape (dim,)), same `t0`, `tf`."""
+        """Trajectory gamma(t) + `offset`, same `t0`, `tf`.
+
+        Parameters
+        ----------
+        offset : float or array_like, shape (dim,)
+            Constant shift (a scalar shifts every component).
+
+        Returns
+        -------
+        Trajectory
+        """
         offset = np.broadcast_to(np.asarray(offset, dtype=float), (self.dim,))
         return Trajectory(self.expr + ca.DM(offset), self.t, t0=self.t0,
                           tf=self.tf, name=self.name)
@@ -235,7 +304,14 @@ def smooth_step(t, t0, tf):
 
 
 def composite_step(t, t0, tf):
-    """Composite step, thesis eq. (4.105); arguments as in `smooth_step`.
+    """Composite step, thesis eq. (4.105).
+
+    Parameters
+    ----------
+    t : casadi.SX
+        Time symbol.
+    t0, tf : float
+        Start and end of the rise, tf > t0.
 
     Returns
     -------
@@ -283,7 +359,20 @@ def polynomial_step(t, t0, tf, smoothness):
 def double_composite_step(t, t0, tf):
     """``1/2 (1 - cos(pi y))`` with ``y`` the composite step: the translation profile of
     thesis (5.11), whose position components are ``1 - cos(phi)`` with ``phi`` rising
-    from 0 to pi along the composite step (5.10).  At least C^3."""
+    from 0 to pi along the composite step (5.10).  At least C^3.
+
+    Parameters
+    ----------
+    t : casadi.SX
+        Time symbol.
+    t0, tf : float
+        Start and end of the rise, tf > t0.
+
+    Returns
+    -------
+    casadi.SX
+        0 before t0, 1 after tf.
+    """
     return 0.5 * (1 - ca.cos(ca.pi * composite_step(t, t0, tf)))
 
 
@@ -294,13 +383,22 @@ PROFILES = {"smooth_step": smooth_step, "composite_step": composite_step,
 def profile_smoothness(kind, smoothness=None):
     """Differentiability class m (C^m) of the profile `kind` of `PROFILES`.
 
-    `smoothness` is the k of the polynomial profile, required for it and
-    ignored otherwise.
+    Parameters
+    ----------
+    kind : str
+        A key of `PROFILES`.
+    smoothness : int, optional
+        The k of the polynomial profile, required for it and ignored otherwise.
 
     Returns
     -------
     int
-        1 for the smooth step, 3 for the composite step, k for polynomials.
+        1 for the smooth step, 3 for the composite steps, k for polynomials.
+
+    Raises
+    ------
+    ValueError
+        An unknown profile, or a polynomial without a valid k.
     """
     if kind not in PROFILES:
         raise ValueError(f"unknown profile {kind!r}; "
@@ -336,8 +434,14 @@ def pose(start, displacement, axis=(0, 0, 1), angle=0.0, profile="composite_step
         Profile of the translation; default ``profile``.  Ex. 5.3 uses the
         composite step for the angle and ``double_composite_step`` for the
         position.
+    t0, tf : float, optional
+        Start and end of the motion [s].
+    smoothness : int, optional
+        k of a polynomial profile.
     orientation : array_like, shape (3, 3), optional
         Initial rotation matrix (columns are the directors); default identity.
+    t : casadi.SX, optional
+        Time symbol; created if None.
 
     Returns
     -------
@@ -384,6 +488,8 @@ def line(start, displacement, profile="smooth_step", t0=0., tf=1.,
         Initial point and total displacement, both of shape (dim,).
     profile : str, optional
         Key of `PROFILES` giving y on [t0, tf].
+    t0, tf : float, optional
+        Start and end of the motion [s].
     smoothness : int, optional
         k of the polynomial profile.
     t : casadi.SX, optional
@@ -492,7 +598,19 @@ def arc(start, center, sweep, profile="composite_step", t0=0., tf=1., smoothness
 
 
 def constant(point, t=None):
-    """Trajectory resting at `point` (dim,); t0 = tf = None, t as in `line`."""
+    """Trajectory resting at `point`; its t0 and tf are None.
+
+    Parameters
+    ----------
+    point : array_like, shape (dim,)
+        The position.
+    t : casadi.SX, optional
+        Time symbol; created if None.
+
+    Returns
+    -------
+    Trajectory
+    """
     t = ca.SX.sym("t") if t is None else t
     return Trajectory(ca.SX(ca.DM(_vector(point, "point"))), t,
                       name="constant")

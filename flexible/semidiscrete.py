@@ -26,10 +26,13 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     Parameters
     ----------
     model : Continuum1D
+        The continuum (its ``stress``/``tangent`` and ``space_quadrature``).
     s : ndarray, shape (n + 1,)
         Nodal arc lengths (uniform).
     X : ndarray, shape (n + 1, m)
         Nodal fields.
+    with_tangent : bool
+        Also return the stiffness matrix ``K = dF/dX``.
     per_element : bool
         Return the forces of each element on its two nodes, shape (n, 2, m),
         before they are summed (no tangent).
@@ -37,7 +40,9 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     Returns
     -------
     F : ndarray, shape (n + 1, m)
+        Internal nodal forces [N].
     K : scipy.sparse.csr_matrix, shape ((n + 1) m, (n + 1) m), if requested
+        Their tangent, node-major.
     """
     m = model.n_fields
     n_el = len(s) - 1
@@ -82,7 +87,22 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
 
 
 def external_force(model, s, t):
-    """Consistent nodal loads: body force (3.7)_3 plus the end load at ``s = L``."""
+    """Consistent nodal loads: body force (3.7)_3 plus the end load at ``s = L``.
+
+    Parameters
+    ----------
+    model : Continuum1D
+        Its ``body_force`` and ``end_load``.
+    s : ndarray, shape (n + 1,)
+        Nodal arc lengths (uniform).
+    t : float
+        Instant of the end load [s].
+
+    Returns
+    -------
+    ndarray, shape (n + 1, m)
+        Nodal loads [N].
+    """
     h = s[1] - s[0]
     w = np.full(len(s), h)
     w[[0, -1]] = h / 2

@@ -6,7 +6,22 @@ import numpy as np
 
 
 def element_state(model, s, X):
-    """Midpoint fields and slopes of each element of a nodal configuration."""
+    """Midpoint fields and slopes of each element of a nodal configuration.
+
+    Parameters
+    ----------
+    model : flexible.models.base.Continuum1D
+        The continuum (unused: the state is the same for every model).
+    s : ndarray, shape (n + 1,)
+        Nodal arc lengths [m].
+    X : ndarray, shape (n + 1, m)
+        Nodal fields.
+
+    Returns
+    -------
+    x, p : ndarray, shape (n, m)
+        Fields at the element midpoints and their slopes ``dX/ds``.
+    """
     h = np.diff(s)[:, None]
     return 0.5 * (X[1:] + X[:-1]), (X[1:] - X[:-1]) / h
 
@@ -16,6 +31,20 @@ def element_wave_speeds(model, s, X):
 
     Negative entries mark elements where the problem is not hyperbolic
     (a string under compression or slack, Ex. 4.2).
+
+    Parameters
+    ----------
+    model : flexible.models.base.Continuum1D
+        The continuum.
+    s : ndarray, shape (n + 1,)
+        Nodal arc lengths [m].
+    X : ndarray, shape (n + 1, m)
+        Nodal fields.
+
+    Returns
+    -------
+    ndarray, shape (n, m)
+        Squared material speeds at the element midpoints [m^2/s^2].
     """
     x, p = element_state(model, s, X)
     return model.squared_wave_speeds(x, p)
@@ -32,8 +61,21 @@ def travel_time(model, s, X):
     for which each element contributes exactly ``2 h / (c_i + c_{i+1})``.
     This keeps the integrable singularity of a free string end, where the
     transverse speed vanishes, instead of underestimating it as a midpoint
-    rule would.  Returns ``inf`` if some element has a vanishing or
-    imaginary speed.
+    rule would.
+
+    Parameters
+    ----------
+    model : flexible.models.base.Continuum1D
+        The continuum.
+    s : ndarray, shape (n + 1,)
+        Nodal arc lengths [m].
+    X : ndarray, shape (n + 1, m)
+        Nodal fields of the configuration.
+
+    Returns
+    -------
+    float
+        ``tau`` [s]; ``inf`` if some element has a vanishing or imaginary speed.
     """
     c2 = element_wave_speeds(model, s, X)[:, 0]
     if np.any(c2 <= 0):
@@ -70,6 +112,7 @@ def march_amplification(c, h_s, h_t):
     c : ndarray
         Slowest wave speed per element (material, ``ds/dt``).
     h_s, h_t : float
+        Element sizes along ``s`` [m] and ``t`` [s].
 
     Returns
     -------

@@ -46,6 +46,7 @@ class Link:
     inertia: float | None = None
 
     def __post_init__(self):
+        """Check the values and fill in the default centre of mass and inertia."""
         for key in ("length", "mass"):
             val = getattr(self, key)
             if not (np.isfinite(val) and val > 0):
@@ -66,6 +67,7 @@ class PlanarChain:
     Parameters
     ----------
     links : sequence of Link
+        From the base to the tip, at least one.
     base : array_like, shape (2,)
         Position of the first joint [m].
     gravity : array_like, shape (2,)
@@ -78,6 +80,7 @@ class PlanarChain:
     Attributes
     ----------
     model, data : pinocchio.Model, pinocchio.Data
+        The chain as a Pinocchio model (revolute joints about z) and its workspace.
     tip : int
         Pinocchio frame id of the tip.
     """
@@ -118,6 +121,7 @@ class PlanarChain:
 
     @property
     def lengths(self):
+        """Link lengths, base to tip [m]."""
         return np.array([link.length for link in self.links])
 
     def joints(self, q):
@@ -126,6 +130,7 @@ class PlanarChain:
         Parameters
         ----------
         q : ndarray, shape (k, n) or (n,)
+            Relative joint angles [rad].
 
         Returns
         -------
@@ -139,7 +144,20 @@ class PlanarChain:
         return pts + self.base
 
     def tip_placement(self, q):
-        """Tip position ``(x, y)`` and absolute angle of the last link by Pinocchio's kinematics."""
+        """Tip position ``(x, y)`` and absolute angle of the last link by Pinocchio's kinematics.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Relative joint angles [rad].
+
+        Returns
+        -------
+        position : ndarray, shape (2,)
+            Tip position [m].
+        angle : float
+            Absolute angle of the last link [rad], in ``(-pi, pi]``.
+        """
         pin = self._pin
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, float))
         M = self.data.oMf[self.tip]
@@ -185,7 +203,18 @@ class PlanarChain:
         return tau
 
     def tip_jacobian(self, q):
-        """World Jacobian of the tip position, shape (2, n), by Pinocchio."""
+        """World Jacobian of the tip position by Pinocchio.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Relative joint angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (2, n)
+            ``d(x, y)/dq`` [m/rad].
+        """
         pin = self._pin
         q = np.asarray(q, float)
         J = pin.computeFrameJacobian(self.model, self.data, q, self.tip, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)

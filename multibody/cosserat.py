@@ -30,7 +30,17 @@ class DegenerateAttachmentError(ValueError):
 
 
 def stress_matrix(lam):
-    """Symmetric 3x3 ``Lambda`` from its six components, shape (..., 6) -> (..., 3, 3)."""
+    """Symmetric 3x3 ``Lambda`` from its six components.
+
+    Parameters
+    ----------
+    lam : array_like, shape (..., 6)
+        Components in the order of :data:`STRESS_COMPONENTS`.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
     lam = np.asarray(lam, float)
     out = np.zeros(lam.shape[:-1] + (3, 3))
     for c, (i, j) in enumerate(_PAIRS):
@@ -111,10 +121,12 @@ class RigidBody:
         lam : ndarray, shape (N, 6)
             Internal stress components (:data:`STRESS_COMPONENTS`).
         gravity : array_like, shape (3,)
+            Gravitational acceleration [m/s^2].
 
         Returns
         -------
         ndarray, shape (N, 12)
+            ``f_bar``: the force on the centre of mass and the three director forces, stacked [N].
         """
         pose, acc = np.asarray(pose, float), np.asarray(acc, float)
         D = acc[:, 3:].reshape(-1, 3, 3)                         # rows: d1'', d2'', d3''
@@ -126,12 +138,34 @@ class RigidBody:
         return f
 
     def contact_forces(self, pose, acc, lam, gravity):
-        """Forces ``n^k`` the ropes apply to the body at its attachment points (5.8), shape (N, 4, 3)."""
+        """Forces ``n^k`` the ropes apply to the body at its attachment points (5.8).
+
+        Parameters
+        ----------
+        pose, acc : ndarray, shape (N, 12)
+            ``(x, d1, d2, d3)`` and their second time derivatives.
+        lam : ndarray, shape (N, 6)
+            Internal stress components (:data:`STRESS_COMPONENTS`).
+        gravity : array_like, shape (3,)
+            Gravitational acceleration [m/s^2].
+
+        Returns
+        -------
+        ndarray, shape (N, 4, 3)
+            One force per attachment point [N].
+        """
         f = self.director_forces(pose, acc, lam, gravity)
         return (f @ self.Q.T).reshape(-1, 4, 3)
 
     def contact_forces_affine(self, pose, acc, gravity):
         """``n = n0 + sum_c lam_c dn_c``: the contact forces are affine in the internal stress.
+
+        Parameters
+        ----------
+        pose, acc : ndarray, shape (N, 12)
+            ``(x, d1, d2, d3)`` and their second time derivatives.
+        gravity : array_like, shape (3,)
+            Gravitational acceleration [m/s^2].
 
         Returns
         -------
@@ -152,7 +186,18 @@ class RigidBody:
         return n0, dn
 
     def attachment_points(self, pose):
-        """World positions ``x + X_i^k d_i`` of the attachment points, shape (N, 4, 3)."""
+        """World positions ``x + X_i^k d_i`` of the attachment points.
+
+        Parameters
+        ----------
+        pose : ndarray, shape (N, 12)
+            ``(x, d1, d2, d3)`` at N instants.
+
+        Returns
+        -------
+        ndarray, shape (N, 4, 3)
+            Positions [m].
+        """
         pose = np.asarray(pose, float)
         d = pose[:, 3:].reshape(-1, 3, 3)
         return pose[:, None, :3] + np.einsum("ki,nic->nkc", self.attachments, d)

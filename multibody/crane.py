@@ -40,7 +40,21 @@ JET = 7          # symbols gamma .. gamma^(6): more than any actuation here need
 
 @dataclass(frozen=True)
 class CraneParameters:
-    """Masses, pulley and gravity of the crane (the thesis: all 1)."""
+    """Masses, pulley and gravity of the crane (the thesis: all 1).
+
+    Attributes
+    ----------
+    trolley_mass : float
+        Mass ``m1`` of the trolley [kg].
+    load_mass : float
+        Mass ``m2`` of the load [kg].
+    pulley_inertia : float
+        Inertia ``J`` of the pulley about its axis [kg m^2].
+    pulley_radius : float
+        Radius ``r`` of the pulley [m].
+    gravity : float
+        Gravitational acceleration ``g`` along ``+z`` (down) [m/s^2].
+    """
 
     trolley_mass: float = 1.0
     load_mass: float = 1.0
@@ -59,6 +73,22 @@ def generalised_model(p=CraneParameters()):
 
     ``M q'' = f_rest + (F, M / r, 0)`` with ``f_rest = dT/dq - d/dt(dT/dqd)|_{q''=0} - dV/dq``
     from the Lagrangian (3.32).
+
+    Parameters
+    ----------
+    p : CraneParameters, optional
+        The crane's parameters.
+
+    Returns
+    -------
+    M : casadi.Function
+        ``q -> M(q)``, the (3, 3) mass matrix.
+    f_rest : casadi.Function
+        ``(q, qd) -> f_rest``, shape (3,).
+    load : casadi.Function
+        ``q -> (x, z)``, the load's position.
+    H : casadi.Function
+        ``q -> d(x, z)/dq``, shape (2, 3).
     """
     q, qd = ca.SX.sym("q", 3), ca.SX.sym("qd", 3)
     s, l, phi = q[0], q[1], q[2]
@@ -80,15 +110,24 @@ def realisation(coordinates, q=None, p=CraneParameters()):
     Parameters
     ----------
     coordinates : {"redundant", "generalised"}
+        ``q = (s, l, x, z)`` or ``q = (s, l, phi)``.
     q : array_like, optional
         Configuration ``(s, l, phi)`` for the generalised coordinates
         (default: rope of length 1, hanging at 0.3 rad).
-    p : CraneParameters
+    p : CraneParameters, optional
+        The crane's parameters.
 
     Returns
     -------
     rank : int
-    realisation : str
+        ``rank(H M^-1 B_f^T)``, 0 to 2.
+    realisation : {"tangential", "mixed", "orthogonal"}
+        The class of Tab. 3.1.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``coordinates``.
     """
     if coordinates == "redundant":
         M = np.diag([p.trolley_mass, p.rope_inertia, p.load_mass, p.load_mass])
@@ -106,6 +145,11 @@ def realisation(coordinates, q=None, p=CraneParameters()):
 
 def flat_inverse(p=CraneParameters()):
     """The flat inverse on a jet of the load path, and the derivative order it needs.
+
+    Parameters
+    ----------
+    p : CraneParameters, optional
+        The crane's parameters.
 
     Returns
     -------
@@ -144,8 +188,10 @@ def inverse(trajectory, times, p=CraneParameters()):
     ----------
     trajectory : ffcontrol.trajectories.Trajectory
         Load position ``(x, z)`` (``z`` down, ``z > 0`` below the rail).
-    times : ndarray
-    p : CraneParameters
+    times : ndarray (N,)
+        Instants [s].
+    p : CraneParameters, optional
+        The crane's parameters.
 
     Returns
     -------
@@ -186,6 +232,8 @@ def extended_residual(trajectory, p=CraneParameters(), extended=True):
     ----------
     trajectory : ffcontrol.trajectories.Trajectory
         Load path ``(x, z)``, ``z`` down.
+    p : CraneParameters, optional
+        The crane's parameters.
     extended : bool
         True: the minimal extension of Ex. 3.22 — the system augmented by
         ``D_t^2 h = 0`` with the dummies ``xi = (x'', z'')`` replacing the
@@ -198,6 +246,7 @@ def extended_residual(trajectory, p=CraneParameters(), extended=True):
         ``(t, q, q', q'', w) -> R`` with ``q = (s, l, x, z)`` and the
         algebraic unknowns ``w = (lambda, F, M[, xi_1, xi_2])``.
     n_algebraic : int
+        Number of algebraic unknowns: 5 extended, 3 otherwise.
     """
     t = ca.SX.sym("t")
     q, qd, qdd = ca.SX.sym("q", 4), ca.SX.sym("qd", 4), ca.SX.sym("qdd", 4)
@@ -222,12 +271,31 @@ def extended_residual(trajectory, p=CraneParameters(), extended=True):
 def simulate(times, F, M, q0, qd0, p=CraneParameters(), rtol=1e-10):
     """Forward simulation in generalised coordinates driven by ``F(t)``, ``M(t)`` (linear interpolation).
 
+    Parameters
+    ----------
+    times : ndarray (N,)
+        Instants of the actuation samples and of the output [s]; the first interval bounds
+        the integrator's step.
+    F, M : ndarray (N,)
+        Force on the trolley [N] and torque on the pulley [N m] at ``times``.
+    q0, qd0 : array_like, shape (3,)
+        Initial ``(s, l, phi)`` and its rates.
+    p : CraneParameters, optional
+        The crane's parameters.
+    rtol : float, optional
+        Relative tolerance of the DOP853 integrator (the absolute one is a hundredth of it).
+
     Returns
     -------
     load : ndarray (N, 2)
         Simulated ``(x, z)`` at ``times``.
     q : ndarray (N, 3)
         ``(s, l, phi)``.
+
+    Raises
+    ------
+    RuntimeError
+        The integrator stopped before the end.
     """
     from scipy.integrate import solve_ivp
     Mf, rest, load, _ = generalised_model(p)

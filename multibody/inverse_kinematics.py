@@ -160,6 +160,18 @@ class TwoLinkKinematics:
         """Joint rates and accelerations that reproduce the tip's velocity and acceleration.
 
         ``qd = J^-1 v_C`` and ``qdd = J^-1 (a_C - (dJ/dt) qd)``, vectorised over instants.
+
+        Parameters
+        ----------
+        q : ndarray, shape (k, 2)
+            Joint angles [rad] at ``k`` instants (from :meth:`solve`).
+        velocity, acceleration : array_like, shape (k, 2)
+            Velocity [m/s] and acceleration [m/s^2] of the tip.
+
+        Returns
+        -------
+        qd, qdd : ndarray, shape (k, 2)
+            Joint rates [rad/s] and accelerations [rad/s^2].
         """
         k = len(q)
         J = np.asarray(self.jacobian.map(k)(q.T)).reshape(2, k, 2).transpose(1, 0, 2)

@@ -23,12 +23,40 @@ def default_tolerance(kind):
     """The default ``verify.tolerance`` of a kind (by name): the largest tracking error, relative to the
     distance the tracked point travels, that a plan may show in its forward check.  Each kind's is about
     three times the worst example of its kind at the examples' meshes (docs/verification.md tabulates them).
+
+    Parameters
+    ----------
+    kind : str
+        Name of a registered kind (``scene.kind``).
+
+    Returns
+    -------
+    float
+        The relative tolerance.
+
+    Raises
+    ------
+    ffcontrol.errors.SceneError
+        An unknown kind.
     """
     return kinds.get(kind).tolerance
 
 
 def tolerance(kind, scene):
-    """The tolerance a plan of ``kind`` is judged against: ``verify.tolerance`` or the kind's default."""
+    """The tolerance a plan of ``kind`` is judged against: ``verify.tolerance`` or the kind's default.
+
+    Parameters
+    ----------
+    kind : str
+        Name of the plan's kind.
+    scene : ffcontrol.scene.Scene
+        Its ``verify.tolerance``, when set, wins.
+
+    Returns
+    -------
+    float
+        The relative tolerance.
+    """
     value = scene.get("verify.tolerance")
     return default_tolerance(kind) if value is None else float(value)
 

@@ -228,7 +228,20 @@ def torque_load(t_table, values):
 
 
 def add_pose_sensors(mbs, node):
-    """Position and rotation sensors (stored internally) of a ``NodeRigidBody2D``; see :func:`stored_pose`."""
+    """Position and rotation sensors (stored internally) of a ``NodeRigidBody2D``; see :func:`stored_pose`.
+
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        The system, not yet assembled.
+    node : int
+        Index of the node.
+
+    Returns
+    -------
+    tuple of 2 int
+        The position and rotation sensors.
+    """
     import exudyn as exu
     from exudyn.itemInterface import SensorNode
     return tuple(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
@@ -239,10 +252,19 @@ def add_pose_sensors(mbs, node):
 def stored_pose(mbs, sensors):
     """Times (Exudyn's clock) and planar poses ``(x, y, theta)`` recorded by :func:`add_pose_sensors`.
 
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        The system after the integration.
+    sensors : tuple of 2 int
+        From :func:`add_pose_sensors`.
+
     Returns
     -------
     t : ndarray, shape (N,)
+        Output times, from 0 [s].
     pose : ndarray, shape (N, 3)
+        ``(x, y, theta)`` [m, m, rad]; the angle is not wrapped.
     """
     position, rotation = (mbs.GetSensorStoredData(s) for s in sensors)
     # Rotation of a NodeRigidBody2D is (0, 0, theta) with theta = reference + coordinate, not wrapped

@@ -13,6 +13,17 @@ def integrate(mbs, duration, steps, spectral_radius):
     no numerical damping), a fixed step, the sparse Eigen solver, sensors
     sampled at every step and no solution file.
 
+    Parameters
+    ----------
+    mbs : exudyn.MainSystem
+        The assembled system; its sensors store their data internally.
+    duration : float
+        Length of the interval [s].
+    steps : int
+        Fixed time steps.
+    spectral_radius : float
+        Of the generalised-alpha method, in [0, 1].
+
     Raises
     ------
     RuntimeError

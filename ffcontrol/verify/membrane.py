@@ -89,7 +89,29 @@ def _q4_shape(pts):
 
 
 def structured_q4(origin, size, n1, n2):
-    """Nodes (n1+1, n2+1, 2) and element connectivity (n1 n2, 4) of a structured rectangle."""
+    """Nodes and element connectivity of a structured rectangle of Q4 elements.
+
+    Parameters
+    ----------
+    origin : array_like, shape (2,)
+        Lower left corner [m].
+    size : array_like, shape (2,)
+        Side lengths along ``s_1`` and ``s_2`` [m].
+    n1, n2 : int
+        Elements along ``s_1`` and ``s_2``, at least 1.
+
+    Returns
+    -------
+    nodes : ndarray (n1+1, n2+1, 2)
+        Node ``(i, j)`` at ``origin + (i size_1 / n1, j size_2 / n2)``.
+    elements : ndarray (n1 n2, 4)
+        Node numbers ``i (n2 + 1) + j`` of each element, counter-clockwise from the lower left.
+
+    Raises
+    ------
+    ValueError
+        ``n1`` or ``n2`` below 1.
+    """
     n1, n2 = int(n1), int(n2)
     if n1 < 1 or n2 < 1:
         raise ValueError(f"n1, n2 must be >= 1 (got {n1}, {n2})")
@@ -110,15 +132,36 @@ class MembraneFE:
 
     Positions are arrays ``X`` of shape (n_nodes, 2) or (n1+1, n2+1, 2).
 
+    Parameters
+    ----------
+    E : float
+        Young's modulus [Pa].
+    nu : float
+        Poisson's ratio, in [0, 0.5).
+    rho : float
+        Density per unit volume [kg/m^3].
+    thickness : float
+        Thickness ``h`` [m].
+    origin, size : array_like, shape (2,)
+        Reference rectangle ``origin + [0, size_1] x [0, size_2]`` [m].
+    n1, n2 : int
+        Elements along ``s_1`` and ``s_2``.
+
     Attributes
     ----------
     ref : ndarray (n1+1, n2+1, 2)
         Reference nodes.
     elements : ndarray (n_el, 4)
+        Node numbers of each element (see :func:`structured_q4`).
     mass : ndarray (n_nodes,)
         Lumped nodal masses.
-    left : ndarray (n2+1,)
-        Node numbers of the left edge, by increasing ``s_2``.
+    left, right : ndarray (n2+1,)
+        Node numbers of the left and right edges, by increasing ``s_2``.
+
+    Raises
+    ------
+    ValueError
+        A material constant out of range, or a degenerate mesh.
     """
 
     def __init__(self, E, nu, rho, thickness, origin, size, n1, n2):
@@ -165,12 +208,34 @@ class MembraneFE:
         return X
 
     def gradients(self, X):
-        """Deformation gradients ``F[e, g]`` (n_el, 4, 2, 2)."""
+        """Deformation gradients at the Gauss points.
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions [m].
+
+        Returns
+        -------
+        ndarray (n_el, 4, 2, 2)
+            ``F[e, g, i, j] = d x_i / d s_j``.
+        """
         G = (self._D @ self._flat(X)).reshape(2, self._n_q, 2)          # [j, q, i] = d x_i / d s_j
         return G.transpose(1, 2, 0).reshape(self.dN.shape[0], self.dN.shape[1], 2, 2)
 
     def stress(self, F):
-        """Green strain, second and first Piola–Kirchhoff stress (per unit reference area), each (..., 2, 2)."""
+        """Green strain, second and first Piola–Kirchhoff stress (per unit reference area).
+
+        Parameters
+        ----------
+        F : array_like (..., 2, 2)
+            Deformation gradients.
+
+        Returns
+        -------
+        E, S, P : ndarray (..., 2, 2)
+            Green strain, and the stresses times the thickness [N/m].
+        """
         F = np.asarray(F, float)
         F11, F12, F21, F22 = F[..., 0, 0], F[..., 0, 1], F[..., 1, 0], F[..., 1, 1]
         E11 = 0.5 * (F11 * F11 + F21 * F21 - 1.0)
@@ -187,13 +252,35 @@ class MembraneFE:
         return Eg, S, P
 
     def internal_force(self, X):
-        """Nodal internal forces ``f_a = int P grad N_a ds`` (n_nodes, 2)."""
+        """Nodal internal forces ``f_a = int P grad N_a ds``.
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions [m].
+
+        Returns
+        -------
+        ndarray (n_nodes, 2)
+            Forces [N].
+        """
         _, _, P = self.stress(self.gradients(X))
         wP = P.reshape(self._n_q, 2, 2) * self._w[:, None, None]        # [q, i, j]
         return self._DT @ wP.transpose(2, 0, 1).reshape(2 * self._n_q, 2)   # sum_j,q dN_a/ds_j w P_ij
 
     def internal_force_einsum(self, X):
-        """The same force element by element (einsum gather and scatter); a cross-check of the sparse operator."""
+        """The same force element by element (einsum gather and scatter); a cross-check of the sparse operator.
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions [m].
+
+        Returns
+        -------
+        ndarray (n_nodes, 2)
+            Forces [N], equal to :meth:`internal_force` up to round-off.
+        """
         Xe = self._flat(X)[self.elements]
         F = np.einsum("eai,egaj->egij", Xe, self.dN)
         _, _, P = self.stress(F)
@@ -202,17 +289,52 @@ class MembraneFE:
         return np.bincount(dof, weights=fe.ravel(), minlength=2 * self.n_nodes).reshape(-1, 2)
 
     def elastic_energy(self, X):
+        """Stored energy of the membrane (2 x 2 Gauss).
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions [m].
+
+        Returns
+        -------
+        float
+            Energy [J].
+        """
         Eg, _, _ = self.stress(self.gradients(X))
         tr = Eg[..., 0, 0] + Eg[..., 1, 1]
         W = self.h * (self.mu * np.einsum("...ij,...ij->...", Eg, Eg) + 0.5 * self.lam_bar * tr ** 2)
         return float(np.sum(W * self.wdet))
 
     def kinetic_energy(self, V):
+        """Kinetic energy with the lumped masses.
+
+        Parameters
+        ----------
+        V : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal velocities [m/s].
+
+        Returns
+        -------
+        float
+            Energy [J].
+        """
         V = self._flat(V)
         return float(0.5 * np.sum(self.mass[:, None] * V * V))
 
     def tangent_stiffness(self, X):
-        """``K = d f_int / d X`` (sparse, dofs ordered node-major: 2 a + i)."""
+        """``K = d f_int / d X`` (sparse, dofs ordered node-major: 2 a + i).
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions [m].
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix (2 n_nodes, 2 n_nodes)
+            Tangent stiffness [N/m].
+        """
         F = self.gradients(X)
         _, S, _ = self.stress(F)
         I = np.eye(2)
@@ -230,7 +352,18 @@ class MembraneFE:
         return sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(n, n))
 
     def omega_max(self, X):
-        """Highest angular frequency of ``M^-1 K(X)`` (lumped ``M``)."""
+        """Highest angular frequency of ``M^-1 K(X)`` (lumped ``M``).
+
+        Parameters
+        ----------
+        X : ndarray (n_nodes, 2) or (n1+1, n2+1, 2)
+            Nodal positions the stiffness is linearised at [m].
+
+        Returns
+        -------
+        float
+            ``omega_max`` [rad/s].
+        """
         K = self.tangent_stiffness(X)
         d = 1.0 / np.sqrt(np.repeat(self.mass, 2))
         Kt = sp.diags(d) @ K @ sp.diags(d)
@@ -246,6 +379,21 @@ class MembraneFE:
         """``L`` (n2+1, n_knots): left-edge nodal loads ``L @ t_knots`` of a traction piecewise linear on ``knots``.
 
         Exact: each mesh segment is split at the knots inside it, 2-point Gauss per piece.
+
+        Parameters
+        ----------
+        knots : array_like (n_knots,)
+            Strictly increasing ``s_2`` of the traction knots, covering the left edge [m].
+
+        Returns
+        -------
+        ndarray (n2+1, n_knots)
+            ``L``, so that the nodal loads are ``L @ t_knots`` [m times the traction's unit].
+
+        Raises
+        ------
+        ValueError
+            Knots that do not increase or do not cover the edge.
         """
         knots = np.asarray(knots, float)
         if knots.ndim != 1 or len(knots) < 2 or np.any(np.diff(knots) <= 0):
@@ -272,7 +420,23 @@ class MembraneFE:
 
 
 class MembraneRun(NamedTuple):
-    """Result of :func:`simulate_membrane` (unpacks as a 6-tuple)."""
+    """Result of :func:`simulate_membrane` (unpacks as a 6-tuple).
+
+    Attributes
+    ----------
+    t : ndarray (N_t,)
+        The output times, ``t_nodes`` [s].
+    X : ndarray (N_t, n1+1, n2+1, 2)
+        Nodal positions [m].
+    right : ndarray (N_t, n2+1, 2)
+        Positions of the right edge [m].
+    energy : ndarray (N_t,)
+        Kinetic plus elastic energy [J].
+    work : ndarray (N_t,)
+        Work done by the traction since ``t_nodes[0]`` [J].
+    info : dict
+        Scheme, steps and diagnostics (see :func:`simulate_membrane`).
+    """
     t: np.ndarray          # (N_t,) the t_nodes
     X: np.ndarray          # (N_t, n1+1, n2+1, 2) nodal positions
     right: np.ndarray      # (N_t, n2+1, 2) right-edge positions

@@ -54,17 +54,32 @@ class Verification:
 
     @classmethod
     def failed(cls, why, runtime_s=0.0):
-        """A verification whose forward simulation could not run to the end (it does not pass)."""
+        """A verification whose forward simulation could not run to the end (it does not pass).
+
+        Parameters
+        ----------
+        why : str or Exception
+            The reason, kept as :attr:`failure`.
+        runtime_s : float, optional
+            Wall time spent before the failure [s].
+
+        Returns
+        -------
+        Verification
+            With empty arrays.
+        """
         empty = np.zeros(0)
         return cls(t=empty, prescribed=empty, simulated=empty, error=empty, distance=0.0, runtime_s=runtime_s,
                    settings={}, failure=str(why))
 
     @property
     def max_error(self):
+        """Largest tracking error [m] (NaN for a failed verification)."""
         return float(np.max(self.error)) if self.error.size else float("nan")
 
     @property
     def rms_error(self):
+        """Root mean square of the tracking error over the output times [m] (NaN for a failed verification)."""
         return float(np.sqrt(np.mean(self.error**2))) if self.error.size else float("nan")
 
     @property
@@ -79,6 +94,7 @@ class Verification:
 
     @property
     def relative_to(self):
+        """What :attr:`scale` is, in words: the distance travelled or the size of the system."""
         return "distance travelled by the tracked point" if self.distance > 0 else "size of the system"
 
     @property
@@ -87,7 +103,23 @@ class Verification:
         return self.settings.get("stopped_at_s")
 
     def judge(self, tolerance):
-        """Set the tolerance (relative to :attr:`scale`) the verdict :attr:`passed` is taken against."""
+        """Set the tolerance (relative to :attr:`scale`) the verdict :attr:`passed` is taken against.
+
+        Parameters
+        ----------
+        tolerance : float
+            Largest admissible ``max_error / scale``, positive and finite.
+
+        Returns
+        -------
+        Verification
+            This verification.
+
+        Raises
+        ------
+        ValueError
+            A tolerance that is not positive and finite.
+        """
         if not (tolerance > 0 and np.isfinite(tolerance)):
             raise ValueError(f"a verification tolerance must be positive and finite (got {tolerance!r})")
         self.tolerance = float(tolerance)

@@ -30,7 +30,24 @@ def _pad3(v):
 
 
 def lumped_masses(rhoA, L, n):
-    """Masses of a chain of ``n`` segments: ``rhoA h`` per node, half at both ends."""
+    """Masses of a chain of ``n`` segments: ``rhoA h`` per node, half at both ends.
+
+    Parameters
+    ----------
+    rhoA : float
+        Mass per unit reference length [kg/m].
+    L : float
+        Reference length of the rope [m].
+    n : int
+        Segments.
+
+    Returns
+    -------
+    h : float
+        Segment length ``L / n`` [m].
+    mass : ndarray, shape (n + 1,)
+        Nodal masses [kg].
+    """
     h = L / n
     mass = np.full(n + 1, rhoA * h)
     mass[[0, -1]] *= 0.5
@@ -38,7 +55,22 @@ def lumped_masses(rhoA, L, n):
 
 
 def path_length(traj, t0, t1, samples=4001):
-    """Distance a trajectory travels on ``[t0, t1]`` (trapezoidal rule of ``|gamma'|``)."""
+    """Distance a trajectory travels on ``[t0, t1]`` (trapezoidal rule of ``|gamma'|``).
+
+    Parameters
+    ----------
+    traj : ffcontrol.trajectories.Trajectory
+        The path.
+    t0, t1 : float
+        The interval [s].
+    samples : int, optional
+        Points of the uniform grid.
+
+    Returns
+    -------
+    float
+        Path length [m].
+    """
     t = np.linspace(t0, t1, samples)
     return float(np.trapezoid(np.linalg.norm(traj.velocity(t), axis=1), t))
 

@@ -22,7 +22,22 @@ _ROUTES = {"bdf2_minimal_extension": "BDF2, minimal extension (index 3)", "bdf2_
 
 
 def actuation_figure(plan, exact, realisation):
-    """The exact actuation (by the inverse named ``exact``) against the sequential routes'."""
+    """The exact actuation (by the inverse named ``exact``) against the sequential routes'.
+
+    Parameters
+    ----------
+    plan : ffcontrol.discrete.DiscretePlan
+        A crane or carriage plan.
+    exact : str
+        Name of the exact inverse, for the legend.
+    realisation : str
+        Class of the servo constraint's realisation (Tab. 3.1), for the title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per actuation component.
+    """
     fig, axes = new_axes(len(plan.u_names))
     for k, (ax, name) in enumerate(zip(axes, plan.u_names)):
         ax.plot(plan.t, plan.u[:, k], lw=2.0, color="k", label=exact)
@@ -37,6 +52,17 @@ def actuation_figure(plan, exact, realisation):
 
 
 def coordinates_figure(plan):
+    """The plan's coordinates ``q`` over time, in one panel.
+
+    Parameters
+    ----------
+    plan : ffcontrol.discrete.DiscretePlan
+        A crane or carriage plan.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, axes = new_axes(1, size=(8.0, 3.5))
     ax = axes[0]
     for k, name in enumerate(plan.q_names):
@@ -49,6 +75,19 @@ def coordinates_figure(plan):
 
 
 def crane_snapshots_figure(plan, count=7):
+    """Rail, trolley, rope and load at instants spread over the motion, and the load's path.
+
+    Parameters
+    ----------
+    plan : ffcontrol.discrete.DiscretePlan
+        A crane plan (``q = (s, l, phi, x, y)``).
+    count : int, optional
+        Number of snapshots, evenly spaced over the motion window.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig, axes = new_axes(1, size=(8.0, 4.5))
     ax = axes[0]
     s, x, y = plan.q[:, 0], plan.q[:, 3], plan.q[:, 4]
@@ -72,6 +111,17 @@ def crane_snapshots_figure(plan, count=7):
 
 
 def tracking_figure(plan):
+    """The tracking error of the forward check over time.
+
+    Parameters
+    ----------
+    plan : ffcontrol.discrete.DiscretePlan
+        A verified plan (its ``verification`` is set).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     ver = plan.verification
     fig, axes = new_axes(1)
     axes[0].plot(ver.t, ver.error)
@@ -88,13 +138,20 @@ def write_discrete_plots(plan, directory, exact, realisation, extra=()):
     Parameters
     ----------
     plan : ffcontrol.discrete.DiscretePlan
+        A crane or carriage plan.
     directory : str or os.PathLike
+        Existing folder the files go into.
     exact : str
         Name of the exact inverse the plan's actuation comes from.
     realisation : str
         Class of the servo constraint's realisation (Tab. 3.1), for the title.
     extra : sequence of (str, callable)
         Further figures of the kind: file stem and a function of the plan returning the figure.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
     """
     directory = pathlib.Path(directory)
     out = [save_figure(actuation_figure(plan, exact, realisation), directory / "actuation.png"),

@@ -35,6 +35,21 @@ def _shade_window(ax, window, label=None):
 
 
 def snapshots_figure(plan, snapshots=9, data=None):
+    """The deformed mesh at several times of the motion window, coloured by time (thesis Fig. 4.50).
+
+    Parameters
+    ----------
+    plan : ffcontrol.membrane.MembranePlan
+        A membrane plan.
+    snapshots : int, optional
+        Number of configurations, evenly spaced over the motion window.
+    data : dict, optional
+        :func:`~ffcontrol.viz.membrane_animation.checked_membrane` of the plan, if at hand.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     d = data or checked_membrane(plan)
     t0, tf = d["window"]
     times = np.linspace(t0, tf, max(int(snapshots), 1))
@@ -76,6 +91,21 @@ def snapshots_figure(plan, snapshots=9, data=None):
 
 
 def traction_figure(plan, data=None, resolution=200):
+    """The traction at the knots over time and as colour maps over ``(t, s_2)`` (thesis Fig. 4.49).
+
+    Parameters
+    ----------
+    plan : ffcontrol.membrane.MembranePlan
+        A membrane plan.
+    data : dict, optional
+        :func:`~ffcontrol.viz.membrane_animation.checked_membrane` of the plan, if at hand.
+    resolution : int, optional
+        Points along ``s_2`` of the colour maps.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     d = data or checked_membrane(plan)
     t, F, knots = d["t"], d["traction"], d["traction_s2"]
     fig = Figure(figsize=(10.0, 7.0), dpi=DPI, layout="constrained")
@@ -115,12 +145,36 @@ def traction_figure(plan, data=None, resolution=200):
 
 
 def edge_deviation(data):
-    """Max over the prescribed edge's nodes and |mean| of ``x - (reference + gamma)``, both (N,)."""
+    """Max over the prescribed edge's nodes and |mean| of ``x - (reference + gamma)``.
+
+    Parameters
+    ----------
+    data : dict
+        :func:`~ffcontrol.viz.membrane_animation.checked_membrane` of a plan.
+
+    Returns
+    -------
+    worst, mean : ndarray (N,)
+        Largest nodal distance and distance of the mean at each time node [m].
+    """
     dev = data["x"][:, -1] - target_edge(data)
     return np.linalg.norm(dev, axis=-1).max(axis=1), np.linalg.norm(dev.mean(axis=1), axis=-1)
 
 
 def edge_deviation_figure(plan, data=None):
+    """How far the prescribed edge is from its target over time (:func:`edge_deviation`).
+
+    Parameters
+    ----------
+    plan : ffcontrol.membrane.MembranePlan
+        A membrane plan.
+    data : dict, optional
+        :func:`~ffcontrol.viz.membrane_animation.checked_membrane` of the plan, if at hand.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     d = data or checked_membrane(plan)
     worst, mean = edge_deviation(d)
     fig, axes = new_axes(1, size=(8.0, 3.5))
@@ -141,6 +195,17 @@ def edge_deviation_figure(plan, data=None):
 
 
 def tracking_figure(plan):
+    """The tracking error of the forward check over time.
+
+    Parameters
+    ----------
+    plan : ffcontrol.membrane.MembranePlan
+        A verified plan (its ``verification`` is set).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     ver = plan.verification
     fig, axes = new_axes(1)
     ax = axes[0]
@@ -156,6 +221,20 @@ def tracking_figure(plan):
 
 def write_membrane_plots(plan, directory, snapshots=9):
     """Write the PNGs of a membrane plan into ``directory``; returns their paths.
+
+    Parameters
+    ----------
+    plan : ffcontrol.membrane.MembranePlan
+        A membrane plan.
+    directory : str or os.PathLike
+        Existing folder the files go into.
+    snapshots : int, optional
+        Configurations in ``membrane_snapshots.png``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
 
     Raises
     ------

@@ -37,10 +37,18 @@ DECIMALS = 5
 def checked_membrane(plan):
     """The arrays of a membrane plan after checking their shapes and values.
 
-    Returns a dict with ``t``, ``s1``, ``s2``, ``x``, ``traction``,
-    ``traction_s2``, ``gamma``, ``scene_name`` and ``window`` (the motion
-    window ``(t0, tf)`` of ``plan.trajectory`` clipped to ``t``, the whole
-    of ``t`` where unknown).
+    Parameters
+    ----------
+    plan : object
+        A :class:`ffcontrol.membrane.MembranePlan` or any object with its arrays (see
+        :func:`write_membrane_animation`).
+
+    Returns
+    -------
+    dict
+        ``t``, ``s1``, ``s2``, ``x``, ``traction``, ``traction_s2``, ``gamma``, ``scene_name`` and
+        ``window`` (the motion window ``(t0, tf)`` of ``plan.trajectory`` clipped to ``t``, the
+        whole of ``t`` where unknown).
 
     Raises
     ------
@@ -82,7 +90,21 @@ def checked_membrane(plan):
 
 
 def edge_traction(traction, knots, s2):
-    """Traction at the edge nodes ``s2``, linear between the knots: (N, len(s2), 2)."""
+    """Traction at the edge nodes ``s2``, linear between the knots.
+
+    Parameters
+    ----------
+    traction : ndarray (N, len(knots), 2)
+        Traction at the knots [N/m].
+    knots : ndarray
+        Increasing ``s_2`` of the knots [m]; one knot means a uniform traction.
+    s2 : ndarray
+        ``s_2`` of the edge nodes [m].
+
+    Returns
+    -------
+    ndarray (N, len(s2), 2)
+    """
     if knots.size == 1:
         return np.repeat(traction, s2.size, axis=1)
     w = np.stack([np.interp(s2, knots, np.eye(knots.size)[k]) for k in range(knots.size)], axis=1)
@@ -90,13 +112,38 @@ def edge_traction(traction, knots, s2):
 
 
 def target_edge(data):
-    """Target position of the prescribed edge ``s1[-1]``: reference + gamma, (N, len(s2), 2)."""
+    """Target position of the prescribed edge ``s1[-1]``: reference + gamma.
+
+    Parameters
+    ----------
+    data : dict
+        From :func:`checked_membrane` (its ``s1``, ``s2`` and ``gamma``).
+
+    Returns
+    -------
+    ndarray (N, len(s2), 2)
+        Positions [m].
+    """
     ref = np.stack([np.full_like(data["s2"], data["s1"][-1]), data["s2"]], axis=1)
     return ref[None] + data["gamma"][:, None, :]
 
 
 def resample(t, values, times):
-    """Linear interpolation in time of ``values`` (len(t), ...) at ``times``."""
+    """Linear interpolation in time of ``values`` at ``times``.
+
+    Parameters
+    ----------
+    t : ndarray (N,)
+        Strictly increasing time nodes, at least two.
+    values : ndarray (N, ...)
+        Values at the nodes.
+    times : ndarray (K,)
+        Instants; outside ``[t[0], t[-1]]`` the first or last interval is extrapolated.
+
+    Returns
+    -------
+    ndarray (K, ...)
+    """
     i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
     w = ((times - t[i]) / (t[i + 1] - t[i])).reshape((-1,) + (1,) * (values.ndim - 1))
     return (1.0 - w) * values[i] + w * values[i + 1]
@@ -120,7 +167,27 @@ def _rounded(a):
 # ---------------------------------------------------------------- page
 
 def membrane_animation_data(plan, fps=25, duration=None):
-    """The JSON-ready dict embedded in the page (see the module docstring)."""
+    """The JSON-ready dict embedded in the page (see the module docstring).
+
+    Parameters
+    ----------
+    plan : object
+        A membrane plan (see :func:`write_membrane_animation`).
+    fps : float, optional
+        Frames per second of the playback.
+    duration : float, optional
+        Playback length [s]; None plays the plan in real time.
+
+    Returns
+    -------
+    dict
+        The frames (times, positions, traction, target edge), the mesh and the caption's numbers.
+
+    Raises
+    ------
+    ValueError
+        As :func:`write_membrane_animation`.
+    """
     data = checked_membrane(plan)
     fps = _number("fps", fps)
     t = data["t"]
@@ -369,7 +436,29 @@ _PAGE = """<!DOCTYPE html>
 
 
 def membrane_animation_html(plan, fps=25, duration=None, title=None):
-    """The self-contained HTML page animating a membrane plan (see :func:`write_membrane_animation`)."""
+    """The self-contained HTML page animating a membrane plan.
+
+    Parameters
+    ----------
+    plan : object
+        A membrane plan.
+    fps : float, optional
+        Frames per second of the playback.
+    duration : float, optional
+        Playback length [s]; None plays the plan in real time.
+    title : str, optional
+        Heading of the page; the scene name by default.
+
+    Returns
+    -------
+    str
+        The HTML text.
+
+    Raises
+    ------
+    ValueError
+        As :func:`write_membrane_animation`.
+    """
     d = membrane_animation_data(plan, fps, duration)
     heading = str(title) if title is not None else (d["scene"] or "membrane")
     p = len(d["traction_s2"]) - 1

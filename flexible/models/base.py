@@ -49,7 +49,18 @@ class Continuum1D:
     space_quadrature: int = 1
 
     def energy(self, x, p):
-        """Stored energy per unit reference length as a CasADi SX scalar."""
+        """Stored energy ``W(x, p)`` per unit reference length.
+
+        Parameters
+        ----------
+        x, p : casadi.SX, shape (m,)
+            Symbols of the fields and of their arc-length derivatives.
+
+        Returns
+        -------
+        casadi.SX
+            The scalar energy [J/m].
+        """
         raise NotImplementedError
 
     # -- derived, shared machinery -------------------------------------
@@ -125,11 +136,17 @@ class Continuum1D:
         Returns
         -------
         n, mx : ndarray, shape (N, m)
+            ``dW/dp`` (the contact force for a string) and ``dW/dx``.
         """
         return tuple(self._evaluate("stress", x, p))
 
     def tangent(self, x, p):
         """Stresses and the four Hessian blocks of ``W`` at N points.
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (N, m)
+            Fields and their arc-length derivatives at N points.
 
         Returns
         -------
@@ -143,11 +160,28 @@ class Continuum1D:
     def straight_configuration(self, s, anchor, direction=None, resultant=None):
         """Unstretched straight start of the equilibrium iteration.
 
-        Returns the nodal fields and the direction along which loads are
-        applied first (see :func:`flexible.semidiscrete.static_equilibrium`),
-        or ``None`` if the model has stiffness across its line.  The default
-        suits fields that are positions: the line from ``anchor`` along
+        The default suits fields that are positions: the line from ``anchor`` along
         ``direction`` (default the ``resultant`` load, else the first axis).
+
+        Parameters
+        ----------
+        s : ndarray, shape (n + 1,)
+            Arc-length nodes [m].
+        anchor : ndarray, shape (m,)
+            Fields at ``s = 0``.
+        direction : array_like, shape (m,), optional
+            Direction of the line.
+        resultant : array_like, shape (m,), optional
+            Total load on the continuum, the direction when none is given.
+
+        Returns
+        -------
+        X : ndarray, shape (n + 1, m)
+            Nodal fields.
+        direction : ndarray, shape (m,) or None
+            Unit vector along which the loads are applied first (see
+            :func:`flexible.semidiscrete.static_equilibrium`), or None if the model has
+            stiffness across its line.
         """
         m = self.n_fields
         if direction is None:
@@ -160,9 +194,19 @@ class Continuum1D:
     def carried(self, X0, pose, rate):
         """The configuration ``X0`` moved rigidly with its end ``s = L``.
 
-        Fields that are positions translate with the end: returns nodal
-        fields and rates of shape (n_s + 1, n_t + 1, m) for end poses and
-        rates of shape (n_t + 1, m).
+        Fields that are positions translate with the end.
+
+        Parameters
+        ----------
+        X0 : ndarray, shape (n_s + 1, m)
+            Nodal fields at the start.
+        pose, rate : ndarray, shape (n_t + 1, m)
+            Fields of the end ``s = L`` at the time nodes and their rates.
+
+        Returns
+        -------
+        X, V : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields and rates at every time node.
         """
         X = X0[:, None, :] + (pose - pose[0])[None, :, :]
         V = np.repeat(rate[None, :, :], len(X0), axis=0)
@@ -182,13 +226,34 @@ class Continuum1D:
         eigenvalues of ``D^{-1} E``).  Negative eigenvalues (loss of
         hyperbolicity) give ``nan`` speeds; use :meth:`squared_wave_speeds`
         to see their sign.
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (N, m)
+            Fields and their arc-length derivatives at N points.
+
+        Returns
+        -------
+        ndarray, shape (N, m)
+            Material speeds ``ds/dt`` [m/s], ascending along the last axis.
         """
         c2 = self.squared_wave_speeds(x, p)
         with np.errstate(invalid="ignore"):
             return np.where(c2 >= 0, np.sqrt(np.abs(c2)), np.nan)
 
     def squared_wave_speeds(self, x, p):
-        """Eigenvalues of ``A^{-1/2} (dn/dp) A^{-1/2}`` at N points, ascending."""
+        """Eigenvalues of ``A^{-1/2} (dn/dp) A^{-1/2}`` at N points, ascending.
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (N, m)
+            Fields and their arc-length derivatives at N points.
+
+        Returns
+        -------
+        ndarray, shape (N, m)
+            Squared wave speeds; a negative one means the state is not hyperbolic.
+        """
         n_p = self.tangent(x, p)[2]
         scale = 1.0 / np.sqrt(np.asarray(self.inertia, float))
         sym = 0.5 * (n_p + n_p.transpose(0, 2, 1)) * scale[None, :, None] * scale[None, None, :]
@@ -224,7 +289,25 @@ class EndCondition:
         self._force = force
 
     def force(self, times, m):
-        """Prescribed force ``eta(t)`` at the given times, shape (N, m)."""
+        """Prescribed force ``eta(t)`` at the given times (zero without a force function).
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+        m : int
+            Fields per node.
+
+        Returns
+        -------
+        ndarray, shape (N, m)
+            Force on the end [N].
+
+        Raises
+        ------
+        ValueError
+            The prescribed force is not finite.
+        """
         times = np.atleast_1d(np.asarray(times, float))
         if self._force is None:
             return np.zeros((len(times), m))

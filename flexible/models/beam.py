@@ -76,7 +76,20 @@ class PlanarBeam(Continuum1D):
     # -- energy (2.57) -------------------------------------------------------
     @staticmethod
     def strains(x, p, lib=np):
-        """``(gamma3, gamma1, kappa)`` of fields ``x`` and slopes ``p`` (numpy or CasADi)."""
+        """``(gamma3, gamma1, kappa)`` of fields ``x`` and slopes ``p`` (numpy or CasADi).
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (..., 3), or casadi.SX, shape (3,)
+            Fields ``(x, y, theta)`` and their arc-length derivatives.
+        lib : module, optional
+            ``numpy`` (the default) or ``casadi``, whichever ``x`` and ``p`` are.
+
+        Returns
+        -------
+        gamma3, gamma1, kappa : ndarray, shape (...), or casadi.SX
+            Axial stretch, shear strain and curvature [1/m].
+        """
         c, s = lib.cos(x[..., 2] if lib is np else x[2]), lib.sin(x[..., 2] if lib is np else x[2])
         if lib is np:
             p1, p2, k = p[..., 0], p[..., 1], p[..., 2]
@@ -134,7 +147,18 @@ class PlanarBeam(Continuum1D):
         return True
 
     def analytic_wave_speeds(self, gamma3):
-        """Bending, shear and axial speeds of (4.33) (componential representation)."""
+        """Bending, shear and axial speeds of (4.33) (componential representation).
+
+        Parameters
+        ----------
+        gamma3 : array_like
+            Axial stretch.
+
+        Returns
+        -------
+        c1, c2, c3 : ndarray, shape of ``gamma3``
+            Bending, shear and axial material speed ``ds/dt`` [m/s].
+        """
         gamma3 = np.asarray(gamma3, float)
         c1 = np.sqrt(self.EI / self.rhoI) * np.ones_like(gamma3)
         c2 = np.sqrt(self.GA / self.rhoA) * np.ones_like(gamma3)
@@ -143,20 +167,50 @@ class PlanarBeam(Continuum1D):
 
     # -- boundary at s = L, equilibrium start, checks ------------------------------
     def end_inertia(self):
+        """Inertia of the rigid end body per field: ``(M, M, J)`` [kg, kg, kg m^2]."""
         return np.array([self.end_mass, self.end_mass, self.end_rot_inertia])
 
     def end_load(self, times):
+        """Known force on the end ``s = L``: the end body's weight.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Force [N] and torque [N m] (zero).
+        """
         times = np.atleast_1d(np.asarray(times, float))
         load = np.array([self.end_mass * self.gravity[0], self.end_mass * self.gravity[1], 0.0])
         return np.tile(load, (len(times), 1))
 
     def total_mass(self):
+        """Mass of the beam and its end body [kg]."""
         return self.rhoA * self.length + self.end_mass
 
     def straight_configuration(self, s, anchor, direction=None, resultant=None):
         """Straight beam from ``anchor = (x0, y0, theta0)`` along ``theta0``.
 
         A beam resists loads across its axis, so no load split is needed.
+
+        Parameters
+        ----------
+        s : ndarray, shape (n + 1,)
+            Arc-length nodes [m].
+        anchor : array_like, shape (3,)
+            Pose ``(x0, y0, theta0)`` of ``s = 0`` [m, m, rad].
+        direction, resultant : optional
+            Ignored: the beam lies along ``theta0``.
+
+        Returns
+        -------
+        X : ndarray, shape (n + 1, 3)
+            Nodal fields.
+        direction : None
+            No load split.
         """
         anchor = np.asarray(anchor, float)
         X = np.empty((len(s), 3))
@@ -166,7 +220,20 @@ class PlanarBeam(Continuum1D):
         return X, None
 
     def carried(self, X0, pose, rate):
-        """``X0`` turned about its end by the end's rotation and moved with it."""
+        """``X0`` turned about its end by the end's rotation and moved with it.
+
+        Parameters
+        ----------
+        X0 : ndarray, shape (n_s + 1, 3)
+            Nodal fields at the start.
+        pose, rate : ndarray, shape (n_t + 1, 3)
+            Pose ``(x, y, theta)`` of the end ``s = L`` at the time nodes and its rate.
+
+        Returns
+        -------
+        X, V : ndarray, shape (n_s + 1, n_t + 1, 3)
+            Nodal fields and rates of the rigid motion.
+        """
         dth = pose[:, 2] - pose[0, 2]
         c, s = np.cos(dth), np.sin(dth)
         rel = X0[:, None, :2] - X0[-1, :2]                 # (n, 1, 2)
@@ -182,12 +249,23 @@ class PlanarBeam(Continuum1D):
         return X, V
 
     def needs_tension(self):
+        """False: a beam stays hyperbolic in compression, as long as its axial stretch is positive."""
         return False
 
     measure_name = "axial stretch gamma3"
 
     def strain_measure(self, x, p):
-        """Axial stretch ``gamma3``: the beam is hyperbolic while it is positive."""
+        """Axial stretch ``gamma3``: the beam is hyperbolic while it is positive.
+
+        Parameters
+        ----------
+        x, p : array_like, shape (N, 3)
+            Fields and their arc-length derivatives.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         return self.strains(np.asarray(x, float), np.asarray(p, float))[0]
 
     measure_limit = 0.0

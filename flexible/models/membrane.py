@@ -44,6 +44,8 @@ class Membrane:
     thickness : float
         [m]; forces are per unit reference length of an edge, masses per
         unit reference area.
+    gravity : array_like, shape (2,)
+        In-plane gravitational acceleration [m/s^2].
 
     Attributes
     ----------
@@ -52,7 +54,8 @@ class Membrane:
     density : float
         Mass per unit reference area ``rho h``.
     body_force : ndarray (2,)
-        Zero (the membrane of Ex. 4.31 moves in a horizontal plane).
+        ``density * gravity``, zero by default (the membrane of Ex. 4.31 moves in a
+        horizontal plane).
     """
 
     n_fields = 2
@@ -79,7 +82,18 @@ class Membrane:
         self._tangent = ca.Function("PA", [ca.vec(Fs)], [ca.densify(ca.vec(P)), ca.densify(ca.vec(A))])
 
     def energy(self, F):
-        """Stored energy per unit reference area (CasADi)."""
+        """Stored energy per unit reference area.
+
+        Parameters
+        ----------
+        F : casadi.SX, shape (2, 2)
+            Deformation gradient.
+
+        Returns
+        -------
+        casadi.SX
+            ``W`` [J/m^2].
+        """
         Eg = 0.5 * (F.T @ F - ca.DM.eye(2))
         tr = Eg[0, 0] + Eg[1, 1]
         return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr ** 2)
@@ -102,11 +116,33 @@ class Membrane:
         return P, A.transpose(0, 2, 1, 4, 3)         # (n, i, a, j, b)
 
     def piola(self, Fg):
-        """First Piola–Kirchhoff stress (N, 2, 2) at deformation gradients ``Fg`` (N, 2, 2)."""
+        """First Piola–Kirchhoff stress at deformation gradients ``Fg``.
+
+        Parameters
+        ----------
+        Fg : array_like, shape (N, 2, 2)
+            Deformation gradients.
+
+        Returns
+        -------
+        ndarray, shape (N, 2, 2)
+            ``P`` [N/m], per unit reference length.
+        """
         return self._call("P", Fg)
 
     def piola_tangent(self, Fg):
-        """``P`` and ``A[k, i, a, j, b] = dP_ia / dF_jb`` at ``Fg``."""
+        """``P`` and ``A[k, i, a, j, b] = dP_ia / dF_jb`` at ``Fg``.
+
+        Parameters
+        ----------
+        Fg : array_like, shape (N, 2, 2)
+            Deformation gradients.
+
+        Returns
+        -------
+        P : ndarray, shape (N, 2, 2)
+        A : ndarray, shape (N, 2, 2, 2, 2)
+        """
         return self._call("PA", Fg)
 
     def wave_speeds(self):
@@ -125,6 +161,11 @@ class Membrane:
     def acoustic_check(self, Fg):
         """Least eigenvalue of the acoustic tensor ``Q_ij(n) = A_iajb n_a n_b / density`` over directions ``n``.
 
+        Parameters
+        ----------
+        Fg : array_like, shape (N, 2, 2)
+            Deformation gradients.
+
         Returns
         -------
         ndarray (N,)
@@ -142,6 +183,17 @@ class LinearMembrane(Membrane):
     """Linear plane-stress elasticity (Ex. 4.7): ``W = h (mu eps : eps + lambda_bar / 2 (tr eps)^2)``, ``eps = sym(F - I)``.
 
     Not frame-indifferent: the small-amplitude reference for :class:`Membrane`.
+
+    Parameters
+    ----------
+    E, nu : float
+        Young's modulus [Pa] and Poisson's ratio (0 <= nu < 0.5).
+    rho : float
+        Mass density [kg/m^3].
+    thickness : float, optional
+        [m].
+    gravity : array_like, shape (2,), optional
+        In-plane gravitational acceleration [m/s^2].
     """
 
     law = "linear elastic, plane stress"

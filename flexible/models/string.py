@@ -83,7 +83,20 @@ class String(Continuum1D):
         return (N / v)[:, None] * p, np.zeros_like(p)
 
     def tangent(self, x, p):
-        """``n = N p / v`` and ``dn/dp = B I + (N' - B) p p^T / v^2``, ``B = N / v`` (thesis (4.5))."""
+        """``n = N p / v`` and ``dn/dp = B I + (N' - B) p p^T / v^2``, ``B = N / v`` (thesis (4.5)).
+
+        Parameters
+        ----------
+        x, p : ndarray, shape (N, d)
+            Fields (unused: the energy depends on ``p`` only) and slopes at N points.
+
+        Returns
+        -------
+        n, mx : ndarray, shape (N, d)
+            Contact force and ``dW/dx = 0``.
+        n_p, n_x, m_p, m_x : ndarray, shape (N, d, d)
+            ``dn/dp`` and three zero blocks.
+        """
         p = np.asarray(p, float).reshape(-1, self.n_fields)
         v = np.linalg.norm(p, axis=1)
         N, dN = self._tension_and_slope(v)
@@ -97,14 +110,36 @@ class String(Continuum1D):
         return False
 
     def tension(self, v):
-        """Tension ``N(v)`` of (2.7)/(2.8) for stretches ``v``."""
+        """Tension ``N(v)`` of (2.7)/(2.8) for stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray, shape of ``v``
+            Tension [N].
+        """
         v = np.asarray(v, float)
         if self.law == "hyperelastic":
             return self.EA / 2 * (v - 1 / v)
         return self.EA * (v - 1)
 
     def stretch_for_tension(self, N):
-        """Inverse of :meth:`tension`: the stretch that carries tension ``N``."""
+        """Inverse of :meth:`tension`: the stretch that carries tension ``N``.
+
+        Parameters
+        ----------
+        N : array_like
+            Tensions [N].
+
+        Returns
+        -------
+        ndarray, shape of ``N``
+            Stretches.
+        """
         n = np.asarray(N, float) / self.EA
         if self.law == "hyperelastic":
             return n + np.sqrt(n**2 + 1)
@@ -116,6 +151,16 @@ class String(Continuum1D):
         A string's force is a tension along its tangent: ``x_s = V(|n|) n / |n|``
         (for ``d = 1`` the signed force).  Rows without force give ``None``
         entries as NaN, which callers treat as unknown.
+
+        Parameters
+        ----------
+        n : array_like, shape (N, d) or (d,)
+            Contact forces [N].
+
+        Returns
+        -------
+        ndarray, shape (N, d)
+            Slopes ``x_s``.
         """
         n = np.atleast_2d(np.asarray(n, float))
         if self.n_fields == 1:
@@ -126,6 +171,11 @@ class String(Continuum1D):
 
     def analytic_wave_speeds(self, v):
         """Longitudinal and transversal speeds (4.23)-(4.27), material ``ds/dt``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
 
         Returns
         -------
@@ -147,15 +197,27 @@ class String(Continuum1D):
 
     # -- boundary at s = L ----------------------------------------------
     def end_inertia(self):
-        """Point inertia per field attached at ``s = L``."""
+        """Point inertia per field attached at ``s = L``: the end mass in every component [kg]."""
         return np.full(self.n_fields, self.end.mass)
 
     def end_load(self, times):
-        """Known part of the force at ``s = L``: ``M g + eta(t)``, shape (N, d)."""
+        """Known part of the force at ``s = L``: ``M g + eta(t)``.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, d)
+            Force [N].
+        """
         times = np.atleast_1d(np.asarray(times, float))
         return self.end.mass * self.gravity[None, :] + self.end.force(times, self.n_fields)
 
     def total_mass(self):
+        """Mass of the string and its end mass [kg]."""
         return self.rhoA * self.length + self.end.mass
 
     def needs_tension(self):
@@ -165,12 +227,34 @@ class String(Continuum1D):
     measure_name = "stretch"
 
     def strain_measure(self, x, p):
-        """Stretch ``v = |x_s|``; it must exceed :attr:`measure_limit`."""
+        """Stretch ``v = |x_s|``; it must exceed :attr:`measure_limit`.
+
+        Parameters
+        ----------
+        x, p : array_like, shape (N, d)
+            Fields (unused) and slopes.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         return np.linalg.norm(np.asarray(p, float), axis=-1)
 
     @property
     def measure_limit(self):
+        """Bound the stretch must exceed: 1 (tension) for ``d >= 2``, 0 for a bar."""
         return 1.0 if self.needs_tension() else 0.0
 
     def stretch(self, p):
+        """Stretch ``v = |p|`` of slopes ``p``.
+
+        Parameters
+        ----------
+        p : array_like, shape (..., d)
+            Slopes ``x_s``.
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         return np.linalg.norm(np.asarray(p, float), axis=-1)

@@ -42,6 +42,7 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
     residual : casadi.Function
         ``(t, q (n_q), q' (n_q), q'' (n_q), w (n_w)) -> R (n_q + n_w)``.
     n_q, n_w : int
+        Numbers of differential and algebraic unknowns.
     times : ndarray (N,)
         Uniform grid.
     q0 : ndarray (n_q,)
@@ -51,11 +52,15 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
         starting from zero).
     tol : float
         Newton tolerance on the residual's largest entry.
+    max_iterations : int
+        Newton iterations per step before giving up.
 
     Returns
     -------
     q : ndarray (N, n_q)
+        Differential unknowns at ``times``.
     w : ndarray (N, n_w)
+        Algebraic unknowns at ``times``.
     info : dict
         ``runtime_s``, ``iterations`` (the most in a step), ``step_condition``
         (largest condition number of a step's Jacobian).

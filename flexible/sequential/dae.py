@@ -56,6 +56,8 @@ def sequential_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1
         from a CasADi trajectory).
     times : ndarray
         Output times, starting at rest.
+    EA, rhoA, L : float
+        Axial stiffness [N], mass per unit length [kg/m] and length [m] of the bar.
     blowup : float
         The integration stops once a coordinate exceeds ``blowup`` times the
         largest prescribed displacement (the internal dynamics have run away).
@@ -228,12 +230,18 @@ def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
     Parameters
     ----------
     model : flexible.models.string.String
+        The string (its law, gravity and end condition).
     n_elements : int
+        Linear elements along ``s``.
     servo : ffcontrol.trajectories.Trajectory
         Prescribed position of ``s = L``.
     times : ndarray
+        Output times, starting at rest.
     X0 : ndarray (n_elements + 1, d)
         Static equilibrium (:func:`flexible.semidiscrete.static_equilibrium`), the rest state.
+    blowup : float
+        The integration stops once a coordinate exceeds ``blowup`` times the largest
+        prescribed displacement (the internal dynamics have run away).
 
     Returns
     -------

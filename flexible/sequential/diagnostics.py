@@ -69,6 +69,7 @@ def bar_matrices(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):
         Elements (``lumped``, ``consistent``) or basis functions
         (``trigonometric``, ``p >= 2``).
     discretisation : {"lumped", "consistent", "trigonometric"}
+        Linear elements with lumped or consistent masses, or a sine basis.
     EA, rhoA, L : float
         Axial stiffness, mass per length, length.
 
@@ -112,7 +113,23 @@ def bar_matrices(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):
 
 
 def state_space(M, K, B, H):
-    """First-order form (3.90): ``x = (q, q')``, ``x' = A x + b f``, ``gamma = c x``."""
+    """First-order form (3.90): ``x = (q, q')``, ``x' = A x + b f``, ``gamma = c x``.
+
+    Parameters
+    ----------
+    M, K : ndarray (n, n)
+        Mass and stiffness matrices.
+    B : ndarray (m, n)
+        Actuation matrix ``B_f``.
+    H : ndarray (m, n)
+        Servo constraint matrix.
+
+    Returns
+    -------
+    A : ndarray (2 n, 2 n)
+    b : ndarray (2 n, m)
+    c : ndarray (m, 2 n)
+    """
     n = len(M)
     Mi = np.linalg.inv(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, np.zeros((n, n))]])
@@ -148,6 +165,7 @@ class Diagnosis:
         ``None`` when Kalman's matrix is too ill-conditioned (condition number
         above 1e12, e.g. the lumped bar from about 6 elements) to decide.
     kalman_condition : float or None
+        Condition number of Kalman's controllability matrix (single input only).
     """
 
     P: np.ndarray
@@ -162,6 +180,7 @@ class Diagnosis:
     kalman_condition: float | None = None
 
     def summary(self):
+        """The diagnosis as plain JSON-ready values (zeros as complex numbers)."""
         z = self.zeros
         return {"norm_P": float(np.linalg.norm(self.P)), "rank": self.rank, "realisation": self.realisation,
                 "relative_degree": self.relative_degree, "index": self.index,
@@ -177,6 +196,7 @@ def diagnose(M, K, B, H, tol=1e-9):
     Parameters
     ----------
     M, K : ndarray (n, n)
+        Mass and stiffness matrices.
     B : ndarray (m, n)
         Actuation matrix ``B_f``.
     H : ndarray (m, n)
@@ -244,5 +264,19 @@ def diagnose(M, K, B, H, tol=1e-9):
 
 
 def diagnose_bar(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):
-    """:func:`diagnose` of :func:`bar_matrices`."""
+    """:func:`diagnose` of :func:`bar_matrices`.
+
+    Parameters
+    ----------
+    p : int
+        Elements or basis functions.
+    discretisation : {"lumped", "consistent", "trigonometric"}
+        As :func:`bar_matrices`.
+    EA, rhoA, L : float
+        Axial stiffness, mass per length, length.
+
+    Returns
+    -------
+    Diagnosis
+    """
     return diagnose(*bar_matrices(p, discretisation, EA, rhoA, L))

@@ -30,9 +30,22 @@ from scipy.linalg import null_space
 def normal_form(A, b, c, r):
     """The transformation ``[xi; eta] = T x`` and the internal dynamics ``eta' = A_eta_xi xi + A_eta eta``.
 
+    Parameters
+    ----------
+    A : ndarray (n, n)
+        System matrix of ``x' = A x + b f``.
+    b : ndarray (n,) or (n, 1)
+        Input vector.
+    c : ndarray (n,) or (1, n)
+        Output row, ``gamma = c x``.
+    r : int
+        Relative degree of ``f -> gamma``.
+
     Returns
     -------
     T : ndarray (n, n)
+        Rows: ``c, c A, ..., c A^(r-1)`` (the ``xi``), then a basis of the internal states
+        orthogonal to ``b`` and to the first ``r - 1`` of them.
     A_eta_xi : ndarray (n - r, r)
     A_eta : ndarray (n - r, n - r)
         Its eigenvalues are the transmission zeros.

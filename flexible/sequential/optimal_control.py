@@ -51,6 +51,8 @@ def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, wei
         of ``s = L`` (only ``u`` is used).
     times : ndarray
         Uniform time grid starting at rest.
+    EA, rhoA, L : float
+        Axial stiffness [N], mass per unit length [kg/m] and length [m] of the bar.
     weight, effort : float
         Weights of the tracking error and of the actuation in the cost.
     rest_at_end : bool
@@ -150,6 +152,7 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     model : flexible.models.string.String
         Law ``"hyperelastic"`` or ``"linear"``.
     n_elements : int
+        Linear elements along ``s``.
     servo : ffcontrol.trajectories.Trajectory
         Prescribed position of ``s = L``.
     times : ndarray

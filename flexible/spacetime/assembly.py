@@ -36,6 +36,7 @@ class SpaceTimeSystem:
     model : flexible.models.base.Continuum1D
         The continuum; its ``end_inertia`` and ``end_load`` describe ``s = L``.
     mesh : flexible.spacetime.mesh.SpaceTimeMesh
+        The space-time mesh.
     x0, v0 : ndarray, shape (n_s + 1, m)
         Initial nodal positions and velocities (line ``t = t_start``).
     f0 : ndarray, shape (m,)
@@ -129,7 +130,20 @@ class SpaceTimeSystem:
 
     # -- packing -----------------------------------------------------------
     def unpack(self, z):
-        """Full nodal arrays ``X, V`` (n_s+1, n_t+1, m) and ``F`` (n_t+1, m)."""
+        """Full nodal arrays of an unknown vector, with the known initial line.
+
+        Parameters
+        ----------
+        z : ndarray, shape (size,)
+            Unknowns in the block ordering of this module.
+
+        Returns
+        -------
+        X, V : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields and rates.
+        F : ndarray, shape (n_t + 1, m)
+            Actuation ``f = n(0, t)`` (thesis sign).
+        """
         ns, nt, m = self.mesh.n_s, self.mesh.n_t, self.m
         if not self.complete:
             full = np.zeros(self.size_full)
@@ -146,6 +160,19 @@ class SpaceTimeSystem:
         return X, V, F
 
     def pack(self, X, V, F):
+        """The unknown vector of nodal arrays: the inverse of :meth:`unpack` (the line ``t_0`` is dropped).
+
+        Parameters
+        ----------
+        X, V : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields and rates.
+        F : ndarray, shape (n_t + 1, m)
+            Actuation.
+
+        Returns
+        -------
+        ndarray, shape (size,)
+        """
         lines = np.stack([X[:, 1:], V[:, 1:]], axis=1)[::-1]
         z = np.concatenate([lines.ravel(), np.asarray(F)[1:].ravel()])
         return z if self.complete else z[self._cols_keep]
@@ -161,6 +188,10 @@ class SpaceTimeSystem:
             carried rigidly with the end (:meth:`Continuum1D.carried`), a
             better start for large motions of stiff bodies; otherwise it is
             repeated unchanged, as in the thesis (Sec. 4.3).
+
+        Returns
+        -------
+        ndarray, shape (size,)
         """
         nt = self.mesh.n_t
         F = np.repeat(self.f0[None, :], nt + 1, axis=0)
@@ -197,10 +228,20 @@ class SpaceTimeSystem:
         (k + 1, n_t + 1, m)); then only the ``k`` element rows between them
         are integrated (the recursive solver evaluates one slab at a time).
 
+        Parameters
+        ----------
+        X : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields.
+        with_tangent : bool, optional
+            Also return the element tangents.
+
         Returns
         -------
         F : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal internal forces.
         Ke : ndarray, shape (n_s * n_t, 4, 4, m, m), if ``with_tangent``
+            Element tangents ``dF_a / dX_b`` of the four corners, ordered
+            ``(s0, t0), (s1, t0), (s0, t1), (s1, t1)``.
         """
         m = self.m
         R = self.nq_s * self.nq_t
@@ -236,7 +277,17 @@ class SpaceTimeSystem:
 
     # -- residual ------------------------------------------------------------
     def residual(self, z):
-        """Residual vector of (4.81) in the block ordering of this module."""
+        """Residual vector of (4.81) in the block ordering of this module.
+
+        Parameters
+        ----------
+        z : ndarray, shape (size,)
+            Unknowns.
+
+        Returns
+        -------
+        ndarray, shape (size,)
+        """
         return self._residual(*self.unpack(z))
 
     def _residual(self, X, V, F, Fint=None):
@@ -350,7 +401,18 @@ class SpaceTimeSystem:
         return S[:, 1:]
 
     def jacobian(self, z):
-        """Exact tangent (4.84)/(4.85) as CSR, and the residual at ``z``."""
+        """Exact tangent (4.84)/(4.85) as CSR, and the residual at ``z``.
+
+        Parameters
+        ----------
+        z : ndarray, shape (size,)
+            Unknowns.
+
+        Returns
+        -------
+        J : scipy.sparse.csr_matrix, shape (size, size)
+        R : ndarray, shape (size,)
+        """
         if not self._pattern_built:
             self._build_pattern()
         X, V, F = self.unpack(z)

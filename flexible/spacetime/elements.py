@@ -23,7 +23,18 @@ class Line2:
 
     @staticmethod
     def shape(xi):
-        """Values (P, 2) and reference gradients (P, 2, 1) at points ``xi`` (P, 1)."""
+        """Shape functions and their reference gradients.
+
+        Parameters
+        ----------
+        xi : ndarray, shape (P, 1)
+            Points of ``[0, 1]``.
+
+        Returns
+        -------
+        N : ndarray, shape (P, 2)
+        dN : ndarray, shape (P, 2, 1)
+        """
         x = xi[:, 0]
         N = np.stack([1 - x, x], axis=1)
         dN = np.broadcast_to(np.array([[-1.0], [1.0]]), (len(x), 2, 1)).copy()
@@ -31,6 +42,18 @@ class Line2:
 
     @staticmethod
     def gauss(n):
+        """Gauss rule of ``n`` points on ``[0, 1]``.
+
+        Parameters
+        ----------
+        n : int
+            Points.
+
+        Returns
+        -------
+        xi : ndarray, shape (n, 1)
+        w : ndarray, shape (n,)
+        """
         x, w = gauss_01(n)
         return x[:, None], w
 
@@ -43,6 +66,18 @@ class Quad4:
 
     @staticmethod
     def shape(xi):
+        """Shape functions and their reference gradients.
+
+        Parameters
+        ----------
+        xi : ndarray, shape (P, 2)
+            Points of ``[0, 1]^2``.
+
+        Returns
+        -------
+        N : ndarray, shape (P, 4)
+        dN : ndarray, shape (P, 4, 2)
+        """
         a, b = xi[:, 0], xi[:, 1]
         N = np.stack([(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b], axis=1)
         dN = np.stack([np.stack([-(1 - b), -(1 - a)], axis=1), np.stack([1 - b, -a], axis=1),
@@ -51,6 +86,18 @@ class Quad4:
 
     @staticmethod
     def gauss(n):
+        """Tensor Gauss rule of ``n x n`` points on ``[0, 1]^2``.
+
+        Parameters
+        ----------
+        n : int
+            Points per direction.
+
+        Returns
+        -------
+        xi : ndarray, shape (n^2, 2)
+        w : ndarray, shape (n^2,)
+        """
         x, w = gauss_01(n)
         X, Y = np.meshgrid(x, x, indexing="ij")
         return np.stack([X.ravel(), Y.ravel()], axis=1), np.outer(w, w).ravel()
@@ -83,10 +130,22 @@ class SpaceMesh:
 
     @property
     def n_nodes(self):
+        """Number of nodes."""
         return len(self.nodes)
 
     def boundary_mass(self, name):
-        """Consistent mass ``int N_a N_b dA`` of a boundary (a line for a 2-D mesh, a point for 1-D)."""
+        """Consistent mass ``int N_a N_b dA`` of a boundary (a line for a 2-D mesh, a point for 1-D).
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`boundaries`.
+
+        Returns
+        -------
+        ndarray, shape (k, k)
+            For the ``k`` nodes of the boundary (``[[1]]`` for a point).
+        """
         idx = self.boundaries[name]
         if self.element.dim == 1:
             return np.ones((1, 1))
@@ -98,12 +157,35 @@ class SpaceMesh:
         return M
 
     def boundary_coordinates(self, name):
-        """Reference coordinates of a boundary's nodes."""
+        """Reference coordinates of a boundary's nodes.
+
+        Parameters
+        ----------
+        name : str
+            A key of :attr:`boundaries`.
+
+        Returns
+        -------
+        ndarray, shape (k, dim)
+        """
         return self.nodes[self.boundaries[name]]
 
 
 def interval_mesh(length, n):
-    """``n`` elements on ``[0, length]``; boundaries ``start`` (s = 0) and ``end`` (s = L)."""
+    """``n`` elements on ``[0, length]``; boundaries ``start`` (s = 0) and ``end`` (s = L).
+
+    Parameters
+    ----------
+    length : float
+        Length ``L`` [m].
+    n : int
+        Elements.
+
+    Returns
+    -------
+    SpaceMesh
+        Of :class:`Line2` elements.
+    """
     s = np.linspace(0.0, length, n + 1)
     elements = np.stack([np.arange(n), np.arange(1, n + 1)], axis=1)
     return SpaceMesh(s[:, None], elements, Line2, {"start": np.array([0]), "end": np.array([n])}, (n,))
@@ -115,6 +197,20 @@ def rectangle_mesh(origin, size, n1, n2):
     Node ``(i, j)`` (``i`` along ``s_1``, ``j`` along ``s_2``) is number
     ``i * (n2 + 1) + j``.  Boundaries, each ordered by increasing coordinate:
     ``left`` (``s_1`` smallest), ``right``, ``bottom`` (``s_2`` smallest), ``top``.
+
+    Parameters
+    ----------
+    origin : array_like, shape (2,)
+        Lower left corner [m].
+    size : array_like, shape (2,)
+        Side lengths [m].
+    n1, n2 : int
+        Elements along ``s_1`` and ``s_2``.
+
+    Returns
+    -------
+    SpaceMesh
+        Of :class:`Quad4` elements.
     """
     o, a = np.asarray(origin, float), np.asarray(size, float)
     s1 = o[0] + np.linspace(0.0, a[0], n1 + 1)

@@ -74,7 +74,18 @@ class BlockMarch:
         self._pattern = (J.shape, J.nnz, indices.ctypes.data)
 
     def factor(self, J):
-        """Take the values of ``J`` (CSR; the pattern is cached)."""
+        """Take the values of ``J`` (CSR; the pattern is cached).
+
+        Parameters
+        ----------
+        J : scipy.sparse matrix, shape (n, n)
+            Block lower triangular in :attr:`ranges`.
+
+        Returns
+        -------
+        BlockMarch
+            This solver.
+        """
         J = sp.csr_matrix(J)
         if self._pattern != (J.shape, J.nnz, J.indices.ctypes.data):
             self._prepare(J)
@@ -82,6 +93,22 @@ class BlockMarch:
         return self
 
     def solve(self, rhs):
+        """Solve ``J x = rhs`` by block forward substitution with the last factored ``J``.
+
+        Parameters
+        ----------
+        rhs : ndarray, shape (n,)
+            Right-hand side.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+
+        Raises
+        ------
+        SingularBlockError
+            A diagonal block is singular.
+        """
         x = np.empty_like(rhs)
         data = self._data
         for k, blk in enumerate(self._blocks):
@@ -108,14 +135,38 @@ class DirectSolver:
     name = "direct"
 
     def factor(self, J):
+        """Factorise ``J``.
+
+        Parameters
+        ----------
+        J : scipy.sparse matrix, shape (n, n)
+            The Jacobian.
+
+        Returns
+        -------
+        DirectSolver
+            This solver.
+        """
         self._lu = spla.splu(sp.csc_matrix(J))
         return self
 
     def solve(self, rhs):
+        """Solve ``J x = rhs`` with the factors of the last :meth:`factor`.
+
+        Parameters
+        ----------
+        rhs : ndarray, shape (n,)
+            Right-hand side.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         return self._lu.solve(rhs)
 
     @property
     def factor_nnz(self):
+        """Nonzeros of the factors ``L`` and ``U``."""
         return self._lu.L.nnz + self._lu.U.nnz
 
 
@@ -127,6 +178,17 @@ class ChordSolver(DirectSolver):
     back-substitution instead of a factorisation.  The solver sees the
     residuals it is asked to reduce; when one has not fallen below
     ``slow`` times the previous, the next call factors the current tangent.
+
+    Parameters
+    ----------
+    slow : float, optional
+        Largest ratio of successive residuals (largest entries) at which the kept factors
+        are still used.
+
+    Attributes
+    ----------
+    factorisations : int
+        Factorisations so far.
     """
 
     name = "chord"
@@ -136,11 +198,33 @@ class ChordSolver(DirectSolver):
         self._lu, self._last, self.factorisations = None, None, 0
 
     def factor(self, J):
-        """Remember the tangent: a matrix, or a callable that builds it (only called if it is factored)."""
+        """Remember the tangent: a matrix, or a callable that builds it (only called if it is factored).
+
+        Parameters
+        ----------
+        J : scipy.sparse matrix or callable
+            The tangent, or ``J() -> matrix``.
+
+        Returns
+        -------
+        ChordSolver
+            This solver.
+        """
         self._J = J
         return self
 
     def solve(self, rhs):
+        """Solve with the kept factors, after factoring the remembered tangent if convergence slowed.
+
+        Parameters
+        ----------
+        rhs : ndarray, shape (n,)
+            Right-hand side (the residual; its size decides whether to refactor).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         norm = float(np.max(np.abs(rhs)))
         if self._lu is None or (self._last is not None and norm > self.slow * self._last):
             J = self._J() if callable(self._J) else self._J

@@ -13,7 +13,18 @@ import numpy as np
 
 
 def gauss_01(n):
-    """Gauss-Legendre points and weights on [0, 1]."""
+    """Gauss-Legendre points and weights on [0, 1].
+
+    Parameters
+    ----------
+    n : int
+        Number of points (exact for polynomials of degree ``2 n - 1``).
+
+    Returns
+    -------
+    x, w : ndarray, shape (n,)
+        Points and weights; the weights sum to 1.
+    """
     x, w = np.polynomial.legendre.leggauss(n)
     return 0.5 * (x + 1), 0.5 * w
 
@@ -56,7 +67,14 @@ class SpaceTimeMesh:
     def time_mass(self, y):
         """``sum_l int L_j L_l dt  y_l`` for test nodes j = 1..n_t.
 
-        ``y`` has the time nodes 0..n_t on axis -2 (shape (..., n_t+1, m)).
+        Parameters
+        ----------
+        y : ndarray, shape (..., n_t + 1, m)
+            Nodal values, the time nodes 0..n_t on axis -2.
+
+        Returns
+        -------
+        ndarray, shape (..., n_t, m)
         """
         h = self.h_t
         out = np.empty(y.shape[:-2] + (self.n_t,) + y.shape[-1:])
@@ -65,7 +83,17 @@ class SpaceTimeMesh:
         return out
 
     def time_derivative(self, y):
-        """``sum_l int L_j L_l' dt  y_l`` for test nodes j = 1..n_t."""
+        """``sum_l int L_j L_l' dt  y_l`` for test nodes j = 1..n_t.
+
+        Parameters
+        ----------
+        y : ndarray, shape (..., n_t + 1, m)
+            Nodal values, the time nodes 0..n_t on axis -2.
+
+        Returns
+        -------
+        ndarray, shape (..., n_t, m)
+        """
         out = np.empty(y.shape[:-2] + (self.n_t,) + y.shape[-1:])
         out[..., :-1, :] = 0.5 * (y[..., 2:, :] - y[..., :-2, :])
         out[..., -1, :] = 0.5 * (y[..., -1, :] - y[..., -2, :])
@@ -84,6 +112,12 @@ class SpaceTimeMesh:
         ----------
         f : callable
             ``f(times) -> (N, m)``, vectorised.
+        order : int, optional
+            Gauss points per time element.
+
+        Returns
+        -------
+        ndarray, shape (n_t, m)
         """
         tau, w = gauss_01(order)
         tq = self.t[:-1, None] + self.h_t * tau[None, :]
@@ -96,7 +130,17 @@ class SpaceTimeMesh:
 
     # -- 1-D operators along s -------------------------------------------
     def space_mass(self, y):
-        """Consistent mass ``sum_i' int L_i L_i' ds  y_i'`` along axis 0."""
+        """Consistent mass ``sum_i' int L_i L_i' ds  y_i'`` along axis 0.
+
+        Parameters
+        ----------
+        y : ndarray, shape (n_s + 1, ...)
+            Nodal values, the space nodes on axis 0.
+
+        Returns
+        -------
+        ndarray, shape of ``y``
+        """
         h = self.h_s
         out = np.empty_like(y)
         if self.n_s == 1:
@@ -116,6 +160,11 @@ class SpaceTimeMesh:
 
     def element_basis(self, n_space, n_time):
         """Shape functions of the bilinear element at its Gauss points.
+
+        Parameters
+        ----------
+        n_space, n_time : int
+            Gauss points along ``s`` and along ``t``.
 
         Returns
         -------
@@ -139,5 +188,6 @@ class SpaceTimeMesh:
         return N, G, W
 
     def __repr__(self):
+        """The length, the element counts and the time window."""
         return (f"SpaceTimeMesh(L={self.length}, n_s={self.n_s}, n_t={self.n_t}, "
                 f"t=[{self.t_start}, {self.t_end}])")

@@ -12,6 +12,13 @@ class NewtonError(RuntimeError):
 
     ``z`` holds the last iterate (or ``None``), so that a caller can say why:
     a rope that goes slack makes the problem non-hyperbolic and Newton stalls.
+
+    Parameters
+    ----------
+    message : str
+        What failed.
+    z : ndarray, optional
+        The last iterate.
     """
 
     def __init__(self, message, z=None):
@@ -36,6 +43,7 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
     tol : float
         Stop when ``||R||_inf <= tol * ||R(z0)||_inf`` (relative residual).
     max_iterations : int
+        Newton steps before giving up.
     backtrack : int
         Maximal halvings of a step that does not decrease ``||R||``.
     atol : float

@@ -61,6 +61,7 @@ class ProductSystem:
         deformation gradients ``Fg`` (N, m, dim), ``P`` (N, m, dim), ``A``
         (N, m, dim, m, dim).
     space : flexible.spacetime.elements.SpaceMesh
+        The spatial mesh, with the two named boundaries.
     times : ndarray (n_t + 1,)
         Uniform time nodes.
     x0, v0 : ndarray (n_nodes, m)
@@ -178,7 +179,20 @@ class ProductSystem:
         return 2 * self.n_field + ((j - 1) * self.n_modes + b) * self.m + c
 
     def unpack(self, z):
-        """``X, V`` (n_t + 1, n_nodes, m) and the applied traction ``F`` (n_t + 1, n_act, m)."""
+        """Nodal arrays of an unknown vector, with the known initial time node.
+
+        Parameters
+        ----------
+        z : ndarray (size,)
+            Unknowns: positions, velocities, then the traction, each time node after time node.
+
+        Returns
+        -------
+        X, V : ndarray (n_t + 1, n_nodes, m)
+            Positions and velocities.
+        F : ndarray (n_t + 1, n_modes, m)
+            Applied traction coefficients on the actuated boundary.
+        """
         n_t, n_n, m = self.n_t, self.n_n, self.m
         X = np.concatenate([self.x0[None], z[:self.n_field].reshape(n_t, n_n, m)])
         V = np.concatenate([self.v0[None], z[self.n_field:2 * self.n_field].reshape(n_t, n_n, m)])
@@ -186,10 +200,34 @@ class ProductSystem:
         return X, V, F
 
     def pack(self, X, V, F):
+        """The unknown vector of nodal arrays: the inverse of :meth:`unpack` (time node 0 is dropped).
+
+        Parameters
+        ----------
+        X, V : ndarray (n_t + 1, n_nodes, m)
+            Positions and velocities.
+        F : ndarray (n_t + 1, n_modes, m)
+            Traction coefficients.
+
+        Returns
+        -------
+        ndarray (size,)
+        """
         return np.concatenate([X[1:].ravel(), V[1:].ravel(), F[1:].ravel()])
 
     def initial_guess(self, X=None, V=None):
-        """Newton's start: the given fields (e.g. the initial state carried with the servo boundary), zero traction."""
+        """Newton's start: the given fields (e.g. the initial state carried with the servo boundary).
+
+        Parameters
+        ----------
+        X, V : ndarray (n_t + 1, n_nodes, m), optional
+            Positions and velocities; by default the initial state at every time node.
+
+        Returns
+        -------
+        ndarray (size,)
+            With the initial traction ``f0`` at every time node.
+        """
         n_t = self.n_t
         X = np.repeat(self.x0[None], n_t + 1, axis=0) if X is None else X
         V = np.repeat(self.v0[None], n_t + 1, axis=0) if V is None else V
@@ -250,11 +288,23 @@ class ProductSystem:
 
     @property
     def nnz(self):
+        """Nonzeros of the Jacobian's fixed CSR pattern."""
         return self._nnz
 
     # -- internal forces ---------------------------------------------------------
     def gradients(self, X):
-        """Deformation gradients at all quadrature points, (n_t, E, P, Q, m, dim), and the element values."""
+        """Deformation gradients at all space-time quadrature points.
+
+        Parameters
+        ----------
+        X : ndarray (n_t + 1, n_nodes, m)
+            Positions.
+
+        Returns
+        -------
+        ndarray (n_t, E, P, Q, m, dim)
+            For every time element, spatial element, spatial and temporal Gauss point.
+        """
         Xe = X[:, self.space.elements]                            # (n_t + 1, E, k, m)
         G0 = np.einsum("tekm,epkd->tepmd", Xe[:-1], self.grad)
         G1 = np.einsum("tekm,epkd->tepmd", Xe[1:], self.grad)
@@ -262,7 +312,22 @@ class ProductSystem:
             G1[:, :, :, None] * self.Lt[None, None, None, :, 1, None, None]
 
     def internal_force(self, X, with_tangent=False):
-        """``F_int`` (n_t + 1, n_nodes, m) and, optionally, the element tangents (n_t, E, 2k m, 2k m)."""
+        """The internal forces at all nodes and, optionally, the element tangents.
+
+        Parameters
+        ----------
+        X : ndarray (n_t + 1, n_nodes, m)
+            Positions.
+        with_tangent : bool, optional
+            Also return the element tangents.
+
+        Returns
+        -------
+        F : ndarray (n_t + 1, n_nodes, m)
+            ``F_int`` tested with ``L_j``.
+        Ke : ndarray (n_t, E, 2 k m, 2 k m), if ``with_tangent``
+            Tangents of every space-time element (``k`` nodes per spatial element).
+        """
         n_t, m = self.n_t, self.m
         E, k = self.space.elements.shape
         dim = self.space.element.dim
@@ -291,6 +356,17 @@ class ProductSystem:
 
     # -- residual and Jacobian -----------------------------------------------------
     def residual(self, z):
+        """Residual vector: momentum, kinematics, then the servo constraint.
+
+        Parameters
+        ----------
+        z : ndarray (size,)
+            Unknowns.
+
+        Returns
+        -------
+        ndarray (size,)
+        """
         return self._residual(*self.unpack(z))
 
     def _residual(self, X, V, F, Fint=None):
@@ -312,7 +388,18 @@ class ProductSystem:
         return np.concatenate([mom.ravel(), kin.ravel(), servo.ravel()])
 
     def jacobian(self, z):
-        """Exact tangent as CSR, and the residual at ``z``."""
+        """Exact tangent as CSR, and the residual at ``z``.
+
+        Parameters
+        ----------
+        z : ndarray (size,)
+            Unknowns.
+
+        Returns
+        -------
+        J : scipy.sparse.csr_matrix (size, size)
+        R : ndarray (size,)
+        """
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
         vals = np.concatenate([self._const_vals, Ke.ravel()[self._tan_keep]])
@@ -327,6 +414,17 @@ class Continuum1DModel:
     The string's ``n = dW/dp`` is the first Piola–Kirchhoff stress of a 1-D
     body (``F = p``, one column), so the same product assembly solves it on a
     ``Line2`` mesh.
+
+    Parameters
+    ----------
+    model : flexible.models.base.Continuum1D
+        A continuum whose energy does not depend on ``x`` and whose inertia is the same
+        for every field.
+
+    Raises
+    ------
+    ValueError
+        The energy depends on ``x``, or the inertia differs between fields.
     """
 
     def __init__(self, model):
@@ -339,10 +437,33 @@ class Continuum1DModel:
         self.density, self.body_force = float(inertia[0]), np.asarray(model.body_force, float)
 
     def piola(self, Fg):
+        """The contact force ``n = dW/dp`` as a one-column Piola stress.
+
+        Parameters
+        ----------
+        Fg : ndarray (N, m, 1)
+            Deformation gradients: the slopes ``p``.
+
+        Returns
+        -------
+        ndarray (N, m, 1)
+        """
         p = Fg[:, :, 0]
         return self.model.stress(np.zeros_like(p), p)[0][:, :, None]
 
     def piola_tangent(self, Fg):
+        """The contact force and its tangent ``dn/dp`` in the shapes of :meth:`piola` and ``A``.
+
+        Parameters
+        ----------
+        Fg : ndarray (N, m, 1)
+            Deformation gradients: the slopes ``p``.
+
+        Returns
+        -------
+        P : ndarray (N, m, 1)
+        A : ndarray (N, m, 1, m, 1)
+        """
         p = Fg[:, :, 0]
         out = self.model.tangent(np.zeros_like(p), p)
         return out[0][:, :, None], out[2][:, :, None, :, None]
