@@ -98,7 +98,8 @@ class _OutOfTime(Exception):
     pass
 
 
-def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, times, blowup=1e6, budget_s=30.0):
+def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, times, blowup=1e6,
+                    max_evaluations=400_000):
     """Integrate the servo-constrained system ``M q'' + force(q) = B^T u``, ``q_c = gamma`` forward in time.
 
     The prescribed coordinates are substituted, the actuation is eliminated by
@@ -122,9 +123,10 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
     blowup : float
         Stop once a free coordinate moves by more than ``blowup`` times the
         largest prescribed displacement from rest.
-    budget_s : float
-        Stop after this much wall time: near a run-away the stiff integrator
-        can creep on with ever smaller steps for minutes.
+    max_evaluations : int
+        Stop after this many evaluations of the right-hand side: near a run-away
+        the stiff integrator creeps on with ever smaller steps, and a count (not
+        the wall clock) makes where it stops the same on every machine.
 
     Returns
     -------
@@ -166,10 +168,13 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
         g, ga = (z[0] for z in prescribed(np.array([t])))
         return A_inv @ (-(N_B @ force(full(qf, g))) - M_Rc @ ga)
 
-    start = time.perf_counter()
+    reached = {"t": float(times[0]), "evaluations": 0}
+
     def rhs(t, y):
-        if time.perf_counter() - start > budget_s:
+        reached["evaluations"] += 1
+        if reached["evaluations"] > max_evaluations:
             raise _OutOfTime
+        reached["t"] = max(reached["t"], float(t))
         return np.concatenate([y[nf:], accel(t, y[:nf])])
 
     def runaway(t, y):
@@ -181,10 +186,11 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
                         t_eval=times, rtol=1e-10, atol=1e-12 * scale, events=runaway)
     except _OutOfTime:
         sol = None
-    if sol is None:
+    if sol is None:     # crept on in ever smaller steps: the internal dynamics run away there
         u = np.full((len(times), B.shape[0]), np.nan)
-        return u, {"blew_up_at": None, "failed": True, "internal_dynamics_size": nf,
-                   "integrator": f"stopped after {budget_s:g} s of wall time, before the end of the window"}
+        return u, {"blew_up_at": reached["t"], "failed": True, "internal_dynamics_size": nf,
+                   "integrator": f"stopped after {max_evaluations} evaluations, at t = {reached['t']:.4g} s, "
+                                 f"before the end of the window", "evaluations": max_evaluations}
     k = sol.y.shape[1]
     BBt_inv = np.linalg.inv(B @ B.T)
     u = np.full((len(times), B.shape[0]), np.nan)
@@ -198,7 +204,7 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
     if blew is None and k < len(times):     # the integrator itself gave up (step size underflow)
         blew = float(sol.t[-1]) if len(sol.t) else float(times[0])
     return u, {"blew_up_at": blew, "failed": blew is not None, "internal_dynamics_size": nf,
-               "integrator": sol.message}
+               "integrator": sol.message, "evaluations": reached["evaluations"]}
 
 
 def consistent_mass(model, n_elements):
