@@ -227,7 +227,8 @@ def rope_scene(scene, k, start, force0):
     from ffcontrol.scene import scene_from_dict
     data = {"gravity": scene["gravity"], "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
             "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
-            "rope": {"name": f"rope{k}", "law": scene["rope.law"], "EA": scene["rope.EA"], "rhoA": scene["rope.rhoA"],
+            "rope": {"name": f"rope{k}", "law": scene["rope.law"], "law_parameters": scene["rope.law_parameters"],
+                     "EA": scene["rope.EA"], "rhoA": scene["rope.rhoA"],
                      "L": scene["rope.L"], "elements": scene["rope.elements"],
                      "end": {"kind": "force", "force": {"kind": "constant", "start": list(map(float, force0))}}},
             "trajectory": {"kind": "constant", "origin": "absolute", "start": list(map(float, start))},

@@ -166,7 +166,7 @@ def build_model(scene, end_force=None):
             scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
     end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
     return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
-                  law=scene["rope.law"], end=end)
+                  law=scene["rope.law"], end=end, law_parameters=scene["rope.law_parameters"])
 
 
 def components(scene):

@@ -15,10 +15,12 @@ import json
 import math
 import re
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ffcontrol.errors import InputError
+from flexible.models.laws import BUILTIN_LAWS, law_factory, law_names, make_law
 
 
 class SceneError(InputError):
@@ -30,7 +32,7 @@ class Key:
     """One scene key: its type, default, unit and meaning."""
 
     path: str
-    kind: str                    # float, int, bool, str, choice, vector, vector3
+    kind: str                    # float, int, bool, str, choice, vector, vector3, table (of floats)
     default: object = None
     doc: str = ""
     unit: str = ""
@@ -41,6 +43,18 @@ class Key:
     minimum: float | None = None
     maximum: float | None = None
     when: dict = field(default_factory=dict)   # other key -> allowed values
+
+
+class _LawNames(Sequence):
+    """The choices of ``rope.law``: the laws known when a scene is read, a plugin's included."""
+
+    documented = tuple(BUILTIN_LAWS)
+
+    def __getitem__(self, index):
+        return law_names()[index]
+
+    def __len__(self):
+        return len(law_names())
 
 
 # Numbers are SI; a magnitude beyond LARGEST, or a positive quantity (a stiffness, a length, a mass ...)
@@ -121,8 +135,10 @@ SCHEMA = [
     Key("time.end", "float", None, "End of the time window.", "s", required=True),
     Key("time.elements", "int", None, "Space-time elements along t (n_t).", required=True, minimum=1),
     Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`)."),
-    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic or (2.8) linear.",
-        choices=("hyperelastic", "linear")),
+    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic, (2.8) linear, or a law "
+        "an installed plugin adds (docs/extending.md).", choices=_LawNames()),
+    Key("rope.law_parameters", "table", {}, "The law's own parameters by name: a table of numbers (`c = 2.0` "
+        "under `[rope.law_parameters]`, or `--set rope.law_parameters.c=2.0`); the built-in laws have none."),
     Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
     Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
     Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
@@ -286,7 +302,7 @@ SCHEMA = [
 # rope keys apply to rope scenes (the rope parameters also to transport and pendulum scenes), beam
 # keys to beam scenes, body/pose/stress keys to transport scenes (mass and inertia of the body also
 # to pendulum scenes), the trajectory of one end to ropes and beams
-_SHARED_ROPE = {"rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements"}
+_SHARED_ROPE = {"rope.law", "rope.law_parameters", "rope.EA", "rope.rhoA", "rope.L", "rope.elements"}
 _SHARED_BODY = {"body.mass", "body.box", "body.inertia"}
 # a pendulum is integrated forward from its equilibrium, so the space-time mesh, the planner's
 # solver and checks, the verifier's own chain and the plan's outputs mean nothing for it
@@ -346,7 +362,7 @@ def _flatten(table, prefix=""):
     out = {}
     for name, value in table.items():
         path = f"{prefix}{name}"
-        if isinstance(value, dict):
+        if isinstance(value, dict) and not (path in KEYS and KEYS[path].kind == "table"):
             if path not in TABLES:
                 raise SceneError(_unknown(path, "table"))
             out.update(_flatten(value, path + "."))
@@ -465,6 +481,16 @@ def _check(key, value, dim):
             raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
         if p == "solver.executor":
             check_executor(value, p)
+    elif key.kind == "table":
+        if not isinstance(value, dict):
+            raise SceneError(f"{p}: must be a table of numbers such as {{ c = 2.0 }} (got {value!r})")
+        table = {}
+        for name, v in value.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > LARGEST:
+                raise SceneError(f"{p}: {name} must be a finite number of at most {LARGEST:g} in magnitude "
+                                 f"(got {v!r})")
+            table[name] = float(v)
+        value = table
     elif key.kind == "choice":
         if value not in key.choices:
             raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")
@@ -560,6 +586,12 @@ def scene_from_dict(data, overrides=(), name=None):
             raise SceneError(f"{item}: an override must look like KEY=VALUE")
         k, v = item.split("=", 1)
         k = k.strip()
+        table, _, entry = k.rpartition(".")
+        if k not in KEYS and table in KEYS and KEYS[table].kind == "table" and entry:
+            # one entry of a table: --set rope.law_parameters.c=2.0
+            current = flat.get(table)
+            flat[table] = {**(current if isinstance(current, dict) else {}), entry: parse_value(v.strip())}
+            continue
         if k not in KEYS:
             raise SceneError(_unknown(k))
         flat[k] = parse_value(v.strip())
@@ -597,6 +629,18 @@ def scene_from_dict(data, overrides=(), name=None):
         scene["scene.name"] = name or "scene"
     _cross_checks(scene)
     return scene
+
+
+def _check_law(scene):
+    """Make the rope's law once, so that a bad parameter or a broken plugin is refused with the scene."""
+    try:
+        law_factory(scene["rope.law"])
+    except ValueError as exc:
+        raise SceneError(f"rope.law: {exc}") from None
+    try:
+        make_law(scene["rope.law"], scene["rope.EA"], **scene["rope.law_parameters"])
+    except ValueError as exc:
+        raise SceneError(f"{'rope.law_parameters' if scene['rope.law_parameters'] else 'rope.law'}: {exc}") from None
 
 
 def _cross_checks(scene):
@@ -719,6 +763,8 @@ def _cross_checks(scene):
         raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
     if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
         raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")
+    if scene.get("rope.law") is not None:
+        _check_law(scene)
 
 
 def examples_dir():
@@ -777,7 +823,10 @@ def schema_markdown():
     """The key reference as a Markdown table (used for docs/scenes.md)."""
     rows = ["| key | type | unit | default | range | applies when | meaning |", "|---|---|---|---|---|---|---|"]
     for k in SCHEMA:
-        kind = k.kind if k.kind != "choice" else " \\| ".join(f"`{c}`" for c in k.choices)
+        # choices read from a registry show the built-in ones: the table must not depend on what is installed
+        documented = getattr(k.choices, "documented", None)
+        kind = k.kind if k.kind != "choice" else " \\| ".join(
+            [f"`{c}`" for c in documented or k.choices] + (["a plugin's law"] if documented else []))
         default = "required" if k.required else ("—" if k.default is None else f"`{_toml(k.default)}`")
         when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
         rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {_range(k)} | {when} | {k.doc} |")

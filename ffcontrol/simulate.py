@@ -38,6 +38,7 @@ import numpy as np
 from ffcontrol.scene import SceneError
 from ffcontrol.verify.integrate import integrate
 from ffcontrol.verify.rope import add_chain, lumped_masses
+from flexible.models.laws import make_law
 
 # default time step of a pendulum: 200 steps per second of the window
 STEPS_PER_SECOND = 200
@@ -211,7 +212,7 @@ def pendulum_equilibrium(scene):
 
     g = np.asarray(scene["gravity"], float)
     model = String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], g, law=scene["rope.law"],
-                   end=EndCondition("mass", mass=scene["body.mass"]))
+                   end=EndCondition("mass", mass=scene["body.mass"]), law_parameters=scene["rope.law_parameters"])
     X, _, _ = static_equilibrium(model, scene["rope.elements"], anchor=scene["pendulum.top"],
                                  direction=g if np.any(g) else None)
     attachment = attachment_point(scene)
@@ -231,16 +232,26 @@ def segment_stretch(x, h):
     return np.linalg.norm(np.diff(x, axis=-2), axis=-1) / h
 
 
-def elastic_energy(stretch, EA, h, law):
+def elastic_energy(stretch, h, law):
     """Stored energy of the segments, summed over the last axis [J].
 
-    ``U(v) h`` per segment with ``U = EA/4 (v^2 - 2 ln v - 1)`` for the
-    hyperelastic law (2.7) and ``U = EA/2 (v - 1)^2`` for the linear law
-    (2.8): the energies whose derivatives are the chain's spring forces.
+    ``W(v) h`` per segment with the law's stored energy ``W`` (for the
+    hyperelastic law (2.7) ``EA/4 (v^2 - 2 ln v - 1)``): the energy whose
+    derivative is the chain's spring force.
+
+    Parameters
+    ----------
+    stretch : array_like
+        Segment stretches, segments along the last axis.
+    h : float
+        Reference segment length [m].
+    law : flexible.models.laws.StringLaw
+
+    Returns
+    -------
+    ndarray or float
     """
-    v = np.asarray(stretch, float)
-    U = EA / 4 * (v**2 - 2 * np.log(v) - 1) if law == "hyperelastic" else EA / 2 * (v - 1) ** 2
-    return h * U.sum(axis=-1)
+    return h * law.stored_energy(np.asarray(stretch, float)).sum(axis=-1)
 
 
 def simulate_pendulum(scene, steps=None):
@@ -287,7 +298,8 @@ def simulate_pendulum(scene, steps=None):
     rigid = mbs.CreateRigidBody(referencePosition=list(x0), referenceRotationMatrix=R0,
                                 inertia=RigidBodyInertia(M, np.diag(J), inertiaTensorAtCOM=True),
                                 gravity=list(g), initialVelocity=list(v0))
-    nodes, markers, tension = add_chain(mbs, X0, mass, h, EA, law, g)
+    rope_law = make_law(law, EA, **scene["rope.law_parameters"])
+    nodes, markers, tension = add_chain(mbs, X0, mass, h, rope_law, g)
     mbs.SetNodeParameter(nodes[-1], "initialVelocities", list(v0))
     ground = mbs.AddObject(ObjectGround(referencePosition=list(map(float, scene["pendulum.top"]))))
     at_top = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0, 0, 0]))
@@ -321,7 +333,7 @@ def simulate_pendulum(scene, steps=None):
                + 0.5 * np.sum(J * wb**2, axis=1))
     # differences to the equilibrium before the sums, so that round-off stays at the level of the motion
     gravity = -(np.einsum("k,tkc,c->t", mass, rope_x - X0, g) + M * (xb - x0) @ g)
-    elastic = elastic_energy(stretch, EA, h, law) - elastic_energy(segment_stretch(X0, h), EA, h, law)
+    elastic = elastic_energy(stretch, h, rope_law) - elastic_energy(segment_stretch(X0, h), h, rope_law)
     energy = {"kinetic": kinetic, "gravity": gravity, "elastic": elastic, "total": kinetic + gravity + elastic}
     settings = {
         "model": "Exudyn rigid body on a point-mass rope chain, top fixed", "elements": n, "steps": n_steps,

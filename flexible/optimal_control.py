@@ -108,27 +108,25 @@ def string_internal_force(model, n_elements):
     Parameters
     ----------
     model : flexible.models.string.String
-        Law ``"hyperelastic"`` (2.7) or ``"linear"`` (2.8).
+        Any law: its tension as a CasADi expression
+        (:meth:`flexible.models.laws.StringLaw.tension_expression`).
     n_elements : int
 
     Returns
     -------
     casadi.Function
         ``F(x)``: nodal positions ``x`` ((n_elements + 1) d, nodes major) to nodal forces, same layout.
-
-    Raises
-    ------
-    ValueError
-        Another law.
     """
-    if model.law not in ("hyperelastic", "linear"):
-        raise ValueError(f"ocp_string knows the string laws 'hyperelastic' and 'linear' (got law = {model.law!r})")
     d, nn = model.n_fields, int(n_elements) + 1
     x = ca.SX.sym("x", nn * d)
     X = ca.reshape(x, d, nn)                          # column j = node j
     P = (X[:, 1:] - X[:, :-1]) / (model.length / n_elements)
     v = ca.sqrt(ca.sum1(P**2))
-    N = model.EA / 2 * (v - 1 / v) if model.law == "hyperelastic" else model.EA * (v - 1)
+    law = model.constitutive_law
+    N = law.tension_expression(v, ca)
+    if N is None:       # a tension with a condition in it: CasADi differentiates the energy itself
+        w = ca.SX.sym("v", v.shape)
+        N = ca.substitute(ca.jacobian(ca.sum2(law.energy(w)), w), w, v)
     n = P * ca.repmat(N / v, d, 1)                    # (d, n_elements): contact force of each element
     Z = ca.SX.zeros(d, 1)
     F = ca.horzcat(Z, n) - ca.horzcat(n, Z)
@@ -148,7 +146,6 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     Parameters
     ----------
     model : flexible.models.string.String
-        Law ``"hyperelastic"`` or ``"linear"``.
     n_elements : int
     servo : ffcontrol.trajectories.Trajectory
         Prescribed position of ``s = L``.
@@ -184,7 +181,7 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     rope as a rigid body, ``u = m_total (gamma'' - g) - eta``.
     """
     t_wall = time.perf_counter()
-    f_int = string_internal_force(model, n_elements)  # refuses other laws
+    f_int = string_internal_force(model, n_elements)
     times = np.asarray(times, float)
     d, ne, N = model.n_fields, int(n_elements), len(times)
     nn = ne + 1

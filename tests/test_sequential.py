@@ -89,7 +89,6 @@ def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
     space-time plan on the same mesh falls as both are refined (measured 9.0e-2 at 5 x 30, 2.2e-2 at
     10 x 60, 1.9e-3 at 20 x 120)."""
     from ffcontrol.baselines import run
-    from flexible.optimal_control import ocp_string
     errors = []
     for n in (5, 10):
         scene = load_scene(STRING, [f"rope.elements={n}", f"time.elements={6 * n}"] + SMOOTH)
@@ -107,9 +106,6 @@ def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
         model = String(3.0, 1.5, 1.0, [0.0, -9.81], law=law)
         F = np.asarray(string_internal_force(model, 10)(X.ravel())).reshape(X.shape)
         np.testing.assert_allclose(F, internal_force(model, np.linspace(0, 1, 11), X), rtol=1e-12, atol=1e-12)
-    prep["model"].law = "neo-hookean"
-    with pytest.raises(ValueError, match="'hyperelastic' and 'linear'"):
-        ocp_string(prep["model"], 10, prep["servo"], prep["mesh"].t, prep["X0"])
 
 
 def _verified(out):

@@ -2,14 +2,16 @@
 
 The chain has its own mesh (``verify.elements`` segments, lumped masses
 ``rhoA h``, half at the ends, plus the end mass), its segments carry the
-same tension law ``N(v)`` as the plan (hyperelastic (2.7) through a symbolic
-spring user function, linear (2.8) as a built-in spring), gravity acts on
-every mass, and the top mass is driven by the plan's reported actuation
-``u(t)``, interpolated linearly between the plan's time nodes.  The chain
-starts at rest in *its own* static equilibrium, held where the plan's rope
-is held: the same physical state in the verifier's discretisation (the
-plan's nodal positions would not be an equilibrium of the chain and would
-start waves that have nothing to do with the plan).  Integration is
+same tension law ``N(v)`` as the plan (the linear law (2.8) as a built-in
+spring, the others through a symbolic spring user function of their
+expression of ``N(v)``, or a Python one that evaluates it where that
+expression has no symbolic form), gravity acts on every mass, and the top
+mass is driven by the plan's reported actuation ``u(t)``, interpolated
+linearly between the plan's time nodes.  The chain starts at rest in *its
+own* static equilibrium, held where the plan's rope is held: the same
+physical state in the verifier's discretisation (the plan's nodal positions
+would not be an equilibrium of the chain and would start waves that have
+nothing to do with the plan).  Integration is
 generalised-alpha with spectral radius 1, i.e. without numerical damping.
 """
 
@@ -43,7 +45,7 @@ def path_length(traj, t0, t1, samples=4001):
     return float(np.trapezoid(np.linalg.norm(traj.velocity(t), axis=1), t))
 
 
-def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
+def add_chain(mbs, X0, mass, h, law, gravity, tension=None):
     """Add a rope as a chain of point masses joined by springs with the rope's tension law.
 
     Parameters
@@ -56,16 +58,17 @@ def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
         Lumped nodal masses [kg].
     h : float
         Reference (stress-free) segment length [m].
-    EA : float
-        Axial stiffness [N].
-    law : {"hyperelastic", "linear"}
-        Tension law (2.7) through a symbolic spring user function, or (2.8)
-        as the built-in linear spring.
+    law : flexible.models.laws.StringLaw
+        Tension law of the segments: a linear law as the built-in linear
+        spring of stiffness ``EA / h``; any other through a symbolic spring
+        user function of its
+        :meth:`~flexible.models.laws.StringLaw.tension_expression`, or, if it
+        has none, a Python one that evaluates its tension.
     gravity : array_like, shape (d,) or (3,)
         Gravitational acceleration, applied to every mass [m/s^2].
     tension : object, optional
-        The symbolic user function returned by an earlier call with the
-        same ``h``, ``EA`` and ``law``; chains of equal segments share it.
+        The user function returned by an earlier call with the same ``h``
+        and ``law``; chains of equal segments share it.
 
     Returns
     -------
@@ -74,9 +77,10 @@ def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
     markers : list
         A ``MarkerBodyPosition`` on every mass.
     tension : object or None
-        The symbolic user function of the hyperelastic law; keep a
+        The spring user function (None for a linear law); keep a
         reference to it until the simulation has finished.
     """
+    import exudyn as exu
     from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyPosition, MassPoint,
                                       MassPoint2D, NodePoint, NodePoint2D, ObjectConnectorSpringDamper)
     from exudyn.utilities import CreateSymbolicUserFunction
@@ -99,19 +103,21 @@ def add_chain(mbs, X0, mass, h, EA, law, gravity, tension=None):
             mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
                                              loadVector=list(g3)))
     springs = [mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[markers[i], markers[i + 1]],
-                                                         referenceLength=h, stiffness=EA / h))
+                                                         referenceLength=h, stiffness=law.EA / h))
                for i in range(n)]
-    if law == "hyperelastic":
-        if tension is None:
-            def spring_force(mbs, t, item, u, v, k, damping, f):
-                # u is the elongation of the segment, so its stretch is 1 + u / h
-                stretch = 1 + u / h
-                return 0.5 * EA * (stretch - 1 / stretch)
-            tension = CreateSymbolicUserFunction(mbs, spring_force, "springForceUserFunction", springs[0])
-        for s in springs:
-            mbs.SetObjectParameter(s, "springForceUserFunction", tension)
-    else:
-        tension = None
+    if law.linear:
+        return nodes, markers, None
+    # u is the elongation of a segment, so its stretch is 1 + u / h
+    if tension is None and law.tension_expression(1.0, np) is not None:
+        def spring_force(mbs, t, item, u, v, k, damping, f):
+            return law.tension_expression(1 + u / h, exu.symbolic)
+        tension = CreateSymbolicUserFunction(mbs, spring_force, "springForceUserFunction", springs[0])
+    elif tension is None:
+        # called at every residual evaluation: several times the cost of a symbolic one
+        def tension(mbs, t, item, u, v, k, damping, f):
+            return float(law.tension(1 + u / h))
+    for s in springs:
+        mbs.SetObjectParameter(s, "springForceUserFunction", tension)
     return nodes, markers, tension
 
 
@@ -156,7 +162,7 @@ def verify_rope(result, scene, elements=None, steps=None):
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    nodes, markers, keep_alive = add_chain(mbs, X0, mass, h, model.EA, model.law, model.gravity)
+    nodes, markers, keep_alive = add_chain(mbs, X0, mass, h, model.constitutive_law, model.gravity)
     # the end force of Rem. 2.3, if any, is a known function of time
     if model.end.kind == "force":
         eta_t = np.linspace(t_plan[0], t_plan[-1], 4 * len(t_plan))

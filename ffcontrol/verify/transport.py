@@ -138,11 +138,11 @@ def verify_transport(result, scene, elements=None, steps=None):
         # the body pulls the rope's end with the reaction of the planned contact force
         eta = -np.asarray(result.contact[0, k], float)
         end = EndCondition("force", force=lambda times, eta=eta: np.tile(eta, (len(times), 1)))
-        model = String(EA, rhoA, L, gravity, law=law, end=end)
+        model = String(EA, rhoA, L, gravity, law=law, end=end, law_parameters=scene["rope.law_parameters"])
         X0, _, _ = static_equilibrium(model, n, direction=rope.x[0, -1] - rope.x[0, 0], t=t_start)
         # gravity and the end force do not depend on position, so a translate is an equilibrium too
         X0 = X0 + (attached0[k] - X0[-1])
-        nodes, markers, tension = add_chain(mbs, X0, mass, h, EA, law, gravity, tension)
+        nodes, markers, tension = add_chain(mbs, X0, mass, h, model.constitutive_law, gravity, tension)
         at_body = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rigid, localPosition=list(body.attachments[k])))
         mbs.AddObject(ObjectJointSpherical(markerNumbers=[at_body, markers[-1]]))
         mbs.AddLoad(LoadForceVector(markerNumber=markers[0], loadVector=[0, 0, 0],

@@ -1,11 +1,10 @@
 """Geometrically exact string (rope) and the linear elastic bar, thesis Sec. 2.1.
 
 The string is a curve ``x(s, t)`` in ``R^d`` whose contact force is tangent to
-it, ``n = N(v) x_s / v`` with stretch ``v = |x_s|`` (2.3)-(2.5).  Both
-constitutive laws of Ex. 2.1 derive from a stored energy ``U(v)``:
-
-* ``"hyperelastic"``: ``U = EA/4 (v^2 - 2 ln v - 1)``, ``N = EA/2 (v - 1/v)`` (2.7)
-* ``"linear"``: ``U = EA/2 (v - 1)^2``, ``N = EA (v - 1)`` (2.8)
+it, ``n = N(v) x_s / v`` with stretch ``v = |x_s|`` (2.3)-(2.5).  Its
+constitutive law derives from a stored energy ``W(v)``; the laws are the
+objects of :mod:`flexible.models.laws` (the hyperelastic (2.7) and the
+linear (2.8) law of Ex. 2.1, and any law registered there).
 
 The linear elastic bar of Ex. 2.5 is ``d = 1`` with the linear law and no
 gravity.
@@ -17,8 +16,7 @@ import casadi as ca
 import numpy as np
 
 from flexible.models.base import Continuum1D, EndCondition
-
-LAWS = ("hyperelastic", "linear")
+from flexible.models.laws import make_law
 
 
 class String(Continuum1D):
@@ -34,23 +32,37 @@ class String(Continuum1D):
         Reference (stress-free) length [m].
     gravity : array_like, shape (d,)
         Gravitational acceleration [m/s^2]; its length sets ``d``.
-    law : {"hyperelastic", "linear"}
-        Constitutive law (2.7) or (2.8).
+    law : str
+        Name of the constitutive law (:func:`flexible.models.laws.law_names`),
+        ``"hyperelastic"`` (2.7) or ``"linear"`` (2.8) among them.
     end : EndCondition, optional
         Condition at ``s = L`` (free by default).
+    law_parameters : dict, optional
+        The law's own parameters (floats by name).
+
+    Raises
+    ------
+    ValueError
+        A parameter out of range, an unknown law or law parameter.
+
+    Attributes
+    ----------
+    law : str
+        The law's name.
+    constitutive_law : flexible.models.laws.StringLaw
+        The law itself; the constitutive relations below are its.
     """
 
     space_quadrature = 1
 
-    def __init__(self, EA, rhoA, L, gravity, law="hyperelastic", end=None):
+    def __init__(self, EA, rhoA, L, gravity, law="hyperelastic", end=None, law_parameters=None):
         gravity = np.atleast_1d(np.asarray(gravity, float))
         if gravity.ndim != 1 or len(gravity) not in (1, 2, 3):
             raise ValueError("gravity must have 1, 2 or 3 components")
         for key, val in (("EA", EA), ("rhoA", rhoA), ("L", L)):
             if not (np.isfinite(val) and val > 0):
                 raise ValueError(f"{key} must be a positive number (got {val!r})")
-        if law not in LAWS:
-            raise ValueError(f"law must be one of {LAWS} (got {law!r})")
+        self.constitutive_law = make_law(law, EA, **(law_parameters or {}))
         self.EA, self.rhoA, self.length = float(EA), float(rhoA), float(L)
         self.law = law
         self.gravity = gravity
@@ -62,19 +74,14 @@ class String(Continuum1D):
 
     # -- constitutive law -----------------------------------------------
     def energy(self, x, p):
-        v = ca.sqrt(ca.dot(p, p))
-        if self.law == "hyperelastic":
-            return self.EA / 4 * (v**2 - 2 * ca.log(v) - 1)
-        return self.EA / 2 * (v - 1) ** 2
+        return self.constitutive_law.energy(ca.sqrt(ca.dot(p, p)))
 
-    # -- closed-form derivatives of the energy --------------------------
-    # The AD path of Continuum1D is the definition; these closed forms give
-    # the same numbers (tests compare them) several times faster, which
-    # matters in every Newton step.
+    # -- the energy's derivatives through the law -----------------------
+    # The AD path of Continuum1D is the definition; the law's tension and
+    # slope give the same numbers (tests compare them) several times faster,
+    # which matters in every Newton step.
     def _tension_and_slope(self, v):
-        if self.law == "hyperelastic":
-            return self.EA / 2 * (v - 1 / v), self.EA / 2 * (1 + 1 / v**2)
-        return self.EA * (v - 1), np.full_like(v, self.EA)
+        return self.constitutive_law.tension_and_slope(v)
 
     def stress(self, x, p):
         p = np.asarray(p, float).reshape(-1, self.n_fields)
@@ -97,18 +104,12 @@ class String(Continuum1D):
         return False
 
     def tension(self, v):
-        """Tension ``N(v)`` of (2.7)/(2.8) for stretches ``v``."""
-        v = np.asarray(v, float)
-        if self.law == "hyperelastic":
-            return self.EA / 2 * (v - 1 / v)
-        return self.EA * (v - 1)
+        """Tension ``N(v)`` of the law for stretches ``v``."""
+        return self.constitutive_law.tension(v)
 
     def stretch_for_tension(self, N):
         """Inverse of :meth:`tension`: the stretch that carries tension ``N``."""
-        n = np.asarray(N, float) / self.EA
-        if self.law == "hyperelastic":
-            return n + np.sqrt(n**2 + 1)
-        return 1 + n
+        return self.constitutive_law.stretch_for_tension(N)
 
     def slope_for_force(self, n):
         """Slope ``x_s`` of an element that carries the contact force ``n`` (rows), the inverse law.
@@ -127,21 +128,26 @@ class String(Continuum1D):
     def analytic_wave_speeds(self, v):
         """Longitudinal and transversal speeds (4.23)-(4.27), material ``ds/dt``.
 
+        ``rhoA c_long^2 = N'(v)`` and ``rhoA c_trans^2 = N(v) / v`` (4.22),
+        from the law's :meth:`~flexible.models.laws.StringLaw.wave_speed_factors`.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
         Returns
         -------
         c_long, c_trans : ndarray
             ``c_trans`` is ``nan`` where the string is not in tension
-            (``v <= 1``), i.e. where the problem is not hyperbolic.
+            (``v <= 1``), ``c_long`` where the law softens to ``N'(v) <= 0``:
+            where the problem is not hyperbolic.
         """
         v = np.asarray(v, float)
         c = np.sqrt(self.EA / self.rhoA)
-        if self.law == "hyperelastic":
-            c_long = c * np.sqrt(0.5 * (1 + 1 / v**2))
-            c2 = 0.5 * (1 - 1 / v**2)
-        else:
-            c_long = c * np.ones_like(v)
-            c2 = (v - 1) / v
+        c1, c2 = self.constitutive_law.wave_speed_factors(v)
         with np.errstate(invalid="ignore"):
+            c_long = np.where(c1 > 0, c * np.sqrt(np.abs(c1)), np.nan)
             c_trans = np.where(c2 > 0, c * np.sqrt(np.abs(c2)), np.nan)
         return c_long, c_trans
 
