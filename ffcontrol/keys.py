@@ -49,7 +49,7 @@ class Key:
     """
 
     path: str
-    kind: str                    # float, int, bool, str, choice, vector, vector3
+    kind: str                    # float, int, bool, str, choice, vector, vector3, table (of floats)
     default: object = None
     doc: str = ""
     unit: str = ""
@@ -188,6 +188,16 @@ def check_value(key, value, dim):
             raise SceneError(f"{p}: must be a string (got {value!r})")
         if key.identifier and not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", value):
             raise SceneError(f"{p}: must be an identifier (letters, digits, _) (got {value!r})")
+    elif key.kind == "table":
+        if not isinstance(value, dict):
+            raise SceneError(f"{p}: must be a table of numbers such as {{ c = 2.0 }} (got {value!r})")
+        table = {}
+        for name, v in value.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > LARGEST:
+                raise SceneError(f"{p}: {name} must be a finite number of at most {LARGEST:g} in magnitude "
+                                 f"(got {v!r})")
+            table[name] = float(v)
+        value = table
     elif key.kind == "choice":
         if value not in key.choices:
             raise SceneError(f"{p}: must be one of {', '.join(key.choices)} (got {value!r})")

@@ -66,7 +66,7 @@ def _flatten(table, prefix=""):
     out = {}
     for name, value in table.items():
         path = f"{prefix}{name}"
-        if isinstance(value, dict):
+        if isinstance(value, dict) and not (path in _BUILT["keys"] and _BUILT["keys"][path].kind == "table"):
             if path not in _BUILT["tables"]:
                 raise SceneError(_unknown(path, "table"))
             out.update(_flatten(value, path + "."))
@@ -158,7 +158,14 @@ def scene_from_dict(data, overrides=(), name=None):
             raise SceneError(f"{item}: an override must look like KEY=VALUE")
         k, v = item.split("=", 1)
         k = k.strip()
-        if k not in _BUILT["keys"]:
+        table, _, entry = k.rpartition(".")
+        keys = _BUILT["keys"]
+        if k not in keys and table in keys and keys[table].kind == "table" and entry:
+            # one entry of a table: --set rope.law_parameters.c=2.0
+            current = flat.get(table)
+            flat[table] = {**(current if isinstance(current, dict) else {}), entry: parse_value(v.strip())}
+            continue
+        if k not in keys:
             raise SceneError(_unknown(k))
         flat[k] = parse_value(v.strip())
     for k in flat:
@@ -305,7 +312,10 @@ def schema_markdown():
     """The key reference as a Markdown table (used for docs/scenes.md)."""
     rows = ["| key | type | unit | default | range | applies when | meaning |", "|---|---|---|---|---|---|---|"]
     for k in schema():
-        kind = k.kind if k.kind != "choice" else " \\| ".join(f"`{c}`" for c in k.choices)
+        # choices read from a registry show the built-in ones: the table must not depend on what is installed
+        documented = getattr(k.choices, "documented", None)
+        kind = k.kind if k.kind != "choice" else " \\| ".join(
+            [f"`{c}`" for c in documented or k.choices] + (["a plugin's law"] if documented else []))
         default = "required" if k.required else ("—" if k.default is None else f"`{_toml(k.default)}`")
         when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
         rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {_range(k)} | {when} | {k.doc} |")

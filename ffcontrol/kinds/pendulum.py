@@ -43,6 +43,7 @@ class Pendulum(Kind):
         transport.check_body(scene)
         if scene["pendulum.attachment"] is None and scene["body.box"] is None:
             raise SceneError("pendulum.attachment: missing (required with body.inertia, m)")
+        rope.check_law(scene)
 
     def simulate(self, scene, steps=None):
         from ffcontrol.simulate import simulate_pendulum

@@ -2,20 +2,49 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+from flexible.models.laws import BUILTIN_LAWS, law_factory, law_names, make_law
 from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY, Key, trajectory_keys
 from ffcontrol.errors import SceneError
 from ffcontrol.kinds import continuum, register
 from ffcontrol.kinds.base import Kind
 
 #: the rope's keys the cooperative transport and the pendulum take for their ropes
-SHARED = ("rope.law", "rope.EA", "rope.rhoA", "rope.L", "rope.elements")
+SHARED = ("rope.law", "rope.law_parameters", "rope.EA", "rope.rhoA", "rope.L", "rope.elements")
+
+
+class _LawNames(Sequence):
+    """The choices of ``rope.law``: the laws known when a scene is read, a plugin's included."""
+
+    documented = tuple(BUILTIN_LAWS)
+
+    def __getitem__(self, index):
+        return law_names()[index]
+
+    def __len__(self):
+        return len(law_names())
+
+
+def check_law(scene):
+    """Make the rope's law once, so that a bad parameter or a broken plugin is refused with the scene."""
+    try:
+        law_factory(scene["rope.law"])
+    except ValueError as exc:
+        raise SceneError(f"rope.law: {exc}") from None
+    try:
+        make_law(scene["rope.law"], scene["rope.EA"], **scene["rope.law_parameters"])
+    except ValueError as exc:
+        raise SceneError(f"{'rope.law_parameters' if scene['rope.law_parameters'] else 'rope.law'}: {exc}") from None
 
 
 KEYS = [
     Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`).",
         identifier=True),
-    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic or (2.8) linear.",
-        choices=("hyperelastic", "linear")),
+    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic, (2.8) linear, or a law "
+        "an installed plugin adds (docs/extending.md).", choices=_LawNames()),
+    Key("rope.law_parameters", "table", {}, "The law's own parameters by name: a table of numbers (`c = 2.0` "
+        "under `[rope.law_parameters]`, or `--set rope.law_parameters.c=2.0`); the built-in laws have none."),
     Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
     Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
     Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
@@ -57,6 +86,7 @@ class Rope(Kind):
                              "(the rope hangs above trajectory.start)")
         if scene.get("trajectory.kind") == "arc" and scene.dim != 2:
             raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
+        check_law(scene)
 
     # -- the continuum's part of the planner (ffcontrol.planner) --------------------------------
     def model(self, scene, end_force=None):
@@ -71,7 +101,7 @@ class Rope(Kind):
                 scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
         end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
         return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
-                      law=scene["rope.law"], end=end)
+                      law=scene["rope.law"], end=end, law_parameters=scene["rope.law_parameters"])
 
     def components(self, scene):
         """Every field is servo-constrained at s = L and actuated at s = 0."""

@@ -95,6 +95,7 @@ class Transport(Kind):
             raise SceneError("gravity: a transport scene needs gravity: the ropes pull the body 'up', against it "
                              f"(got {scene['gravity']!r})")
         check_body(scene)
+        rope.check_law(scene)
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.cascade import plan_transport
