@@ -158,7 +158,7 @@ def test_the_string_delegates_to_its_law(registry):
 def test_optimal_control_force_is_the_planners_for_any_law(registry):
     """The CasADi internal force of the OCP baseline takes the law's own expression, or differentiates the
     energy where the tension has a condition in it."""
-    from flexible.optimal_control import string_internal_force
+    from flexible.sequential.optimal_control import string_internal_force
     from flexible.semidiscrete import internal_force
     register_law("quartic", Quartic)
     register_law("clipped", Clipped)
