@@ -338,7 +338,8 @@ def check_arm(scene):
     chain, kin = build_chain(scene)
     inner, outer = kin.reach()
     lines = [f"  arm: links {chain.lengths[0]:g} m and {chain.lengths[1]:g} m from A = "
-             f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; elbow {scene['arm.elbow']}; "
+             f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; "
+             f"elbow {scene['arm.elbow']}; "
              f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"]
     prep = planner.prepare(sub)
     t = prep["mesh"].t

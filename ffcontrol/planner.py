@@ -8,7 +8,6 @@ sign convention of the project (the *applied* actuation ``u = -n(0, t)``).
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 
@@ -447,7 +446,6 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
         scale = np.max(np.abs(u_analytic))
         if scale > 0:
             analytic_error = float(np.max(np.abs(u - u_analytic)) / scale)
-    d = model.n_fields
     runtime = time.perf_counter() - t_wall
     stats = {
         "runtime_s": runtime, "setup_s": t_setup - t_wall, "solve_s": t_solved - t_setup,

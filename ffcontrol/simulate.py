@@ -35,7 +35,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffcontrol.errors import SceneError
 from ffcontrol.verify.integrate import integrate
 from ffcontrol.verify.rope import add_chain, lumped_masses
 from flexible.models.laws import make_law

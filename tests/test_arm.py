@@ -33,7 +33,7 @@ def newton_euler(links, base, gravity, q, qd, qdd, tip_force, tip_torque):
     theta, omega, alpha = np.cumsum(q), np.cumsum(qd), np.cumsum(qdd)
     p, a_p = [np.asarray(base, float)], [np.zeros(2)]
     c, a_c = [], []
-    for i, (l, m, com, inertia) in enumerate(links):
+    for i, (l, _, com, _inertia) in enumerate(links):
         e = np.array([np.cos(theta[i]), np.sin(theta[i])])
         r_c = com * e
         c.append(p[i] + r_c)

@@ -92,7 +92,7 @@ def test_a_plugin_kind_is_planned_verified_and_written(point_mass, tmp_path, cap
     assert main(["plan", str(path), "--out", str(out), "--verify"]) == 0
     assert "point mass, peak force" in capsys.readouterr().out
     with np.load(out / "result.npz") as r:
-        t, u = r["t"], r["u"]
+        u = r["u"]
     # the exact inverse m (gamma'' - g) of a smooth step: at rest at both ends, m g held up
     assert np.allclose(u[0], [0.0, 3.0 * 9.81]) and np.allclose(u[-1], [0.0, 3.0 * 9.81])
     ver = json.loads((out / "summary.json").read_text())["verification"]

@@ -38,7 +38,7 @@ def test_a_failing_write_leaves_the_old_run_untouched(tmp_path):
     with pytest.raises(ZeroDivisionError):
         with atomic_directory(out) as (tmp, _):
             (tmp / "b.txt").write_text("second")
-            1 / 0
+            raise ZeroDivisionError("a bug in the middle of writing")
     assert _files(out) == [MARKER, "a.txt"] and (out / "a.txt").read_text() == "first"
     assert _files(tmp_path) == ["run"]
 

@@ -79,7 +79,6 @@ def test_discrete_momentum_balance(example, stem):
         model, mesh = prep["model"], prep["mesh"]
         ht, g = mesh.h_t, model.gravity
         m_tot = model.total_mass()
-        w = mesh.space_weights()
         V = r.v                                        # (nt+1, ns+1, d)
         Mv = np.array([mesh.space_mass(Vj) for Vj in V])
         P = model.rhoA * Mv.sum(axis=1) + model.end.mass * V[:, -1]

@@ -5,3 +5,5 @@ written on headless machines; see :mod:`ffcontrol.viz.plots`.
 """
 
 from ffcontrol.viz.plots import write_plots
+
+__all__ = ["write_plots"]

@@ -20,7 +20,8 @@ state of ``pyplot``.
 import importlib
 import pathlib
 import types
-from typing import Callable, NamedTuple
+from typing import NamedTuple
+from collections.abc import Callable
 
 from ffcontrol.viz.figure_tools import save_figure
 

@@ -307,7 +307,7 @@ def translation(p):
 
 # -------------------------------------------------------------- meshcat
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _array_track_class():
     """A meshcat animation track lowered as packed Float32Arrays.
 
@@ -336,7 +336,7 @@ def _array_track_class():
     return ArrayTrack
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _torus_class():
     """A meshcat geometry lowered as three.js's ``TorusGeometry`` (a ring or an arc of it).
 

@@ -36,7 +36,7 @@ _REPLAY = {
     ca.OP_POW: lambda F, a, b: a ** b, ca.OP_CONSTPOW: lambda F, a, b: a ** b,
     ca.OP_NEG: lambda F, a: -a, ca.OP_SQ: lambda F, a: a * a, ca.OP_TWICE: lambda F, a: a + a,
     ca.OP_INV: lambda F, a: 1 / a, ca.OP_FABS: lambda F, a: getattr(F, "abs", abs)(a),
-    **{getattr(ca, f"OP_{name.upper()}"): (lambda name: lambda F, a: getattr(F, name)(a))(name)
+    **{getattr(ca, f"OP_{name.upper()}"): (lambda name: lambda F, a: getattr(F, name)(a))(name)  # noqa: B023
        for name in ("sqrt", "exp", "log", "sin", "cos", "tan", "sinh", "cosh", "tanh")},
 }
 

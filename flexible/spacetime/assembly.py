@@ -335,7 +335,9 @@ class SpaceTimeSystem:
 
         def add(r, q, v, ok):
             r, q, v, ok = np.broadcast_arrays(r, q, v, ok)
-            rows.append(r[ok]); cols.append(q[ok]); vals.append(v[ok].astype(float))
+            rows.append(r[ok])
+            cols.append(q[ok])
+            vals.append(v[ok].astype(float))
 
         for off, coef in d_stencil:
             jl = Jj + off
@@ -372,7 +374,8 @@ class SpaceTimeSystem:
         self._stencil_keep = ok.ravel()
         r = np.broadcast_to(self._mom(i_, j_, c_), sh).ravel()[self._stencil_keep]
         q = np.broadcast_to(self._q(np.clip(i_ + di, 0, ns), np.clip(j_ + dj, 1, nt), d_), sh).ravel()
-        rows.append(r); cols.append(q[self._stencil_keep])
+        rows.append(r)
+        cols.append(q[self._stencil_keep])
 
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
