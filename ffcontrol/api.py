@@ -48,13 +48,59 @@ def plan(scene, **options):
 def verify(result, scene, elements=None, steps=None):
     """Prove a plan by its kind's forward simulation and judge it against ``verify.tolerance``.
 
-    See :func:`ffcontrol.verify.verify`.
+    Parameters
+    ----------
+    result : Plan
+        A plan of any kind; its kind's verifier (:meth:`ffcontrol.kinds.Kind.verify`) simulates it.
+    scene : ffcontrol.scene.Scene
+        The scene it was planned from; supplies the verification settings (``verify.*``).
+    elements, steps : int, optional
+        Override ``verify.elements`` and ``verify.steps``.
+
+    Returns
+    -------
+    ffcontrol.verify.Verification
+        With ``tolerance`` set; ``passed`` says whether the plan tracked within it.
+
+    See Also
+    --------
+    ffcontrol.verify.verify
     """
     from ffcontrol.verify import verify as _verify
     return _verify(result, scene, elements=elements, steps=steps)
 
 
 def write_results(result, directory, plots=False, snapshots=9, animate=False):
-    """Write a plan's result folder; see :func:`ffcontrol.results.write_results`."""
+    """Write a plan's result folder: ``result.npz``, ``summary.json`` and what is asked for.
+
+    Parameters
+    ----------
+    result : Plan
+        A plan of any kind.
+    directory : str or pathlib.Path
+        The result folder; it is replaced whole when everything is written.
+    plots : bool, optional
+        Also draw the kind's PNG figures.
+    snapshots : int, optional
+        Number of configurations in the snapshot figures.
+    animate : bool, optional
+        Also write ``animation.html``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        A result array or the summary would hold a number that is not finite.
+    ffcontrol.errors.InputError
+        ``animate`` for a kind that has no animation, or a destination that cannot be written.
+
+    See Also
+    --------
+    ffcontrol.results.write_results
+    """
     from ffcontrol.results import write_results as _write
     return _write(result, directory, plots=plots, snapshots=snapshots, animate=animate)

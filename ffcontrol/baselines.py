@@ -19,6 +19,11 @@ from flexible.analytic import bar_actuation
 def bar_problem(scene):
     """What the baselines need of a linear bar scene.
 
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene with d = 1 and ``rope.law = "linear"``.
+
     Returns
     -------
     model : flexible.models.string.String
@@ -57,7 +62,23 @@ def _is_rope(scene):
 
 
 def is_bar(scene):
-    """Whether a scene is the linear bar (``True``), a string (``False``); other scenes raise SceneError."""
+    """Whether a rope scene is the linear bar or a string.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene.
+
+    Returns
+    -------
+    bool
+        True for the linear bar (d = 1, ``rope.law = "linear"``), False for a string.
+
+    Raises
+    ------
+    SceneError
+        The scene is not a rope scene.
+    """
     if not _is_rope(scene):
         raise SceneError(f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got "
                          f"{scene['scene.kind']!r})")
@@ -66,6 +87,11 @@ def is_bar(scene):
 
 def string_problem(scene):
     """What the baselines need of a string scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope scene other than the linear bar.
 
     Returns
     -------

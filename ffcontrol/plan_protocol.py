@@ -49,10 +49,12 @@ class Plan(Protocol):
     verification: object
 
     @property
-    def u(self) -> np.ndarray: ...
+    def u(self) -> np.ndarray:
+        """Actuation at the time nodes, ``(n_t + 1, k)``, one column per actuator component."""
 
     @property
-    def u_names(self) -> list: ...
+    def u_names(self) -> list:
+        """Name of each column of :attr:`u`."""
 
     def arrays(self) -> dict:
         """Arrays for ``result.npz``."""
@@ -61,10 +63,39 @@ class Plan(Protocol):
         """Content of ``summary.json``."""
 
     def verify(self, scene, elements=None, steps=None):
-        """Prove the plan by its kind's forward simulation; sets and returns :attr:`verification`."""
+        """Prove the plan by its kind's forward simulation; sets and returns :attr:`verification`.
+
+        Parameters
+        ----------
+        scene : ffcontrol.scene.Scene
+            The scene the plan was made from (its ``verify.*`` settings).
+        elements, steps : int, optional
+            Override ``verify.elements`` and ``verify.steps``.
+
+        Returns
+        -------
+        ffcontrol.verify.Verification
+        """
 
     def write(self, directory, plots=False, snapshots=9, animate=False):
-        """Write the result folder; returns the paths written."""
+        """Write the result folder.
+
+        Parameters
+        ----------
+        directory : str or os.PathLike
+            The result folder.
+        plots : bool, optional
+            Write the kind's PNG figures.
+        snapshots : int, optional
+            Configurations in the snapshot figure.
+        animate : bool, optional
+            Write ``animation.html``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The paths written.
+        """
 
 
 class PlanMethods:

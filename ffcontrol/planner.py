@@ -54,6 +54,8 @@ class ContinuumPlan(PlanMethods):
         of the thesis (2.10) [N]; for a beam also the torque ``-m(0, t)``
         [N m].  Components that are not actuated are zero.
     u_names : list of str
+        Names of the components of ``u`` (``fx``, ``fy``, ``fz`` for a rope; ``fx``, ``fy``, ``m`` for
+        a beam).
     gamma : ndarray (n_t + 1, d)
         Prescribed position of ``s = L`` at the time nodes [m].
     stretch : ndarray (n_t + 1, n_s)
@@ -67,6 +69,11 @@ class ContinuumPlan(PlanMethods):
         Wave travel time between the ends along the initial configuration [s].
     end_mass : float
         Point mass at ``s = L`` [kg] (0 for a free end).
+    kind : str
+        The kind of the scene (``"rope"`` or ``"beam"``), for :func:`ffcontrol.kinds.of`.
+    field_names : tuple of str
+        Names of the ``m`` nodal fields (``x``, ``y``, ``z`` for a rope; ``x``, ``y``, ``theta`` for
+        a beam).
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed motion ``gamma(t)`` of ``s = L`` (absolute).
     contact : ndarray (n_t + 1, n_s + 1, m) or None
@@ -127,7 +134,30 @@ class ContinuumPlan(PlanMethods):
 
 
 def build_trajectory(scene, prefix, start, gravity):
-    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``)."""
+    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``).
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        The loaded scene.
+    prefix : str
+        The table: ``"trajectory"`` or ``"rope.end.force"``.
+    start : array_like (d,)
+        Value of the trajectory at its start (a position [m] or a force [N]).
+    gravity : array_like (d,)
+        Gravity [m/s^2]; a helix without ``axis`` winds about its opposite (about z without gravity).
+
+    Returns
+    -------
+    ffcontrol.trajectories.Trajectory
+        Constant, line, arc or helix as ``<prefix>.kind`` says, with noise if
+        ``<prefix>.noise.amplitude`` is set.
+
+    Raises
+    ------
+    SceneError
+        An arc whose centre is its start point.
+    """
     kind = scene[f"{prefix}.kind"]
     if kind == "constant":
         traj = tr.constant(start)
@@ -156,12 +186,34 @@ def build_trajectory(scene, prefix, start, gravity):
 
 
 def build_model(scene, end_force=None):
-    """The continuum model of a rope or beam scene (:class:`String` or :class:`PlanarBeam`), from its kind."""
+    """The continuum model of a rope or beam scene, from its kind.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope or beam scene.
+    end_force : Trajectory, optional
+        Prescribed force at ``s = L`` of a rope's ``force`` end, in place of the scene's table.
+
+    Returns
+    -------
+    flexible.models.string.String or flexible.models.beam.PlanarBeam
+    """
     return kinds.get(scene["scene.kind"]).model(scene, end_force)
 
 
 def components(scene):
-    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``."""
+    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A rope or beam scene.
+
+    Returns
+    -------
+    servo, actuated : list of int
+    """
     return kinds.get(scene["scene.kind"]).components(scene)
 
 
@@ -201,6 +253,9 @@ def prepare(scene, trajectory=None, end_force=None):
         time.  With ``trajectory.origin = "equilibrium"`` it is the
         displacement of the tracked end from its equilibrium position (zero
         at ``time.start``); with ``"absolute"`` it is the position itself.
+    end_force : Trajectory, optional
+        Prescribed force at ``s = L`` (``rope.end.kind = "force"``) in place
+        of the scene's ``rope.end.force`` table.
 
     Returns
     -------

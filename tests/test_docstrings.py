@@ -32,7 +32,7 @@ OPTIONAL = {"exudyn", "pinocchio", "meshcat", "casadi", "control", "matplotlib"}
 
 # modules being rewritten at the moment (a package stands for all its modules); they are checked
 # once rewritten, when this set is emptied
-PENDING = {"ffcontrol.cli", "ffcontrol.bench", "ffcontrol.kinds", "ffcontrol.viz.plots"}
+PENDING = {"ffcontrol.cli", "ffcontrol.bench"}
 
 _PARAMETER_SECTIONS = ("Parameters", "Other Parameters")
 _DASHES = re.compile(r"-{3,}\s*$")
@@ -192,7 +192,11 @@ def _check_function(where, func, bound, doc, problems):
 
 
 def _constructor(cls):
-    """The project ``__init__`` a class is built by, or None (a builtin's, a record's)."""
+    """The project ``__init__`` a class is built by, or None (a builtin's, a record's, a Protocol's)."""
+    # typing gives a Protocol class an ``__init__(self, *args, **kwargs)`` of its own; a Protocol
+    # describes an interface and is not built, so it has no constructor parameters to document
+    if getattr(cls, "_is_protocol", False):
+        return None
     for base in cls.__mro__:
         if "__init__" in vars(base):
             init = vars(base)["__init__"]

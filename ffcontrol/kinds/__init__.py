@@ -81,6 +81,15 @@ def names():
 def get(name):
     """The kind called ``name``.
 
+    Parameters
+    ----------
+    name : str
+        A value of ``scene.kind``.
+
+    Returns
+    -------
+    Kind
+
     Raises
     ------
     SceneError
@@ -94,7 +103,22 @@ def get(name):
 
 
 def of(plan):
-    """The kind of a plan (its ``kind`` attribute; a rope if it has none)."""
+    """The kind of a plan (its ``kind`` attribute; a rope if it has none).
+
+    Parameters
+    ----------
+    plan : Plan
+        A plan, as :meth:`Kind.plan` returns.
+
+    Returns
+    -------
+    Kind
+
+    Raises
+    ------
+    SceneError
+        If the plan's kind is not registered.
+    """
     return get(getattr(plan, "kind", "rope"))
 
 

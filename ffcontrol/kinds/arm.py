@@ -30,6 +30,11 @@ KEYS = [
 
 
 class Arm(Kind):
+    """The rotational arm: two rigid links driven at joints A and B and a flexible beam clamped at C.
+
+    Registered as ``scene.kind = "arm"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "arm"
     summary = "the rotational `arm` of Sec. 5.2 (two rigid links and a beam)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED

@@ -44,85 +44,310 @@ class Kind:
         return []
 
     def takes(self, path):
-        """Whether a shared key (or another kind's) applies to scenes of this kind."""
+        """Whether a shared key (or another kind's) applies to scenes of this kind.
+
+        Parameters
+        ----------
+        path : str
+            Dotted key path, e.g. ``"time.elements"``.
+
+        Returns
+        -------
+        bool
+            True if ``path`` matches one of :attr:`uses`.
+        """
         return any(matches(path, p) for p in self.uses)
 
     def claims(self, data, flat):
-        """Whether a scene without ``scene.kind`` is of this kind (``data`` nested, ``flat`` dotted)."""
+        """Whether a scene without ``scene.kind`` is of this kind.
+
+        Parameters
+        ----------
+        data : dict
+            The scene as read, nested by table.
+        flat : dict
+            The same scene flattened to dotted keys.
+
+        Returns
+        -------
+        bool
+            True if the scene is of this kind; the default: it has a key in one of :attr:`tables`.
+        """
         return any(k.startswith(t + ".") for t in self.tables for k in flat)
 
     def fields(self, flat):
-        """Fields per node (the length of a position vector of the scene)."""
+        """Fields per node (the length of a position vector of the scene).
+
+        Parameters
+        ----------
+        flat : dict
+            The scene flattened to dotted keys.
+
+        Returns
+        -------
+        int
+            The default: the length of ``gravity``, 2 without it.
+        """
         g = flat.get("gravity")
         return len(g) if isinstance(g, list) else 2
 
     def validate(self, scene):
-        """Checks across keys, after each key was checked on its own; raises :class:`SceneError`."""
+        """Checks across keys, after each key was checked on its own.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+
+        Raises
+        ------
+        SceneError
+            Naming the key that does not fit the others; the default checks nothing.
+        """
 
     # -- planning ----------------------------------------------------------------------------------
     def refuse_plan(self, scene):
-        """Raise :class:`SceneError` if scenes of this kind are not planned."""
+        """Refuse to plan a scene of a kind that is not planned.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+
+        Raises
+        ------
+        SceneError
+            If scenes of this kind are not planned (:attr:`planned` is false).
+        """
         if not self.planned:
             raise SceneError(f"scene.kind: a {self.name} scene has nothing to plan; run `ffcontrol simulate` on it")
 
     def plan(self, scene, workers=None, executor=None, **options):
-        """The plan of a scene (an object with the members of :class:`ffcontrol.plan_protocol.Plan`).
+        """The plan of a scene.
 
-        ``workers`` and ``executor`` say where independent solves may run (kinds with one solve
-        ignore them); ``options`` are the kind planner's own (see :func:`ffcontrol.plan`).
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        workers : int, optional
+            How many independent solves may run at once; kinds with one solve ignore it.
+        executor : concurrent.futures.Executor, optional
+            Where independent solves run; kinds with one solve ignore it.
+        **options
+            The kind planner's own options (see :func:`ffcontrol.plan`).
+
+        Returns
+        -------
+        Plan
+            An object with the members of :class:`ffcontrol.plan_protocol.Plan`.
+
+        Raises
+        ------
+        SceneError
+            The default: a scene of this kind has nothing to plan.
         """
         raise SceneError(f"scene.kind: a {self.name} scene has nothing to plan")
 
     def report(self, plan, scene):
-        """Lines the command line prints about a plan."""
+        """Lines the command line prints about a plan.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan of ``scene``.
+        scene : Scene
+            The scene it was planned from.
+
+        Returns
+        -------
+        iterable of str
+            The lines, without line ends; the default prints none.
+        """
         return []
 
     def check(self, scene, estimate):
-        """Lines ``ffcontrol check`` prints; builds nothing of the size of the plan."""
+        """Lines ``ffcontrol check`` prints; builds nothing of the size of the plan.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        estimate : dict
+            The memory estimate of its plan (see :mod:`ffcontrol.footprint`).
+
+        Returns
+        -------
+        iterable of str
+            The lines, without line ends.
+        """
         from ffcontrol.memory import describe
         return [f"scene {scene['scene.name']}: valid ({self.name})", f"  {describe(estimate)}"]
 
     def simulate(self, scene, steps=None):
-        """A forward simulation without actuation (``ffcontrol simulate``); most kinds have none."""
+        """A forward simulation without actuation (``ffcontrol simulate``); most kinds have none.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        steps : int, optional
+            Number of time steps; None takes the scene's.
+
+        Returns
+        -------
+        object
+            The simulation result of the kind.
+
+        Raises
+        ------
+        SceneError
+            The default: scenes of this kind are not simulated.
+        """
         raise SceneError(f"scene.kind: only a pendulum scene is simulated (got {self.name!r}; "
                          "verify a plan with `ffcontrol plan --verify`)")
 
     # -- memory --------------------------------------------------------------------------------------
     def mesh_keys(self, scene):
-        """The mesh sizes the memory of a plan grows with."""
+        """The mesh sizes the memory of a plan grows with.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+
+        Returns
+        -------
+        list of str
+            The dotted keys of those mesh sizes.
+        """
         return ["time.elements"]
 
     def parallel(self, scene, workers=None, executor=None):
-        """Independent solves that run at once (None: the plan is one solve)."""
+        """Independent solves that run at once.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        workers : int, optional
+            How many solves may run at once.
+        executor : concurrent.futures.Executor, optional
+            Where they run.
+
+        Returns
+        -------
+        int or None
+            How many solves run at once; None (the default) if the plan is one solve.
+        """
         return None
 
     def footprint(self, scene, sizes, parallel=None):
-        """The memory estimate (a dict, see :mod:`ffcontrol.footprint`) with ``sizes`` in place of the
-        scene's mesh sizes."""
+        """The memory estimate of a plan with other mesh sizes than the scene's.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        sizes : dict
+            Mesh sizes by dotted key (those of :meth:`mesh_keys`), in place of the scene's.
+        parallel : int, optional
+            Independent solves that run at once (see :meth:`parallel`).
+
+        Returns
+        -------
+        dict
+            The estimate, see :mod:`ffcontrol.footprint`.
+
+        Raises
+        ------
+        NotImplementedError
+            The default: there is no estimate for this kind.
+        """
         raise NotImplementedError(f"no memory estimate for a {self.name} plan")
 
     # -- verification --------------------------------------------------------------------------------
     def verify(self, plan, scene, elements=None, steps=None):
-        """Forward simulation of the plan's actuation: a :class:`ffcontrol.verify.Verification`."""
+        """Forward simulation of the plan's actuation.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan of ``scene``.
+        scene : Scene
+            The scene it was planned from.
+        elements : int, optional
+            Elements of the forward model; None takes the scene's ``verify`` settings.
+        steps : int, optional
+            Time steps of the forward simulation; None takes the scene's ``verify`` settings.
+
+        Returns
+        -------
+        ffcontrol.verify.Verification
+
+        Raises
+        ------
+        NotImplementedError
+            The default: there is no forward check for this kind.
+        """
         raise NotImplementedError(f"no forward verification of a {self.name} plan")
 
     def verification_report(self, plan, verification):
-        """Lines the command line prints about a finished forward check."""
+        """Lines the command line prints about a finished forward check.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan that was checked.
+        verification : ffcontrol.verify.Verification
+            The result of :meth:`verify`.
+
+        Returns
+        -------
+        list of str
+            The lines, without line ends.
+        """
         v = verification
         return [f"  verification ({v.settings.get('model', 'forward model')}, {v.runtime_s:.3f} s): tracking "
                 f"error max {v.max_error:.3e} m, RMS {v.rms_error:.3e} m"]
 
     # -- figures and page ----------------------------------------------------------------------------
     def write_figures(self, plan, directory, snapshots=9):
-        """Write the figures of a plan as PNG files into ``directory``; returns their paths.
+        """Write the figures of a plan as PNG files into ``directory``.
 
         The default draws a one-dimensional continuum (actuation, snapshots, stretch).
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan to draw.
+        directory : str or pathlib.Path
+            Where the files go.
+        snapshots : int, optional
+            Number of configurations in the snapshot figure.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files written.
         """
         from ffcontrol.viz.plots import write_plots
         return write_plots(plan, directory, snapshots=snapshots)
 
     def write_page(self, plan, path):
-        """Write the animation page (HTML) of a plan to ``path``; the default shows a continuum."""
+        """Write the animation page (HTML) of a plan; the default shows a continuum.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan to animate.
+        path : str or pathlib.Path
+            The HTML file to write.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         from ffcontrol.viz.animation import write_animation
         return write_animation(plan, path)
 
@@ -133,7 +358,20 @@ class Kind:
 
     # -- benchmarks ----------------------------------------------------------------------------------
     def bench_fields(self, plan, scene):
-        """Solver figures of a plan for a row of ``ffcontrol bench``."""
+        """Solver figures of a plan for a row of ``ffcontrol bench``.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan that was timed.
+        scene : Scene
+            The scene it was planned from.
+
+        Returns
+        -------
+        dict
+            ``solve_s``, ``unknowns``, ``iterations`` and ``mesh`` (a description of the mesh).
+        """
         st = plan.stats
         return {"solve_s": st.get("solve_s"), "unknowns": st.get("unknowns"),
                 "iterations": st.get("newton", {}).get("iterations"), "mesh": ""}
@@ -150,4 +388,5 @@ class Kind:
     """Modules a forward check imports when it runs."""
 
     def __repr__(self):
+        """The kind's name and the module that defines it."""
         return f"<kind {self.name} ({type(self).__module__})>"

@@ -36,6 +36,11 @@ SHARED = tuple(k.path for k in KEYS if k.path not in ("beam.anchor", "beam.servo
 
 
 class Beam(Kind):
+    """The planar geometrically exact beam: a one-dimensional continuum with fields x, y and theta, planned in space-time.
+
+    Registered as ``scene.kind = "beam"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "beam"
     summary = "a planar `beam` (geometrically exact, Ex. 2.11)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
@@ -60,35 +65,119 @@ class Beam(Kind):
 
     # -- the continuum's part of the planner (ffcontrol.planner) --------------------------------
     def model(self, scene, end_force=None):
-        """The :class:`flexible.models.beam.PlanarBeam` of a beam scene."""
+        """The model of a beam scene.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        end_force : Trajectory, optional
+            Not used: a beam's end carries no prescribed force.
+
+        Returns
+        -------
+        flexible.models.beam.PlanarBeam
+        """
         from flexible.models.beam import PlanarBeam
         return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
                           scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
                           end_mass=scene["beam.end.mass"], end_inertia=scene["beam.end.inertia"])
 
     def components(self, scene):
-        """The fields ``beam.servo`` constrains at s = L and the components ``beam.actuation`` drives at s = 0."""
+        """The fields ``beam.servo`` constrains at s = L and the components ``beam.actuation`` drives at s = 0.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+
+        Returns
+        -------
+        servo, actuated : list of int
+            The indices of the servo-constrained fields at s = L and of the actuated components at s = 0.
+        """
         from flexible.models.beam import COMPONENTS
         servo = sorted(COMPONENTS.index(c) for c in scene["beam.servo"])
         actuated = sorted(ACTUATION.index(c) for c in scene["beam.actuation"])
         return servo, actuated
 
     def equilibrium_options(self, scene, actuated):
-        """The equilibrium holds the anchor pose in the actuated components."""
+        """The equilibrium holds the anchor pose in the actuated components.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        actuated : list of int
+            The indices of the actuated components at s = 0.
+
+        Returns
+        -------
+        dict
+            Keyword arguments of the model's static equilibrium.
+        """
         return {"anchor": scene["beam.anchor"], "held": actuated}
 
     def component_stats(self, servo, actuated):
+        """The names of the servo fields and of the actuated components, for the plan's statistics.
+
+        Parameters
+        ----------
+        servo : list of int
+            The indices of the servo-constrained fields at s = L.
+        actuated : list of int
+            The indices of the actuated components at s = 0.
+
+        Returns
+        -------
+        dict
+            Entries added to the plan's statistics.
+        """
         from flexible.models.beam import COMPONENTS
         return {"servo": [COMPONENTS[c] for c in servo], "actuation": [ACTUATION[c] for c in actuated]}
 
     def actuation_names(self, model):
+        """The names of the actuation components at s = 0.
+
+        Parameters
+        ----------
+        model : flexible.models.beam.PlanarBeam
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        list of str
+            ``fx``, ``fy`` (N) and ``m`` (N m).
+        """
         return list(ACTUATION)
 
     def positions(self, model):
-        """x and y of the nodal fields x, y, theta are positions."""
+        """How many of the nodal fields are positions: x and y of x, y, theta.
+
+        Parameters
+        ----------
+        model : flexible.models.beam.PlanarBeam
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        int
+        """
         return 2
 
     def end_mass(self, model):
+        """The mass of the rigid body at s = L.
+
+        Parameters
+        ----------
+        model : flexible.models.beam.PlanarBeam
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        float
+            In kg.
+        """
         return model.end_mass
 
     def plan(self, scene, workers=None, executor=None, **options):
@@ -99,7 +188,17 @@ class Beam(Kind):
         return continuum.report(plan, scene)
 
     def model_line(self, prep):
-        """The check's line about the model of a prepared beam."""
+        """The check's line about the model of a prepared beam.
+
+        Parameters
+        ----------
+        prep : dict
+            The prepared scene (:func:`ffcontrol.planner.prepare`).
+
+        Returns
+        -------
+        str
+        """
         from flexible.models.beam import COMPONENTS
         model = prep["model"]
         return (f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "

@@ -21,6 +21,11 @@ KEYS = [
 
 
 class Carriage(Discrete):
+    """The oscillator on a carriage: a small discrete system planned by its exact inverse.
+
+    Registered as ``scene.kind = "carriage"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "carriage"
     summary = "the oscillator on a `carriage` of Ex. 3.15"
     what = "oscillator on a carriage"
@@ -45,7 +50,18 @@ class Carriage(Discrete):
         return plan_carriage(scene, **options)
 
     def lines(self, plan):
-        """What a carriage plan says about the realisation, the index and the sequential route."""
+        """What a carriage plan says about the realisation, the index and the sequential route.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan of a scene of this kind.
+
+        Returns
+        -------
+        iterable of str
+            The lines, without line ends.
+        """
         st = plan.stats
         r = st["realisation"]
         zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st["zeros"]) or "none"

@@ -5,7 +5,20 @@ from __future__ import annotations
 
 
 def report(plan, scene):
-    """The lines ``ffcontrol plan`` prints about a rope or beam plan."""
+    """The lines ``ffcontrol plan`` prints about a rope or beam plan.
+
+    Parameters
+    ----------
+    plan : Plan
+        The plan, with the statistics of :func:`ffcontrol.planner.plan`.
+    scene : Scene
+        The scene it was planned from.
+
+    Yields
+    ------
+    str
+        The lines, without line ends.
+    """
     st = plan.stats
     if st["method"] == "stfem-recursive":
         how = (f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
@@ -22,7 +35,20 @@ def report(plan, scene):
 
 
 def exudyn_report(verification, unit):
-    """The line about a forward check in Exudyn; ``unit`` names what the verifier's elements are."""
+    """The line about a forward check in Exudyn.
+
+    Parameters
+    ----------
+    verification : ffcontrol.verify.Verification
+        The result of the forward check.
+    unit : str
+        What the verifier's elements are (e.g. ``"segments"``).
+
+    Returns
+    -------
+    list of str
+        One line, without line end.
+    """
     ver = verification
     s = ver.settings
     return [f"  verification (Exudyn, {s['elements']} {unit}, {s['steps']} steps, {ver.runtime_s:.3f} s): tracking "
@@ -35,9 +61,25 @@ def exudyn_report(verification, unit):
 
 
 def check(scene, estimate, prep, model_line, extra=()):
-    """The lines of ``ffcontrol check`` for a prepared continuum (:func:`ffcontrol.planner.prepare`).
+    """The lines of ``ffcontrol check`` for a prepared continuum.
 
-    ``model_line`` describes the model; ``extra`` lines follow the memory line.
+    Parameters
+    ----------
+    scene : Scene
+        The loaded scene.
+    estimate : dict
+        The memory estimate of its plan (see :mod:`ffcontrol.footprint`).
+    prep : dict
+        The prepared scene (:func:`ffcontrol.planner.prepare`).
+    model_line : str
+        The line that describes the model.
+    extra : iterable of str, optional
+        Lines that follow the memory line.
+
+    Yields
+    ------
+    str
+        The lines, without line ends.
     """
     from ffcontrol.footprint import spacetime_counts
     from ffcontrol.memory import describe
@@ -74,7 +116,31 @@ def check(scene, estimate, prep, model_line, extra=()):
 
 
 def footprint(scene, sizes, n_s_key, m, fields, space_quadrature, n_servo):
-    """The memory estimate of one continuum's plan (``sizes`` replace the scene's mesh sizes)."""
+    """The memory estimate of one continuum's plan.
+
+    Parameters
+    ----------
+    scene : Scene
+        The loaded scene.
+    sizes : dict
+        Mesh sizes by dotted key, in place of the scene's.
+    n_s_key : str
+        The key of the number of elements along s (e.g. ``"rope.elements"``).
+    m : int
+        Fields per node.
+    fields : bool
+        Whether the energy depends on the fields themselves, not only on their derivatives
+        (see :func:`ffcontrol.footprint.estimate_1d`).
+    space_quadrature : int
+        Quadrature points per element along s.
+    n_servo : int
+        Number of servo-constrained fields.
+
+    Returns
+    -------
+    dict
+        The estimate, see :mod:`ffcontrol.footprint`.
+    """
     from ffcontrol.footprint import estimate_1d
     get = lambda key: sizes.get(key, scene.get(key))    # noqa: E731
     return estimate_1d(n_s=get(n_s_key), n_t=get("time.elements"), m=m,
@@ -83,7 +149,19 @@ def footprint(scene, sizes, n_s_key, m, fields, space_quadrature, n_servo):
 
 
 def bench_fields(stats):
-    """Solver figures of a continuum plan's statistics for a row of ``ffcontrol bench``."""
+    """Solver figures of a continuum plan's statistics for a row of ``ffcontrol bench``.
+
+    Parameters
+    ----------
+    stats : dict
+        The plan's statistics.
+
+    Returns
+    -------
+    dict
+        ``solve_s``, ``unknowns``, ``iterations``, ``mesh`` (``"n_s x n_t"``) and, for the bar with an
+        analytic solution, ``error``.
+    """
     out = {"solve_s": stats["solve_s"], "unknowns": stats["unknowns"], "iterations": stats["newton"]["iterations"],
            "mesh": f"{stats['mesh']['n_s']}x{stats['mesh']['n_t']}"}
     if "analytic_relative_error_max" in stats:

@@ -19,7 +19,20 @@ KEYS = [
 
 
 def sequential_lines(st, routes):
-    """The lines about the sequential BDF2 routes against the exact actuation."""
+    """The lines about the sequential BDF2 routes against the exact actuation.
+
+    Parameters
+    ----------
+    st : dict
+        The plan's statistics, with the results of each route under ``"sequential"``.
+    routes : iterable of (str, str)
+        The key of each route in ``st["sequential"]`` and what to call it.
+
+    Yields
+    ------
+    str
+        One line per route, without line end.
+    """
     for key, what in routes:
         info = st["sequential"][key]
         if "failed" in info:
@@ -40,7 +53,18 @@ class Discrete(Kind):
     tolerance = 0.005
 
     def lines(self, plan):
-        """What a plan says about the realisation, the index and the sequential routes."""
+        """What a plan says about the realisation, the index and the sequential routes (none by default).
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan of a scene of this kind.
+
+        Returns
+        -------
+        iterable of str
+            The lines, without line ends.
+        """
         return []
 
     def check(self, scene, estimate):
@@ -71,6 +95,11 @@ class Discrete(Kind):
 
 
 class Crane(Discrete):
+    """The overhead crane: a small discrete system planned by its exact inverse.
+
+    Registered as ``scene.kind = "crane"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "crane"
     summary = "the overhead `crane` of Ex. 3.11, 3.17 and 3.22"
     what = "overhead crane"
@@ -102,7 +131,18 @@ class Crane(Discrete):
         return plan_crane(scene, **options)
 
     def lines(self, plan):
-        """What a crane plan says about the realisation, the index and the sequential route."""
+        """What a crane plan says about the realisation, the index and the sequential route.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan of a scene of this kind.
+
+        Returns
+        -------
+        iterable of str
+            The lines, without line ends.
+        """
         st = plan.stats
         r = st["realisation"]
         yield (f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "

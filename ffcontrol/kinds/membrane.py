@@ -29,6 +29,11 @@ KEYS = [
 
 
 class Membrane(Kind):
+    """The plane-stress membrane: a two-dimensional continuum planned in space-time.
+
+    Registered as ``scene.kind = "membrane"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "membrane"
     summary = "the plane-stress `membrane` of Ex. 4.31"
     uses = PLANNED + SPACE_TIME + TRAJECTORY

@@ -18,6 +18,11 @@ KEYS = [
 
 
 class Pendulum(Kind):
+    """A rigid body hanging from a rope, simulated forward without actuation (not planned).
+
+    Registered as ``scene.kind = "pendulum"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "pendulum"
     summary = "the `pendulum` of Ex. 5.2, simulated forward without actuation (`ffcontrol simulate`)"
     uses = GRAVITY + ("verify.spectral_radius",) + rope.SHARED + transport.SHARED_BODY

@@ -38,6 +38,11 @@ for _k in KEYS:
 
 
 class Rope(Kind):
+    """A string in d = 1, 2 or 3, or the linear bar: a one-dimensional continuum planned in space-time.
+
+    Registered as ``scene.kind = "rope"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "rope"
     summary = "a `rope` (a string in d = 1, 2 or 3; the bar of Ex. 2.5)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
@@ -60,7 +65,19 @@ class Rope(Kind):
 
     # -- the continuum's part of the planner (ffcontrol.planner) --------------------------------
     def model(self, scene, end_force=None):
-        """The :class:`flexible.models.string.String` of a rope scene (``end_force`` replaces its end's table)."""
+        """The model of a rope scene.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        end_force : Trajectory, optional
+            The prescribed force at s = L of a ``force`` end, in place of the scene's ``rope.end.force`` table.
+
+        Returns
+        -------
+        flexible.models.string.String
+        """
         from ffcontrol.planner import build_trajectory
         from flexible.models.base import EndCondition
         from flexible.models.string import String
@@ -74,24 +91,96 @@ class Rope(Kind):
                       law=scene["rope.law"], end=end)
 
     def components(self, scene):
-        """Every field is servo-constrained at s = L and actuated at s = 0."""
+        """Every field is servo-constrained at s = L and actuated at s = 0.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+
+        Returns
+        -------
+        servo, actuated : list of int
+            The indices of the servo-constrained fields at s = L and of the actuated components at s = 0.
+        """
         return list(range(scene.dim)), list(range(scene.dim))
 
     def equilibrium_options(self, scene, actuated):
-        """How the static equilibrium starts: at the anchor, along the given direction."""
+        """How the static equilibrium starts: at the anchor, along the given direction.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        actuated : list of int
+            The indices of the actuated components at s = 0.
+
+        Returns
+        -------
+        dict
+            Keyword arguments of the model's static equilibrium.
+        """
         return {"anchor": scene["rope.anchor"], "direction": scene["rope.direction"]}
 
     def component_stats(self, servo, actuated):
+        """A rope adds nothing to the plan's statistics.
+
+        Parameters
+        ----------
+        servo : list of int
+            The indices of the servo-constrained fields at s = L.
+        actuated : list of int
+            The indices of the actuated components at s = 0.
+
+        Returns
+        -------
+        dict
+            Entries added to the plan's statistics.
+        """
         return {}
 
     def actuation_names(self, model):
+        """The names of the actuation components: the force on s = 0 along each axis.
+
+        Parameters
+        ----------
+        model : flexible.models.string.String
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        list of str
+            ``fx``, ``fy``, ``fz`` up to the dimension.
+        """
         return [f"f{c}" for c in "xyz"[:model.n_fields]]
 
     def positions(self, model):
-        """How many of the nodal fields are positions."""
+        """How many of the nodal fields are positions: all of them.
+
+        Parameters
+        ----------
+        model : flexible.models.string.String
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        int
+        """
         return model.n_fields
 
     def end_mass(self, model):
+        """The point mass at s = L.
+
+        Parameters
+        ----------
+        model : flexible.models.string.String
+            The model of the scene (:meth:`model`).
+
+        Returns
+        -------
+        float
+            In kg; 0 unless the end is a ``mass`` end.
+        """
         return model.end.mass
 
     def plan(self, scene, workers=None, executor=None, **options):
@@ -102,7 +191,17 @@ class Rope(Kind):
         return continuum.report(plan, scene)
 
     def model_line(self, prep):
-        """The check's line about the model of a prepared rope."""
+        """The check's line about the model of a prepared rope.
+
+        Parameters
+        ----------
+        prep : dict
+            The prepared scene (:func:`ffcontrol.planner.prepare`).
+
+        Returns
+        -------
+        str
+        """
         model, m = prep["model"], prep["model"].n_fields
         return (f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
                 f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "

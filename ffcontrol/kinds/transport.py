@@ -54,7 +54,18 @@ SHARED_BODY = ("body.mass", "body.box", "body.inertia")
 
 
 def check_body(scene):
-    """The checks of a rigid body's box or inertia (transport and pendulum)."""
+    """The checks of a rigid body's box or inertia (transport and pendulum).
+
+    Parameters
+    ----------
+    scene : Scene
+        A scene with the ``body`` keys.
+
+    Raises
+    ------
+    SceneError
+        If ``body.box`` or ``body.inertia`` has a component below the smallest size allowed.
+    """
     for k in ("body.box", "body.inertia"):
         if scene[k] is not None and not min(scene[k]) >= SMALLEST:
             raise SceneError(f"{k}: must be three positive numbers, at least {SMALLEST:g} (got {scene[k]!r})")
@@ -65,6 +76,11 @@ def check_body(scene):
 
 
 class Transport(Kind):
+    """The cooperative transport of a rigid body by four ropes, planned in space-time.
+
+    Registered as ``scene.kind = "transport"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    """
+
     name = "transport"
     summary = "the cooperative `transport` of a rigid body by four ropes (Sec. 5.1)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + rope.SHARED

@@ -464,5 +464,27 @@ figures, actuation, snapshots = arm_figures, torques_figure, arm_snapshots_figur
 
 
 def size(kind, dim, body=None):
-    """Figure size (w, h) [in] of a figure ``kind`` for an arm (``dim`` must be 2)."""
+    """Figure size (w, h) [in] of a figure ``kind`` for an arm (``dim`` must be 2).
+
+    The size every figure family offers by this name; it is :func:`figure_size`.
+
+    Parameters
+    ----------
+    kind : {"torques", "joint_angles", "snapshots"}
+        Which figure.
+    dim : int
+        Spatial dimension d of the plan; an arm is planar (2).
+    body : str, optional
+        Not used: every plan of this family has the same sizes.
+
+    Returns
+    -------
+    tuple of float
+        (width, height) in inches.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is unknown or ``dim`` is not 2.
+    """
     return figure_size(kind, dim)

@@ -516,5 +516,27 @@ figures, actuation, snapshots = transport_figures, transport_actuation_figure, t
 
 
 def size(kind, dim, body=None):
-    """Figure size (w, h) [in] of a figure ``kind`` for a transport (``dim`` must be 3)."""
+    """Figure size (w, h) [in] of a figure ``kind`` for a transport (``dim`` must be 3).
+
+    The size every figure family offers by this name; it is :func:`figure_size`.
+
+    Parameters
+    ----------
+    kind : {"actuation", "contact", "tensions", "stress", "snapshots"}
+        Which figure.
+    dim : int
+        Spatial dimension d of the plan; a transport is spatial (3).
+    body : str, optional
+        Not used: every plan of this family has the same sizes.
+
+    Returns
+    -------
+    tuple of float
+        (width, height) in inches.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is unknown or ``dim`` is not 3.
+    """
     return figure_size(kind, dim)

@@ -43,9 +43,12 @@ class Membrane:
         Young's modulus [Pa] and Poisson's ratio (0 <= nu < 0.5).
     rho : float
         Mass density [kg/m^3].
-    thickness : float
+    thickness : float, optional
         [m]; forces are per unit reference length of an edge, masses per
         unit reference area.
+    gravity : array_like (2,), optional
+        Acceleration of gravity in the plane [m/s^2]; zero by default (the
+        membrane of Ex. 4.31 moves in a horizontal plane).
 
     Attributes
     ----------
@@ -54,7 +57,12 @@ class Membrane:
     density : float
         Mass per unit reference area ``rho h``.
     body_force : ndarray (2,)
-        Zero (the membrane of Ex. 4.31 moves in a horizontal plane).
+        Weight per unit reference area ``rho h gravity`` [N/m^2].
+
+    Raises
+    ------
+    ValueError
+        If ``E``, ``rho`` or ``thickness`` is not positive, or ``nu`` is not in [0, 0.5).
     """
 
     n_fields = 2
@@ -80,17 +88,52 @@ class Membrane:
         self._tangent = PointwiseFunction("PA", [Fs], [P, A])
 
     def energy(self, F):
-        """Stored energy per unit reference area (CasADi)."""
+        """Stored energy per unit reference area.
+
+        Parameters
+        ----------
+        F : casadi.SX (2, 2)
+            Deformation gradient.
+
+        Returns
+        -------
+        casadi.SX
+            The energy [J/m^2], a scalar expression.
+        """
         Eg = 0.5 * (F.T @ F - ca.DM.eye(2))
         tr = Eg[0, 0] + Eg[1, 1]
         return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr ** 2)
 
     def piola(self, Fg):
-        """First Piola–Kirchhoff stress (N, 2, 2) at deformation gradients ``Fg`` (N, 2, 2)."""
+        """First Piola–Kirchhoff stress at deformation gradients.
+
+        Parameters
+        ----------
+        Fg : ndarray (N, 2, 2)
+            Deformation gradients at N points.
+
+        Returns
+        -------
+        ndarray (N, 2, 2)
+            Stress per unit reference length [N/m] (the energy is per unit area).
+        """
         return self._stress(Fg)[0]
 
     def piola_tangent(self, Fg):
-        """``P`` and ``A[k, i, a, j, b] = dP_ia / dF_jb`` at ``Fg``."""
+        """First Piola–Kirchhoff stress and its tangent at deformation gradients.
+
+        Parameters
+        ----------
+        Fg : ndarray (N, 2, 2)
+            Deformation gradients at N points.
+
+        Returns
+        -------
+        P : ndarray (N, 2, 2)
+            The stress, as :meth:`piola`.
+        A : ndarray (N, 2, 2, 2, 2)
+            ``A[k, i, a, j, b] = dP_ia / dF_jb`` at point ``k``.
+        """
         P, A = self._tangent(Fg)
         # vec index a * 2 + i (column-major) on both sides: A[k] reads (a, i, b, j)
         return P, A.reshape(len(A), 2, 2, 2, 2).transpose(0, 2, 1, 4, 3)
@@ -111,6 +154,11 @@ class Membrane:
     def acoustic_check(self, Fg):
         """Least eigenvalue of the acoustic tensor ``Q_ij(n) = A_iajb n_a n_b / density`` over directions ``n``.
 
+        Parameters
+        ----------
+        Fg : ndarray (N, 2, 2)
+            Deformation gradients at N points.
+
         Returns
         -------
         ndarray (N,)
@@ -128,6 +176,17 @@ class LinearMembrane(Membrane):
     """Linear plane-stress elasticity (Ex. 4.7): ``W = h (mu eps : eps + lambda_bar / 2 (tr eps)^2)``, ``eps = sym(F - I)``.
 
     Not frame-indifferent: the small-amplitude reference for :class:`Membrane`.
+
+    Parameters
+    ----------
+    E, nu : float
+        Young's modulus [Pa] and Poisson's ratio (0 <= nu < 0.5).
+    rho : float
+        Mass density [kg/m^3].
+    thickness : float, optional
+        [m].
+    gravity : array_like (2,), optional
+        Acceleration of gravity in the plane [m/s^2]; zero by default.
     """
 
     law = "linear elastic, plane stress"

@@ -49,6 +49,7 @@ class PointwiseFunction:
         self._mapped = None
 
     def __getstate__(self):
+        """The picklable state: everything but the buffer of the mapped function."""
         # the buffer of the mapped function cannot be pickled: it is rebuilt at the first call
         state = self.__dict__.copy()
         state["_mapped"] = None

@@ -165,6 +165,11 @@ def element_difference():
 def element_weights(h):
     """Nodal load weights ``int N_a ds`` of a two-node element of length ``h``.
 
+    Parameters
+    ----------
+    h : float
+        Element length.
+
     Returns
     -------
     ndarray, shape (2,)
@@ -201,7 +206,19 @@ def line_bands(element, n):
 def mass_bands(h, n, density=1.0):
     """Node stencils of the consistent mass of a uniform line: ``rho h / 6 (1, 4, 1)``, ends ``(2, 1)``, ``(1, 2)``.
 
-    See :func:`line_bands` for the layout (n + 1, 3).
+    Parameters
+    ----------
+    h : float
+        Element length.
+    n : int
+        Elements of the line.
+    density : float, optional
+        Constant density ``rho`` (mass per unit length).
+
+    Returns
+    -------
+    ndarray, shape (n + 1, 3)
+        In the layout of :func:`line_bands`.
     """
     return line_bands(element_mass(h, density), n)
 
@@ -209,13 +226,30 @@ def mass_bands(h, n, density=1.0):
 def difference_bands(n):
     """Node stencils of ``int N_i N_l' ds`` on a uniform line: ``(-1, 0, 1) / 2``, ends ``(-1, 1) / 2``.
 
-    See :func:`line_bands` for the layout (n + 1, 3).
+    They do not depend on the element length.
+
+    Parameters
+    ----------
+    n : int
+        Elements of the line.
+
+    Returns
+    -------
+    ndarray, shape (n + 1, 3)
+        In the layout of :func:`line_bands`.
     """
     return line_bands(element_difference(), n)
 
 
 def line_weights(h, n):
     """Nodal load weights ``int N_i ds`` of a uniform line: ``h`` inside, ``h / 2`` at both ends.
+
+    Parameters
+    ----------
+    h : float
+        Element length.
+    n : int
+        Elements of the line.
 
     Returns
     -------
@@ -280,6 +314,11 @@ def lapack_bands(bands):
     coefficient of the node before the first (the column of ``t_0`` when the
     rows are ``t_1 .. t_n``) is left out.
 
+    Parameters
+    ----------
+    bands : ndarray, shape (k, 3)
+        Node stencils in the layout of :func:`line_bands`, one row per row of the square matrix.
+
     Returns
     -------
     ndarray, shape (3, len(bands))
@@ -341,7 +380,22 @@ def apply_mass(y, h, axis=0, first_row=0):
 
 
 def apply_difference(y, axis=0, first_row=0):
-    """``sum_l int N_i N_l' ds  y_l`` of a uniform line (any element length); see :func:`apply_mass`."""
+    """``sum_l int N_i N_l' ds  y_l`` of a uniform line (any element length).
+
+    Parameters
+    ----------
+    y : ndarray
+        Nodal values, the nodes ``0 .. n`` along ``axis``.
+    axis : int, optional
+        The axis of the nodes.
+    first_row : {0, 1}, optional
+        First test node ``i`` (1 for the operators in time).
+
+    Returns
+    -------
+    ndarray
+        Shaped like ``y`` with ``n + 1 - first_row`` entries along ``axis``.
+    """
     return _apply_pattern(_DIFFERENCE, 0.5, y, axis, first_row)
 
 

@@ -34,6 +34,11 @@ class SpaceTimeMesh:
         Nodal arc lengths.
     t : ndarray, shape (n_t + 1,)
         Nodal times ``t_j = t_start + j (t_end - t_start) / n_t``.
+
+    Raises
+    ------
+    ValueError
+        If ``n_s`` or ``n_t`` is not an integer >= 1, or ``t_end <= t_start``.
     """
 
     def __init__(self, length, n_s, n_t, t_start, t_end):
@@ -54,12 +59,29 @@ class SpaceTimeMesh:
     def time_mass(self, y):
         """``sum_l int L_j L_l dt  y_l`` for test nodes j = 1..n_t.
 
-        ``y`` has the time nodes 0..n_t on axis -2 (shape (..., n_t+1, m)).
+        Parameters
+        ----------
+        y : ndarray, shape (..., n_t + 1, m)
+            Nodal values, the time nodes 0..n_t on axis -2.
+
+        Returns
+        -------
+        ndarray, shape (..., n_t, m)
         """
         return apply_mass(y, self.h_t, axis=-2, first_row=1)
 
     def time_derivative(self, y):
-        """``sum_l int L_j L_l' dt  y_l`` for test nodes j = 1..n_t."""
+        """``sum_l int L_j L_l' dt  y_l`` for test nodes j = 1..n_t.
+
+        Parameters
+        ----------
+        y : ndarray, shape (..., n_t + 1, m)
+            Nodal values, the time nodes 0..n_t on axis -2.
+
+        Returns
+        -------
+        ndarray, shape (..., n_t, m)
+        """
         return apply_difference(y, axis=-2, first_row=1)
 
     def time_weights(self):
@@ -73,6 +95,12 @@ class SpaceTimeMesh:
         ----------
         f : callable
             ``f(times) -> (N, m)``, vectorised.
+        order : int, optional
+            Gauss points per time element.
+
+        Returns
+        -------
+        ndarray, shape (n_t, m)
         """
         tau, w = gauss_01(order)
         tq = self.t[:-1, None] + self.h_t * tau[None, :]
@@ -84,7 +112,17 @@ class SpaceTimeMesh:
 
     # -- 1-D operators along s -------------------------------------------
     def space_mass(self, y):
-        """Consistent mass ``sum_i' int L_i L_i' ds  y_i'`` along axis 0."""
+        """Consistent mass ``sum_i' int L_i L_i' ds  y_i'`` along axis 0.
+
+        Parameters
+        ----------
+        y : ndarray, shape (n_s + 1, ...)
+            Nodal values, the nodes 0..n_s on axis 0.
+
+        Returns
+        -------
+        ndarray, shape (n_s + 1, ...)
+        """
         return apply_mass(y, self.h_s, axis=0)
 
     def space_weights(self):
@@ -93,6 +131,11 @@ class SpaceTimeMesh:
 
     def element_basis(self, n_space, n_time):
         """Shape functions of the bilinear element at its Gauss points.
+
+        Parameters
+        ----------
+        n_space, n_time : int
+            Gauss points along ``s`` and along ``t``.
 
         Returns
         -------
@@ -116,5 +159,6 @@ class SpaceTimeMesh:
         return N, G, W
 
     def __repr__(self):
+        """Its length, element counts and time window."""
         return (f"SpaceTimeMesh(L={self.length}, n_s={self.n_s}, n_t={self.n_t}, "
                 f"t=[{self.t_start}, {self.t_end}])")
