@@ -36,7 +36,8 @@ SHARED = tuple(k.path for k in KEYS if k.path not in ("beam.anchor", "beam.servo
 
 
 class Beam(Kind):
-    """The planar geometrically exact beam: a one-dimensional continuum with fields x, y and theta, planned in space-time.
+    """The planar geometrically exact beam: a one-dimensional continuum with fields x, y and theta,
+    planned in space-time.
 
     Registered as ``scene.kind = "beam"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
     """
