@@ -105,7 +105,7 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
     for k in range(1, len(times)):
         H = np.concatenate([qm1_, qm2_, vm1_, vm2_])
         y = np.concatenate([2 * qm1_ - qm2_, y[n_q:]])          # extrapolated start
-        for _ in range(max_iterations):
+        for it in range(max_iterations):  # noqa: B007 (the last count is kept below)
             R, J, _ = step(times[k], y, H)
             R, J = np.asarray(R).ravel(), np.asarray(J)
             if not np.all(np.isfinite(R)):
