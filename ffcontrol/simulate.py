@@ -220,14 +220,40 @@ def pendulum_equilibrium(scene):
 
 
 def attachment_point(scene):
-    """``pendulum.attachment``, or the middle of the top face of ``body.box``."""
+    """Point of the body the rope is attached to.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A pendulum scene.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``pendulum.attachment``, or else the middle of the top face of
+        ``body.box``; body coordinates relative to the centre of mass [m].
+    """
     if scene["pendulum.attachment"] is not None:
         return np.asarray(scene["pendulum.attachment"], float)
     return np.array([0.0, 0.0, 0.5 * scene["body.box"][2]])
 
 
 def segment_stretch(x, h):
-    """Stretch of every segment of chains ``x`` (..., n + 1, 3) with reference length ``h``."""
+    """Stretch of every segment of chains of points.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n + 1, 3)
+        Positions of the chains' masses [m], along the chain on the
+        second-to-last axis.
+    h : float
+        Reference segment length [m].
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        Current over reference length of every segment.
+    """
     return np.linalg.norm(np.diff(x, axis=-2), axis=-1) / h
 
 
@@ -379,10 +405,23 @@ def write_simulation(sim, directory):
     Both go into a temporary directory first and are moved into
     ``directory`` only when complete, so a failure leaves no partial files.
 
+    Parameters
+    ----------
+    sim : Simulation
+        The simulation to write.
+    directory : str or pathlib.Path
+        Output directory, created if missing and otherwise replaced as a
+        whole (:func:`ffcontrol.output.atomic_directory`).
+
     Returns
     -------
     list of pathlib.Path
         The files written.
+
+    Raises
+    ------
+    ffcontrol.errors.InputError
+        ``directory`` may not be replaced.
     """
     from ffcontrol.output import atomic_directory
     with atomic_directory(directory) as (tmp, written):

@@ -27,7 +27,20 @@ class _LawNames(Sequence):
 
 
 def check_law(scene):
-    """Make the rope's law once, so that a bad parameter or a broken plugin is refused with the scene."""
+    """Make the rope's law once, so that a bad parameter or a broken plugin is refused with the scene.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+        A scene with a rope (``rope.law``, ``rope.law_parameters``, ``rope.EA``).
+
+    Raises
+    ------
+    ffcontrol.scene.SceneError
+        An unknown law or a plugin that cannot be loaded (under ``rope.law``),
+        or a law that cannot be made with these parameters (under
+        ``rope.law_parameters``, or ``rope.law`` without parameters).
+    """
     try:
         law_factory(scene["rope.law"])
     except ValueError as exc:

@@ -84,6 +84,7 @@ class StringLaw:
         self._maps = {}
 
     def __repr__(self):
+        """The constructor call that makes the law: its class, ``EA`` and its parameters."""
         args = ", ".join(f"{k}={v!r}" for k, v in {"EA": self.EA, **self.parameters}.items())
         return f"{type(self).__name__}({args})"
 
@@ -105,6 +106,7 @@ class StringLaw:
 
     # -- derived by automatic differentiation ------------------------------
     def __getstate__(self):
+        """The law's attributes for pickling, without its CasADi functions."""
         # the CasADi buffers cannot be pickled (a process pool sends laws); they are rebuilt on demand
         return {**self.__dict__, "_maps": {}}
 
@@ -154,11 +156,33 @@ class StringLaw:
         return tuple(o.reshape(v.shape) for o in out)
 
     def stored_energy(self, v):
-        """:meth:`energy` at stretches ``v`` as numbers (ndarray of the shape of ``v``)."""
+        """Stored energy per unit reference length ``W(v)`` [J/m] at stretches ``v``, as numbers.
+
+        Parameters
+        ----------
+        v : array_like or float
+            Stretches.
+
+        Returns
+        -------
+        ndarray or float
+            Of the shape of ``v`` (a float for a float).
+        """
         return self._derived(v)[0]
 
     def tension(self, v):
-        """Tension ``N(v) = W'(v)`` [N] at stretches ``v`` (ndarray of the shape of ``v``)."""
+        """Tension ``N(v) = W'(v)`` [N] at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like or float
+            Stretches.
+
+        Returns
+        -------
+        ndarray or float
+            Of the shape of ``v`` (a float for a float).
+        """
         return self._derived(v)[1]
 
     def tension_and_slope(self, v):
@@ -320,10 +344,34 @@ class HyperelasticLaw(StringLaw):
         return self.EA / 4 * (v**2 - 2 * ca.log(v) - 1)
 
     def stored_energy(self, v):
+        """Stored energy ``W(v) = EA/4 (v^2 - 2 ln v - 1)`` [J/m] at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray
+            Of the shape of ``v``.
+        """
         v = np.asarray(v, float)
         return self.EA / 4 * (v**2 - 2 * np.log(v) - 1)
 
     def tension(self, v):
+        """Tension ``N(v) = EA/2 (v - 1/v)`` [N] at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray
+            Of the shape of ``v``.
+        """
         v = np.asarray(v, float)
         return self.EA / 2 * (v - 1 / v)
 
@@ -358,10 +406,34 @@ class LinearLaw(StringLaw):
         return self.EA / 2 * (v - 1) ** 2
 
     def stored_energy(self, v):
+        """Stored energy ``W(v) = EA/2 (v - 1)^2`` [J/m] at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray
+            Of the shape of ``v``.
+        """
         v = np.asarray(v, float)
         return self.EA / 2 * (v - 1) ** 2
 
     def tension(self, v):
+        """Tension ``N(v) = EA (v - 1)`` [N] at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray
+            Of the shape of ``v``.
+        """
         v = np.asarray(v, float)
         return self.EA * (v - 1)
 
@@ -481,7 +553,20 @@ def law_factory(name):
 
 
 def law_parameter_names(factory):
-    """The parameters a factory takes besides ``EA``: ``(required, optional)``, or None for any keywords."""
+    """The parameters a law's factory takes besides ``EA``, read from its signature.
+
+    Parameters
+    ----------
+    factory : callable
+        ``factory(EA, **parameters)``, as :func:`register_law` takes it.
+
+    Returns
+    -------
+    tuple of (tuple of str, tuple of str) or None
+        ``(required, optional)``: the names of the parameters after the
+        first without and with a default; None if the factory takes any
+        keyword (``**kwargs``) or has no signature to read.
+    """
     try:
         signature = inspect.signature(factory)
     except (TypeError, ValueError):

@@ -90,7 +90,27 @@ class String(Continuum1D):
         return (N / v)[:, None] * p, np.zeros_like(p)
 
     def tangent(self, x, p):
-        """``n = N p / v`` and ``dn/dp = B I + (N' - B) p p^T / v^2``, ``B = N / v`` (thesis (4.5))."""
+        """Contact force and its Hessian blocks at N points, in closed form through the law.
+
+        ``n = N p / v`` and ``dn/dp = B I + (N' - B) p p^T / v^2`` with
+        ``B = N / v`` and ``v = |p|`` (thesis (4.5)); the string has no
+        moment and its energy does not depend on ``x``.
+
+        Parameters
+        ----------
+        x : array_like, shape (N, d)
+            Positions at the points [m] (unused).
+        p : array_like, shape (N, d)
+            Slopes ``x_s`` at the points.
+
+        Returns
+        -------
+        n, mx : ndarray, shape (N, d)
+            Contact force [N] and the zero ``dW/dx``.
+        n_p, n_x, m_p, m_x : ndarray, shape (N, d, d)
+            ``n_p[k, i, j] = d n_i / d p_j`` at point ``k`` [N]; the other
+            blocks are zero.
+        """
         p = np.asarray(p, float).reshape(-1, self.n_fields)
         v = np.linalg.norm(p, axis=1)
         N, dN = self._tension_and_slope(v)
@@ -104,19 +124,64 @@ class String(Continuum1D):
         return False
 
     def tension(self, v):
-        """Tension ``N(v)`` of the law for stretches ``v``."""
+        """Tension ``N(v)`` [N] of the law at stretches ``v``.
+
+        Parameters
+        ----------
+        v : array_like
+            Stretches.
+
+        Returns
+        -------
+        ndarray
+            Of the shape of ``v``.
+        """
         return self.constitutive_law.tension(v)
 
     def stretch_for_tension(self, N):
-        """Inverse of :meth:`tension`: the stretch that carries tension ``N``."""
+        """Inverse of :meth:`tension`: the stretch that carries the tension ``N``.
+
+        Parameters
+        ----------
+        N : array_like
+            Tensions [N]; entries that are not finite give NaN.
+
+        Returns
+        -------
+        ndarray
+            Stretches, of the shape of ``N``.
+
+        Raises
+        ------
+        ValueError
+            The law is not invertible on the way or no stretch carries some
+            tension (:meth:`flexible.models.laws.StringLaw.stretch_for_tension`).
+        """
         return self.constitutive_law.stretch_for_tension(N)
 
     def slope_for_force(self, n):
         """Slope ``x_s`` of an element that carries the contact force ``n`` (rows), the inverse law.
 
         A string's force is a tension along its tangent: ``x_s = V(|n|) n / |n|``
-        (for ``d = 1`` the signed force).  Rows without force give ``None``
-        entries as NaN, which callers treat as unknown.
+        with ``V`` the inverse law (for ``d = 1`` ``x_s = V(n)`` of the signed
+        force).
+
+        Parameters
+        ----------
+        n : array_like, shape (N, d) or (d,)
+            Contact forces [N], one per row.
+
+        Returns
+        -------
+        ndarray, shape (N, d)
+            Slopes; for ``d >= 2`` a row without force (``|n| = 0``), whose
+            direction is undetermined, is NaN, which callers treat as unknown.
+
+        Raises
+        ------
+        ValueError
+            The law cannot be inverted at some force (see
+            :meth:`stretch_for_tension`).
         """
         n = np.atleast_2d(np.asarray(n, float))
         if self.n_fields == 1:
@@ -157,11 +222,28 @@ class String(Continuum1D):
         return np.full(self.n_fields, self.end.mass)
 
     def end_load(self, times):
-        """Known part of the force at ``s = L``: ``M g + eta(t)``, shape (N, d)."""
+        """Known part of the force at ``s = L``: the end mass's weight and the prescribed force.
+
+        Parameters
+        ----------
+        times : float or array_like, shape (N,)
+            Instants [s].
+
+        Returns
+        -------
+        ndarray, shape (N, d)
+            ``M g + eta(t)`` [N].
+
+        Raises
+        ------
+        ValueError
+            The prescribed force is not finite.
+        """
         times = np.atleast_1d(np.asarray(times, float))
         return self.end.mass * self.gravity[None, :] + self.end.force(times, self.n_fields)
 
     def total_mass(self):
+        """Mass of the string and its end mass [kg]."""
         return self.rhoA * self.length + self.end.mass
 
     def needs_tension(self):
@@ -171,12 +253,36 @@ class String(Continuum1D):
     measure_name = "stretch"
 
     def strain_measure(self, x, p):
-        """Stretch ``v = |x_s|``; it must exceed :attr:`measure_limit`."""
+        """Stretch ``v = |x_s|``; the problem is hyperbolic where it exceeds :attr:`measure_limit`.
+
+        Parameters
+        ----------
+        x : array_like, shape (..., d)
+            Positions [m] (unused).
+        p : array_like, shape (..., d)
+            Slopes ``x_s``.
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         return np.linalg.norm(np.asarray(p, float), axis=-1)
 
     @property
     def measure_limit(self):
+        """Lower bound of :meth:`strain_measure`: 1 (tension) for ``d >= 2``, else 0."""
         return 1.0 if self.needs_tension() else 0.0
 
     def stretch(self, p):
+        """Stretch ``v = |x_s|`` of slopes ``p``.
+
+        Parameters
+        ----------
+        p : array_like, shape (..., d)
+            Slopes ``x_s``, components along the last axis.
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
         return np.linalg.norm(np.asarray(p, float), axis=-1)
