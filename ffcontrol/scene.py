@@ -213,10 +213,14 @@ def examples_dir():
     An installed ffcontrol carries them as the package ``ffcontrol.examples``
     (the top-level ``examples/`` folder); a source tree used without
     installing has them next to the package.
+
+    Returns
+    -------
+    pathlib.Path
     """
+    from importlib.resources import files
     try:
-        import ffcontrol.examples as ex
-        return Path(ex.__file__).parent
+        return Path(files("ffcontrol.examples"))
     except ModuleNotFoundError:
         import ffcontrol
         return Path(ffcontrol.__file__).resolve().parents[1] / "examples"

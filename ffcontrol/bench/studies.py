@@ -1,0 +1,486 @@
+"""The bench's measurements, one function per section: the target cases, the work-precision and
+scaling studies, the forward comparison, the stability suite, the membrane, the discrete examples, the
+linear solves, the bar's accuracy, the reverse Courant condition, the other measured values, and the
+machine they ran on."""
+
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ffcontrol.bench.cases import (BASELINE_MAX_ELEMENTS, BASELINES, CASES, DIRECT_MAX_UNKNOWNS, EQUILIBRIA,
+                                   FORWARD_FACTORS, FORWARD_REFERENCE, MEMBRANE_TARGET, MEMORY_TARGET_MB,
+                                   MEMORY_TARGETS_MB, METHODS, PROFILES, QUICK_SKIP, ROUTES, SCALING, STABILITY,
+                                   STUDY, THESIS_BAR_MESH, THESIS_LENGTH, UNKNOWN_COUNTS, _load)
+from ffcontrol.bench.report import _short
+from ffcontrol.bench.worker import _run_worker
+
+
+def _median_time(call, repeat):
+    """Median wall time of ``repeat`` calls (after the caller's untimed warm-up) and the last result."""
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = call()
+        walls.append(time.perf_counter() - t0)
+    return statistics.median(walls), out
+
+
+def run_targets(repeat, quick=False, workdir=None, log=print):
+    """Each target case in fresh processes, reported as met or missed.
+
+    Parameters
+    ----------
+    repeat : int
+        Fresh processes per case; the medians are reported.
+    quick : bool
+        Leave out :data:`QUICK_SKIP`.
+    workdir : str or pathlib.Path, optional
+        Where the membrane target saves its traction for :func:`run_membrane`.
+    log : callable
+
+    Returns
+    -------
+    list of dict
+        One row per case; ``met`` is true when both the wall time and the peak memory are below
+        their targets.
+    """
+    rows = []
+    for case, (stem, overrides, target, timed) in CASES.items():
+        if quick and case in QUICK_SKIP:
+            continue
+        spec = {"stem": stem, "overrides": overrides, "timed": timed}
+        if workdir is not None and case == MEMBRANE_TARGET:     # the membrane study compares its traction
+            spec["save"] = str(Path(workdir) / f"target_{case}.npz")
+        r = _run_worker(spec, repeat)
+        memory = MEMORY_TARGETS_MB.get(case, MEMORY_TARGET_MB)
+        r.update(case=case, target_s=target, memory_target_mb=memory, save=spec.get("save"),
+                 met=bool(r["wall_s"] < target and r["peak_rss_mb"] < memory))
+        r.setdefault("tracking_error_m", None)
+        r.setdefault("tracking_relative", None)
+        rows.append(r)
+        log(f"  {case:28s} {r['mesh']:>10s} {r['unknowns']:7d} unknowns, {r['wall_s']:.3f} s "
+            f"(target < {target:g}), peak {r['peak_rss_mb']:.0f} MB (target < {memory}): "
+            f"{'met' if r['met'] else 'missed'}")
+    return rows
+
+
+def _actuation_error(t, u, t_ref, u_ref):
+    """Max error of u against a reference at u's time nodes, relative to the reference's maximum."""
+    ref = np.stack([np.interp(t, t_ref, u_ref[:, c]) for c in range(u.shape[1])], axis=1)
+    return float(np.max(np.abs(u - ref)) / np.max(np.abs(u_ref)))
+
+
+def _forward(scene, result, n, steps):
+    """Exudyn forward simulation of a plan's actuation; returns (wall time, Verification)."""
+    from ffcontrol.verify import verify
+    t0 = time.perf_counter()
+    v = verify(result, scene, elements=n, steps=steps)
+    return time.perf_counter() - t0, v
+
+
+def _nodes(mesh):
+    ns, nt = (int(v) for v in mesh.split("x")[-2:])
+    return (ns + 1) * (nt + 1)
+
+
+def scaling(rows, span=16.0):
+    """Exponent of run time against space-time nodes per (case, method): a log-log least-squares fit
+    over the finest levels that span at least ``span`` times the nodes (all levels if fewer)."""
+    out = []
+    for case, method in sorted({(r["case"], r["method"]) for r in rows}):
+        sel = sorted((r for r in rows if r["case"] == case and r["method"] == method), key=lambda r: r["nodes"])
+        if len(sel) < 2:
+            continue
+        k = len(sel) - 2
+        while k > 0 and sel[-1]["nodes"] / sel[k]["nodes"] < span:
+            k -= 1
+        use = sel[k:]
+        x = np.log([r["nodes"] for r in use])
+        fit = {key: float(np.polyfit(x, np.log([r[key] for r in use]), 1)[0]) for key in ("wall_s", "solve_s")}
+        out.append({"case": case, "method": method, "from": use[0]["mesh"], "to": use[-1]["mesh"],
+                    "node_ratio": use[-1]["nodes"] / use[0]["nodes"], "exponent_wall": fit["wall_s"],
+                    "exponent_solve": fit["solve_s"], "peak_rss_mb_finest": use[-1]["peak_rss_mb"]})
+    return out
+
+
+def run_scaling(repeat, config=None, log=print):
+    """Run time and peak memory of each method on growing meshes (no error measurement)."""
+    rows = []
+    for case, cfg in (config or SCALING).items():
+        for ns, nt in cfg["levels"]:
+            for method in cfg["methods"]:
+                r = _run_worker({"stem": cfg["stem"], "overrides": [f"rope.elements={ns}", f"time.elements={nt}"],
+                                 "method": method}, repeat)
+                rows.append({"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "nodes": _nodes(r["mesh"]),
+                             "unknowns": r["unknowns"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
+                             "peak_rss_mb": r["peak_rss_mb"], "base_rss_mb": r["base_rss_mb"]})
+                log(f"  scaling {case} {rows[-1]['method']} {r['mesh']}: {r['wall_s']:.3f} s, "
+                    f"{r['peak_rss_mb']:.0f} MB")
+    return rows
+
+
+def run_stability(log=print):
+    """Each case plans or is refused with a reason; noisy data report |du| / |d gamma| (Hadamard)."""
+    from ffcontrol.planner import PlanError, plan
+    rows = []
+    for name, (stem, overrides, ref) in STABILITY.items():
+        t0 = time.perf_counter()
+        try:
+            p = plan(_load(stem, overrides))
+            row = {"case": name, "result": "plans", "newton": p.stats["newton"]["iterations"],
+                   "wall_s": time.perf_counter() - t0, "finite": bool(np.all(np.isfinite(p.u))),
+                   "min_stretch": p.stats["min_stretch"]["value"], "ratio": None, "reason": ""}
+            if ref is not None:
+                r = plan(_load(stem, ref))
+                row["ratio"] = float(np.abs(p.u - r.u).max() / np.abs(p.gamma - r.gamma).max())
+        except PlanError as exc:
+            row = {"case": name, "result": "refused", "newton": None, "wall_s": time.perf_counter() - t0,
+                   "finite": True, "min_stretch": None, "ratio": None, "reason": _short(str(exc), 110)}
+        rows.append(row)
+        log(f"  stability {name}: {row['result']}")
+    return rows
+
+
+def _matched_forward(scene, result, ns, nt, tracking, v_ref, repeat):
+    """The cheapest forward chain (k x the plan's elements and steps) at least as accurate as the plan."""
+    trials = []
+    for m in FORWARD_FACTORS:
+        wall, v = _median_time(lambda: _forward(scene, result, m * ns, m * nt)[1], repeat)
+        ref_pos = np.stack([np.interp(v.t, v_ref.t, v_ref.simulated[:, c]) for c in range(v.simulated.shape[1])],
+                           axis=1)
+        own = float(np.max(np.linalg.norm(v.simulated - ref_pos, axis=1)))
+        trials.append((m, wall, own))
+        if own <= tracking:
+            break
+    m, wall_f, own = trials[-1]
+    matched = own <= tracking
+    # forward time at exactly the plan's error, interpolated log-log between the last trial above and
+    # the first below it
+    wall_i = wall_f
+    if matched and len(trials) > 1:
+        (_, w0, e0), (_, w1, e1) = trials[-2], trials[-1]
+        a = np.log(tracking / e0) / np.log(e1 / e0)
+        wall_i = float(np.exp(np.log(w0) + a * (np.log(w1) - np.log(w0))))
+    return m, wall_f, own, matched, wall_i
+
+
+def run_study(repeat, workdir, study=None, log=print, baselines=True):
+    """Work-precision sweep (fresh processes) and the inverse-against-forward comparison (warm, in process).
+
+    Parameters
+    ----------
+    repeat : int
+        Fresh processes per row, and timed calls per plan and forward simulation.
+    workdir : str or pathlib.Path
+        Where the workers save their actuations.
+    study : dict, optional
+        :data:`STUDY` (default) or :data:`QUICK_STUDY`.
+    log : callable
+    baselines : bool
+        The sequential routes (semi-discrete DAE, optimal control) join the bar on its levels up to
+        :data:`BASELINE_MAX_ELEMENTS` elements.
+
+    Returns
+    -------
+    rows, forward_rows : list of dict
+    """
+    from ffcontrol.planner import plan
+    rows, forward_rows = [], []
+    study = dict(study or STUDY)
+    if baselines:
+        study["bar"] = dict(study["bar"], methods=study["bar"]["methods"] + BASELINES)
+    for case, cfg in study.items():
+        kind = "beam" if "beam" in cfg["stem"] else "rope"
+        ref, error_kind = None, cfg["error"]
+        if cfg["reference"] is not None:
+            ns, nt = cfg["reference"]
+            log(f"  {case}: reference {ns}x{nt}")
+            ref_result = plan(_load(cfg["stem"], [f"{kind}.elements={ns}", f"time.elements={nt}"]))
+            ref = (ref_result.t, ref_result.u)
+            error_kind = f"{cfg['error']} {ns}x{nt}"
+        for ns, nt in cfg["levels"]:
+            overrides = [f"{kind}.elements={ns}", f"time.elements={nt}"]
+            scene = _load(cfg["stem"], overrides)
+            for method in cfg["methods"]:
+                unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim
+                if method == "direct" and unknowns > DIRECT_MAX_UNKNOWNS:
+                    continue
+                if method in BASELINES and ns > BASELINE_MAX_ELEMENTS:
+                    continue
+                save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
+                r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save},
+                                repeat)
+                row = {"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "unknowns": r["unknowns"],
+                       "newton_iterations": r["iterations"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
+                       "nodes": _nodes(r["mesh"]), "peak_rss_mb": r["peak_rss_mb"],
+                       "error_kind": error_kind, "error": r.get("error"), "tracking_error_m": None}
+                if ref is not None:
+                    with np.load(save) as z:
+                        row["error"] = _actuation_error(z["t"], z["u"], *ref)
+                if ref is not None and method == "recursive":
+                    # plan and forward simulations, both warm in this process: the first call of each is
+                    # untimed (the plan's warm-up is the result; the forward's is the accurate reference)
+                    scene_r = _load(cfg["stem"], overrides + METHODS["recursive"][0])
+                    result = plan(scene_r)
+                    plan_wall, _ = _median_time(lambda: plan(scene_r), repeat)
+                    nf, sf = FORWARD_REFERENCE[0] * ns, FORWARD_REFERENCE[1] * nt
+                    _, v_ref = _forward(scene_r, result, nf, sf)
+                    row["tracking_error_m"] = v_ref.max_error
+                    m, wall_f, own, matched, wall_i = _matched_forward(scene_r, result, ns, nt, v_ref.max_error,
+                                                                       v_ref, repeat)
+                    forward_rows.append({"case": case, "plan_mesh": r["mesh"], "plan_wall_s": plan_wall,
+                                         "tracking_error_m": v_ref.max_error, "forward_elements": m * ns,
+                                         "forward_steps": m * nt, "forward_error_m": own,
+                                         "forward_wall_s": wall_f, "ratio": plan_wall / wall_f,
+                                         "forward_wall_interpolated_s": wall_i,
+                                         "ratio_interpolated": plan_wall / wall_i, "matched": matched})
+                rows.append(row)
+                log(f"  {case} {row['method']} {row['mesh']}: {row['wall_s']:.3f} s, error {row['error']:.3e}")
+    return rows, forward_rows
+
+
+def run_membrane(repeat, levels, targets, workdir, log=print):
+    """The membrane planned on refined meshes (fresh processes), with the thesis's mesh from the targets.
+
+    Returns (rows, forward): the plans, and the forward check of the finest plan.
+    """
+    by_case = {r["case"]: r for r in targets}
+    rows = []
+    for n, nt in levels:
+        save = str(Path(workdir) / f"membrane_{n}x{n}x{nt}.npz")
+        r = _run_worker({"stem": "ex4_31_membrane", "overrides": [f"membrane.elements=[{n}, {n}]",
+                                                                   f"time.elements={nt}", "checks.mesh=false"],
+                         "timed": "plan", "save": save}, repeat)
+        rows.append({**r, "save": save, "source": "refinement"})
+        log(f"  membrane {r['mesh']}: {r['wall_s']:.3f} s")
+    if MEMBRANE_TARGET in by_case:
+        rows.append({**by_case[MEMBRANE_TARGET], "source": f"target {MEMBRANE_TARGET}"})
+    previous = None
+    for row in rows:
+        with np.load(row["save"]) as z:
+            t, F = z["t"], z["traction"]
+        n, nt = int(row["mesh"].split("x")[0]), int(row["mesh"].split("x")[-1])
+        row["traction_change_N_per_m"] = row["edge_deviation_order"] = None
+        if previous is not None:
+            t0, F0, n0, nt0, dev0 = previous
+            # the change of the traction at the coarser mesh's time nodes
+            Fi = np.stack([np.interp(t0, t, F[:, k, c]) for k in range(F.shape[1]) for c in range(F.shape[2])], axis=1)
+            row["traction_change_N_per_m"] = float(np.abs(Fi - F0.reshape(len(t0), -1)).max())
+            if n * nt0 == nt * n0:     # an order only where space and time were refined together
+                row["edge_deviation_order"] = float(np.log(dev0 / row["edge_deviation_m"]) / np.log(n / n0))
+        previous = (t, F, n, nt, row["edge_deviation_m"])
+    if "ex4_31_verify" in by_case:
+        forward = dict(by_case["ex4_31_verify"], source="target ex4_31_verify")
+    else:
+        n, nt = levels[-1]
+        forward = _run_worker({"stem": "ex4_31_membrane", "overrides": [f"membrane.elements=[{n}, {n}]",
+                                                                         f"time.elements={nt}", "checks.mesh=false"],
+                               "timed": "verify"}, repeat)
+        forward["source"] = "finest refinement"
+    return rows, forward
+
+
+def run_discrete(steps, log=print):
+    """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks."""
+    from ffcontrol import kinds
+    from ffcontrol.verify import verify
+    routes, forward = [], []
+    for label, stem in (("crane (Ex. 3.17)", "ex3_17_crane"), ("carriage (Ex. 3.15)", "ex3_15_carriage")):
+        for n in steps:
+            scene = _load(stem, [f"time.elements={n}"])
+            r = kinds.get(scene["scene.kind"]).plan(scene)
+            v = verify(r, scene)
+            forward.append({"example": label, "steps": n, "model": v.settings["model"],
+                            "integrator": v.settings["integrator"], "tracking_error_m": v.max_error})
+            for route, info in r.stats["sequential"].items():
+                routes.append({"example": label, "route": ROUTES.get(route, route), "index": info.get("index"),
+                               "steps": n,
+                               "error": (info["max_relative_difference"][0] if "failed" not in info else None),
+                               "step_condition": info.get("step_condition"), "failed": info.get("failed")})
+            log(f"  discrete {stem} {n} steps: forward check {v.max_error:.2e} m")
+    for rows, key, group in ((routes, "error", ("example", "route")), (forward, "tracking_error_m", ("example",))):
+        _orders(rows, key, group, "steps")
+    return routes, forward
+
+
+def _orders(rows, key, group, by):
+    """Add ``<key>_order``: log(e_prev / e) / log(by / by_prev) within each group of rows."""
+    last = {}
+    for r in rows:
+        g = tuple(r[k] for k in group)
+        r[f"{key}_order"] = None
+        if g in last and r[key] and last[g][0]:
+            e0, b0 = last[g]
+            r[f"{key}_order"] = float(np.log(e0 / r[key]) / np.log(r[by] / b0))
+        last[g] = (r[key], r[by])
+
+
+def _first_newton_matrix(stem, ns, nt):
+    """The Jacobian and residual of the first Newton step of the simultaneous solve, as the planner builds them."""
+    from ffcontrol.planner import prepare
+    from flexible.spacetime import SpaceTimeSystem
+    scene = _load(stem, [f"rope.elements={ns}", f"time.elements={nt}", "solver.method='stfem'"])
+    prep = prepare(scene)
+    system = SpaceTimeSystem(prep["model"], prep["mesh"], prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
+                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
+                             servo_components=prep["servo_components"],
+                             actuated_components=prep["actuated_components"])
+    pose, rate, _ = prep["servo"].evaluate(prep["mesh"].t)
+    J, R = system.jacobian(system.initial_guess(pose, rate))
+    return system, J, R
+
+
+def run_march(repeat, cases, log=print):
+    """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian."""
+    from flexible.spacetime import BlockMarch, DirectSolver
+    rows = []
+    for label, (stem, ns, nt) in cases.items():
+        system, J, R = _first_newton_matrix(stem, ns, nt)
+        march = BlockMarch(system.block_ranges())
+        t0 = time.perf_counter()
+        march.factor(J).solve(-R)          # the first step builds the block orderings, later steps reuse them
+        first = time.perf_counter() - t0
+        t_march, x_march = _median_time(lambda: march.factor(J).solve(-R), repeat)
+        direct = DirectSolver()
+        t_lu, x_lu = _median_time(lambda: direct.factor(J).solve(-R), repeat)
+        rows.append({"case": label, "mesh": f"{ns}x{nt}", "unknowns": system.size, "jacobian_nonzeros": int(J.nnz),
+                     "march_s": t_march, "march_first_s": first, "lu_s": t_lu, "lu_factor_nonzeros": direct.factor_nnz,
+                     "difference": float(np.abs(x_march - x_lu).max() / np.abs(x_lu).max())})
+        log(f"  march {label} {ns}x{nt}: {t_march:.4f} s against LU {t_lu:.3f} s")
+    return rows
+
+
+def run_accuracy(levels, log=print):
+    """The bar's actuation against (2.22) for three trajectories, meshes n_s x 4 n_s, and the thesis's mesh."""
+    from ffcontrol.planner import plan
+    rows = []
+    groups = [(name, overrides, [(ns, 4 * ns) for ns in levels]) for name, overrides in PROFILES.items()]
+    groups.append(("smooth step (4.101), C1, the thesis's mesh", PROFILES["smooth step (4.101), C1"],
+                   [THESIS_BAR_MESH]))
+    for name, overrides, meshes in groups:
+        for ns, nt in meshes:
+            p = plan(_load("ex4_23_bar", overrides + [f"rope.elements={ns}", f"time.elements={nt}"]))
+            scale = np.abs(p.u_analytic).max()
+            rows.append({"trajectory": name, "mesh": f"{ns}x{nt}", "n_s": ns, "unknowns": p.stats["unknowns"],
+                         "newton_iterations": p.stats["newton"]["iterations"],
+                         "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
+                         "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale)})
+        log(f"  accuracy {name}: {len(meshes)} meshes")
+    _orders(rows, "max_error", ("trajectory",), "n_s")
+    _orders(rows, "rms_error", ("trajectory",), "n_s")
+    return rows
+
+
+def run_courant(cases, log=print):
+    """Meshes too fine in time: the estimate, the planner's check, and what the solve gives without the check."""
+    from ffcontrol.planner import MAX_AMPLIFICATION, PlanError, plan, prepare
+    rows, references = [], {}
+    for label, stem, ns, nt, extra in cases:
+        # the simultaneous Newton solves the discrete problem as posed (the recursive one may stall first)
+        overrides = extra + [f"rope.elements={ns}", f"time.elements={nt}", "solver.method='stfem'"]
+        prep = prepare(_load(stem, overrides + ["checks.mesh=false"]))
+        mesh = prep["mesh"]
+        courant = prep["wave_speeds"][:, 0] * mesh.h_t / mesh.h_s
+        row = {"case": label, "mesh": f"{ns}x{nt}", "min_courant": float(courant.min()),
+               "below_half": int(np.sum(courant < 0.5)), "elements": int(len(courant)),
+               "amplification": prep["amplification"], "limit": MAX_AMPLIFICATION}
+        try:
+            p = plan(_load(stem, overrides))
+            row["check"] = "passes"
+        except PlanError as exc:
+            row["check"] = "refused" if "too fine in time" in str(exc) else f"fails: {_short(str(exc), 80)}"
+            p = None
+        if p is None and row["check"] == "refused":
+            try:
+                p = plan(_load(stem, overrides + ["checks.mesh=false"]))
+            except PlanError as exc:
+                row["result"] = f"fails: {_short(str(exc), 90)}"
+        if p is not None:
+            peak = float(np.abs(p.u).max())
+            row["peak_force_N"] = peak
+            if p.u_analytic is not None:
+                row["error"] = float(np.abs(p.u - p.u_analytic).max() / np.abs(p.u_analytic).max())
+                row["result"] = f"max error {row['error']:.2e} against (2.22)"
+            else:
+                if stem not in references:
+                    scene = _load(stem, extra)
+                    references[stem] = (f"{scene['rope.elements']}x{scene['time.elements']}", plan(scene))
+                mesh_ref, ref = references[stem]
+                u = np.stack([np.interp(ref.t, p.t, p.u[:, c]) for c in range(p.u.shape[1])], axis=1)
+                row["difference_N"] = float(np.abs(u - ref.u).max())
+                row["result"] = (f"peak force {peak:.4g} N; off the example's mesh ({mesh_ref}, peak "
+                                 f"{np.abs(ref.u).max():.4g} N) by at most {row['difference_N']:.2g} N at its "
+                                 "time nodes")
+        row.setdefault("result", row["check"])
+        rows.append(row)
+        log(f"  courant {label} {ns}x{nt}: amplification {row['amplification']:.2g}, {row['check']}")
+    return rows
+
+
+def _continuum_length(model):
+    """Length of the hanging string in equilibrium, int_0^L v(N(s)) ds, by Gauss-Legendre quadrature."""
+    x, w = np.polynomial.legendre.leggauss(64)
+    s = 0.5 * model.length * (x + 1)
+    g = float(np.linalg.norm(model.gravity))
+    tension = g * (model.rhoA * (model.length - s) + model.end.mass)
+    return float(0.5 * model.length * np.sum(w * model.stretch_for_tension(tension)))
+
+
+def run_values(log=print):
+    """Static equilibrium lengths and wave travel times of the string examples, and the unknown counts."""
+    from ffcontrol.planner import plan, prepare
+    equilibria = []
+    for label, stem, n in EQUILIBRIA:
+        prep = prepare(_load(stem, [f"rope.elements={n}"]))
+        fine = prepare(_load(stem, [f"rope.elements={16 * n}"]))
+        equilibria.append({"example": label, "elements": n, "length_m": prep["length0"],
+                           "continuum_length_m": _continuum_length(prep["model"]),
+                           "thesis_length_m": THESIS_LENGTH.get(stem), "travel_time_s": prep["travel_time"],
+                           "travel_time_fine_s": fine["travel_time"]})
+    counts = []
+    for label, stem, ns, nt, thesis, convention in UNKNOWN_COUNTS:
+        p = plan(_load(stem, [f"rope.elements={ns}", f"time.elements={nt}"]))
+        counts.append({"example": label, "mesh": f"{ns}x{nt}", "unknowns": p.stats["unknowns"],
+                       "thesis": thesis, "convention": convention})
+    log("  static equilibria, travel times and unknown counts")
+    return equilibria, counts
+
+
+def machine(args, run_s=None):
+    """Where and how this run was measured."""
+    from importlib.metadata import PackageNotFoundError, version
+    cpu = platform.processor() or platform.machine()
+    try:
+        names = [ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
+                 if ln.startswith("model name")]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    memory = None
+    try:
+        for ln in Path("/proc/meminfo").read_text().splitlines():
+            if ln.startswith("MemTotal:"):
+                memory = int(ln.split()[1]) / 1024 ** 2
+    except OSError:
+        pass
+    versions = []
+    for name, dist in (("numpy", "numpy"), ("SciPy", "scipy"), ("CasADi", "casadi"), ("Exudyn", "exudyn"),
+                       ("Pinocchio", "pin"), ("python-control", "control")):
+        try:
+            versions.append(f"{name} {version(dist)}")
+        except PackageNotFoundError:
+            pass
+    options = [f"--repeat {args.repeat}", f"--methods {args.methods}"]
+    options += [o for o, on in (("--quick", args.quick), ("--targets-only", args.targets_only)) if on]
+    return {"cpu": f"{os.cpu_count()} x {cpu}", "memory_gb": memory,
+            "load_average_1min_at_start": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+            "python": platform.python_version(), "libraries": ", ".join(versions),
+            "command": "ffcontrol bench " + " ".join(options), "date": datetime.date.today().isoformat(),
+            "run_s": run_s}

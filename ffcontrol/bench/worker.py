@@ -1,0 +1,116 @@
+"""One measurement in a fresh Python process (``python -m ffcontrol.bench --worker SPEC``), and the
+median over several such processes.
+
+A fresh process gives each run its own peak memory (``VmHWM``) and a first call that pays no earlier
+run's warm-up; what the timed call needs is imported before the clock starts.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ffcontrol.bench.cases import BASELINES, METHODS, _load
+
+
+def _rss_mb():
+    """Peak resident memory of this process [MB].
+
+    ``VmHWM`` belongs to the current program image; ``ru_maxrss`` survives
+    ``exec`` on Linux and would report the parent's peak for a worker.
+    """
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+# the modules a plan of each kind imports when it runs (ffcontrol's own and the third-party ones)
+def _preload(kind, timed, method=None):
+    """Import what the timed call needs, and only that, so that no row's time is an import's."""
+    names = ["ffcontrol.planner", *kind.plan_modules]
+    if method == "moc":
+        names.append("flexible.characteristics")
+    if timed == "verify":
+        names += ["ffcontrol.verify", *kind.verify_modules]
+    for name in names:
+        importlib.import_module(name)
+
+
+def _plan_kind(scene, timed):
+    """Plan a scene of any kind; returns (what the verifier takes, the row's solver fields)."""
+    from ffcontrol import kinds
+    kind = kinds.get(scene["scene.kind"])
+    # a plan with independent solves (the transport's ropes) is timed on the executor the case names
+    executor = None if timed == "plan" else "serial" if timed == "verify" else timed
+    result = kind.plan(scene, workers=2, executor=executor)
+    return result, kind.bench_fields(result, scene)
+
+
+def _worker(spec):
+    """Run one measurement in this (fresh) process and print it as JSON."""
+    # a study names its method; a target case may set solver.method in its own overrides
+    scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
+    timed = spec.get("timed", "plan")
+    from ffcontrol import kinds
+    _preload(kinds.get(scene["scene.kind"]), timed, spec.get("method"))
+    base = _rss_mb()
+    if spec.get("method") in BASELINES:
+        print(json.dumps({**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+        return
+    t0 = time.perf_counter()
+    result, out = _plan_kind(scene, timed)
+    wall = time.perf_counter() - t0
+    if timed == "verify":
+        from ffcontrol.verify import verify
+        t0 = time.perf_counter()
+        v = verify(result, scene)
+        wall = time.perf_counter() - t0
+        out.update(solve_s=None, tracking_error_m=v.max_error,
+                   tracking_relative=v.max_error / v.scale if v.scale > 0 else None,
+                   forward_model=v.settings.get("model"), forward_steps=v.settings.get("steps"),
+                   tracking_during_motion_m=v.settings.get("max_tracking_error_during_motion_m"))
+    if spec.get("save"):
+        from ffcontrol import kinds
+        field = kinds.get(scene["scene.kind"]).actuation_field
+        np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
+    print(json.dumps({**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+
+
+def _baseline(scene, method):
+    """A sequential baseline on a bar scene: wall time and the error against (2.22)."""
+    from ffcontrol.baselines import run
+    t0 = time.perf_counter()
+    u, exact, info = run(scene, method)
+    wall = time.perf_counter() - t0
+    ns, nt = scene["rope.elements"], scene["time.elements"]
+    # a run that went away before the end of the window has no actuation there: no finite error
+    error = float("inf") if info.get("failed") else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
+    return {"wall_s": wall, "solve_s": wall, "unknowns": info.get("variables", 2 * ns * (nt + 1)), "iterations": 0,
+            "mesh": f"{ns}x{nt}", "error": error, "blew_up_at": info.get("blew_up_at")}
+
+
+def _run_worker(spec, repeat):
+    """Median over ``repeat`` fresh processes of one measurement."""
+    runs = []
+    for _ in range(repeat):
+        proc = subprocess.run([sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)],
+                              capture_output=True, text=True)
+        if proc.returncode:
+            last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+            raise RuntimeError(f"bench worker failed for {spec}: {last}")
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "peak_rss_mb", "base_rss_mb")}
+    med["solve_s"] = None if runs[0]["solve_s"] is None else statistics.median(r["solve_s"] for r in runs)
+    return {**runs[0], **med, "runs": repeat}

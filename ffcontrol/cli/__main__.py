@@ -1,0 +1,5 @@
+import sys
+
+from ffcontrol.cli import main
+
+sys.exit(main())
