@@ -89,7 +89,7 @@ class BlockForwardSubstitution:
 
         Returns
         -------
-        BlockMarch
+        BlockForwardSubstitution
             This solver.
         """
         J = sp.csr_matrix(J)
