@@ -158,7 +158,7 @@ def main(args):
                     "scaling": md_scaling(scaling(data["scaling"] or data["study"]), data["scaling"], study_repeat),
                     "stability": md_stability(data["stability"]),
                     "forward": md_forward(data["forward"], study_repeat),
-                    "membrane": md_membrane(data["membrane"], data["membrane_forward"], study_repeat),
+                    "membrane-solve": md_membrane(data["membrane"], data["membrane_forward"], study_repeat),
                     "discrete": md_discrete(data["discrete_routes"], data["discrete_forward"]),
                     "march": md_march(data["march"], args.repeat),
                     "accuracy": md_accuracy(data["accuracy"]),

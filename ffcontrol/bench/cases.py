@@ -137,7 +137,7 @@ SECTIONS = {
     "scaling": "Growth of run time and memory with the mesh",
     "stability": "Stability suite",
     "forward": "Inverse plan against forward simulation",
-    "membrane": "The membrane of Ex. 4.31",
+    "membrane-solve": "The membrane of Ex. 4.31",
     "discrete": "The discrete examples of Ch. 3",
     "march": "Why it is fast: the space march",
     "accuracy": "Accuracy: convergence of the actuation for the linear bar (Ex. 4.23)",

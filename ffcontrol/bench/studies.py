@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ffcontrol import kinds
+
 from ffcontrol.bench.cases import (BASELINE_MAX_ELEMENTS, BASELINES, CASES, DIRECT_MAX_UNKNOWNS, EQUILIBRIA,
                                    FORWARD_FACTORS, FORWARD_REFERENCE, MEMBRANE_TARGET, MEMORY_TARGET_MB,
                                    MEMORY_TARGETS_MB, METHODS, PROFILES, QUICK_SKIP, ROUTES, SCALING, STABILITY,
@@ -197,16 +199,17 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
     if baselines:
         study["bar"] = dict(study["bar"], methods=study["bar"]["methods"] + BASELINES)
     for case, cfg in study.items():
-        kind = "beam" if "beam" in cfg["stem"] else "rope"
+        # the study refines the example's own mesh keys: rope.elements or beam.elements, and time.elements
+        ns_key = kinds.get(_load(cfg["stem"], [])["scene.kind"]).mesh_keys(None)[0]
         ref, error_kind = None, cfg["error"]
         if cfg["reference"] is not None:
             ns, nt = cfg["reference"]
             log(f"  {case}: reference {ns}x{nt}")
-            ref_result = plan(_load(cfg["stem"], [f"{kind}.elements={ns}", f"time.elements={nt}"]))
+            ref_result = plan(_load(cfg["stem"], [f"{ns_key}={ns}", f"time.elements={nt}"]))
             ref = (ref_result.t, ref_result.u)
             error_kind = f"{cfg['error']} {ns}x{nt}"
         for ns, nt in cfg["levels"]:
-            overrides = [f"{kind}.elements={ns}", f"time.elements={nt}"]
+            overrides = [f"{ns_key}={ns}", f"time.elements={nt}"]
             scene = _load(cfg["stem"], overrides)
             for method in cfg["methods"]:
                 unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim
@@ -289,7 +292,6 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
 
 def run_discrete(steps, log=print):
     """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks."""
-    from ffcontrol import kinds
     from ffcontrol.verify import verify
     routes, forward = [], []
     for label, stem in (("crane (Ex. 3.17)", "ex3_17_crane"), ("carriage (Ex. 3.15)", "ex3_15_carriage")):

@@ -48,6 +48,7 @@ class Beam(Kind):
     tables = ("beam",)
     infer_rank = 50
     tolerance = 0.05
+    nodal_fields = ("x", "y", "theta")    # the cross-section angle tells a beam from a rope
 
     def keys(self):
         return KEYS

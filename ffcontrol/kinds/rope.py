@@ -91,6 +91,7 @@ class Rope(Kind):
     tables = ("rope",)
     infer_rank = 1000          # what a scene is when no other kind claims it
     tolerance = 0.03
+    nodal_fields = ("x", "y", "z")        # the first d of them, for a plan that does not name its fields
 
     def keys(self):
         return KEYS

@@ -51,10 +51,15 @@ BEAM_FIELDS = ("x", "y", "theta")
 #: Actuated components of a planar beam, in order: force x, y and torque.
 BEAM_ACTUATION = ("fx", "fy", "m")
 
-# The kinds whose plans these figures draw, with the nodal fields assumed
-# for a plan that carries its kind but no ``field_names`` (plans are
-# duck-typed).
-_KIND_FIELDS = {"rope": ("x", "y", "z"), "beam": BEAM_FIELDS}
+
+
+def _kind_fields(name):
+    """The nodal fields a continuum kind implies for a plan that names its kind but not its fields
+    (plans are duck-typed); None if no continuum kind is registered under ``name``."""
+    from ffcontrol import kinds
+    if not isinstance(name, str) or name not in kinds.names():
+        return None
+    return getattr(kinds.get(name), "nodal_fields", None)
 
 _STRETCH_CMAP = "cividis"
 # Markers on every node of a 2000-step plan would merge into a thick line
@@ -85,10 +90,11 @@ def field_names(plan):
         If the plan's kind is neither a rope nor a beam.
     """
     kind = getattr(plan, "kind", None) or "rope"
-    if kind not in tuple(_KIND_FIELDS):
+    implied = _kind_fields(kind)
+    if implied is None:
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     names = getattr(plan, "field_names", None)
-    return tuple(_KIND_FIELDS[kind] if names is None else names)
+    return tuple(implied if names is None else names)
 
 
 def has_angle_field(plan):
@@ -140,9 +146,10 @@ def figure_size(kind, dim, body="rope"):
     """
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
-    if body not in tuple(_KIND_FIELDS):
+    implied = _kind_fields(body)
+    if implied is None:
         raise ValueError(f"unknown plan kind {body!r}")
-    angle = BEAM_FIELDS[-1] in _KIND_FIELDS[body]
+    angle = BEAM_FIELDS[-1] in implied
     if angle and dim != 2:
         raise ValueError(f"a {body} plan is planar (d = 2), got {dim!r}")
     return _size(kind, dim, angle)

@@ -41,9 +41,15 @@ from ffcontrol.viz.primitives import (ARROW_LENGTH, DIRECTOR_COLOR, FORCE_COLOR,
 BEAM_FIELDS = ("x", "y", "theta")
 BEAM_ACTUATION = ("fx", "fy", "m")
 
-# Kinds this page draws, with the nodal fields each implies for a plan that
-# does not name its own (None: positions, as many as the plan has coordinates).
-KINDS = {"rope": None, "beam": BEAM_FIELDS}
+
+
+def _kind_fields(name):
+    """The nodal fields a continuum kind implies for a plan that does not name its own, or None if no
+    continuum kind is registered under ``name``."""
+    from ffcontrol import kinds
+    if not isinstance(name, str) or name not in kinds.names():
+        return None
+    return getattr(kinds.get(name), "nodal_fields", None)
 
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 _BEAM_RADIUS = 0.009
@@ -72,7 +78,9 @@ def _field_names(plan, kind, d):
     """Nodal field names of a plan: its own ``field_names``, else those its kind implies."""
     names = getattr(plan, "field_names", None)
     if names is None:
-        names = KINDS[kind] or ("x", "y", "z")[:d]
+        implied = _kind_fields(kind)
+        # a rope's fields are its positions, as many as it has coordinates; a beam's are fixed
+        names = implied if BEAM_FIELDS[-1] in implied else implied[:d]
     return tuple(str(n) for n in names)
 
 
@@ -115,7 +123,7 @@ def checked(plan):
         the wrong shape or holds non-finite values.
     """
     kind = getattr(plan, "kind", None) or "rope"
-    if kind not in KINDS:
+    if _kind_fields(kind) is None:
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     t = plan_times(plan)
     x = plan_array(plan, "x", 3)
