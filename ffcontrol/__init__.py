@@ -16,6 +16,17 @@ from ffcontrol.errors import InputError, PlanError, SceneError
 from ffcontrol.kinds import Kind, register
 from ffcontrol.scene import load_scene, scene_from_dict
 
-__all__ = ["InputError", "Kind", "PlanError", "SceneError", "load_scene", "plan", "register", "scene_from_dict",
-           "trajectories", "verify", "write_results"]
+__all__ = [
+    "InputError",
+    "Kind",
+    "PlanError",
+    "SceneError",
+    "load_scene",
+    "plan",
+    "register",
+    "scene_from_dict",
+    "trajectories",
+    "verify",
+    "write_results",
+]
 __version__ = "0.1.0"

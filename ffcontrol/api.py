@@ -40,8 +40,13 @@ def plan(scene, **options):
     kind = kinds.get(scene["scene.kind"])
     kind.refuse_plan(scene)
     from ffcontrol.memory import require_fits
-    require_fits(scene, workers=options.get("workers"), executor=options.get("executor"),
-                 linear_solver=options.get("linear_solver"))
+
+    require_fits(
+        scene,
+        workers=options.get("workers"),
+        executor=options.get("executor"),
+        linear_solver=options.get("linear_solver"),
+    )
     return kind.plan(scene, **options)
 
 
@@ -67,6 +72,7 @@ def verify(result, scene, elements=None, steps=None):
     ffcontrol.verify.verify
     """
     from ffcontrol.verify import verify as _verify
+
     return _verify(result, scene, elements=elements, steps=steps)
 
 
@@ -103,4 +109,5 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     ffcontrol.results.write_results
     """
     from ffcontrol.results import write_results as _write
+
     return _write(result, directory, plots=plots, snapshots=snapshots, animate=animate)

@@ -98,9 +98,18 @@ class ArmPlan(PlanMethods):
 
     def arrays(self):
         """Arrays for ``result.npz``."""
-        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "arm.q": self.q, "arm.qd": self.qd,
-               "arm.qdd": self.qdd, "arm.joints": self.joints, "arm.ik_residual": self.ik_residual,
-               "arm.wrench_C": self.wrench_C, "arm.link_lengths": self.chain.lengths}
+        out = {
+            "t": self.t,
+            "u": self.u,
+            "u_names": np.array(self.u_names),
+            "arm.q": self.q,
+            "arm.qd": self.qd,
+            "arm.qdd": self.qdd,
+            "arm.joints": self.joints,
+            "arm.ik_residual": self.ik_residual,
+            "arm.wrench_C": self.wrench_C,
+            "arm.link_lengths": self.chain.lengths,
+        }
         out.update({k: v for k, v in self.beam.arrays().items() if k not in ("t", "u", "u_names")})
         out[f"{self.beam.name}.u"] = self.beam.u
         return out
@@ -109,14 +118,21 @@ class ArmPlan(PlanMethods):
         """Content of ``summary.json``."""
         st = self.stats
         bs = self.beam.stats
-        out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
-               "newton_iterations": bs["newton"]["iterations"], "unknowns": bs["unknowns"],
-               "residual": bs["newton"]["residual"], "units": "SI (m, s, kg, N, rad)",
-               "u_convention": "motor torques m_A, m_B, m_C [N m], each applied to the distal body (link 1, "
-                               "link 2, the hub clamping the beam), counter-clockwise positive; the reaction "
-                               "acts on the proximal body",
-               "subsystems": {self.beam.name: {k: v for k, v in bs.items() if k != "runtime_s"},
-                              "arm": {k: v for k, v in st.items() if k != "runtime_s"}}}
+        out = {
+            "scene": self.scene_name,
+            "runtime_s": st["runtime_s"],
+            "newton_iterations": bs["newton"]["iterations"],
+            "unknowns": bs["unknowns"],
+            "residual": bs["newton"]["residual"],
+            "units": "SI (m, s, kg, N, rad)",
+            "u_convention": "motor torques m_A, m_B, m_C [N m], each applied to the distal body (link 1, "
+            "link 2, the hub clamping the beam), counter-clockwise positive; the reaction "
+            "acts on the proximal body",
+            "subsystems": {
+                self.beam.name: {k: v for k, v in bs.items() if k != "runtime_s"},
+                "arm": {k: v for k, v in st.items() if k != "runtime_s"},
+            },
+        }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
@@ -139,8 +155,16 @@ def build_chain(scene):
     """
     from multibody.chain import Link, PlanarChain
     from multibody.inverse_kinematics import TwoLinkKinematics
-    links = [Link(scene[f"arm.link{i}.length"], scene[f"arm.link{i}.mass"], scene[f"arm.link{i}.com"],
-                  scene[f"arm.link{i}.inertia"]) for i in (1, 2)]
+
+    links = [
+        Link(
+            scene[f"arm.link{i}.length"],
+            scene[f"arm.link{i}.mass"],
+            scene[f"arm.link{i}.com"],
+            scene[f"arm.link{i}.inertia"],
+        )
+        for i in (1, 2)
+    ]
     chain = PlanarChain(links, base=scene["arm.base"], gravity=scene["gravity"], tip_mass=scene["arm.hub.mass"])
     return chain, TwoLinkKinematics(links[0].length, links[1].length, scene["arm.base"])
 
@@ -177,6 +201,7 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
         too soft for gravity).
     """
     from flexible.semidiscrete import static_equilibrium, EquilibriumError
+
     model = planner.build_model(beam_scene(scene, [0.0, 0.0, 0.0]))
     ns = scene["beam.elements"]
 
@@ -199,8 +224,10 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
             break
         a, b, fa = b, b - fb * (b - a) / (fb - fa), fb
         fb = tip(b)
-    raise PlanError(f"beam '{scene['beam.name']}' on the arm: no clamp angle holds the tool at "
-                    f"{tip_angle:.4g} rad at rest (the beam is too soft for gravity: tip misses by {fb:.3g} rad)")
+    raise PlanError(
+        f"beam '{scene['beam.name']}' on the arm: no clamp angle holds the tool at "
+        f"{tip_angle:.4g} rad at rest (the beam is too soft for gravity: tip misses by {fb:.3g} rad)"
+    )
 
 
 def beam_scene(scene, anchor):
@@ -220,9 +247,16 @@ def beam_scene(scene, anchor):
         ``s = L`` and actuated in ``fx, fy, m`` at ``s = 0``.
     """
     from ffcontrol.scene import Scene
+
     sub = Scene(scene)
-    sub.update({"scene.kind": "beam", "beam.anchor": list(anchor), "beam.servo": ["x", "y", "theta"],
-                "beam.actuation": ["fx", "fy", "m"]})
+    sub.update(
+        {
+            "scene.kind": "beam",
+            "beam.anchor": list(anchor),
+            "beam.servo": ["x", "y", "theta"],
+            "beam.actuation": ["fx", "fy", "m"],
+        }
+    )
     return sub
 
 
@@ -259,9 +293,11 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     in time, so it has no nodal acceleration of its own).
     """
     from multibody.inverse_kinematics import KinematicsError
+
     t_wall = time.perf_counter()
     from ffcontrol.memory import require_fits
-    require_fits(scene)   # from the mesh sizes, before the clamp's equilibria and the beam
+
+    require_fits(scene)  # from the mesh sizes, before the clamp's equilibria and the beam
     if trajectory is None:
         start = scene["trajectory.start"]
     else:
@@ -296,18 +332,38 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     sin2 = np.abs(np.sin(q12[:, 1]))
     runtime = time.perf_counter() - t_wall
     stats = {
-        "runtime_s": runtime, "clamp_s": t_clamp - t_wall, "beam_s": t_beam - t_clamp,
+        "runtime_s": runtime,
+        "clamp_s": t_clamp - t_wall,
+        "beam_s": t_beam - t_clamp,
         "rigid_s": runtime - (t_beam - t_wall),
-        "clamp_angle_at_rest_rad": float(theta0), "elbow": scene["arm.elbow"],
+        "clamp_angle_at_rest_rad": float(theta0),
+        "elbow": scene["arm.elbow"],
         "ik_residual_max_m": float(residual.max()),
-        "min_abs_sin_q2": {"value": float(sin2.min()), "t": float(t[np.argmin(sin2)]),
-                           "limit": scene["arm.singular_margin"]},
+        "min_abs_sin_q2": {
+            "value": float(sin2.min()),
+            "t": float(t[np.argmin(sin2)]),
+            "limit": scene["arm.singular_margin"],
+        },
         "peak_torque_Nm": {n: float(np.abs(u[:, i]).max()) for i, n in enumerate(("m_A", "m_B", "m_C"))},
         "accelerations": "central differences of the beam's nodal velocities at C",
     }
-    return ArmPlan(scene_name=scene["scene.name"], t=t, beam=beam, chain=chain, q=q, qd=qd, qdd=qdd, u=u,
-                   joints=joints, ik_residual=residual, wrench_C=wrench, hub_inertia=J_hub,
-                   elbow=scene["arm.elbow"], trajectory=beam.trajectory, stats=stats)
+    return ArmPlan(
+        scene_name=scene["scene.name"],
+        t=t,
+        beam=beam,
+        chain=chain,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        u=u,
+        joints=joints,
+        ik_residual=residual,
+        wrench_C=wrench,
+        hub_inertia=J_hub,
+        elbow=scene["arm.elbow"],
+        trajectory=beam.trajectory,
+        stats=stats,
+    )
 
 
 def check_arm(scene):
@@ -332,15 +388,18 @@ def check_arm(scene):
         singularity; the plan itself uses the beam's computed path of C).
     """
     from multibody.inverse_kinematics import KinematicsError
+
     start = np.asarray(scene["trajectory.start"], float)
     theta0 = clamp_angle(scene, start[2])
     sub = beam_scene(scene, [0.0, 0.0, theta0])
     chain, kin = build_chain(scene)
     inner, outer = kin.reach()
-    lines = [f"  arm: links {chain.lengths[0]:g} m and {chain.lengths[1]:g} m from A = "
-             f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; "
-             f"elbow {scene['arm.elbow']}; "
-             f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"]
+    lines = [
+        f"  arm: links {chain.lengths[0]:g} m and {chain.lengths[1]:g} m from A = "
+        f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; "
+        f"elbow {scene['arm.elbow']}; "
+        f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"
+    ]
     prep = planner.prepare(sub)
     t = prep["mesh"].t
     P = prep["servo"].position(t)
@@ -351,8 +410,10 @@ def check_arm(scene):
         q, _ = kin.solve(t, C, elbow=scene["arm.elbow"], min_sin=scene["arm.singular_margin"])
         s2 = np.abs(np.sin(q[:, 1]))
         dist = np.linalg.norm(C - chain.base, axis=1)
-        lines.append(f"  rigid-beam estimate of C's path: {dist.min():.4g} .. {dist.max():.4g} m from A, least "
-                     f"|sin q2| {s2.min():.3g} (limit {scene['arm.singular_margin']:g})")
+        lines.append(
+            f"  rigid-beam estimate of C's path: {dist.min():.4g} .. {dist.max():.4g} m from A, least "
+            f"|sin q2| {s2.min():.3g} (limit {scene['arm.singular_margin']:g})"
+        )
     except KinematicsError as exc:
         lines.append(f"  rigid-beam estimate of C's path: {exc}")
     return prep, sub, lines

@@ -40,8 +40,10 @@ def bar_problem(scene):
         The scene is not a linear bar.
     """
     if not _is_rope(scene) or scene.dim != 1 or scene["rope.law"] != "linear":
-        raise SceneError("scene.kind: the baselines solve the linear bar (a rope scene with d = 1 and "
-                         "rope.law = 'linear', like examples/ex4_23_bar.toml)")
+        raise SceneError(
+            "scene.kind: the baselines solve the linear bar (a rope scene with d = 1 and "
+            "rope.law = 'linear', like examples/ex4_23_bar.toml)"
+        )
     prep = prepare(scene)
     servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
     x0 = servo.position(t[:1])[0, 0]
@@ -58,6 +60,7 @@ def _is_rope(scene):
     """Whether the scene is of the rope kind, the only one the sequential baselines are written for."""
     from ffcontrol import kinds
     from ffcontrol.kinds.rope import KIND as ROPE
+
     return kinds.get(scene["scene.kind"]) is ROPE
 
 
@@ -80,8 +83,9 @@ def is_bar(scene):
         The scene is not a rope scene.
     """
     if not _is_rope(scene):
-        raise SceneError(f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got "
-                         f"{scene['scene.kind']!r})")
+        raise SceneError(
+            f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got {scene['scene.kind']!r})"
+        )
     return scene.dim == 1 and scene["rope.law"] == "linear"
 
 
@@ -107,6 +111,7 @@ def string_problem(scene):
         The scene is not a rope, or it is the linear bar (:func:`bar_problem`).
     """
     from ffcontrol.planner import plan
+
     if is_bar(scene):
         raise SceneError("scene.kind: a linear bar's baselines are measured against (2.22): use bar_problem")
     return prepare(scene), plan(scene)
@@ -146,19 +151,23 @@ def run(scene, method, discretisation="consistent", problem=None):
         args = (prep["model"], scene["rope.elements"], prep["servo"], prep["mesh"].t, prep["X0"])
         if method == "sequential":
             from flexible.sequential.dae import sequential_string
+
             u, info = sequential_string(*args)
         else:
             from flexible.sequential.optimal_control import ocp_string
+
             u, info = ocp_string(*args)
         return u, ref.u, info
     model, t, displacement, exact = bar_problem(scene)
     p = scene["rope.elements"]
     if method == "sequential":
         from flexible.sequential.dae import sequential_bar
+
         if discretisation == "trigonometric":
             p = max(p, 2)
         u, info = sequential_bar(p, discretisation, displacement, t, model.EA, model.rhoA, model.length)
     elif method == "ocp":
         from flexible.sequential.optimal_control import ocp_bar
+
         u, info = ocp_bar(p, discretisation, displacement, t, model.EA, model.rhoA, model.length)
     return u, exact, info

@@ -90,9 +90,15 @@ class TransportPlan(PlanMethods):
 
     def arrays(self):
         """Arrays for ``result.npz``: the body's (``body.*``) and every rope's."""
-        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "body.pose": self.pose,
-               "body.contact": self.contact, "body.stress": self.stress,
-               "body.attachments": self.body.attachments}
+        out = {
+            "t": self.t,
+            "u": self.u,
+            "u_names": np.array(self.u_names),
+            "body.pose": self.pose,
+            "body.contact": self.contact,
+            "body.stress": self.stress,
+            "body.attachments": self.body.attachments,
+        }
         for r in self.ropes:
             out.update({k: v for k, v in r.arrays().items() if k not in ("t", "u", "u_names")})
         return out
@@ -100,14 +106,17 @@ class TransportPlan(PlanMethods):
     def summary(self):
         """Content of ``summary.json``: the body's statistics and one entry per rope."""
         st = self.stats
-        out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
-               "newton_iterations": max(r.stats["newton"]["iterations"] for r in self.ropes),
-               "unknowns": sum(r.stats["unknowns"] for r in self.ropes),
-               "residual": max(r.stats["newton"]["residual"] for r in self.ropes),
-               "units": "SI (m, s, kg, N)",
-               "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
-               "body": {k: v for k, v in st.items() if k != "runtime_s"},
-               "subsystems": {r.name: {k: v for k, v in r.stats.items() if k != "runtime_s"} for r in self.ropes}}
+        out = {
+            "scene": self.scene_name,
+            "runtime_s": st["runtime_s"],
+            "newton_iterations": max(r.stats["newton"]["iterations"] for r in self.ropes),
+            "unknowns": sum(r.stats["unknowns"] for r in self.ropes),
+            "residual": max(r.stats["newton"]["residual"] for r in self.ropes),
+            "units": "SI (m, s, kg, N)",
+            "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
+            "body": {k: v for k, v in st.items() if k != "runtime_s"},
+            "subsystems": {r.name: {k: v for k, v in r.stats.items() if k != "runtime_s"} for r in self.ropes},
+        }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
@@ -131,10 +140,12 @@ def build_body(scene):
         The attachment points span no tetrahedron.
     """
     try:
-        return RigidBody(scene["body.mass"], scene["body.attachments"],
-                         inertia=scene["body.inertia"], box=scene["body.box"])
+        return RigidBody(
+            scene["body.mass"], scene["body.attachments"], inertia=scene["body.inertia"], box=scene["body.box"]
+        )
     except DegenerateAttachmentError as exc:
         from ffcontrol.errors import SceneError
+
         raise SceneError(f"body.attachments: {exc}") from None
 
 
@@ -151,10 +162,17 @@ def build_pose(scene):
     ffcontrol.trajectories.Trajectory
         ``(x, d1, d2, d3)``, 12 components (:func:`ffcontrol.trajectories.pose`).
     """
-    return tr.pose(scene["body.start"], scene["pose.displacement"], axis=scene["pose.axis"],
-                   angle=scene["pose.angle"], profile=scene["pose.profile"],
-                   translation_profile=scene["pose.translation_profile"], t0=scene["pose.t0"],
-                   tf=scene["pose.tf"], smoothness=scene["pose.smoothness"])
+    return tr.pose(
+        scene["body.start"],
+        scene["pose.displacement"],
+        axis=scene["pose.axis"],
+        angle=scene["pose.angle"],
+        profile=scene["pose.profile"],
+        translation_profile=scene["pose.translation_profile"],
+        t0=scene["pose.t0"],
+        tf=scene["pose.tf"],
+        smoothness=scene["pose.smoothness"],
+    )
 
 
 def _up(gravity):
@@ -200,6 +218,7 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
         missing force).
     """
     import scipy.sparse as sp
+
     N = len(t)
     up = _up(gravity)
     # the four pulls along 'up' add up to M (x'' - g) . up whatever the stress: a margin above a quarter of
@@ -207,10 +226,12 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
     total = body.mass * (acc[:, :3] - np.asarray(gravity, float)) @ up
     j = int(np.argmin(total))
     if 4 * margin > total[j] + 1e-9 * max(1.0, margin):
-        raise TransportError(f"stress.margin: no internal stress keeps all ropes pulling with stress.margin = "
-                             f"{margin:g} N: the motion leaves the four ropes {total[j]:.4g} N of pull along 'up' "
-                             f"at t = {t[j]:.4g} s, so one of them misses it by at least {margin - total[j] / 4:.3g} N "
-                             f"(lower the margin or slow the maneuver)")
+        raise TransportError(
+            f"stress.margin: no internal stress keeps all ropes pulling with stress.margin = "
+            f"{margin:g} N: the motion leaves the four ropes {total[j]:.4g} N of pull along 'up' "
+            f"at t = {t[j]:.4g} s, so one of them misses it by at least {margin - total[j] / 4:.3g} N "
+            f"(lower the margin or slow the maneuver)"
+        )
     n0, dn = body.contact_forces_affine(pose, acc, gravity)
     nv, n_slack = 6 * N, 4 * N
     # contact forces as an affine map of lam: n = A_f lam + b_f (block diagonal in time)
@@ -219,7 +240,7 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
     # second differences of lam in time
     D2 = sp.diags([1.0, -2.0, 1.0], [0, 1, 2], shape=(N - 2, N))
     D = sp.kron(D2, sp.identity(6), format="csr")
-    weight = smoothing * N           # smoothness matters as much as the forces on any grid
+    weight = smoothing * N  # smoothness matters as much as the forces on any grid
     big = 1e6
     H = sp.block_diag([2 * (A_f.T @ A_f + weight * D.T @ D), 2 * big * sp.identity(n_slack)], format="csc")
     g = np.concatenate([2 * A_f.T @ b_f, np.zeros(n_slack)])
@@ -237,7 +258,7 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
         e1 = np.cross(up, [1.0, 0, 0]) if abs(up[0]) < 0.9 else np.cross(up, [0, 1.0, 0])
         e1 /= np.linalg.norm(e1)
         e2 = np.cross(up, e1)
-        for a in np.arange(8) * np.pi / 4:   # eight faces of a pyramid inside the cone
+        for a in np.arange(8) * np.pi / 4:  # eight faces of a pyramid inside the cone
             C = along(tan * up - (np.cos(a) * e1 + np.sin(a) * e2))
             blocks.append(sp.hstack([C @ A_f, tan * sp.identity(n_slack)]))
             lb.append(-(C @ b_f))
@@ -248,18 +269,26 @@ def optimal_stress(body, pose, acc, gravity, t, margin, cone_deg=None, smoothing
     A = sp.vstack(blocks, format="csc")
     lba, uba = np.concatenate(lb), np.minimum(np.concatenate(ub), 1e20)
     Hd, Ad = ca.DM(H), ca.DM(A)
-    solver = ca.conic("stress", "osqp", {"h": Hd.sparsity(), "a": Ad.sparsity()},
-                      {"osqp": {"verbose": False, "eps_abs": 1e-8, "eps_rel": 1e-8, "max_iter": 100000,
-                                "polish": True}, "error_on_fail": False})
+    solver = ca.conic(
+        "stress",
+        "osqp",
+        {"h": Hd.sparsity(), "a": Ad.sparsity()},
+        {
+            "osqp": {"verbose": False, "eps_abs": 1e-8, "eps_rel": 1e-8, "max_iter": 100000, "polish": True},
+            "error_on_fail": False,
+        },
+    )
     sol = solver(h=Hd, g=ca.DM(g), a=Ad, lba=ca.DM(lba), uba=ca.DM(uba))
     x = np.asarray(sol["x"]).ravel()
     lam, slack = x[:nv].reshape(N, 6), x[nv:].reshape(N, 4)
     worst = float(slack.max())
     if worst > 1e-4 * max(1.0, margin):
         j, k = np.unravel_index(np.argmax(slack), slack.shape)
-        raise TransportError(f"stress.kind: no internal stress keeps all ropes pulling with stress.margin = "
-                             f"{margin:g} N: rope {k + 1} misses it by {worst:.3g} N at t = {t[j]:.4g} s "
-                             f"(lower the margin, widen the cone or slow the maneuver)")
+        raise TransportError(
+            f"stress.kind: no internal stress keeps all ropes pulling with stress.margin = "
+            f"{margin:g} N: rope {k + 1} misses it by {worst:.3g} N at t = {t[j]:.4g} s "
+            f"(lower the margin, widen the cone or slow the maneuver)"
+        )
     return lam
 
 
@@ -293,8 +322,8 @@ def body_expressions(body, pose_traj, lam_expr, gravity):
     t = pose_traj.t
     g = pose_traj.expr
     acc = ca.jacobian(ca.jacobian(g, t), t)
-    d = [g[3 + 3 * i:6 + 3 * i] for i in range(3)]
-    a = [acc[3 + 3 * i:6 + 3 * i] for i in range(3)]
+    d = [g[3 + 3 * i : 6 + 3 * i] for i in range(3)]
+    a = [acc[3 + 3 * i : 6 + 3 * i] for i in range(3)]
     L = lam_expr
     Lm = [[L[0], L[3], L[4]], [L[3], L[1], L[5]], [L[4], L[5], L[2]]]
     E = body.euler
@@ -303,7 +332,7 @@ def body_expressions(body, pose_traj, lam_expr, gravity):
         f.append(sum(E[i, j] * a[j] for j in range(3)) + sum(Lm[i][j] * d[j] for j in range(3)))
     fbar = ca.vertcat(*f)
     n = ca.mtimes(ca.DM(body.Q), fbar)
-    forces = [n[3 * k:3 * k + 3] for k in range(4)]
+    forces = [n[3 * k : 3 * k + 3] for k in range(4)]
     points = [g[:3] + sum(body.attachments[k, i] * d[i] for i in range(3)) for k in range(4)]
     return forces, points
 
@@ -329,24 +358,40 @@ def rope_scene(scene, k, start, force0):
         A rope scene with a force end.
     """
     from ffcontrol.scene import scene_from_dict
-    data = {"gravity": scene["gravity"], "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
-            "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
-            "rope": {"name": f"rope{k}", "law": scene["rope.law"], "law_parameters": scene["rope.law_parameters"],
-                     "EA": scene["rope.EA"], "rhoA": scene["rope.rhoA"],
-                     "L": scene["rope.L"], "elements": scene["rope.elements"],
-                     "end": {"kind": "force", "force": {"kind": "constant", "start": list(map(float, force0))}}},
-            "trajectory": {"kind": "constant", "origin": "absolute", "start": list(map(float, start))},
-            "solver": {k2.split(".", 1)[1]: scene[k2] for k2 in ("solver.tolerance", "solver.max_iterations",
-                                                               "solver.linear_solver", "solver.time_quadrature")},
-            "checks": {"causality": scene["checks.causality"], "mesh": scene["checks.mesh"]},
-            "verify": {k2.split(".", 1)[1]: scene[k2] for k2 in ("verify.elements", "verify.steps",
-                                                               "verify.spectral_radius") if scene[k2] is not None}}
+
+    data = {
+        "gravity": scene["gravity"],
+        "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
+        "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
+        "rope": {
+            "name": f"rope{k}",
+            "law": scene["rope.law"],
+            "law_parameters": scene["rope.law_parameters"],
+            "EA": scene["rope.EA"],
+            "rhoA": scene["rope.rhoA"],
+            "L": scene["rope.L"],
+            "elements": scene["rope.elements"],
+            "end": {"kind": "force", "force": {"kind": "constant", "start": list(map(float, force0))}},
+        },
+        "trajectory": {"kind": "constant", "origin": "absolute", "start": list(map(float, start))},
+        "solver": {
+            k2.split(".", 1)[1]: scene[k2]
+            for k2 in ("solver.tolerance", "solver.max_iterations", "solver.linear_solver", "solver.time_quadrature")
+        },
+        "checks": {"causality": scene["checks.causality"], "mesh": scene["checks.mesh"]},
+        "verify": {
+            k2.split(".", 1)[1]: scene[k2]
+            for k2 in ("verify.elements", "verify.steps", "verify.spectral_radius")
+            if scene[k2] is not None
+        },
+    }
     return scene_from_dict(data)
 
 
 def _solve_rope(job):
     """One rope's inverse problem (top level, so process pools can pickle it)."""
     from ffcontrol.planner import plan
+
     scene, servo, force = job
     return plan(scene, trajectory=servo, end_force=force)
 
@@ -360,6 +405,7 @@ def _executor(scene, workers=None, executor=None, jobs=4):
     """
     from ffcontrol.errors import SceneError
     from ffcontrol.executors import check_executor
+
     key = "solver.executor" if executor is None else "--executor"
     spec = scene["solver.executor"] if executor is None else check_executor(executor, key)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -372,13 +418,14 @@ def _executor(scene, workers=None, executor=None, jobs=4):
         pool = cf.ProcessPoolExecutor(max_workers=n)
         return pool, f"process pool ({n} workers)", pool.shutdown
     try:
-        from distributed import Client      # dask is optional: only a scene that asks for it needs it
+        from distributed import Client  # dask is optional: only a scene that asks for it needs it
     except ImportError:
         raise SceneError(f"{key}: {spec} needs dask.distributed (pip install 'ffcontrol[dask]')") from None
     if spec.startswith("dask://"):
-        address = f"tcp://{spec[len('dask://'):]}"
-    else:           # a scheduler file, checked when the scene was read; read it once, never wait for it
+        address = f"tcp://{spec[len('dask://') :]}"
+    else:  # a scheduler file, checked when the scene was read; read it once, never wait for it
         import json
+
         try:
             address = json.loads(Path(spec).read_text())["address"]
         except (OSError, ValueError, KeyError, TypeError):
@@ -386,14 +433,16 @@ def _executor(scene, workers=None, executor=None, jobs=4):
     timeout = scene["solver.executor_timeout"]
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
-    except OSError:             # refused, unreachable, unknown host, or no answer in time
-        raise SceneError(f"{key}: no dask scheduler answers at {address} within {timeout:g} s "
-                         f"(solver.executor_timeout)") from None
+    except OSError:  # refused, unreachable, unknown host, or no answer in time
+        raise SceneError(
+            f"{key}: no dask scheduler answers at {address} within {timeout:g} s (solver.executor_timeout)"
+        ) from None
     pool = client.get_executor()
 
     def close():
         pool.shutdown()
         client.close()
+
     return pool, f"dask ({spec})", close
 
 
@@ -438,8 +487,9 @@ def prepare_transport(scene, pose=None, stress=None):
         # the stress enters the body expressions in the pose's time symbol
         lam_expr = ca.Function("lam", [stress.t], [stress.expr])(pose_traj.t)
     elif scene["stress.kind"] == "optimal":
-        lam_grid = optimal_stress(body, pose, acc, gravity, times, scene["stress.margin"], scene["stress.cone"],
-                                  scene["stress.smoothing"])
+        lam_grid = optimal_stress(
+            body, pose, acc, gravity, times, scene["stress.margin"], scene["stress.cone"], scene["stress.smoothing"]
+        )
         lam_expr = _stress_expression(pose_traj.t, times, lam_grid)
     else:
         lam_grid = np.tile(scene["stress.lambda"], (len(times), 1))
@@ -457,11 +507,20 @@ def prepare_transport(scene, pose=None, stress=None):
             j = int(np.argmin(pull))
             raise TransportError(
                 f"stress.lambda: rope {k + 1} would have to push the body at t = {times[j]:.4g} s (its pull along "
-                f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal")
+                f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal"
+            )
         eta = tr.Trajectory(-forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"end force {k + 1}")
         jobs.append((rope_scene(scene, k + 1, p_k.position([times[0]])[0], -n_samples[0]), p_k, eta))
-    return dict(body=body, pose_traj=pose_traj, times=times, pose=pose, stress=lam_grid,
-                contact=np.stack(contact, axis=1), jobs=jobs, up=up)
+    return dict(
+        body=body,
+        pose_traj=pose_traj,
+        times=times,
+        pose=pose,
+        stress=lam_grid,
+        contact=np.stack(contact, axis=1),
+        jobs=jobs,
+        up=up,
+    )
 
 
 def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
@@ -502,7 +561,8 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
     """
     t_wall = time.perf_counter()
     from ffcontrol.memory import require_fits
-    require_fits(scene, workers=workers, executor=executor)   # from the mesh sizes, before anything is built
+
+    require_fits(scene, workers=workers, executor=executor)  # from the mesh sizes, before anything is built
     # the executor first: an unreachable dask scheduler is refused before any work
     if executor is not None and not isinstance(executor, str):
         pool, how, close = executor, type(executor).__name__, lambda: None
@@ -517,10 +577,24 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
         close()
     t_done = time.perf_counter()
     contact = prep["contact"]
-    stats = {"runtime_s": t_done - t_wall, "body_s": t_ropes - t_wall, "ropes_s": t_done - t_ropes,
-             "executor": how, "stress_kind": scene["stress.kind"],
-             "min_pull_N": float((contact @ up).min()), "mass": prep["body"].mass,
-             "euler_tensor": prep["body"].euler.tolist()}
-    return TransportPlan(scene_name=scene["scene.name"], t=prep["times"], pose=prep["pose"], contact=contact,
-                         stress=prep["stress"], ropes=ropes, body=prep["body"], trajectory=prep["pose_traj"],
-                         stats=stats)
+    stats = {
+        "runtime_s": t_done - t_wall,
+        "body_s": t_ropes - t_wall,
+        "ropes_s": t_done - t_ropes,
+        "executor": how,
+        "stress_kind": scene["stress.kind"],
+        "min_pull_N": float((contact @ up).min()),
+        "mass": prep["body"].mass,
+        "euler_tensor": prep["body"].euler.tolist(),
+    }
+    return TransportPlan(
+        scene_name=scene["scene.name"],
+        t=prep["times"],
+        pose=prep["pose"],
+        contact=contact,
+        stress=prep["stress"],
+        ropes=ropes,
+        body=prep["body"],
+        trajectory=prep["pose_traj"],
+        stats=stats,
+    )

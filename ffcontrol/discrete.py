@@ -86,15 +86,26 @@ class DiscretePlan(PlanMethods):
 
     def arrays(self):
         """Arrays for ``result.npz``."""
-        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "gamma": self.gamma,
-               f"{self.kind}.q": self.q, f"{self.kind}.q_names": np.array(self.q_names)}
+        out = {
+            "t": self.t,
+            "u": self.u,
+            "u_names": np.array(self.u_names),
+            "gamma": self.gamma,
+            f"{self.kind}.q": self.q,
+            f"{self.kind}.q_names": np.array(self.q_names),
+        }
         out.update({f"{self.kind}.u_{k}": v for k, v in self.u_sequential.items()})
         return out
 
     def summary(self):
         """Content of ``summary.json``."""
-        out = {"scene": self.scene_name, "kind": self.kind, "runtime_s": self.stats["runtime_s"],
-               "units": "SI (m, s, kg, N, rad)", **{k: v for k, v in self.stats.items() if k != "runtime_s"}}
+        out = {
+            "scene": self.scene_name,
+            "kind": self.kind,
+            "runtime_s": self.stats["runtime_s"],
+            "units": "SI (m, s, kg, N, rad)",
+            **{k: v for k, v in self.stats.items() if k != "runtime_s"},
+        }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
@@ -107,13 +118,16 @@ def _grid(scene):
 def _at_rest_at_start(scene, traj, t):
     _, v, a = traj.evaluate(t[:1])
     if np.abs(v).max() > 1e-9 or np.abs(a).max() > 1e-9:
-        raise PlanError(f"trajectory.t0: the system starts at rest at time.start = {t[0]:g} s, so the motion "
-                        f"must start there or later (velocity {np.abs(v).max():.3g} m/s at time.start)")
+        raise PlanError(
+            f"trajectory.t0: the system starts at rest at time.start = {t[0]:g} s, so the motion "
+            f"must start there or later (velocity {np.abs(v).max():.3g} m/s at time.start)"
+        )
 
 
 def _sequential(residual, n_q, n_w, t, q0, w_exact, columns):
     """Run the BDF2 route; its actuation, its largest difference to the exact one, or why it failed."""
     from flexible.sequential.bdf import DAEError, bdf_dae
+
     try:
         _, w, info = bdf_dae(residual, n_q, n_w, t, q0, w0=w_exact[0])
     except DAEError as exc:
@@ -121,8 +135,12 @@ def _sequential(residual, n_q, n_w, t, q0, w_exact, columns):
     u = w[:, columns]
     exact = w_exact[:, columns]
     diff = np.abs(u - exact).max(axis=0) / np.maximum(np.abs(exact).max(axis=0), 1e-300)
-    return u, {"max_relative_difference": diff.tolist(), "step_condition": info["step_condition"],
-               "newton_iterations": info["iterations"], "runtime_s": info["runtime_s"]}
+    return u, {
+        "max_relative_difference": diff.tolist(),
+        "step_condition": info["step_condition"],
+        "newton_iterations": info["iterations"],
+        "runtime_s": info["runtime_s"],
+    }
 
 
 def _z_down(traj):
@@ -143,9 +161,14 @@ def crane_parameters(scene):
     multibody.crane.CraneParameters
     """
     from multibody.crane import CraneParameters
-    return CraneParameters(trolley_mass=scene["crane.trolley_mass"], load_mass=scene["crane.load_mass"],
-                           pulley_inertia=scene["crane.pulley_inertia"], pulley_radius=scene["crane.pulley_radius"],
-                           gravity=-scene["gravity"][1])
+
+    return CraneParameters(
+        trolley_mass=scene["crane.trolley_mass"],
+        load_mass=scene["crane.load_mass"],
+        pulley_inertia=scene["crane.pulley_inertia"],
+        pulley_radius=scene["crane.pulley_radius"],
+        gravity=-scene["gravity"][1],
+    )
 
 
 def plan_crane(scene, trajectory=None):
@@ -173,6 +196,7 @@ def plan_crane(scene, trajectory=None):
         before the time window.
     """
     from multibody import crane
+
     t_wall = time.perf_counter()
     p = crane_parameters(scene)
     t = _grid(scene)
@@ -202,16 +226,33 @@ def plan_crane(scene, trajectory=None):
         rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)
         realisation[coords] = {"rank": rank, "of": 2, "class": cls}
     tension = r["lam"] * r["l"]
-    stats = {"realisation": realisation, "index": r["index"], "derivatives_of_path": r["derivatives"],
-             "reduced_index": 3, "sequential": seq, "time_steps": len(t) - 1,
-             "rope_tension_min_N": {"value": float(tension.min()), "t": float(t[np.argmin(tension)])},
-             "peak_force_N": float(np.abs(r["F"]).max()), "peak_torque_Nm": float(np.abs(r["M"]).max()),
-             "parameters": asdict(p), "runtime_s": time.perf_counter() - t_wall}
+    stats = {
+        "realisation": realisation,
+        "index": r["index"],
+        "derivatives_of_path": r["derivatives"],
+        "reduced_index": 3,
+        "sequential": seq,
+        "time_steps": len(t) - 1,
+        "rope_tension_min_N": {"value": float(tension.min()), "t": float(t[np.argmin(tension)])},
+        "peak_force_N": float(np.abs(r["F"]).max()),
+        "peak_torque_Nm": float(np.abs(r["M"]).max()),
+        "parameters": asdict(p),
+        "runtime_s": time.perf_counter() - t_wall,
+    }
     q = np.column_stack([r["s"], r["l"], r["phi"], gamma])
-    return DiscretePlan(kind="crane", scene_name=scene["scene.name"], t=t, q=q,
-                        q_names=["s", "l", "phi", "x", "y"], u=np.column_stack([r["F"], r["M"]]),
-                        u_names=["crane.F", "crane.M"], u_sequential=u_seq, gamma=gamma, trajectory=world,
-                        stats=stats)
+    return DiscretePlan(
+        kind="crane",
+        scene_name=scene["scene.name"],
+        t=t,
+        q=q,
+        q_names=["s", "l", "phi", "x", "y"],
+        u=np.column_stack([r["F"], r["M"]]),
+        u_names=["crane.F", "crane.M"],
+        u_sequential=u_seq,
+        gamma=gamma,
+        trajectory=world,
+        stats=stats,
+    )
 
 
 def carriage_model(scene):
@@ -229,8 +270,10 @@ def carriage_model(scene):
         As :func:`multibody.carriage.carriage_matrices`.
     """
     from multibody.carriage import carriage_matrices
-    return carriage_matrices(scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"],
-                             scene["carriage.stiffness"])
+
+    return carriage_matrices(
+        scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"], scene["carriage.stiffness"]
+    )
 
 
 def plan_carriage(scene, trajectory=None):
@@ -257,6 +300,7 @@ def plan_carriage(scene, trajectory=None):
     """
     from flexible.sequential.diagnostics import diagnose
     from flexible.sequential.normal_form import linear_inverse
+
     t_wall = time.perf_counter()
     t = _grid(scene)
     start = [0.0] if scene["trajectory.origin"] == "equilibrium" else scene["trajectory.start"]
@@ -269,32 +313,55 @@ def plan_carriage(scene, trajectory=None):
     # the internal dynamics are integrated by RK4 in 8 steps per time step: stable for |zero| h / 8 < 2.8
     h, fastest = float(t[1] - t[0]), max((abs(z) for z in d.zeros), default=0.0)
     if fastest * h / 8 > 2.5:
-        raise PlanError(f"time.elements: time steps of {h:.4g} s are too long for the carriage's internal dynamics "
-                        f"(zeros up to {fastest:.4g} rad/s): use at least "
-                        f"{int(np.ceil(fastest * (t[-1] - t[0]) / 20))} time elements")
+        raise PlanError(
+            f"time.elements: time steps of {h:.4g} s are too long for the carriage's internal dynamics "
+            f"(zeros up to {fastest:.4g} rad/s): use at least "
+            f"{int(np.ceil(fastest * (t[-1] - t[0]) / 20))} time elements"
+        )
     f, q, info = linear_inverse(M, K, B, H, relative, t)
     if not (np.all(np.isfinite(f)) and np.all(np.isfinite(q))):
-        raise PlanError("time.elements: the carriage's actuation is not finite on this time grid; use more time "
-                        "elements")
+        raise PlanError(
+            "time.elements: the carriage's actuation is not finite on this time grid; use more time elements"
+        )
     tt, qs, qd, qa, w = (ca.SX.sym(n, k) for n, k in (("t", 1), ("q", 2), ("qd", 2), ("qa", 2), ("w", 1)))
     g = ca.substitute(relative.expr[0], relative.t, tt)
-    R = ca.Function("carriage_dae", [tt, qs, qd, qa, w],
-                    [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)])
+    R = ca.Function(
+        "carriage_dae",
+        [tt, qs, qd, qa, w],
+        [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)],
+    )
     u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0])
     seq["index"] = d.index
     zeros = [[float(z.real), float(z.imag)] for z in d.zeros]
-    stats = {"realisation": {"rank": d.rank, "of": 1, "class": d.realisation, "norm_P": float(np.abs(d.P).max())},
-             "index": d.index, "relative_degree": d.relative_degree, "internal_dynamics": d.internal_dynamics,
-             "internal_dynamics_size": info["internal_dynamics_size"], "zeros": zeros,
-             "derivatives_of_path": info["derivatives"], "sequential": {"bdf2": seq}, "time_steps": len(t) - 1,
-             "peak_force_N": float(np.abs(f).max()), "angle_rad": scene["carriage.angle"],
-             "runtime_s": time.perf_counter() - t_wall}
+    stats = {
+        "realisation": {"rank": d.rank, "of": 1, "class": d.realisation, "norm_P": float(np.abs(d.P).max())},
+        "index": d.index,
+        "relative_degree": d.relative_degree,
+        "internal_dynamics": d.internal_dynamics,
+        "internal_dynamics_size": info["internal_dynamics_size"],
+        "zeros": zeros,
+        "derivatives_of_path": info["derivatives"],
+        "sequential": {"bdf2": seq},
+        "time_steps": len(t) - 1,
+        "peak_force_N": float(np.abs(f).max()),
+        "angle_rad": scene["carriage.angle"],
+        "runtime_s": time.perf_counter() - t_wall,
+    }
     x1 = q[:, 0] + x_rest
     gamma = world.position(t)
-    return DiscretePlan(kind="carriage", scene_name=scene["scene.name"], t=t,
-                        q=np.column_stack([x1, q[:, 1], gamma[:, 0]]), q_names=["x1", "s", "x2"], u=f[:, None],
-                        u_names=["carriage.F"], u_sequential={} if u_b is None else {"bdf2": u_b}, gamma=gamma,
-                        trajectory=world, stats=stats)
+    return DiscretePlan(
+        kind="carriage",
+        scene_name=scene["scene.name"],
+        t=t,
+        q=np.column_stack([x1, q[:, 1], gamma[:, 0]]),
+        q_names=["x1", "s", "x2"],
+        u=f[:, None],
+        u_names=["carriage.F"],
+        u_sequential={} if u_b is None else {"bdf2": u_b},
+        gamma=gamma,
+        trajectory=world,
+        stats=stats,
+    )
 
 
 def _path_length(points):
@@ -315,6 +382,7 @@ def _driven_rk4(ode, y0, t, u, substeps):
 
         def uu(th):
             return ua + th * (ub - ua)
+
         k1 = ode(yk, uu(th0))
         k2 = ode(yk + dt / 2 * k1, uu((th0 + th1) / 2))
         k3 = ode(yk + dt / 2 * k2, uu((th0 + th1) / 2))
@@ -334,6 +402,7 @@ def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
     actuation linear between the plan's nodes; ``simulated_point`` maps the states to the tracked point.
     """
     from ffcontrol.verify.result import Verification
+
     t_wall = time.perf_counter()
     n = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     substeps = max(1, -(-n // (len(result.t) - 1)))
@@ -344,11 +413,22 @@ def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
     simulated = simulated_point(Y)
     prescribed = result.trajectory.position(result.t)
     error = np.linalg.norm(simulated - prescribed, axis=1)
-    return Verification(t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=error,
-                        distance=_path_length(prescribed), runtime_s=time.perf_counter() - t_wall, size=size,
-                        settings={"model": model, "integrator": f"RK4, {substeps} steps per time node interval",
-                                  "steps": substeps * (len(result.t) - 1), "elements": 0,
-                                  "actuation": "linear between the plan's time nodes"})
+    return Verification(
+        t=result.t.copy(),
+        prescribed=prescribed,
+        simulated=simulated,
+        error=error,
+        distance=_path_length(prescribed),
+        runtime_s=time.perf_counter() - t_wall,
+        size=size,
+        settings={
+            "model": model,
+            "integrator": f"RK4, {substeps} steps per time node interval",
+            "steps": substeps * (len(result.t) - 1),
+            "elements": 0,
+            "actuation": "linear between the plan's time nodes",
+        },
+    )
 
 
 def verify_crane(result, scene, steps=None):
@@ -375,6 +455,7 @@ def verify_crane(result, scene, steps=None):
         The integration became non-finite.
     """
     from multibody.crane import generalised_model
+
     p = crane_parameters(scene)
     Mf, rest, load, _ = generalised_model(p)
 
@@ -384,10 +465,19 @@ def verify_crane(result, scene, steps=None):
     def point(Y):
         xz = np.asarray(load.map(len(Y))(Y[:, :3].T)).T
         return np.column_stack([xz[:, 0], -xz[:, 1]])
+
     y0 = np.concatenate([result.q[0, :3], np.zeros(3)])
     # relative to the crane's rope length at the start
-    return _verification(result, scene, steps, ode, y0, "crane in generalised coordinates (s, l, phi), Lagrange "
-                         "equations of (3.32) by CasADi AD", point, float(result.q[0, 1]))
+    return _verification(
+        result,
+        scene,
+        steps,
+        ode,
+        y0,
+        "crane in generalised coordinates (s, l, phi), Lagrange equations of (3.32) by CasADi AD",
+        point,
+        float(result.q[0, 1]),
+    )
 
 
 def verify_carriage(result, scene, steps=None):
@@ -417,7 +507,16 @@ def verify_carriage(result, scene, steps=None):
 
     def ode(y, u):
         return ca.vertcat(y[2:], Mi @ (Bc * u[0] - Kc @ y[:2]))
+
     y0 = np.array([result.q[0, 0], 0.0, 0.0, 0.0])
     # the carriage has no length of its own: the error is relative to the distance travelled
-    return _verification(result, scene, steps, ode, y0, "carriage (3.56) in (x_1, s)",
-                         lambda Y: (Y[:, 0] + H[0, 1] * Y[:, 1])[:, None], 0.0)
+    return _verification(
+        result,
+        scene,
+        steps,
+        ode,
+        y0,
+        "carriage (3.56) in (x_1, s)",
+        lambda Y: (Y[:, 0] + H[0, 1] * Y[:, 1])[:, None],
+        0.0,
+    )

@@ -33,7 +33,7 @@ def executor_problem(value):
     if value in ("serial", "process"):
         return None
     if value.startswith("dask://"):
-        host, colon, port = value[len("dask://"):].rpartition(":")
+        host, colon, port = value[len("dask://") :].rpartition(":")
         if not colon:
             return f"must be dask://HOST:PORT with a port (got {value!r})"
         if host.startswith("[") and host.endswith("]"):
@@ -54,7 +54,7 @@ def executor_problem(value):
     path = Path(value)
     try:
         found = "" if path.is_file() else ": a folder" if path.is_dir() else ": no such file"
-    except (OSError, ValueError):       # a name too long, a NUL character
+    except (OSError, ValueError):  # a name too long, a NUL character
         found = ": not a file name"
     if not value or found:
         return f"must be {EXECUTORS} (got {value!r}{found if value else ''})"
@@ -63,7 +63,7 @@ def executor_problem(value):
     except (OSError, UnicodeDecodeError, ValueError) as exc:
         return f"{value} is not a dask scheduler file (cannot read it as JSON: {str(exc).splitlines()[0]})"
     if not isinstance(data, dict) or not isinstance(data.get("address"), str) or "://" not in data["address"]:
-        return f"{value} is not a dask scheduler file (no \"address\" such as \"tcp://HOST:PORT\" in it)"
+        return f'{value} is not a dask scheduler file (no "address" such as "tcp://HOST:PORT" in it)'
     return None
 
 
@@ -88,4 +88,3 @@ def check_executor(value, key="solver.executor"):
     if problem is not None:
         raise SceneError(f"{key}: {problem}")
     return value
-

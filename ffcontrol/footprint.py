@@ -9,8 +9,7 @@ nothing of the size of the problem.
 
 from __future__ import annotations
 
-F8, I8, I4 = 8, 8, 4          # bytes of a float64 value, an int64 index, an int32 index
-
+F8, I8, I4 = 8, 8, 4  # bytes of a float64 value, an int64 index, an int32 index
 
 
 def fmt(nbytes):
@@ -34,6 +33,7 @@ def fmt(nbytes):
 
 
 # -- the machine -------------------------------------------------------------
+
 
 def spacetime_counts(n_s, n_t, m, n_servo=None):
     """Unknowns and Jacobian nonzeros of :class:`flexible.spacetime.SpaceTimeSystem`.
@@ -78,9 +78,15 @@ def spacetime_counts(n_s, n_t, m, n_servo=None):
     # the servo), a row reaching the next time node's neighbour line; line-major: the assembly's own blocks,
     # the momentum of a line reaching two lines back
     bandwidth = min(m * (2 * ns + 7), 4 * nt * m + 2 * m - 1)
-    return {"unknowns": full - (m - k) * nt, "nonzeros": constant + stencil,
-            "kept": constant + stencil - 2 * (m - k) * m_row, "constant": constant, "stencil": stencil,
-            "diagonal": diagonal, "bandwidth": bandwidth}
+    return {
+        "unknowns": full - (m - k) * nt,
+        "nonzeros": constant + stencil,
+        "kept": constant + stencil - 2 * (m - k) * m_row,
+        "constant": constant,
+        "stencil": stencil,
+        "diagonal": diagonal,
+        "bandwidth": bandwidth,
+    }
 
 
 def traction_nonzeros(n_2, p):
@@ -146,12 +152,17 @@ def product_counts(n_1, n_2, n_t, p, m=2):
     nz_f = traction_nonzeros(n_2, p)
     n_modes = p + 1
     constant = rows_t * (m * m * pairs + 2 * m * n_n + 2 * m * m * nz_f)
-    k = 4                                          # nodes of a quadrilateral
+    k = 4  # nodes of a quadrilateral
     E = n_1 * n_2
     tangent = E * ((2 * k * m) ** 2 * (n_t - 1) + (k * m) ** 2)
-    return {"unknowns": 2 * n_t * n_n * m + n_t * n_modes * m, "nonzeros": constant + rows_t * m * m * pairs,
-            "constant": constant, "tangent": tangent, "bandwidth": 2 * m * (2 * n_n + n_modes) - 1,
-            "nodes": n_n}
+    return {
+        "unknowns": 2 * n_t * n_n * m + n_t * n_modes * m,
+        "nonzeros": constant + rows_t * m * m * pairs,
+        "constant": constant,
+        "tangent": tangent,
+        "bandwidth": 2 * m * (2 * n_n + n_modes) - 1,
+        "nodes": n_n,
+    }
 
 
 # -- phases ------------------------------------------------------------------------
@@ -170,38 +181,57 @@ def _bounds(phases, lu=None):
     lower, lower_items = total, items
     if lu is not None:
         least = "sparse LU (at least the Jacobian's own entries)"
-        low = {k: {(least if n.startswith("sparse LU") else n): (lu[0] if n.startswith("sparse LU") else v)
-                   for n, v in it.items()} for k, it in phases.items()}
+        low = {
+            k: {
+                (least if n.startswith("sparse LU") else n): (lu[0] if n.startswith("sparse LU") else v)
+                for n, v in it.items()
+            }
+            for k, it in phases.items()
+        }
         lower_items = _largest(low)[1]
         lower = sum(lower_items.values())
-    return {"total": total, "items": items, "phase": name, "lower": lower, "lower_items": lower_items,
-            "notes": [] if lu is None else [f"sparse LU: {fmt(lu[0])} .. {fmt(lu[1])}"]}
+    return {
+        "total": total,
+        "items": items,
+        "phase": name,
+        "lower": lower,
+        "lower_items": lower_items,
+        "notes": [] if lu is None else [f"sparse LU: {fmt(lu[0])} .. {fmt(lu[1])}"],
+    }
 
 
 def _post_check(n_s, n_t, m, held):
     """The planner's checks on a 1-D solution: stretch and wave speeds of every element at every time node."""
     P = (n_t + 1) * n_s
-    return {**held,
-            "strain and wave speeds of the solution (element midpoints, tangents, eigenvalues)":
-                F8 * P * (2 + 5 * m + 7 * m * m)}
+    return {
+        **held,
+        "strain and wave speeds of the solution (element midpoints, tangents, eigenvalues)": F8
+        * P
+        * (2 + 5 * m + 7 * m * m),
+    }
 
 
 def _equilibrium(n_s, m):
     """The semi-discrete static equilibrium (Newton with a sparse LU of a block-tridiagonal matrix)."""
     nnz = m * m * (3 * n_s + 1)
     n = (n_s + 1) * m
-    return {"equilibrium: element tangents and their sparse matrix": F8 * 4 * m * m * n_s * 4 + I8 * 8 * m * m * n_s
-            + 12 * 4 * m * m * n_s,
-            "equilibrium: stiffness copies and LU (band bound)": 4 * 12 * nnz + 12 * n * (6 * m - 2)}
+    return {
+        "equilibrium: element tangents and their sparse matrix": F8 * 4 * m * m * n_s * 4
+        + I8 * 8 * m * m * n_s
+        + 12 * 4 * m * m * n_s,
+        "equilibrium: stiffness copies and LU (band bound)": 4 * 12 * nnz + 12 * n * (6 * m - 2),
+    }
 
 
 def _residual(n_s, n_t, m, R, fields):
     """What one evaluation of the whole space-time residual allocates (unpacking, quadrature values, forces)."""
     Nn, E = (n_s + 1) * (n_t + 1), n_s * n_t
-    return {"space-time residual: nodal fields": F8 * 3 * Nn * m,
-            f"space-time residual: corners and forces of {E:.2g} elements": F8 * E * m * (8 + (4 if fields else 0)),
-            # p, x, the stresses n, m and the constitutive law's temporaries
-            f"space-time residual: values at {E * R:.2g} quadrature points": F8 * 5 * E * R * m}
+    return {
+        "space-time residual: nodal fields": F8 * 3 * Nn * m,
+        f"space-time residual: corners and forces of {E:.2g} elements": F8 * E * m * (8 + (4 if fields else 0)),
+        # p, x, the stresses n, m and the constitutive law's temporaries
+        f"space-time residual: values at {E * R:.2g} quadrature points": F8 * 5 * E * R * m,
+    }
 
 
 def _jacobian_phase(n_s, n_t, m, R, fields, counts, complete):
@@ -209,20 +239,31 @@ def _jacobian_phase(n_s, n_t, m, R, fields, counts, complete):
     Nn, E = (n_s + 1) * (n_t + 1), n_s * n_t
     nnz = counts["nonzeros"]
     Q = E * R * m
-    ke = F8 * 16 * E * m * m                      # element tangents (E, 4, 4, m, m)
+    ke = F8 * 16 * E * m * m  # element tangents (E, 4, 4, m, m)
     common = {"Jacobian assembly: nodal fields and internal force": F8 * 3 * Nn * m}
     subs = [
         # corners, quadrature values, the model's stresses and four tangent blocks, element forces, tangents
-        {**common, f"Jacobian assembly: quadrature-point and element tangents of {E:.2g} elements":
-            F8 * (4 * E * m + 4 * Q + 5 * Q * m + 4 * E * m * (2 if fields else 1)) + ke * (2 if fields else 1)},
+        {
+            **common,
+            f"Jacobian assembly: quadrature-point and element tangents of {E:.2g} elements": F8
+            * (4 * E * m + 4 * Q + 5 * Q * m + 4 * E * m * (2 if fields else 1))
+            + ke * (2 if fields else 1),
+        },
         # element tangents summed into the 3 x 3 node stencil, flattened and masked
-        {**common, f"Jacobian assembly: element tangents of {E:.2g} elements and the node stencil":
-            ke + F8 * (9 * m * m * Nn + 9 * m * m * (n_s + 1) * n_t + counts["stencil"])},
+        {
+            **common,
+            f"Jacobian assembly: element tangents of {E:.2g} elements and the node stencil": ke
+            + F8 * (9 * m * m * Nn + 9 * m * m * (n_s + 1) * n_t + counts["stencil"]),
+        },
         # the gathered values, their CSR order (and the slices of a partial servo), the residual
-        {**common, f"Jacobian assembly: element tangents of {E:.2g} elements": ke,
-         f"Jacobian assembly: values of {nnz:.2g} nonzeros and their CSR copy":
-             F8 * 2 * nnz + (0 if complete else 2 * 12 * nnz),
-         "Jacobian assembly: residual at the iterate": F8 * (6 * Nn * m + counts["unknowns"])}]
+        {
+            **common,
+            f"Jacobian assembly: element tangents of {E:.2g} elements": ke,
+            f"Jacobian assembly: values of {nnz:.2g} nonzeros and their CSR copy": F8 * 2 * nnz
+            + (0 if complete else 2 * 12 * nnz),
+            "Jacobian assembly: residual at the iterate": F8 * (6 * Nn * m + counts["unknowns"]),
+        },
+    ]
     return max(subs, key=lambda d: sum(d.values()))
 
 
@@ -266,8 +307,9 @@ def estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
         method = "stfem"
     if method == "stfem" and not complete:
         linear_solver = "direct"
-    held_result = {"solution fields x, v" + (" and contact forces" if complete else ""):
-                   field_b * (3 if complete else 2)}
+    held_result = {
+        "solution fields x, v" + (" and contact forces" if complete else ""): field_b * (3 if complete else 2)
+    }
     lu = None
     if method == "moc":
         d = m
@@ -278,75 +320,121 @@ def estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
         net = F8 * n_s * J * F
         states = F8 * 2 * Nn * d
         phases["characteristics: marching the lines"] = {
-            f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
-            "one line's Newton (dense node systems, spline of the known line)": line}
+            f"states v, n of {Nn:.2g} nodes": states,
+            f"characteristic net ({F} feet per node)": net,
+            "one line's Newton (dense node systems, spline of the known line)": line,
+        }
         phases["characteristics: positions and speeds of the solution"] = {
-            f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
-            f"material law and positions at {Nn:.2g} nodes": F8 * Nn * (d + 16)}
-        if d == 1:   # the Riemann invariants (4.47): the law integrated by 8 Gauss points at every node
+            f"states v, n of {Nn:.2g} nodes": states,
+            f"characteristic net ({F} feet per node)": net,
+            f"material law and positions at {Nn:.2g} nodes": F8 * Nn * (d + 16),
+        }
+        if d == 1:  # the Riemann invariants (4.47): the law integrated by 8 Gauss points at every node
             phases["characteristics: Riemann invariants"] = {
-                f"states v, n of {Nn:.2g} nodes": states, f"characteristic net ({F} feet per node)": net,
+                f"states v, n of {Nn:.2g} nodes": states,
+                f"characteristic net ({F} feet per node)": net,
                 "solution fields x, v, n": 3 * field_b,
-                f"material law at 8 points of each of {Nn:.2g} nodes": F8 * 8 * Nn * (d + 16)}
-        phases["checks on the solution"] = _post_check(n_s, n_t, m, {
-            "solution fields x, v, n": 3 * field_b, f"characteristic net ({F} feet per node)": net})
+                f"material law at 8 points of each of {Nn:.2g} nodes": F8 * 8 * Nn * (d + 16),
+            }
+        phases["checks on the solution"] = _post_check(
+            n_s, n_t, m, {"solution fields x, v, n": 3 * field_b, f"characteristic net ({F} feet per node)": net}
+        )
         solver = "moc"
-        how = (f"method of characteristics: {n_s} lines of {J} nodes, {nu} unknowns per node; the net and the "
-               f"states of all {Nn:.3g} nodes are kept")
+        how = (
+            f"method of characteristics: {n_s} lines of {J} nodes, {nu} unknowns per node; the net and the "
+            f"states of all {Nn:.3g} nodes are kept"
+        )
         unknowns, nonzeros = n_s * J * nu, None
     elif method == "stfem-recursive":
         slab = 2 * n_t * m
         band = F8 * (3 * (4 * m - 1) + 1) * slab + F8 * 12 * n_t * m * m * 3
-        phases["slab march"] = {"right-hand side f_ext": f_ext, "lines X, V": 2 * field_b,
-                                f"one slab's band matrix ({slab} unknowns) and blocks": band}
+        phases["slab march"] = {
+            "right-hand side f_ext": f_ext,
+            "lines X, V": 2 * field_b,
+            f"one slab's band matrix ({slab} unknowns) and blocks": band,
+        }
         phases["residual of the whole system (tolerance and final check)"] = {
-            "right-hand side f_ext": f_ext, "lines X, V": 2 * field_b, "unknown vector": F8 * size,
-            **_residual(n_s, n_t, m, R, fields)}
-        phases["initial guess"] = {"right-hand side f_ext": f_ext, "lines X, V": 2 * field_b,
-                                   "unknown vector and its packing": F8 * 3 * size}
+            "right-hand side f_ext": f_ext,
+            "lines X, V": 2 * field_b,
+            "unknown vector": F8 * size,
+            **_residual(n_s, n_t, m, R, fields),
+        }
+        phases["initial guess"] = {
+            "right-hand side f_ext": f_ext,
+            "lines X, V": 2 * field_b,
+            "unknown vector and its packing": F8 * 3 * size,
+        }
         phases["checks on the solution"] = _post_check(n_s, n_t, m, held_result)
         solver = "stfem-recursive"
-        how = (f"recursive space stepping over {n_s + 1} slabs of {slab} unknowns; the peak is an evaluation of "
-               f"the whole space-time residual ({E:.3g} elements), never a matrix of the whole system")
+        how = (
+            f"recursive space stepping over {n_s + 1} slabs of {slab} unknowns; the peak is an evaluation of "
+            f"the whole space-time residual ({E:.3g} elements), never a matrix of the whole system"
+        )
         unknowns, nonzeros = size, None
     else:
         st = counts["stencil"]
         c = counts["constant"]
         phases["Jacobian pattern set-up"] = {
-            "right-hand side f_ext": f_ext, "unknown vector": F8 * size,
-            f"pattern of {nnz:.2g} nonzeros: row and column indices, sort order, CSR indices":
-                I8 * 4 * nnz + I4 * nnz + I8 * 2 * (size + 1) + I8 * (st + S9),
-            "pattern: constant values and masks": F8 * 2 * c + S9}
-        pattern = {f"Jacobian pattern of {nnz:.2g} nonzeros (gather order, CSR indices, mask, constants)":
-                   I8 * nnz + I4 * nnz + I8 * (size + 1) + F8 * c + S9}
+            "right-hand side f_ext": f_ext,
+            "unknown vector": F8 * size,
+            f"pattern of {nnz:.2g} nonzeros: row and column indices, sort order, CSR indices": I8 * 4 * nnz
+            + I4 * nnz
+            + I8 * 2 * (size + 1)
+            + I8 * (st + S9),
+            "pattern: constant values and masks": F8 * 2 * c + S9,
+        }
+        pattern = {
+            f"Jacobian pattern of {nnz:.2g} nonzeros (gather order, CSR indices, mask, constants)": I8 * nnz
+            + I4 * nnz
+            + I8 * (size + 1)
+            + F8 * c
+            + S9
+        }
         vectors = {"right-hand side f_ext": f_ext, "Newton vectors (iterate, step, residuals)": F8 * 5 * size}
         jac = _jacobian_phase(n_s, n_t, m, R, fields, counts, complete)
         kept_b = F8 * counts["kept"] + (0 if complete else I4 * counts["kept"] + I4 * (size + 1))
         if linear_solver == "march":
             off = nnz - counts["diagonal"]
-            march = {"space march: index maps of every block": I8 * nnz + (I8 + I4) * off
-                     + 3 * I8 * (2 * n_t * m + counts["diagonal"] // max(n_s, 1))}
-            phases["Newton step"] = {**pattern, **vectors, **march,
-                                     f"the previous Jacobian's {nnz:.2g} values": F8 * nnz, **jac}
+            march = {
+                "space march: index maps of every block": I8 * nnz
+                + (I8 + I4) * off
+                + 3 * I8 * (2 * n_t * m + counts["diagonal"] // max(n_s, 1))
+            }
+            phases["Newton step"] = {
+                **pattern,
+                **vectors,
+                **march,
+                f"the previous Jacobian's {nnz:.2g} values": F8 * nnz,
+                **jac,
+            }
             solver = "stfem (march)"
-            how = (f"simultaneous Newton on {size} unknowns, Jacobian of {nnz:.3g} nonzeros solved by block "
-                   f"forward substitution; the peak is assembling a Jacobian while the last one is held")
+            how = (
+                f"simultaneous Newton on {size} unknowns, Jacobian of {nnz:.3g} nonzeros solved by block "
+                f"forward substitution; the peak is assembling a Jacobian while the last one is held"
+            )
         else:
             b = counts["bandwidth"]
             lu_hi, lu_lo = 12 * size * (3 * b + 1), 12 * counts["kept"]
             csc = 12 * counts["kept"] + I4 * (size + 1)
             base = {**pattern, **vectors, f"Jacobian of {counts['kept']:.2g} nonzeros (CSR)": kept_b}
-            phases["Newton step: factorisation"] = {**base, "its CSC copy for SuperLU": csc,
-                                                    f"sparse LU of {size} unknowns, new and previous factors "
-                                                    f"(band bound, half-bandwidth {b})": 2 * lu_hi}
-            phases["Newton step: assembly"] = {**base, f"sparse LU of {size} unknowns (band bound, half-bandwidth "
-                                                       f"{b})": lu_hi, **jac}
+            phases["Newton step: factorisation"] = {
+                **base,
+                "its CSC copy for SuperLU": csc,
+                f"sparse LU of {size} unknowns, new and previous factors (band bound, half-bandwidth {b})": 2 * lu_hi,
+            }
+            phases["Newton step: assembly"] = {
+                **base,
+                f"sparse LU of {size} unknowns (band bound, half-bandwidth {b})": lu_hi,
+                **jac,
+            }
             lu = (lu_lo, lu_hi)
             solver = "stfem (direct sparse LU)"
-            how = (f"simultaneous Newton on {size} unknowns with a sparse LU of the Jacobian ({counts['kept']:.3g} "
-                   f"nonzeros): its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and "
-                   f"{fmt(lu_hi)} (band LU of half-bandwidth {b}); a refactorisation holds the old factors "
-                   f"until the new ones are done")
+            how = (
+                f"simultaneous Newton on {size} unknowns with a sparse LU of the Jacobian ({counts['kept']:.3g} "
+                f"nonzeros): its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and "
+                f"{fmt(lu_hi)} (band LU of half-bandwidth {b}); a refactorisation holds the old factors "
+                f"until the new ones are done"
+            )
         phases["checks on the solution"] = _post_check(n_s, n_t, m, held_result)
         unknowns, nonzeros = size, nnz
     return dict(solver=solver, how=how, unknowns=unknowns, nonzeros=nonzeros, **_bounds(phases, lu))
@@ -369,43 +457,70 @@ def estimate_membrane(n_1, n_2, n_t, p):
     dict
         As :func:`estimate_1d`; the sparse LU gets a lower and an upper bound.
     """
-    m, dim, k, P, Qt = 2, 2, 4, 4, 2               # fields, reference dimension, nodes, Gauss points in space, in time
+    m, dim, k, P, Qt = 2, 2, 4, 4, 2  # fields, reference dimension, nodes, Gauss points in space, in time
     c = product_counts(n_1, n_2, n_t, p, m)
     N, nnz, n_n = c["unknowns"], c["nonzeros"], c["nodes"]
     E, T = n_1 * n_2, c["tangent"] + c["constant"]
     te = n_t * E
     pts = te * P * Qt
     loc = 2 * k * m
-    system = {f"system: slots of {T:.2g} tangent and constant entries, mask, CSR indices":
-              I8 * T + loc * loc * te + I4 * nnz + I8 * (N + 1) + (F8 + 12) * c["constant"] + I4 * (N + 1),
-              "system: loads and element data": F8 * (n_t * n_n * m * 2 + E * P * (k * dim + 2) * 2)}
+    system = {
+        f"system: slots of {T:.2g} tangent and constant entries, mask, CSR indices": I8 * T
+        + loc * loc * te
+        + I4 * nnz
+        + I8 * (N + 1)
+        + (F8 + 12) * c["constant"]
+        + I4 * (N + 1),
+        "system: loads and element data": F8 * (n_t * n_n * m * 2 + E * P * (k * dim + 2) * 2),
+    }
     vectors = {"Newton vectors (iterate, step, residuals)": F8 * 6 * N}
-    phases = {"system set-up (pattern of the tangents)": {
-        "system: loads and element data": system["system: loads and element data"],
-        "tangent rows and columns": I8 * 2 * c["tangent"] + I8 * loc * te + loc * te + loc * loc * te,
-        f"keys of {T:.2g} entries and their sort (np.unique)": I8 * 3 * T + 49 * T + I4 * c["constant"]}}
+    phases = {
+        "system set-up (pattern of the tangents)": {
+            "system: loads and element data": system["system: loads and element data"],
+            "tangent rows and columns": I8 * 2 * c["tangent"] + I8 * loc * te + loc * te + loc * loc * te,
+            f"keys of {T:.2g} entries and their sort (np.unique)": I8 * 3 * T + 49 * T + I4 * c["constant"],
+        }
+    }
     fields = F8 * 2 * (n_t + 1) * n_n * m
     grads = F8 * pts * m * dim
     ke = F8 * te * loc * loc
-    jac = {"Jacobian assembly: fields and deformation gradients": fields + F8 * (n_t + 1) * E * k * m
-           + F8 * 2 * te * P * m * dim + 3 * grads,
-           "Jacobian assembly: stress tangents and element tangents": 2 * F8 * pts * (m * dim) ** 2 + 2 * ke
-           + F8 * E * P * Qt * 2 * k * dim + F8 * te * 2 * k * m,
-           "Jacobian assembly: values": F8 * T + F8 * c["tangent"] + F8 * nnz}
+    jac = {
+        "Jacobian assembly: fields and deformation gradients": fields
+        + F8 * (n_t + 1) * E * k * m
+        + F8 * 2 * te * P * m * dim
+        + 3 * grads,
+        "Jacobian assembly: stress tangents and element tangents": 2 * F8 * pts * (m * dim) ** 2
+        + 2 * ke
+        + F8 * E * P * Qt * 2 * k * dim
+        + F8 * te * 2 * k * m,
+        "Jacobian assembly: values": F8 * T + F8 * c["tangent"] + F8 * nnz,
+    }
     lu_hi = 12 * N * (3 * c["bandwidth"] + 1)
     lu_lo = 12 * nnz
     J = {f"Jacobian of {nnz:.2g} nonzeros (CSR values)": F8 * nnz, "its CSC copy for SuperLU": 12 * nnz + I4 * (N + 1)}
     lu_name = f"sparse LU of {N} unknowns (band bound, half-bandwidth {c['bandwidth']})"
     phases["Newton: assembly"] = {**system, **vectors, **jac}
     phases["Newton: factorisation"] = {**system, **vectors, **J, lu_name: lu_hi}
-    acoustic = {f"hyperbolicity check: acoustic tensors at {pts:.2g} quadrature points in 36 directions":
-                F8 * pts * (2 * 36 * 4 + 36 * 2) + F8 * pts * ((m * dim) ** 2 + 2 * m * dim) + fields}
+    acoustic = {
+        f"hyperbolicity check: acoustic tensors at {pts:.2g} quadrature points in 36 directions": F8
+        * pts
+        * (2 * 36 * 4 + 36 * 2)
+        + F8 * pts * ((m * dim) ** 2 + 2 * m * dim)
+        + fields
+    }
     phases["checks on the solution (the LU is still held)"] = {**system, **acoustic, lu_name: lu_hi}
-    how = (f"simultaneous Newton on {N} unknowns, one sparse LU (SuperLU, COLAMD) of the Jacobian's {nnz:.3g} "
-           f"nonzeros: its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and {fmt(lu_hi)} (band LU "
-           f"of half-bandwidth {c['bandwidth']})")
-    return dict(solver="membrane: simultaneous Newton, one sparse LU", how=how, unknowns=N, nonzeros=nnz,
-                **_bounds(phases, (lu_lo, lu_hi)))
+    how = (
+        f"simultaneous Newton on {N} unknowns, one sparse LU (SuperLU, COLAMD) of the Jacobian's {nnz:.3g} "
+        f"nonzeros: its factors hold between {fmt(lu_lo)} (the Jacobian's own entries) and {fmt(lu_hi)} (band LU "
+        f"of half-bandwidth {c['bandwidth']})"
+    )
+    return dict(
+        solver="membrane: simultaneous Newton, one sparse LU",
+        how=how,
+        unknowns=N,
+        nonzeros=nnz,
+        **_bounds(phases, (lu_lo, lu_hi)),
+    )
 
 
 def estimate_discrete(n_t):
@@ -424,7 +539,10 @@ def estimate_discrete(n_t):
     # the path and its derivatives up to order 4, the flat inverse, coordinates, actuation,
     # and two BDF2 routes with their states and multipliers: about 75 numbers per time node
     b = F8 * (n_t + 1) * 75
-    return dict(solver="discrete", how=f"{n_t} time steps of a system with a handful of coordinates",
-                unknowns=None, nonzeros=None, **_bounds({"plan": {"time-node arrays (path, inverse, BDF2 routes)": b}}))
-
-
+    return dict(
+        solver="discrete",
+        how=f"{n_t} time steps of a system with a handful of coordinates",
+        unknowns=None,
+        nonzeros=None,
+        **_bounds({"plan": {"time-node arrays (path, inverse, BDF2 routes)": b}}),
+    )

@@ -49,7 +49,7 @@ class Key:
     """
 
     path: str
-    kind: str                    # float, int, bool, str, choice, vector, vector3, table (of floats)
+    kind: str  # float, int, bool, str, choice, vector, vector3, table (of floats)
     default: object = None
     doc: str = ""
     unit: str = ""
@@ -59,9 +59,9 @@ class Key:
     nonnegative: bool = False
     minimum: float | None = None
     maximum: float | None = None
-    when: dict = field(default_factory=dict)   # other key -> allowed values
-    identifier: bool = False     # a name used in result keys: letters, digits, _
-    check: object = None         # a further check of the value: check(value, path) raises SceneError
+    when: dict = field(default_factory=dict)  # other key -> allowed values
+    identifier: bool = False  # a name used in result keys: letters, digits, _
+    check: object = None  # a further check of the value: check(value, path) raises SceneError
 
 
 # Numbers are SI; a magnitude beyond LARGEST, or a positive quantity (a stiffness, a length, a mass ...)
@@ -69,7 +69,6 @@ class Key:
 LARGEST, SMALLEST = 1e12, 1e-12
 # a polynomial profile of degree 2k + 1; beyond, it is all but a step
 MAX_SMOOTHNESS = 20
-
 
 
 def trajectory_keys(prefix, unit, force=False):
@@ -91,53 +90,150 @@ def trajectory_keys(prefix, unit, force=False):
     what = "force" if force else "trajectory"
     kinds = ("constant", "line") if force else ("constant", "line", "helix", "arc")
     keys = [
-        Key(f"{prefix}.kind", "choice", "constant", f"Shape of the {what}; `constant` stays at rest "
-            "(a plan given a trajectory in Python needs no table).",
-            choices=kinds),
-        Key(f"{prefix}.profile", "choice", "smooth_step",
+        Key(
+            f"{prefix}.kind",
+            "choice",
+            "constant",
+            f"Shape of the {what}; `constant` stays at rest (a plan given a trajectory in Python needs no table).",
+            choices=kinds,
+        ),
+        Key(
+            f"{prefix}.profile",
+            "choice",
+            "smooth_step",
             "Time profile y(t) from 0 to 1: `smooth_step` (4.101, C1), `composite_step` "
             "(4.105, C3), `polynomial` (rest-to-rest polynomial, C^smoothness).",
             choices=("smooth_step", "composite_step", "polynomial"),
-            when={f"{prefix}.kind": ("line", "helix", "arc")}),
-        Key(f"{prefix}.t0", "float", None, "Start of the motion.", "s", required=True,
-            when={f"{prefix}.kind": ("line", "helix", "arc")}),
-        Key(f"{prefix}.tf", "float", None, "End of the motion.", "s", required=True,
-            when={f"{prefix}.kind": ("line", "helix", "arc")}),
-        Key(f"{prefix}.smoothness", "int", 3, "Vanishing derivatives at both ends (polynomial).",
-            minimum=1, maximum=MAX_SMOOTHNESS, when={f"{prefix}.profile": ("polynomial",)}),
-        Key(f"{prefix}.displacement", "vector", None, f"Change of the {what} from start to end (line).",
-            unit, required=True, when={f"{prefix}.kind": ("line",)}),
+            when={f"{prefix}.kind": ("line", "helix", "arc")},
+        ),
+        Key(
+            f"{prefix}.t0",
+            "float",
+            None,
+            "Start of the motion.",
+            "s",
+            required=True,
+            when={f"{prefix}.kind": ("line", "helix", "arc")},
+        ),
+        Key(
+            f"{prefix}.tf",
+            "float",
+            None,
+            "End of the motion.",
+            "s",
+            required=True,
+            when={f"{prefix}.kind": ("line", "helix", "arc")},
+        ),
+        Key(
+            f"{prefix}.smoothness",
+            "int",
+            3,
+            "Vanishing derivatives at both ends (polynomial).",
+            minimum=1,
+            maximum=MAX_SMOOTHNESS,
+            when={f"{prefix}.profile": ("polynomial",)},
+        ),
+        Key(
+            f"{prefix}.displacement",
+            "vector",
+            None,
+            f"Change of the {what} from start to end (line).",
+            unit,
+            required=True,
+            when={f"{prefix}.kind": ("line",)},
+        ),
     ]
     if force:
-        keys.insert(1, Key(f"{prefix}.start", "vector", None, "Force at the start (and all along for constant).",
-                           unit, required=True))
+        keys.insert(
+            1,
+            Key(
+                f"{prefix}.start",
+                "vector",
+                None,
+                "Force at the start (and all along for constant).",
+                unit,
+                required=True,
+            ),
+        )
         return keys
     keys += [
-        Key(f"{prefix}.origin", "choice", "equilibrium",
+        Key(
+            f"{prefix}.origin",
+            "choice",
+            "equilibrium",
             "`equilibrium`: the path starts at the equilibrium position of the tracked end (the rope "
             "hangs from `rope.anchor`); `absolute`: it starts at `trajectory.start` and the rope hangs above it.",
-            choices=("equilibrium", "absolute")),
-        Key(f"{prefix}.start", "vector", None, "Start point of the path (origin = absolute only).", unit,
-            required=True, when={f"{prefix}.origin": ("absolute",)}),
-        Key(f"{prefix}.radius", "float", 1.0, "Helix radius (4.103).", unit, positive=True,
-            when={f"{prefix}.kind": ("helix",)}),
+            choices=("equilibrium", "absolute"),
+        ),
+        Key(
+            f"{prefix}.start",
+            "vector",
+            None,
+            "Start point of the path (origin = absolute only).",
+            unit,
+            required=True,
+            when={f"{prefix}.origin": ("absolute",)},
+        ),
+        Key(
+            f"{prefix}.radius",
+            "float",
+            1.0,
+            "Helix radius (4.103).",
+            unit,
+            positive=True,
+            when={f"{prefix}.kind": ("helix",)},
+        ),
         Key(f"{prefix}.turns", "float", 1.0, "Helix turns.", positive=True, when={f"{prefix}.kind": ("helix",)}),
-        Key(f"{prefix}.height", "float", 5.0, "Rise of the helix along its axis (z_f of (4.103)).", unit,
-            when={f"{prefix}.kind": ("helix",)}),
-        Key(f"{prefix}.axis", "vector", None, "Helix axis; default against gravity.",
-            when={f"{prefix}.kind": ("helix",)}),
-        Key(f"{prefix}.center", "vector2", None, "Centre of the arc (planar scenes; the end moves on the "
-            "circle through its start, a beam end turns with it, (4.104)).", unit, required=True,
-            when={f"{prefix}.kind": ("arc",)}),
-        Key(f"{prefix}.sweep", "float", None, "Angle the arc turns through, counter-clockwise.", "rad",
-            required=True, when={f"{prefix}.kind": ("arc",)}),
-        Key(f"{prefix}.noise.amplitude", "float", 0.0,
-            "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.", unit,
-            nonnegative=True),
-        Key(f"{prefix}.noise.seed", "int", 0, "Seed of the perturbation (of numpy's random generator).",
-            nonnegative=True),
-        Key(f"{prefix}.noise.spacing", "float", 0.5, "Knot spacing of the perturbation spline.", "s",
-            positive=True),
+        Key(
+            f"{prefix}.height",
+            "float",
+            5.0,
+            "Rise of the helix along its axis (z_f of (4.103)).",
+            unit,
+            when={f"{prefix}.kind": ("helix",)},
+        ),
+        Key(
+            f"{prefix}.axis",
+            "vector",
+            None,
+            "Helix axis; default against gravity.",
+            when={f"{prefix}.kind": ("helix",)},
+        ),
+        Key(
+            f"{prefix}.center",
+            "vector2",
+            None,
+            "Centre of the arc (planar scenes; the end moves on the "
+            "circle through its start, a beam end turns with it, (4.104)).",
+            unit,
+            required=True,
+            when={f"{prefix}.kind": ("arc",)},
+        ),
+        Key(
+            f"{prefix}.sweep",
+            "float",
+            None,
+            "Angle the arc turns through, counter-clockwise.",
+            "rad",
+            required=True,
+            when={f"{prefix}.kind": ("arc",)},
+        ),
+        Key(
+            f"{prefix}.noise.amplitude",
+            "float",
+            0.0,
+            "Seeded random perturbation of the path inside [t0, tf] (Rem. 4.28); 0 = none.",
+            unit,
+            nonnegative=True,
+        ),
+        Key(
+            f"{prefix}.noise.seed",
+            "int",
+            0,
+            "Seed of the perturbation (of numpy's random generator).",
+            nonnegative=True,
+        ),
+        Key(f"{prefix}.noise.spacing", "float", 0.5, "Knot spacing of the perturbation spline.", "s", positive=True),
     ]
     return keys
 
@@ -194,8 +290,7 @@ def check_value(key, value, dim):
         table = {}
         for name, v in value.items():
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or abs(v) > LARGEST:
-                raise SceneError(f"{p}: {name} must be a finite number of at most {LARGEST:g} in magnitude "
-                                 f"(got {v!r})")
+                raise SceneError(f"{p}: {name} must be a finite number of at most {LARGEST:g} in magnitude (got {v!r})")
             table[name] = float(v)
         value = table
     elif key.kind == "choice":
@@ -208,8 +303,11 @@ def check_value(key, value, dim):
         if bad or len(set(value)) != len(value) or not value:
             raise SceneError(f"{p}: must be distinct names from {', '.join(key.choices)} (got {value!r})")
     elif key.kind == "points":
-        if (not isinstance(value, list) or len(value) != 4
-                or not all(isinstance(r, list) and len(r) == 3 for r in value)):
+        if (
+            not isinstance(value, list)
+            or len(value) != 4
+            or not all(isinstance(r, list) and len(r) == 3 for r in value)
+        ):
             raise SceneError(f"{p}: must be four points [x, y, z] (got {value!r})")
         value = [[number(v, "a list of four points") for v in r] for r in value]
     elif key.kind == "vector6":
@@ -217,8 +315,11 @@ def check_value(key, value, dim):
             raise SceneError(f"{p}: must be a list of 6 numbers (got {value!r})")
         value = [number(v, "a list of numbers") for v in value]
     elif key.kind == "int2":
-        if (not isinstance(value, list) or len(value) != 2 or
-                not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)):
+        if (
+            not isinstance(value, list)
+            or len(value) != 2
+            or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)
+        ):
             raise SceneError(f"{p}: must be two integers >= 1 (got {value!r})")
     elif key.kind == "vector2":
         if not isinstance(value, list) or len(value) != 2:
@@ -254,8 +355,13 @@ def check_value(key, value, dim):
 HEAD = [
     Key("scene.name", "str", None, "Name used in plots and the summary; default the file name."),
     Key("scene.description", "str", "", "Free text."),
-    Key("gravity", "vector", [0.0, -9.81],
-        "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.", "m/s^2"),
+    Key(
+        "gravity",
+        "vector",
+        [0.0, -9.81],
+        "Gravitational acceleration; its length (1, 2 or 3) is the spatial dimension d.",
+        "m/s^2",
+    ),
     Key("time.start", "float", 0.0, "Start of the time window.", "s"),
     Key("time.end", "float", None, "End of the time window.", "s", required=True),
     Key("time.elements", "int", None, "Space-time elements along t (n_t).", required=True, minimum=1),
@@ -265,34 +371,74 @@ HEAD = [
 # verification and output
 TAIL = [
     *trajectory_keys("trajectory", "m"),
-    Key("solver.method", "choice", "stfem-recursive",
+    Key(
+        "solver.method",
+        "choice",
+        "stfem-recursive",
         "`stfem-recursive`: space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each "
         "slab a small banded Newton solve (the default: the fastest, same solution); `stfem`: Newton on all "
         "unknowns at once (solver.linear_solver chooses its linear solver; used by itself when only some "
         "fields are prescribed at s = L); `moc`: method of characteristics (ropes and bars).",
-        choices=("stfem-recursive", "stfem", "moc")),
+        choices=("stfem-recursive", "stfem", "moc"),
+    ),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
     Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1, maximum=1000),
-    Key("solver.linear_solver", "choice", "march",
+    Key(
+        "solver.linear_solver",
+        "choice",
+        "march",
         "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); `direct`: sparse LU "
-        "of the whole system (for checks; fills badly on large meshes).", choices=("march", "direct")),
+        "of the whole system (for checks; fills badly on large meshes).",
+        choices=("march", "direct"),
+    ),
     Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1, maximum=10),
-    Key("checks.causality", "bool", True, "Refuse a time window shorter than the motion plus the wave "
-        "travel time at both ends (Rem. 4.9)."),
-    Key("checks.mesh", "bool", True, "Refuse a mesh whose time elements are so short against the space "
+    Key(
+        "checks.causality",
+        "bool",
+        True,
+        "Refuse a time window shorter than the motion plus the wave travel time at both ends (Rem. 4.9).",
+    ),
+    Key(
+        "checks.mesh",
+        "bool",
+        True,
+        "Refuse a mesh whose time elements are so short against the space "
         "elements that the discrete problem amplifies high temporal frequencies along s (keep "
-        "c h_t / h_s >= 1/2; see docs/theory.md)."),
-    Key("verify.elements", "int", None, "Point masses - 1 of the Exudyn chain that verifies the plan; "
-        "default 2 x rope.elements.", minimum=1),
-    Key("verify.steps", "int", None, "Time steps of the forward simulation; default 4 x time.elements "
-        "(pendulum: 200 per second of the time window).", minimum=1),
-    Key("verify.tolerance", "float", None, "Largest admissible tracking error of the forward check, relative "
+        "c h_t / h_s >= 1/2; see docs/theory.md).",
+    ),
+    Key(
+        "verify.elements",
+        "int",
+        None,
+        "Point masses - 1 of the Exudyn chain that verifies the plan; default 2 x rope.elements.",
+        minimum=1,
+    ),
+    Key(
+        "verify.steps",
+        "int",
+        None,
+        "Time steps of the forward simulation; default 4 x time.elements "
+        "(pendulum: 200 per second of the time window).",
+        minimum=1,
+    ),
+    Key(
+        "verify.tolerance",
+        "float",
+        None,
+        "Largest admissible tracking error of the forward check, relative "
         "to the distance the tracked point travels (to the system's length if it does not move); above it, or if "
         "the forward motion diverges, `plan --verify` exits with code 4.  The default depends on the kind "
         "(`Kind.tolerance` of its kind, tabulated in docs/verification.md).",
-        positive=True),
-    Key("verify.spectral_radius", "float", 1.0, "Spectral radius of the generalised-alpha integrator; "
-        "1 = no numerical damping.", minimum=0.0, maximum=1.0),
+        positive=True,
+    ),
+    Key(
+        "verify.spectral_radius",
+        "float",
+        1.0,
+        "Spectral radius of the generalised-alpha integrator; 1 = no numerical damping.",
+        minimum=0.0,
+        maximum=1.0,
+    ),
     Key("output.plots", "bool", False, "Write PNG plots (same as --plots)."),
     Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2, maximum=100),
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
@@ -304,10 +450,21 @@ UNIVERSAL = ("scene", "time.start", "time.end", "verify.steps")
 # Groups of the other shared keys, which a kind takes by naming them in its ``uses``; a pattern
 # names a key or a whole table.
 PLANNED = ("time.elements", "output.plots", "output.verify", "verify.tolerance")
-SPACE_TIME = ("solver.tolerance", "solver.max_iterations", "checks.causality", "checks.mesh", "output.animate",
-              "output.snapshots")
-CONTINUUM_1D = ("verify.elements", "solver.method", "solver.linear_solver", "solver.time_quadrature",
-                "verify.spectral_radius")
+SPACE_TIME = (
+    "solver.tolerance",
+    "solver.max_iterations",
+    "checks.causality",
+    "checks.mesh",
+    "output.animate",
+    "output.snapshots",
+)
+CONTINUUM_1D = (
+    "verify.elements",
+    "solver.method",
+    "solver.linear_solver",
+    "solver.time_quadrature",
+    "verify.spectral_radius",
+)
 GRAVITY = ("gravity",)
 TRAJECTORY = ("trajectory",)
 

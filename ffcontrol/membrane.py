@@ -94,20 +94,34 @@ class MembranePlan(PlanMethods):
 
     def arrays(self):
         """Arrays for ``result.npz``."""
-        return {"t": self.t, "u": self.u, "u_names": np.array(self.u_names), "membrane.s1": self.s1,
-                "membrane.s2": self.s2, "membrane.x": self.x, "membrane.v": self.v,
-                "membrane.traction": self.traction, "membrane.traction_s2": self.traction_s2,
-                "gamma": self.gamma}
+        return {
+            "t": self.t,
+            "u": self.u,
+            "u_names": np.array(self.u_names),
+            "membrane.s1": self.s1,
+            "membrane.s2": self.s2,
+            "membrane.x": self.x,
+            "membrane.v": self.v,
+            "membrane.traction": self.traction,
+            "membrane.traction_s2": self.traction_s2,
+            "gamma": self.gamma,
+        }
 
     def summary(self):
         """Content of ``summary.json``."""
         st = self.stats
-        out = {"scene": self.scene_name, "kind": "membrane", "runtime_s": st["runtime_s"],
-               "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
-               "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
-               "u_convention": "traction the actuator applies on the edge s_1 = origin_1, per unit reference "
-                               "length, at the knots membrane.traction_s2",
-               "subsystems": {"membrane": {k: v for k, v in st.items() if k != "runtime_s"}}}
+        out = {
+            "scene": self.scene_name,
+            "kind": "membrane",
+            "runtime_s": st["runtime_s"],
+            "newton_iterations": st["newton"]["iterations"],
+            "unknowns": st["unknowns"],
+            "residual": st["newton"]["residual"],
+            "units": "SI (m, s, kg, N)",
+            "u_convention": "traction the actuator applies on the edge s_1 = origin_1, per unit reference "
+            "length, at the knots membrane.traction_s2",
+            "subsystems": {"membrane": {k: v for k, v in st.items() if k != "runtime_s"}},
+        }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
@@ -126,6 +140,7 @@ def build_membrane(scene):
     flexible.models.membrane.Membrane
     """
     from flexible.models.membrane import Membrane
+
     return Membrane(scene["membrane.E"], scene["membrane.nu"], scene["membrane.rho"], scene["membrane.thickness"])
 
 
@@ -171,6 +186,7 @@ def prepare_membrane(scene, trajectory=None):
         mesh is too fine in time (with ``checks.*`` on).
     """
     from flexible.spacetime.elements import rectangle_mesh
+
     model = build_membrane(scene)
     (a1, a2), o = scene["membrane.size"], scene["membrane.origin"]
     n1, n2 = scene["membrane.elements"]
@@ -182,36 +198,55 @@ def prepare_membrane(scene, trajectory=None):
     window = traj.motion_window(t[0], t[-1])
     if scene["checks.causality"] and window is not None:
         if window[0] - travel < t[0] - 1e-12 or window[1] + travel > t[-1] + 1e-12:
-            raise PlanError(f"time.start/time.end: the motion on [{window[0]:g}, {window[1]:g}] s needs actuation "
-                            f"from {window[0] - travel:.4g} s to {window[1] + travel:.4g} s (the slowest wave, "
-                            f"c_T = {cT:.4g} m/s, crosses the membrane in {travel:.4g} s); the window is "
-                            f"[{t[0]:g}, {t[-1]:g}] s")
+            raise PlanError(
+                f"time.start/time.end: the motion on [{window[0]:g}, {window[1]:g}] s needs actuation "
+                f"from {window[0] - travel:.4g} s to {window[1] + travel:.4g} s (the slowest wave, "
+                f"c_T = {cT:.4g} m/s, crosses the membrane in {travel:.4g} s); the window is "
+                f"[{t[0]:g}, {t[-1]:g}] s"
+            )
     _, v0, a0 = traj.evaluate(t[:1])
     if np.abs(v0).max() > 1e-9 or np.abs(a0).max() > 1e-9:
-        raise PlanError(f"trajectory.t0: the membrane starts at rest at time.start = {t[0]:g} s, so its edge must "
-                        "be at rest there")
+        raise PlanError(
+            f"trajectory.t0: the membrane starts at rest at time.start = {t[0]:g} s, so its edge must be at rest there"
+        )
     h_t, h_s = t[1] - t[0], min(a1 / n1, a2 / n2)
     if scene["checks.mesh"] and cT * h_t / h_s < 0.5:
-        raise PlanError(f"time.elements: the mesh is too fine in time against the space elements (c_T h_t / h_s "
-                        f"= {cT * h_t / h_s:.3g} < 1/2: the discrete problem then amplifies the fastest temporal "
-                        f"modes across the membrane); use at most about "
-                        f"{int(2 * cT * (t[-1] - t[0]) / h_s)} time elements or set checks.mesh = false")
+        raise PlanError(
+            f"time.elements: the mesh is too fine in time against the space elements (c_T h_t / h_s "
+            f"= {cT * h_t / h_s:.3g} < 1/2: the discrete problem then amplifies the fastest temporal "
+            f"modes across the membrane); use at most about "
+            f"{int(2 * cT * (t[-1] - t[0]) / h_s)} time elements or set checks.mesh = false"
+        )
     p = scene["membrane.traction_elements"]
     knots = o[1] + np.linspace(0.0, a2, p + 1)
-    return {"model": model, "mesh": mesh, "t": t, "trajectory": traj, "travel_time": travel, "knots": knots,
-            "wave_speeds": model.wave_speeds(), "window": window}
+    return {
+        "model": model,
+        "mesh": mesh,
+        "t": t,
+        "trajectory": traj,
+        "travel_time": travel,
+        "knots": knots,
+        "wave_speeds": model.wave_speeds(),
+        "window": window,
+    }
 
 
 def _loss_of_hyperbolicity(system, model, mesh, t, X):
     """Deformation gradients at the quadrature points, and where the acoustic tensor is not positive (or None)."""
-    grads = system.gradients(X)                           # (n_t, E, P, Q, 2, 2)
+    grads = system.gradients(X)  # (n_t, E, P, Q, 2, 2)
     acoustic = model.acoustic_check(grads.reshape(-1, 2, 2))
     if acoustic.min() > 0:
         return grads, acoustic, None
     k, e = np.unravel_index(int(np.argmin(acoustic)), grads.shape[:4])[:2]
     centre = mesh.nodes[mesh.elements[e]].mean(axis=0)
-    return grads, acoustic, (f"the acoustic tensor is not positive in the element at s = ({centre[0]:.4g}, "
-                      f"{centre[1]:.4g}) m between t = {t[k]:.4g} and {t[k + 1]:.4g} s")
+    return (
+        grads,
+        acoustic,
+        (
+            f"the acoustic tensor is not positive in the element at s = ({centre[0]:.4g}, "
+            f"{centre[1]:.4g}) m between t = {t[k]:.4g} and {t[k + 1]:.4g} s"
+        ),
+    )
 
 
 def plan_membrane(scene, trajectory=None):
@@ -237,9 +272,11 @@ def plan_membrane(scene, trajectory=None):
     from flexible.spacetime.march import ChordSolver
     from flexible.spacetime.newton import NewtonError, newton
     from flexible.spacetime.product import ProductSystem
+
     t_wall = time.perf_counter()
     from ffcontrol.memory import require_fits
-    require_fits(scene)   # from the mesh sizes, before the spatial mesh or the system is built
+
+    require_fits(scene)  # from the mesh sizes, before the spatial mesh or the system is built
     prep = prepare_membrane(scene, trajectory)
     model, mesh, t, traj = prep["model"], prep["mesh"], prep["t"], prep["trajectory"]
     n1, n2 = mesh.shape
@@ -249,27 +286,48 @@ def plan_membrane(scene, trajectory=None):
         return s[None, :, :] + traj.position(times)[:, None, :]
 
     x0 = mesh.nodes.copy()
-    system = ProductSystem(model, mesh, t, x0, np.zeros_like(x0), np.zeros((len(prep["knots"]), 2)), "left", "right",
-                           gamma, basis=basis)
+    system = ProductSystem(
+        model, mesh, t, x0, np.zeros_like(x0), np.zeros((len(prep["knots"]), 2)), "left", "right", gamma, basis=basis
+    )
     d = traj.position(t)
     solver = ChordSolver()
 
     def tangent(z):
         # the chord method factors the first tangent and seldom another: build one only when asked
         return (lambda: system.jacobian(z)[0]), system.residual(z)
+
     try:
         # from the reference configuration at rest (Sec. 4.3): carried with the edge, the first steps backtrack
-        z, info = newton(tangent, system.residual, system.initial_guess(), solver, tol=scene["solver.tolerance"],
-                         max_iterations=scene["solver.max_iterations"], atol=1e-13)
+        z, info = newton(
+            tangent,
+            system.residual,
+            system.initial_guess(),
+            solver,
+            tol=scene["solver.tolerance"],
+            max_iterations=scene["solver.max_iterations"],
+            atol=1e-13,
+        )
     except NewtonError as exc:
-        where = None if exc.z is None or not np.all(np.isfinite(exc.z)) else \
-            _loss_of_hyperbolicity(system, model, mesh, t, system.unpack(exc.z)[0])[2]
+        where = (
+            None
+            if exc.z is None or not np.all(np.isfinite(exc.z))
+            else _loss_of_hyperbolicity(system, model, mesh, t, system.unpack(exc.z)[0])[2]
+        )
         if where is not None:
-            raise PlanError(f"membrane: {exc}; most likely because the law stops being hyperbolic: in its last iterate "
-                            f"{where} (the motion compresses the membrane too much)") from None
+            raise PlanError(
+                f"membrane: {exc}; most likely because the law stops being hyperbolic: in its last iterate "
+                f"{where} (the motion compresses the membrane too much)"
+            ) from None
         p = scene["membrane.traction_elements"]
-        raise PlanError(f"membrane: {exc}" + (f"; with membrane.traction_elements = {p} the discrete problem is "
-                                              f"ill-conditioned (see docs/membrane.md)" if p > 1 else "")) from None
+        raise PlanError(
+            f"membrane: {exc}"
+            + (
+                f"; with membrane.traction_elements = {p} the discrete problem is "
+                f"ill-conditioned (see docs/membrane.md)"
+                if p > 1
+                else ""
+            )
+        ) from None
     X, V, F = system.unpack(z)
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(F))):
         raise PlanError("membrane: the solution is not finite")
@@ -286,18 +344,38 @@ def plan_membrane(scene, trajectory=None):
     force = np.einsum("k,tkc->tc", system.M_f.sum(axis=0), F)
     dP = np.gradient(P_tot, t, axis=0)
     shape = (len(t), n1 + 1, n2 + 1, 2)
-    stats = {"unknowns": system.size, "mesh": {"n1": n1, "n2": n2, "n_t": len(t) - 1}, "jacobian_nonzeros": system.nnz,
-             "newton": {**{k: v for k, v in info.items() if k != "history"}, "factorisations": solver.factorisations,
-                        "history": info["history"]},
-             "traction_elements": scene["membrane.traction_elements"], "wave_speeds": prep["wave_speeds"],
-             "travel_time_s": prep["travel_time"], "max_green_strain": float(strain),
-             "least_acoustic_eigenvalue": float(acoustic.min()),
-             "edge_deviation_max_m": float(np.abs(edge).max()),
-             "momentum_balance_max_N": float(np.abs(dP - force)[1:-1].max()),
-             "peak_traction_N_per_m": float(np.abs(F).max()), "law": "St. Venant-Kirchhoff, plane stress",
-             "runtime_s": time.perf_counter() - t_wall}
+    stats = {
+        "unknowns": system.size,
+        "mesh": {"n1": n1, "n2": n2, "n_t": len(t) - 1},
+        "jacobian_nonzeros": system.nnz,
+        "newton": {
+            **{k: v for k, v in info.items() if k != "history"},
+            "factorisations": solver.factorisations,
+            "history": info["history"],
+        },
+        "traction_elements": scene["membrane.traction_elements"],
+        "wave_speeds": prep["wave_speeds"],
+        "travel_time_s": prep["travel_time"],
+        "max_green_strain": float(strain),
+        "least_acoustic_eigenvalue": float(acoustic.min()),
+        "edge_deviation_max_m": float(np.abs(edge).max()),
+        "momentum_balance_max_N": float(np.abs(dP - force)[1:-1].max()),
+        "peak_traction_N_per_m": float(np.abs(F).max()),
+        "law": "St. Venant-Kirchhoff, plane stress",
+        "runtime_s": time.perf_counter() - t_wall,
+    }
     s1 = np.unique(mesh.nodes[:, 0])
     s2 = np.unique(mesh.nodes[:, 1])
-    return MembranePlan(scene_name=scene["scene.name"], t=t, s1=s1, s2=s2, x=X.reshape(shape), v=V.reshape(shape),
-                        traction=F, traction_s2=prep["knots"], gamma=d, trajectory=traj, stats=stats)
-
+    return MembranePlan(
+        scene_name=scene["scene.name"],
+        t=t,
+        s1=s1,
+        s2=s2,
+        x=X.reshape(shape),
+        v=V.reshape(shape),
+        traction=F,
+        traction_s2=prep["knots"],
+        gamma=d,
+        trajectory=traj,
+        stats=stats,
+    )

@@ -33,7 +33,6 @@ nothing of the mesh's size, so a scene with 10^8 elements is refused at
 once.
 """
 
-
 from __future__ import annotations
 
 import os
@@ -137,8 +136,10 @@ def _dominant_key(scene, total, parallel=None):
     for key in keys:
         value = scene[key]
         if isinstance(value, (list, tuple)):
-            g = max(kind.footprint(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]},
-                                   parallel)["total"] for i in range(len(value)))
+            g = max(
+                kind.footprint(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]}, parallel)["total"]
+                for i in range(len(value))
+            )
         else:
             g = kind.footprint(scene, {key: 2 * value}, parallel)["total"]
         size = value[0] * value[1] if isinstance(value, (list, tuple)) else value
@@ -176,10 +177,19 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         scene["solver.linear_solver"] = linear_solver
     parallel = kind.parallel(scene, workers, executor)
     e = kind.footprint(scene, {}, parallel)
-    return MemoryEstimate(total=int(e["total"]), items=e["items"], solver=e["solver"], how=e["how"],
-                          key=_dominant_key(scene, e["total"], parallel), lower=int(e["lower"]),
-                          lower_items=e["lower_items"],
-                          unknowns=e["unknowns"], nonzeros=e["nonzeros"], baseline=current_bytes(), notes=e["notes"])
+    return MemoryEstimate(
+        total=int(e["total"]),
+        items=e["items"],
+        solver=e["solver"],
+        how=e["how"],
+        key=_dominant_key(scene, e["total"], parallel),
+        lower=int(e["lower"]),
+        lower_items=e["lower_items"],
+        unknowns=e["unknowns"],
+        nonzeros=e["nonzeros"],
+        baseline=current_bytes(),
+        notes=e["notes"],
+    )
 
 
 def describe(est, available=None):
@@ -198,12 +208,17 @@ def describe(est, available=None):
     """
     available = available_bytes() if available is None else available
     big = est.dominant
-    span = (f"at least {fmt(est.lower)}, at most {fmt(est.total)}" if est.lower < est.total
-            else f"an estimated {fmt(est.total)}")
+    span = (
+        f"at least {fmt(est.lower)}, at most {fmt(est.total)}"
+        if est.lower < est.total
+        else f"an estimated {fmt(est.total)}"
+    )
     held = current_bytes() or est.baseline
     tail = "" if available is None else f"; {fmt(available)} available"
-    return (f"memory: the plan needs {span} (largest part: {big}, {fmt(est.items[big])}) on top of the "
-            f"{fmt(held)} this process holds now (interpreter, libraries, the checks so far){tail}")
+    return (
+        f"memory: the plan needs {span} (largest part: {big}, {fmt(est.items[big])}) on top of the "
+        f"{fmt(held)} this process holds now (interpreter, libraries, the checks so far){tail}"
+    )
 
 
 _WARNED = set()
@@ -236,6 +251,7 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
         memory; the one-line message names the dominant mesh key.
     """
     from ffcontrol.errors import PlanError
+
     if not kinds.get(scene["scene.kind"]).planned:
         return None
     est = estimate(scene, workers, executor, linear_solver)
@@ -246,11 +262,15 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
         need = "at least" if est.lower < est.total else "an estimated"
         items = est.lower_items or est.items
         big = max(items, key=items.get)
-        raise PlanError(f"{est.key}: the plan needs {need} {fmt(est.lower)} ({big}: {fmt(items[big])}; "
-                        f"{est.solver}) but {fmt(available)} are available; use fewer elements")
+        raise PlanError(
+            f"{est.key}: the plan needs {need} {fmt(est.lower)} ({big}: {fmt(items[big])}; "
+            f"{est.solver}) but {fmt(available)} are available; use fewer elements"
+        )
     if est.total > available:
-        msg = (f"{est.key}: the plan may need up to {fmt(est.total)} (at least {fmt(est.lower)}; the fill of its "
-               f"sparse LU is known only once it is factorised) and {fmt(available)} are available")
+        msg = (
+            f"{est.key}: the plan may need up to {fmt(est.total)} (at least {fmt(est.lower)}; the fill of its "
+            f"sparse LU is known only once it is factorised) and {fmt(available)} are available"
+        )
         if msg not in _WARNED:
             _WARNED.add(msg)
             if out is not None:

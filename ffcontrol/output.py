@@ -44,8 +44,11 @@ def check_destination(directory, option="--out"):
         if not directory.is_dir():
             _refuse(option, directory, "is an existing file, not a folder")
         if not (directory / MARKER).is_file() and any(directory.iterdir()):
-            _refuse(option, directory, f"is a folder that ffcontrol did not write (no {MARKER} in it); "
-                    "choose a new or empty folder")
+            _refuse(
+                option,
+                directory,
+                f"is a folder that ffcontrol did not write (no {MARKER} in it); choose a new or empty folder",
+            )
     _probe(directory, option)
 
 

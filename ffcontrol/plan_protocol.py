@@ -117,6 +117,7 @@ class PlanMethods:
             Also kept as :attr:`verification`, so :meth:`write` writes it.
         """
         from ffcontrol.verify import verify
+
         self.verification = verify(self, scene, elements=elements, steps=steps)
         return self.verification
 
@@ -139,4 +140,5 @@ class PlanMethods:
         list of pathlib.Path
         """
         from ffcontrol.results import write_results
+
         return write_results(self, directory, plots=plots, snapshots=snapshots, animate=animate)

@@ -20,8 +20,14 @@ from flexible.analytic import bar_actuation
 from flexible.models.beam import PlanarBeam
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
-from flexible.spacetime import (SpaceTimeMesh, SpaceTimeSystem, newton, NewtonError, BlockForwardSubstitution,
-                                DirectSolver)
+from flexible.spacetime import (
+    SpaceTimeMesh,
+    SpaceTimeSystem,
+    newton,
+    NewtonError,
+    BlockForwardSubstitution,
+    DirectSolver,
+)
 from flexible.spacetime.march import SingularBlockError
 from flexible.spacetime.recursive import SpaceStepping, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
@@ -30,8 +36,6 @@ from ffcontrol.errors import PlanError  # noqa: E402,F401  (planner.PlanError is
 
 # largest tolerated growth of high temporal frequencies from s = L to s = 0
 MAX_AMPLIFICATION = 100.0
-
-
 
 
 @dataclass
@@ -109,9 +113,16 @@ class ContinuumPlan(PlanMethods):
 
     def arrays(self):
         """Arrays for ``result.npz``."""
-        out = {"t": self.t, "u": self.u, "u_names": np.array(self.u_names),
-               f"{self.name}.x": self.x, f"{self.name}.v": self.v, f"{self.name}.s": self.s,
-               f"{self.name}.gamma": self.gamma, f"{self.name}.stretch": self.stretch}
+        out = {
+            "t": self.t,
+            "u": self.u,
+            "u_names": np.array(self.u_names),
+            f"{self.name}.x": self.x,
+            f"{self.name}.v": self.v,
+            f"{self.name}.s": self.s,
+            f"{self.name}.gamma": self.gamma,
+            f"{self.name}.stretch": self.stretch,
+        }
         if self.u_analytic is not None:
             out[f"{self.name}.u_analytic"] = self.u_analytic
         if self.contact is not None:
@@ -121,12 +132,17 @@ class ContinuumPlan(PlanMethods):
     def summary(self):
         """Content of ``summary.json``."""
         st = self.stats
-        out = {"scene": self.scene_name, "runtime_s": st["runtime_s"],
-               "newton_iterations": st["newton"]["iterations"], "unknowns": st["unknowns"],
-               "residual": st["newton"]["residual"], "units": "SI (m, s, kg, N)",
-               "u_convention": "force (and for a beam torque) applied by the actuator at s = 0, "
-                               "u = -n(0, t) (and -m(0, t))",
-               "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}}}
+        out = {
+            "scene": self.scene_name,
+            "runtime_s": st["runtime_s"],
+            "newton_iterations": st["newton"]["iterations"],
+            "unknowns": st["unknowns"],
+            "residual": st["newton"]["residual"],
+            "units": "SI (m, s, kg, N)",
+            "u_convention": "force (and for a beam torque) applied by the actuator at s = 0, "
+            "u = -n(0, t) (and -m(0, t))",
+            "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}},
+        }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
@@ -161,26 +177,38 @@ def build_trajectory(scene, prefix, start, gravity):
     if kind == "constant":
         traj = tr.constant(start)
     else:
-        common = dict(profile=scene[f"{prefix}.profile"], t0=scene[f"{prefix}.t0"], tf=scene[f"{prefix}.tf"],
-                      smoothness=scene.get(f"{prefix}.smoothness") or 3)
+        common = dict(
+            profile=scene[f"{prefix}.profile"],
+            t0=scene[f"{prefix}.t0"],
+            tf=scene[f"{prefix}.tf"],
+            smoothness=scene.get(f"{prefix}.smoothness") or 3,
+        )
         if kind == "line":
             traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
         elif kind == "arc":
             if not np.hypot(*(np.asarray(start[:2], float) - scene[f"{prefix}.center"])) > 0:
                 from ffcontrol.errors import SceneError
-                raise SceneError(f"{prefix}.center: must differ from the start point of the arc, "
-                                 f"{np.round(np.asarray(start, float), 6).tolist()}")
+
+                raise SceneError(
+                    f"{prefix}.center: must differ from the start point of the arc, "
+                    f"{np.round(np.asarray(start, float), 6).tolist()}"
+                )
             traj = tr.arc(start, scene[f"{prefix}.center"], scene[f"{prefix}.sweep"], **common)
         else:
             axis = scene[f"{prefix}.axis"]
             if axis is None:
                 axis = -np.asarray(gravity) if np.linalg.norm(gravity) > 0 else [0.0, 0.0, 1.0]
-            traj = tr.helix(start, radius=scene[f"{prefix}.radius"], turns=scene[f"{prefix}.turns"],
-                            height=scene[f"{prefix}.height"], axis=axis, **common)
+            traj = tr.helix(
+                start,
+                radius=scene[f"{prefix}.radius"],
+                turns=scene[f"{prefix}.turns"],
+                height=scene[f"{prefix}.height"],
+                axis=axis,
+                **common,
+            )
     amp = scene.get(f"{prefix}.noise.amplitude", 0.0)
     if amp:
-        traj = tr.with_noise(traj, amp, seed=scene[f"{prefix}.noise.seed"],
-                             spacing=scene[f"{prefix}.noise.spacing"])
+        traj = tr.with_noise(traj, amp, seed=scene[f"{prefix}.noise.seed"], spacing=scene[f"{prefix}.noise.spacing"])
     return traj
 
 
@@ -295,8 +323,10 @@ def prepare(scene, trajectory=None, end_force=None):
         servo = build_trajectory(scene, "trajectory", X0[-1], scene["gravity"])
     g0 = servo.position(np.array([t_start]))[0]
     if np.max(np.abs(g0 - X0[-1])[servo_c]) > 1e-9 * (1 + np.max(np.abs(X0))):
-        raise PlanError(f"trajectory: at time.start = {t_start:g} s it is at {np.round(g0, 6).tolist()}, not at "
-                        f"the {kind}'s end {np.round(X0[-1], 6).tolist()} (start the motion later)")
+        raise PlanError(
+            f"trajectory: at time.start = {t_start:g} s it is at {np.round(g0, 6).tolist()}, not at "
+            f"the {kind}'s end {np.round(X0[-1], 6).tolist()} (start the motion later)"
+        )
     c2 = element_wave_speeds(model, s, X0)
     tau = travel_time(model, s, X0)
     window = _window(servo, scene)
@@ -313,18 +343,33 @@ def prepare(scene, trajectory=None, end_force=None):
                 f"{key}: time window [{t_start:g}, {t_end:g}] s is too short: the motion on "
                 f"[{window[0]:g}, {window[1]:g}] s needs [{need0:.4g}, {need1:.4g}] s because waves take "
                 f"{tau:.4g} s between s = L and s = 0 (Rem. 4.9); set time.start <= {need0:.4g} and "
-                f"time.end >= {need1:.4g}")
+                f"time.end >= {need1:.4g}"
+            )
     mesh = SpaceTimeMesh(model.length, ns, scene["time.elements"], t_start, t_end)
     c_slow = np.sqrt(np.clip(c2[:, 0], 0, None))
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
     # the reverse Courant condition belongs to the space-time FEM; characteristics have none
     if scene["checks.mesh"] and scene["solver.method"] != "moc" and amplification > MAX_AMPLIFICATION:
         raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
-    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, :continuum.positions(model)], axis=0), axis=1)))
-    return dict(amplification=amplification, name=name, kind=kind, model=model, mesh=mesh, X0=X0, f0=f0,
-                servo=servo, window=window, travel_time=tau, wave_speeds=np.sqrt(np.clip(c2, 0, None)),
-                equilibrium=eq_info, length0=length0, stretch0=stretch0, servo_components=servo_c,
-                actuated_components=actuated_c)
+    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, : continuum.positions(model)], axis=0), axis=1)))
+    return dict(
+        amplification=amplification,
+        name=name,
+        kind=kind,
+        model=model,
+        mesh=mesh,
+        X0=X0,
+        f0=f0,
+        servo=servo,
+        window=window,
+        travel_time=tau,
+        wave_speeds=np.sqrt(np.clip(c2, 0, None)),
+        equilibrium=eq_info,
+        length0=length0,
+        stretch0=stretch0,
+        servo_components=servo_c,
+        actuated_components=actuated_c,
+    )
 
 
 def _mesh_message(c, mesh, amplification, where):
@@ -333,10 +378,12 @@ def _mesh_message(c, mesh, amplification, where):
     # c h_t / h_s >= 1/2 in every element makes the march neutrally stable
     nt_max = int(np.floor(2 * c.min() * (mesh.t_end - mesh.t_start) / mesh.h_s))
     ns_min = int(np.ceil(mesh.length / (2 * c.min() * mesh.h_t)))
-    return (f"time.elements: the {mesh.n_s} x {mesh.n_t} mesh is too fine in time: {where} the discrete problem "
-            f"amplifies the fastest temporal modes by {amplification:.1e} from s = L to s = 0 (Courant number "
-            f"c h_t / h_s = {courant.min():.3g} < 1/2 in {bad} of {mesh.n_s} elements); use at most about "
-            f"{max(nt_max, 1)} time elements, or about {ns_min} space elements, or set checks.mesh = false")
+    return (
+        f"time.elements: the {mesh.n_s} x {mesh.n_t} mesh is too fine in time: {where} the discrete problem "
+        f"amplifies the fastest temporal modes by {amplification:.1e} from s = L to s = 0 (Courant number "
+        f"c h_t / h_s = {courant.min():.3g} < 1/2 in {bad} of {mesh.n_s} elements); use at most about "
+        f"{max(nt_max, 1)} time elements, or about {ns_min} space elements, or set checks.mesh = false"
+    )
 
 
 def _check_stretch(name, model, s, stretch, times, when, failure=None):
@@ -355,11 +402,12 @@ def _check_stretch(name, model, s, stretch, times, when, failure=None):
         what = "goes slack or into compression" if model.needs_tension() else "is inverted"
         why = "; a string carries tension only" if model.needs_tension() else ""
         s_mid = 0.5 * (s[e] + s[e + 1])
-        where = (f"at s = {s_mid:.4g} m, t = {times[j]:.4g} s ({model.measure_name} {vmin:.4g} <= {limit:g}"
-                 f"{why})")
+        where = f"at s = {s_mid:.4g} m, t = {times[j]:.4g} s ({model.measure_name} {vmin:.4g} <= {limit:g}{why})"
         if failure is not None:
-            raise PlanError(f"{what_is} '{name}': {failure}; its last iterate {what} {where}: most likely the "
-                            f"motion demands it there, else Newton started too far off (try a finer mesh)")
+            raise PlanError(
+                f"{what_is} '{name}': {failure}; its last iterate {what} {where}: most likely the "
+                f"motion demands it there, else Newton started too far off (try a finer mesh)"
+            )
         raise PlanError(f"{what_is} '{name}' {what} {when} {where}")
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
@@ -367,15 +415,21 @@ def _check_stretch(name, model, s, stretch, times, when, failure=None):
 def _solve_stfem(scene, prep, linear_solver=None):
     """The space-time FEM solve (4.80)-(4.85), recursive or simultaneous; see :func:`plan`."""
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
-    system = SpaceTimeSystem(model, mesh, prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
-                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
-                             servo_components=prep["servo_components"],
-                             actuated_components=prep["actuated_components"])
+    system = SpaceTimeSystem(
+        model,
+        mesh,
+        prep["X0"],
+        np.zeros_like(prep["X0"]),
+        prep["f0"],
+        prep["servo"].position,
+        time_quadrature=scene["solver.time_quadrature"],
+        servo_components=prep["servo_components"],
+        actuated_components=prep["actuated_components"],
+    )
     method = scene["solver.method"]
     if method == "stfem-recursive" and not system.complete:
-        method = "stfem"   # partial servo: both ends couple, nothing to step along
-    force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(),
-                      model.EA * mesh.h_t, 1e-300)
+        method = "stfem"  # partial servo: both ends couple, nothing to step along
+    force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(), model.EA * mesh.h_t, 1e-300)
     # the tolerance is relative to the residual of the resting initial line (the thesis's start);
     # Newton starts from that line carried rigidly with the prescribed end
     scale = float(np.max(np.abs(system.residual(system.initial_guess()))))
@@ -387,59 +441,115 @@ def _solve_stfem(scene, prep, linear_solver=None):
         if method == "stfem-recursive":
             X, V, F = system.unpack(system.initial_guess(pose, rate))
             try:
-                F, slabs = SpaceStepping(system).solve(X, V, tol=scene["solver.tolerance"], scale=scale,
-                                                       atol=1e-14 * force_scale,
-                                                       max_iterations=scene["solver.max_iterations"])
-            except NewtonError as exc:   # X holds the lines found so far: a slack one explains it best
+                F, slabs = SpaceStepping(system).solve(
+                    X,
+                    V,
+                    tol=scene["solver.tolerance"],
+                    scale=scale,
+                    atol=1e-14 * force_scale,
+                    max_iterations=scene["solver.max_iterations"],
+                )
+            except NewtonError as exc:  # X holds the lines found so far: a slack one explains it best
                 raise NewtonError(str(exc), system.pack(X, V, F)) from None
             z = system.pack(X, V, F)
             r_abs = float(np.max(np.abs(system.residual(z))))
-            info = {"iterations": int(max(slabs["iterations"])), "residual": r_abs / scale,
-                    "residual_abs": r_abs, "history": [], "per_slab": slabs["iterations"],
-                    "total_iterations": int(sum(slabs["iterations"]))}
+            info = {
+                "iterations": int(max(slabs["iterations"])),
+                "residual": r_abs / scale,
+                "residual_abs": r_abs,
+                "history": [],
+                "per_slab": slabs["iterations"],
+                "total_iterations": int(sum(slabs["iterations"])),
+            }
         else:
             solver = BlockForwardSubstitution(system.block_ranges()) if which == "march" else DirectSolver()
-            z, info = newton(system.jacobian, system.residual, system.initial_guess(pose, rate), solver,
-                             tol=scene["solver.tolerance"], max_iterations=scene["solver.max_iterations"],
-                             atol=1e-14 * force_scale, scale=scale)
+            z, info = newton(
+                system.jacobian,
+                system.residual,
+                system.initial_guess(pose, rate),
+                solver,
+                tol=scene["solver.tolerance"],
+                max_iterations=scene["solver.max_iterations"],
+                atol=1e-14 * force_scale,
+                scale=scale,
+            )
     except (NewtonError, SingularBlockError) as exc:
         z_last = getattr(exc, "z", None)
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
             x_last = system.unpack(z_last)[0].transpose(1, 0, 2)
-            _check_stretch(name, model, mesh.s, _element_measure(model, mesh.s, x_last), mesh.t,
-                           "during the maneuver", failure=str(exc))
+            _check_stretch(
+                name,
+                model,
+                mesh.s,
+                _element_measure(model, mesh.s, x_last),
+                mesh.t,
+                "during the maneuver",
+                failure=str(exc),
+            )
         raise PlanError(f"{prep['kind']} '{name}': {exc}") from None
     X, V, F = system.unpack(z)
     # n(s_i, t) along every space line (Rem. 4.19); needs full data at both ends
     contact = contact_forces(system, X, V) if system.complete else None
-    return dict(x=X.transpose(1, 0, 2), v=V.transpose(1, 0, 2), u=-F, contact=contact, info=info, method=method,
-                linear_solver=which, unknowns=system.size,
-                nonzeros=None if method == "stfem-recursive" else int(system.nnz),
-                # Rem. 4.20: the simultaneous iteration matrix against one slab's (both with the velocities kept)
-                iteration_matrix={"simultaneous": system.size,
-                                  "slab": 2 * mesh.n_t * model.n_fields if system.complete else None})
+    return dict(
+        x=X.transpose(1, 0, 2),
+        v=V.transpose(1, 0, 2),
+        u=-F,
+        contact=contact,
+        info=info,
+        method=method,
+        linear_solver=which,
+        unknowns=system.size,
+        nonzeros=None if method == "stfem-recursive" else int(system.nnz),
+        # Rem. 4.20: the simultaneous iteration matrix against one slab's (both with the velocities kept)
+        iteration_matrix={
+            "simultaneous": system.size,
+            "slab": 2 * mesh.n_t * model.n_fields if system.complete else None,
+        },
+    )
 
 
 def _solve_moc(scene, prep):
     """The method of characteristics (Sec. 4.1, Rem. 4.8) on the mesh's nodes; see :func:`plan`."""
     from flexible.characteristics import solve_characteristics, CharacteristicsError
+
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     if not isinstance(model, String):
         raise PlanError(f"solver.method: 'moc' solves ropes and bars only (this is a {prep['kind']})")
     try:
-        r = solve_characteristics(model, mesh.s, mesh.t, prep["servo"], x0=prep["X0"],
-                                  tol=min(scene["solver.tolerance"], 1e-10),
-                                  max_iterations=scene["solver.max_iterations"])
+        r = solve_characteristics(
+            model,
+            mesh.s,
+            mesh.t,
+            prep["servo"],
+            x0=prep["X0"],
+            tol=min(scene["solver.tolerance"], 1e-10),
+            max_iterations=scene["solver.max_iterations"],
+        )
     except CharacteristicsError as exc:
         raise PlanError(f"rope '{name}': {exc}") from None
     d = model.n_fields
-    info = {"iterations": int(np.max(r.iterations)), "residual": float(r.residual), "residual_abs": None,
-            "history": [], "per_slab": [int(k) for k in r.iterations], "total_iterations": int(np.sum(r.iterations))}
-    per_node = 2 * d + len(r.families)     # the states and the feet of the characteristics through the node
-    return dict(x=r.x, v=r.v, u=r.u, contact=r.n, info=info, method="moc",
-                linear_solver="per-node Newton (all time nodes of a line at once)",
-                unknowns=mesh.n_s * (mesh.n_t + 1) * per_node, nonzeros=None,
-                iteration_matrix={"simultaneous": None, "slab": None, "node": per_node}, net=r.net)
+    info = {
+        "iterations": int(np.max(r.iterations)),
+        "residual": float(r.residual),
+        "residual_abs": None,
+        "history": [],
+        "per_slab": [int(k) for k in r.iterations],
+        "total_iterations": int(np.sum(r.iterations)),
+    }
+    per_node = 2 * d + len(r.families)  # the states and the feet of the characteristics through the node
+    return dict(
+        x=r.x,
+        v=r.v,
+        u=r.u,
+        contact=r.n,
+        info=info,
+        method="moc",
+        linear_solver="per-node Newton (all time nodes of a line at once)",
+        unknowns=mesh.n_s * (mesh.n_t + 1) * per_node,
+        nonzeros=None,
+        iteration_matrix={"simultaneous": None, "slab": None, "node": per_node},
+        net=r.net,
+    )
 
 
 def plan(scene, linear_solver=None, trajectory=None, end_force=None):
@@ -468,7 +578,8 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     """
     t_wall = time.perf_counter()
     from ffcontrol.memory import require_fits
-    require_fits(scene, linear_solver=linear_solver)   # from the mesh sizes, before the equilibrium or any array
+
+    require_fits(scene, linear_solver=linear_solver)  # from the mesh sizes, before the equilibrium or any array
     prep = prepare(scene, trajectory, end_force)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
@@ -479,46 +590,81 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
     # the stretch changes the wave speeds: the stability estimate on every time line of the solution
     x_mid, p_el = 0.5 * (x[:, 1:] + x[:, :-1]), np.diff(x, axis=1) / mesh.h_s
-    c_all = np.sqrt(np.clip(model.squared_wave_speeds(x_mid.reshape(-1, model.n_fields),
-                                                      p_el.reshape(-1, model.n_fields))[:, 0], 0, None))
+    c_all = np.sqrt(
+        np.clip(
+            model.squared_wave_speeds(x_mid.reshape(-1, model.n_fields), p_el.reshape(-1, model.n_fields))[:, 0],
+            0,
+            None,
+        )
+    )
     mu = march_amplification(c_all, mesh.h_s, mesh.h_t).reshape(len(mesh.t), mesh.n_s)
     amp_t = np.prod(mu, axis=1)
     amplification = float(amp_t.max())
     if scene["checks.mesh"] and solved["method"] != "moc" and amplification > MAX_AMPLIFICATION:
         j = int(np.argmax(amp_t))
-        raise PlanError(_mesh_message(c_all.reshape(len(mesh.t), -1)[j], mesh, amplification,
-                                      f"at t = {mesh.t[j]:.4g} s of the solution"))
+        raise PlanError(
+            _mesh_message(
+                c_all.reshape(len(mesh.t), -1)[j], mesh, amplification, f"at t = {mesh.t[j]:.4g} s of the solution"
+            )
+        )
     u = solved["u"]
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
         raise PlanError(f"{prep['kind']} '{name}': the solution is not finite")
     gamma = prep["servo"].position(mesh.t)
     u_analytic = None
     analytic_error = None
-    if (isinstance(model, String) and model.n_fields == 1 and model.law == "linear"
-            and not np.any(model.gravity) and model.end.kind == "free"):
-        u_analytic = -bar_actuation(model.EA, model.rhoA, model.length,
-                                    lambda tt: prep["servo"].velocity(tt)[:, 0], mesh.t)[:, None]
+    if (
+        isinstance(model, String)
+        and model.n_fields == 1
+        and model.law == "linear"
+        and not np.any(model.gravity)
+        and model.end.kind == "free"
+    ):
+        u_analytic = -bar_actuation(
+            model.EA, model.rhoA, model.length, lambda tt: prep["servo"].velocity(tt)[:, 0], mesh.t
+        )[:, None]
         scale = np.max(np.abs(u_analytic))
         if scale > 0:
             analytic_error = float(np.max(np.abs(u - u_analytic)) / scale)
     runtime = time.perf_counter() - t_wall
     stats = {
-        "runtime_s": runtime, "setup_s": t_setup - t_wall, "solve_s": t_solved - t_setup,
-        "unknowns": solved["unknowns"], "nonzeros": solved["nonzeros"], "method": solved["method"],
+        "runtime_s": runtime,
+        "setup_s": t_setup - t_wall,
+        "solve_s": t_solved - t_setup,
+        "unknowns": solved["unknowns"],
+        "nonzeros": solved["nonzeros"],
+        "method": solved["method"],
         "iteration_matrix": solved["iteration_matrix"],
-        "mesh": {"n_s": mesh.n_s, "n_t": mesh.n_t, "h_s": mesh.h_s, "h_t": mesh.h_t,
-                 "t_start": mesh.t_start, "t_end": mesh.t_end},
-        "newton": {k: info[k] for k in ("iterations", "residual", "residual_abs", "history", "per_slab",
-                                         "total_iterations") if k in info},
+        "mesh": {
+            "n_s": mesh.n_s,
+            "n_t": mesh.n_t,
+            "h_s": mesh.h_s,
+            "h_t": mesh.h_t,
+            "t_start": mesh.t_start,
+            "t_end": mesh.t_end,
+        },
+        "newton": {
+            k: info[k]
+            for k in ("iterations", "residual", "residual_abs", "history", "per_slab", "total_iterations")
+            if k in info
+        },
         "linear_solver": solved["linear_solver"],
-        "equilibrium": {"length": prep["length0"], "u0": (-prep["f0"]).tolist(),
-                        "load_steps": prep["equilibrium"]["load_steps"],
-                        "iterations": prep["equilibrium"]["iterations"],
-                        "min_stretch": float(prep["stretch0"].min()), "max_stretch": float(prep["stretch0"].max())},
+        "equilibrium": {
+            "length": prep["length0"],
+            "u0": (-prep["f0"]).tolist(),
+            "load_steps": prep["equilibrium"]["load_steps"],
+            "iterations": prep["equilibrium"]["iterations"],
+            "min_stretch": float(prep["stretch0"].min()),
+            "max_stretch": float(prep["stretch0"].max()),
+        },
         "wave_speeds": {"min": float(prep["wave_speeds"].min()), "max": float(prep["wave_speeds"].max())},
-        "travel_time_s": prep["travel_time"], "motion_window": prep["window"],
-        "march_amplification": {"initial": prep["amplification"], "max_over_solution": amplification,
-                                "limit": MAX_AMPLIFICATION},
+        "travel_time_s": prep["travel_time"],
+        "motion_window": prep["window"],
+        "march_amplification": {
+            "initial": prep["amplification"],
+            "max_over_solution": amplification,
+            "limit": MAX_AMPLIFICATION,
+        },
         "min_stretch": {"value": vmin, "s": s_min, "t": t_min},
         "max_stretch": float(stretch.max()),
         "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma)[:, prep["servo_components"]])),
@@ -529,9 +675,24 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     if analytic_error is not None:
         stats["analytic_relative_error_max"] = analytic_error
     names = continuum.actuation_names(model)
-    return ContinuumPlan(name=name, scene_name=scene["scene.name"], t=mesh.t, s=mesh.s, x=x, v=v, u=u,
-                u_names=[f"{name}.{c}" for c in names], gamma=gamma, stretch=stretch,
-                u_analytic=u_analytic, motion_window=prep["window"], travel_time=prep["travel_time"],
-                end_mass=continuum.end_mass(model), kind=prep["kind"],
-                field_names=model.field_names, trajectory=prep["servo"],
-                contact=contact, stats=stats)
+    return ContinuumPlan(
+        name=name,
+        scene_name=scene["scene.name"],
+        t=mesh.t,
+        s=mesh.s,
+        x=x,
+        v=v,
+        u=u,
+        u_names=[f"{name}.{c}" for c in names],
+        gamma=gamma,
+        stretch=stretch,
+        u_analytic=u_analytic,
+        motion_window=prep["window"],
+        travel_time=prep["travel_time"],
+        end_mass=continuum.end_mass(model),
+        kind=prep["kind"],
+        field_names=model.field_names,
+        trajectory=prep["servo"],
+        contact=contact,
+        stats=stats,
+    )

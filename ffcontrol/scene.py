@@ -18,15 +18,28 @@ from ffcontrol import kinds
 from ffcontrol.errors import SceneError
 from ffcontrol.keys import HEAD, TAIL, UNIVERSAL, Key, check_value, matches, LARGEST, SMALLEST
 
-__all__ = ["Scene", "SceneError", "examples_dir", "load_scene", "parse_value", "scene_from_dict", "schema",
-           "schema_markdown"]
+__all__ = [
+    "Scene",
+    "SceneError",
+    "examples_dir",
+    "load_scene",
+    "parse_value",
+    "scene_from_dict",
+    "schema",
+    "schema_markdown",
+]
 
 _BUILT = {}
 
 
 def _kind_key(registered):
-    return Key("scene.kind", "choice", None, "What the scene describes: " + "; ".join(k.summary for k in registered)
-               + "; default from the tables present.", choices=tuple(k.name for k in registered))
+    return Key(
+        "scene.kind",
+        "choice",
+        None,
+        "What the scene describes: " + "; ".join(k.summary for k in registered) + "; default from the tables present.",
+        choices=tuple(k.name for k in registered),
+    )
 
 
 def schema():
@@ -49,7 +62,8 @@ def schema():
             out.append(key)
         by_path = {k.path: k for k in out}
         tables = {p.rsplit(".", 1)[0] for p in by_path if "." in p} | {
-            ".".join(p.split(".")[:i]) for p in by_path for i in range(1, p.count(".") + 1)}
+            ".".join(p.split(".")[:i]) for p in by_path for i in range(1, p.count(".") + 1)
+        }
         _BUILT.update(names=names, schema=out, keys=by_path, tables=tables)
     return _BUILT["schema"]
 
@@ -81,7 +95,6 @@ def _unknown(path, what="key"):
     return f"{path}: unknown {what}{hint}"
 
 
-
 def parse_value(text):
     """Value of ``--set KEY=VALUE``: a TOML value, else the plain string.
 
@@ -100,7 +113,6 @@ def parse_value(text):
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
-
 
 
 class Scene(dict):
@@ -176,8 +188,11 @@ def scene_from_dict(data, overrides=(), name=None):
     # vectors have one component per field: the spatial dimension for a rope, (x, y, theta) for a beam
     value = flat["scene.kind"]
     kind = kinds.get(value) if isinstance(value, str) and value in kinds.names() else None
-    dim = kind.fields(flat) if kind is not None else (len(flat["gravity"]) if isinstance(flat.get("gravity"), list)
-                                                     else 2)
+    dim = (
+        kind.fields(flat)
+        if kind is not None
+        else (len(flat["gravity"]) if isinstance(flat.get("gravity"), list) else 2)
+    )
     scene = Scene()
     # keys in schema order so that `when` conditions see their controlling key first
     for key in known:
@@ -199,16 +214,19 @@ def scene_from_dict(data, overrides=(), name=None):
 
 def _cross_checks(scene):
     if not scene["time.end"] > scene["time.start"]:
-        raise SceneError(f"time.end: must be greater than time.start (got {scene['time.end']!r} <= "
-                         f"{scene['time.start']!r})")
+        raise SceneError(
+            f"time.end: must be greater than time.start (got {scene['time.end']!r} <= {scene['time.start']!r})"
+        )
     if scene.get("time.elements") is not None:
         # a time step must be representable: not below SMALLEST, nor below the resolution of the times
         h = (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
         least = max(SMALLEST, 1e-9 * max(abs(scene["time.start"]), abs(scene["time.end"])))
         if not h >= least:
-            raise SceneError(f"time.elements: a time step (time.end - time.start) / time.elements = {h:.3g} s is "
-                             f"below {least:.3g} s, too short to compute with; use fewer elements or a longer "
-                             f"window (got {scene['time.elements']})")
+            raise SceneError(
+                f"time.elements: a time step (time.end - time.start) / time.elements = {h:.3g} s is "
+                f"below {least:.3g} s, too short to compute with; use fewer elements or a longer "
+                f"window (got {scene['time.elements']})"
+            )
     for prefix in ("trajectory", "rope.end.force"):
         if scene.get(f"{prefix}.kind") in ("line", "helix", "arc") and scene.get(f"{prefix}.tf") is not None:
             if not scene[f"{prefix}.tf"] > scene[f"{prefix}.t0"]:
@@ -216,22 +234,30 @@ def _cross_checks(scene):
     if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("time.elements") is not None:
         t0, tf = scene.get("trajectory.t0"), scene.get("trajectory.tf")
         if t0 is not None and not scene["time.start"] <= t0 < tf <= scene["time.end"]:
-            raise SceneError(f"trajectory.noise.amplitude: the perturbed motion [trajectory.t0, trajectory.tf] = "
-                             f"[{t0:g}, {tf:g}] s must lie in the time window [{scene['time.start']:g}, "
-                             f"{scene['time.end']:g}] s")
+            raise SceneError(
+                f"trajectory.noise.amplitude: the perturbed motion [trajectory.t0, trajectory.tf] = "
+                f"[{t0:g}, {tf:g}] s must lie in the time window [{scene['time.start']:g}, "
+                f"{scene['time.end']:g}] s"
+            )
         h = (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
         if scene["trajectory.noise.spacing"] < h:
-            raise SceneError(f"trajectory.noise.spacing: must be at least the time step (time.end - time.start) / "
-                             f"time.elements = {h:.4g} s, finer noise is not resolved (got "
-                             f"{scene['trajectory.noise.spacing']!r})")
+            raise SceneError(
+                f"trajectory.noise.spacing: must be at least the time step (time.end - time.start) / "
+                f"time.elements = {h:.4g} s, finer noise is not resolved (got "
+                f"{scene['trajectory.noise.spacing']!r})"
+            )
     # directions are normalised further on: a zero one (or one whose square underflows) has no direction
     for k in ("rope.direction", "trajectory.axis", "pose.axis"):
         if scene.get(k) is not None and not sum(x * x for x in scene[k]) > 0:
             raise SceneError(f"{k}: must not be zero (got {scene[k]!r})")
-    if (scene.get("trajectory.kind") == "arc" and scene.get("trajectory.origin") == "absolute"
-            and scene["trajectory.start"][:2] == scene["trajectory.center"]):
-        raise SceneError(f"trajectory.center: must differ from the start point of the arc (got "
-                         f"{scene['trajectory.center']!r})")
+    if (
+        scene.get("trajectory.kind") == "arc"
+        and scene.get("trajectory.origin") == "absolute"
+        and scene["trajectory.start"][:2] == scene["trajectory.center"]
+    ):
+        raise SceneError(
+            f"trajectory.center: must differ from the start point of the arc (got {scene['trajectory.center']!r})"
+        )
     if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("trajectory.kind") == "constant":
         raise SceneError("trajectory.noise.amplitude: needs a moving trajectory (kind line or helix)")
     kinds.get(scene["scene.kind"]).validate(scene)
@@ -251,10 +277,12 @@ def examples_dir():
     pathlib.Path
     """
     from importlib.resources import files
+
     try:
         return Path(files("ffcontrol.examples"))
     except ModuleNotFoundError:
         import ffcontrol
+
         return Path(ffcontrol.__file__).resolve().parents[1] / "examples"
 
 
@@ -318,8 +346,11 @@ def schema_markdown():
     for k in schema():
         # choices read from a registry show the built-in ones: the table must not depend on what is installed
         documented = getattr(k.choices, "documented", None)
-        kind = k.kind if k.kind != "choice" else " \\| ".join(
-            [f"`{c}`" for c in documented or k.choices] + (["a plugin's law"] if documented else []))
+        kind = (
+            k.kind
+            if k.kind != "choice"
+            else " \\| ".join([f"`{c}`" for c in documented or k.choices] + (["a plugin's law"] if documented else []))
+        )
         default = "required" if k.required else ("—" if k.default is None else f"`{_toml(k.default)}`")
         when = "; ".join(f"`{c}` ∈ {{{', '.join(v)}}}" for c, v in k.when.items()) or "always"
         rows.append(f"| `{k.path}` | {kind} | {k.unit} | {default} | {_range(k)} | {when} | {k.doc} |")

@@ -106,26 +106,42 @@ class Simulation:
             "max_relative_energy_drift": float(drift.max() / E0) if E0 > 0 else None,
             "final_relative_energy_drift": float((E[-1] - E0) / E0) if E0 > 0 else None,
             "max_stretch": v_max,
-            "min_stretch": {"value": v_min, "t": float(self.t[i_min]),
-                            "s": float((k_min + 0.5) / n * self.settings["rope_length"])},
-            "slack": {"occurs": bool(slack.any()),
-                      "first_t": float(self.t[np.argmax(slack)]) if slack.any() else None,
-                      "fraction_of_time": float(slack.mean())},
-            "max_body_displacement": float(np.max(np.linalg.norm(self.body_position - self.body_position[0],
-                                                                 axis=1))),
-            "units": {"runtime_s": "s", "energy": "J, potential energy measured from the static equilibrium",
-                      "relative_energy_drift": "|E(t) - E(t_start)| / E(t_start)",
-                      "stretch": "current / reference segment length", "s": "m (reference arc length)",
-                      "t": "s", "max_body_displacement": "m"},
+            "min_stretch": {
+                "value": v_min,
+                "t": float(self.t[i_min]),
+                "s": float((k_min + 0.5) / n * self.settings["rope_length"]),
+            },
+            "slack": {
+                "occurs": bool(slack.any()),
+                "first_t": float(self.t[np.argmax(slack)]) if slack.any() else None,
+                "fraction_of_time": float(slack.mean()),
+            },
+            "max_body_displacement": float(np.max(np.linalg.norm(self.body_position - self.body_position[0], axis=1))),
+            "units": {
+                "runtime_s": "s",
+                "energy": "J, potential energy measured from the static equilibrium",
+                "relative_energy_drift": "|E(t) - E(t_start)| / E(t_start)",
+                "stretch": "current / reference segment length",
+                "s": "m (reference arc length)",
+                "t": "s",
+                "max_body_displacement": "m",
+            },
             **self.settings,
         }
 
     def arrays(self):
         """Time series for ``simulation.npz``."""
-        return {"t": self.t, "body.position": self.body_position, "body.rotation": self.body_rotation,
-                "body.velocity": self.body_velocity, "body.angular_velocity": self.body_angular_velocity,
-                "rope.x": self.rope_x, "rope.v": self.rope_v, "rope.stretch": self.stretch,
-                **{f"energy.{k}": v for k, v in self.energy.items()}}
+        return {
+            "t": self.t,
+            "body.position": self.body_position,
+            "body.rotation": self.body_rotation,
+            "body.velocity": self.body_velocity,
+            "body.angular_velocity": self.body_angular_velocity,
+            "rope.x": self.rope_x,
+            "rope.v": self.rope_v,
+            "rope.stretch": self.stretch,
+            **{f"energy.{k}": v for k, v in self.energy.items()},
+        }
 
 
 def box_inertia(mass, sides):
@@ -210,10 +226,18 @@ def pendulum_equilibrium(scene):
     from flexible.semidiscrete import static_equilibrium
 
     g = np.asarray(scene["gravity"], float)
-    model = String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], g, law=scene["rope.law"],
-                   end=EndCondition("mass", mass=scene["body.mass"]), law_parameters=scene["rope.law_parameters"])
-    X, _, _ = static_equilibrium(model, scene["rope.elements"], anchor=scene["pendulum.top"],
-                                 direction=g if np.any(g) else None)
+    model = String(
+        scene["rope.EA"],
+        scene["rope.rhoA"],
+        scene["rope.L"],
+        g,
+        law=scene["rope.law"],
+        end=EndCondition("mass", mass=scene["body.mass"]),
+        law_parameters=scene["rope.law_parameters"],
+    )
+    X, _, _ = static_equilibrium(
+        model, scene["rope.elements"], anchor=scene["pendulum.top"], direction=g if np.any(g) else None
+    )
     attachment = attachment_point(scene)
     R = hanging_rotation(attachment, g)
     return X, X[-1] - R @ attachment, R
@@ -311,8 +335,7 @@ def simulate_pendulum(scene, steps=None):
     EA, rhoA, L, law = scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["rope.law"]
     n = int(scene["rope.elements"])
     M = float(scene["body.mass"])
-    J = (box_inertia(M, scene["body.box"]) if scene["body.box"] is not None
-         else np.asarray(scene["body.inertia"], float))
+    J = box_inertia(M, scene["body.box"]) if scene["body.box"] is not None else np.asarray(scene["body.inertia"], float)
     v0 = np.asarray(scene["pendulum.velocity"], float)
     attachment = attachment_point(scene)
     X0, x0, R0 = pendulum_equilibrium(scene)
@@ -320,9 +343,13 @@ def simulate_pendulum(scene, steps=None):
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    rigid = mbs.CreateRigidBody(referencePosition=list(x0), referenceRotationMatrix=R0,
-                                inertia=RigidBodyInertia(M, np.diag(J), inertiaTensorAtCOM=True),
-                                gravity=list(g), initialVelocity=list(v0))
+    rigid = mbs.CreateRigidBody(
+        referencePosition=list(x0),
+        referenceRotationMatrix=R0,
+        inertia=RigidBodyInertia(M, np.diag(J), inertiaTensorAtCOM=True),
+        gravity=list(g),
+        initialVelocity=list(v0),
+    )
     rope_law = make_law(law, EA, **scene["rope.law_parameters"])
     nodes, markers, tension = add_chain(mbs, X0, mass, h, rope_law, g)
     mbs.SetNodeParameter(nodes[-1], "initialVelocities", list(v0))
@@ -332,11 +359,19 @@ def simulate_pendulum(scene, steps=None):
     at_body = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rigid, localPosition=list(attachment)))
     mbs.AddObject(ObjectJointSpherical(markerNumbers=[at_body, markers[-1]]))
     out = exu.OutputVariableType
-    body_sensors = {name: mbs.AddSensor(SensorBody(bodyNumber=rigid, storeInternal=True, outputVariableType=v))
-                    for name, v in (("x", out.Position), ("v", out.Velocity), ("R", out.RotationMatrix),
-                                    ("w", out.AngularVelocityLocal))}
-    node_sensors = [[mbs.AddSensor(SensorNode(nodeNumber=k, storeInternal=True, outputVariableType=v))
-                     for k in nodes] for v in (out.Position, out.Velocity)]
+    body_sensors = {
+        name: mbs.AddSensor(SensorBody(bodyNumber=rigid, storeInternal=True, outputVariableType=v))
+        for name, v in (
+            ("x", out.Position),
+            ("v", out.Velocity),
+            ("R", out.RotationMatrix),
+            ("w", out.AngularVelocityLocal),
+        )
+    }
+    node_sensors = [
+        [mbs.AddSensor(SensorNode(nodeNumber=k, storeInternal=True, outputVariableType=v)) for k in nodes]
+        for v in (out.Position, out.Velocity)
+    ]
     mbs.Assemble()
 
     # Exudyn's clock runs from 0 (see integrate); time.start only shifts the reported times
@@ -347,33 +382,55 @@ def simulate_pendulum(scene, steps=None):
     xb, vb, wb = data["x"][:, 1:4], data["v"][:, 1:4], data["w"][:, 1:4]
     # Exudyn stores the rotation matrix row by row
     R = data["R"][:, 1:10].reshape(-1, 3, 3)
-    rope_x, rope_v = (np.stack([mbs.GetSensorStoredData(s)[:, 1:4] for s in group], axis=1)
-                      for group in node_sensors)
+    rope_x, rope_v = (np.stack([mbs.GetSensorStoredData(s)[:, 1:4] for s in group], axis=1) for group in node_sensors)
     del tension
     if not all(np.all(np.isfinite(a)) for a in (xb, vb, wb, R, rope_x, rope_v)):
         raise RuntimeError("the Exudyn forward simulation returned non-finite values")
 
     stretch = segment_stretch(rope_x, h)
-    kinetic = (0.5 * np.einsum("k,tkc,tkc->t", mass, rope_v, rope_v) + 0.5 * M * np.sum(vb**2, axis=1)
-               + 0.5 * np.sum(J * wb**2, axis=1))
+    kinetic = (
+        0.5 * np.einsum("k,tkc,tkc->t", mass, rope_v, rope_v)
+        + 0.5 * M * np.sum(vb**2, axis=1)
+        + 0.5 * np.sum(J * wb**2, axis=1)
+    )
     # differences to the equilibrium before the sums, so that round-off stays at the level of the motion
     gravity = -(np.einsum("k,tkc,c->t", mass, rope_x - X0, g) + M * (xb - x0) @ g)
     elastic = elastic_energy(stretch, h, rope_law) - elastic_energy(segment_stretch(X0, h), h, rope_law)
     energy = {"kinetic": kinetic, "gravity": gravity, "elastic": elastic, "total": kinetic + gravity + elastic}
     settings = {
-        "model": "Exudyn rigid body on a point-mass rope chain, top fixed", "elements": n, "steps": n_steps,
-        "time_step_s": (t_end - t_start) / n_steps, "time_window_s": [t_start, t_end],
-        "integrator": "generalized-alpha", "spectral_radius": float(scene["verify.spectral_radius"]),
+        "model": "Exudyn rigid body on a point-mass rope chain, top fixed",
+        "elements": n,
+        "steps": n_steps,
+        "time_step_s": (t_end - t_start) / n_steps,
+        "time_window_s": [t_start, t_end],
+        "integrator": "generalized-alpha",
+        "spectral_radius": float(scene["verify.spectral_radius"]),
         "joint": "ObjectJointSpherical at the attachment point and at the top",
-        "rotation_parameters": "Euler parameters", "law": law, "rope_length": L,
-        "body_mass": M, "body_inertia": J.tolist(), "attachment": attachment.tolist(),
-        "initial_velocity": v0.tolist(), "top": list(map(float, scene["pendulum.top"])),
+        "rotation_parameters": "Euler parameters",
+        "law": law,
+        "rope_length": L,
+        "body_mass": M,
+        "body_inertia": J.tolist(),
+        "attachment": attachment.tolist(),
+        "initial_velocity": v0.tolist(),
+        "top": list(map(float, scene["pendulum.top"])),
         "equilibrium_length": float(np.sum(np.linalg.norm(np.diff(X0, axis=0), axis=1))),
         "equilibrium_stretch": [float(segment_stretch(X0, h).min()), float(segment_stretch(X0, h).max())],
     }
-    return Simulation(t=t, body_position=xb, body_rotation=R, body_velocity=vb, body_angular_velocity=wb,
-                      rope_x=rope_x, rope_v=rope_v, stretch=stretch, energy=energy, runtime_s=runtime,
-                      settings=settings, name=scene["scene.name"])
+    return Simulation(
+        t=t,
+        body_position=xb,
+        body_rotation=R,
+        body_velocity=vb,
+        body_angular_velocity=wb,
+        rope_x=rope_x,
+        rope_v=rope_v,
+        stretch=stretch,
+        energy=energy,
+        runtime_s=runtime,
+        settings=settings,
+        name=scene["scene.name"],
+    )
 
 
 def simulate(scene, steps=None):
@@ -396,6 +453,7 @@ def simulate(scene, steps=None):
         ``ffcontrol plan --verify``).
     """
     from ffcontrol import kinds
+
     return kinds.get(scene["scene.kind"]).simulate(scene, steps=steps)
 
 
@@ -424,6 +482,7 @@ def write_simulation(sim, directory):
         ``directory`` may not be replaced.
     """
     from ffcontrol.output import atomic_directory
+
     with atomic_directory(directory) as (tmp, written):
         np.savez(tmp / "simulation.npz", **sim.arrays())
         (tmp / "summary.json").write_text(json.dumps(sim.summary(), indent=2) + "\n")

@@ -15,10 +15,21 @@ import re
 import casadi as ca
 import numpy as np
 
-__all__ = ["Trajectory", "smooth_step", "composite_step", "polynomial_step",
-           "PROFILES", "profile_smoothness", "line", "helix", "arc", "pose", "constant",
-           "double_composite_step",
-           "with_noise"]
+__all__ = [
+    "Trajectory",
+    "smooth_step",
+    "composite_step",
+    "polynomial_step",
+    "PROFILES",
+    "profile_smoothness",
+    "line",
+    "helix",
+    "arc",
+    "pose",
+    "constant",
+    "double_composite_step",
+    "with_noise",
+]
 
 
 def _column(expr):
@@ -74,8 +85,7 @@ class Trajectory:
             raise ValueError(f"tf ({self.tf}) precedes t0 ({self.t0})")
         self.expr, self.t, self.dim, self.name = expr, t, expr.size1(), name
         vel = ca.jacobian(expr, t)
-        self._function = ca.Function("gamma", [t],
-                                     [expr, vel, ca.jacobian(vel, t)])
+        self._function = ca.Function("gamma", [t], [expr, vel, ca.jacobian(vel, t)])
         self._mapped = {}
 
     def __getstate__(self):
@@ -108,8 +118,7 @@ class Trajectory:
             bad = ~np.all(np.isfinite(values), axis=1)
             if bad.any():
                 what = ("position", "velocity", "acceleration")[k]
-                raise ValueError(f"trajectory '{self.name}': non-finite "
-                                 f"{what} at t = {times[np.argmax(bad)]!r}")
+                raise ValueError(f"trajectory '{self.name}': non-finite {what} at t = {times[np.argmax(bad)]!r}")
             result.append(values)
         return result
 
@@ -229,8 +238,7 @@ class Trajectory:
         Trajectory
         """
         offset = np.broadcast_to(np.asarray(offset, dtype=float), (self.dim,))
-        return Trajectory(self.expr + ca.DM(offset), self.t, t0=self.t0,
-                          tf=self.tf, name=self.name)
+        return Trajectory(self.expr + ca.DM(offset), self.t, t0=self.t0, tf=self.tf, name=self.name)
 
     def motion_window(self, start, end, samples=4001, tol=1e-12):
         """Interval in which the point moves.
@@ -299,8 +307,7 @@ def smooth_step(t, t0, tf):
     -----
     C^1: the second derivative jumps from 0 to pi^2/(2 (tf - t0)^2) at t0.
     """
-    return _rest_to_rest(
-        t, t0, tf, lambda tau: 0.5 * ca.sin(ca.pi * tau - ca.pi / 2) + 0.5)
+    return _rest_to_rest(t, t0, tf, lambda tau: 0.5 * ca.sin(ca.pi * tau - ca.pi / 2) + 0.5)
 
 
 def composite_step(t, t0, tf):
@@ -323,8 +330,9 @@ def composite_step(t, t0, tf):
     -----
     C^3: the first three derivatives vanish at both ends, the fourth jumps.
     """
-    return _rest_to_rest(t, t0, tf, lambda tau: 1 - 0.5 * (ca.cos(
-        ca.pi / 2 * (ca.sin(ca.pi * tau - ca.pi / 2) + 1)) + 1))
+    return _rest_to_rest(
+        t, t0, tf, lambda tau: 1 - 0.5 * (ca.cos(ca.pi / 2 * (ca.sin(ca.pi * tau - ca.pi / 2) + 1)) + 1)
+    )
 
 
 def _smoothness(k):
@@ -352,8 +360,9 @@ def polynomial_step(t, t0, tf, smoothness):
         0 before and 1 after (k = 1 the cubic, k = 2 the quintic step).
     """
     k = _smoothness(smoothness)
-    return _rest_to_rest(t, t0, tf, lambda tau: tau ** (k + 1) * sum(
-        math.comb(k + j, j) * (1 - tau) ** j for j in range(k + 1)))
+    return _rest_to_rest(
+        t, t0, tf, lambda tau: tau ** (k + 1) * sum(math.comb(k + j, j) * (1 - tau) ** j for j in range(k + 1))
+    )
 
 
 def double_composite_step(t, t0, tf):
@@ -376,8 +385,12 @@ def double_composite_step(t, t0, tf):
     return 0.5 * (1 - ca.cos(ca.pi * composite_step(t, t0, tf)))
 
 
-PROFILES = {"smooth_step": smooth_step, "composite_step": composite_step,
-            "polynomial": polynomial_step, "double_composite_step": double_composite_step}
+PROFILES = {
+    "smooth_step": smooth_step,
+    "composite_step": composite_step,
+    "polynomial": polynomial_step,
+    "double_composite_step": double_composite_step,
+}
 
 
 def profile_smoothness(kind, smoothness=None):
@@ -401,8 +414,7 @@ def profile_smoothness(kind, smoothness=None):
         An unknown profile, or a polynomial without a valid k.
     """
     if kind not in PROFILES:
-        raise ValueError(f"unknown profile {kind!r}; "
-                         f"use one of {list(PROFILES)}")
+        raise ValueError(f"unknown profile {kind!r}; use one of {list(PROFILES)}")
     if kind == "polynomial":
         return _smoothness(smoothness)
     return 1 if kind == "smooth_step" else 3
@@ -416,8 +428,19 @@ def _rotation(axis, angle):
     return ca.DM.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * (K @ K)
 
 
-def pose(start, displacement, axis=(0, 0, 1), angle=0.0, profile="composite_step",
-         translation_profile=None, t0=0., tf=1., smoothness=3, orientation=None, t=None):
+def pose(
+    start,
+    displacement,
+    axis=(0, 0, 1),
+    angle=0.0,
+    profile="composite_step",
+    translation_profile=None,
+    t0=0.0,
+    tf=1.0,
+    smoothness=3,
+    orientation=None,
+    t=None,
+):
     """Rest-to-rest pose of a rigid body: ``(x, d1, d2, d3)``, 12 components (thesis (5.11)).
 
     Parameters
@@ -478,8 +501,7 @@ def _vector(value, name, dim=None):
     return value
 
 
-def line(start, displacement, profile="smooth_step", t0=0., tf=1.,
-         smoothness=3, t=None):
+def line(start, displacement, profile="smooth_step", t0=0.0, tf=1.0, smoothness=3, t=None):
     """Straight rest-to-rest line start + y(t) displacement, eq. (4.102).
 
     Parameters
@@ -503,12 +525,21 @@ def line(start, displacement, profile="smooth_step", t0=0., tf=1.,
     start = _vector(start, "start")
     displacement = _vector(displacement, "displacement", start.size)
     y = _profile(profile, t, t0, tf, smoothness)
-    return Trajectory(ca.DM(start) + y * ca.DM(displacement), t, t0=t0,
-                      tf=tf, name=f"line/{profile}")
+    return Trajectory(ca.DM(start) + y * ca.DM(displacement), t, t0=t0, tf=tf, name=f"line/{profile}")
 
 
-def helix(start, radius=1., turns=1., height=5., axis=(0, 0, 1),
-          profile="composite_step", t0=2., tf=8., smoothness=3, t=None):
+def helix(
+    start,
+    radius=1.0,
+    turns=1.0,
+    height=5.0,
+    axis=(0, 0, 1),
+    profile="composite_step",
+    t0=2.0,
+    tf=8.0,
+    smoothness=3,
+    t=None,
+):
     """Helix about an axis through the start point, thesis eq. (4.103).
 
     Parameters
@@ -548,13 +579,16 @@ def helix(start, radius=1., turns=1., height=5., axis=(0, 0, 1),
     e1 /= np.linalg.norm(e1)
     phi = _profile(profile, t, t0, tf, smoothness)
     angle = 2 * ca.pi * turns * phi
-    expr = (ca.DM(start) + radius * (ca.cos(angle) - 1) * ca.DM(e1)
-            + radius * ca.sin(angle) * ca.DM(np.cross(a, e1))
-            + height * phi * ca.DM(a))
+    expr = (
+        ca.DM(start)
+        + radius * (ca.cos(angle) - 1) * ca.DM(e1)
+        + radius * ca.sin(angle) * ca.DM(np.cross(a, e1))
+        + height * phi * ca.DM(a)
+    )
     return Trajectory(expr, t, t0=t0, tf=tf, name=f"helix/{profile}")
 
 
-def arc(start, center, sweep, profile="composite_step", t0=0., tf=1., smoothness=3, t=None):
+def arc(start, center, sweep, profile="composite_step", t0=0.0, tf=1.0, smoothness=3, t=None):
     """Circular arc about ``center``, turning by ``sweep`` radians (thesis (4.104)).
 
     Parameters
@@ -612,8 +646,7 @@ def constant(point, t=None):
     Trajectory
     """
     t = ca.SX.sym("t") if t is None else t
-    return Trajectory(ca.SX(ca.DM(_vector(point, "point"))), t,
-                      name="constant")
+    return Trajectory(ca.SX(ca.DM(_vector(point, "point"))), t, name="constant")
 
 
 def with_noise(traj, amplitude, seed=0, spacing=0.5, t0=None, tf=None):
@@ -651,8 +684,7 @@ def with_noise(traj, amplitude, seed=0, spacing=0.5, t0=None, tf=None):
     t0 = traj.t0 if t0 is None else t0
     tf = traj.tf if tf is None else tf
     if t0 is None or tf is None:
-        raise ValueError(f"trajectory '{traj.name}' has no known t0/tf; "
-                         "pass them to with_noise")
+        raise ValueError(f"trajectory '{traj.name}' has no known t0/tf; pass them to with_noise")
     t0, tf = _interval(t0, tf)
     if not spacing > 0:
         raise ValueError("spacing must be positive")
@@ -665,15 +697,17 @@ def with_noise(traj, amplitude, seed=0, spacing=0.5, t0=None, tf=None):
     # extrapolation CasADi would use.
     tc = ca.fmin(ca.fmax(t, t0), tf)
     base = re.sub(r"\W", "_", traj.name)
-    noise = ca.vertcat(*[ca.interpolant(f"{base}_noise{i}", "bspline",
-                                        [knots], values[i])(tc)
-                         for i in range(traj.dim)])
+    noise = ca.vertcat(
+        *[ca.interpolant(f"{base}_noise{i}", "bspline", [knots], values[i])(tc) for i in range(traj.dim)]
+    )
     h = min(0.25 * (tf - t0), 10 * spacing)
-    window = (composite_step(t, t0, t0 + h)
-              * (1 - composite_step(t, tf - h, tf)))
+    window = composite_step(t, t0, t0 + h) * (1 - composite_step(t, tf - h, tf))
     # Unknown limits of traj stay unknown: its motion may extend anywhere.
     known = traj.t0 is not None and traj.tf is not None
-    return Trajectory(traj.expr + window * noise, t,
-                      t0=min(traj.t0, t0) if known else None,
-                      tf=max(traj.tf, tf) if known else None,
-                      name=f"{traj.name}+noise")
+    return Trajectory(
+        traj.expr + window * noise,
+        t,
+        t0=min(traj.t0, t0) if known else None,
+        tf=max(traj.tf, tf) if known else None,
+        name=f"{traj.name}+noise",
+    )

@@ -198,7 +198,7 @@ class _Material:
     def __call__(self, n):
         """Tension, direction, stretch, speeds and ``dc/dN`` at contact forces ``n`` (..., d)."""
         if self.d == 1:
-            N = n[..., 0]   # signed: a bar carries compression as well
+            N = n[..., 0]  # signed: a bar carries compression as well
             e = np.ones_like(n)
         else:
             N = np.linalg.norm(n, axis=-1)
@@ -208,8 +208,9 @@ class _Material:
         c_long, c_trans = self.model.analytic_wave_speeds(v)
         dv_dN = 1.0 / (self.rhoA * c_long**2)
         step = 1e-6 * np.abs(v)
-        dcl_dv = (self.model.analytic_wave_speeds(v + step)[0]
-                  - self.model.analytic_wave_speeds(v - step)[0]) / (2 * step)
+        dcl_dv = (self.model.analytic_wave_speeds(v + step)[0] - self.model.analytic_wave_speeds(v - step)[0]) / (
+            2 * step
+        )
         if self.d == 1:
             return N, e, v, c_long[..., None], (dcl_dv * dv_dN)[..., None]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -247,14 +248,22 @@ class _Line:
         tc = np.clip(times, self.lo, self.hi)
         if self.kind == "cubic":
             return self._spline(tc), self._spline(tc, 1)
-        if self.kind == "lagrange":   # the cubic through nodes i-1 .. i+2, x = offset from node i
+        if self.kind == "lagrange":  # the cubic through nodes i-1 .. i+2, x = offset from node i
             i = np.clip(np.floor((tc - self.lo) / self._h).astype(int), 1, len(self._tt) - 3)
             x = ((tc - self._tt[i]) / self._h)[..., None]
             Z = [self._ZZ[i + k] for k in (-1, 0, 1, 2)]
-            w = [-x * (x - 1) * (x - 2) / 6, (x + 1) * (x - 1) * (x - 2) / 2,
-                 -(x + 1) * x * (x - 2) / 2, (x + 1) * x * (x - 1) / 6]
-            dw = [-(3 * x**2 - 6 * x + 2) / 6, (3 * x**2 - 4 * x - 1) / 2,
-                  -(3 * x**2 - 2 * x - 2) / 2, (3 * x**2 - 1) / 6]
+            w = [
+                -x * (x - 1) * (x - 2) / 6,
+                (x + 1) * (x - 1) * (x - 2) / 2,
+                -(x + 1) * x * (x - 2) / 2,
+                (x + 1) * x * (x - 1) / 6,
+            ]
+            dw = [
+                -(3 * x**2 - 6 * x + 2) / 6,
+                (3 * x**2 - 4 * x - 1) / 2,
+                -(3 * x**2 - 2 * x - 2) / 2,
+                (3 * x**2 - 1) / 6,
+            ]
             return sum(a * b for a, b in zip(w, Z)), sum(a * b for a, b in zip(dw, Z)) / self._h
         i = np.clip(((tc - self.lo) / self._h).astype(int), 0, len(self._tt) - 2)
         w = ((tc - self._tt[i]) / self._h)[..., None]
@@ -281,6 +290,7 @@ class _ServoLine:
 def _servo_data(model, servo):
     """``z(L, t) = (gamma', n_L)`` with ``n_L = M g + eta - M gamma''`` and its time derivative."""
     import casadi as ca
+
     t_sym = servo.t
     jerk = ca.Function("jerk", [t_sym], [ca.jacobian(ca.jacobian(ca.jacobian(servo.expr, t_sym), t_sym), t_sym)])
     mapped = {}
@@ -302,10 +312,11 @@ def _servo_data(model, servo):
         if has_force:
             if eta_rate is not None:
                 dn = dn + eta_rate(times)
-            else:   # a plain callable: central difference of the prescribed force
+            else:  # a plain callable: central difference of the prescribed force
                 h = 1e-6 * max(1.0, float(np.max(np.abs(times))))
-                dn = dn + (model.end.force(times + h, model.n_fields)
-                           - model.end.force(times - h, model.n_fields)) / (2 * h)
+                dn = dn + (model.end.force(times + h, model.n_fields) - model.end.force(times - h, model.n_fields)) / (
+                    2 * h
+                )
         return z, np.concatenate([acc, dn], axis=1)
 
     return data
@@ -370,15 +381,15 @@ class _LineSolver:
         """Scaled residual and Jacobian at unknowns ``y`` (J, nu) of all nodes."""
         d, F, rhoA, h_s = self.d, self.F, self.rhoA, self.h_s
         J = len(y)
-        vQ, nQ, tau = y[:, :d], y[:, d:2 * d], y[:, 2 * d:]
-        zP, dzP = line(self.t[:, None] - tau)                 # (J, F, 2d)
+        vQ, nQ, tau = y[:, :d], y[:, d : 2 * d], y[:, 2 * d :]
+        zP, dzP = line(self.t[:, None] - tau)  # (J, F, 2d)
         vP, nP, dvP, dnP = zP[..., :d], zP[..., d:], dzP[..., :d], dzP[..., d:]
         n_mean = 0.5 * (nQ[:, None, :] + nP)
         N, e, _, c_all, dc_all = self.mat(n_mean)
         pick = self.group[None, :, None]
-        c = np.take_along_axis(c_all, pick, axis=-1)[..., 0]           # (J, F)
+        c = np.take_along_axis(c_all, pick, axis=-1)[..., 0]  # (J, F)
         dc = np.take_along_axis(dc_all, pick, axis=-1)[..., 0]
-        dc_dn = dc[..., None] * e                                      # (J, F, d)
+        dc_dn = dc[..., None] * e  # (J, F, d)
         sig = self.sigma[None, :]
         dv = vQ[:, None, :] - vP
         w = (nQ[:, None, :] - nP) + (sig * rhoA * c)[..., None] * dv - rhoA * h_s * self.g
@@ -393,26 +404,29 @@ class _LineSolver:
             # d(E w)/d n_mean from de/dn = (I - e e^T) / |n|; the transverse
             # projector I - e e^T changes with the opposite sign
             ew = np.einsum("jfa,jfa->jf", e, w)
-            G = ((e[..., :, None] * w[..., None, :] + ew[..., None, None] * eye)
-                 @ (eye - ee)) / N[..., None, None]
+            G = ((e[..., :, None] * w[..., None, :] + ew[..., None, None] * eye) @ (eye - ee)) / N[..., None, None]
             G = np.where(long, G, -G)
         R = np.zeros((J, self.nu))
         Jac = np.zeros((J, self.nu, self.nu))
         dw_dnQ = eye + 0.5 * (sig * rhoA)[..., None, None] * dv[..., :, None] * dc_dn[..., None, :]
-        dw_dtau = dnP + (sig * rhoA * c)[..., None] * dvP \
+        dw_dtau = (
+            dnP
+            + (sig * rhoA * c)[..., None] * dvP
             - 0.5 * (sig * rhoA)[..., None] * dv * np.einsum("jfa,jfa->jf", dc_dn, dnP)[..., None]
+        )
         for f in range(F):
             rows = slice(0, d) if self.sigma[f] > 0 else slice(d, 2 * d)
             P = proj[:, f]
             R[:, rows] += np.einsum("jab,jb->ja", P, w[:, f])
             Jac[:, rows, :d] += P * (self.sigma[f] * rhoA * c[:, f])[:, None, None]
-            Jac[:, rows, d:2 * d] += P @ dw_dnQ[:, f] + 0.5 * G[:, f]
-            Jac[:, rows, 2 * d + f] += (np.einsum("jab,jb->ja", P, dw_dtau[:, f])
-                                        - 0.5 * np.einsum("jab,jb->ja", G[:, f], dnP[:, f]))
+            Jac[:, rows, d : 2 * d] += P @ dw_dnQ[:, f] + 0.5 * G[:, f]
+            Jac[:, rows, 2 * d + f] += np.einsum("jab,jb->ja", P, dw_dtau[:, f]) - 0.5 * np.einsum(
+                "jab,jb->ja", G[:, f], dnP[:, f]
+            )
             k = 2 * d + f
             R[:, k] = tau[:, f] - self.sigma[f] * h_s / c[:, f]
             q = 0.5 * self.sigma[f] * h_s / c[:, f] ** 2
-            Jac[:, k, d:2 * d] = q[:, None] * dc_dn[:, f]
+            Jac[:, k, d : 2 * d] = q[:, None] * dc_dn[:, f]
             Jac[:, k, k] = 1.0 - q * np.einsum("ja,ja->j", dc_dn[:, f], dnP[:, f])
         R *= scale
         Jac *= scale[..., None]
@@ -425,6 +439,7 @@ class _LineSolver:
         scaled residual, for which the Newton direction is a descent
         direction (the max-norm is not).
         """
+
         def merit(R):
             m = np.sum(R * R, axis=1)
             return np.where(np.isfinite(m), m, np.inf)
@@ -442,7 +457,7 @@ class _LineSolver:
                     step = np.linalg.solve(Jac, -R[..., None])[..., 0]
                 except np.linalg.LinAlgError:
                     break
-            active = err >= self.tol   # converged nodes keep their values
+            active = err >= self.tol  # converged nodes keep their values
             lam = np.where(active, 1.0, 0.0)
             for _ in range(self.max_halvings + 1):
                 y_try = y + lam[:, None] * step
@@ -470,13 +485,14 @@ def _riemann(model, mat, n, v):
     c0 = mat(np.zeros((1, 1)))[3][0, 0]
     xi, w = np.polynomial.legendre.leggauss(8)
     xi, w = 0.5 * (xi + 1), 0.5 * w
-    c = mat(n[..., 0][..., None, None] * xi[:, None])[3][..., 0]     # (..., 8)
+    c = mat(n[..., 0][..., None, None] * xi[:, None])[3][..., 0]  # (..., 8)
     phi = n[..., 0] * np.sum(w * c0 / c, axis=-1)
     return np.stack([phi - model.rhoA * c0 * v[..., 0], phi + model.rhoA * c0 * v[..., 0]], axis=-1)
 
 
-def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, max_iterations=30,
-                          interpolation="cubic"):
+def solve_characteristics(
+    model, s, t, servo, x0=None, n_rest=None, tol=1e-12, max_iterations=30, interpolation="cubic"
+):
     """Inverse dynamics of a string or bar by the method of characteristics.
 
     Marches from the servo end ``s = L`` (known ``v`` and ``n``) to the
@@ -537,12 +553,11 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
         raise ValueError(f"trajectory has {servo.dim} components, the model has d = {d}")
     n_s, J = len(s) - 1, len(t)
     mat = _Material(model)
-    families = [(1, "long"), (-1, "long")] if d == 1 else \
-        [(1, "long"), (1, "trans"), (-1, "long"), (-1, "trans")]
+    families = [(1, "long"), (-1, "long")] if d == 1 else [(1, "long"), (1, "trans"), (-1, "long"), (-1, "trans")]
     solver = _LineSolver(model, h_s, t, families, tol, max_iterations)
     rest = _rest_forces(model, s, t[0], servo, x0, n_rest)
     servo_state = _servo_data(model, servo)
-    Z = np.empty((n_s + 1, J, 2 * d))      # lines, from s = 0 (index 0) to s = L
+    Z = np.empty((n_s + 1, J, 2 * d))  # lines, from s = 0 (index 0) to s = L
     Z[n_s] = servo_state(t)[0]
     zero_v = np.zeros(d)
     net = np.empty((n_s, J, len(families)))
@@ -554,7 +569,7 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
     tangent = _directions(model, Z[n_s, :, d:], servo.acceleration(t))
     if d == 1:
         _check_inversion(model, s[n_s], t, Z[n_s, :, d:])
-    elif model.end.kind != "free":   # a free end carries no force; it is not slack for that
+    elif model.end.kind != "free":  # a free end carries no force; it is not slack for that
         _check_slack(model, s[n_s], t, Z[n_s, :, d:])
     for k in range(n_s, 0, -1):
         known = Z[k]
@@ -565,28 +580,33 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
             line = _Line(t, known, before, known[-1], interpolation)
         # start from the line before, extrapolated linearly in s where possible
         guess = known.copy() if k == n_s else 2 * known - Z[k + 1]
-        if k == n_s:   # n(L - h) ~ n(L) - h n_s(L) with n_s = rhoA (gamma'' - g)
+        if k == n_s:  # n(L - h) ~ n(L) - h n_s(L) with n_s = rhoA (gamma'' - g)
             guess[:, d:] += rhoA * h_s * (model.gravity - servo.acceleration(t))
         c0 = mat(0.5 * (guess[:, None, d:] + known[:, None, d:]))[3][:, 0, :]
         c0 = np.where(np.isfinite(c0) & (c0 > 0), c0, np.nanmax(c0))
         tau0 = np.stack([sig * h_s / c0[:, 0 if grp == "long" else 1] for sig, grp in families], axis=1)
         y0 = np.concatenate([guess, tau0], axis=1)
         c_ref = float(np.nanmax(c0))
-        force = max(np.max(np.abs(known[:, d:])), rhoA * c_ref * np.max(np.abs(known[:, :d])),
-                    rhoA * h_s * np.linalg.norm(model.gravity), 1e-300)
+        force = max(
+            np.max(np.abs(known[:, d:])),
+            rhoA * c_ref * np.max(np.abs(known[:, :d])),
+            rhoA * h_s * np.linalg.norm(model.gravity),
+            1e-300,
+        )
         scale = np.concatenate([np.full(2 * d, 1.0 / force), np.full(len(families), c_ref / h_s)])
         try:
             y, its, err = solver.solve(y0, line, scale[None, :])
         except _NewtonFailure as fail:
-            if d >= 2:   # a slack iterate explains a failed Newton better than its residual
-                _check_slack(model, s[k - 1], t, fail.y[:, d:2 * d], tangent)
-                if not np.isfinite(fail.err):   # zero tension between P and Q: no transverse speed
+            if d >= 2:  # a slack iterate explains a failed Newton better than its residual
+                _check_slack(model, s[k - 1], t, fail.y[:, d : 2 * d], tangent)
+                if not np.isfinite(fail.err):  # zero tension between P and Q: no transverse speed
                     raise _slack_error(model, s[k - 1], t[fail.j], 0.0) from None
             raise CharacteristicsError(
                 f"characteristics: Newton failed on the line s = {s[k - 1]:.4g} m at t = {t[fail.j]:.4g} s "
-                f"(scaled residual {fail.err:.3g} after {fail.iterations} iterations)") from None
-        Z[k - 1] = y[:, :2 * d]
-        net[n_s - k] = y[:, 2 * d:]
+                f"(scaled residual {fail.err:.3g} after {fail.iterations} iterations)"
+            ) from None
+        Z[k - 1] = y[:, : 2 * d]
+        net[n_s - k] = y[:, 2 * d :]
         iterations[n_s - k] = its
         residual = max(residual, err)
         n_new = Z[k - 1, :, d:]
@@ -606,13 +626,25 @@ def solve_characteristics(model, s, t, servo, x0=None, n_rest=None, tol=1e-12, m
         p[free, -1] = _directions(model, n[:, -1], servo.acceleration(t))[free]
     gamma = servo.position(t)
     steps = 0.5 * h_s * (p[:, 1:] + p[:, :-1])
-    x = gamma[:, None, :] - np.concatenate([np.cumsum(steps[:, ::-1], axis=1)[:, ::-1],
-                                            np.zeros((J, 1, d))], axis=1)
+    x = gamma[:, None, :] - np.concatenate([np.cumsum(steps[:, ::-1], axis=1)[:, ::-1], np.zeros((J, 1, d))], axis=1)
     riemann = _riemann(model, mat, n, v) if d == 1 else None
     f = n[:, 0].copy()
-    return MOCResult(t=t, s=s, x=x, v=v, n=n, f=f, u=-f, stretch=stretch, net=net, families=families,
-                     riemann=riemann, iterations=iterations, residual=residual,
-                     runtime=time.perf_counter() - t_wall)
+    return MOCResult(
+        t=t,
+        s=s,
+        x=x,
+        v=v,
+        n=n,
+        f=f,
+        u=-f,
+        stretch=stretch,
+        net=net,
+        families=families,
+        riemann=riemann,
+        iterations=iterations,
+        residual=residual,
+        runtime=time.perf_counter() - t_wall,
+    )
 
 
 def _directions(model, n, acc, fallback=None):
@@ -637,7 +669,8 @@ def _slack_error(model, s_k, t_j, signed):
     stretch = float(model.stretch_for_tension(signed)) if np.isfinite(signed) else 1.0
     return CharacteristicsError(
         f"characteristics: the string goes slack at s = {s_k:.4g} m, t = {t_j:.4g} s (stretch {stretch:.4g} <= 1; "
-        f"a string carries tension only, the problem is no longer hyperbolic, Ex. 4.2)")
+        f"a string carries tension only, the problem is no longer hyperbolic, Ex. 4.2)"
+    )
 
 
 def _check_slack(model, s_k, t, n_line, tangent=None):
@@ -653,7 +686,7 @@ def _check_slack(model, s_k, t, n_line, tangent=None):
         N = np.linalg.norm(n_line, axis=1)
         before = n_line[:-1] / N[:-1, None]
         along_time = np.concatenate([[np.inf], np.einsum("ja,ja->j", n_line[1:], before)])
-        along_time[1:][~(N[:-1] > 0)] = 0.0     # no direction a time step before: slack there already
+        along_time[1:][~(N[:-1] > 0)] = 0.0  # no direction a time step before: slack there already
         along_space = np.full(len(N), np.inf) if tangent is None else np.einsum("ja,ja->j", n_line, tangent)
     signed = np.minimum(along_time, along_space)
     bad = ~(signed > 0) | ~(N > 0)
@@ -667,5 +700,6 @@ def _check_inversion(model, s_k, t, n_line):
     v = model.stretch_for_tension(n_line[:, 0])
     if np.any(~(v > 0)):
         j = int(np.argmax(~(v > 0)))
-        raise CharacteristicsError(f"characteristics: the bar is inverted at s = {s_k:.4g} m, t = {t[j]:.4g} s "
-                                   f"(stretch {v[j]:.4g} <= 0)")
+        raise CharacteristicsError(
+            f"characteristics: the bar is inverted at s = {s_k:.4g} m, t = {t[j]:.4g} s (stretch {v[j]:.4g} <= 0)"
+        )

@@ -48,9 +48,9 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     n_el = len(s) - 1
     h = s[1] - s[0]
     xi, w = gauss_01(model.space_quadrature)
-    Ls = np.stack([1 - xi, xi])                  # (2, r)
-    dL = np.array([-1.0, 1.0]) / h               # (2,)
-    ends = np.stack([X[:-1], X[1:]], axis=1)     # (e, 2, m)
+    Ls = np.stack([1 - xi, xi])  # (2, r)
+    dL = np.array([-1.0, 1.0]) / h  # (2,)
+    ends = np.stack([X[:-1], X[1:]], axis=1)  # (e, 2, m)
     x = np.einsum("ar,eac->erc", Ls, ends)
     p = np.broadcast_to(((X[1:] - X[:-1]) / h)[:, None, :], x.shape)
     xs, ps = x.reshape(-1, m), np.ascontiguousarray(p).reshape(-1, m)
@@ -70,10 +70,12 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
         return F
     sh = (n_el, -1, m, m)
     n_p, n_x, m_p, m_x = (a.reshape(sh) for a in (n_p, n_x, m_p, m_x))
-    Ke = (np.einsum("a,b,r,ercd->eabcd", dL, dL, wh, n_p)
-          + np.einsum("a,br,r,ercd->eabcd", dL, Ls, wh, n_x)
-          + np.einsum("ar,b,r,ercd->eabcd", Ls, dL, wh, m_p)
-          + np.einsum("ar,br,r,ercd->eabcd", Ls, Ls, wh, m_x))
+    Ke = (
+        np.einsum("a,b,r,ercd->eabcd", dL, dL, wh, n_p)
+        + np.einsum("a,br,r,ercd->eabcd", dL, Ls, wh, n_x)
+        + np.einsum("ar,b,r,ercd->eabcd", Ls, dL, wh, m_p)
+        + np.einsum("ar,br,r,ercd->eabcd", Ls, Ls, wh, m_x)
+    )
     e = np.arange(n_el)[:, None, None, None, None]
     a = np.arange(2)[None, :, None, None, None]
     b = np.arange(2)[None, None, :, None, None]
@@ -128,8 +130,7 @@ class _RegularisedLU:
         return self._lu.solve(rhs)
 
 
-def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12,
-                       max_load_steps=64, held=None):
+def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12, max_load_steps=64, held=None):
     """Static equilibrium of a continuum held at ``s = 0``, by Newton with load stepping.
 
     Parameters
@@ -190,7 +191,7 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
     # loads split into the part along the starting line and the rest: the
     # along-part is applied first (a straight string has no transverse
     # stiffness before it is stretched), then the rest is blended in
-    if e is None:   # a model with stiffness across its line needs no split
+    if e is None:  # a model with stiffness across its line needs no split
         F_along, F_across = F_ext, np.zeros_like(F_ext)
     else:
         F_along = np.outer(F_ext @ e, e)
@@ -212,8 +213,7 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
             with np.errstate(all="ignore"):
                 return (internal_force(model, s, fill(z)) - loads).ravel()[free]
 
-        z, info = newton(jac, res, base[free], _RegularisedLU(), tol=tol, max_iterations=40,
-                         atol=tol * force_scale)
+        z, info = newton(jac, res, base[free], _RegularisedLU(), tol=tol, max_iterations=40, atol=tol * force_scale)
         return fill(z), info["iterations"]
 
     steps, iterations = [], 0
@@ -224,8 +224,10 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
         lam, step = 0.0, 1.0
         while lam < 1.0:
             if len(steps) >= max_load_steps or step < 1e-6:
-                raise EquilibriumError(f"static equilibrium not found (load factor {lam:.3g} reached"
-                                       f"{' while turning the load' if stage else ''})")
+                raise EquilibriumError(
+                    f"static equilibrium not found (load factor {lam:.3g} reached"
+                    f"{' while turning the load' if stage else ''})"
+                )
             target = min(1.0, lam + step)
             try:
                 X_new, its = solve_at(loads_of(target), X)
@@ -238,5 +240,5 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
             step *= 2.0
     F_int = internal_force(model, s, X)
     f0 = F_ext[0] - F_int[0]
-    f0[[c for c in range(m) if c not in held]] = 0.0   # balanced to round-off: free fields carry nothing
+    f0[[c for c in range(m) if c not in held]] = 0.0  # balanced to round-off: free fields carry nothing
     return X, f0, {"load_steps": steps, "iterations": iterations}

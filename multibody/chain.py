@@ -107,8 +107,7 @@ class PlanarChain:
             model.appendBodyToJoint(joint, inertia, pin.SE3.Identity())
             parent, offset = joint, np.array([link.length, 0.0, 0.0])
         if self.tip_mass > 0:
-            model.appendBodyToJoint(parent, pin.Inertia(self.tip_mass, offset, np.zeros((3, 3))),
-                                    pin.SE3.Identity())
+            model.appendBodyToJoint(parent, pin.Inertia(self.tip_mass, offset, np.zeros((3, 3))), pin.SE3.Identity())
         self.tip = model.addFrame(pin.Frame("tip", parent, pin.SE3(np.eye(3), offset), pin.FrameType.OP_FRAME))
         model.gravity = pin.Motion(np.array([*self.gravity, 0.0, 0.0, 0.0, 0.0]))
         self.model, self.data = model, model.createData()
@@ -192,7 +191,7 @@ class PlanarChain:
         fext = pin.StdVec_Force()
         for _ in range(self.model.njoints):
             fext.append(pin.Force.Zero())
-        for j in range(k):   # one rnea per instant; each is a few microseconds
+        for j in range(k):  # one rnea per instant; each is a few microseconds
             pin.framesForwardKinematics(self.model, self.data, q[j])
             p = np.array([*self.data.oMf[self.tip].translation[:2], 0.0])
             f = np.array([F[j, 0], F[j, 1], 0.0])

@@ -106,7 +106,8 @@ class RigidBody:
         if volume < 1e-9 * scale**3:
             raise DegenerateAttachmentError(
                 f"the attachment points span no tetrahedron (volume {volume:.3g} m^3): they lie in a plane, "
-                "on a line or coincide, so the contact forces are not determined")
+                "on a line or coincide, so the contact forces are not determined"
+            )
         I3 = np.eye(3)
         self.H = np.block([[I3] * 4] + [[X[k, i] * I3 for k in range(4)] for i in range(3)])
         self.Q = np.linalg.inv(self.H)
@@ -129,7 +130,7 @@ class RigidBody:
             ``f_bar``: the force on the centre of mass and the three director forces, stacked [N].
         """
         pose, acc = np.asarray(pose, float), np.asarray(acc, float)
-        D = acc[:, 3:].reshape(-1, 3, 3)                         # rows: d1'', d2'', d3''
+        D = acc[:, 3:].reshape(-1, 3, 3)  # rows: d1'', d2'', d3''
         d = pose[:, 3:].reshape(-1, 3, 3)
         L = stress_matrix(lam)
         f = np.empty_like(pose)

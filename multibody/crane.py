@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-JET = 7          # symbols gamma .. gamma^(6): more than any actuation here needs
+JET = 7  # symbols gamma .. gamma^(6): more than any actuation here needs
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ class CraneParameters:
     @property
     def rope_inertia(self):
         """The pulley's inertia seen by the rope length, ``J / r^2``."""
-        return self.pulley_inertia / self.pulley_radius ** 2
+        return self.pulley_inertia / self.pulley_radius**2
 
 
 def generalised_model(p=CraneParameters()):
@@ -94,14 +94,18 @@ def generalised_model(p=CraneParameters()):
     s, l, phi = q[0], q[1], q[2]
     x, z = s + l * ca.sin(phi), l * ca.cos(phi)
     xd, zd = ca.jtimes(x, q, qd), ca.jtimes(z, q, qd)
-    T = 0.5 * (p.trolley_mass * qd[0] ** 2 + p.rope_inertia * qd[1] ** 2 + p.load_mass * (xd ** 2 + zd ** 2))
+    T = 0.5 * (p.trolley_mass * qd[0] ** 2 + p.rope_inertia * qd[1] ** 2 + p.load_mass * (xd**2 + zd**2))
     V = -p.load_mass * p.gravity * z
     M = ca.hessian(T, qd)[0]
     mom = ca.gradient(T, qd)
     f_rest = ca.gradient(T, q) - ca.jtimes(mom, q, qd) - ca.gradient(V, q)
     load = ca.vertcat(x, z)
-    return (ca.Function("M", [q], [M]), ca.Function("f_rest", [q, qd], [f_rest]),
-            ca.Function("load", [q], [load]), ca.Function("H", [q], [ca.jacobian(load, q)]))
+    return (
+        ca.Function("M", [q], [M]),
+        ca.Function("f_rest", [q, qd], [f_rest]),
+        ca.Function("load", [q], [load]),
+        ca.Function("H", [q], [ca.jacobian(load, q)]),
+    )
 
 
 def realisation(coordinates, q=None, p=CraneParameters()):
@@ -169,11 +173,11 @@ def flat_inverse(p=CraneParameters()):
         return ca.jtimes(e, jx, shift(jx)) + ca.jtimes(e, jz, shift(jz))
 
     x, z = jx[0], jz[0]
-    lam = p.load_mass * (p.gravity - jz[2]) / z           # m2 z'' + lam z - m2 g = 0
-    s = x + p.load_mass * jx[2] / lam                      # m2 x'' + lam (x - s) = 0
-    l = ca.sqrt((x - s) ** 2 + z ** 2)
-    F = p.trolley_mass * D(D(s)) + lam * (s - x)           # (3.31)_1
-    M = p.pulley_radius * (p.rope_inertia * D(D(l)) - lam * l)   # (3.31)_2, torque = r * rope force
+    lam = p.load_mass * (p.gravity - jz[2]) / z  # m2 z'' + lam z - m2 g = 0
+    s = x + p.load_mass * jx[2] / lam  # m2 x'' + lam (x - s) = 0
+    l = ca.sqrt((x - s) ** 2 + z**2)
+    F = p.trolley_mass * D(D(s)) + lam * (s - x)  # (3.31)_1
+    M = p.pulley_radius * (p.rope_inertia * D(D(l)) - lam * l)  # (3.31)_2, torque = r * rope force
     order = max(k for k in range(JET) if ca.depends_on(ca.vertcat(F, M), ca.vertcat(jx[k], jz[k])))
     if order >= JET - 1:
         raise AssertionError("the jet is too short for the crane's inverse")
@@ -210,17 +214,17 @@ def inverse(trajectory, times, p=CraneParameters()):
     f, order = flat_inverse(p)
     times = np.asarray(times, float)
     jet = np.zeros((len(times), JET, 2))
-    jet[:, :order + 1] = trajectory.derivatives(times, order)
+    jet[:, : order + 1] = trajectory.derivatives(times, order)
     if np.any(jet[:, 0, 1] <= 0):
         j = int(np.argmax(jet[:, 0, 1] <= 0))
         raise ValueError(f"crane: the load reaches the rail at t = {times[j]:.4g} s (it must stay below it)")
     out = [np.asarray(v).ravel() for v in f.map(len(times))(jet[:, :, 0].T, jet[:, :, 1].T)]
     if np.any(out[3] <= 0):
         j = int(np.argmax(out[3] <= 0))
-        raise ValueError(f"crane: the rope goes slack at t = {times[j]:.4g} s (the load would need to fall "
-                         f"faster than gravity)")
-    return dict(s=out[0], l=out[1], phi=out[2], lam=out[3], F=out[4], M=out[5], derivatives=order,
-                index=order + 1)
+        raise ValueError(
+            f"crane: the rope goes slack at t = {times[j]:.4g} s (the load would need to fall faster than gravity)"
+        )
+    return dict(s=out[0], l=out[1], phi=out[2], lam=out[3], F=out[4], M=out[5], derivatives=order, index=order + 1)
 
 
 def extended_residual(trajectory, p=CraneParameters(), extended=True):
@@ -256,12 +260,15 @@ def extended_residual(trajectory, p=CraneParameters(), extended=True):
     lam, F, M = w[0], w[1], w[2]
     gamma = ca.substitute(trajectory.expr, trajectory.t, t)
     acc = ca.vertcat(w[3], w[4]) if extended else qdd[2:]
-    R = [p.trolley_mass * qdd[0] + lam * (s - x) - F,
-         p.rope_inertia * qdd[1] - lam * l - M / p.pulley_radius,
-         p.load_mass * acc[0] + lam * (x - s),
-         p.load_mass * acc[1] + lam * z - p.load_mass * p.gravity,
-         0.5 * ((x - s) ** 2 + z ** 2 - l ** 2),
-         x - gamma[0], z - gamma[1]]
+    R = [
+        p.trolley_mass * qdd[0] + lam * (s - x) - F,
+        p.rope_inertia * qdd[1] - lam * l - M / p.pulley_radius,
+        p.load_mass * acc[0] + lam * (x - s),
+        p.load_mass * acc[1] + lam * z - p.load_mass * p.gravity,
+        0.5 * ((x - s) ** 2 + z**2 - l**2),
+        x - gamma[0],
+        z - gamma[1],
+    ]
     if extended:
         dd = ca.jacobian(ca.jacobian(gamma, t), t)
         R += [w[3] - dd[0], w[4] - dd[1]]
@@ -298,6 +305,7 @@ def simulate(times, F, M, q0, qd0, p=CraneParameters(), rtol=1e-10):
         The integrator stopped before the end.
     """
     from scipy.integrate import solve_ivp
+
     Mf, rest, load, _ = generalised_model(p)
 
     def rhs(t, y):
@@ -306,8 +314,16 @@ def simulate(times, F, M, q0, qd0, p=CraneParameters(), rtol=1e-10):
         acc = np.linalg.solve(np.asarray(Mf(q)), np.asarray(rest(q, qd)).ravel() + u)
         return np.concatenate([qd, acc])
 
-    sol = solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q0, qd0]), t_eval=times, method="DOP853",
-                    rtol=rtol, atol=rtol * 1e-2, max_step=float(times[1] - times[0]))
+    sol = solve_ivp(
+        rhs,
+        (times[0], times[-1]),
+        np.concatenate([q0, qd0]),
+        t_eval=times,
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol * 1e-2,
+        max_step=float(times[1] - times[0]),
+    )
     if sol.status != 0 or sol.y.shape[1] != len(times):
         raise RuntimeError(f"crane: the forward simulation stopped at t = {sol.t[-1]:.4g} s ({sol.message})")
     return np.asarray(load.map(len(sol.t))(sol.y[:3])).T, sol.y[:3].T

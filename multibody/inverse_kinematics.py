@@ -55,8 +55,10 @@ class TwoLinkKinematics:
         self.base = np.asarray(base, float).reshape(2)
         q, qd, target = ca.SX.sym("q", 2), ca.SX.sym("qd", 2), ca.SX.sym("target", 2)
         th2 = q[0] + q[1]
-        F = ca.vertcat(self.base[0] + self.l1 * ca.cos(q[0]) + self.l2 * ca.cos(th2),
-                       self.base[1] + self.l1 * ca.sin(q[0]) + self.l2 * ca.sin(th2))
+        F = ca.vertcat(
+            self.base[0] + self.l1 * ca.cos(q[0]) + self.l2 * ca.cos(th2),
+            self.base[1] + self.l1 * ca.sin(q[0]) + self.l2 * ca.sin(th2),
+        )
         J = ca.jacobian(F, q)
         r = F - target
         # one Gauss-Newton step of 1/2 |F - target|^2; a tiny Levenberg term keeps it defined at
@@ -120,12 +122,13 @@ class TwoLinkKinematics:
             raise KinematicsError(
                 f"inverse kinematics: joint C at ({targets[j, 0]:.4g}, {targets[j, 1]:.4g}) m at t = "
                 f"{times[j]:.4g} s is out of reach: its distance {dist[j]:.4g} m from joint A is outside "
-                f"[{inner:.4g}, {outer:.4g}] m (|l1 - l2|, l1 + l2)")
+                f"[{inner:.4g}, {outer:.4g}] m (|l1 - l2|, l1 + l2)"
+            )
         scale = self.l1 + self.l2
         k = len(targets)
         q = np.empty((k, 2))
         res = np.empty(k)
-        for j in range(k):          # sequential on purpose: the warm start carries the branch
+        for j in range(k):  # sequential on purpose: the warm start carries the branch
             if j == 0:
                 guess = self._start(targets[0], elbow)
             elif j == 1:
@@ -149,11 +152,13 @@ class TwoLinkKinematics:
                     f"inverse kinematics: singular pose at t = {times[j]:.4g} s: joint C at "
                     f"({targets[j, 0]:.4g}, {targets[j, 1]:.4g}) m needs a nearly {what} arm "
                     f"(elbow angle q2 = {np.degrees(qj[1]):.2f} deg, |sin q2| = {abs(s2):.3g} < {min_sin:g}); "
-                    "move the base, change the link lengths or the path")
+                    "move the base, change the link lengths or the path"
+                )
             if res[j] > 1e-8 * scale:
                 raise KinematicsError(
                     f"inverse kinematics: no solution at t = {times[j]:.4g} s for joint C at "
-                    f"({targets[j, 0]:.4g}, {targets[j, 1]:.4g}) m (residual {res[j]:.3g} m)")
+                    f"({targets[j, 0]:.4g}, {targets[j, 1]:.4g}) m (residual {res[j]:.3g} m)"
+                )
         return q, res
 
     def rates(self, q, velocity, acceleration):

@@ -49,13 +49,25 @@ def cases():
     for stem, small in SMALL.items():
         out[f"plan {stem}"] = ["plan", f"{{examples}}/{stem}.toml", "--out", "{out}", *_sets(small)]
         out[f"check {stem}"] = ["check", f"{{examples}}/{stem}.toml", *_sets(small)]
-    out["plan ex4_24 plots animate"] = ["plan", "{examples}/ex4_24_string_line.toml", "--out", "{out}", "--plots",
-                                       "--animate", *_sets(SMALL["ex4_24_string_line"])]
-    out["plan crane animate"] = ["plan", "{examples}/ex3_17_crane.toml", "--out", "{out}", "--animate",
-                                 *_sets(SMALL["ex3_17_crane"])]
+    out["plan ex4_24 plots animate"] = [
+        "plan",
+        "{examples}/ex4_24_string_line.toml",
+        "--out",
+        "{out}",
+        "--plots",
+        "--animate",
+        *_sets(SMALL["ex4_24_string_line"]),
+    ]
+    out["plan crane animate"] = [
+        "plan",
+        "{examples}/ex3_17_crane.toml",
+        "--out",
+        "{out}",
+        "--animate",
+        *_sets(SMALL["ex3_17_crane"]),
+    ]
     out["plan pendulum"] = ["plan", "{examples}/ex5_2_pendulum.toml", "--out", "{out}"]
-    out["simulate pendulum"] = ["simulate", "{examples}/ex5_2_pendulum.toml", "--out", "{out}",
-                                "--set", "time.end=0.5"]
+    out["simulate pendulum"] = ["simulate", "{examples}/ex5_2_pendulum.toml", "--out", "{out}", "--set", "time.end=0.5"]
     out["simulate rope"] = ["simulate", "{examples}/ex4_24_string_line.toml", "--out", "{out}"]
     out["examples"] = ["examples"]
     out["examples copy"] = ["examples", "--copy", "{out}"]
@@ -69,28 +81,47 @@ def cases():
     out["missing scene"] = ["plan", "{tmp}/nothing.toml", "--out", "{out}"]
     out["bad option"] = ["plan", "{examples}/ex4_24_string_line.toml", "--workers", "0"]
     out["out is a file"] = ["plan", "{examples}/ex4_24_string_line.toml", "--out", "{tmp}/file.txt"]
-    out["slack rope"] = ["plan", "{examples}/ex4_24_string_line.toml", "--out", "{out}",
-                         *_sets(SMALL["ex4_24_string_line"] + ["gravity=[0, 0]"])]
-    out["tolerance missed"] = ["plan", "{examples}/ex4_25_string_mass.toml", "--out", "{out}", "--verify",
-                               *_sets(SMALL["ex4_25_string_mass"] + ["verify.tolerance=1e-9"])]
-    out["membrane animate"] = ["plan", "{examples}/ex4_31_membrane.toml", "--out", "{out}", "--animate",
-                               *_sets(SMALL["ex4_31_membrane"])]
+    out["slack rope"] = [
+        "plan",
+        "{examples}/ex4_24_string_line.toml",
+        "--out",
+        "{out}",
+        *_sets(SMALL["ex4_24_string_line"] + ["gravity=[0, 0]"]),
+    ]
+    out["tolerance missed"] = [
+        "plan",
+        "{examples}/ex4_25_string_mass.toml",
+        "--out",
+        "{out}",
+        "--verify",
+        *_sets(SMALL["ex4_25_string_mass"] + ["verify.tolerance=1e-9"]),
+    ]
+    out["membrane animate"] = [
+        "plan",
+        "{examples}/ex4_31_membrane.toml",
+        "--out",
+        "{out}",
+        "--animate",
+        *_sets(SMALL["ex4_31_membrane"]),
+    ]
     return out
 
 
 def run(name, argv):
     """Run one case in this process; its record (exit code, files, result keys) and its actuation."""
     from ffcontrol.cli import main
+
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "file.txt").write_text("not a folder\n")
         out = tmp / "out"
-        args = [a.replace("{examples}", str(EXAMPLES)).replace("{out}", str(out)).replace("{tmp}", str(tmp))
-                for a in argv]
+        args = [
+            a.replace("{examples}", str(EXAMPLES)).replace("{out}", str(out)).replace("{tmp}", str(tmp)) for a in argv
+        ]
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             try:
                 code = main(args)
-            except SystemExit as exc:        # the argument parser's refusals
+            except SystemExit as exc:  # the argument parser's refusals
                 code = exc.code
         files = sorted(str(p.relative_to(out)) for p in out.rglob("*")) if out.is_dir() else []
         record = {"argv": argv, "exit": code, "files": files}

@@ -23,11 +23,23 @@ def run_chromium(exe, tmp_path, page, *mode, window=None, js_errors=False):
         window = "1024,768" if any(m.startswith("--screenshot") for m in mode) else DOM_WINDOW
     profile = tmp_path / f"profile-{len(list(tmp_path.iterdir()))}"
     logging = ["--enable-logging=stderr", "--v=0"] if js_errors else []
-    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu",
-           "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--no-first-run", "--disable-quic", *logging,
-           f"--user-data-dir={profile}", f"--window-size={window}",
-           "--virtual-time-budget=3000", *mode, page.resolve().as_uri()]
+    cmd = [
+        exe,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--disable-quic",
+        *logging,
+        f"--user-data-dir={profile}",
+        f"--window-size={window}",
+        "--virtual-time-budget=3000",
+        *mode,
+        page.resolve().as_uri(),
+    ]
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=BROWSER_TIMEOUT)
     except subprocess.TimeoutExpired:

@@ -9,7 +9,7 @@ EXAMPLES = ROOT / "examples"
 
 try:
     from hypothesis import settings as _hypothesis_settings
-except ImportError:          # the property tests that need it say so themselves
+except ImportError:  # the property tests that need it say so themselves
     pass
 else:
     # the defaults of every Hypothesis test (a test's own @settings still win): no deadline, which
@@ -34,8 +34,10 @@ def chromium():
     """
     exe = shutil.which("chromium")
     if exe is None:
-        message = ("chromium is not on PATH; the browser tests need it to render the animation pages "
-                   "(Debian: apt-get install chromium)")
+        message = (
+            "chromium is not on PATH; the browser tests need it to render the animation pages "
+            "(Debian: apt-get install chromium)"
+        )
         if os.environ.get("FFCONTROL_REQUIRE_BROWSER", "") not in ("", "0"):
             pytest.fail(message + " [FFCONTROL_REQUIRE_BROWSER is set]")
         pytest.skip(message)

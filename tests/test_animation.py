@@ -37,8 +37,7 @@ CASES = {
 
 @pytest.fixture(scope="module")
 def plans():
-    return {key: plan(load_scene(EXAMPLES / f"{stem}.toml", overrides))
-            for key, (stem, overrides) in CASES.items()}
+    return {key: plan(load_scene(EXAMPLES / f"{stem}.toml", overrides)) for key, (stem, overrides) in CASES.items()}
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +65,7 @@ def at_time(p, t, values):
 
 
 # ------------------------------------------------------------ the file
+
 
 @pytest.mark.parametrize("key", CASES)
 def test_page_is_self_contained(pages, key):
@@ -125,22 +125,24 @@ def test_invalid_plans_are_refused(plans):
     for obj, message in cases:
         with pytest.raises(ValueError, match=message):
             animation_html(obj)
-    for kw, message in [({"fps": 0}, "fps"), ({"fps": float("nan")}, "fps"),
-                        ({"duration": -1.0}, "duration"),
-                        ({"fps": 1e4, "duration": 10.0}, "frames")]:
+    for kw, message in [
+        ({"fps": 0}, "fps"),
+        ({"fps": float("nan")}, "fps"),
+        ({"duration": -1.0}, "duration"),
+        ({"fps": 1e4, "duration": 10.0}, "frames"),
+    ]:
         with pytest.raises(ValueError, match=message):
             animation_html(p, **kw)
 
 
 def test_import_does_not_load_meshcat(tmp_path):
     # run outside the checkout, so that it is the installed package that is imported
-    code = ("import sys, ffcontrol, ffcontrol.viz.animation; "
-            "sys.exit('meshcat' in sys.modules)")
-    assert subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
-                          timeout=60).returncode == 0
+    code = "import sys, ffcontrol, ffcontrol.viz.animation; sys.exit('meshcat' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], cwd=tmp_path, timeout=60).returncode == 0
 
 
 # --------------------------------------------------------- the browser
+
 
 @pytest.mark.parametrize("key", CASES)
 @pytest.mark.slow
@@ -197,11 +199,10 @@ def test_scrubbed_frame_matches_plan(plans, pages, chromium, tmp_path, key):
     fps = 30.0
     span = p.t[-1] - p.t[0]
     frames = int(round(span * fps)) + 1
-    k = (2 * frames) // 3                 # mid-motion, on a key frame
+    k = (2 * frames) // 3  # mid-motion, on a key frame
     tau = k / fps
     probe = tmp_path / "probe.html"
-    probe.write_text(page.read_text(encoding="utf-8").replace("</body>", _PROBE % {"tau": tau}),
-                     encoding="utf-8")
+    probe.write_text(page.read_text(encoding="utf-8").replace("</body>", _PROBE % {"tau": tau}), encoding="utf-8")
     data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
@@ -270,8 +271,9 @@ def test_beam_caption_follows_servo_and_actuation(beam_plans):
     with pytest.raises(ValueError, match=r"plan\.kind"):
         animation_html(types.SimpleNamespace(**{**vars(partial), "kind": "shell"}))
     with pytest.raises(ValueError, match="theta"):
-        animation_html(types.SimpleNamespace(**{**vars(partial), "x": p.x[..., :2],
-                                                "u": p.u[:, :2], "gamma": p.gamma[:, :2]}))
+        animation_html(
+            types.SimpleNamespace(**{**vars(partial), "x": p.x[..., :2], "u": p.u[:, :2], "gamma": p.gamma[:, :2]})
+        )
 
 
 @pytest.mark.slow
@@ -341,23 +343,24 @@ def test_beam_scrubbed_frame_matches_plan(beam_plans, beam_pages, chromium, tmp_
     fps = 30.0
     span = p.t[-1] - p.t[0]
     frames = int(round(span * fps)) + 1
-    k = (2 * frames) // 3                 # end of the motion, on a key frame
-    k_other = frames // 3                 # its start, where m has the other sign
+    k = (2 * frames) // 3  # end of the motion, on a key frame
+    k_other = frames // 3  # its start, where m has the other sign
     probe = tmp_path / "probe.html"
-    probe.write_text(page.read_text(encoding="utf-8").replace(
-        "</body>", _BEAM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}),
-        encoding="utf-8")
+    probe.write_text(
+        page.read_text(encoding="utf-8").replace("</body>", _BEAM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}),
+        encoding="utf-8",
+    )
     data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
 
     t = p.t[0] + span * k / (frames - 1)
-    pose = at_time(p, t, p.x)             # (n_s + 1, 3): x, y, theta
+    pose = at_time(p, t, p.x)  # (n_s + 1, 3): x, y, theta
     x, theta = embedded(pose[:, :2]), pose[:, 2]
     size = np.linalg.norm(np.ptp(embedded(p.x[..., :2]).reshape(-1, 3), axis=0))
     tol = 1e-4 * size
 
-    def d1(angle):                        # cross-section director, embedded
+    def d1(angle):  # cross-section director, embedded
         return np.stack([-np.sin(angle), np.zeros_like(angle), np.cos(angle)], axis=-1)
 
     ends = np.array(got["ends"])
@@ -385,8 +388,7 @@ def test_beam_scrubbed_frame_matches_plan(beam_plans, beam_pages, chromium, tmp_
     assert abs(m) > 0.2 * m_max, "pick a frame with a clear torque"
     np.testing.assert_allclose(got["torque_at"], x[0], atol=tol)
     np.testing.assert_allclose(got["torque_scale"], [abs(m) / m_max] * 3, rtol=1e-4)
-    np.testing.assert_allclose(got["torque_gap"], [np.cos(theta[0]), 0.0, np.sin(theta[0])],
-                               atol=1e-4)
+    np.testing.assert_allclose(got["torque_gap"], [np.cos(theta[0]), 0.0, np.sin(theta[0])], atol=1e-4)
     np.testing.assert_allclose(got["torque_normal"], [0.0, np.sign(m), 0.0], atol=1e-4)
     m_other = at_time(p, p.t[0] + span * k_other / (frames - 1), p.u)[2]
     assert m_other * m < 0
@@ -420,8 +422,10 @@ def test_transport_page_is_self_contained(transport_page):
     assert text.count("<script") == text.count("</script>") == 3
     assert stat.S_IMODE(transport_page.stat().st_mode) == 0o644
     assert "<h1>ex5_3_cooperative</h1>" in text
-    assert ("cooperative transport: body &lsquo;body&rsquo; (box 2 &times; 2 &times; 2 m, 1 kg) "
-            "on 4 ropes of 5 elements each") in text
+    assert (
+        "cooperative transport: body &lsquo;body&rsquo; (box 2 &times; 2 &times; 2 m, 1 kg) "
+        "on 4 ropes of 5 elements each"
+    ) in text
     # the caption lists the ropes and gives the force scale
     for k in range(1, 5):
         assert re.search(rf"rope{k} [\d.]+&ndash;[\d.]+ / [\d.]+&ndash;[\d.]+", text)
@@ -519,8 +523,10 @@ def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromi
     k = int(round((p.t[j] - p.t[0]) / span * (frames - 1)))
     assert abs(p.t[0] + span * k / (frames - 1) - p.t[j]) < 1e-9
     probe = tmp_path / "probe.html"
-    probe.write_text(transport_page.read_text(encoding="utf-8").replace(
-        "</body>", _TRANSPORT_PROBE % {"tau": k / fps}), encoding="utf-8")
+    probe.write_text(
+        transport_page.read_text(encoding="utf-8").replace("</body>", _TRANSPORT_PROBE % {"tau": k / fps}),
+        encoding="utf-8",
+    )
     data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
@@ -532,8 +538,7 @@ def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromi
     np.testing.assert_allclose(got["body"][0], p.pose[j, :3], atol=tol)
     np.testing.assert_allclose(got["body"][1:], directors, atol=1e-4)
     assert (got["box"]["width"], got["box"]["height"], got["box"]["depth"]) == (2.0, 2.0, 2.0)
-    for r, ends, force, contact, n in zip(p.ropes, got["ropes"], got["force"], got["contact"],
-                                          p.contact[j]):
+    for r, ends, force, contact, n in zip(p.ropes, got["ropes"], got["force"], got["contact"], p.contact[j]):
         ends = np.array(ends)
         assert ends.shape == (r.x.shape[1] - 1, 2, 3)
         np.testing.assert_allclose(ends[:, 0], r.x[j, :-1], atol=tol)
@@ -560,12 +565,10 @@ def test_body_quaternions_reproduce_the_directors():
     for axis, angle in zip(axes, angles):
         axis = axis / np.linalg.norm(axis)
         cross = np.cross(np.eye(3), axis)
-        rotations.append(np.cos(angle) * np.eye(3) + np.sin(angle) * cross
-                         + (1 - np.cos(angle)) * np.outer(axis, axis))
+        rotations.append(np.cos(angle) * np.eye(3) + np.sin(angle) * cross + (1 - np.cos(angle)) * np.outer(axis, axis))
     rotations = np.array(rotations)
     # pose rows (x, d1, d2, d3) with the directors the columns of R
-    pose = np.concatenate([np.zeros((len(rotations), 3)),
-                           rotations.transpose(0, 2, 1).reshape(-1, 9)], axis=1)
+    pose = np.concatenate([np.zeros((len(rotations), 3)), rotations.transpose(0, 2, 1).reshape(-1, 9)], axis=1)
     q = quaternion_of_directors(pose)
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
     for qk, rk in zip(q, rotations):
@@ -574,7 +577,12 @@ def test_body_quaternions_reproduce_the_directors():
     angle = np.linspace(0.0, 2 * np.pi, 50)
     turn = np.zeros((50, 12))
     turn[:, 3], turn[:, 4], turn[:, 6], turn[:, 7], turn[:, 11] = (
-        np.cos(angle), np.sin(angle), -np.sin(angle), np.cos(angle), 1.0)
+        np.cos(angle),
+        np.sin(angle),
+        -np.sin(angle),
+        np.cos(angle),
+        1.0,
+    )
     q = quaternion_of_directors(turn)
     assert np.all(np.sum(q[1:] * q[:-1], axis=1) > 0.9)
 
@@ -589,6 +597,7 @@ ARM = (EXAMPLES / "ex5_arm_horizontal.toml", ["beam.elements=4", "time.elements=
 @pytest.fixture(scope="module")
 def arm():
     from ffcontrol.arm import plan_arm
+
     return plan_arm(load_scene(*ARM))
 
 
@@ -605,8 +614,10 @@ def test_arm_page_is_self_contained(arm, arm_page):
     assert text.count("<script") == text.count("</script>") == 3
     assert stat.S_IMODE(arm_page.stat().st_mode) == 0o644
     assert "<h1>ex5_arm_horizontal</h1>" in text
-    assert ("rotational arm: rigid links A&ndash;B 0.6 m and B&ndash;C 0.6 m from A = (0.3, 0.3) m, "
-            "flexible beam &lsquo;beam&rsquo; C&ndash;P of 4 elements; tool body at P 0.2 kg") in text
+    assert (
+        "rotational arm: rigid links A&ndash;B 0.6 m and B&ndash;C 0.6 m from A = (0.3, 0.3) m, "
+        "flexible beam &lsquo;beam&rsquo; C&ndash;P of 4 elements; tool body at P 0.2 kg"
+    ) in text
     # the sign convention of the motor torques and their peaks
     assert "each applied to the distal body" in text and "counter-clockwise: m &gt; 0" in text
     for name, peak in zip(arm.u_names, np.abs(arm.u).max(axis=0)):
@@ -690,20 +701,24 @@ def test_arm_scrubbed_frame_matches_plan(arm, arm_page, chromium, tmp_path):
     fps = 30.0
     span = p.t[-1] - p.t[0]
     frames = int(round(span * fps)) + 1
-    k, k_other = 105, 75                  # t = 3.5 s (all torques < 0) and 2.5 s (all > 0)
+    k, k_other = 105, 75  # t = 3.5 s (all torques < 0) and 2.5 s (all > 0)
     probe = tmp_path / "probe.html"
-    probe.write_text(arm_page.read_text(encoding="utf-8").replace(
-        "</body>", _ARM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}), encoding="utf-8")
+    probe.write_text(
+        arm_page.read_text(encoding="utf-8").replace(
+            "</body>", _ARM_PROBE % {"tau": k / fps, "tau_other": k_other / fps}
+        ),
+        encoding="utf-8",
+    )
     data = body_data(run_chromium(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
 
     t = p.t[0] + span * k / (frames - 1)
-    joints = embedded(at_time(p, t, p.joints))                     # (3, 3): A, B, C
+    joints = embedded(at_time(p, t, p.joints))  # (3, 3): A, B, C
     centre = embedded(at_time(p, t, p.beam.x)[:, :2])
-    size = np.linalg.norm(np.ptp(np.concatenate([embedded(p.joints).reshape(-1, 3),
-                                                 embedded(p.beam.x[..., :2]).reshape(-1, 3)]),
-                                 axis=0))
+    size = np.linalg.norm(
+        np.ptp(np.concatenate([embedded(p.joints).reshape(-1, 3), embedded(p.beam.x[..., :2]).reshape(-1, 3)]), axis=0)
+    )
     tol = 1e-4 * size
     # two links, A-B and B-C, ending on the joints; the beam from C to P
     links = np.array(got["links"])

@@ -41,14 +41,14 @@ def newton_euler(links, base, gravity, q, qd, qdd, tip_force, tip_torque):
         p.append(p[i] + l * e)
         a_p.append(a_p[i] + alpha[i] * perp(l * e) - omega[i] ** 2 * l * e)
     tau = np.zeros(n)
-    f_next, tau_next = np.asarray(tip_force, float), float(tip_torque)   # what the outside puts on the tip
+    f_next, tau_next = np.asarray(tip_force, float), float(tip_torque)  # what the outside puts on the tip
     for i in reversed(range(n)):
         l, m, com, inertia = links[i]
         # f_i: force of the proximal body on link i at joint i; -f_{i+1} from the distal side
         f_i = m * a_c[i] - m * g - f_next
         moment = cross(p[i] - c[i], f_i) + cross(p[i + 1] - c[i], f_next) + tau_next
         tau[i] = inertia * alpha[i] - moment
-        f_next, tau_next = -f_i, -tau[i]     # what link i puts on link i - 1
+        f_next, tau_next = -f_i, -tau[i]  # what link i puts on link i - 1
     return tau
 
 
@@ -85,8 +85,7 @@ def test_inverse_kinematics_recovers_a_known_joint_motion():
     e1, e2 = np.column_stack([np.cos(th1), np.sin(th1)]), np.column_stack([np.cos(th2), np.sin(th2)])
     C = kin.base + 0.8 * e1 + 0.55 * e2
     v = 0.8 * w1[:, None] * perp(e1) + 0.55 * w2[:, None] * perp(e2)
-    a = (0.8 * (a1[:, None] * perp(e1) - w1[:, None] ** 2 * e1)
-         + 0.55 * (a2[:, None] * perp(e2) - w2[:, None] ** 2 * e2))
+    a = 0.8 * (a1[:, None] * perp(e1) - w1[:, None] ** 2 * e1) + 0.55 * (a2[:, None] * perp(e2) - w2[:, None] ** 2 * e2)
     q_ik, residual = kin.solve(t, C, elbow="up")
     assert residual.max() < 1e-13
     np.testing.assert_allclose(q_ik, q, atol=1e-11)
@@ -98,8 +97,7 @@ def test_inverse_kinematics_recovers_a_known_joint_motion():
     assert residual.max() < 1e-13 and np.all(q_down[:, 1] > 0)
     chain = PlanarChain([Link(0.8, 1.0), Link(0.55, 1.0)], base=kin.base)
     np.testing.assert_allclose(chain.joints(q_down)[:, -1], C, atol=1e-13)
-    np.testing.assert_allclose(np.asarray(kin.forward(q_ik[7])).ravel(), chain.tip_placement(q_ik[7])[0],
-                               atol=1e-14)
+    np.testing.assert_allclose(np.asarray(kin.forward(q_ik[7])).ravel(), chain.tip_placement(q_ik[7])[0], atol=1e-14)
 
 
 def test_ik_refuses_unreachable_and_singular_targets():
@@ -120,17 +118,22 @@ def test_ik_refuses_unreachable_and_singular_targets():
 def _rigid_arm_torques(scene, plan):
     """Inverse dynamics of the same arm with a rigid third link, all in Pinocchio."""
     import pinocchio as pin
+
     L, rA, rI = scene["beam.L"], scene["beam.rhoA"], scene["beam.rhoI"]
     me, Je = scene["beam.end.mass"], scene["beam.end.inertia"]
     m3 = rA * L + me
     c3 = (rA * L * L / 2 + me * L) / m3
-    i3 = (rA * L**3 / 12 + rI * L + rA * L * (L / 2 - c3) ** 2 + me * (L - c3) ** 2 + Je
-          + scene["arm.hub.inertia"])        # the massless part of the hub turns with link 3
+    i3 = (
+        rA * L**3 / 12 + rI * L + rA * L * (L / 2 - c3) ** 2 + me * (L - c3) ** 2 + Je + scene["arm.hub.inertia"]
+    )  # the massless part of the hub turns with link 3
     chain, kin = build_chain(scene)
     rigid = PlanarChain(list(chain.links) + [Link(L, m3, c3, i3)], base=chain.base, gravity=chain.gravity)
     # the hub's mass sits at C, the tip of link 2: a point body there
-    rigid.model.appendBodyToJoint(2, pin.Inertia(scene["arm.hub.mass"], np.array([chain.links[1].length, 0.0, 0.0]),
-                                                  np.zeros((3, 3))), pin.SE3.Identity())
+    rigid.model.appendBodyToJoint(
+        2,
+        pin.Inertia(scene["arm.hub.mass"], np.array([chain.links[1].length, 0.0, 0.0]), np.zeros((3, 3))),
+        pin.SE3.Identity(),
+    )
     rigid.data = rigid.model.createData()
     P, Pd, Pdd = plan.trajectory.evaluate(plan.t)
     th, w, al = P[:, 2], Pd[:, 2], Pdd[:, 2]
@@ -164,6 +167,7 @@ def test_stiff_beam_limit_is_the_rigid_three_link_arm():
 def test_arm_at_rest_holds_gravity_by_moment_balance():
     """With the tool held still, m_A and m_C balance the weight moments about A and C."""
     from ffcontrol import trajectories as tr
+
     scene = load_scene(EXAMPLE, ["time.elements=20"])
     plan = plan_arm(scene, trajectory=tr.constant(scene["trajectory.start"]))
     g = np.asarray(scene["gravity"])
@@ -180,9 +184,13 @@ def test_arm_at_rest_holds_gravity_by_moment_balance():
     B = plan.joints[0, 1]
     c1 = A + plan.chain.links[0].com * (B - A) / np.linalg.norm(B - A)
     c2 = B + plan.chain.links[1].com * (C - B) / np.linalg.norm(C - B)
-    m_A = -(cross(c1 - A, scene["arm.link1.mass"] * g) + cross(c2 - A, scene["arm.link2.mass"] * g)
-            + cross(C - A, scene["arm.hub.mass"] * g) + np.sum(cross(mid - A, weight))
-            + cross(P - A, scene["beam.end.mass"] * g))
+    m_A = -(
+        cross(c1 - A, scene["arm.link1.mass"] * g)
+        + cross(c2 - A, scene["arm.link2.mass"] * g)
+        + cross(C - A, scene["arm.hub.mass"] * g)
+        + np.sum(cross(mid - A, weight))
+        + cross(P - A, scene["beam.end.mass"] * g)
+    )
     assert plan.u[0, 0] == pytest.approx(m_A, rel=1e-9)
     # the tool starts at its prescribed orientation although the beam sags under gravity
     assert x[-1, 2] == pytest.approx(scene["trajectory.start"][2], abs=1e-10)
@@ -191,10 +199,17 @@ def test_arm_at_rest_holds_gravity_by_moment_balance():
 
 def test_python_trajectory_gives_the_same_plan():
     from ffcontrol import trajectories as tr
+
     scene = load_scene(EXAMPLE, ["time.elements=30", "beam.elements=4"])
     ref = plan_arm(scene)
-    traj = tr.arc(scene["trajectory.start"], scene["trajectory.center"], scene["trajectory.sweep"],
-                  profile="composite_step", t0=scene["trajectory.t0"], tf=scene["trajectory.tf"])
+    traj = tr.arc(
+        scene["trajectory.start"],
+        scene["trajectory.center"],
+        scene["trajectory.sweep"],
+        profile="composite_step",
+        t0=scene["trajectory.t0"],
+        tf=scene["trajectory.tf"],
+    )
     again = plan_arm(scene, trajectory=traj)
     np.testing.assert_allclose(again.u, ref.u, rtol=1e-10, atol=1e-10)
     # the links end exactly where the beam's clamp is, all along the path
@@ -220,14 +235,21 @@ def test_joint_rates_are_consistent_with_the_angles():
     assert np.log2(gaps[0] / gaps[1]) > 1.8, gaps
 
 
-@pytest.mark.parametrize("override, pattern, code", [
-    (["arm.link1.length=0.0"], "arm.link1.length: must be > 0", 2),
-    (["arm.link1.length=0.3", "arm.link2.length=0.3"], "out of reach", 3),
-    (["arm.link1.length=0.42", "arm.link2.length=0.42", "arm.singular_margin=0.5"], "singular pose", 3),
-    (["arm.elbow='sideways'"], "arm.elbow: must be one of up, down", 2),
-    (["trajectory.origin='equilibrium'"], "trajectory.start: does not apply when scene.kind = 'arm', trajectory.origin", 2),
-    (["gravity=[0.0, 0.0, -9.81]"], "gravity: an arm scene is planar", 2),
-])
+@pytest.mark.parametrize(
+    "override, pattern, code",
+    [
+        (["arm.link1.length=0.0"], "arm.link1.length: must be > 0", 2),
+        (["arm.link1.length=0.3", "arm.link2.length=0.3"], "out of reach", 3),
+        (["arm.link1.length=0.42", "arm.link2.length=0.42", "arm.singular_margin=0.5"], "singular pose", 3),
+        (["arm.elbow='sideways'"], "arm.elbow: must be one of up, down", 2),
+        (
+            ["trajectory.origin='equilibrium'"],
+            "trajectory.start: does not apply when scene.kind = 'arm', trajectory.origin",
+            2,
+        ),
+        (["gravity=[0.0, 0.0, -9.81]"], "gravity: an arm scene is planar", 2),
+    ],
+)
 def test_bad_arm_input_is_refused_without_files(tmp_path, capsys, override, pattern, code):
     out = tmp_path / "out"
     rc = main(["plan", str(EXAMPLE), "--out", str(out), *sum((["--set", o] for o in override), [])])

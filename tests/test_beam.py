@@ -20,8 +20,8 @@ def _beam(**kw):
 def _sheared_states(n=30, seed=0):
     rng = np.random.default_rng(seed)
     theta = rng.uniform(-3, 3, n)
-    v = rng.uniform(0.6, 2.0, n)            # |x_s|
-    beta = rng.uniform(-0.6, 0.6, n)        # shear angle between x_s and d3
+    v = rng.uniform(0.6, 2.0, n)  # |x_s|
+    beta = rng.uniform(-0.6, 0.6, n)  # shear angle between x_s and d3
     p = np.stack([v * np.cos(theta + beta), v * np.sin(theta + beta), rng.normal(size=n)], axis=1)
     x = np.stack([rng.normal(size=n), rng.normal(size=n), theta], axis=1)
     return x, p, v, beta
@@ -40,6 +40,7 @@ def test_vectorial_speeds_equal_componential_formulas():
 
 def test_closed_form_tangent_equals_automatic_differentiation():
     from flexible.models.base import Continuum1D
+
     beam = _beam()
     x, p, _, _ = _sheared_states(seed=5)
     for fast, exact in zip(beam.tangent(x, p), Continuum1D.tangent(beam, x, p)):
@@ -70,11 +71,12 @@ def test_thesis_vectorial_formula_holds_without_shear_only():
     generic = beam.wave_speeds(x, p)
     axial = generic[np.arange(len(v)), np.argmin(np.abs(generic - c3[:, None]), axis=1)]
     free = np.abs(beta) < 1e-12
-    p0 = np.stack([v * np.cos(x[:, 2]), v * np.sin(x[:, 2]), p[:, 2]], axis=1)   # beta = 0
-    np.testing.assert_allclose(np.sort(beam.wave_speeds(x, p0), axis=1),
-                               np.sort(np.stack([np.full_like(v, np.sqrt(0.7 / 0.4)),
-                                                 np.full_like(v, np.sqrt(2 / 1.3)), c3], axis=1), axis=1),
-                               rtol=1e-12)
+    p0 = np.stack([v * np.cos(x[:, 2]), v * np.sin(x[:, 2]), p[:, 2]], axis=1)  # beta = 0
+    np.testing.assert_allclose(
+        np.sort(beam.wave_speeds(x, p0), axis=1),
+        np.sort(np.stack([np.full_like(v, np.sqrt(0.7 / 0.4)), np.full_like(v, np.sqrt(2 / 1.3)), c3], axis=1), axis=1),
+        rtol=1e-12,
+    )
     assert not free.any() and np.max(np.abs(axial - c3)) > 1e-3
 
 
@@ -84,8 +86,7 @@ def test_ad_tangent_of_the_beam_equals_finite_differences():
     s = np.linspace(0, 1, ns + 1)
     X0 = np.stack([s, 0.1 * s, 0.2 * s], axis=1)
     mesh = SpaceTimeMesh(1.0, ns, nt, 0.0, 1.0)
-    system = SpaceTimeSystem(beam, mesh, X0, 0 * X0, np.zeros(3),
-                             lambda t: X0[-1] + 0.1 * np.outer(t**2, np.ones(3)))
+    system = SpaceTimeSystem(beam, mesh, X0, 0 * X0, np.zeros(3), lambda t: X0[-1] + 0.1 * np.outer(t**2, np.ones(3)))
     z = system.initial_guess() + 0.05 * np.random.default_rng(4).normal(size=system.size)
     J, _ = system.jacobian(z)
     fd = np.empty((system.size, system.size))
@@ -98,8 +99,10 @@ def test_ad_tangent_of_the_beam_equals_finite_differences():
 
 def _stiff(nt):
     k = 1e4
-    return load_scene(EXAMPLES / "ex4_29_beam_circle.toml",
-                      [f"beam.EA={k}", f"beam.GA={k}", f"beam.EI={k}", f"time.elements={nt}", "time.end=5.0"])
+    return load_scene(
+        EXAMPLES / "ex4_29_beam_circle.toml",
+        [f"beam.EA={k}", f"beam.GA={k}", f"beam.EI={k}", f"time.elements={nt}", "time.end=5.0"],
+    )
 
 
 def _rigid_rod(result):
@@ -112,7 +115,7 @@ def _rigid_rod(result):
     n = np.stack([-np.sin(th), np.cos(th)], axis=1)
     centre_acc = ga[:, :2] - 0.5 * L * (dw[:, None] * n - w[:, None] ** 2 * e)
     F = mass * centre_acc
-    arm = -0.5 * L * e                          # from the centre to s = 0
+    arm = -0.5 * L * e  # from the centre to s = 0
     M = J * dw - (arm[:, 0] * F[:, 1] - arm[:, 1] * F[:, 0])
     return np.column_stack([F, M])
 
@@ -141,6 +144,7 @@ def test_momentum_balance_of_the_beam(stem):
     impulse = np.trapezoid(u[:, :2], t, axis=0)
     # discrete identity of the summed momentum equations (no gravity, no end mass here)
     from flexible.spacetime import SpaceTimeMesh
+
     mesh = SpaceTimeMesh(1.0, len(r.s) - 1, len(t) - 1, t[0], t[-1])
     P = np.array([mesh.space_mass(vj[:, :2]).sum(axis=0) for vj in v])
     F = -u[:, :2]
@@ -160,7 +164,7 @@ def test_self_convergence_order_two():
     us = []
     for ns in (10, 20, 40, 80):
         r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [f"beam.elements={ns}", f"time.elements={5 * ns}"]))
-        us.append(r.u[:: ns // 10])            # on the coarsest time nodes
+        us.append(r.u[:: ns // 10])  # on the coarsest time nodes
     diffs = [np.max(np.abs(us[k + 1] - us[k])) for k in range(3)]
     orders = np.log2(np.array(diffs[:-1]) / np.array(diffs[1:]))
     assert orders[0] > 1.6 and orders[1] > 1.8 and orders[1] > orders[0], (diffs, orders)
@@ -174,13 +178,27 @@ def test_unknowns_match_the_thesis_count():
 
 
 def _pinned(**traj):
-    return scene_from_dict({
-        "gravity": [0.0, -9.81], "time": {"end": 5.0, "elements": 50},
-        "beam": {"EA": 50.0, "GA": 50.0, "EI": 5.0, "rhoA": 1.0, "rhoI": 0.1, "L": 1.0, "elements": 10,
-                 "anchor": [0.0, 0.0, -np.pi / 2], "servo": ["x", "y"], "actuation": ["fx", "fy"],
-                 "end": {"mass": 0.5}},
-        "trajectory": traj or {"kind": "line", "displacement": [0.3, 0.0, 0.0], "profile": "composite_step",
-                               "t0": 1.5, "tf": 3.5}})
+    return scene_from_dict(
+        {
+            "gravity": [0.0, -9.81],
+            "time": {"end": 5.0, "elements": 50},
+            "beam": {
+                "EA": 50.0,
+                "GA": 50.0,
+                "EI": 5.0,
+                "rhoA": 1.0,
+                "rhoI": 0.1,
+                "L": 1.0,
+                "elements": 10,
+                "anchor": [0.0, 0.0, -np.pi / 2],
+                "servo": ["x", "y"],
+                "actuation": ["fx", "fy"],
+                "end": {"mass": 0.5},
+            },
+            "trajectory": traj
+            or {"kind": "line", "displacement": [0.3, 0.0, 0.0], "profile": "composite_step", "t0": 1.5, "tf": 3.5},
+        }
+    )
 
 
 def test_partial_servo_pinned_beam():
@@ -191,20 +209,24 @@ def test_partial_servo_pinned_beam():
     np.testing.assert_allclose(r.u[:, 2], 0.0)
     np.testing.assert_allclose(r.u[0, :2], [0.0, 1.5 * 9.81], atol=1e-8)
     assert r.stats["servo_error_max"] < 1e-3
-    assert np.max(np.abs(r.x[:, -1, 2] - r.x[0, -1, 2])) > 1e-3    # the end's angle is free and moves
+    assert np.max(np.abs(r.x[:, -1, 2] - r.x[0, -1, 2])) > 1e-3  # the end's angle is free and moves
 
 
-@pytest.mark.parametrize("override, text", [
-    ("beam.EI=0", "beam.EI: must be > 0"),
-    ("beam.rhoI=-1.0", "beam.rhoI: must be > 0"),
-    ("beam.elements=0", "beam.elements: must be >= 1"),
-    ('beam.servo=["x", "q"]', "beam.servo: must be distinct names"),
-    ('beam.servo=["x", "y"]', "beam.actuation: 2 servo fields need as many"),
-    ("gravity=[0.0, 0.0, -9.81]", "gravity: a planar beam needs 2 components"),
-    ("rope.EA=1.0", "rope.EA: does not apply"),
-    ("trajectory.sweep=inf", "trajectory.sweep: must be finite"),
-])
+@pytest.mark.parametrize(
+    "override, text",
+    [
+        ("beam.EI=0", "beam.EI: must be > 0"),
+        ("beam.rhoI=-1.0", "beam.rhoI: must be > 0"),
+        ("beam.elements=0", "beam.elements: must be >= 1"),
+        ('beam.servo=["x", "q"]', "beam.servo: must be distinct names"),
+        ('beam.servo=["x", "y"]', "beam.actuation: 2 servo fields need as many"),
+        ("gravity=[0.0, 0.0, -9.81]", "gravity: a planar beam needs 2 components"),
+        ("rope.EA=1.0", "rope.EA: does not apply"),
+        ("trajectory.sweep=inf", "trajectory.sweep: must be finite"),
+    ],
+)
 def test_bad_beam_input(override, text):
     from ffcontrol.scene import SceneError
+
     with pytest.raises(SceneError, match=text.replace("[", r"\[")):
         load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [override])

@@ -26,15 +26,24 @@ def test_contact_forces_satisfy_newton_euler(seed):
     X = rng.normal(size=(4, 3))
     J = np.diag(rng.uniform(0.5, 2.0, 3))
     body = RigidBody(rng.uniform(0.5, 3.0), X, inertia=J)
-    traj = tr.pose(rng.normal(size=3), rng.normal(size=3), axis=rng.normal(size=3), angle=rng.uniform(-3, 3),
-                   profile="composite_step", translation_profile="polynomial", t0=0.0, tf=2.0, smoothness=4)
+    traj = tr.pose(
+        rng.normal(size=3),
+        rng.normal(size=3),
+        axis=rng.normal(size=3),
+        angle=rng.uniform(-3, 3),
+        profile="composite_step",
+        translation_profile="polynomial",
+        t0=0.0,
+        tf=2.0,
+        smoothness=4,
+    )
     t = np.linspace(0.1, 1.9, 23)
     g, gv, ga = traj.evaluate(t)
     lam = rng.normal(size=(len(t), 6))
     gravity = np.array([0.0, 0.0, -9.81])
     n = body.contact_forces(g, ga, lam, gravity)
     np.testing.assert_allclose(n.sum(axis=1), body.mass * (ga[:, :3] - gravity), atol=1e-10)
-    R = g[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)      # columns are the directors
+    R = g[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)  # columns are the directors
     Rd = gv[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)
     Rdd = ga[:, 3:].reshape(-1, 3, 3).transpose(0, 2, 1)
     Rt = R.transpose(0, 2, 1)
@@ -58,10 +67,13 @@ def test_euler_tensor_of_a_box_and_symmetric_stress():
     assert np.allclose(L, L.T) and L[0, 1] == 4 and L[1, 2] == 6
 
 
-@pytest.mark.parametrize("points", [
-    [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]],       # in a plane
-    [[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3]],       # on a line
-])
+@pytest.mark.parametrize(
+    "points",
+    [
+        [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]],  # in a plane
+        [[0, 0, 0], [1, 1, 1], [2, 2, 2], [3, 3, 3]],  # on a line
+    ],
+)
 def test_degenerate_attachments_are_refused(points):
     with pytest.raises(DegenerateAttachmentError, match="tetrahedron"):
         RigidBody(1.0, points, box=[1, 1, 1])
@@ -74,8 +86,9 @@ def test_thesis_stress_makes_two_ropes_push_and_the_optimum_keeps_all_taut():
     the optimised stress keeps every rope pulling with at least the margin."""
     with pytest.raises(TransportError, match="would have to push"):
         plan_transport(load_scene(EX, SMALL + ["stress.lambda=[0.0, 0.0, 9.81, 0.0, 0.0, 0.0]"]), executor="serial")
-    p = plan_transport(load_scene(EX, SMALL + ['stress.kind="optimal"', "stress.margin=2.0", "stress.cone=40.0"]),
-                       executor="serial")
+    p = plan_transport(
+        load_scene(EX, SMALL + ['stress.kind="optimal"', "stress.margin=2.0", "stress.cone=40.0"]), executor="serial"
+    )
     up = np.array([0.0, 0.0, 1.0])
     pull = p.contact @ up
     assert pull.min() > 2.0 - 1e-6
@@ -94,8 +107,14 @@ def test_no_stress_can_beat_the_weight_share():
 def test_unreachable_pose_is_refused():
     """Dropping the cube faster than gravity would need ropes that push."""
     with pytest.raises(TransportError):
-        plan_transport(load_scene(EX, SMALL + ["pose.displacement=[0.0, 0.0, -4.0]", "pose.tf=2.0",
-                                               'stress.kind="optimal"', "stress.margin=0.1"]), executor="serial")
+        plan_transport(
+            load_scene(
+                EX,
+                SMALL
+                + ["pose.displacement=[0.0, 0.0, -4.0]", "pose.tf=2.0", 'stress.kind="optimal"', "stress.margin=0.1"],
+            ),
+            executor="serial",
+        )
 
 
 def test_cascade_is_consistent_with_the_whole_system():
@@ -121,8 +140,11 @@ def test_serial_process_and_dask_give_identical_plans():
     serial = plan_transport(scene, executor="serial")
     pooled = plan_transport(scene, executor="process", workers=2)
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        Client(cluster) as client,
+    ):
         dasked = plan_transport(scene, executor=client.get_executor())
     for other in (pooled, dasked):
         np.testing.assert_array_equal(other.u, serial.u)
@@ -137,6 +159,7 @@ def test_python_pose_and_time_varying_stress():
     interpolated with the ramp's own weight y(t) (measured: equal to round-off, the two constants'
     contact forces 0.75 N apart)."""
     import casadi as ca
+
     scene = load_scene(EX, SMALL)
     t = ca.SX.sym("t")
     y = tr.composite_step(t, 1.0, 9.0)
@@ -145,14 +168,19 @@ def test_python_pose_and_time_varying_stress():
     pose = tr.Trajectory(ca.vertcat(2 * y, 0 * y, 0.5 * y, R), t, t0=1.0, tf=9.0, name="custom pose")
     lam = tr.Trajectory(ca.vertcat(0, 0, 4.0 + 1.5 * y, 0, 0, 0), t, t0=1.0, tf=9.0, name="stress")
     p = plan_transport(scene, executor="serial", pose=pose, stress=lam)
-    np.testing.assert_allclose(p.stress[:, 2], 4.0 + 1.5 * np.asarray(
-        ca.Function("y", [t], [y]).map(len(p.t))(p.t)).ravel(), atol=1e-12)
+    np.testing.assert_allclose(
+        p.stress[:, 2], 4.0 + 1.5 * np.asarray(ca.Function("y", [t], [y]).map(len(p.t))(p.t)).ravel(), atol=1e-12
+    )
     np.testing.assert_allclose(p.pose[-1, :3], [2.0, 0.0, 0.5], atol=1e-12)
     np.testing.assert_allclose(p.contact[0].sum(axis=0), [0, 0, 9.81], atol=1e-9)
-    low, high = (plan_transport(load_scene(EX, SMALL + [f"stress.lambda=[0.0, 0.0, {v}, 0.0, 0.0, 0.0]"]),
-                                executor="serial", pose=pose).contact for v in (4.0, 5.5))
+    low, high = (
+        plan_transport(
+            load_scene(EX, SMALL + [f"stress.lambda=[0.0, 0.0, {v}, 0.0, 0.0, 0.0]"]), executor="serial", pose=pose
+        ).contact
+        for v in (4.0, 5.5)
+    )
     weight = ((p.stress[:, 2] - 4.0) / 1.5)[:, None, None]
-    assert np.abs(high - low).max() > 0.5                    # the premise: the stress matters
+    assert np.abs(high - low).max() > 0.5  # the premise: the stress matters
     np.testing.assert_allclose(p.contact, low + weight * (high - low), atol=1e-12 * np.abs(p.contact).max())
     assert np.all(np.minimum(low, high) - 1e-12 <= p.contact) and np.all(p.contact <= np.maximum(low, high) + 1e-12)
     bad = tr.Trajectory(ca.vertcat(0 * t, 0 * t, 0 * t, 2 * R), t)
@@ -162,6 +190,7 @@ def test_python_pose_and_time_varying_stress():
 
 def test_check_command_of_a_transport_scene(capsys):
     from ffcontrol.cli import main
+
     assert main(["check", EX]) == 0
     out = capsys.readouterr().out
     assert "least pull" in out and out.count("travel time") == 4

@@ -52,13 +52,14 @@ def _orders(errors, sizes):
 
 # -- 1. linear bar, Courant number 1 (and 1/integer): exact --------------------------------------
 
+
 @pytest.mark.parametrize("ns, nt", [(10, 40), (20, 80), (10, 200)])
 def test_bar_is_exact_when_the_feet_fall_on_time_nodes(example, ns, nt):
     """Ex. 4.23: c h_t / h_s = 1 (and 1/5) puts every foot on a node: (2.22) to round-off."""
     r, f, _ = _bar_moc(example, ns, nt)
     assert _rel(r.f[:, 0], f) < 1e-12
     np.testing.assert_array_equal(r.u, -r.f)
-    assert np.all(r.iterations == 1)          # the bar is linear: one Newton step per line
+    assert np.all(r.iterations == 1)  # the bar is linear: one Newton step per line
     assert r.residual < 1e-12
     # the net is fixed for constant c: tau = sigma h_s / c
     h_s = 1.0 / ns
@@ -86,11 +87,15 @@ def test_riemann_invariants_are_transported(example):
 
 # -- 2. linear bar with interpolation (Courant number != 1) --------------------------------------
 
-@pytest.mark.parametrize("profile, extra, order", [
-    ("composite_step", [], 2.2),     # C3 (4.105): measured 2.31, 2.33
-    ("polynomial", ["trajectory.smoothness=6"], 2.9),   # C6: measured 3.05, 2.98 = the O(h_t^4 / h_s) of the spline
-    ("smooth_step", [], 0.7),        # C1 (4.101), kinks in f: measured 0.77, 0.81
-])
+
+@pytest.mark.parametrize(
+    "profile, extra, order",
+    [
+        ("composite_step", [], 2.2),  # C3 (4.105): measured 2.31, 2.33
+        ("polynomial", ["trajectory.smoothness=6"], 2.9),  # C6: measured 3.05, 2.98 = the O(h_t^4 / h_s) of the spline
+        ("smooth_step", [], 0.7),  # C1 (4.101), kinks in f: measured 0.77, 0.81
+    ],
+)
 def test_bar_converges_with_interpolation(example, profile, extra, order):
     """Courant number 0.8: the feet need the cubic spline; order measured against (2.22)."""
     errors = []
@@ -159,11 +164,14 @@ def test_strings_agree_with_stfem_under_refinement(example, stem):
     np.testing.assert_allclose(M[-1].x[:, -1], F[-1].gamma, atol=1e-12)
 
 
-@pytest.mark.parametrize("stem, tol_max, tol_rms", [
-    ("ex4_24_string_line", 1e-3, 3e-4),     # measured 6.1e-4, 2.1e-4
-    ("ex4_25_string_mass", 1e-2, 4e-3),     # measured 6.7e-3, 2.5e-3: jumps of u (gamma'' jumps)
-    ("ex4_26_string_helix", 1e-3, 5e-4),    # 3-D, double transverse speed; measured 6.7e-4, 3.4e-4
-])
+@pytest.mark.parametrize(
+    "stem, tol_max, tol_rms",
+    [
+        ("ex4_24_string_line", 1e-3, 3e-4),  # measured 6.1e-4, 2.1e-4
+        ("ex4_25_string_mass", 1e-2, 4e-3),  # measured 6.7e-3, 2.5e-3: jumps of u (gamma'' jumps)
+        ("ex4_26_string_helix", 1e-3, 5e-4),  # 3-D, double transverse speed; measured 6.7e-4, 3.4e-4
+    ],
+)
 def test_thesis_examples_agree_with_stfem(example, stem, tol_max, tol_rms):
     """The scenes as given (smooth step (4.101), C1): MOC and ST-FEM on the scene's mesh."""
     scene = _scene(example, stem)
@@ -193,12 +201,16 @@ def test_ex4_24_coarse_moc_at_the_accuracy_of_the_50x150_stfem(example):
 
 # -- 4. slack and bad input -----------------------------------------------------------------------
 
-@pytest.mark.parametrize("stem, extra, where", [
-    # the end mass is pulled down at 19.7 m/s^2 > g from t0 = 1 s: the end force reverses
-    ("ex4_25_string_mass", ["trajectory.displacement=[0.0, -1.0]", "trajectory.tf=1.5"], "s = 1 m, t = 1.02 s"),
-    # free end pulled down at up to 14.8 m/s^2 > g: the tension next to the end reverses
-    ("ex4_24_string_line", ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=3.0"], "s = 0.98 m, t = 2.04 s"),
-])
+
+@pytest.mark.parametrize(
+    "stem, extra, where",
+    [
+        # the end mass is pulled down at 19.7 m/s^2 > g from t0 = 1 s: the end force reverses
+        ("ex4_25_string_mass", ["trajectory.displacement=[0.0, -1.0]", "trajectory.tf=1.5"], "s = 1 m, t = 1.02 s"),
+        # free end pulled down at up to 14.8 m/s^2 > g: the tension next to the end reverses
+        ("ex4_24_string_line", ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=3.0"], "s = 0.98 m, t = 2.04 s"),
+    ],
+)
 def test_slack_string_is_refused(example, stem, extra, where):
     with pytest.raises(ValueError, match="goes slack at " + where.replace(".", r"\.")) as info:
         _moc(_scene(example, stem, extra=extra))
@@ -211,12 +223,13 @@ def test_bad_grids_are_refused(example):
     m, servo = prep["model"], prep["servo"]
     t = np.linspace(0, 4, 41)
     with pytest.raises(ValueError, match="uniform"):
-        solve_characteristics(m, np.linspace(0, 1, 11), t ** 1.01, servo)
+        solve_characteristics(m, np.linspace(0, 1, 11), t**1.01, servo)
     with pytest.raises(ValueError, match="from 0 to L"):
         solve_characteristics(m, np.linspace(0, 0.9, 11), t, servo)
 
 
 # -- rest states, equilibrium input, exact tangent ------------------------------------------------
+
 
 def test_rest_is_an_exact_steady_state_and_equilibrium_input_is_accepted(example):
     """A resting servo end gives the statics n = n(L) + rhoA g (L - s) exactly; the rest state may
@@ -235,8 +248,9 @@ def test_rest_is_an_exact_steady_state_and_equilibrium_input_is_accepted(example
     np.testing.assert_allclose(r0.n, r.n, atol=1e-10)
 
 
-@pytest.mark.parametrize("d, law", [(1, "linear"), (1, "hyperelastic"), (2, "hyperelastic"), (3, "hyperelastic"),
-                                    (3, "linear")])
+@pytest.mark.parametrize(
+    "d, law", [(1, "linear"), (1, "hyperelastic"), (2, "hyperelastic"), (3, "hyperelastic"), (3, "linear")]
+)
 def test_newton_matrix_equals_finite_differences(d, law):
     """The hand-written Jacobian of one line's equations (feet, projectors, speeds at the mean)."""
     g = np.zeros(d)

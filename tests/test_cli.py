@@ -16,8 +16,15 @@ def run(capsys, *args):
     return code, out, err
 
 
-STEMS = ["ex4_23_bar", "ex4_24_string_line", "ex4_25_string_mass", "ex4_26_string_helix", "ex4_28_helix_noise",
-         "ex4_29_beam_circle", "ex4_30_beam_line"]
+STEMS = [
+    "ex4_23_bar",
+    "ex4_24_string_line",
+    "ex4_25_string_mass",
+    "ex4_26_string_helix",
+    "ex4_28_helix_noise",
+    "ex4_29_beam_circle",
+    "ex4_30_beam_line",
+]
 
 
 @pytest.mark.parametrize("stem", STEMS)
@@ -54,13 +61,24 @@ def test_plots_are_written(capsys, tmp_path, example):
 def test_set_overrides_make_a_sweep(capsys, tmp_path, example):
     peaks = []
     for EA in (5.0, 20.0):
-        code, _, err = run(capsys, "plan", example("ex4_25_string_mass"), "--out", tmp_path / f"EA{EA}",
-                           "--set", f"rope.EA={EA}", "--set", "rope.elements=10", "--set", "time.elements=60")
+        code, _, err = run(
+            capsys,
+            "plan",
+            example("ex4_25_string_mass"),
+            "--out",
+            tmp_path / f"EA{EA}",
+            "--set",
+            f"rope.EA={EA}",
+            "--set",
+            "rope.elements=10",
+            "--set",
+            "time.elements=60",
+        )
         assert code == 0, err
         summary = json.loads((tmp_path / f"EA{EA}" / "summary.json").read_text())
         peaks.append(summary["subsystems"]["rope"]["equilibrium"]["length"])
         assert summary["subsystems"]["rope"]["mesh"]["n_s"] == 10
-    assert peaks[0] > peaks[1]   # a softer rope hangs longer
+    assert peaks[0] > peaks[1]  # a softer rope hangs longer
 
 
 def test_check_and_examples_commands(capsys, example):
@@ -89,8 +107,13 @@ BAD = [
     ("ex4_26_string_helix", ["gravity=[0.0, -9.81]"], 2, "3-D", "trajectory.kind"),
     ("ex4_24_string_line", ["time.end=4.5"], 3, "too short", "time.end"),
     ("ex4_24_string_line", ["time.start=1.0"], 3, "too short", "time.start"),
-    ("ex4_24_string_line", ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=2.6"], 3, "goes slack",
-     "rope 'rope'"),
+    (
+        "ex4_24_string_line",
+        ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=2.6"],
+        3,
+        "goes slack",
+        "rope 'rope'",
+    ),
     ("ex4_28_helix_noise", ["trajectory.noise.spacing=0.1"], 3, "goes slack", "rope 'rope'"),
     ("ex4_24_string_line", ["time.elements=600"], 3, "too fine in time", "time.elements"),
     ("ex4_24_string_line", ["solver.max_iterations=2"], 3, "Newton did not converge", "rope 'rope'"),
@@ -106,23 +129,35 @@ def test_bad_input_is_refused_in_one_line(capsys, tmp_path, example, stem, overr
     got, stdout, err = run(capsys, *args)
     assert got == code
     assert err.count("\n") == 1 and text in err and key in err, err
-    assert not out.exists() and list(tmp_path.iterdir()) == []   # nothing written, no temp files
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # nothing written, no temp files
 
 
 def test_slack_error_names_place_and_time(capsys, tmp_path, example):
-    _, _, err = run(capsys, "plan", example("ex4_24_string_line"), "--out", tmp_path / "o",
-                    "--set", "trajectory.displacement=[0.0, -3.0]", "--set", "trajectory.tf=2.6")
+    _, _, err = run(
+        capsys,
+        "plan",
+        example("ex4_24_string_line"),
+        "--out",
+        tmp_path / "o",
+        "--set",
+        "trajectory.displacement=[0.0, -3.0]",
+        "--set",
+        "trajectory.tf=2.6",
+    )
     assert " at s = " in err and " t = " in err and "stretch" in err
 
 
 def test_bad_scene_files(capsys, tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text('gravity = [0.0, -9.81]\n[time]\nend = 6.0\nelements = 10\n[rope]\nEA = 1.0\n'
-                   'rhoA = 1.0\nL = 1.0\nelements = 5\nwidth = 3\n')
+    bad.write_text(
+        "gravity = [0.0, -9.81]\n[time]\nend = 6.0\nelements = 10\n[rope]\nEA = 1.0\n"
+        "rhoA = 1.0\nL = 1.0\nelements = 5\nwidth = 3\n"
+    )
     code, _, err = run(capsys, "plan", bad, "--out", tmp_path / "o")
     assert code == 2 and "rope.width: unknown key" in err
-    bad.write_text('gravity = [0.0, -9.81]\n[time]\nend = 6.0\nelements = 10\n[rope]\nEA = 1.0\nL = 1.0\n'
-                   'elements = 5\n')
+    bad.write_text(
+        "gravity = [0.0, -9.81]\n[time]\nend = 6.0\nelements = 10\n[rope]\nEA = 1.0\nL = 1.0\nelements = 5\n"
+    )
     code, _, err = run(capsys, "plan", bad, "--out", tmp_path / "o")
     assert code == 2 and "rope.rhoA: missing" in err
     bad.write_text("[rope\nEA = 1")
@@ -132,15 +167,29 @@ def test_bad_scene_files(capsys, tmp_path):
 
 
 def test_console_entry_point_exit_code(tmp_path, example):
-    proc = subprocess.run([sys.executable, "-m", "ffcontrol", "plan", str(example("ex4_24_string_line")),
-                           "--out", str(tmp_path / "o"), "--set", "rope.EA=-1"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ffcontrol",
+            "plan",
+            str(example("ex4_24_string_line")),
+            "--out",
+            str(tmp_path / "o"),
+            "--set",
+            "rope.EA=-1",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2 and "rope.EA" in proc.stderr and not (tmp_path / "o").exists()
 
 
 def test_scene_reference_documents_every_key():
     from pathlib import Path
     from ffcontrol.scene import SCHEMA, schema_markdown
+
     text = (Path(__file__).resolve().parents[1] / "docs" / "scenes.md").read_text()
     missing = [k.path for k in SCHEMA if f"`{k.path}`" not in text]
     assert not missing, missing
-    assert schema_markdown() in text   # the reference table is the current schema
+    assert schema_markdown() in text  # the reference table is the current schema

@@ -44,9 +44,17 @@ def test_trigonometric_basis_reproduces_ex_3_28_and_3_29():
     np.testing.assert_array_equal(H, [[1, 0]])
     M3, K3, B3, _ = bar_matrices(3, "trigonometric")
     pi = np.pi
-    np.testing.assert_allclose([M3[0, 2], M3[1, 2], M3[2, 2], K3[1, 2], K3[2, 2]],
-                               [2 / pi - pi / 6, -4 / pi**3 + 1 / pi - pi / 20, 0.5 - 8 / pi**2 + pi**2 / 30,
-                                pi / 3 - 4 / pi, 5 * pi**2 / 6 - 8], atol=1e-12)
+    np.testing.assert_allclose(
+        [M3[0, 2], M3[1, 2], M3[2, 2], K3[1, 2], K3[2, 2]],
+        [
+            2 / pi - pi / 6,
+            -4 / pi**3 + 1 / pi - pi / 20,
+            0.5 - 8 / pi**2 + pi**2 / 30,
+            pi / 3 - 4 / pi,
+            5 * pi**2 / 6 - 8,
+        ],
+        atol=1e-12,
+    )
     np.testing.assert_array_equal(B3, [[1, 1, 0]])
     d = diagnose(M, K, B, H)
     assert d.rank == 1 and d.realisation == "orthogonal" and d.index == 3
@@ -61,11 +69,12 @@ def test_the_kalman_flat_output_has_no_internal_dynamics(p, disc):
     """(3.90)-(3.92): the last row of the inverse controllability matrix is an output of relative degree
     2n, so the input-output system it defines has no zeros."""
     import control as ct
+
     M, K, B, H = bar_matrices(p, disc)
     d = diagnose(M, K, B, H)
     assert d.controllable and d.flat_output is not None
     A, b, _ = state_space(M, K, B, H)
-    flat = diagnose(M, K, B, d.flat_output[None, : len(M)]) if not np.any(d.flat_output[len(M):]) else None
+    flat = diagnose(M, K, B, d.flat_output[None, : len(M)]) if not np.any(d.flat_output[len(M) :]) else None
     assert len(ct.ss(A, b, d.flat_output[None, :], 0).zeros()) == 0
     if flat is not None:
         assert flat.index == 2 * len(M) + 1 and flat.internal_dynamics == "none"
@@ -81,6 +90,7 @@ def test_bad_input():
 def test_cli_diagnose_writes_its_table(tmp_path, capsys):
     import json
     from ffcontrol.cli import main
+
     out = tmp_path / "d.json"
     assert main(["diagnose", "--elements", "3", "--json", str(out)]) == 0
     rows = json.loads(out.read_text())
@@ -98,6 +108,7 @@ def test_carriage_oscillator_of_ex_3_15():
     stable internal dynamics.  (The thesis's list names phi = 0 orthogonal and phi = pi/2 tangential,
     the other way round.)"""
     from multibody.carriage import carriage_matrices
+
     flat = diagnose(*carriage_matrices(0.0))
     assert flat.realisation == "tangential" and flat.index == 5 and flat.internal_dynamics == "none"
     for phi in (np.pi / 4, np.pi / 2):
@@ -116,6 +127,7 @@ def test_overhead_crane_of_ex_3_17():
     4.7e-3 and 1.2e-3 m at 125 and 250 steps)."""
     from ffcontrol import trajectories as tr
     from multibody.crane import inverse, realisation, simulate
+
     assert realisation("redundant") == (0, "tangential")
     assert realisation("generalised") == (1, "mixed")
     traj = tr.line([0.0, 1.0], [1.0, -0.2], profile="polynomial", t0=1.0, tf=4.0, smoothness=5)
@@ -131,5 +143,6 @@ def test_overhead_crane_of_ex_3_17():
     # at rest the pulley holds the load's weight (g = 1, r = 1) and the trolley needs no force
     assert r["M"][0] == pytest.approx(-1.0) and r["F"][0] == pytest.approx(0.0, abs=1e-12)
     with pytest.raises(ValueError, match="rope goes slack at t ="):
-        inverse(tr.line([0.0, 1.0], [0.0, -0.8], profile="polynomial", t0=1.0, tf=1.5, smoothness=5),
-                np.linspace(0, 2, 101))
+        inverse(
+            tr.line([0.0, 1.0], [0.0, -0.8], profile="polynomial", t0=1.0, tf=1.5, smoothness=5), np.linspace(0, 2, 101)
+        )

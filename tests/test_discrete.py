@@ -27,6 +27,7 @@ def crane_path():
 def test_crane_index_is_computed_from_the_jet():
     """The actuation of (3.64) depends on the load path's 4th derivatives and no higher: index 5 (Ex. 3.17)."""
     from multibody.crane import CraneParameters, flat_inverse
+
     assert flat_inverse()[1] == 4
     assert flat_inverse(CraneParameters(2.0, 0.5, 0.3, 0.2, 9.81))[1] == 4
 
@@ -36,6 +37,7 @@ def test_minimal_extension_keeps_order_two_where_the_index_5_dae_loses_it():
     as it stands (index 5) the step matrix's condition grows two powers of h faster and at h = 1/160 its
     actuation error stops falling (measured 0.10, 0.11 at 400, 800 steps; the extension 0.052, 0.013)."""
     from multibody.crane import extended_residual, inverse
+
     path = crane_path()
     err, cond = {True: [], False: []}, {True: [], False: []}
     for n in (200, 400, 800):
@@ -49,7 +51,7 @@ def test_minimal_extension_keeps_order_two_where_the_index_5_dae_loses_it():
             cond[extended].append(info["step_condition"])
     rate = np.log2(np.array(err[True][:-1]) / np.array(err[True][1:]))
     assert np.all(rate > 1.9), err[True]
-    assert err[False][2] > 0.5 * err[False][1], err[False]           # stagnates
+    assert err[False][2] > 0.5 * err[False][1], err[False]  # stagnates
     cexp = {k: np.log2(cond[k][2] / cond[k][1]) for k in cond}
     assert cexp[False] > cexp[True] + 1.5, cexp
 
@@ -59,8 +61,15 @@ def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
     (3.32) differentiated by AD (generalised coordinates) are independent models; the forward check's
     error falls with order 2 in the time step (the actuation is linear between the nodes)."""
     from ffcontrol.discrete import plan_crane, verify_crane
-    base = ["crane.trolley_mass=2.0", "crane.load_mass=0.5", "crane.pulley_inertia=0.3",
-            "crane.pulley_radius=0.2", "gravity=[0.0, -9.81]", "trajectory.displacement=[2.0, 0.3]"]
+
+    base = [
+        "crane.trolley_mass=2.0",
+        "crane.load_mass=0.5",
+        "crane.pulley_inertia=0.3",
+        "crane.pulley_radius=0.2",
+        "gravity=[0.0, -9.81]",
+        "trajectory.displacement=[2.0, 0.3]",
+    ]
     errors = []
     for n in (100, 200):
         scene = load_scene(_example(CRANE), base + [f"time.elements={n}", f"verify.steps={8 * n}"])
@@ -84,11 +93,19 @@ def test_normal_form_inverse_against_the_dae_and_the_reduced_ode():
     from flexible.sequential.diagnostics import bar_matrices
     from flexible.sequential.normal_form import linear_inverse
     from multibody.carriage import carriage_matrices
+
     path = tr.line([0.0], [1.0], profile="polynomial", t0=1.0, tf=4.0, smoothness=5)
     M, K, B, H = carriage_matrices(np.pi / 4)
     tt, qs, qd, qa, w = (ca.SX.sym(n, k) for n, k in (("t", 1), ("q", 2), ("qd", 2), ("qa", 2), ("w", 1)))
-    R = ca.Function("R", [tt, qs, qd, qa, w], [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w,
-                                                          ca.DM(H) @ qs - ca.substitute(path.expr, path.t, tt))])
+    R = ca.Function(
+        "R",
+        [tt, qs, qd, qa, w],
+        [
+            ca.vertcat(
+                ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - ca.substitute(path.expr, path.t, tt)
+            )
+        ],
+    )
     errs = []
     for n in (200, 400):
         t = np.linspace(0.0, 6.0, n + 1)
@@ -110,6 +127,7 @@ def test_normal_form_inverse_against_the_dae_and_the_reduced_ode():
 
 def _example(stem):
     from ffcontrol.cli import examples_dir
+
     return examples_dir() / f"{stem}.toml"
 
 
@@ -117,20 +135,35 @@ def test_crane_and_carriage_plan_from_the_cli(capsys, tmp_path):
     out = tmp_path / "crane"
     # 200 steps: at 100 the forward check's linear interpolation of the actuation alone costs 0.8 % of the
     # path, above the crane's default tolerance, and the CLI would rightly exit 4
-    assert main(["plan", str(_example(CRANE)), "--verify", "--plots", "--set", "time.elements=200",
-                 "--out", str(out)]) == 0
+    assert (
+        main(["plan", str(_example(CRANE)), "--verify", "--plots", "--set", "time.elements=200", "--out", str(out)])
+        == 0
+    )
     text = capsys.readouterr().out
     assert "tangential in redundant coordinates" in text and "index 5" in text and "minimal extension" in text
     summary = json.loads((out / "summary.json").read_text())
     assert summary["verification"]["max_tracking_error_relative"] < 0.01
-    assert {"actuation.png", "crane_snapshots.png", "result.npz", "verification.npz"} <= {
-        p.name for p in out.iterdir()}
+    assert {"actuation.png", "crane_snapshots.png", "result.npz", "verification.npz"} <= {p.name for p in out.iterdir()}
     with np.load(out / "result.npz") as res:
         assert list(res["u_names"]) == ["crane.F", "crane.M"] and np.all(np.isfinite(res["u"]))
     for phi, cls, index in ((0.0, "tangential", 5), (1.0, "orthogonal", 3)):
         out = tmp_path / f"carriage{phi}"
-        assert main(["plan", str(_example(CARRIAGE)), "--verify", "--set", f"carriage.angle={phi}",
-                     "--set", "time.elements=100", "--out", str(out)]) == 0
+        assert (
+            main(
+                [
+                    "plan",
+                    str(_example(CARRIAGE)),
+                    "--verify",
+                    "--set",
+                    f"carriage.angle={phi}",
+                    "--set",
+                    "time.elements=100",
+                    "--out",
+                    str(out),
+                ]
+            )
+            == 0
+        )
         s = json.loads((out / "summary.json").read_text())
         assert s["realisation"]["class"] == cls and s["index"] == index, s
         assert s["verification"]["max_tracking_error"] < 2e-3
@@ -138,16 +171,19 @@ def test_crane_and_carriage_plan_from_the_cli(capsys, tmp_path):
     capsys.readouterr()
 
 
-@pytest.mark.parametrize("stem, override, message, code", [
-    (CRANE, "gravity=[1.0, -1.0]", "gravity: a crane scene is planar", 2),
-    (CRANE, "trajectory.origin='equilibrium'", "trajectory.start: does not apply", 2),
-    (CRANE, "trajectory.tf=1.4", "the rope goes slack at t =", 3),
-    (CRANE, "trajectory.start=[0.0, 0.5]", "the load reaches the rail at t =", 3),
-    (CRANE, "trajectory.t0=-1.0", "trajectory.t0: the system starts at rest", 3),
-    (CRANE, "crane.load_mass=0.0", "crane.load_mass: must be > 0", 2),
-    (CARRIAGE, "carriage.angle=2.0", "carriage.angle", 2),
-    (CARRIAGE, "gravity=[0.0, -9.81]", "gravity: does not apply", 2),
-])
+@pytest.mark.parametrize(
+    "stem, override, message, code",
+    [
+        (CRANE, "gravity=[1.0, -1.0]", "gravity: a crane scene is planar", 2),
+        (CRANE, "trajectory.origin='equilibrium'", "trajectory.start: does not apply", 2),
+        (CRANE, "trajectory.tf=1.4", "the rope goes slack at t =", 3),
+        (CRANE, "trajectory.start=[0.0, 0.5]", "the load reaches the rail at t =", 3),
+        (CRANE, "trajectory.t0=-1.0", "trajectory.t0: the system starts at rest", 3),
+        (CRANE, "crane.load_mass=0.0", "crane.load_mass: must be > 0", 2),
+        (CARRIAGE, "carriage.angle=2.0", "carriage.angle", 2),
+        (CARRIAGE, "gravity=[0.0, -9.81]", "gravity: does not apply", 2),
+    ],
+)
 def test_bad_discrete_input(capsys, tmp_path, stem, override, message, code):
     out = tmp_path / "out"
     assert main(["plan", str(_example(stem)), "--set", override, "--out", str(out)]) == code

@@ -17,7 +17,7 @@ def test_ex4_24_length():
     model = String(1.0, 1.0, 1.0, [0.0, -9.81])
     X, f0, _ = static_equilibrium(model, 50)
     assert _length(X) == pytest.approx(9.985, abs=0.005)
-    np.testing.assert_allclose(f0, [0.0, -9.81], atol=1e-10)   # thesis f0 = -g e_y
+    np.testing.assert_allclose(f0, [0.0, -9.81], atol=1e-10)  # thesis f0 = -g e_y
 
 
 @pytest.mark.parametrize("d, n", [(2, 50), (3, 15)])
@@ -52,7 +52,7 @@ def test_prescribed_end_force_tilts_the_rope():
     eta = np.array([3.0, 0.0])
     model = String(5.0, 1.0, 1.0, [0.0, -9.81], end=EndCondition("force", force=lambda t: np.tile(eta, (len(t), 1))))
     X, f0, info = static_equilibrium(model, 30)
-    assert info["load_steps"][-1] == 2.0   # the sideways load was blended in after stretching
+    assert info["load_steps"][-1] == 2.0  # the sideways load was blended in after stretching
     # f0 = n(0) balances weight and end force: n(0) = rhoA L g + eta
     np.testing.assert_allclose(f0, np.array([0.0, -9.81]) + eta, atol=1e-9)
-    assert X[-1, 0] > 0.1   # the lower end is pulled sideways
+    assert X[-1, 0] > 0.1  # the lower end is pulled sideways

@@ -58,9 +58,25 @@ def closed_port():
 
 # ---- solver.executor ---------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("value", ['"bogus"', '""', '"Process"', '"dask://"', '"dask://host"', '"dask://host:0"',
-                                   '"dask://host:65536"', '"dask://host:80x"', '"dask://bad_host:8786"',
-                                   '"dask://300.1.1.1:8786"', '"dask://[::zz]:8786"', '"tcp://127.0.0.1:8786"', "3"])
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        '"bogus"',
+        '""',
+        '"Process"',
+        '"dask://"',
+        '"dask://host"',
+        '"dask://host:0"',
+        '"dask://host:65536"',
+        '"dask://host:80x"',
+        '"dask://bad_host:8786"',
+        '"dask://300.1.1.1:8786"',
+        '"dask://[::zz]:8786"',
+        '"tcp://127.0.0.1:8786"',
+        "3",
+    ],
+)
 def test_executor_is_refused_at_load(capfd, tmp_path, example, value):
     err = refused(capfd, tmp_path, example, TRANSPORT, [f"solver.executor={value}"], "solver.executor")
     assert "solver.executor: " in err
@@ -69,9 +85,22 @@ def test_executor_is_refused_at_load(capfd, tmp_path, example, value):
 def test_executor_bogus_does_not_hang(tmp_path, example):
     """It used to wait forever for a scheduler file called 'bogus' to appear."""
     t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "ffcontrol", "plan", str(example(TRANSPORT)), "--out",
-                           str(tmp_path / "o"), "--set", 'solver.executor="bogus"'], capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ffcontrol",
+            "plan",
+            str(example(TRANSPORT)),
+            "--out",
+            str(tmp_path / "o"),
+            "--set",
+            'solver.executor="bogus"',
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "solver.executor: " in proc.stderr
     assert time.perf_counter() - t < 60 and not (tmp_path / "o").exists()
 
@@ -79,13 +108,22 @@ def test_executor_bogus_does_not_hang(tmp_path, example):
 def test_executor_accepts_what_it_documents(tmp_path, example):
     sched = tmp_path / "scheduler.json"
     sched.write_text(json.dumps({"address": "tcp://127.0.0.1:8786"}))
-    for value in ("serial", "process", "dask://localhost:8786", "dask://10.0.0.7:1", "dask://[::1]:65535",
-                  "dask://node-3.cluster.example.org:8786", str(sched)):
+    for value in (
+        "serial",
+        "process",
+        "dask://localhost:8786",
+        "dask://10.0.0.7:1",
+        "dask://[::1]:65535",
+        "dask://node-3.cluster.example.org:8786",
+        str(sched),
+    ):
         assert load_scene(example(TRANSPORT), [f'solver.executor="{value}"'])["solver.executor"] == value
 
 
-@pytest.mark.parametrize("content, why", [("{", "cannot read it as JSON"), ('{"port": 1}', "no \"address\""),
-                                          ('["tcp://127.0.0.1:1"]', "no \"address\"")])
+@pytest.mark.parametrize(
+    "content, why",
+    [("{", "cannot read it as JSON"), ('{"port": 1}', 'no "address"'), ('["tcp://127.0.0.1:1"]', 'no "address"')],
+)
 def test_executor_scheduler_file_must_hold_an_address(capfd, tmp_path, example, content, why):
     sched = tmp_path.parent / f"{tmp_path.name}-scheduler.json"
     sched.write_text(content)
@@ -105,21 +143,34 @@ def test_dask_scheduler_that_does_not_answer_is_refused_quickly(capfd, tmp_path,
     port = closed_port()
     sched = tmp_path.parent / f"{tmp_path.name}-scheduler.json"
     sched.write_text(json.dumps({"address": f"tcp://127.0.0.1:{port}"}))
-    for how in (["--set", f'solver.executor="dask://127.0.0.1:{port}"'], ["--executor", f"dask://127.0.0.1:{port}"],
-                ["--set", f'solver.executor="{sched}"']):
+    for how in (
+        ["--set", f'solver.executor="dask://127.0.0.1:{port}"'],
+        ["--executor", f"dask://127.0.0.1:{port}"],
+        ["--set", f'solver.executor="{sched}"'],
+    ):
         t = time.perf_counter()
-        code, err, _ = run(capfd, "plan", example(TRANSPORT), "--out", tmp_path / "o", *how,
-                           "--set", "solver.executor_timeout=0.3", *sum((["--set", s] for s in SMALL), []))
+        code, err, _ = run(
+            capfd,
+            "plan",
+            example(TRANSPORT),
+            "--out",
+            tmp_path / "o",
+            *how,
+            "--set",
+            "solver.executor_timeout=0.3",
+            *sum((["--set", s] for s in SMALL), []),
+        )
         assert code == 2, err
         assert err.count("\n") == 1 and f"no dask scheduler answers at tcp://127.0.0.1:{port} within 0.3 s" in err
         assert ("--executor: " if how[0] == "--executor" else "solver.executor: ") in err
-        assert time.perf_counter() - t < 8          # the timeout, the dask import and a little
+        assert time.perf_counter() - t < 8  # the timeout, the dask import and a little
         assert not (tmp_path / "o").exists()
 
 
 def test_dask_scheduler_file_reaches_the_cluster(example, tmp_path):
     distributed = pytest.importorskip("distributed")
     from ffcontrol.cascade import _executor
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
         sched = tmp_path / "scheduler.json"
         sched.write_text(json.dumps({"address": cl.scheduler_address}))
@@ -138,6 +189,7 @@ def test_executor_timeout_is_a_positive_number(capfd, tmp_path, example):
 
 def test_api_refuses_bad_workers_and_executor(example):
     from ffcontrol.cascade import plan_transport
+
     scene = load_scene(example(TRANSPORT), SMALL)
     with pytest.raises(SceneError, match=r"^--workers: must be an integer >= 1 \(got 0\)$"):
         plan_transport(scene, workers=0)
@@ -147,29 +199,49 @@ def test_api_refuses_bad_workers_and_executor(example):
 
 # ---- command-line numbers ----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("args, line", [
-    (["plan", "SCENE", "--workers", "0"], "--workers: must be >= 1 (got 0)"),
-    (["plan", "SCENE", "--workers", "two"], "--workers: must be an integer (got 'two')"),
-    (["diagnose", "--elements", "-3"], "--elements: must be >= 1 (got -3)"),
-    (["diagnose", "--elements", "41"], "--elements: must be <= 30 (got 41)"),
-    (["diagnose", "--carriage", "nan"], "--carriage: must be an angle in [0, pi/2] rad (got nan)"),
-    (["diagnose", "--carriage", "inf"], "--carriage: must be an angle in [0, pi/2] rad (got inf)"),
-    (["bench", "--repeat", "0"], "--repeat: must be >= 1 (got 0)"),
-    (["diagnose", "--discretisation", "cubic"], "--discretisation: invalid choice: 'cubic' (choose from 'all', "
-                                                "'lumped', 'consistent', 'trigonometric')"),
-    (["plan"], "the following arguments are required: scene"),
-])
+
+@pytest.mark.parametrize(
+    "args, line",
+    [
+        (["plan", "SCENE", "--workers", "0"], "--workers: must be >= 1 (got 0)"),
+        (["plan", "SCENE", "--workers", "two"], "--workers: must be an integer (got 'two')"),
+        (["diagnose", "--elements", "-3"], "--elements: must be >= 1 (got -3)"),
+        (["diagnose", "--elements", "41"], "--elements: must be <= 30 (got 41)"),
+        (["diagnose", "--carriage", "nan"], "--carriage: must be an angle in [0, pi/2] rad (got nan)"),
+        (["diagnose", "--carriage", "inf"], "--carriage: must be an angle in [0, pi/2] rad (got inf)"),
+        (["bench", "--repeat", "0"], "--repeat: must be >= 1 (got 0)"),
+        (
+            ["diagnose", "--discretisation", "cubic"],
+            "--discretisation: invalid choice: 'cubic' (choose from 'all', 'lumped', 'consistent', 'trigonometric')",
+        ),
+        (["plan"], "the following arguments are required: scene"),
+    ],
+)
 def test_bad_option_is_one_line_naming_it(capfd, tmp_path, example, args, line):
     args = [str(example(TRANSPORT)) if a == "SCENE" else a for a in args]
     code, err, _ = run(capfd, *args, *(["--out", tmp_path / "o"] if args[0] == "plan" else []))
     assert code == 2
-    assert err == f"ffcontrol: invalid input: {line}\n"        # no usage line before it
+    assert err == f"ffcontrol: invalid input: {line}\n"  # no usage line before it
     assert list(tmp_path.iterdir()) == []
 
 
 def test_console_entry_point_option_error(tmp_path, example):
-    proc = subprocess.run([sys.executable, "-m", "ffcontrol", "plan", str(example(TRANSPORT)), "--workers", "0",
-                           "--out", str(tmp_path / "o")], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ffcontrol",
+            "plan",
+            str(example(TRANSPORT)),
+            "--workers",
+            "0",
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and proc.stderr == "ffcontrol: invalid input: --workers: must be >= 1 (got 0)\n"
 
 
@@ -185,11 +257,19 @@ BAD = [
     ("ex5_arm", ["arm.link2.com=-1.0"], "arm.link2.com", "must lie on the link"),
     ("ex4_29_beam_circle", ["trajectory.tf=2.0"], "trajectory.tf", "must be greater than trajectory.t0"),
     ("ex5_arm", ["trajectory.center=[2.0, 0.0]"], "trajectory.center", "must differ from the start point"),
-    ("ex4_28_helix_noise", ["trajectory.noise.spacing=0.01"], "trajectory.noise.spacing",
-     "must be at least the time step"),
+    (
+        "ex4_28_helix_noise",
+        ["trajectory.noise.spacing=0.01"],
+        "trajectory.noise.spacing",
+        "must be at least the time step",
+    ),
     ("ex4_28_helix_noise", ["trajectory.noise.spacing=1e-300"], "trajectory.noise.spacing", "at least 1e-12"),
-    ("ex4_28_helix_noise", ["trajectory.t0=-1225662387.26"], "trajectory.noise.amplitude",
-     "must lie in the time window [0, 10] s"),
+    (
+        "ex4_28_helix_noise",
+        ["trajectory.t0=-1225662387.26"],
+        "trajectory.noise.amplitude",
+        "must lie in the time window [0, 10] s",
+    ),
     ("ex3_17_crane", ["time.end=5e-324"], "time.elements", "too short to compute with"),
     ("ex5_3_cooperative_optimal", ["time.elements=2"], "time.elements", "at least 3 time elements"),
     ("ex4_31_membrane", ["membrane.size=[1e-300, 0.5]"], "membrane.size", "two positive lengths"),
@@ -205,8 +285,12 @@ BAD = [
     ("ex3_17_crane", ["crane.pulley_radius=1e-300"], "crane.pulley_radius", "must be at least 1e-12"),
     ("ex3_17_crane", ["crane.pulley_inertia=1e300"], "crane.pulley_inertia", "at most 1e+12"),
     ("ex3_15_carriage", ["carriage.mass=1e300"], "carriage.mass", "at most 1e+12"),
-    ("ex4_24_string_line", ["trajectory.profile=\"polynomial\"", "trajectory.smoothness=1000000"],
-     "trajectory.smoothness", "must be <= 20"),
+    (
+        "ex4_24_string_line",
+        ['trajectory.profile="polynomial"', "trajectory.smoothness=1000000"],
+        "trajectory.smoothness",
+        "must be <= 20",
+    ),
     ("ex4_24_string_line", ["solver.time_quadrature=100000000"], "solver.time_quadrature", "must be <= 10"),
     ("ex4_24_string_line", ["solver.max_iterations=1000000000"], "solver.max_iterations", "must be <= 1000"),
     ("ex4_24_string_line", ["output.snapshots=1000000000"], "output.snapshots", "must be <= 100"),
@@ -233,13 +317,22 @@ def test_infeasible_stress_margin_is_refused_before_the_qp(capfd, tmp_path, exam
     """Four pulls of 1.5 MN cannot add up to the 9.8 N the motion leaves: refused at once, not by OSQP's
     100000 iterations (which took minutes)."""
     t = time.perf_counter()
-    err = refused(capfd, tmp_path, example, "ex5_3_cooperative_optimal", ["stress.margin=1.5e6"], "stress.margin",
-                  code=3, command="check")
+    err = refused(
+        capfd,
+        tmp_path,
+        example,
+        "ex5_3_cooperative_optimal",
+        ["stress.margin=1.5e6"],
+        "stress.margin",
+        code=3,
+        command="check",
+    )
     assert "misses it by" in err and time.perf_counter() - t < 20
 
 
 def test_carriage_time_step_too_long_for_its_internal_dynamics(capfd, tmp_path, example):
     """It used to write NaN actuation with exit 0: RK4 on the internal dynamics diverged."""
-    err = refused(capfd, tmp_path, example, "ex3_15_carriage", ["time.end=1000.0", "time.elements=40"],
-                  "time.elements", code=3)
+    err = refused(
+        capfd, tmp_path, example, "ex3_15_carriage", ["time.end=1000.0", "time.elements=40"], "time.elements", code=3
+    )
     assert "too long for the carriage's internal dynamics" in err

@@ -18,7 +18,7 @@ PLUGINS = Path(__file__).resolve().parent / "plugins"
 
 
 def test_every_builtin_kind_is_registered_with_its_keys():
-    assert kinds.names()[:len(kinds.BUILTIN)] == list(kinds.BUILTIN)
+    assert kinds.names()[: len(kinds.BUILTIN)] == list(kinds.BUILTIN)
     owned = {}
     for kind in kinds.kinds():
         assert 0 < kind.tolerance < 0.1 and kind.summary
@@ -33,10 +33,13 @@ def test_every_builtin_kind_is_registered_with_its_keys():
             assert owned[key.path] in key.when["scene.kind"]
 
 
-@pytest.mark.parametrize("stem, sets", [("ex4_24_string_line", ["rope.elements=12", "time.elements=36"]),
-                                        ("ex3_17_crane", ["time.elements=200"])])
+@pytest.mark.parametrize(
+    "stem, sets",
+    [("ex4_24_string_line", ["rope.elements=12", "time.elements=36"]), ("ex3_17_crane", ["time.elements=200"])],
+)
 def test_plans_of_every_kind_follow_the_plan_protocol(example, stem, sets, tmp_path):
     import ffcontrol
+
     scene = load_scene(example(stem), sets)
     p = ffcontrol.plan(scene)
     assert isinstance(p, Plan) and p.kind == scene["scene.kind"]
@@ -86,7 +89,7 @@ def test_a_plugin_kind_is_planned_verified_and_written(point_mass, tmp_path, cap
     path = tmp_path / "mass.toml"
     path.write_text(SCENE)
     scene = load_scene(path)
-    assert scene["scene.kind"] == "point_mass" and scene.dim == 2       # claimed by its table
+    assert scene["scene.kind"] == "point_mass" and scene.dim == 2  # claimed by its table
     assert "point_mass" in next(k for k in schema() if k.path == "scene.kind").choices
     out = tmp_path / "r"
     assert main(["plan", str(path), "--out", str(out), "--verify"]) == 0

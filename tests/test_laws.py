@@ -93,6 +93,7 @@ def plugin(registry, tmp_path, monkeypatch):
 
 # ---- laws derived from their energy ------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("cls", [HyperelasticLaw, LinearLaw])
 def test_closed_forms_equal_the_derived_law(cls):
     law = cls(7.0)
@@ -106,22 +107,23 @@ def test_closed_forms_equal_the_derived_law(cls):
     for a, b in zip(law.wave_speed_factors(v), StringLaw.wave_speed_factors(law, v)):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
     tensions = np.linspace(-3.0, 30.0, 34)
-    np.testing.assert_allclose(law.stretch_for_tension(tensions), StringLaw.stretch_for_tension(law, tensions),
-                               rtol=1e-14)
+    np.testing.assert_allclose(
+        law.stretch_for_tension(tensions), StringLaw.stretch_for_tension(law, tensions), rtol=1e-14
+    )
     np.testing.assert_allclose(StringLaw.tension_expression(law, v, np), N, rtol=1e-13, atol=1e-13)
 
 
 def test_a_law_given_by_its_energy_alone():
     law = Quartic(4.0)
     law.check()
-    v = np.linspace(0.3, 2.5, 41).reshape(1, -1, 1)     # any shape
+    v = np.linspace(0.3, 2.5, 41).reshape(1, -1, 1)  # any shape
     N, dN = law.tension_and_slope(v)
     hand_N, hand_dN = law.hand(v)
     assert N.shape == v.shape
     np.testing.assert_allclose(N, hand_N, rtol=1e-13, atol=1e-13)
     np.testing.assert_allclose(dN, hand_dN, rtol=1e-13)
     assert law.tension(1.7) == pytest.approx(float(law.hand(1.7)[0]), rel=1e-14)
-    law.tension(np.ones(1))         # the arrays' path and the scalars' do not share their buffers
+    law.tension(np.ones(1))  # the arrays' path and the scalars' do not share their buffers
     assert law.tension(1.3) == pytest.approx(float(law.hand(1.3)[0]), rel=1e-14)
     # the inverse law to round-off, under tension and compression; unknown tensions stay unknown
     tensions = np.array([-2.5, -0.1, 0.0, 1e-9, 0.7, 12.0, 400.0, np.nan])
@@ -160,6 +162,7 @@ def test_optimal_control_force_is_the_planners_for_any_law(registry):
     energy where the tension has a condition in it."""
     from flexible.sequential.optimal_control import string_internal_force
     from flexible.semidiscrete import internal_force
+
     register_law("quartic", Quartic)
     register_law("clipped", Clipped)
     X = np.stack([np.zeros(11), -np.linspace(0.0, 1.3, 11)], axis=1)
@@ -175,7 +178,7 @@ def test_laws_that_cannot_be_inverted_or_are_not_stress_free_are_refused(registr
     law.check()
     assert law.stretch_for_tension(np.array([0.2]))[0] == pytest.approx(1.20915, abs=1e-5)
     with pytest.raises(ValueError, match="not invertible"):
-        law.stretch_for_tension(np.array([0.5]))      # beyond its largest tension, 2 / (3 sqrt 3)
+        law.stretch_for_tension(np.array([0.5]))  # beyond its largest tension, 2 / (3 sqrt 3)
     register_law("prestressed", lambda EA: type("P", (StringLaw,), {"energy": lambda self, v: EA * v})(EA))
     with pytest.raises(ValueError, match=r"law 'prestressed'.*N\(1\) = 2"):
         make_law("prestressed", 2.0)
@@ -185,6 +188,7 @@ def test_laws_that_cannot_be_inverted_or_are_not_stress_free_are_refused(registr
 
 
 # ---- the registry ------------------------------------------------------------------------------------
+
 
 def test_registry_names_laws_and_parameters(registry):
     assert law_names()[:2] == ("hyperelastic", "linear")
@@ -218,8 +222,9 @@ def test_plugin_found_through_its_entry_point(plugin):
     # a broken plugin: one line naming it, and only when its law is asked for
     with pytest.raises(ValueError) as info:
         make_law("brokenlaw", 1.0)
-    assert ("plugin ffcontrol-broken-law (ffcontrol_no_such_module:Law) cannot be loaded (ModuleNotFoundError"
-            in str(info.value))
+    assert "plugin ffcontrol-broken-law (ffcontrol_no_such_module:Law) cannot be loaded (ModuleNotFoundError" in str(
+        info.value
+    )
     assert "\n" not in str(info.value)
     load_scene(ROOT / "examples" / "ex4_24_string_line.toml")
 
@@ -234,8 +239,16 @@ def test_plugin_law_plans_as_linear_law_without_its_cubic_term(plugin):
 
 
 def test_plugin_scene_plans_and_verifies(plugin, tmp_path, capfd):
-    code = main(["plan", str(PLUGIN_SCENE), "--out", str(tmp_path / "out"), "--verify", *[
-        a for s in SMALL for a in ("--set", s)]])
+    code = main(
+        [
+            "plan",
+            str(PLUGIN_SCENE),
+            "--out",
+            str(tmp_path / "out"),
+            "--verify",
+            *[a for s in SMALL for a in ("--set", s)],
+        ]
+    )
     out, err = capfd.readouterr()
     assert code == 0, err
     assert "verification passed" in out
@@ -246,6 +259,7 @@ def test_verifier_chain_without_a_symbolic_tension():
     import exudyn as exu
 
     from ffcontrol.verify.rope import add_chain
+
     law = Clipped(2.0)
     mbs = exu.SystemContainer().AddSystem()
     X0 = np.array([[0.0, 0.0], [0.0, -0.5], [0.0, -1.0]])
@@ -256,12 +270,16 @@ def test_verifier_chain_without_a_symbolic_tension():
 
 # ---- scenes ------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("overrides, key, text", [
-    (['rope.law="neo-hookean"'], "rope.law", "must be one of hyperelastic, linear"),
-    (["rope.law_parameters.EA3=2.0"], "rope.law_parameters", "law 'hyperelastic' has no parameter 'EA3'"),
-    (["rope.law_parameters={EA3 = true}"], "rope.law_parameters", "EA3 must be a finite number"),
-    (["rope.law_parameters=[1.0]"], "rope.law_parameters", "must be a table of numbers"),
-])
+
+@pytest.mark.parametrize(
+    "overrides, key, text",
+    [
+        (['rope.law="neo-hookean"'], "rope.law", "must be one of hyperelastic, linear"),
+        (["rope.law_parameters.EA3=2.0"], "rope.law_parameters", "law 'hyperelastic' has no parameter 'EA3'"),
+        (["rope.law_parameters={EA3 = true}"], "rope.law_parameters", "EA3 must be a finite number"),
+        (["rope.law_parameters=[1.0]"], "rope.law_parameters", "must be a table of numbers"),
+    ],
+)
 def test_unknown_law_or_parameter_refused_in_one_line(tmp_path, capfd, example, overrides, key, text):
     with pytest.raises(SceneError, match=f"^{key}: .*{text}"):
         load_scene(example("ex4_24_string_line"), overrides)
@@ -275,10 +293,11 @@ def test_unknown_law_or_parameter_refused_in_one_line(tmp_path, capfd, example, 
 def test_plugin_scene_needs_its_plugin_and_parameters(plugin, tmp_path, capfd):
     scene = load_scene(PLUGIN_SCENE)
     assert scene["rope.law"] == "stiffening" and scene["rope.law_parameters"] == {"EA3": 40.0}
-    for overrides, key, text in ((["rope.law_parameters={}"], "rope.law", "needs the parameter EA3"),
-                                 (["rope.law_parameters.EA3=-2.0"], "rope.law_parameters", "EA3 must be"),
-                                 (['rope.law="brokenlaw"', "rope.law_parameters={}"], "rope.law",
-                                  "plugin ffcontrol-broken-law")):
+    for overrides, key, text in (
+        (["rope.law_parameters={}"], "rope.law", "needs the parameter EA3"),
+        (["rope.law_parameters.EA3=-2.0"], "rope.law_parameters", "EA3 must be"),
+        (['rope.law="brokenlaw"', "rope.law_parameters={}"], "rope.law", "plugin ffcontrol-broken-law"),
+    ):
         code = main(["check", str(PLUGIN_SCENE), *[a for o in overrides for a in ("--set", o)]])
         _, err = capfd.readouterr()
         assert code == 2 and err.count("\n") == 1 and f": {key}: " in err and text in err, err

@@ -39,11 +39,20 @@ def test_patch_test_of_the_hexahedra():
     m = Membrane(100.0, 0.3, 1.0)
     mesh = rectangle_mesh([0.5, 0.0], [0.5, 0.5], 3, 3)
     t = np.linspace(0, 1, 5)
-    S = ProductSystem(m, mesh, t, mesh.nodes, 0 * mesh.nodes, np.zeros((4, 2)), "left", "right",
-                      lambda s, tt: s[None] + 0 * tt[:, None, None])
+    S = ProductSystem(
+        m,
+        mesh,
+        t,
+        mesh.nodes,
+        0 * mesh.nodes,
+        np.zeros((4, 2)),
+        "left",
+        "right",
+        lambda s, tt: s[None] + 0 * tt[:, None, None],
+    )
     A = np.array([[1.05, 0.1], [-0.03, 0.97]])
     X = np.repeat((mesh.nodes @ A.T + [0.2, -0.1])[None], len(t), axis=0)
-    Fint = S.internal_force(X)[1:]                              # (n_t, n_nodes, 2), per unit time weight
+    Fint = S.internal_force(X)[1:]  # (n_t, n_nodes, 2), per unit time weight
     P = m.piola(A[None])[0]
     w = np.full(len(t) - 1, t[1] - t[0])
     w[-1] /= 2
@@ -65,14 +74,25 @@ def test_product_assembly_reproduces_the_1d_space_time_system():
     from flexible.spacetime.march import DirectSolver
     from flexible.spacetime.newton import newton
     from flexible.spacetime.product import Continuum1DModel
-    scene = load_scene(examples_dir() / "ex4_24_string_line.toml", ["rope.elements=8", "time.elements=30",
-                                                                     "solver.method='stfem'"])
+
+    scene = load_scene(
+        examples_dir() / "ex4_24_string_line.toml", ["rope.elements=8", "time.elements=30", "solver.method='stfem'"]
+    )
     ref = plan(scene)
     prep = prepare(scene)
     servo = prep["servo"]
-    S = ProductSystem(Continuum1DModel(prep["model"]), interval_mesh(prep["model"].length, 8), prep["mesh"].t,
-                      prep["X0"], 0 * prep["X0"], -np.asarray(prep["f0"])[None], "start", "end",
-                      lambda s, t: servo.position(t)[:, None, :], space_quadrature=1)
+    S = ProductSystem(
+        Continuum1DModel(prep["model"]),
+        interval_mesh(prep["model"].length, 8),
+        prep["mesh"].t,
+        prep["X0"],
+        0 * prep["X0"],
+        -np.asarray(prep["f0"])[None],
+        "start",
+        "end",
+        lambda s, t: servo.position(t)[:, None, :],
+        space_quadrature=1,
+    )
     z, info = newton(S.jacobian, S.residual, S.initial_guess(), DirectSolver(), tol=1e-12)
     X, _, F = S.unpack(z)
     np.testing.assert_allclose(F[:, 0], ref.u, atol=1e-9 * np.abs(ref.u).max())
@@ -82,6 +102,7 @@ def test_product_assembly_reproduces_the_1d_space_time_system():
 @pytest.fixture(scope="module")
 def plan4():
     from ffcontrol.membrane import plan_membrane
+
     return plan_membrane(small())
 
 
@@ -90,12 +111,22 @@ def test_discrete_momentum_balance(plan4):
     applied force) hold exactly on the time grid (momentum balance (2.93) of the discrete solution)."""
     from ffcontrol.membrane import traction_basis
     from flexible.spacetime.product import _time_operators
+
     p = plan4
     mesh = rectangle_mesh([0.5, 0.0], [0.5, 0.5], 4, 4)
     t = p.t
-    S = ProductSystem(Membrane(100.0, 0.3, 1.0), mesh, t, mesh.nodes, 0 * mesh.nodes, np.zeros((2, 2)), "left",
-                      "right", lambda s, tt: s[None] + p.trajectory.position(tt)[:, None, :],
-                      basis=traction_basis(mesh.nodes[mesh.boundaries["left"], 1], p.traction_s2))
+    S = ProductSystem(
+        Membrane(100.0, 0.3, 1.0),
+        mesh,
+        t,
+        mesh.nodes,
+        0 * mesh.nodes,
+        np.zeros((2, 2)),
+        "left",
+        "right",
+        lambda s, tt: s[None] + p.trajectory.position(tt)[:, None, :],
+        basis=traction_basis(mesh.nodes[mesh.boundaries["left"], 1], p.traction_s2),
+    )
     V = p.v.reshape(len(t), -1, 2)
     momentum = np.einsum("n,tnc->tc", S.M_s.sum(axis=0).A1, V)
     force = np.einsum("k,tkc->tc", S.M_f.sum(axis=0), p.traction)
@@ -110,6 +141,7 @@ def test_membrane_self_convergence():
     differences 1.13 and 0.24 N/m, 2x2x20 -> 4x4x40 -> 8x8x80), and the prescribed edge's deviation from its
     target (only two moments of it are prescribed) falls with order 2 (0.0175, 0.0044, 0.0013 m)."""
     from ffcontrol.membrane import plan_membrane
+
     tc = np.linspace(0, 6, 21)
     F, dev = {}, {}
     for n in (2, 4, 8):
@@ -128,6 +160,7 @@ def test_nodal_traction_is_ill_conditioned():
     against a modest growth with a linear traction.  The thesis's unknown count (40 480 at 10 x 10 x 80) is
     that of the nodal traction."""
     from ffcontrol.membrane import traction_basis
+
     m = Membrane(100.0, 0.3, 1.0)
     cond = {}
     for n in (2, 3):
@@ -135,25 +168,48 @@ def test_nodal_traction_is_ill_conditioned():
         t = np.linspace(0, 6, 4 * n + 1)
         s2 = mesh.nodes[mesh.boundaries["left"], 1]
         for p in (1, n):
-            S = ProductSystem(m, mesh, t, mesh.nodes, 0 * mesh.nodes, np.zeros((p + 1, 2)), "left", "right",
-                              lambda s, tt: s[None] + 0 * tt[:, None, None],
-                              basis=traction_basis(s2, np.linspace(0, 0.5, p + 1)))
+            S = ProductSystem(
+                m,
+                mesh,
+                t,
+                mesh.nodes,
+                0 * mesh.nodes,
+                np.zeros((p + 1, 2)),
+                "left",
+                "right",
+                lambda s, tt: s[None] + 0 * tt[:, None, None],
+                basis=traction_basis(s2, np.linspace(0, 0.5, p + 1)),
+            )
             cond[n, p] = np.linalg.cond(S.jacobian(S.initial_guess())[0].toarray())
     assert cond[3, 3] / cond[2, 2] > 1e4, cond
     assert cond[3, 1] / cond[2, 1] < 1e2, cond
     from ffcontrol.membrane import prepare_membrane
+
     prep = prepare_membrane(load_scene(EXAMPLE, ["membrane.traction_elements=10"]))
     mesh = prep["mesh"]
-    S = ProductSystem(m, mesh, prep["t"], mesh.nodes, 0 * mesh.nodes, np.zeros((11, 2)), "left", "right",
-                      lambda s, tt: s[None] + 0 * tt[:, None, None],
-                      basis=traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"]))
+    S = ProductSystem(
+        m,
+        mesh,
+        prep["t"],
+        mesh.nodes,
+        0 * mesh.nodes,
+        np.zeros((11, 2)),
+        "left",
+        "right",
+        lambda s, tt: s[None] + 0 * tt[:, None, None],
+        basis=traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"]),
+    )
     assert S.size == 40480
 
 
 def test_membrane_plans_from_the_cli(capsys, tmp_path):
     out = tmp_path / "m"
-    assert main(["plan", str(EXAMPLE), "--set", "membrane.elements=[3, 3]", "--set", "time.elements=30",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            ["plan", str(EXAMPLE), "--set", "membrane.elements=[3, 3]", "--set", "time.elements=30", "--out", str(out)]
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "membrane 3 x 3 x 30" in text and "1 factorisation" in text
     s = json.loads((out / "summary.json").read_text())
@@ -163,19 +219,23 @@ def test_membrane_plans_from_the_cli(capsys, tmp_path):
         assert np.all(np.isfinite(r["u"]))
 
 
-@pytest.mark.parametrize("override, message, code", [
-    ("membrane.traction_elements=5", "membrane.traction_elements: at most", 2),
-    ("membrane.nu=0.5", "membrane.nu", 2),
-    ("membrane.size=[0.5, -0.5]", "membrane.size", 2),
-    ("membrane.elements=[4]", "membrane.elements: must be two integers", 2),
-    ("gravity=[0.0, -9.81]", "gravity: does not apply", 2),
-    ("time.end=4.05", "time.start/time.end: the motion", 3),
-    ("trajectory.kind='arc'", "trajectory.kind", 2),
-])
+@pytest.mark.parametrize(
+    "override, message, code",
+    [
+        ("membrane.traction_elements=5", "membrane.traction_elements: at most", 2),
+        ("membrane.nu=0.5", "membrane.nu", 2),
+        ("membrane.size=[0.5, -0.5]", "membrane.size", 2),
+        ("membrane.elements=[4]", "membrane.elements: must be two integers", 2),
+        ("gravity=[0.0, -9.81]", "gravity: does not apply", 2),
+        ("time.end=4.05", "time.start/time.end: the motion", 3),
+        ("trajectory.kind='arc'", "trajectory.kind", 2),
+    ],
+)
 def test_bad_membrane_input(capsys, tmp_path, override, message, code):
     out = tmp_path / "out"
-    assert main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", override,
-                 "--out", str(out)]) == code
+    assert (
+        main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", override, "--out", str(out)]) == code
+    )
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
     assert not out.exists()
@@ -188,6 +248,7 @@ def test_membrane_plan_verifies_forward(capsys, tmp_path):
     closed to 1e-4."""
     from ffcontrol.membrane import plan_membrane
     from ffcontrol.verify.membrane import verify_membrane
+
     errs = []
     for n in (2, 4):
         scene = small(n, 10 * n, ["checks.mesh=false"])
@@ -196,8 +257,22 @@ def test_membrane_plan_verifies_forward(capsys, tmp_path):
         assert v.settings["energy_balance_relative"] < 1e-4
     assert errs[1] < 1e-3 * v.distance and errs[0] > 5 * errs[1], errs
     out = tmp_path / "v"
-    assert main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", "time.elements=40",
-                 "--verify", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "plan",
+                str(EXAMPLE),
+                "--set",
+                "membrane.elements=[4, 4]",
+                "--set",
+                "time.elements=40",
+                "--verify",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert "verification (independent Q4 membrane, 8 x 8 elements" in capsys.readouterr().out
     s = json.loads((out / "summary.json").read_text())
     assert s["verification"]["max_tracking_error_during_motion_m"] == pytest.approx(errs[1])
@@ -211,6 +286,7 @@ def test_small_amplitude_limit_is_linear_plane_stress():
     from flexible.models.membrane import LinearMembrane
     from flexible.spacetime.march import DirectSolver
     from flexible.spacetime.newton import newton
+
     diffs = []
     for amp in (2e-3, 1e-3):
         scene = small(3, 30, [f"trajectory.displacement=[{amp}, 0.0]"])
@@ -219,8 +295,18 @@ def test_small_amplitude_limit_is_linear_plane_stress():
         basis = traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
         F = {}
         for name, model in (("svk", prep["model"]), ("linear", LinearMembrane(100.0, 0.3, 1.0))):
-            S = ProductSystem(model, mesh, t, mesh.nodes, 0 * mesh.nodes, np.zeros((2, 2)), "left", "right",
-                              lambda s, tt: s[None] + traj.position(tt)[:, None, :], basis=basis)
+            S = ProductSystem(
+                model,
+                mesh,
+                t,
+                mesh.nodes,
+                0 * mesh.nodes,
+                np.zeros((2, 2)),
+                "left",
+                "right",
+                lambda s, tt: s[None] + traj.position(tt)[:, None, :],
+                basis=basis,
+            )
             z, _ = newton(S.jacobian, S.residual, S.initial_guess(), DirectSolver(), tol=1e-10)
             F[name] = S.unpack(z)[2]
         diffs.append(np.abs(F["svk"] - F["linear"]).max() / np.abs(F["linear"]).max())
@@ -231,9 +317,24 @@ def test_violent_compression_is_refused_with_place_and_time(capsys, tmp_path):
     """A soft membrane pushed back fast is compressed beyond the St. Venant-Kirchhoff law's ellipticity:
     refused with the element and the time where the acoustic tensor stops being positive."""
     out = tmp_path / "c"
-    code = main(["plan", str(EXAMPLE), "--set", "membrane.elements=[4, 4]", "--set", "time.elements=40",
-                 "--set", "trajectory.displacement=[-0.3, 0.0]", "--set", "membrane.E=0.5", "--set",
-                 "trajectory.tf=2.5", "--out", str(out)])
+    code = main(
+        [
+            "plan",
+            str(EXAMPLE),
+            "--set",
+            "membrane.elements=[4, 4]",
+            "--set",
+            "time.elements=40",
+            "--set",
+            "trajectory.displacement=[-0.3, 0.0]",
+            "--set",
+            "membrane.E=0.5",
+            "--set",
+            "trajectory.tf=2.5",
+            "--out",
+            str(out),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 3 and "stops being hyperbolic" in err and "element at s = (" in err and "between t =" in err, err
     assert len(err.strip().splitlines()) == 1 and not out.exists()

@@ -7,12 +7,12 @@ from ffcontrol.verify.membrane import MembraneFE, simulate_membrane
 
 E, NU, RHO, H = 100.0, 0.3, 1.0, 1.0
 ORIGIN, SIZE = (0.5, 0.0), (0.5, 0.5)
-C_L = np.sqrt(E / (RHO * (1 - NU ** 2)))          # plane-stress longitudinal speed, 10.48 m/s
+C_L = np.sqrt(E / (RHO * (1 - NU**2)))  # plane-stress longitudinal speed, 10.48 m/s
 
 
 def svk_piola(A, E=E, nu=NU, h=H):
     """First Piola–Kirchhoff stress of a homogeneous deformation gradient, written out independently."""
-    mu, lb = E / (2 * (1 + nu)), E * nu / (1 - nu ** 2)
+    mu, lb = E / (2 * (1 + nu)), E * nu / (1 - nu**2)
     G = 0.5 * (A.T @ A - np.eye(2))
     return h * A @ (lb * np.trace(G) * np.eye(2) + 2 * mu * G)
 
@@ -25,7 +25,7 @@ def smooth_traction(t_nodes, knots):
     return tr
 
 
-KNOTS = np.array([0.0, 0.13, 0.29, 0.5])            # not at mesh nodes (spacing 0.05)
+KNOTS = np.array([0.0, 0.13, 0.29, 0.5])  # not at mesh nodes (spacing 0.05)
 
 
 # -- 1. energy balance -------------------------------------------------------------
@@ -36,11 +36,11 @@ def test_energy_balance_second_order():
     for steps in (400, 800):
         t, X, right, energy, work, info = simulate_membrane(E, NU, RHO, H, ORIGIN, SIZE, 10, 10, tn, KNOTS, tr, steps)
         assert info["steps"] == steps and not info["stability_limited"]
-        assert energy.max() > 0.5                   # the load does real work (about 0.93 J)
+        assert energy.max() > 0.5  # the load does real work (about 0.93 J)
         d = energy - work
         drifts.append(np.abs(d - d[0]).max() / energy.max())
     assert drifts[0] < 1e-4
-    assert 3.5 < drifts[0] / drifts[1] < 4.5        # O(dt^2)
+    assert 3.5 < drifts[0] / drifts[1] < 4.5  # O(dt^2)
 
 
 # -- 2. linear momentum ----------------------------------------------------------------
@@ -52,11 +52,10 @@ def _edge_force(knots, values):
 def test_momentum_rate_equals_applied_force():
     tn = np.linspace(0.0, 0.6, 13)
     tr = smooth_traction(tn, KNOTS)
-    tr[:, :, 1] += 0.5                              # net force in both directions
+    tr[:, :, 1] += 0.5  # net force in both directions
     t, X, right, energy, work, info = simulate_membrane(E, NU, RHO, H, ORIGIN, SIZE, 10, 10, tn, KNOTS, tr, 300)
-    force = np.array([_edge_force(KNOTS, tr[k]) for k in range(len(tn))])        # (N_t, 2)
-    impulse = np.concatenate([[np.zeros(2)],
-                              np.cumsum(0.5 * (force[1:] + force[:-1]) * np.diff(tn)[:, None], axis=0)])
+    force = np.array([_edge_force(KNOTS, tr[k]) for k in range(len(tn))])  # (N_t, 2)
+    impulse = np.concatenate([[np.zeros(2)], np.cumsum(0.5 * (force[1:] + force[:-1]) * np.diff(tn)[:, None], axis=0)])
     p = info["momentum"]
     assert np.abs(impulse).max() > 0.1
     # traction linear in time and substeps aligned with t_nodes: the trapezoidal impulse is exact
@@ -70,7 +69,7 @@ def test_edge_load_is_integrated_exactly():
     nodal = L @ vals
     s2 = fe.ref[0, :, 1]
     a, b = KNOTS[:-1, None], KNOTS[1:, None]
-    moment = np.sum((b - a) / 6 * (vals[:-1] * (2 * a + b) + vals[1:] * (a + 2 * b)), axis=0)   # int s2 t ds2
+    moment = np.sum((b - a) / 6 * (vals[:-1] * (2 * a + b) + vals[1:] * (a + 2 * b)), axis=0)  # int s2 t ds2
     assert np.allclose(nodal.sum(axis=0), _edge_force(KNOTS, vals), rtol=1e-13)
     assert np.allclose(s2 @ nodal, moment, rtol=1e-13)
     with pytest.raises(ValueError, match="cover"):
@@ -79,17 +78,17 @@ def test_edge_load_is_integrated_exactly():
 
 # -- 3. plane wave ---------------------------------------------------------------------
 def test_plane_wave_arrives_after_length_over_c_L():
-    n1, n2, sigma = 100, 2, 1e-3                    # fine along s1: element transit time 0.48 ms
+    n1, n2, sigma = 100, 2, 1e-3  # fine along s1: element transit time 0.48 ms
     tn = np.linspace(0.0, 0.07, 701)
     tr = np.zeros((len(tn), 2, 2))
-    tr[:, :, 0] = sigma                             # uniform push in +s1 from t = 0 on
+    tr[:, :, 0] = sigma  # uniform push in +s1 from t = 0 on
     t, X, right, energy, work, info = simulate_membrane(E, NU, RHO, H, ORIGIN, SIZE, n1, n2, tn, [0.0, 0.5], tr, 700)
-    v = sigma / (RHO * H * C_L)                     # particle velocity behind the front
-    vx = info["velocities"][:, -1, n2 // 2, 0]      # right edge, middle node
+    v = sigma / (RHO * H * C_L)  # particle velocity behind the front
+    vx = info["velocities"][:, -1, n2 // 2, 0]  # right edge, middle node
     assert vx.max() > v
-    t_arrival = t[np.argmax(vx > v)]                # free end: velocity jumps 0 -> 2 v, half level v
+    t_arrival = t[np.argmax(vx > v)]  # free end: velocity jumps 0 -> 2 v, half level v
     transit = SIZE[0] / n1 / C_L
-    t_expected = SIZE[0] / C_L                      # 47.7 ms; the bar speed sqrt(E/rho) would give 50 ms
+    t_expected = SIZE[0] / C_L  # 47.7 ms; the bar speed sqrt(E/rho) would give 50 ms
     assert abs(t_arrival - t_expected) < 2 * transit
     # quiet before the front, free-end doubling after it
     ux = right[:, n2 // 2, 0] - right[0, n2 // 2, 0]
@@ -110,7 +109,7 @@ def test_patch_homogeneous_deformation():
     assert np.abs(f[1:-1, 1:-1]).max() < 1e-12 * scale
     expected = np.zeros_like(f)
 
-    def share(n, length):                           # int N_a ds along an edge of n segments
+    def share(n, length):  # int N_a ds along an edge of n segments
         w = np.full(n + 1, length / n)
         w[[0, -1]] *= 0.5
         return w
@@ -120,7 +119,7 @@ def test_patch_homogeneous_deformation():
     expected[:, 0] += np.outer(share(n1, size[0]), P @ [0.0, -1.0])
     expected[:, -1] += np.outer(share(n1, size[0]), P @ [0.0, 1.0])
     assert np.abs(f - expected).max() < 1e-12 * scale
-    assert np.abs(expected).max() > 0.1 * scale      # a real stress state
+    assert np.abs(expected).max() > 0.1 * scale  # a real stress state
 
 
 def test_internal_force_is_energy_gradient_and_tangent_consistent():
@@ -170,8 +169,9 @@ def test_rotated_start_at_rest_stays_put():
     fe = MembraneFE(E, NU, RHO, H, ORIGIN, SIZE, 6, 6)
     x0 = fe.ref @ _rot(-1.1).T + np.array([0.3, 2.0])
     tn = np.linspace(0.0, 0.5, 6)
-    t, X, right, energy, work, info = simulate_membrane(E, NU, RHO, H, ORIGIN, SIZE, 6, 6, tn, [0.0, 0.5],
-                                                        np.zeros((6, 2, 2)), 10, x0=x0)
+    t, X, right, energy, work, info = simulate_membrane(
+        E, NU, RHO, H, ORIGIN, SIZE, 6, 6, tn, [0.0, 0.5], np.zeros((6, 2, 2)), 10, x0=x0
+    )
     assert info["stability_limited"] and info["steps"] > 10
     assert np.abs(X - x0).max() < 1e-12
     assert np.allclose(right, x0[-1], atol=1e-12)

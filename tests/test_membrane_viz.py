@@ -21,8 +21,12 @@ from matplotlib.image import imread
 from ffcontrol.membrane import plan_membrane
 from ffcontrol.scene import load_scene
 from ffcontrol.viz.membrane import edge_deviation, write_membrane_plots
-from ffcontrol.viz.membrane_animation import (MAX_FRAMES, checked_membrane, membrane_animation_html,
-                                              write_membrane_animation)
+from ffcontrol.viz.membrane_animation import (
+    MAX_FRAMES,
+    checked_membrane,
+    membrane_animation_html,
+    write_membrane_animation,
+)
 
 from browser import body_data, run_chromium
 
@@ -32,8 +36,9 @@ PNGS = ["membrane_snapshots.png", "traction.png", "edge_deviation.png"]
 
 @pytest.fixture(scope="module")
 def plan():
-    return plan_membrane(load_scene(EXAMPLES / "ex4_31_membrane.toml",
-                                    ["membrane.elements=[4, 4]", "time.elements=40"]))
+    return plan_membrane(
+        load_scene(EXAMPLES / "ex4_31_membrane.toml", ["membrane.elements=[4, 4]", "time.elements=40"])
+    )
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +62,7 @@ def check_png(path):
 
 # ---------------------------------------------------------------- plots
 
+
 def test_plots(plan, tmp_path):
     paths = write_membrane_plots(plan, tmp_path)
     assert [p.name for p in paths] == PNGS
@@ -65,8 +71,9 @@ def test_plots(plan, tmp_path):
 
 
 def test_plots_with_verification(plan, tmp_path):
-    ver = types.SimpleNamespace(t=plan.t, error=1e-3 * np.abs(np.sin(plan.t)), max_error=1e-3,
-                                settings={"model": "forward membrane"})
+    ver = types.SimpleNamespace(
+        t=plan.t, error=1e-3 * np.abs(np.sin(plan.t)), max_error=1e-3, settings={"model": "forward membrane"}
+    )
     paths = write_membrane_plots(dataclasses.replace(plan, verification=ver), tmp_path, snapshots=4)
     assert [p.name for p in paths] == PNGS + ["tracking_error.png"]
     for p in paths:
@@ -90,6 +97,7 @@ def test_edge_deviation_matches_stats(plan):
 
 
 # ------------------------------------------------------------- the page
+
 
 class _Scripts(HTMLParser):
     """The contents of the <script> elements by their id (None for those without)."""
@@ -134,7 +142,7 @@ def test_page_is_self_contained(page):
 
 def test_embedded_data_matches_plan(plan, page):
     d = embedded_data(page.read_text(encoding="utf-8"))
-    frames = 151                                   # 6 s in real time at 25 fps
+    frames = 151  # 6 s in real time at 25 fps
     assert d["frames"] == frames and d["duration"] == 6.0
     assert (d["n1"], d["n2"]) == (5, 5)
     x = np.array(d["x"])
@@ -147,8 +155,9 @@ def test_embedded_data_matches_plan(plan, page):
         np.testing.assert_allclose(x[k], at_time(plan, t, plan.x), atol=1.01e-5)
         knots = at_time(plan, t, plan.traction)
         np.testing.assert_allclose(np.array(d["traction"])[k][[0, -1]], knots, atol=1.01e-5)
-        np.testing.assert_allclose(np.array(d["target"])[k][:, 0], plan.s1[-1] + at_time(plan, t, plan.gamma)[0],
-                                   atol=1.01e-5)
+        np.testing.assert_allclose(
+            np.array(d["target"])[k][:, 0], plan.s1[-1] + at_time(plan, t, plan.gamma)[0], atol=1.01e-5
+        )
     # rounded to 1e-5
     assert np.allclose(x * 1e5, np.round(x * 1e5), atol=1e-6)
     assert d["window"] == [2.0, 4.0]
@@ -195,14 +204,20 @@ def test_invalid_plans_are_refused(plan, tmp_path):
             write_membrane_plots(bad, tmp_path)
     with pytest.raises(ValueError, match="attribute 'traction'"):
         membrane_animation_html(types.SimpleNamespace(t=plan.t, s1=plan.s1, s2=plan.s2, x=plan.x))
-    for kw, message in [({"fps": 0}, "fps"), ({"fps": float("nan")}, "fps"), ({"fps": True}, "fps"),
-                        ({"duration": -1.0}, "duration"), ({"duration": "2"}, "duration")]:
+    for kw, message in [
+        ({"fps": 0}, "fps"),
+        ({"fps": float("nan")}, "fps"),
+        ({"fps": True}, "fps"),
+        ({"duration": -1.0}, "duration"),
+        ({"duration": "2"}, "duration"),
+    ]:
         with pytest.raises(ValueError, match=message):
             membrane_animation_html(plan, **kw)
     assert list(tmp_path.iterdir()) == []
 
 
 # --------------------------------------------------------- the browser
+
 
 def run_chromium_js(exe, tmp_path, page, *mode):
     return run_chromium(exe, tmp_path, page, *mode, window="1024,900", js_errors=True)
@@ -231,23 +246,23 @@ window.addEventListener("load", function () {
 
 def test_scrubbed_frame_in_chromium(page, chromium, tmp_path):
     """Drag the slider to mid-motion: the frame stays (paused) and shows mesh, arrows and target."""
-    k = 67                                         # t = 2.68 s, traction near its peak
+    k = 67  # t = 2.68 s, traction near its peak
     probe = tmp_path / "probe.html"
     probe.write_text(page.read_text(encoding="utf-8").replace("</body>", _PROBE % {"frame": k}), encoding="utf-8")
     data = body_data(run_chromium_js(chromium, tmp_path, probe, "--dump-dom"))
     assert json.loads(data.get("errors", "[]")) == []
     got = json.loads(data["probe"])
     assert got == {"frame": k, "button": "play", "label": "t = 2.680 s (edge moving)"}
-    assert data["frame"] == str(k)                 # paused: still there after the time budget
+    assert data["frame"] == str(k)  # paused: still there after the time budget
 
     png = tmp_path / "shot.png"
     run_chromium_js(chromium, tmp_path, probe, f"--screenshot={png}")
     image = imread(png)[..., :3]
     r, g, b = (image[..., c] for c in range(3))
-    mesh = (b > 0.55) & (r < 0.3) & (g > 0.25) & (g < 0.5)        # #1f5fa8
-    edge = (g > 0.45) & (r < 0.3) & (b < 0.35)                     # #2a8a3a
-    arrows = (r > 0.6) & (g < 0.35) & (b < 0.3)                    # #c0392b
-    dark = (r < 0.15) & (g < 0.15) & (b < 0.15)                    # target edge and text
+    mesh = (b > 0.55) & (r < 0.3) & (g > 0.25) & (g < 0.5)  # #1f5fa8
+    edge = (g > 0.45) & (r < 0.3) & (b < 0.35)  # #2a8a3a
+    arrows = (r > 0.6) & (g < 0.35) & (b < 0.3)  # #c0392b
+    dark = (r < 0.15) & (g < 0.15) & (b < 0.15)  # target edge and text
     assert mesh.sum() > 1000, f"mesh hardly visible ({mesh.sum()} blue pixels)"
     assert edge.sum() > 200, f"actuated edge hardly visible ({edge.sum()} green pixels)"
     assert arrows.sum() > 200, f"traction arrows hardly visible ({arrows.sum()} red pixels)"

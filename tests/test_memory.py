@@ -19,32 +19,42 @@ from ffcontrol.planner import PlanError
 from ffcontrol.scene import Scene, load_scene
 
 ROPES = [  # (example, elements key, n_s, n_t, overrides)
-    ("ex4_24_string_line", "rope.elements", 3, 7, []),              # planar string
-    ("ex4_26_string_helix", "rope.elements", 4, 5, []),             # 3-D string
-    ("ex4_23_bar", "rope.elements", 2, 9, []),                      # d = 1
-    ("ex4_30_beam_line", "beam.elements", 3, 4, []),                # planar beam
+    ("ex4_24_string_line", "rope.elements", 3, 7, []),  # planar string
+    ("ex4_26_string_helix", "rope.elements", 4, 5, []),  # 3-D string
+    ("ex4_23_bar", "rope.elements", 2, 9, []),  # d = 1
+    ("ex4_30_beam_line", "beam.elements", 3, 4, []),  # planar beam
     ("ex4_30_beam_line", "beam.elements", 2, 3, ['beam.servo=["x", "y"]', 'beam.actuation=["fx", "fy"]']),
     ("ex4_24_string_line", "rope.elements", 1, 1, []),
 ]
 
 
 def _scene(example, stem, key, n_s, n_t, extra=()):
-    return load_scene(example(stem), [f"{key}={n_s}", f"time.elements={n_t}", "checks.mesh=false",
-                                      "checks.causality=false", *extra])
+    return load_scene(
+        example(stem), [f"{key}={n_s}", f"time.elements={n_t}", "checks.mesh=false", "checks.causality=false", *extra]
+    )
 
 
 def _system(scene):
     from ffcontrol import planner
     from flexible.spacetime import SpaceTimeSystem
+
     prep = planner.prepare(scene)
-    return SpaceTimeSystem(prep["model"], prep["mesh"], prep["X0"], 0 * prep["X0"], prep["f0"],
-                           prep["servo"].position, servo_components=prep["servo_components"],
-                           actuated_components=prep["actuated_components"])
+    return SpaceTimeSystem(
+        prep["model"],
+        prep["mesh"],
+        prep["X0"],
+        0 * prep["X0"],
+        prep["f0"],
+        prep["servo"].position,
+        servo_components=prep["servo_components"],
+        actuated_components=prep["actuated_components"],
+    )
 
 
 @pytest.mark.parametrize("stem, key, n_s, n_t, extra", ROPES, ids=[f"{r[0]}-{r[2]}x{r[3]}-{len(r[4])}" for r in ROPES])
 def test_spacetime_counts_are_the_assembled_ones(example, stem, key, n_s, n_t, extra):
     from flexible.spacetime import BlockForwardSubstitution
+
     system = _system(_scene(example, stem, key, n_s, n_t, extra))
     counts = spacetime_counts(n_s, n_t, system.m, len(system.servo_components))
     J, _ = system.jacobian(system.initial_guess())
@@ -85,14 +95,32 @@ def test_time_major_bandwidth(example, stem, key, n_s, n_t):
 def _product_system(example, n1, n2, nt, p):
     from ffcontrol import membrane
     from flexible.spacetime.product import ProductSystem
-    scene = load_scene(example("ex4_31_membrane"), [f"membrane.elements=[{n1},{n2}]", f"time.elements={nt}",
-                                                    f"membrane.traction_elements={p}", "checks.mesh=false",
-                                                    "checks.causality=false"])
+
+    scene = load_scene(
+        example("ex4_31_membrane"),
+        [
+            f"membrane.elements=[{n1},{n2}]",
+            f"time.elements={nt}",
+            f"membrane.traction_elements={p}",
+            "checks.mesh=false",
+            "checks.causality=false",
+        ],
+    )
     prep = membrane.prepare_membrane(scene)
     mesh, traj = prep["mesh"], prep["trajectory"]
     basis = membrane.traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
-    return ProductSystem(prep["model"], mesh, prep["t"], mesh.nodes.copy(), 0 * mesh.nodes, np.zeros((p + 1, 2)),
-                         "left", "right", lambda s, t: s[None] + traj.position(t)[:, None], basis=basis)
+    return ProductSystem(
+        prep["model"],
+        mesh,
+        prep["t"],
+        mesh.nodes.copy(),
+        0 * mesh.nodes,
+        np.zeros((p + 1, 2)),
+        "left",
+        "right",
+        lambda s, t: s[None] + traj.position(t)[:, None],
+        basis=basis,
+    )
 
 
 @pytest.mark.parametrize("n1, n2, nt, p", [(2, 3, 4, 1), (3, 4, 5, 2), (4, 4, 6, 4), (5, 3, 7, 3)])
@@ -118,7 +146,7 @@ def test_product_counts_are_the_assembled_ones(example, n1, n2, nt, p):
     coo = system.jacobian(system.initial_guess())[0].tocoo()
     width = np.abs(pos[coo.row] - pos[coo.col]).max()
     assert width <= counts["bandwidth"]
-    if p == 1:     # both hats reach the first node of the edge: the bound is the bandwidth
+    if p == 1:  # both hats reach the first node of the edge: the bound is the bandwidth
         assert width == counts["bandwidth"]
 
 
@@ -142,10 +170,10 @@ def _warm_then_trace(scene, plan):
 
 
 TRACED = [  # (example, overrides); solvers whose every mesh-sized array is a numpy array
-    ("ex4_24_string_line", ["rope.elements=60", "time.elements=180"]),                          # recursive
-    ("ex4_24_string_line", ["rope.elements=30", "time.elements=90", "solver.method=stfem"]),     # march
+    ("ex4_24_string_line", ["rope.elements=60", "time.elements=180"]),  # recursive
+    ("ex4_24_string_line", ["rope.elements=30", "time.elements=90", "solver.method=stfem"]),  # march
     ("ex4_24_string_line", ["rope.elements=60", "time.elements=180", "solver.method=moc"]),
-    ("ex4_23_bar", ["rope.elements=40", "time.elements=200", "solver.method=moc"]),              # Riemann invariants
+    ("ex4_23_bar", ["rope.elements=40", "time.elements=200", "solver.method=moc"]),  # Riemann invariants
     ("ex4_30_beam_line", ["beam.elements=20", "time.elements=100", "solver.method=stfem"]),
     ("ex4_26_string_helix", ["rope.elements=30", "time.elements=150"]),
 ]
@@ -158,6 +186,7 @@ def test_estimate_is_what_the_solver_allocates(example, stem, sets):
     some 100 kB, are not counted) and at most twice above (where it counts generously, e.g. temporaries
     that numpy's temporary elision saves)."""
     from ffcontrol.planner import plan
+
     scene = load_scene(example(stem), sets)
     est = estimate(scene)
     traced = _warm_then_trace(scene, plan)
@@ -199,8 +228,13 @@ _RSS_SCRIPT = textwrap.dedent("""
 """)
 
 
-@pytest.mark.parametrize("stem, sets", [("ex4_24_string_line", ["rope.elements=100", "time.elements=300"]),
-                                        ("ex4_31_membrane", ["membrane.elements=[4,4]", "time.elements=32"])])
+@pytest.mark.parametrize(
+    "stem, sets",
+    [
+        ("ex4_24_string_line", ["rope.elements=100", "time.elements=300"]),
+        ("ex4_31_membrane", ["membrane.elements=[4,4]", "time.elements=32"]),
+    ],
+)
 def test_estimate_bounds_the_resident_memory(example, stem, sets):
     """A fresh process: the peak resident memory a plan adds (after a tiny plan paid the libraries' first use).
 
@@ -209,20 +243,23 @@ def test_estimate_bounds_the_resident_memory(example, stem, sets):
     bounds know: the estimate must be within a factor of 2 of what was used, and the sparse LU's lower
     bound below it.
     """
-    out = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, str(example(stem)), *sets], capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", _RSS_SCRIPT, str(example(stem)), *sets], capture_output=True, text=True, check=True
+    )
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert 0.5 * got["increment"] <= got["total"] <= 2 * got["increment"], got
-    if got["lower"] < got["total"]:       # a sparse LU: its lower bound is certainly used
+    if got["lower"] < got["total"]:  # a sparse LU: its lower bound is certainly used
         assert got["lower"] <= got["increment"], got
 
 
-HUGE = [("ex4_24_string_line", "rope.elements=100000000", "rope.elements"),
-        ("ex4_24_string_line", "time.elements=100000000", "time.elements"),
-        ("ex4_31_membrane", "membrane.elements=[3000,3000]", "membrane.elements"),
-        ("ex4_30_beam_line", "beam.elements=100000000", "beam.elements"),
-        ("ex5_3_cooperative", "rope.elements=100000000", "rope.elements"),
-        ("ex5_arm", "time.elements=100000000", "time.elements")]
+HUGE = [
+    ("ex4_24_string_line", "rope.elements=100000000", "rope.elements"),
+    ("ex4_24_string_line", "time.elements=100000000", "time.elements"),
+    ("ex4_31_membrane", "membrane.elements=[3000,3000]", "membrane.elements"),
+    ("ex4_30_beam_line", "beam.elements=100000000", "beam.elements"),
+    ("ex5_3_cooperative", "rope.elements=100000000", "rope.elements"),
+    ("ex5_arm", "time.elements=100000000", "time.elements"),
+]
 
 
 @pytest.fixture
@@ -234,6 +271,7 @@ def nothing_built(monkeypatch):
 
     def boom(*args, **kwargs):
         raise AssertionError("built something before the memory check")
+
     monkeypatch.setattr(ffcontrol.planner, "static_equilibrium", boom)
     monkeypatch.setattr(flexible.spacetime.elements, "rectangle_mesh", boom)
     monkeypatch.setattr(ffcontrol.cascade, "prepare_transport", boom)
@@ -241,16 +279,17 @@ def nothing_built(monkeypatch):
 
 @pytest.mark.parametrize("command", ["check", "plan"])
 @pytest.mark.parametrize("stem, override, key", HUGE, ids=[h[1] for h in HUGE])
-def test_huge_meshes_are_refused_before_anything_is_built(capsys, tmp_path, example, nothing_built, command, stem,
-                                                         override, key):
+def test_huge_meshes_are_refused_before_anything_is_built(
+    capsys, tmp_path, example, nothing_built, command, stem, override, key
+):
     out = tmp_path / "out"
     args = [command, str(example(stem)), "--set", override] + (["--out", str(out)] if command == "plan" else [])
     code = main(args)
     stdout, err = capsys.readouterr()
     assert code == 3
-    assert err.count("\n") == 1 and err.startswith(f"ffcontrol: cannot plan: {key}: the plan needs") , err
+    assert err.count("\n") == 1 and err.startswith(f"ffcontrol: cannot plan: {key}: the plan needs"), err
     assert "available; use fewer elements" in err
-    assert list(tmp_path.iterdir()) == []     # nothing written
+    assert list(tmp_path.iterdir()) == []  # nothing written
 
 
 def test_api_entry_points_refuse_before_building(example, nothing_built):
@@ -258,10 +297,13 @@ def test_api_entry_points_refuse_before_building(example, nothing_built):
     from ffcontrol.cascade import plan_transport
     from ffcontrol.membrane import plan_membrane
     from ffcontrol.planner import plan
-    cases = [(plan, "ex4_24_string_line", "rope.elements=100000000"),
-             (plan_transport, "ex5_3_cooperative", "time.elements=100000000"),
-             (plan_arm, "ex5_arm", "beam.elements=100000000"),
-             (plan_membrane, "ex4_31_membrane", "membrane.elements=[3000,3000]")]
+
+    cases = [
+        (plan, "ex4_24_string_line", "rope.elements=100000000"),
+        (plan_transport, "ex5_3_cooperative", "time.elements=100000000"),
+        (plan_arm, "ex5_arm", "beam.elements=100000000"),
+        (plan_membrane, "ex4_31_membrane", "membrane.elements=[3000,3000]"),
+    ]
     for entry, stem, override in cases:
         with pytest.raises(PlanError, match=f"^{override.split('=')[0]}: the plan needs"):
             entry(load_scene(example(stem), [override]))
@@ -269,7 +311,7 @@ def test_api_entry_points_refuse_before_building(example, nothing_built):
 
 def test_require_fits_against_the_available_memory(example):
     scene = load_scene(example("ex4_24_string_line"))
-    est = require_fits(scene, available=10 * 1024 ** 3)
+    est = require_fits(scene, available=10 * 1024**3)
     assert est.total == est.lower > 0 and est.solver == "stfem-recursive"
     with pytest.raises(PlanError) as info:
         require_fits(scene, available=est.total - 1)
@@ -282,13 +324,13 @@ def test_sparse_lu_is_refused_on_its_lower_bound_and_warned_on_its_upper(example
     scene = load_scene(example("ex4_31_membrane"), ["membrane.elements=[6,6]", "time.elements=48"])
     est = estimate(scene)
     assert est.lower < est.total
-    assert est.lower >= 12 * est.nonzeros          # the factors hold at least the Jacobian's entries
+    assert est.lower >= 12 * est.nonzeros  # the factors hold at least the Jacobian's entries
     with pytest.raises(PlanError, match="membrane.elements: the plan needs at least"):
         require_fits(scene, available=est.lower - 1)
     buf = io.StringIO()
     require_fits(scene, available=(est.lower + est.total) // 2, out=buf)
     assert buf.getvalue().startswith("warning: membrane.elements: the plan may need up to")
-    monkeypatch.setattr(memory, "_WARNED", set())      # a warning is given once per process
+    monkeypatch.setattr(memory, "_WARNED", set())  # a warning is given once per process
     with pytest.warns(MemoryWarning):
         require_fits(scene, available=(est.lower + est.total) // 2)
 
@@ -296,10 +338,11 @@ def test_sparse_lu_is_refused_on_its_lower_bound_and_warned_on_its_upper(example
 def test_dominant_key(example):
     def key(stem, *sets):
         return estimate(load_scene(example(stem), list(sets))).key
+
     assert key("ex4_24_string_line", "rope.elements=100000") == "rope.elements"
     assert key("ex4_24_string_line", "time.elements=100000") == "time.elements"
     assert key("ex4_30_beam_line", "beam.elements=100000") == "beam.elements"
-    assert key("ex4_31_membrane") == "membrane.elements"   # the LU grows with the square of the nodes
+    assert key("ex4_31_membrane") == "membrane.elements"  # the LU grows with the square of the nodes
 
 
 def test_check_prints_the_computed_estimate(capsys, example):
@@ -314,4 +357,4 @@ def test_check_prints_the_computed_estimate(capsys, example):
 
 
 def test_machine_numbers():
-    assert available_bytes() > 0 and current_bytes() > 10 * 1024 ** 2
+    assert available_bytes() > 0 and current_bytes() > 10 * 1024**2

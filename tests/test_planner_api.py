@@ -9,10 +9,13 @@ from ffcontrol.scene import load_scene
 
 
 def _rope_dict(**traj):
-    return {"gravity": [0.0, -9.81], "time": {"end": 4.0, "elements": 60},
-            "rope": {"EA": 10.0, "rhoA": 1.0, "L": 1.0, "elements": 10, "end": {"kind": "mass", "mass": 1.0}},
-            "trajectory": traj or {"kind": "line", "displacement": [1.0, 1.0], "profile": "composite_step",
-                                   "t0": 1.0, "tf": 3.0}}
+    return {
+        "gravity": [0.0, -9.81],
+        "time": {"end": 4.0, "elements": 60},
+        "rope": {"EA": 10.0, "rhoA": 1.0, "L": 1.0, "elements": 10, "end": {"kind": "mass", "mass": 1.0}},
+        "trajectory": traj
+        or {"kind": "line", "displacement": [1.0, 1.0], "profile": "composite_step", "t0": 1.0, "tf": 3.0},
+    }
 
 
 def test_user_casadi_expression_equals_scene_trajectory():
@@ -28,11 +31,18 @@ def test_user_casadi_expression_equals_scene_trajectory():
 
 
 def test_absolute_origin_places_the_rope_above_the_start():
-    d = _rope_dict(kind="line", origin="absolute", start=[2.0, 5.0], displacement=[1.0, 0.0],
-                   profile="composite_step", t0=1.0, tf=3.0)
+    d = _rope_dict(
+        kind="line",
+        origin="absolute",
+        start=[2.0, 5.0],
+        displacement=[1.0, 0.0],
+        profile="composite_step",
+        t0=1.0,
+        tf=3.0,
+    )
     r = plan(scene_from_dict(d))
     np.testing.assert_allclose(r.x[0, -1], [2.0, 5.0], atol=1e-12)
-    assert r.x[0, 0, 1] > 5.0 and abs(r.x[0, 0, 0] - 2.0) < 1e-9     # the anchor hangs straight above
+    assert r.x[0, 0, 1] > 5.0 and abs(r.x[0, 0, 0] - 2.0) < 1e-9  # the anchor hangs straight above
 
 
 def test_wrong_dimension_of_user_trajectory():
@@ -47,8 +57,7 @@ def test_noisy_data_changes_the_actuation_continuously(example):
     base = plan(load_scene(example("ex4_26_string_helix"), ["time.elements=100"]))
     ratios = []
     for amp in (0.05, 0.025):
-        r = plan(load_scene(example("ex4_28_helix_noise"), ["time.elements=100",
-                                                            f"trajectory.noise.amplitude={amp}"]))
+        r = plan(load_scene(example("ex4_28_helix_noise"), ["time.elements=100", f"trajectory.noise.amplitude={amp}"]))
         du = np.abs(r.u - base.u).max()
         dg = np.abs(r.gamma - base.gamma).max()
         assert du < 0.06 * np.abs(base.u).max()

@@ -17,16 +17,19 @@ def _both(stem, overrides=()):
     return rec, sim
 
 
-@pytest.mark.parametrize("stem, overrides", [
-    ("ex4_24_string_line", ["rope.elements=25", "time.elements=75"]),
-    ("ex4_25_string_mass", ["rope.elements=20", "time.elements=80"]),
-    ("ex4_26_string_helix", ["rope.elements=8", "time.elements=75"]),
-    ("ex4_29_beam_circle", []),
-])
+@pytest.mark.parametrize(
+    "stem, overrides",
+    [
+        ("ex4_24_string_line", ["rope.elements=25", "time.elements=75"]),
+        ("ex4_25_string_mass", ["rope.elements=20", "time.elements=80"]),
+        ("ex4_26_string_helix", ["rope.elements=8", "time.elements=75"]),
+        ("ex4_29_beam_circle", []),
+    ],
+)
 def test_same_discrete_solution_as_the_simultaneous_solver(stem, overrides):
     rec, sim = _both(stem, overrides)
     assert rec.stats["method"] == "stfem-recursive" and sim.stats["method"] == "stfem"
-    assert rec.stats["newton"]["residual"] < 1e-10        # the whole system's residual, not just the slabs'
+    assert rec.stats["newton"]["residual"] < 1e-10  # the whole system's residual, not just the slabs'
     scale = np.abs(sim.u).max()
     assert np.abs(rec.u - sim.u).max() < 1e-8 * scale
     assert np.abs(rec.x - sim.x).max() < 1e-8 * (1 + np.abs(sim.x).max())
@@ -41,11 +44,10 @@ def test_the_march_is_stable_along_the_slabs():
     (measured 2e-11 m at s = 0, growing polynomially, not exponentially, with the slab count) and each
     slab of the linear bar needs one Newton step."""
     rec, sim = _both("ex4_23_bar", ["rope.elements=80", "time.elements=400"])
-    per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]      # from s = L
-    assert per_line.max() < 1e-10                                # measured 2.0e-11
+    per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]  # from s = L
+    assert per_line.max() < 1e-10  # measured 2.0e-11
     assert set(rec.stats["newton"]["per_slab"]) == {1}
-    assert rec.stats["analytic_relative_error_max"] == pytest.approx(sim.stats["analytic_relative_error_max"],
-                                                                     rel=1e-6)
+    assert rec.stats["analytic_relative_error_max"] == pytest.approx(sim.stats["analytic_relative_error_max"], rel=1e-6)
 
 
 def test_contact_forces_along_the_slab_boundaries():
@@ -58,8 +60,12 @@ def test_contact_forces_along_the_slab_boundaries():
     assert np.all(np.linalg.norm(free.contact[0, :-1], axis=1) > np.linalg.norm(free.contact[0, 1:], axis=1))
     errors = []
     for ns, nt in ((12, 50), (24, 100)):
-        p = plan(load_scene(EXAMPLES / "ex4_25_string_mass.toml",
-                            [f"rope.elements={ns}", f"time.elements={nt}", "trajectory.profile='composite_step'"]))
+        p = plan(
+            load_scene(
+                EXAMPLES / "ex4_25_string_mass.toml",
+                [f"rope.elements={ns}", f"time.elements={nt}", "trajectory.profile='composite_step'"],
+            )
+        )
         scene = load_scene(EXAMPLES / "ex4_25_string_mass.toml")
         M, g = scene["rope.end.mass"], np.asarray(scene["gravity"])
         expected = M * (g - p.trajectory.acceleration(p.t))
@@ -68,8 +74,7 @@ def test_contact_forces_along_the_slab_boundaries():
 
 
 def test_partial_servo_falls_back_to_the_simultaneous_solver():
-    p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml",
-                        ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
+    p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
     assert p.stats["method"] == "stfem" and p.stats["linear_solver"] == "direct" and p.contact is None
 
 
@@ -79,10 +84,22 @@ def test_every_method_reports_the_same_fields(method, tmp_path):
     the discretisation error (composite step, Ex. 4.24 at 25 x 75)."""
     import json
     from ffcontrol.cli import main
+
     out = tmp_path / method
-    args = ["plan", str(EXAMPLES / "ex4_24_string_line.toml"), "--out", str(out), "--set",
-            "rope.elements=25", "--set", "time.elements=75", "--set", "trajectory.profile='composite_step'",
-            "--set", f"solver.method='{method}'"]
+    args = [
+        "plan",
+        str(EXAMPLES / "ex4_24_string_line.toml"),
+        "--out",
+        str(out),
+        "--set",
+        "rope.elements=25",
+        "--set",
+        "time.elements=75",
+        "--set",
+        "trajectory.profile='composite_step'",
+        "--set",
+        f"solver.method='{method}'",
+    ]
     assert main(args) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert {"runtime_s", "newton_iterations", "unknowns", "residual"} <= set(summary)
@@ -91,8 +108,12 @@ def test_every_method_reports_the_same_fields(method, tmp_path):
     with np.load(out / "result.npz") as z:
         assert {"t", "u", "u_names", "rope.x", "rope.v", "rope.contact", "rope.stretch"} <= set(z.files)
         u = z["u"]
-    ref = plan(load_scene(EXAMPLES / "ex4_24_string_line.toml",
-                          ["rope.elements=25", "time.elements=75", "trajectory.profile='composite_step'"]))
+    ref = plan(
+        load_scene(
+            EXAMPLES / "ex4_24_string_line.toml",
+            ["rope.elements=25", "time.elements=75", "trajectory.profile='composite_step'"],
+        )
+    )
     # the ST-FEM variants solve one discrete problem; the MOC differs by its discretisation error
     # (4.1e-4 measured at this mesh, order 2 under refinement: tests/test_characteristics.py)
     tol = 1e-3 if method == "moc" else 1e-8

@@ -28,7 +28,7 @@ def test_a_second_run_replaces_the_first_whole(example, tmp_path, capsys):
     assert main(["plan", str(example("ex4_23_bar")), "--out", str(out), *BAR]) == 0
     assert _files(out) == sorted([MARKER, "result.npz", "summary.json"])
     assert "verification" not in json.loads((out / "summary.json").read_text())
-    assert _files(tmp_path) == ["bar"]          # no temporary folder left beside it
+    assert _files(tmp_path) == ["bar"]  # no temporary folder left beside it
 
 
 def test_a_failing_write_leaves_the_old_run_untouched(tmp_path):
@@ -46,6 +46,7 @@ def test_a_failing_write_leaves_the_old_run_untouched(tmp_path):
 def _no_planning(monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("planned although the destination was refusable")
+
     monkeypatch.setattr(ffcontrol.planner, "plan", refuse)
 
 
@@ -89,6 +90,7 @@ def test_diagnose_json_destination_is_checked_first(tmp_path, capsys):
 def test_an_internal_error_is_reported_as_a_bug(example, tmp_path, capsys, monkeypatch):
     def bug(*args, **kwargs):
         raise ValueError("operands could not be broadcast together")
+
     monkeypatch.setattr(ffcontrol.planner, "plan", bug)
     out = tmp_path / "r"
     assert main(["plan", str(example("ex4_23_bar")), "--out", str(out)]) == EXIT_INTERNAL

@@ -42,9 +42,8 @@ EXAMPLES = sorted(examples_dir().glob("*.toml"))
 # sizes would just run out of memory, so only moderate ones are tried
 MEMORY_ESTIMATE = importlib.util.find_spec("ffcontrol.memory") is not None
 # mesh sizes: the plan share clamps them small, the check share keeps them moderate or huge
-MESH_KEYS = {"time.elements", "rope.elements", "beam.elements", "membrane.elements", "verify.elements",
-             "verify.steps"}
-HUGE = [10 ** 8, 10 ** 12, 2 ** 63 - 1]
+MESH_KEYS = {"time.elements", "rope.elements", "beam.elements", "membrane.elements", "verify.elements", "verify.steps"}
+HUGE = [10**8, 10**12, 2**63 - 1]
 MAX_MUTATIONS = 3
 # `check` on these two can take minutes for some valid values (reported, not a loader matter): the vertical arm's
 # static equilibrium for a stiff or soft beam (Newton's line search in flexible/semidiscrete.py), the optimal
@@ -54,10 +53,25 @@ CHECK_EXAMPLES = [p for p in EXAMPLES if p.stem not in ("ex5_arm", "ex5_3_cooper
 # one command that runs longer than this is a hang
 HANG_S = 60
 # cheap to plan once the mesh is clamped
-PLAN_EXAMPLES = [p for p in EXAMPLES if p.stem in (
-    "ex4_23_bar", "ex4_24_string_line", "ex4_25_string_mass", "ex4_26_string_helix", "ex4_28_helix_noise",
-    "ex4_29_beam_circle", "ex4_30_beam_line", "ex3_15_carriage", "ex3_17_crane", "ex4_31_membrane",
-    "ex5_arm_horizontal", "ex5_3_cooperative")]
+PLAN_EXAMPLES = [
+    p
+    for p in EXAMPLES
+    if p.stem
+    in (
+        "ex4_23_bar",
+        "ex4_24_string_line",
+        "ex4_25_string_mass",
+        "ex4_26_string_helix",
+        "ex4_28_helix_noise",
+        "ex4_29_beam_circle",
+        "ex4_30_beam_line",
+        "ex3_15_carriage",
+        "ex3_17_crane",
+        "ex4_31_membrane",
+        "ex5_arm_horizontal",
+        "ex5_3_cooperative",
+    )
+]
 
 
 def flatten(table, prefix=""):
@@ -76,7 +90,7 @@ def toml_value(v):
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        return "nan" if math.isnan(v) else repr(v)     # repr gives inf, -inf, 1e+308, 5e-324
+        return "nan" if math.isnan(v) else repr(v)  # repr gives inf, -inf, 1e+308, 5e-324
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, list):
@@ -93,23 +107,44 @@ def dump(flat):
 
 # ---- values -----------------------------------------------------------------------------------------
 
-FLOATS = [0.0, -0.0, -1.0, 1.0, 1e-300, 5e-324, -5e-324, 1e300, -1e300, 1.7976931348623157e308, 1e-9, 1e9,
-          math.inf, -math.inf, math.nan]
-INTS = [0, -1, 1, 2, 3, -(2 ** 63)]
+FLOATS = [
+    0.0,
+    -0.0,
+    -1.0,
+    1.0,
+    1e-300,
+    5e-324,
+    -5e-324,
+    1e300,
+    -1e300,
+    1.7976931348623157e308,
+    1e-9,
+    1e9,
+    math.inf,
+    -math.inf,
+    math.nan,
+]
+INTS = [0, -1, 1, 2, 3, -(2**63)]
 WRONG = ["", "abc", "process", True, False, [], {"x": 1.0}, [[1.0, 2.0]]]
 
 
 def numbers(huge):
     ints = INTS + (HUGE if huge else [12, 60])
-    return st.one_of(st.sampled_from(FLOATS + ints), st.floats(-1e6, 1e6), st.integers(-100, 100),
-                     # any order of magnitude the loader accepts, either sign
-                     st.tuples(st.floats(-12, 12), st.sampled_from([1.0, -1.0])).map(lambda e: e[1] * 10 ** e[0]))
+    return st.one_of(
+        st.sampled_from(FLOATS + ints),
+        st.floats(-1e6, 1e6),
+        st.integers(-100, 100),
+        # any order of magnitude the loader accepts, either sign
+        st.tuples(st.floats(-12, 12), st.sampled_from([1.0, -1.0])).map(lambda e: e[1] * 10 ** e[0]),
+    )
 
 
 def vectors(huge):
-    return st.one_of(st.lists(numbers(huge), min_size=0, max_size=4),
-                     st.integers(0, 7).map(lambda n: [0.0] * n),
-                     st.sampled_from([[1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]]))
+    return st.one_of(
+        st.lists(numbers(huge), min_size=0, max_size=4),
+        st.integers(0, 7).map(lambda n: [0.0] * n),
+        st.sampled_from([[1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]]),
+    )
 
 
 def value_for(key, current, huge):
@@ -125,19 +160,29 @@ def value_for(key, current, huge):
         big = huge or (kind == "int" and key not in MESH_KEYS)
         typed.append(numbers(big))
         if isinstance(current, (int, float)) and not isinstance(current, bool):
-            typed.append(st.sampled_from([-1, 0, 1e-6, 1e-3, 0.5, 2, 10, 1e3, 1e6]).map(
-                lambda f, c=current: c * f if isinstance(c, float) else int(c * f)))
+            typed.append(
+                st.sampled_from([-1, 0, 1e-6, 1e-3, 0.5, 2, 10, 1e3, 1e6]).map(
+                    lambda f, c=current: c * f if isinstance(c, float) else int(c * f)
+                )
+            )
     if kind in ("vector", "vector2", "vector6", "points", "int2", "names") or isinstance(current, list):
         typed.append(vectors(huge))
         if isinstance(current, list) and current and all(isinstance(x, float) for x in current):
-            typed.append(st.tuples(st.integers(0, len(current) - 1), st.sampled_from(FLOATS)).map(
-                lambda iv, c=current: [iv[1] if i == iv[0] else x for i, x in enumerate(c)]))
+            typed.append(
+                st.tuples(st.integers(0, len(current) - 1), st.sampled_from(FLOATS)).map(
+                    lambda iv, c=current: [iv[1] if i == iv[0] else x for i, x in enumerate(c)]
+                )
+            )
         if kind == "int2":
-            typed.append(st.lists(st.sampled_from([-1, 0, 1, 2, 3] + (HUGE if huge else [])), min_size=0,
-                                  max_size=3))
+            typed.append(st.lists(st.sampled_from([-1, 0, 1, 2, 3] + (HUGE if huge else [])), min_size=0, max_size=3))
         if kind == "points":
-            typed.append(st.lists(st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.5, math.nan, 1e300]), min_size=3,
-                                           max_size=3), min_size=3, max_size=5))
+            typed.append(
+                st.lists(
+                    st.lists(st.sampled_from([0.0, 1.0, -1.0, 0.5, math.nan, 1e300]), min_size=3, max_size=3),
+                    min_size=3,
+                    max_size=5,
+                )
+            )
         if kind == "names":
             typed.append(st.lists(st.sampled_from(list(k.choices) + ["q"]), min_size=0, max_size=4))
     if kind == "choice":
@@ -185,13 +230,17 @@ def mutated(draw, paths, huge=False):
             # mostly a key that applies to the example but is left at its default, now and then any key
             key = draw(st.sampled_from(applicable(path)) | st.sampled_from(sorted(KEYS)))
             if any(key.startswith(f"{f}.") or f.startswith(f"{key}.") for f in flat):
-                continue        # a key that is a table of another (or holds one) is not valid TOML
+                continue  # a key that is a table of another (or holds one) is not valid TOML
             flat[key] = draw(value_for(key, flat.get(key, KEYS[key].default), huge))
             done.append(f"{key} = {flat[key]!r}")
         elif op == "copy":
             # one value equal to another of the same shape: tf = t0, centre = start, end = t0 ...
-            pairs = [(a, b) for a in sorted(flat) for b in sorted(flat) if a != b and shape(flat[a]) == shape(flat[b])
-                     and shape(flat[a]) is not None]
+            pairs = [
+                (a, b)
+                for a in sorted(flat)
+                for b in sorted(flat)
+                if a != b and shape(flat[a]) == shape(flat[b]) and shape(flat[a]) is not None
+            ]
             if pairs:
                 a, b = draw(st.sampled_from(pairs))
                 flat[a] = flat[b]
@@ -204,6 +253,7 @@ def mutated(draw, paths, huge=False):
 
 
 # ---- the properties ---------------------------------------------------------------------------------
+
 
 class Hang(BaseException):
     """Raised by the alarm; a BaseException, so that ``main`` does not report it as an internal error."""
@@ -222,7 +272,7 @@ def run(capfd, argv):
             warnings.simplefilter("always")
             try:
                 code = main(argv)
-            except SystemExit as exc:       # argparse
+            except SystemExit as exc:  # argparse
                 code = exc.code
     except Hang:
         pytest.fail(f"{argv[0]} ran longer than {HANG_S} s on {Path(argv[1]).read_text()}")
@@ -230,7 +280,7 @@ def run(capfd, argv):
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
     _, err = capfd.readouterr()
-    event(f"{argv[0]}: exit {code}")      # the statistics show how many got how far
+    event(f"{argv[0]}: exit {code}")  # the statistics show how many got how far
     return code, err, [str(w.message) for w in caught]
 
 
@@ -243,29 +293,39 @@ def assert_refusal_is_one_line(code, err, scene_file, mutations):
         assert err == "", f"stderr on success after {mutations}:\n{err}"
         return
     lines = err.splitlines()
-    assert len(lines) == 1 and err.endswith("\n") and lines[0].startswith("ffcontrol: "), \
+    assert len(lines) == 1 and err.endswith("\n") and lines[0].startswith("ffcontrol: "), (
         f"exit {code} after {mutations}, stderr not one line:\n{err}"
+    )
     if code == 2:
         m = NAMED.match(lines[0])
         assert m, f"refusal does not name a key after {mutations}: {lines[0]}"
         named = m.group(1)
         # a key of the schema, a table, the unknown key the mutation put in, or the file itself
-        assert (named in KEYS or named in TABLES or named == str(scene_file)
-                or any(named == mu.split(" ")[0] for mu in mutations)), \
-            f"refusal names {named!r}, not a key, after {mutations}: {lines[0]}"
+        assert (
+            named in KEYS
+            or named in TABLES
+            or named == str(scene_file)
+            or any(named == mu.split(" ")[0] for mu in mutations)
+        ), f"refusal names {named!r}, not a key, after {mutations}: {lines[0]}"
 
 
 def no_nan(text):
     def refuse(c):
         raise ValueError(f"summary.json holds {c}")
+
     json.loads(text, parse_constant=refuse)
 
 
 # derandomized: the same examples every run; no shrinking: a failing example is small already (one to three
 # mutations), and shrinking a hang would rerun it again and again
-CHECK_SETTINGS = settings(max_examples=400, deadline=None, derandomize=True, database=None,
-                          phases=(Phase.explicit, Phase.generate),
-                          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+CHECK_SETTINGS = settings(
+    max_examples=400,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    phases=(Phase.explicit, Phase.generate),
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 
 @CHECK_SETTINGS
@@ -287,22 +347,30 @@ def test_check_refuses_every_mutation_clearly(capfd, tmp_path, case):
 
 def _clamp(flat, space_max=10, time_max=40, keep_huge=False, outputs=True):
     """Keep valid mesh sizes small (invalid ones stay as they are: they must be refused)."""
+
     def small(v, most):
         if isinstance(v, int) and not isinstance(v, bool) and v > 0 and not (keep_huge and v in HUGE):
             return min(v, most)
         return v
+
     for key, value in list(flat.items()):
         if key in MESH_KEYS:
             flat[key] = small(value, time_max if key in ("time.elements", "verify.steps") else space_max)
         elif key == "membrane.elements" and isinstance(value, list):
             flat[key] = [small(v, min(space_max, 3)) for v in value]
         elif outputs and key.startswith("output.") and value is True:
-            flat[key] = False           # no plots, animation or verification here: they are slow
+            flat[key] = False  # no plots, animation or verification here: they are slow
     return flat
 
 
-PLAN_SETTINGS = settings(max_examples=180, deadline=None, derandomize=True, database=None,
-                         phases=(Phase.explicit, Phase.generate), suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+PLAN_SETTINGS = settings(
+    max_examples=180,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    phases=(Phase.explicit, Phase.generate),
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 
 @PLAN_SETTINGS

@@ -9,20 +9,33 @@ from ffcontrol import kinds
 
 ROOT = Path(__file__).resolve().parents[1]
 # the layers that dispatch; a kind's own modules (ffcontrol/kinds/, its planner) may name it
-LAYERS = ["ffcontrol/scene.py", "ffcontrol/keys.py", "ffcontrol/api.py", "ffcontrol/results.py",
-          "ffcontrol/memory.py", "ffcontrol/footprint.py", "ffcontrol/planner.py", "ffcontrol/verify/__init__.py",
-          "ffcontrol/viz/*.py", "ffcontrol/cli*.py", "ffcontrol/cli/*.py", "ffcontrol/bench*.py",
-          "ffcontrol/bench/*.py"]
+LAYERS = [
+    "ffcontrol/scene.py",
+    "ffcontrol/keys.py",
+    "ffcontrol/api.py",
+    "ffcontrol/results.py",
+    "ffcontrol/memory.py",
+    "ffcontrol/footprint.py",
+    "ffcontrol/planner.py",
+    "ffcontrol/verify/__init__.py",
+    "ffcontrol/viz/*.py",
+    "ffcontrol/cli*.py",
+    "ffcontrol/cli/*.py",
+    "ffcontrol/bench*.py",
+    "ffcontrol/bench/*.py",
+]
 
 
 def _named_kinds(node, names):
     """The kind names a comparison or a dict literal spells out."""
+
     def strings(n):
         if isinstance(n, ast.Constant) and isinstance(n.value, str):
             return [n.value]
         if isinstance(n, (ast.Tuple, ast.List, ast.Set)):
             return [s for e in n.elts for s in strings(e)]
         return []
+
     if isinstance(node, ast.Compare):
         found = [s for part in (node.left, *node.comparators) for s in strings(part)]
     elif isinstance(node, ast.Dict):

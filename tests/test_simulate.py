@@ -17,8 +17,13 @@ STEM = "ex5_2_pendulum"
 
 
 def _pendulum(**tables):
-    data = {"gravity": [0.0, 0.0, -9.81], "time": {"end": 2.0}, "body": {"mass": 0.1, "box": [2.0, 2.0, 2.0]},
-            "pendulum": {}, "rope": {"EA": 1.0, "rhoA": 1.0, "L": 1.0, "elements": 10}}
+    data = {
+        "gravity": [0.0, 0.0, -9.81],
+        "time": {"end": 2.0},
+        "body": {"mass": 0.1, "box": [2.0, 2.0, 2.0]},
+        "pendulum": {},
+        "rope": {"EA": 1.0, "rhoA": 1.0, "L": 1.0, "elements": 10},
+    }
     for name, value in tables.items():
         if isinstance(value, dict):
             # None removes a key of the base scene
@@ -29,10 +34,13 @@ def _pendulum(**tables):
     return scene_from_dict(data)
 
 
-@pytest.mark.parametrize("law, drifts", [
-    ("hyperelastic", (1.32e-4, 3.33e-5, 8.34e-6)),
-    ("linear", (5.36e-4, 1.39e-4, 3.49e-5)),
-])
+@pytest.mark.parametrize(
+    "law, drifts",
+    [
+        ("hyperelastic", (1.32e-4, 3.33e-5, 8.34e-6)),
+        ("linear", (5.36e-4, 1.39e-4, 3.49e-5)),
+    ],
+)
 def test_energy_is_conserved_to_second_order(example, law, drifts):
     """Ex. 5.2 over 5 s with 1000, 2000 and 4000 steps: the largest relative drift of the total energy
     (1.8125 J above the equilibrium) measured 1.32e-4, 3.33e-5, 8.34e-6 (hyperelastic rope; rates
@@ -79,8 +87,11 @@ def test_equilibrium_is_exact(case, speed, moved):
     if case == "cube":
         scene = _pendulum()
     else:
-        scene = _pendulum(gravity=[1.0, 2.0, -9.0], body={"box": None, "inertia": [0.05, 0.07, 0.09]},
-                          pendulum={"attachment": [0.3, -0.2, 0.8], "top": [1.0, 2.0, 3.0]})
+        scene = _pendulum(
+            gravity=[1.0, 2.0, -9.0],
+            body={"box": None, "inertia": [0.05, 0.07, 0.09]},
+            pendulum={"attachment": [0.3, -0.2, 0.8], "top": [1.0, 2.0, 3.0]},
+        )
     sim = simulate(scene)
     assert np.abs(sim.body_position - sim.body_position[0]).max() < moved
     assert np.abs(sim.body_rotation - sim.body_rotation[0]).max() < moved
@@ -104,8 +115,9 @@ def test_hanging_rotation():
         R = hanging_rotation(a, g)
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-14)
         assert np.linalg.det(R) == pytest.approx(1.0)
-        np.testing.assert_allclose(R @ -np.asarray(a) / np.linalg.norm(a), np.asarray(g) / np.linalg.norm(g),
-                                   atol=1e-14)
+        np.testing.assert_allclose(
+            R @ -np.asarray(a) / np.linalg.norm(a), np.asarray(g) / np.linalg.norm(g), atol=1e-14
+        )
 
 
 def test_scene_keys():
@@ -128,7 +140,7 @@ def test_cli_writes_files(capsys, tmp_path, example):
     code = main(["simulate", str(example(STEM)), "--out", str(out), "--set", "verify.steps=200"])
     text, err = capsys.readouterr()
     assert code == 0, err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["ex5_2"]       # no temporary directory left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ex5_2"]  # no temporary directory left
     assert sorted(p.name for p in out.iterdir()) == [MARKER, "simulation.npz", "summary.json"]
     summary = json.loads((out / "summary.json").read_text())
     with np.load(out / "simulation.npz") as res:
@@ -143,8 +155,14 @@ def test_cli_writes_files(capsys, tmp_path, example):
     assert "relative drift" in text and "goes slack" in text and text.count("\n") == 3
 
 
-@pytest.mark.parametrize("override, key", [("pendulum.velocty=[1.0, 0.0, 0.0]", "pendulum.velocty"),
-                                           ("rope.EA=-1", "rope.EA"), ("time.elements=10", "time.elements")])
+@pytest.mark.parametrize(
+    "override, key",
+    [
+        ("pendulum.velocty=[1.0, 0.0, 0.0]", "pendulum.velocty"),
+        ("rope.EA=-1", "rope.EA"),
+        ("time.elements=10", "time.elements"),
+    ],
+)
 def test_cli_bad_key(capsys, tmp_path, example, override, key):
     out = tmp_path / "o"
     code = main(["simulate", str(example(STEM)), "--out", str(out), "--set", override])

@@ -14,8 +14,9 @@ from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
 
 
 def _bar(example, ns, nt, profile="smooth_step"):
-    scene = load_scene(example("ex4_23_bar"), [f"rope.elements={ns}", f"time.elements={nt}",
-                                               f'trajectory.profile="{profile}"'])
+    scene = load_scene(
+        example("ex4_23_bar"), [f"rope.elements={ns}", f"time.elements={nt}", f'trajectory.profile="{profile}"']
+    )
     return plan(scene)
 
 
@@ -44,8 +45,7 @@ def _orders(errors):
 
 def test_second_order_for_c3_trajectory(example):
     """Composite step (4.105), C^3: the max-norm actuation error falls with order 2."""
-    errs = [_bar(example, ns, 4 * ns, "composite_step").stats["analytic_relative_error_max"]
-            for ns in (5, 10, 20, 40)]
+    errs = [_bar(example, ns, 4 * ns, "composite_step").stats["analytic_relative_error_max"] for ns in (5, 10, 20, 40)]
     orders = _orders(errs)
     assert np.all(orders[1:] > 1.9) and np.all(orders < 2.1), orders
 
@@ -79,13 +79,13 @@ def test_discrete_momentum_balance(example, stem):
         model, mesh = prep["model"], prep["mesh"]
         ht, g = mesh.h_t, model.gravity
         m_tot = model.total_mass()
-        V = r.v                                        # (nt+1, ns+1, d)
+        V = r.v  # (nt+1, ns+1, d)
         Mv = np.array([mesh.space_mass(Vj) for Vj in V])
         P = model.rhoA * Mv.sum(axis=1) + model.end.mass * V[:, -1]
         F = -r.u
         impulse = np.trapezoid(r.u + m_tot * g, r.t, axis=0)
         # identity: sum_j C_t P = P_N - (P_0 + P_1)/2 ; sum_j M_t F = trapz F - h (F_0/3 + F_1/6)
-        identity = (P[-1] - 0.5 * (P[0] + P[1]) - impulse - ht * (F[0] / 3 + F[1] / 6) + m_tot * g * ht / 2)
+        identity = P[-1] - 0.5 * (P[0] + P[1]) - impulse - ht * (F[0] / 3 + F[1] / 6) + m_tot * g * ht / 2
         assert np.max(np.abs(identity)) < 1e-9 * m_tot * 9.81 * mesh.t_end
         res.append(np.max(np.abs(impulse)) / (m_tot * 9.81 * (mesh.t_end - mesh.t_start)))
     assert res[1] < res[0] and res[1] < 2e-3, res
@@ -99,7 +99,7 @@ def test_end_state_is_final_equilibrium(example):
     for ns, nt in ((10, 30), (20, 60), (40, 120)):
         r = plan(_string_case(example, "ex4_24_string_line", ns, nt))
         x0, xT = r.x[0], r.x[-1]
-        errs.append(np.max(np.abs(xT - (x0 + np.array([1.0, 1.0])))) / 10.0)   # rope length ~ 10 m
+        errs.append(np.max(np.abs(xT - (x0 + np.array([1.0, 1.0])))) / 10.0)  # rope length ~ 10 m
         assert np.max(np.abs(r.v[-1])) < 0.05
     assert errs[2] < errs[1] < errs[0] and errs[2] < 2e-3, errs
 
@@ -112,11 +112,12 @@ def test_resting_trajectory_is_a_discrete_steady_state():
     mesh = SpaceTimeMesh(1.0, 8, 12, 0.0, 3.0)
     system = SpaceTimeSystem(model, mesh, X0, 0 * X0, f0, lambda t: np.tile(X0[-1], (len(t), 1)))
     R = system.residual(system.initial_guess())
-    assert np.max(np.abs(R)) < 1e-11 * 9.81   # the equilibrium is solved to 1e-12 of the load
+    assert np.max(np.abs(R)) < 1e-11 * 9.81  # the equilibrium is solved to 1e-12 of the load
 
 
 class _ToyField(Continuum1D):
     """A model whose energy depends on the fields too: exercises all Hessian blocks."""
+
     n_fields, field_names, space_quadrature = 2, ("a", "b"), 2
 
     def __init__(self):
@@ -135,11 +136,14 @@ class _ToyField(Continuum1D):
         return np.tile([0.0, -0.5], (len(np.atleast_1d(t)), 1))
 
 
-@pytest.mark.parametrize("make", [
-    lambda: String(3.0, 1.0, 1.0, [0.0, -9.81]),
-    lambda: String(3.0, 1.0, 1.0, [0.0, 0.0, -9.81], end=__import__("flexible").EndCondition("mass", 0.7)),
-    _ToyField,
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: String(3.0, 1.0, 1.0, [0.0, -9.81]),
+        lambda: String(3.0, 1.0, 1.0, [0.0, 0.0, -9.81], end=__import__("flexible").EndCondition("mass", 0.7)),
+        _ToyField,
+    ],
+)
 def test_ad_tangent_equals_finite_differences(make):
     model = make()
     m = model.n_fields
@@ -148,8 +152,7 @@ def test_ad_tangent_equals_finite_differences(make):
     X0 = np.stack([np.linspace(0, 1, ns + 1) * (0.3 + k) for k in range(m)], axis=1)
     X0[:, -1] -= 1.5 * np.linspace(0, 1, ns + 1)
     mesh = SpaceTimeMesh(1.0, ns, nt, 0.0, 1.0)
-    system = SpaceTimeSystem(model, mesh, X0, 0 * X0, np.zeros(m),
-                             lambda t: X0[-1] + 0.1 * np.outer(t ** 2, np.ones(m)))
+    system = SpaceTimeSystem(model, mesh, X0, 0 * X0, np.zeros(m), lambda t: X0[-1] + 0.1 * np.outer(t**2, np.ones(m)))
     z = system.initial_guess() + 0.05 * rng.normal(size=system.size)
     J, _ = system.jacobian(z)
     eps = 1e-6
@@ -164,8 +167,9 @@ def test_ad_tangent_equals_finite_differences(make):
 def test_jacobian_is_block_lower_triangular():
     model = String(3.0, 1.0, 1.0, [0.0, -9.81])
     X0, f0, _ = static_equilibrium(model, 5)
-    system = SpaceTimeSystem(model, SpaceTimeMesh(1.0, 5, 7, 0.0, 2.0), X0, 0 * X0, f0,
-                             lambda t: np.tile(X0[-1], (len(t), 1)))
+    system = SpaceTimeSystem(
+        model, SpaceTimeMesh(1.0, 5, 7, 0.0, 2.0), X0, 0 * X0, f0, lambda t: np.tile(X0[-1], (len(t), 1))
+    )
     J = system.jacobian(system.initial_guess())[0].tocoo()
     block_of = np.zeros(system.size, int)
     for b, (r0, r1) in enumerate(system.block_ranges()):
@@ -187,18 +191,28 @@ def test_march_amplification_predicts_the_reverse_courant_limit(example):
     """The recursion along s is neutral for c h_t / h_s >= 1/2 and amplifies the
     fastest temporal modes below: the estimate must separate good from useless meshes."""
     from flexible.waves import march_amplification
+
     c = np.ones(4)
     np.testing.assert_allclose(march_amplification(c, 0.1, np.array([0.05, 0.06, 0.1, 1.0])), 1.0)
     assert march_amplification(np.array([1.0]), 0.1, 0.049)[0] > 1.0
-    ok = _bar(example, 40, 320, "composite_step")            # c h_t / h_s = 1/2 exactly
+    ok = _bar(example, 40, 320, "composite_step")  # c h_t / h_s = 1/2 exactly
     assert ok.stats["march_amplification"]["initial"] == pytest.approx(1.0)
     assert ok.stats["analytic_relative_error_max"] < 2e-3
     # the simultaneous Newton on the discrete problem (the recursive one may instead stall in the round-off)
-    scene = load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200", "solver.method='stfem'",
-                                               'trajectory.profile="composite_step"', "checks.mesh=false"])
-    bad = plan(scene)                                        # c h_t / h_s = 0.4
+    scene = load_scene(
+        example("ex4_23_bar"),
+        [
+            "rope.elements=20",
+            "time.elements=200",
+            "solver.method='stfem'",
+            'trajectory.profile="composite_step"',
+            "checks.mesh=false",
+        ],
+    )
+    bad = plan(scene)  # c h_t / h_s = 0.4
     assert bad.stats["march_amplification"]["initial"] > 1e5
-    assert bad.stats["analytic_relative_error_max"] > 0.5    # the solve "converges" to garbage
+    assert bad.stats["analytic_relative_error_max"] > 0.5  # the solve "converges" to garbage
     from ffcontrol.planner import PlanError
+
     with pytest.raises(PlanError, match="too fine in time"):
         plan(load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200"]))

@@ -37,15 +37,20 @@ def test_heavy_end_mass():
 
 
 def test_long_horizon_of_100_travel_times():
-    p = _ok(plan(load_scene(EX425, ["rope.elements=10", "time.end=48", "time.elements=1800",
-                                    "trajectory.profile='composite_step'"])))
+    p = _ok(
+        plan(
+            load_scene(
+                EX425, ["rope.elements=10", "time.end=48", "time.elements=1800", "trajectory.profile='composite_step'"]
+            )
+        )
+    )
     assert (p.t[-1] - p.t[0]) / p.travel_time > 100
-    after = p.t > 3.0 + 3 * p.travel_time           # long after the motion: at rest, the weight again
+    after = p.t > 3.0 + 3 * p.travel_time  # long after the motion: at rest, the weight again
     np.testing.assert_allclose(p.u[after], np.broadcast_to([0.0, 2 * 9.81], p.u[after].shape), atol=1e-5)
 
 
 def test_fast_maneuver_near_the_travel_time():
-    p = _ok(plan(load_scene(EX425, BASE + ["trajectory.tf=1.5"])))   # 0.5 s of motion, travel time 0.47 s
+    p = _ok(plan(load_scene(EX425, BASE + ["trajectory.tf=1.5"])))  # 0.5 s of motion, travel time 0.47 s
     assert (1.5 - 1.0) / p.travel_time < 1.1 and p.stats["min_stretch"]["value"] > 1
 
 

@@ -74,8 +74,7 @@ def test_slack_string_is_not_hyperbolic():
     assert np.isnan(model.analytic_wave_speeds(np.array([0.9]))[1][0])
 
 
-@pytest.mark.parametrize("kw, key", [(dict(EA=0.0), "EA"), (dict(rhoA=-1.0), "rhoA"),
-                                      (dict(L=np.inf), "L")])
+@pytest.mark.parametrize("kw, key", [(dict(EA=0.0), "EA"), (dict(rhoA=-1.0), "rhoA"), (dict(L=np.inf), "L")])
 def test_invalid_parameters(kw, key):
     args = dict(EA=1.0, rhoA=1.0, L=1.0, gravity=[0.0, -9.81]) | kw
     with pytest.raises(ValueError, match=key):

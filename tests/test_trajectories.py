@@ -2,10 +2,18 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ffcontrol.trajectories import (PROFILES, Trajectory, composite_step,
-                                    constant, helix, line, polynomial_step,
-                                    profile_smoothness, smooth_step,
-                                    with_noise)
+from ffcontrol.trajectories import (
+    PROFILES,
+    Trajectory,
+    composite_step,
+    constant,
+    helix,
+    line,
+    polynomial_step,
+    profile_smoothness,
+    smooth_step,
+    with_noise,
+)
 
 
 def scalar_fn(expr, t, order):
@@ -19,6 +27,7 @@ def scalar_fn(expr, t, order):
 
 # ---------------------------------------------------------------- line (4.102)
 
+
 def test_line_derivatives_match_hand_formulas_of_smooth_step():
     t0, tf = 0.3, 2.1
     T = tf - t0
@@ -28,7 +37,7 @@ def test_line_derivatives_match_hand_formulas_of_smooth_step():
     tau = (times - t0) / T
     y = 0.5 * np.sin(np.pi * tau - np.pi / 2) + 0.5
     dy = np.pi / (2 * T) * np.sin(np.pi * tau)
-    ddy = np.pi ** 2 / (2 * T ** 2) * np.cos(np.pi * tau)
+    ddy = np.pi**2 / (2 * T**2) * np.cos(np.pi * tau)
     for k in range(2):
         np.testing.assert_allclose(pos[:, k], y, atol=1e-12, rtol=0)
         np.testing.assert_allclose(vel[:, k], dy, atol=1e-12, rtol=0)
@@ -39,8 +48,7 @@ def test_line_derivatives_match_hand_formulas_of_smooth_step():
 
 @pytest.mark.parametrize("profile", list(PROFILES))
 def test_ad_agrees_with_central_differences(profile):
-    traj = line([1.0, -2.0, 0.5], [0.3, 2.0, -1.0], profile=profile,
-                t0=0.0, tf=1.5, smoothness=3)
+    traj = line([1.0, -2.0, 0.5], [0.3, 2.0, -1.0], profile=profile, t0=0.0, tf=1.5, smoothness=3)
     times = np.linspace(0.05, 1.45, 29)
     h = 1e-5
     vel_fd = (traj.position(times + h) - traj.position(times - h)) / (2 * h)
@@ -54,20 +62,18 @@ def test_line_end_points_and_window(profile):
     start, disp = np.array([1.0, 2.0]), np.array([-3.0, 0.5])
     traj = line(start, disp, profile=profile, t0=1.0, tf=4.0)
     pos = traj.position([0.0, 1.0, 4.0, 6.0])
-    np.testing.assert_allclose(pos, [start, start, start + disp, start + disp],
-                               atol=1e-14)
+    np.testing.assert_allclose(pos, [start, start, start + disp, start + disp], atol=1e-14)
     assert traj.motion_window(0.0, 10.0) == (1.0, 4.0)
     assert traj.dim == 2 and (traj.t0, traj.tf) == (1.0, 4.0)
 
 
 def test_scalar_time_and_scalar_expression():
     t = ca.SX.sym("t")
-    traj = Trajectory(t ** 2, t)
+    traj = Trajectory(t**2, t)
     assert traj.dim == 1
     assert traj.position(3.0).shape == (1, 1)
     pos, vel, acc = traj.evaluate(np.array([1.0, 2.0]))
-    np.testing.assert_allclose(np.hstack([pos, vel, acc]),
-                               [[1, 2, 2], [4, 4, 2]], atol=1e-15)
+    np.testing.assert_allclose(np.hstack([pos, vel, acc]), [[1, 2, 2], [4, 4, 2]], atol=1e-15)
     traj2 = Trajectory([t, 2 * t], t)
     assert traj2.position([0.0, 1.0, 2.0]).shape == (3, 2)
     shifted = traj2.shifted([1.0, -1.0])
@@ -85,6 +91,7 @@ def test_mapped_function_cached_per_size():
 
 # --------------------------------------------------------- smoothness classes
 
+
 def test_smooth_step_acceleration_jumps_at_t0():
     t = ca.SX.sym("t")
     t0, tf = 1.0, 3.0
@@ -92,8 +99,7 @@ def test_smooth_step_acceleration_jumps_at_t0():
     eps = 1e-9
     left, right = f(t0 - eps), f(t0 + eps)
     assert left[2] == 0.0
-    assert right[2] == pytest.approx(np.pi ** 2 / (2 * (tf - t0) ** 2),
-                                     rel=1e-9)
+    assert right[2] == pytest.approx(np.pi**2 / (2 * (tf - t0) ** 2), rel=1e-9)
     assert abs(left[1]) < 1e-12 and abs(right[1]) < 1e-8
 
 
@@ -132,7 +138,7 @@ def test_polynomial_step_rest_to_rest(k):
         assert d[0] == pytest.approx(value, abs=1e-14)
         # Interior limits: derivatives 1..k vanish from inside the interval.
         inside = f(end + (1e-9 if end == t0 else -1e-9))
-        np.testing.assert_allclose(inside[1:k + 1], 0.0, atol=1e-6)
+        np.testing.assert_allclose(inside[1 : k + 1], 0.0, atol=1e-6)
     # Derivative k+1 does not vanish at t0 (exactly C^k).
     assert abs(f(t0 + 1e-9)[k + 1]) > 1e-3
     traj = line([0.0], [1.0], profile="polynomial", t0=t0, tf=tf, smoothness=k)
@@ -160,6 +166,7 @@ def test_profile_argument_validation():
 
 # ------------------------------------------------------------- helix (4.103)
 
+
 def test_helix_axis_z_is_thesis_formula():
     zf, t0, tf = 5.0, 2.0, 8.0
     traj = helix([0.0, 0.0, 0.0], height=zf, t0=t0, tf=tf)
@@ -167,8 +174,7 @@ def test_helix_axis_z_is_thesis_formula():
     tau = np.clip((times - t0) / (tf - t0), 0.0, 1.0)
     y = 0.5 * np.sin(np.pi * tau - np.pi / 2) + 0.5
     phi = -0.5 * np.cos(np.pi * y) + 0.5
-    expected = np.column_stack([np.cos(2 * np.pi * phi) - 1,
-                                np.sin(2 * np.pi * phi), zf * phi])
+    expected = np.column_stack([np.cos(2 * np.pi * phi) - 1, np.sin(2 * np.pi * phi), zf * phi])
     np.testing.assert_allclose(traj.position(times), expected, atol=1e-13)
     end = traj.position(tf)[0]
     np.testing.assert_allclose(end, [0.0, 0.0, zf], atol=1e-13)
@@ -179,8 +185,7 @@ def test_helix_general_axis_geometry():
     radius, height = 0.7, 3.0
     for axis in [(0, 1, 0), (1, 0, 0), (1.0, 2.0, -2.0)]:
         a = np.asarray(axis, float) / np.linalg.norm(axis)
-        traj = helix(start, radius=radius, height=height, axis=axis,
-                     t0=0.0, tf=1.0)
+        traj = helix(start, radius=radius, height=height, axis=axis, t0=0.0, tf=1.0)
         end = traj.position(1.0)[0]
         np.testing.assert_allclose(end, start + height * a, atol=1e-13)
         assert np.linalg.norm(end - start) == pytest.approx(height, rel=1e-13)
@@ -192,8 +197,7 @@ def test_helix_general_axis_geometry():
         # the start point, centred at -radius * e1; along-axis part is
         # monotone from 0 to height.
         centre = perp[np.argmax(np.linalg.norm(perp, axis=1))] / 2
-        np.testing.assert_allclose(np.linalg.norm(perp - centre, axis=1),
-                                   radius, atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(perp - centre, axis=1), radius, atol=1e-9)
         assert np.all(np.diff(along) >= -1e-15)
         assert along[0] == 0.0 and along[-1] == pytest.approx(height)
 
@@ -209,12 +213,12 @@ def test_helix_requires_three_dimensions():
 
 # ------------------------------------------------------------ motion windows
 
+
 @pytest.mark.parametrize("power", [2, 4])
 def test_motion_window_detected_for_raw_expression(power):
     # power 4 starts with acc ~ (t - 1)^2: only a small tolerance finds it.
     t = ca.SX.sym("t")
-    bump = ca.if_else(ca.logic_and(t > 1.0, t < 3.0),
-                      ca.sin(ca.pi * (t - 1.0) / 2) ** power, 0)
+    bump = ca.if_else(ca.logic_and(t > 1.0, t < 3.0), ca.sin(ca.pi * (t - 1.0) / 2) ** power, 0)
     traj = Trajectory(ca.vertcat(bump, 0.5 * bump), t)
     assert traj.t0 is None and traj.tf is None
     start, end, samples = 0.0, 5.0, 4001
@@ -234,6 +238,7 @@ def test_constant_never_moves():
 
 
 # --------------------------------------------------------------------- noise
+
 
 def test_with_noise_deterministic_bounded_and_windowed():
     base = line([0.0, 0.0], [1.0, 1.0], t0=1.0, tf=3.0)
@@ -266,6 +271,7 @@ def test_with_noise_requires_window():
 
 
 # ------------------------------------------------------------------ failures
+
 
 def test_nan_expression_raises():
     t = ca.SX.sym("t")

@@ -36,6 +36,7 @@ def _sets(overrides):
 
 def test_every_example_is_covered(example):
     from ffcontrol.cli import examples_dir
+
     stems = {p.stem for p in examples_dir().glob("*.toml")} - {"ex5_2_pendulum"}
     assert stems == set(COARSE)
 
@@ -45,21 +46,23 @@ def test_every_example_is_covered(example):
 def test_an_impossible_tolerance_fails_with_exit_4(stem, example, tmp_path, capsys):
     """No forward model tracks to 1e-9: the check must say no, write its evidence, and exit 4."""
     out = tmp_path / "r"
-    code = main(["plan", str(example(stem)), "--out", str(out), "--verify",
-                 *_sets(COARSE[stem] + ["verify.tolerance=1e-9"])])
+    code = main(
+        ["plan", str(example(stem)), "--out", str(out), "--verify", *_sets(COARSE[stem] + ["verify.tolerance=1e-9"])]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == EXIT_VERIFY, err
     assert len(err) == 1 and "verify.tolerance = 1e-09" in err[0] and "worst at t =" in err[0]
     ver = json.loads((out / "summary.json").read_text())["verification"]
     assert ver["passed"] is False and ver["tolerance"] == 1e-9
     assert ver["max_tracking_error"] > ver["tolerance_m"] > 0
-    with np.load(out / "verification.npz") as v:      # the evidence is written
+    with np.load(out / "verification.npz") as v:  # the evidence is written
         assert v["error"].max() == pytest.approx(ver["max_tracking_error"])
         assert v["t"][np.argmax(v["error"])] == pytest.approx(ver["worst_time_s"])
 
 
-@pytest.mark.parametrize("stem, kind", [("ex4_25_string_mass", "rope"), ("ex4_29_beam_circle", "beam"),
-                                        ("ex3_17_crane", "crane")])
+@pytest.mark.parametrize(
+    "stem, kind", [("ex4_25_string_mass", "rope"), ("ex4_29_beam_circle", "beam"), ("ex3_17_crane", "crane")]
+)
 def test_the_example_passes_at_its_default_tolerance(stem, kind, example, tmp_path, capsys):
     out = tmp_path / "r"
     assert main(["plan", str(example(stem)), "--out", str(out), "--verify"]) == 0
@@ -87,6 +90,7 @@ def test_a_forward_simulation_that_cannot_finish_fails_the_verification(example,
 
     def broken(*args, **kwargs):
         raise RuntimeError("the integrator stopped at t = 1.5 s")
+
     monkeypatch.setattr(v, "verify_rope", broken)
     out = tmp_path / "r"
     code = main(["plan", str(example("ex4_23_bar")), "--out", str(out), "--verify"])
@@ -100,6 +104,7 @@ def test_a_forward_simulation_that_cannot_finish_fails_the_verification(example,
 def test_the_tolerance_is_relative_to_the_size_where_nothing_moves(example):
     import tomllib
     from ffcontrol.scene import scene_from_dict
+
     data = tomllib.loads(example("ex4_25_string_mass").read_text())
     data["trajectory"] = {"kind": "constant"}
     scene = scene_from_dict(data, ["rope.elements=6", "time.elements=24"])

@@ -16,12 +16,15 @@ def _rates(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-@pytest.mark.parametrize("stem, levels, rms_finest", [
-    # measured RMS rates 1.91, 1.73 (C^1 smooth step (4.101) limits them below 2); finest RMS 4.5e-4 m
-    ("ex4_24_string_line", [(12, 36), (25, 75), (50, 150)], 1e-3),
-    # measured RMS rates 2.27, 1.54; finest RMS 6.3e-5 m
-    ("ex4_25_string_mass", [(12, 48), (25, 100), (50, 200)], 2e-4),
-])
+@pytest.mark.parametrize(
+    "stem, levels, rms_finest",
+    [
+        # measured RMS rates 1.91, 1.73 (C^1 smooth step (4.101) limits them below 2); finest RMS 4.5e-4 m
+        ("ex4_24_string_line", [(12, 36), (25, 75), (50, 150)], 1e-3),
+        # measured RMS rates 2.27, 1.54; finest RMS 6.3e-5 m
+        ("ex4_25_string_mass", [(12, 48), (25, 100), (50, 200)], 2e-4),
+    ],
+)
 def test_tracking_error_converges(example, stem, levels, rms_finest):
     max_err, rms_err = [], []
     for ns, nt in levels:
@@ -60,12 +63,23 @@ def test_unverified_actuation_would_not_track(example):
 
 def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
     out = tmp_path / "v"
-    code = main(["plan", str(example("ex4_25_string_mass")), "--out", str(out), "--verify",
-                 "--set", "rope.elements=12", "--set", "time.elements=48"])
+    code = main(
+        [
+            "plan",
+            str(example("ex4_25_string_mass")),
+            "--out",
+            str(out),
+            "--verify",
+            "--set",
+            "rope.elements=12",
+            "--set",
+            "time.elements=48",
+        ]
+    )
     text = capsys.readouterr().out
     assert code == 0 and "tracking error max" in text
     summary = json.loads((out / "summary.json").read_text())["verification"]
-    assert summary["elements"] == 24 and summary["steps"] == 192          # defaults finer than the plan
+    assert summary["elements"] == 24 and summary["steps"] == 192  # defaults finer than the plan
     assert summary["units"]["tracking_error"] == "m"
     with np.load(out / "verification.npz") as v:
         assert v["prescribed"].shape == v["simulated"].shape == (len(v["t"]), 2)
@@ -78,17 +92,32 @@ def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
         # and arrives at the end of the line (measured 3.3e-4 m off)
         assert np.linalg.norm(sim[0] - start) < 2e-4
         assert np.linalg.norm(sim[-1] - start - [1.0, 1.0]) < 1e-3
-    assert summary["max_tracking_error_relative"] == pytest.approx(summary["max_tracking_error"] / np.sqrt(2),
-                                                                  rel=1e-3)
+    assert summary["max_tracking_error_relative"] == pytest.approx(summary["max_tracking_error"] / np.sqrt(2), rel=1e-3)
 
 
 def test_verification_of_prescribed_end_force():
     """Rem. 2.3: with a prescribed end force the forward model applies it too (measured 6.6e-4 m)."""
     from ffcontrol import scene_from_dict
-    scene = scene_from_dict({"gravity": [0.0, -9.81], "time": {"end": 4.0, "elements": 60},
-                             "rope": {"EA": 10.0, "rhoA": 1.0, "L": 1.0, "elements": 12,
-                                      "end": {"kind": "force", "force": {"kind": "constant", "start": [2.0, -5.0]}}},
-                             "trajectory": {"kind": "line", "displacement": [0.5, 0.5], "profile": "composite_step",
-                                            "t0": 1.0, "tf": 3.0}})
+
+    scene = scene_from_dict(
+        {
+            "gravity": [0.0, -9.81],
+            "time": {"end": 4.0, "elements": 60},
+            "rope": {
+                "EA": 10.0,
+                "rhoA": 1.0,
+                "L": 1.0,
+                "elements": 12,
+                "end": {"kind": "force", "force": {"kind": "constant", "start": [2.0, -5.0]}},
+            },
+            "trajectory": {
+                "kind": "line",
+                "displacement": [0.5, 0.5],
+                "profile": "composite_step",
+                "t0": 1.0,
+                "tf": 3.0,
+            },
+        }
+    )
     v = verify(plan(scene), scene)
     assert v.max_error < 2e-3

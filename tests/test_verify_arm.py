@@ -18,7 +18,7 @@ from ffcontrol.scene import load_scene, scene_from_dict
 from ffcontrol.verify import verify
 from ffcontrol.verify.arm import DIVERGENCE, verify_arm
 
-LEVELS = ((10, 60), (20, 120), (40, 240))     # beam x time elements; the verifier doubles and quadruples them
+LEVELS = ((10, 60), (20, 120), (40, 240))  # beam x time elements; the verifier doubles and quadruples them
 
 
 def _rates(errors):
@@ -96,9 +96,23 @@ def test_divergence_is_reported(capsys, tmp_path, example):
     tumbling arm with ever smaller steps (unstopped, Exudyn had not finished after 10 minutes) and
     says so; the CLI writes the results as evidence and exits with code 4, whatever the tolerance."""
     out = tmp_path / "arm"
-    code = main(["plan", str(example("ex5_arm_horizontal")), "--out", str(out), "--verify",
-                 "--set", "gravity=[0.0, -9.81]", "--set", "beam.elements=10", "--set", "time.elements=60",
-                 "--set", "verify.tolerance=1e6"])
+    code = main(
+        [
+            "plan",
+            str(example("ex5_arm_horizontal")),
+            "--out",
+            str(out),
+            "--verify",
+            "--set",
+            "gravity=[0.0, -9.81]",
+            "--set",
+            "beam.elements=10",
+            "--set",
+            "time.elements=60",
+            "--set",
+            "verify.tolerance=1e6",
+        ]
+    )
     captured = capsys.readouterr()
     text, err = captured.out, captured.err
     assert code == 4 and "tracking error max" in text and "diverged and was stopped at t =" in text
@@ -107,7 +121,7 @@ def test_divergence_is_reported(capsys, tmp_path, example):
     assert summary["passed"] is False
     assert summary["elements"] == 20 and summary["steps"] == 240
     assert summary["units"]["tracking_error"] == "m"
-    assert summary["distance_travelled"] == pytest.approx(np.pi, rel=1e-6)   # quarter circle, radius 2
+    assert summary["distance_travelled"] == pytest.approx(np.pi, rel=1e-6)  # quarter circle, radius 2
     assert summary["divergence_limit_m"] == pytest.approx(DIVERGENCE * 1.0)
     assert 2.0 < summary["stopped_at_s"] < 6.0
     assert summary["max_tracking_error"] > summary["divergence_limit_m"]

@@ -72,13 +72,24 @@ def test_unverified_actuation_would_not_track(example):
 
 def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
     out = tmp_path / "beam"
-    code = main(["plan", str(example("ex4_29_beam_circle")), "--out", str(out), "--verify",
-                 "--set", "beam.elements=10", "--set", "time.elements=50"])
+    code = main(
+        [
+            "plan",
+            str(example("ex4_29_beam_circle")),
+            "--out",
+            str(out),
+            "--verify",
+            "--set",
+            "beam.elements=10",
+            "--set",
+            "time.elements=50",
+        ]
+    )
     text = capsys.readouterr().out
     assert code == 0 and "tracking error max" in text
     summary = json.loads((out / "summary.json").read_text())["verification"]
     assert summary["model"] == "Exudyn ObjectBeamGeometricallyExact2D"
-    assert summary["elements"] == 20 and summary["steps"] == 200          # defaults finer than the plan
+    assert summary["elements"] == 20 and summary["steps"] == 200  # defaults finer than the plan
     assert summary["axial_law"] == "hyperelastic" and summary["servo"] == ["x", "y", "theta"]
     assert summary["units"]["tracking_error"] == "m"
     with np.load(out / "verification.npz") as v:
@@ -133,11 +144,24 @@ def test_axial_correction_is_the_difference_of_the_laws():
 
 
 def _hanging_beam(elements):
-    return scene_from_dict({
-        "gravity": [0.0, -9.81], "time": {"end": 2.0, "elements": 40},
-        "beam": {"EA": 50.0, "GA": 50.0, "EI": 2.0, "rhoA": 1.0, "rhoI": 0.01, "L": 1.0, "elements": elements,
-                 "anchor": [0.0, 0.0, 0.3], "end": {"mass": 0.5, "inertia": 0.02}},
-        "trajectory": {"kind": "constant"}})
+    return scene_from_dict(
+        {
+            "gravity": [0.0, -9.81],
+            "time": {"end": 2.0, "elements": 40},
+            "beam": {
+                "EA": 50.0,
+                "GA": 50.0,
+                "EI": 2.0,
+                "rhoA": 1.0,
+                "rhoI": 0.01,
+                "L": 1.0,
+                "elements": elements,
+                "anchor": [0.0, 0.0, 0.3],
+                "end": {"mass": 0.5, "inertia": 0.02},
+            },
+            "trajectory": {"kind": "constant"},
+        }
+    )
 
 
 def test_gravity_and_end_body_hold_the_plans_equilibrium():
@@ -148,7 +172,7 @@ def test_gravity_and_end_body_hold_the_plans_equilibrium():
     (stretch 0.975..1.15); on the default finer mesh the offset is the mesh difference (1.3e-3 m)."""
     scene = _hanging_beam(8)
     result = plan(scene)
-    assert result.u[0, 2] > 7.0        # the torque holds the beam up: the sign convention matters
+    assert result.u[0, 2] > 7.0  # the torque holds the beam up: the sign convention matters
     same = verify_beam(result, scene, elements=8)
     assert same.max_error < 5e-13 and same.settings["max_theta_error_rad"] < 5e-13
     linear = verify_beam(result, scene, elements=8, axial_law="linear")

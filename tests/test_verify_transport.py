@@ -69,7 +69,7 @@ def test_inclined_ropes_are_verified(example):
     3.2e-14 m for the centre, 4.1e-14 for the rotation matrix, 8.5e-14 m for the tops over the 12 s),
     so the body's weight, the four inclined contact forces and the chains' equilibria balance."""
     result, scene = _planned(example, "ex5_3_cooperative_optimal")
-    assert np.abs(result.contact[:, :, :2]).max() > 0.1             # the premise: sideways pulls
+    assert np.abs(result.contact[:, :, :2]).max() > 0.1  # the premise: sideways pulls
     v = verify(result, scene)
     assert v.max_error < 1e-2 and v.settings["max_orientation_error_rad"] < 5e-3
     for rope in result.ropes:
@@ -99,7 +99,7 @@ def test_cli_verifies_a_transport(capsys, tmp_path, example):
     assert code == 0 and "tracking error max" in text
     summary = json.loads((out / "summary.json").read_text())["verification"]
     assert summary["model"] == "Exudyn rigid body on four point-mass rope chains"
-    assert summary["elements"] == 20 and summary["steps"] == 480          # defaults finer than the plan
+    assert summary["elements"] == 20 and summary["steps"] == 480  # defaults finer than the plan
     assert summary["distance_travelled"] == pytest.approx(np.sqrt(12), rel=1e-6)
     with np.load(out / "verification.npz") as v:
         assert v["prescribed"].shape == v["simulated"].shape == (len(v["t"]), 3)

@@ -48,18 +48,70 @@ import tempfile
 import time
 from pathlib import Path
 
-from ffcontrol.bench.cases import (ACCURACY_LEVELS, CASES, COURANT, DISCRETE_STEPS, MARCH, MEMBRANE_LEVELS, PLOT,
-                                   QUICK_ACCURACY_LEVELS, QUICK_COURANT, QUICK_DISCRETE_STEPS, QUICK_MARCH,
-                                   QUICK_MEMBRANE_LEVELS, QUICK_SCALING, QUICK_SKIP, QUICK_STUDY, SCALING, SECTIONS,
-                                   STUDY, TARGET_SECTIONS)
-from ffcontrol.bench.report import (_plot, _write_csv, marker_problems, md_accuracy, md_courant, md_discrete,
-                                    md_forward, md_machine, md_march, md_membrane, md_scaling, md_stability,
-                                    md_study, md_targets, md_values, replace_blocks)
-from ffcontrol.bench.studies import (machine, run_accuracy, run_courant, run_discrete, run_march, run_membrane,
-                                     run_scaling, run_stability, run_study, run_targets, run_values, scaling)
+from ffcontrol.bench.cases import (
+    ACCURACY_LEVELS,
+    CASES,
+    COURANT,
+    DISCRETE_STEPS,
+    MARCH,
+    MEMBRANE_LEVELS,
+    PLOT,
+    QUICK_ACCURACY_LEVELS,
+    QUICK_COURANT,
+    QUICK_DISCRETE_STEPS,
+    QUICK_MARCH,
+    QUICK_MEMBRANE_LEVELS,
+    QUICK_SCALING,
+    QUICK_SKIP,
+    QUICK_STUDY,
+    SCALING,
+    SECTIONS,
+    STUDY,
+    TARGET_SECTIONS,
+)
+from ffcontrol.bench.report import (
+    _plot,
+    _write_csv,
+    marker_problems,
+    md_accuracy,
+    md_courant,
+    md_discrete,
+    md_forward,
+    md_machine,
+    md_march,
+    md_membrane,
+    md_scaling,
+    md_stability,
+    md_study,
+    md_targets,
+    md_values,
+    replace_blocks,
+)
+from ffcontrol.bench.studies import (
+    machine,
+    run_accuracy,
+    run_courant,
+    run_discrete,
+    run_march,
+    run_membrane,
+    run_scaling,
+    run_stability,
+    run_study,
+    run_targets,
+    run_values,
+    scaling,
+)
 
-__all__ = ["CASES", "QUICK_SKIP", "QUICK_STUDY", "SECTIONS", "check_arguments", "main", "marker_problems",
-           "replace_blocks"]
+__all__ = [
+    "CASES",
+    "QUICK_SKIP",
+    "QUICK_STUDY",
+    "SECTIONS",
+    "check_arguments",
+    "main",
+    "marker_problems",
+    "replace_blocks",
+]
 
 
 def _sections_of(args):
@@ -77,6 +129,7 @@ def check_arguments(args):
     """
     from ffcontrol.errors import InputError
     from ffcontrol.output import check_destination, check_file_destination
+
     if args.repeat < 1:
         raise InputError(f"--repeat: the number of runs per case must be at least 1 (got {args.repeat})")
     check_destination(args.out, "--out")
@@ -91,8 +144,9 @@ def check_arguments(args):
     check_file_destination(docs.parent / "img" / PLOT, "--docs")
     problems = marker_problems(docs.read_text(), _sections_of(args))
     if problems:
-        raise InputError(f"--docs: {docs} {problems[0]}" + (f" (and {len(problems) - 1} more sections)"
-                                                            if len(problems) > 1 else ""))
+        raise InputError(
+            f"--docs: {docs} {problems[0]}" + (f" (and {len(problems) - 1} more sections)" if len(problems) > 1 else "")
+        )
 
 
 def main(args):
@@ -115,6 +169,7 @@ def main(args):
         Bad options (see :func:`check_arguments`), before anything is measured or created.
     """
     from ffcontrol.output import atomic_directory, write_text_atomic
+
     check_arguments(args)
     t_run = time.perf_counter()
     names = _sections_of(args)
@@ -123,6 +178,7 @@ def main(args):
     data = {"machine": machine(args)}
     quick = args.quick
     with tempfile.TemporaryDirectory() as work:
+
         def phase(label, call, *keys):
             t0 = time.perf_counter()
             print(label)
@@ -131,21 +187,44 @@ def main(args):
                 data[key] = value
             print(f"  ({time.perf_counter() - t0:.1f} s)")
 
-        phase(f"ffcontrol bench: targets ({args.repeat} runs per case)",
-              lambda: run_targets(args.repeat, quick, work), "targets")
+        phase(
+            f"ffcontrol bench: targets ({args.repeat} runs per case)",
+            lambda: run_targets(args.repeat, quick, work),
+            "targets",
+        )
         if not args.targets_only:
-            phase("work-precision study", lambda: run_study(study_repeat, work, QUICK_STUDY if quick else STUDY,
-                                                            baselines=baselines), "study", "forward")
-            phase("run time against mesh size",
-                  lambda: run_scaling(study_repeat, QUICK_SCALING if quick else SCALING), "scaling")
+            phase(
+                "work-precision study",
+                lambda: run_study(study_repeat, work, QUICK_STUDY if quick else STUDY, baselines=baselines),
+                "study",
+                "forward",
+            )
+            phase(
+                "run time against mesh size",
+                lambda: run_scaling(study_repeat, QUICK_SCALING if quick else SCALING),
+                "scaling",
+            )
             phase("stability suite", run_stability, "stability")
-            phase("membrane", lambda: run_membrane(study_repeat, QUICK_MEMBRANE_LEVELS if quick else MEMBRANE_LEVELS,
-                                                   data["targets"], work), "membrane", "membrane_forward")
-            phase("discrete examples", lambda: run_discrete(QUICK_DISCRETE_STEPS if quick else DISCRETE_STEPS),
-                  "discrete_routes", "discrete_forward")
+            phase(
+                "membrane",
+                lambda: run_membrane(
+                    study_repeat, QUICK_MEMBRANE_LEVELS if quick else MEMBRANE_LEVELS, data["targets"], work
+                ),
+                "membrane",
+                "membrane_forward",
+            )
+            phase(
+                "discrete examples",
+                lambda: run_discrete(QUICK_DISCRETE_STEPS if quick else DISCRETE_STEPS),
+                "discrete_routes",
+                "discrete_forward",
+            )
             phase("linear solves", lambda: run_march(args.repeat, QUICK_MARCH if quick else MARCH), "march")
-            phase("accuracy of the bar", lambda: run_accuracy(QUICK_ACCURACY_LEVELS if quick else ACCURACY_LEVELS),
-                  "accuracy")
+            phase(
+                "accuracy of the bar",
+                lambda: run_accuracy(QUICK_ACCURACY_LEVELS if quick else ACCURACY_LEVELS),
+                "accuracy",
+            )
             phase("reverse Courant condition", lambda: run_courant(QUICK_COURANT if quick else COURANT), "courant")
             phase("other measured values", run_values, "equilibria", "unknown_counts")
         data["machine"]["run_s"] = time.perf_counter() - t_run
@@ -153,17 +232,20 @@ def main(args):
         def blocks(image):
             out = {"machine": md_machine(data["machine"]), "targets": md_targets(data["targets"], args.repeat)}
             if not args.targets_only:
-                out.update({
-                    "work-precision": md_study(data["study"], study_repeat, image, baselines),
-                    "scaling": md_scaling(scaling(data["scaling"] or data["study"]), data["scaling"], study_repeat),
-                    "stability": md_stability(data["stability"]),
-                    "forward": md_forward(data["forward"], study_repeat),
-                    "membrane-solve": md_membrane(data["membrane"], data["membrane_forward"], study_repeat),
-                    "discrete": md_discrete(data["discrete_routes"], data["discrete_forward"]),
-                    "march": md_march(data["march"], args.repeat),
-                    "accuracy": md_accuracy(data["accuracy"]),
-                    "courant": md_courant(data["courant"]),
-                    "values": md_values(data["equilibria"], data["unknown_counts"])})
+                out.update(
+                    {
+                        "work-precision": md_study(data["study"], study_repeat, image, baselines),
+                        "scaling": md_scaling(scaling(data["scaling"] or data["study"]), data["scaling"], study_repeat),
+                        "stability": md_stability(data["stability"]),
+                        "forward": md_forward(data["forward"], study_repeat),
+                        "membrane-solve": md_membrane(data["membrane"], data["membrane_forward"], study_repeat),
+                        "discrete": md_discrete(data["discrete_routes"], data["discrete_forward"]),
+                        "march": md_march(data["march"], args.repeat),
+                        "accuracy": md_accuracy(data["accuracy"]),
+                        "courant": md_courant(data["courant"]),
+                        "values": md_values(data["equilibria"], data["unknown_counts"]),
+                    }
+                )
             return {name: "\n".join(out[name]) for name in names}
 
         own = blocks(PLOT)
@@ -185,7 +267,9 @@ def main(args):
         write_text_atomic(docs, replace_blocks(docs.read_text(), blocks(f"img/{PLOT}")))
         print(f"wrote {len(names)} sections into {docs} and {image}")
     missed = [r["case"] for r in data["targets"] if not r["met"]]
-    print(f"targets: {len(data['targets']) - len(missed)} of {len(data['targets'])} met"
-          + (f"; missed: {', '.join(missed)}" if missed else ""))
+    print(
+        f"targets: {len(data['targets']) - len(missed)} of {len(data['targets'])} met"
+        + (f"; missed: {', '.join(missed)}" if missed else "")
+    )
     print(f"bench run time {data['machine']['run_s'] / 60:.1f} min")
     return 0

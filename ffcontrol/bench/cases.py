@@ -10,8 +10,12 @@ CASES = {
     "ex4_24_50x150_simultaneous": ("ex4_24_string_line", ["solver.method='stfem'"], 1.0, "plan"),
     "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0, "plan"),
     "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 0.2, "plan"),
-    "bar_80x400_simultaneous": ("ex4_23_bar", ["rope.elements=80", "time.elements=400", "solver.method='stfem'"],
-                                2.0, "plan"),
+    "bar_80x400_simultaneous": (
+        "ex4_23_bar",
+        ["rope.elements=80", "time.elements=400", "solver.method='stfem'"],
+        2.0,
+        "plan",
+    ),
     "ex4_24_verify": ("ex4_24_string_line", [], 2.0, "verify"),
     "ex4_29_10x50": ("ex4_29_beam_circle", [], 0.5, "plan"),
     "ex4_29_40x200": ("ex4_29_beam_circle", ["beam.elements=40", "time.elements=200"], 5.0, "plan"),
@@ -41,14 +45,34 @@ QUICK_SKIP = tuple(c for c in CASES if c not in QUICK_TARGETS)
 
 # study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
 STUDY = {
-    "bar": dict(stem="ex4_23_bar", levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
-                reference=None, methods=("recursive", "march", "direct", "moc"), error="analytic (2.22)"),
-    "ex4_24": dict(stem="ex4_24_string_line", levels=[(12, 36), (25, 75), (50, 150)], reference=(150, 450),
-                   methods=("recursive", "march", "direct", "moc"), error="fine-mesh reference"),
-    "ex4_26": dict(stem="ex4_26_string_helix", levels=[(8, 75), (15, 149), (30, 298)], reference=(60, 596),
-                   methods=("recursive", "march", "direct"), error="fine-mesh reference"),
-    "ex4_29": dict(stem="ex4_29_beam_circle", levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
-                   reference=(80, 400), methods=("recursive", "march", "direct"), error="fine-mesh reference"),
+    "bar": dict(
+        stem="ex4_23_bar",
+        levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
+        reference=None,
+        methods=("recursive", "march", "direct", "moc"),
+        error="analytic (2.22)",
+    ),
+    "ex4_24": dict(
+        stem="ex4_24_string_line",
+        levels=[(12, 36), (25, 75), (50, 150)],
+        reference=(150, 450),
+        methods=("recursive", "march", "direct", "moc"),
+        error="fine-mesh reference",
+    ),
+    "ex4_26": dict(
+        stem="ex4_26_string_helix",
+        levels=[(8, 75), (15, 149), (30, 298)],
+        reference=(60, 596),
+        methods=("recursive", "march", "direct"),
+        error="fine-mesh reference",
+    ),
+    "ex4_29": dict(
+        stem="ex4_29_beam_circle",
+        levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
+        reference=(80, 400),
+        methods=("recursive", "march", "direct"),
+        error="fine-mesh reference",
+    ),
 }
 # a small version of every section that exercises every step (for tests and a first look)
 QUICK_STUDY = {
@@ -56,23 +80,32 @@ QUICK_STUDY = {
     "ex4_24": dict(STUDY["ex4_24"], levels=[(12, 36), (25, 75)], reference=(50, 150)),
 }
 # run time against nodes on larger meshes (16x and more the nodes), without the accuracy study
-SCALING = {"bar": dict(stem="ex4_23_bar", levels=[(40, 160), (80, 320), (160, 640), (320, 1280)],
-                       methods=("recursive", "march", "moc")),
-           "ex4_24": dict(stem="ex4_24_string_line", levels=[(25, 75), (50, 150), (100, 300), (200, 600)],
-                          methods=("recursive", "march", "moc"))}
+SCALING = {
+    "bar": dict(
+        stem="ex4_23_bar", levels=[(40, 160), (80, 320), (160, 640), (320, 1280)], methods=("recursive", "march", "moc")
+    ),
+    "ex4_24": dict(
+        stem="ex4_24_string_line",
+        levels=[(25, 75), (50, 150), (100, 300), (200, 600)],
+        methods=("recursive", "march", "moc"),
+    ),
+}
 QUICK_SCALING = {"bar": dict(SCALING["bar"], levels=[(10, 40), (20, 80)], methods=("recursive",))}
-DIRECT_MAX_UNKNOWNS = 25_000     # the whole-matrix LU fills badly; beyond this it only costs time
-BASELINE_MAX_ELEMENTS = 20       # the optimal control takes minutes beyond 20 x 80
+DIRECT_MAX_UNKNOWNS = 25_000  # the whole-matrix LU fills badly; beyond this it only costs time
+BASELINE_MAX_ELEMENTS = 20  # the optimal control takes minutes beyond 20 x 80
 # study method -> scene overrides and row label
-METHODS = {"recursive": (["solver.method='stfem-recursive'"], "stfem-recursive"),
-           "march": (["solver.method='stfem'", "solver.linear_solver='march'"], "stfem-march"),
-           "direct": (["solver.method='stfem'", "solver.linear_solver='direct'"], "stfem-direct"),
-           "moc": (["solver.method='moc'"], "moc"),
-           # the sequential routes of docs/why_spacetime.md (bar only)
-           "sequential": ([], "sequential-dae"), "ocp": ([], "optimal-control")}
+METHODS = {
+    "recursive": (["solver.method='stfem-recursive'"], "stfem-recursive"),
+    "march": (["solver.method='stfem'", "solver.linear_solver='march'"], "stfem-march"),
+    "direct": (["solver.method='stfem'", "solver.linear_solver='direct'"], "stfem-direct"),
+    "moc": (["solver.method='moc'"], "moc"),
+    # the sequential routes of docs/why_spacetime.md (bar only)
+    "sequential": ([], "sequential-dae"),
+    "ocp": ([], "optimal-control"),
+}
 BASELINES = ("sequential", "ocp")
 FORWARD_FACTORS = (1, 2, 4, 8, 16)
-FORWARD_REFERENCE = (8, 16)      # the accurate forward model: 8x the plan's elements, 16x its steps
+FORWARD_REFERENCE = (8, 16)  # the accurate forward model: 8x the plan's elements, 16x its steps
 
 # stability suite (docs/why_spacetime.md): name -> (example, overrides, noise-free reference overrides or None)
 _S = ["rope.elements=10", "time.elements=100", "trajectory.profile='composite_step'"]
@@ -81,53 +114,72 @@ STABILITY = {
     "stiff EA/rhoA = 1e6": ("ex4_25_string_mass", _S + ["rope.EA=1e6"], None),
     "heavy end mass M/(rhoA L) = 1e3": ("ex4_25_string_mass", _S + ["rope.end.mass=1000.0"], None),
     "fast: tf - t0 = 1.06 travel times": ("ex4_25_string_mass", _S + ["trajectory.tf=1.5"], None),
-    "long: 100 travel times": ("ex4_25_string_mass", ["rope.elements=10", "time.end=48", "time.elements=1800",
-                                                      "trajectory.profile='composite_step'"], None),
+    "long: 100 travel times": (
+        "ex4_25_string_mass",
+        ["rope.elements=10", "time.end=48", "time.elements=1800", "trajectory.profile='composite_step'"],
+        None,
+    ),
     "noise 0.01": ("ex4_25_string_mass", _S + ["trajectory.noise.amplitude=0.01"], _S),
     "noise 0.05": ("ex4_25_string_mass", _S + ["trajectory.noise.amplitude=0.05"], _S),
     "noisy helix of Rem. 4.28 (Ex. 4.28 scene)": ("ex4_28_helix_noise", [], ["trajectory.noise.amplitude=0.0"]),
-    "stiff free end EA/rhoA = 1e5": ("ex4_24_string_line", ["rope.EA=1e5", "rope.elements=10",
-                                                             "time.elements=60"], None),
+    "stiff free end EA/rhoA = 1e5": (
+        "ex4_24_string_line",
+        ["rope.EA=1e5", "rope.elements=10", "time.elements=60"],
+        None,
+    ),
 }
 
 # the membrane's self-convergence: (n, n_t) meshes of n x n elements, space and time refined together
 MEMBRANE_LEVELS = [(2, 20), (4, 40), (8, 80)]
 QUICK_MEMBRANE_LEVELS = [(2, 20), (4, 40)]
-MEMBRANE_TARGET = "ex4_31_10x10x80"     # the thesis's mesh: the target case is the study's finest row
+MEMBRANE_TARGET = "ex4_31_10x10x80"  # the thesis's mesh: the target case is the study's finest row
 DISCRETE_STEPS = (200, 400, 800)
 QUICK_DISCRETE_STEPS = (100, 200)
-ROUTES = {"minimal_extension": "BDF2 on the minimal extension", "index5": "BDF2 on the original DAE",
-          "bdf2": "BDF2 on the DAE"}
+ROUTES = {
+    "minimal_extension": "BDF2 on the minimal extension",
+    "index5": "BDF2 on the original DAE",
+    "bdf2": "BDF2 on the DAE",
+}
 # one linear solve of a Newton step: case -> (example, n_s, n_t)
 MARCH = {"Ex. 4.24": ("ex4_24_string_line", 50, 150), "bar (Ex. 4.23)": ("ex4_23_bar", 80, 400)}
 QUICK_MARCH = {"Ex. 4.24": ("ex4_24_string_line", 12, 36), "bar (Ex. 4.23)": ("ex4_23_bar", 20, 80)}
 # the bar's convergence: meshes n_s x 4 n_s on [0, 4] s (c h_t / h_s = 1)
 ACCURACY_LEVELS = (5, 10, 20, 40, 80)
 QUICK_ACCURACY_LEVELS = (5, 10, 20)
-PROFILES = {"composite step (4.105), C3": ["trajectory.profile='composite_step'"],
-            "smooth step (4.101), C1": ["trajectory.profile='smooth_step'"],
-            "polynomial step, smoothness 3 (C3)": ["trajectory.profile='polynomial'", "trajectory.smoothness=3"]}
+PROFILES = {
+    "composite step (4.105), C3": ["trajectory.profile='composite_step'"],
+    "smooth step (4.101), C1": ["trajectory.profile='smooth_step'"],
+    "polynomial step, smoothness 3 (C3)": ["trajectory.profile='polynomial'", "trajectory.smoothness=3"],
+}
 THESIS_BAR_MESH = (10, 50)
 _COMPOSITE = ["trajectory.profile='composite_step'"]
 # reverse Courant condition: (label, example, n_s, n_t, overrides)
-COURANT = [("bar, composite step", "ex4_23_bar", 40, 320, _COMPOSITE),
-           ("bar, composite step", "ex4_23_bar", 10, 100, _COMPOSITE),
-           ("bar, composite step", "ex4_23_bar", 20, 200, _COMPOSITE),
-           ("Ex. 4.24", "ex4_24_string_line", 50, 150, []),
-           ("Ex. 4.24", "ex4_24_string_line", 50, 300, []),
-           ("Ex. 4.24", "ex4_24_string_line", 20, 240, []),
-           ("Ex. 4.24", "ex4_24_string_line", 50, 450, []),
-           ("Ex. 4.26", "ex4_26_string_helix", 15, 1200, [])]
+COURANT = [
+    ("bar, composite step", "ex4_23_bar", 40, 320, _COMPOSITE),
+    ("bar, composite step", "ex4_23_bar", 10, 100, _COMPOSITE),
+    ("bar, composite step", "ex4_23_bar", 20, 200, _COMPOSITE),
+    ("Ex. 4.24", "ex4_24_string_line", 50, 150, []),
+    ("Ex. 4.24", "ex4_24_string_line", 50, 300, []),
+    ("Ex. 4.24", "ex4_24_string_line", 20, 240, []),
+    ("Ex. 4.24", "ex4_24_string_line", 50, 450, []),
+    ("Ex. 4.26", "ex4_26_string_helix", 15, 1200, []),
+]
 QUICK_COURANT = COURANT[:3]
 # static equilibrium and travel time: (label, example, elements)
-EQUILIBRIA = [("Ex. 4.23 (bar)", "ex4_23_bar", 10), ("Ex. 4.24", "ex4_24_string_line", 50),
-              ("Ex. 4.25", "ex4_25_string_mass", 50), ("Ex. 4.26", "ex4_26_string_helix", 15)]
+EQUILIBRIA = [
+    ("Ex. 4.23 (bar)", "ex4_23_bar", 10),
+    ("Ex. 4.24", "ex4_24_string_line", 50),
+    ("Ex. 4.25", "ex4_25_string_mass", 50),
+    ("Ex. 4.26", "ex4_26_string_helix", 15),
+]
 # published values the measurements are compared with (Ex. 4.24-4.26 of the thesis)
 THESIS_LENGTH = {"ex4_24_string_line": 9.985, "ex4_25_string_mass": 3.258, "ex4_26_string_helix": 3.258}
 # unknown counts the thesis gives: (label, example, n_s, n_t, thesis count, the thesis's convention)
-UNKNOWN_COUNTS = [("Ex. 4.23 (bar)", "ex4_23_bar", 5, 15, 195, "velocities kept"),
-                  ("Ex. 4.23 (bar)", "ex4_23_bar", 10, 50, 1150, "velocities kept"),
-                  ("Ex. 4.24", "ex4_24_string_line", 50, 150, 15600, "velocities eliminated")]
+UNKNOWN_COUNTS = [
+    ("Ex. 4.23 (bar)", "ex4_23_bar", 5, 15, 195, "velocities kept"),
+    ("Ex. 4.23 (bar)", "ex4_23_bar", 10, 50, 1150, "velocities kept"),
+    ("Ex. 4.24", "ex4_24_string_line", 50, 150, 15600, "velocities eliminated"),
+]
 
 #: section name -> heading in ``bench.md`` (and the marker ``<!-- bench:NAME -->`` of ``--docs``)
 SECTIONS = {
@@ -144,7 +196,7 @@ SECTIONS = {
     "courant": "The reverse Courant condition",
     "values": "Other measured values",
 }
-TARGET_SECTIONS = ("machine", "targets")     # what --targets-only produces
+TARGET_SECTIONS = ("machine", "targets")  # what --targets-only produces
 PLOT = "error_vs_runtime.png"
 
 
@@ -152,4 +204,5 @@ def _load(stem, overrides):
     """The shipped example scene ``stem`` with the dotted-key ``overrides`` of a case."""
     from ffcontrol.scene import examples_dir
     from ffcontrol.scene import load_scene
+
     return load_scene(examples_dir() / f"{stem}.toml", overrides)

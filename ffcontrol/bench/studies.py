@@ -16,10 +16,29 @@ import numpy as np
 
 from ffcontrol import kinds
 
-from ffcontrol.bench.cases import (BASELINE_MAX_ELEMENTS, BASELINES, CASES, DIRECT_MAX_UNKNOWNS, EQUILIBRIA,
-                                   FORWARD_FACTORS, FORWARD_REFERENCE, MEMBRANE_TARGET, MEMORY_TARGET_MB,
-                                   MEMORY_TARGETS_MB, METHODS, PROFILES, QUICK_SKIP, ROUTES, SCALING, STABILITY,
-                                   STUDY, THESIS_BAR_MESH, THESIS_LENGTH, UNKNOWN_COUNTS, _load)
+from ffcontrol.bench.cases import (
+    BASELINE_MAX_ELEMENTS,
+    BASELINES,
+    CASES,
+    DIRECT_MAX_UNKNOWNS,
+    EQUILIBRIA,
+    FORWARD_FACTORS,
+    FORWARD_REFERENCE,
+    MEMBRANE_TARGET,
+    MEMORY_TARGET_MB,
+    MEMORY_TARGETS_MB,
+    METHODS,
+    PROFILES,
+    QUICK_SKIP,
+    ROUTES,
+    SCALING,
+    STABILITY,
+    STUDY,
+    THESIS_BAR_MESH,
+    THESIS_LENGTH,
+    UNKNOWN_COUNTS,
+    _load,
+)
 from ffcontrol.bench.report import _short
 from ffcontrol.bench.worker import _run_worker
 
@@ -58,18 +77,25 @@ def run_targets(repeat, quick=False, workdir=None, log=print):
         if quick and case in QUICK_SKIP:
             continue
         spec = {"stem": stem, "overrides": overrides, "timed": timed}
-        if workdir is not None and case == MEMBRANE_TARGET:     # the membrane study compares its traction
+        if workdir is not None and case == MEMBRANE_TARGET:  # the membrane study compares its traction
             spec["save"] = str(Path(workdir) / f"target_{case}.npz")
         r = _run_worker(spec, repeat)
         memory = MEMORY_TARGETS_MB.get(case, MEMORY_TARGET_MB)
-        r.update(case=case, target_s=target, memory_target_mb=memory, save=spec.get("save"),
-                 met=bool(r["wall_s"] < target and r["peak_rss_mb"] < memory))
+        r.update(
+            case=case,
+            target_s=target,
+            memory_target_mb=memory,
+            save=spec.get("save"),
+            met=bool(r["wall_s"] < target and r["peak_rss_mb"] < memory),
+        )
         r.setdefault("tracking_error_m", None)
         r.setdefault("tracking_relative", None)
         rows.append(r)
-        log(f"  {case:28s} {r['mesh']:>10s} {r['unknowns']:7d} unknowns, {r['wall_s']:.3f} s "
+        log(
+            f"  {case:28s} {r['mesh']:>10s} {r['unknowns']:7d} unknowns, {r['wall_s']:.3f} s "
             f"(target < {target:g}), peak {r['peak_rss_mb']:.0f} MB (target < {memory}): "
-            f"{'met' if r['met'] else 'missed'}")
+            f"{'met' if r['met'] else 'missed'}"
+        )
     return rows
 
 
@@ -82,6 +108,7 @@ def _actuation_error(t, u, t_ref, u_ref):
 def _forward(scene, result, n, steps):
     """Exudyn forward simulation of a plan's actuation; returns (wall time, Verification)."""
     from ffcontrol.verify import verify
+
     t0 = time.perf_counter()
     v = verify(result, scene, elements=n, steps=steps)
     return time.perf_counter() - t0, v
@@ -106,9 +133,18 @@ def scaling(rows, span=16.0):
         use = sel[k:]
         x = np.log([r["nodes"] for r in use])
         fit = {key: float(np.polyfit(x, np.log([r[key] for r in use]), 1)[0]) for key in ("wall_s", "solve_s")}
-        out.append({"case": case, "method": method, "from": use[0]["mesh"], "to": use[-1]["mesh"],
-                    "node_ratio": use[-1]["nodes"] / use[0]["nodes"], "exponent_wall": fit["wall_s"],
-                    "exponent_solve": fit["solve_s"], "peak_rss_mb_finest": use[-1]["peak_rss_mb"]})
+        out.append(
+            {
+                "case": case,
+                "method": method,
+                "from": use[0]["mesh"],
+                "to": use[-1]["mesh"],
+                "node_ratio": use[-1]["nodes"] / use[0]["nodes"],
+                "exponent_wall": fit["wall_s"],
+                "exponent_solve": fit["solve_s"],
+                "peak_rss_mb_finest": use[-1]["peak_rss_mb"],
+            }
+        )
     return out
 
 
@@ -118,33 +154,66 @@ def run_scaling(repeat, config=None, log=print):
     for case, cfg in (config or SCALING).items():
         for ns, nt in cfg["levels"]:
             for method in cfg["methods"]:
-                r = _run_worker({"stem": cfg["stem"], "overrides": [f"rope.elements={ns}", f"time.elements={nt}"],
-                                 "method": method}, repeat)
-                rows.append({"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "nodes": _nodes(r["mesh"]),
-                             "unknowns": r["unknowns"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
-                             "peak_rss_mb": r["peak_rss_mb"], "base_rss_mb": r["base_rss_mb"]})
-                log(f"  scaling {case} {rows[-1]['method']} {r['mesh']}: {r['wall_s']:.3f} s, "
-                    f"{r['peak_rss_mb']:.0f} MB")
+                r = _run_worker(
+                    {
+                        "stem": cfg["stem"],
+                        "overrides": [f"rope.elements={ns}", f"time.elements={nt}"],
+                        "method": method,
+                    },
+                    repeat,
+                )
+                rows.append(
+                    {
+                        "case": case,
+                        "method": METHODS[method][1],
+                        "mesh": r["mesh"],
+                        "nodes": _nodes(r["mesh"]),
+                        "unknowns": r["unknowns"],
+                        "wall_s": r["wall_s"],
+                        "solve_s": r["solve_s"],
+                        "peak_rss_mb": r["peak_rss_mb"],
+                        "base_rss_mb": r["base_rss_mb"],
+                    }
+                )
+                log(
+                    f"  scaling {case} {rows[-1]['method']} {r['mesh']}: {r['wall_s']:.3f} s, {r['peak_rss_mb']:.0f} MB"
+                )
     return rows
 
 
 def run_stability(log=print):
     """Each case plans or is refused with a reason; noisy data report |du| / |d gamma| (Hadamard)."""
     from ffcontrol.planner import PlanError, plan
+
     rows = []
     for name, (stem, overrides, ref) in STABILITY.items():
         t0 = time.perf_counter()
         try:
             p = plan(_load(stem, overrides))
-            row = {"case": name, "result": "plans", "newton": p.stats["newton"]["iterations"],
-                   "wall_s": time.perf_counter() - t0, "finite": bool(np.all(np.isfinite(p.u))),
-                   "min_stretch": p.stats["min_stretch"]["value"], "ratio": None, "reason": ""}
+            row = {
+                "case": name,
+                "result": "plans",
+                "newton": p.stats["newton"]["iterations"],
+                "wall_s": time.perf_counter() - t0,
+                "finite": bool(np.all(np.isfinite(p.u))),
+                "min_stretch": p.stats["min_stretch"]["value"],
+                "ratio": None,
+                "reason": "",
+            }
             if ref is not None:
                 r = plan(_load(stem, ref))
                 row["ratio"] = float(np.abs(p.u - r.u).max() / np.abs(p.gamma - r.gamma).max())
         except PlanError as exc:
-            row = {"case": name, "result": "refused", "newton": None, "wall_s": time.perf_counter() - t0,
-                   "finite": True, "min_stretch": None, "ratio": None, "reason": _short(str(exc), 110)}
+            row = {
+                "case": name,
+                "result": "refused",
+                "newton": None,
+                "wall_s": time.perf_counter() - t0,
+                "finite": True,
+                "min_stretch": None,
+                "ratio": None,
+                "reason": _short(str(exc), 110),
+            }
         rows.append(row)
         log(f"  stability {name}: {row['result']}")
     return rows
@@ -155,8 +224,9 @@ def _matched_forward(scene, result, ns, nt, tracking, v_ref, repeat):
     trials = []
     for m in FORWARD_FACTORS:
         wall, v = _median_time(lambda: _forward(scene, result, m * ns, m * nt)[1], repeat)
-        ref_pos = np.stack([np.interp(v.t, v_ref.t, v_ref.simulated[:, c]) for c in range(v.simulated.shape[1])],
-                           axis=1)
+        ref_pos = np.stack(
+            [np.interp(v.t, v_ref.t, v_ref.simulated[:, c]) for c in range(v.simulated.shape[1])], axis=1
+        )
         own = float(np.max(np.linalg.norm(v.simulated - ref_pos, axis=1)))
         trials.append((m, wall, own))
         if own <= tracking:
@@ -194,6 +264,7 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
     rows, forward_rows : list of dict
     """
     from ffcontrol.planner import plan
+
     rows, forward_rows = [], []
     study = dict(study or STUDY)
     if baselines:
@@ -218,12 +289,21 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
                 if method in BASELINES and ns > BASELINE_MAX_ELEMENTS:
                     continue
                 save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
-                r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save},
-                                repeat)
-                row = {"case": case, "method": METHODS[method][1], "mesh": r["mesh"], "unknowns": r["unknowns"],
-                       "newton_iterations": r["iterations"], "wall_s": r["wall_s"], "solve_s": r["solve_s"],
-                       "nodes": _nodes(r["mesh"]), "peak_rss_mb": r["peak_rss_mb"],
-                       "error_kind": error_kind, "error": r.get("error"), "tracking_error_m": None}
+                r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save}, repeat)
+                row = {
+                    "case": case,
+                    "method": METHODS[method][1],
+                    "mesh": r["mesh"],
+                    "unknowns": r["unknowns"],
+                    "newton_iterations": r["iterations"],
+                    "wall_s": r["wall_s"],
+                    "solve_s": r["solve_s"],
+                    "nodes": _nodes(r["mesh"]),
+                    "peak_rss_mb": r["peak_rss_mb"],
+                    "error_kind": error_kind,
+                    "error": r.get("error"),
+                    "tracking_error_m": None,
+                }
                 if ref is not None:
                     with np.load(save) as z:
                         row["error"] = _actuation_error(z["t"], z["u"], *ref)
@@ -236,14 +316,25 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
                     nf, sf = FORWARD_REFERENCE[0] * ns, FORWARD_REFERENCE[1] * nt
                     _, v_ref = _forward(scene_r, result, nf, sf)
                     row["tracking_error_m"] = v_ref.max_error
-                    m, wall_f, own, matched, wall_i = _matched_forward(scene_r, result, ns, nt, v_ref.max_error,
-                                                                       v_ref, repeat)
-                    forward_rows.append({"case": case, "plan_mesh": r["mesh"], "plan_wall_s": plan_wall,
-                                         "tracking_error_m": v_ref.max_error, "forward_elements": m * ns,
-                                         "forward_steps": m * nt, "forward_error_m": own,
-                                         "forward_wall_s": wall_f, "ratio": plan_wall / wall_f,
-                                         "forward_wall_interpolated_s": wall_i,
-                                         "ratio_interpolated": plan_wall / wall_i, "matched": matched})
+                    m, wall_f, own, matched, wall_i = _matched_forward(
+                        scene_r, result, ns, nt, v_ref.max_error, v_ref, repeat
+                    )
+                    forward_rows.append(
+                        {
+                            "case": case,
+                            "plan_mesh": r["mesh"],
+                            "plan_wall_s": plan_wall,
+                            "tracking_error_m": v_ref.max_error,
+                            "forward_elements": m * ns,
+                            "forward_steps": m * nt,
+                            "forward_error_m": own,
+                            "forward_wall_s": wall_f,
+                            "ratio": plan_wall / wall_f,
+                            "forward_wall_interpolated_s": wall_i,
+                            "ratio_interpolated": plan_wall / wall_i,
+                            "matched": matched,
+                        }
+                    )
                 rows.append(row)
                 log(f"  {case} {row['method']} {row['mesh']}: {row['wall_s']:.3f} s, error {row['error']:.3e}")
     return rows, forward_rows
@@ -258,9 +349,15 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
     rows = []
     for n, nt in levels:
         save = str(Path(workdir) / f"membrane_{n}x{n}x{nt}.npz")
-        r = _run_worker({"stem": "ex4_31_membrane", "overrides": [f"membrane.elements=[{n}, {n}]",
-                                                                   f"time.elements={nt}", "checks.mesh=false"],
-                         "timed": "plan", "save": save}, repeat)
+        r = _run_worker(
+            {
+                "stem": "ex4_31_membrane",
+                "overrides": [f"membrane.elements=[{n}, {n}]", f"time.elements={nt}", "checks.mesh=false"],
+                "timed": "plan",
+                "save": save,
+            },
+            repeat,
+        )
         rows.append({**r, "save": save, "source": "refinement"})
         log(f"  membrane {r['mesh']}: {r['wall_s']:.3f} s")
     if MEMBRANE_TARGET in by_case:
@@ -276,16 +373,21 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
             # the change of the traction at the coarser mesh's time nodes
             Fi = np.stack([np.interp(t0, t, F[:, k, c]) for k in range(F.shape[1]) for c in range(F.shape[2])], axis=1)
             row["traction_change_N_per_m"] = float(np.abs(Fi - F0.reshape(len(t0), -1)).max())
-            if n * nt0 == nt * n0:     # an order only where space and time were refined together
+            if n * nt0 == nt * n0:  # an order only where space and time were refined together
                 row["edge_deviation_order"] = float(np.log(dev0 / row["edge_deviation_m"]) / np.log(n / n0))
         previous = (t, F, n, nt, row["edge_deviation_m"])
     if "ex4_31_verify" in by_case:
         forward = dict(by_case["ex4_31_verify"], source="target ex4_31_verify")
     else:
         n, nt = levels[-1]
-        forward = _run_worker({"stem": "ex4_31_membrane", "overrides": [f"membrane.elements=[{n}, {n}]",
-                                                                         f"time.elements={nt}", "checks.mesh=false"],
-                               "timed": "verify"}, repeat)
+        forward = _run_worker(
+            {
+                "stem": "ex4_31_membrane",
+                "overrides": [f"membrane.elements=[{n}, {n}]", f"time.elements={nt}", "checks.mesh=false"],
+                "timed": "verify",
+            },
+            repeat,
+        )
         forward["source"] = "finest refinement"
     return rows, forward
 
@@ -293,19 +395,34 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
 def run_discrete(steps, log=print):
     """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks."""
     from ffcontrol.verify import verify
+
     routes, forward = [], []
     for label, stem in (("crane (Ex. 3.17)", "ex3_17_crane"), ("carriage (Ex. 3.15)", "ex3_15_carriage")):
         for n in steps:
             scene = _load(stem, [f"time.elements={n}"])
             r = kinds.get(scene["scene.kind"]).plan(scene)
             v = verify(r, scene)
-            forward.append({"example": label, "steps": n, "model": v.settings["model"],
-                            "integrator": v.settings["integrator"], "tracking_error_m": v.max_error})
+            forward.append(
+                {
+                    "example": label,
+                    "steps": n,
+                    "model": v.settings["model"],
+                    "integrator": v.settings["integrator"],
+                    "tracking_error_m": v.max_error,
+                }
+            )
             for route, info in r.stats["sequential"].items():
-                routes.append({"example": label, "route": ROUTES.get(route, route), "index": info.get("index"),
-                               "steps": n,
-                               "error": (info["max_relative_difference"][0] if "failed" not in info else None),
-                               "step_condition": info.get("step_condition"), "failed": info.get("failed")})
+                routes.append(
+                    {
+                        "example": label,
+                        "route": ROUTES.get(route, route),
+                        "index": info.get("index"),
+                        "steps": n,
+                        "error": (info["max_relative_difference"][0] if "failed" not in info else None),
+                        "step_condition": info.get("step_condition"),
+                        "failed": info.get("failed"),
+                    }
+                )
             log(f"  discrete {stem} {n} steps: forward check {v.max_error:.2e} m")
     for rows, key, group in ((routes, "error", ("example", "route")), (forward, "tracking_error_m", ("example",))):
         _orders(rows, key, group, "steps")
@@ -328,12 +445,20 @@ def _first_newton_matrix(stem, ns, nt):
     """The Jacobian and residual of the first Newton step of the simultaneous solve, as the planner builds them."""
     from ffcontrol.planner import prepare
     from flexible.spacetime import SpaceTimeSystem
+
     scene = _load(stem, [f"rope.elements={ns}", f"time.elements={nt}", "solver.method='stfem'"])
     prep = prepare(scene)
-    system = SpaceTimeSystem(prep["model"], prep["mesh"], prep["X0"], np.zeros_like(prep["X0"]), prep["f0"],
-                             prep["servo"].position, time_quadrature=scene["solver.time_quadrature"],
-                             servo_components=prep["servo_components"],
-                             actuated_components=prep["actuated_components"])
+    system = SpaceTimeSystem(
+        prep["model"],
+        prep["mesh"],
+        prep["X0"],
+        np.zeros_like(prep["X0"]),
+        prep["f0"],
+        prep["servo"].position,
+        time_quadrature=scene["solver.time_quadrature"],
+        servo_components=prep["servo_components"],
+        actuated_components=prep["actuated_components"],
+    )
     pose, rate, _ = prep["servo"].evaluate(prep["mesh"].t)
     J, R = system.jacobian(system.initial_guess(pose, rate))
     return system, J, R
@@ -342,19 +467,30 @@ def _first_newton_matrix(stem, ns, nt):
 def run_march(repeat, cases, log=print):
     """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian."""
     from flexible.spacetime import BlockForwardSubstitution, DirectSolver
+
     rows = []
     for label, (stem, ns, nt) in cases.items():
         system, J, R = _first_newton_matrix(stem, ns, nt)
         march = BlockForwardSubstitution(system.block_ranges())
         t0 = time.perf_counter()
-        march.factor(J).solve(-R)          # the first step builds the block orderings, later steps reuse them
+        march.factor(J).solve(-R)  # the first step builds the block orderings, later steps reuse them
         first = time.perf_counter() - t0
         t_march, x_march = _median_time(lambda: march.factor(J).solve(-R), repeat)
         direct = DirectSolver()
         t_lu, x_lu = _median_time(lambda: direct.factor(J).solve(-R), repeat)
-        rows.append({"case": label, "mesh": f"{ns}x{nt}", "unknowns": system.size, "jacobian_nonzeros": int(J.nnz),
-                     "march_s": t_march, "march_first_s": first, "lu_s": t_lu, "lu_factor_nonzeros": direct.factor_nnz,
-                     "difference": float(np.abs(x_march - x_lu).max() / np.abs(x_lu).max())})
+        rows.append(
+            {
+                "case": label,
+                "mesh": f"{ns}x{nt}",
+                "unknowns": system.size,
+                "jacobian_nonzeros": int(J.nnz),
+                "march_s": t_march,
+                "march_first_s": first,
+                "lu_s": t_lu,
+                "lu_factor_nonzeros": direct.factor_nnz,
+                "difference": float(np.abs(x_march - x_lu).max() / np.abs(x_lu).max()),
+            }
+        )
         log(f"  march {label} {ns}x{nt}: {t_march:.4f} s against LU {t_lu:.3f} s")
     return rows
 
@@ -362,18 +498,27 @@ def run_march(repeat, cases, log=print):
 def run_accuracy(levels, log=print):
     """The bar's actuation against (2.22) for three trajectories, meshes n_s x 4 n_s, and the thesis's mesh."""
     from ffcontrol.planner import plan
+
     rows = []
     groups = [(name, overrides, [(ns, 4 * ns) for ns in levels]) for name, overrides in PROFILES.items()]
-    groups.append(("smooth step (4.101), C1, the thesis's mesh", PROFILES["smooth step (4.101), C1"],
-                   [THESIS_BAR_MESH]))
+    groups.append(
+        ("smooth step (4.101), C1, the thesis's mesh", PROFILES["smooth step (4.101), C1"], [THESIS_BAR_MESH])
+    )
     for name, overrides, meshes in groups:
         for ns, nt in meshes:
             p = plan(_load("ex4_23_bar", overrides + [f"rope.elements={ns}", f"time.elements={nt}"]))
             scale = np.abs(p.u_analytic).max()
-            rows.append({"trajectory": name, "mesh": f"{ns}x{nt}", "n_s": ns, "unknowns": p.stats["unknowns"],
-                         "newton_iterations": p.stats["newton"]["iterations"],
-                         "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
-                         "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale)})
+            rows.append(
+                {
+                    "trajectory": name,
+                    "mesh": f"{ns}x{nt}",
+                    "n_s": ns,
+                    "unknowns": p.stats["unknowns"],
+                    "newton_iterations": p.stats["newton"]["iterations"],
+                    "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
+                    "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale),
+                }
+            )
         log(f"  accuracy {name}: {len(meshes)} meshes")
     _orders(rows, "max_error", ("trajectory",), "n_s")
     _orders(rows, "rms_error", ("trajectory",), "n_s")
@@ -383,6 +528,7 @@ def run_accuracy(levels, log=print):
 def run_courant(cases, log=print):
     """Meshes too fine in time: the estimate, the planner's check, and what the solve gives without the check."""
     from ffcontrol.planner import MAX_AMPLIFICATION, PlanError, plan, prepare
+
     rows, references = [], {}
     for label, stem, ns, nt, extra in cases:
         # the simultaneous Newton solves the discrete problem as posed (the recursive one may stall first)
@@ -390,9 +536,15 @@ def run_courant(cases, log=print):
         prep = prepare(_load(stem, overrides + ["checks.mesh=false"]))
         mesh = prep["mesh"]
         courant = prep["wave_speeds"][:, 0] * mesh.h_t / mesh.h_s
-        row = {"case": label, "mesh": f"{ns}x{nt}", "min_courant": float(courant.min()),
-               "below_half": int(np.sum(courant < 0.5)), "elements": int(len(courant)),
-               "amplification": prep["amplification"], "limit": MAX_AMPLIFICATION}
+        row = {
+            "case": label,
+            "mesh": f"{ns}x{nt}",
+            "min_courant": float(courant.min()),
+            "below_half": int(np.sum(courant < 0.5)),
+            "elements": int(len(courant)),
+            "amplification": prep["amplification"],
+            "limit": MAX_AMPLIFICATION,
+        }
         try:
             p = plan(_load(stem, overrides))
             row["check"] = "passes"
@@ -417,9 +569,11 @@ def run_courant(cases, log=print):
                 mesh_ref, ref = references[stem]
                 u = np.stack([np.interp(ref.t, p.t, p.u[:, c]) for c in range(p.u.shape[1])], axis=1)
                 row["difference_N"] = float(np.abs(u - ref.u).max())
-                row["result"] = (f"peak force {peak:.4g} N; off the example's mesh ({mesh_ref}, peak "
-                                 f"{np.abs(ref.u).max():.4g} N) by at most {row['difference_N']:.2g} N at its "
-                                 "time nodes")
+                row["result"] = (
+                    f"peak force {peak:.4g} N; off the example's mesh ({mesh_ref}, peak "
+                    f"{np.abs(ref.u).max():.4g} N) by at most {row['difference_N']:.2g} N at its "
+                    "time nodes"
+                )
         row.setdefault("result", row["check"])
         rows.append(row)
         log(f"  courant {label} {ns}x{nt}: amplification {row['amplification']:.2g}, {row['check']}")
@@ -438,19 +592,34 @@ def _continuum_length(model):
 def run_values(log=print):
     """Static equilibrium lengths and wave travel times of the string examples, and the unknown counts."""
     from ffcontrol.planner import plan, prepare
+
     equilibria = []
     for label, stem, n in EQUILIBRIA:
         prep = prepare(_load(stem, [f"rope.elements={n}"]))
         fine = prepare(_load(stem, [f"rope.elements={16 * n}"]))
-        equilibria.append({"example": label, "elements": n, "length_m": prep["length0"],
-                           "continuum_length_m": _continuum_length(prep["model"]),
-                           "thesis_length_m": THESIS_LENGTH.get(stem), "travel_time_s": prep["travel_time"],
-                           "travel_time_fine_s": fine["travel_time"]})
+        equilibria.append(
+            {
+                "example": label,
+                "elements": n,
+                "length_m": prep["length0"],
+                "continuum_length_m": _continuum_length(prep["model"]),
+                "thesis_length_m": THESIS_LENGTH.get(stem),
+                "travel_time_s": prep["travel_time"],
+                "travel_time_fine_s": fine["travel_time"],
+            }
+        )
     counts = []
     for label, stem, ns, nt, thesis, convention in UNKNOWN_COUNTS:
         p = plan(_load(stem, [f"rope.elements={ns}", f"time.elements={nt}"]))
-        counts.append({"example": label, "mesh": f"{ns}x{nt}", "unknowns": p.stats["unknowns"],
-                       "thesis": thesis, "convention": convention})
+        counts.append(
+            {
+                "example": label,
+                "mesh": f"{ns}x{nt}",
+                "unknowns": p.stats["unknowns"],
+                "thesis": thesis,
+                "convention": convention,
+            }
+        )
     log("  static equilibria, travel times and unknown counts")
     return equilibria, counts
 
@@ -458,10 +627,14 @@ def run_values(log=print):
 def machine(args, run_s=None):
     """Where and how this run was measured."""
     from importlib.metadata import PackageNotFoundError, version
+
     cpu = platform.processor() or platform.machine()
     try:
-        names = [ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
-                 if ln.startswith("model name")]
+        names = [
+            ln.split(":", 1)[1].strip()
+            for ln in Path("/proc/cpuinfo").read_text().splitlines()
+            if ln.startswith("model name")
+        ]
         cpu = names[0] if names else cpu
     except OSError:
         pass
@@ -469,20 +642,31 @@ def machine(args, run_s=None):
     try:
         for ln in Path("/proc/meminfo").read_text().splitlines():
             if ln.startswith("MemTotal:"):
-                memory = int(ln.split()[1]) / 1024 ** 2
+                memory = int(ln.split()[1]) / 1024**2
     except OSError:
         pass
     versions = []
-    for name, dist in (("numpy", "numpy"), ("SciPy", "scipy"), ("CasADi", "casadi"), ("Exudyn", "exudyn"),
-                       ("Pinocchio", "pin"), ("python-control", "control")):
+    for name, dist in (
+        ("numpy", "numpy"),
+        ("SciPy", "scipy"),
+        ("CasADi", "casadi"),
+        ("Exudyn", "exudyn"),
+        ("Pinocchio", "pin"),
+        ("python-control", "control"),
+    ):
         try:
             versions.append(f"{name} {version(dist)}")
         except PackageNotFoundError:
             pass
     options = [f"--repeat {args.repeat}", f"--methods {args.methods}"]
     options += [o for o, on in (("--quick", args.quick), ("--targets-only", args.targets_only)) if on]
-    return {"cpu": f"{os.cpu_count()} x {cpu}", "memory_gb": memory,
-            "load_average_1min_at_start": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
-            "python": platform.python_version(), "libraries": ", ".join(versions),
-            "command": "ffcontrol bench " + " ".join(options), "date": datetime.date.today().isoformat(),
-            "run_s": run_s}
+    return {
+        "cpu": f"{os.cpu_count()} x {cpu}",
+        "memory_gb": memory,
+        "load_average_1min_at_start": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        "python": platform.python_version(),
+        "libraries": ", ".join(versions),
+        "command": "ffcontrol bench " + " ".join(options),
+        "date": datetime.date.today().isoformat(),
+        "run_s": run_s,
+    }

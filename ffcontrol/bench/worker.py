@@ -51,6 +51,7 @@ def _preload(kind, timed, method=None):
 def _plan_kind(scene, timed):
     """Plan a scene of any kind; returns (what the verifier takes, the row's solver fields)."""
     from ffcontrol import kinds
+
     kind = kinds.get(scene["scene.kind"])
     # a plan with independent solves (the transport's ropes) is timed on the executor the case names
     executor = None if timed == "plan" else "serial" if timed == "verify" else timed
@@ -64,6 +65,7 @@ def _worker(spec):
     scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     timed = spec.get("timed", "plan")
     from ffcontrol import kinds
+
     _preload(kinds.get(scene["scene.kind"]), timed, spec.get("method"))
     base = _rss_mb()
     if spec.get("method") in BASELINES:
@@ -74,15 +76,21 @@ def _worker(spec):
     wall = time.perf_counter() - t0
     if timed == "verify":
         from ffcontrol.verify import verify
+
         t0 = time.perf_counter()
         v = verify(result, scene)
         wall = time.perf_counter() - t0
-        out.update(solve_s=None, tracking_error_m=v.max_error,
-                   tracking_relative=v.max_error / v.scale if v.scale > 0 else None,
-                   forward_model=v.settings.get("model"), forward_steps=v.settings.get("steps"),
-                   tracking_during_motion_m=v.settings.get("max_tracking_error_during_motion_m"))
+        out.update(
+            solve_s=None,
+            tracking_error_m=v.max_error,
+            tracking_relative=v.max_error / v.scale if v.scale > 0 else None,
+            forward_model=v.settings.get("model"),
+            forward_steps=v.settings.get("steps"),
+            tracking_during_motion_m=v.settings.get("max_tracking_error_during_motion_m"),
+        )
     if spec.get("save"):
         from ffcontrol import kinds
+
         field = kinds.get(scene["scene.kind"]).actuation_field
         np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
     print(json.dumps({**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
@@ -91,22 +99,31 @@ def _worker(spec):
 def _baseline(scene, method):
     """A sequential baseline on a bar scene: wall time and the error against (2.22)."""
     from ffcontrol.baselines import run
+
     t0 = time.perf_counter()
     u, exact, info = run(scene, method)
     wall = time.perf_counter() - t0
     ns, nt = scene["rope.elements"], scene["time.elements"]
     # a run that went away before the end of the window has no actuation there: no finite error
     error = float("inf") if info.get("failed") else float(np.max(np.abs(u - exact)) / np.abs(exact).max())
-    return {"wall_s": wall, "solve_s": wall, "unknowns": info.get("variables", 2 * ns * (nt + 1)), "iterations": 0,
-            "mesh": f"{ns}x{nt}", "error": error, "blew_up_at": info.get("blew_up_at")}
+    return {
+        "wall_s": wall,
+        "solve_s": wall,
+        "unknowns": info.get("variables", 2 * ns * (nt + 1)),
+        "iterations": 0,
+        "mesh": f"{ns}x{nt}",
+        "error": error,
+        "blew_up_at": info.get("blew_up_at"),
+    }
 
 
 def _run_worker(spec, repeat):
     """Median over ``repeat`` fresh processes of one measurement."""
     runs = []
     for _ in range(repeat):
-        proc = subprocess.run([sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)],
-                              capture_output=True, text=True)
+        proc = subprocess.run(
+            [sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)], capture_output=True, text=True
+        )
         if proc.returncode:
             last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
             raise RuntimeError(f"bench worker failed for {spec}: {last}")

@@ -50,6 +50,7 @@ def main(argv=None):
     from ffcontrol.errors import SceneError
     from ffcontrol.planner import PlanError
     from ffcontrol.cascade import TransportError
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
@@ -62,18 +63,22 @@ def main(argv=None):
     except (PlanError, TransportError) as exc:
         print(f"ffcontrol: cannot plan: {exc}", file=sys.stderr)
         return EXIT_PLAN
-    except BrokenPipeError:        # the reader went away (`ffcontrol examples | head`): nothing to report
+    except BrokenPipeError:  # the reader went away (`ffcontrol examples | head`): nothing to report
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except KeyboardInterrupt:
         print("ffcontrol: interrupted; nothing written", file=sys.stderr)
         return 130
-    except Exception as exc:       # a bug of ffcontrol, not the user's input
+    except Exception as exc:  # a bug of ffcontrol, not the user's input
         import traceback
+
         where = traceback.extract_tb(exc.__traceback__)[-1]
-        print(f"ffcontrol: internal error: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:"
-              f"{where.lineno}); this is a bug, please report it with the scene and the command; "
-              f"FFCONTROL_DEBUG=1 shows the traceback", file=sys.stderr)
+        print(
+            f"ffcontrol: internal error: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:"
+            f"{where.lineno}); this is a bug, please report it with the scene and the command; "
+            f"FFCONTROL_DEBUG=1 shows the traceback",
+            file=sys.stderr,
+        )
         if os.environ.get("FFCONTROL_DEBUG"):
             traceback.print_exc()
         return EXIT_INTERNAL

@@ -8,6 +8,7 @@ def _relative_error(u, ref):
     """Largest deviation of an actuation from the reference over the time nodes it reached, relative to
     the reference's largest force (NaN if it reached none)."""
     import numpy as np
+
     dev = np.abs(np.asarray(u, float) - ref)
     return float(np.nanmax(dev)) / np.abs(ref).max() if np.any(np.isfinite(dev)) else float("nan")
 
@@ -38,6 +39,7 @@ def baseline_command(args):
     from ffcontrol.planner import plan
     from ffcontrol.scene import load_scene
     from flexible.sequential.dae import SequentialError
+
     scene = load_scene(args.scene, args.set)
     bar = is_bar(scene)
     t0 = _time.perf_counter()
@@ -45,21 +47,27 @@ def baseline_command(args):
         _, t, _, reference = bar_problem(scene)
         ref = plan(scene)
         problem = None
-        print(f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
-              f"against (2.22), relative to its largest force")
-        print(f"  space-time FEM ({ref.stats['method']}): "
-              f"{_relative_error(ref.u[:, 0], reference):.3e} in {_time.perf_counter() - t0:.3f} s")
+        print(
+            f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
+            f"against (2.22), relative to its largest force"
+        )
+        print(
+            f"  space-time FEM ({ref.stats['method']}): "
+            f"{_relative_error(ref.u[:, 0], reference):.3e} in {_time.perf_counter() - t0:.3f} s"
+        )
         kinds = ("consistent", "trigonometric", "lumped")
     else:
         problem = string_problem(scene)
         ref = problem[1]
         reference = ref.u
-        print(f"{scene['scene.name']}: string (d = {scene.dim}, {scene['rope.law']}) of {scene['rope.elements']} "
-              f"elements, {len(ref.t) - 1} time steps; error against the space-time plan "
-              f"({ref.stats['method']}, {_time.perf_counter() - t0:.3f} s) on the same mesh, relative to its "
-              f"largest force")
+        print(
+            f"{scene['scene.name']}: string (d = {scene.dim}, {scene['rope.law']}) of {scene['rope.elements']} "
+            f"elements, {len(ref.t) - 1} time steps; error against the space-time plan "
+            f"({ref.stats['method']}, {_time.perf_counter() - t0:.3f} s) on the same mesh, relative to its "
+            f"largest force"
+        )
         kinds = ("consistent",)
-    runs = []       # (label, actuation or None, info)
+    runs = []  # (label, actuation or None, info)
     for kind in kinds:
         label = f"sequential DAE, {kind} {'basis' if kind == 'trigonometric' else 'mass'}"
         try:
@@ -75,14 +83,17 @@ def baseline_command(args):
         else:
             how = ""
         err = _relative_error(u, reference)
-        print(f"  {label}: " + ("no actuation" if np.isnan(err) else f"{err:.3e}") +
-              f" in {info['runtime_s']:.3f} s{how}")
+        print(
+            f"  {label}: " + ("no actuation" if np.isnan(err) else f"{err:.3e}") + f" in {info['runtime_s']:.3f} s{how}"
+        )
         runs.append((label, u, info))
     if args.ocp:
         u, _, info = run(scene, "ocp", problem=problem)
         label = "optimal control (IPOPT, consistent mass)"
-        print(f"  {label}: {_relative_error(u, reference):.3e} in {info['runtime_s']:.3f} s, tracking error "
-              f"{info['tracking_error']:.2e} m ({info['status']})")
+        print(
+            f"  {label}: {_relative_error(u, reference):.3e} in {info['runtime_s']:.3f} s, tracking error "
+            f"{info['tracking_error']:.2e} m ({info['status']})"
+        )
         runs.append((label, u, info))
     if args.verify:
         _verify_baselines(scene, ref, runs)
@@ -95,12 +106,15 @@ def _verify_baselines(scene, ref, runs):
     import numpy as np
     from ffcontrol.planner import PlanError
     from ffcontrol.verify import verify_rope
+
     try:
         ver = verify_rope(ref, scene)
     except RuntimeError as exc:
         raise PlanError(f"verification failed: {exc}") from None
-    print(f"verification (Exudyn, {ver.settings['elements']} segments, {ver.settings['steps']} steps): max "
-          f"tracking error of s = L")
+    print(
+        f"verification (Exudyn, {ver.settings['elements']} segments, {ver.settings['steps']} steps): max "
+        f"tracking error of s = L"
+    )
     print(f"  space-time FEM: {ver.max_error:.3e} m")
     for label, u, info in runs:
         if u is None:
@@ -116,7 +130,7 @@ def _verify_baselines(scene, ref, runs):
             continue
         try:
             v = verify_rope(dataclasses.replace(ref, u=u, verification=None), scene)
-        except RuntimeError as exc:      # the forward simulation itself diverged
+        except RuntimeError as exc:  # the forward simulation itself diverged
             print(f"  {label}: the forward simulation failed: {exc}")
             continue
         print(f"  {label}: {v.max_error:.3e} m")

@@ -17,4 +17,5 @@ def bench_command(args):
         0, whether or not every target was met (see :func:`ffcontrol.bench.main`).
     """
     from ffcontrol.bench import main as bench_main
+
     return bench_main(args)

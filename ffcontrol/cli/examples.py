@@ -31,6 +31,7 @@ def examples_command(args):
         print(f"copied {len(files)} example scenes to {dest}")
         return 0
     import tomllib
+
     for f in files:
         desc = tomllib.loads(f.read_text()).get("scene", {}).get("description", "")
         print(f"{f}\n    {desc}")

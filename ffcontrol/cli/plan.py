@@ -38,6 +38,7 @@ def checked_out_dir(args, scene):
         written.
     """
     from ffcontrol.output import check_destination
+
     out = _out_dir(args, scene)
     check_destination(out, "--out" if args.out else "results folder")
     return out
@@ -50,15 +51,21 @@ def _verify_and_write(result, scene, args):
     the plan is written with ``passed: false`` and the reason.
     """
     from ffcontrol.results import write_results
+
     if args.verify or scene["output.verify"]:
         from ffcontrol.verify import Verification, tolerance, verify
+
         try:
             result.verification = verify(result, scene)
         except RuntimeError as exc:
             result.verification = Verification.failed(exc).judge(tolerance(result.kind, scene))
-    return write_results(result, _out_dir(args, scene), plots=args.plots or scene["output.plots"],
-                         snapshots=scene.get("output.snapshots") or 9,
-                         animate=args.animate or bool(scene.get("output.animate")))
+    return write_results(
+        result,
+        _out_dir(args, scene),
+        plots=args.plots or scene["output.plots"],
+        snapshots=scene.get("output.snapshots") or 9,
+        animate=args.animate or bool(scene.get("output.animate")),
+    )
 
 
 def _verification_line(ver):
@@ -66,10 +73,14 @@ def _verification_line(ver):
     if ver.failure is not None:
         return f"  verification FAILED: the forward simulation could not finish: {ver.failure}"
     state = "passed" if ver.passed else "FAILED"
-    size = (f"{100 * ver.max_error / ver.scale:.3g} % of the {ver.scale:.4g} m {ver.relative_to}" if ver.scale > 0
-            else f"{ver.max_error:.3e} m")
-    return (f"  verification {state}: max tracking error {size} (tolerance {100 * ver.tolerance:.3g} %)"
-            + ("" if ver.stopped_at is None else f"; diverged, stopped at t = {ver.stopped_at:.4g} s"))
+    size = (
+        f"{100 * ver.max_error / ver.scale:.3g} % of the {ver.scale:.4g} m {ver.relative_to}"
+        if ver.scale > 0
+        else f"{ver.max_error:.3e} m"
+    )
+    return f"  verification {state}: max tracking error {size} (tolerance {100 * ver.tolerance:.3g} %)" + (
+        "" if ver.stopped_at is None else f"; diverged, stopped at t = {ver.stopped_at:.4g} s"
+    )
 
 
 def _finish(result, written):
@@ -81,8 +92,10 @@ def _finish(result, written):
         print(f"  wrote {f}")
     if ver is not None and ver.passed is False:
         folder = written[0].parent if written else "the result folder"
-        print(f"ffcontrol: verification failed: {ver.verdict()}; the results in {folder} say passed = false",
-              file=sys.stderr)
+        print(
+            f"ffcontrol: verification failed: {ver.verdict()}; the results in {folder} say passed = false",
+            file=sys.stderr,
+        )
         return EXIT_VERIFY
     return 0
 
@@ -103,12 +116,13 @@ def plan_command(args):
     from ffcontrol import kinds
     from ffcontrol.memory import require_fits
     from ffcontrol.scene import load_scene
+
     scene = load_scene(args.scene, args.set)
     kind = kinds.get(scene["scene.kind"])
     kind.refuse_plan(scene)
     # a destination that cannot take the results is refused before anything is planned
     checked_out_dir(args, scene)
-    require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)   # before anything is built
+    require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)  # before anything is built
     if args.animate or scene.get("output.animate"):
         kind.refuse_animation()
     result = kind.plan(scene, workers=args.workers, executor=args.executor)
@@ -138,6 +152,7 @@ def check_command(args):
     from ffcontrol import kinds
     from ffcontrol.memory import require_fits
     from ffcontrol.scene import load_scene
+
     scene = load_scene(args.scene, args.set)
     kind = kinds.get(scene["scene.kind"])
     kind.refuse_plan(scene)

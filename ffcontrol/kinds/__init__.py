@@ -60,9 +60,11 @@ def _load():
     for entry in metadata.entry_points(group=ENTRY_POINTS):
         try:
             obj = entry.load()
-        except Exception as exc:        # a broken plugin must not break every scene
-            raise SceneError(f"scene.kind: the plugin kind '{entry.name}' ({entry.value}) cannot be loaded: "
-                             f"{type(exc).__name__}: {exc}") from None
+        except Exception as exc:  # a broken plugin must not break every scene
+            raise SceneError(
+                f"scene.kind: the plugin kind '{entry.name}' ({entry.value}) cannot be loaded: "
+                f"{type(exc).__name__}: {exc}"
+            ) from None
         if isinstance(obj, Kind):
             register(obj)
 

@@ -181,6 +181,7 @@ class Kind:
             The lines, without line ends.
         """
         from ffcontrol.memory import describe
+
         return [f"scene {scene['scene.name']}: valid ({self.name})", f"  {describe(estimate)}"]
 
     def simulate(self, scene, steps=None):
@@ -203,8 +204,10 @@ class Kind:
         SceneError
             The default: scenes of this kind are not simulated.
         """
-        raise SceneError(f"scene.kind: only a pendulum scene is simulated (got {self.name!r}; "
-                         "verify a plan with `ffcontrol plan --verify`)")
+        raise SceneError(
+            f"scene.kind: only a pendulum scene is simulated (got {self.name!r}; "
+            "verify a plan with `ffcontrol plan --verify`)"
+        )
 
     # -- memory --------------------------------------------------------------------------------------
     def mesh_keys(self, scene):
@@ -307,8 +310,10 @@ class Kind:
             The lines, without line ends.
         """
         v = verification
-        return [f"  verification ({v.settings.get('model', 'forward model')}, {v.runtime_s:.3f} s): tracking "
-                f"error max {v.max_error:.3e} m, RMS {v.rms_error:.3e} m"]
+        return [
+            f"  verification ({v.settings.get('model', 'forward model')}, {v.runtime_s:.3f} s): tracking "
+            f"error max {v.max_error:.3e} m, RMS {v.rms_error:.3e} m"
+        ]
 
     # -- figures and page ----------------------------------------------------------------------------
     def write_figures(self, plan, directory, snapshots=9):
@@ -331,6 +336,7 @@ class Kind:
             The files written.
         """
         from ffcontrol.viz.plots import write_plots
+
         return write_plots(plan, directory, snapshots=snapshots)
 
     def write_page(self, plan, path):
@@ -349,6 +355,7 @@ class Kind:
             The file written.
         """
         from ffcontrol.viz.animation import write_animation
+
         return write_animation(plan, path)
 
     def refuse_animation(self):
@@ -373,8 +380,12 @@ class Kind:
             ``solve_s``, ``unknowns``, ``iterations`` and ``mesh`` (a description of the mesh).
         """
         st = plan.stats
-        return {"solve_s": st.get("solve_s"), "unknowns": st.get("unknowns"),
-                "iterations": st.get("newton", {}).get("iterations"), "mesh": ""}
+        return {
+            "solve_s": st.get("solve_s"),
+            "unknowns": st.get("unknowns"),
+            "iterations": st.get("newton", {}).get("iterations"),
+            "mesh": "",
+        }
 
     actuation_field = "u"
     """The plan's attribute that holds its actuation at the time nodes."""

@@ -8,26 +8,52 @@ from ffcontrol.kinds import continuum, register
 from ffcontrol.kinds.base import Kind
 
 KEYS = [
-    Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`).",
-        identifier=True),
+    Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`).", identifier=True),
     Key("beam.EA", "float", None, "Axial stiffness (2.57).", "N", required=True, positive=True),
     Key("beam.GA", "float", None, "Shear stiffness.", "N", required=True, positive=True),
     Key("beam.EI", "float", None, "Bending stiffness.", "N m^2", required=True, positive=True),
     Key("beam.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
-    Key("beam.rhoI", "float", None, "Rotary inertia per unit reference length.", "kg m", required=True,
-        positive=True),
-    Key("beam.L", "float", None, "Reference length of the straight, stress-free beam.", "m", required=True,
-        positive=True),
+    Key("beam.rhoI", "float", None, "Rotary inertia per unit reference length.", "kg m", required=True, positive=True),
+    Key(
+        "beam.L",
+        "float",
+        None,
+        "Reference length of the straight, stress-free beam.",
+        "m",
+        required=True,
+        positive=True,
+    ),
     Key("beam.elements", "int", None, "Space-time elements along s (n_s).", required=True, minimum=1),
-    Key("beam.anchor", "vector", [0.0, 0.0, 0.0], "Pose (x, y, theta) of the actuated end s = 0 at "
-        "t = time.start (origin = equilibrium).", "m, m, rad"),
-    Key("beam.servo", "names", ["x", "y", "theta"], "Fields of s = L that follow the trajectory; the "
-        "others are free.", choices=("x", "y", "theta")),
-    Key("beam.actuation", "names", ["fx", "fy", "m"], "Actuated components at s = 0, as many as servo "
-        "fields; the others carry no load there.", choices=("fx", "fy", "m")),
+    Key(
+        "beam.anchor",
+        "vector",
+        [0.0, 0.0, 0.0],
+        "Pose (x, y, theta) of the actuated end s = 0 at t = time.start (origin = equilibrium).",
+        "m, m, rad",
+    ),
+    Key(
+        "beam.servo",
+        "names",
+        ["x", "y", "theta"],
+        "Fields of s = L that follow the trajectory; the others are free.",
+        choices=("x", "y", "theta"),
+    ),
+    Key(
+        "beam.actuation",
+        "names",
+        ["fx", "fy", "m"],
+        "Actuated components at s = 0, as many as servo fields; the others carry no load there.",
+        choices=("fx", "fy", "m"),
+    ),
     Key("beam.end.mass", "float", 0.0, "Mass of a rigid body at s = L.", "kg", nonnegative=True),
-    Key("beam.end.inertia", "float", 0.0, "Rotational inertia of that body about the beam end.", "kg m^2",
-        nonnegative=True),
+    Key(
+        "beam.end.inertia",
+        "float",
+        0.0,
+        "Rotational inertia of that body about the beam end.",
+        "kg m^2",
+        nonnegative=True,
+    ),
 ]
 #: the components of the actuation at s = 0: the force (fx, fy) and the torque m on the beam
 ACTUATION = ("fx", "fy", "m")
@@ -48,20 +74,22 @@ class Beam(Kind):
     tables = ("beam",)
     infer_rank = 50
     tolerance = 0.05
-    nodal_fields = ("x", "y", "theta")    # the cross-section angle tells a beam from a rope
+    nodal_fields = ("x", "y", "theta")  # the cross-section angle tells a beam from a rope
 
     def keys(self):
         return KEYS
 
     def fields(self, flat):
-        return 3            # x, y and the angle of the cross-section
+        return 3  # x, y and the angle of the cross-section
 
     def validate(self, scene):
         if len(scene["gravity"]) != 2:
             raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")
         if len(scene["beam.servo"]) != len(scene["beam.actuation"]):
-            raise SceneError(f"beam.actuation: {len(scene['beam.servo'])} servo fields need as many actuated "
-                             f"components (got {len(scene['beam.actuation'])})")
+            raise SceneError(
+                f"beam.actuation: {len(scene['beam.servo'])} servo fields need as many actuated "
+                f"components (got {len(scene['beam.actuation'])})"
+            )
         if scene.get("trajectory.kind") == "helix":
             raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
 
@@ -81,9 +109,18 @@ class Beam(Kind):
         flexible.models.beam.PlanarBeam
         """
         from flexible.models.beam import PlanarBeam
-        return PlanarBeam(scene["beam.EA"], scene["beam.GA"], scene["beam.EI"], scene["beam.rhoA"],
-                          scene["beam.rhoI"], scene["beam.L"], gravity=scene["gravity"],
-                          end_mass=scene["beam.end.mass"], end_inertia=scene["beam.end.inertia"])
+
+        return PlanarBeam(
+            scene["beam.EA"],
+            scene["beam.GA"],
+            scene["beam.EI"],
+            scene["beam.rhoA"],
+            scene["beam.rhoI"],
+            scene["beam.L"],
+            gravity=scene["gravity"],
+            end_mass=scene["beam.end.mass"],
+            end_inertia=scene["beam.end.inertia"],
+        )
 
     def components(self, scene):
         """The fields ``beam.servo`` constrains at s = L and the components ``beam.actuation`` drives at s = 0.
@@ -99,6 +136,7 @@ class Beam(Kind):
             The indices of the servo-constrained fields at s = L and of the actuated components at s = 0.
         """
         from flexible.models.beam import COMPONENTS
+
         servo = sorted(COMPONENTS.index(c) for c in scene["beam.servo"])
         actuated = sorted(ACTUATION.index(c) for c in scene["beam.actuation"])
         return servo, actuated
@@ -136,6 +174,7 @@ class Beam(Kind):
             Entries added to the plan's statistics.
         """
         from flexible.models.beam import COMPONENTS
+
         return {"servo": [COMPONENTS[c] for c in servo], "actuation": [ACTUATION[c] for c in actuated]}
 
     def actuation_names(self, model):
@@ -184,6 +223,7 @@ class Beam(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import plan
+
         return plan(scene, **options)
 
     def report(self, plan, scene):
@@ -202,14 +242,18 @@ class Beam(Kind):
         str
         """
         from flexible.models.beam import COMPONENTS
+
         model = prep["model"]
-        return (f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
-                f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
-                f"{[ACTUATION[c] for c in prep['actuated_components']]}; axial stretch "
-                f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}")
+        return (
+            f"  beam '{prep['name']}': planar, EA {model.EA:g}, GA {model.GA:g}, EI {model.EI:g}, end mass "
+            f"{model.end_mass:g}; servo {[COMPONENTS[c] for c in prep['servo_components']]}, actuation "
+            f"{[ACTUATION[c] for c in prep['actuated_components']]}; axial stretch "
+            f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}"
+        )
 
     def check(self, scene, estimate):
         from ffcontrol.planner import prepare
+
         prep = prepare(scene)
         return continuum.check(scene, estimate, prep, self.model_line(prep))
 
@@ -218,11 +262,14 @@ class Beam(Kind):
 
     def footprint(self, scene, sizes, parallel=None):
         from flexible.models.beam import PlanarBeam
-        return continuum.footprint(scene, sizes, "beam.elements", 3, True, PlanarBeam.space_quadrature,
-                                   len(scene["beam.servo"]))
+
+        return continuum.footprint(
+            scene, sizes, "beam.elements", 3, True, PlanarBeam.space_quadrature, len(scene["beam.servo"])
+        )
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.beam import verify_beam
+
         return verify_beam(plan, scene, elements=elements, steps=steps)
 
     def verification_report(self, plan, verification):

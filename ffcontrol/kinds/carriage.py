@@ -10,12 +10,32 @@ from ffcontrol.kinds import register
 from ffcontrol.kinds.crane import Discrete, sequential_lines
 
 KEYS = [
-    Key("carriage.angle", "float", None, "Inclination phi of the spring against the rail (Ex. 3.15): 0 "
-        "horizontal, pi/2 vertical.", "rad", required=True, minimum=0.0, maximum=math.pi / 2),
-    Key("carriage.mass", "float", 1.0, "Mass of the carriage (m_1), driven by the horizontal force F.", "kg",
-        positive=True),
-    Key("carriage.oscillator_mass", "float", 1.0, "Mass on the spring (m_2), whose horizontal position "
-        "follows the trajectory.", "kg", positive=True),
+    Key(
+        "carriage.angle",
+        "float",
+        None,
+        "Inclination phi of the spring against the rail (Ex. 3.15): 0 horizontal, pi/2 vertical.",
+        "rad",
+        required=True,
+        minimum=0.0,
+        maximum=math.pi / 2,
+    ),
+    Key(
+        "carriage.mass",
+        "float",
+        1.0,
+        "Mass of the carriage (m_1), driven by the horizontal force F.",
+        "kg",
+        positive=True,
+    ),
+    Key(
+        "carriage.oscillator_mass",
+        "float",
+        1.0,
+        "Mass on the spring (m_2), whose horizontal position follows the trajectory.",
+        "kg",
+        positive=True,
+    ),
     Key("carriage.stiffness", "float", 1.0, "Spring stiffness k.", "N/m", positive=True),
 ]
 
@@ -38,15 +58,18 @@ class Carriage(Discrete):
         return KEYS
 
     def fields(self, flat):
-        return 1            # the mass's position along the rail
+        return 1  # the mass's position along the rail
 
     def validate(self, scene):
         if scene["trajectory.kind"] not in ("constant", "line"):
-            raise SceneError(f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
-                             f"(got {scene['trajectory.kind']!r})")
+            raise SceneError(
+                f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
+                f"(got {scene['trajectory.kind']!r})"
+            )
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.discrete import plan_carriage
+
         return plan_carriage(scene, **options)
 
     def lines(self, plan):
@@ -65,17 +88,21 @@ class Carriage(Discrete):
         st = plan.stats
         r = st["realisation"]
         zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st["zeros"]) or "none"
-        yield (f"  servo constraint: {r['class']} (H M^-1 B^T = {r['norm_P']:.4g}), relative degree "
-               f"{st['relative_degree']}, index {st['index']}; internal dynamics {st['internal_dynamics']} "
-               f"({st['internal_dynamics_size']} states, zeros: {zeros}); peak force {st['peak_force_N']:.4g} N")
+        yield (
+            f"  servo constraint: {r['class']} (H M^-1 B^T = {r['norm_P']:.4g}), relative degree "
+            f"{st['relative_degree']}, index {st['index']}; internal dynamics {st['internal_dynamics']} "
+            f"({st['internal_dynamics_size']} states, zeros: {zeros}); peak force {st['peak_force_N']:.4g} N"
+        )
         yield from sequential_lines(st, (("bdf2", "BDF2 on the servo-constrained DAE"),))
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.discrete import verify_carriage
+
         return verify_carriage(plan, scene, steps=steps)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import write_discrete_plots
+
         return write_discrete_plots(plan, directory, "normal-form inverse (AD)", plan.stats["realisation"]["class"])
 
 

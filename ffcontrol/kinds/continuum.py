@@ -21,17 +21,24 @@ def report(plan, scene):
     """
     st = plan.stats
     if st["method"] == "stfem-recursive":
-        how = (f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
-               f"unknowns, at most {st['newton']['iterations']} Newton iterations per slab")
+        how = (
+            f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
+            f"unknowns, at most {st['newton']['iterations']} Newton iterations per slab"
+        )
     else:
         how = f"{st['method']}, {st['newton']['iterations']} Newton iterations"
-    yield (f"{scene['scene.name']}: {st['unknowns']} unknowns, {how}, relative residual "
-           f"{st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s")
-    yield (f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
-           f"min {st['measure']} {st['min_stretch']['value']:.4g}")
+    yield (
+        f"{scene['scene.name']}: {st['unknowns']} unknowns, {how}, relative residual "
+        f"{st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s"
+    )
+    yield (
+        f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
+        f"min {st['measure']} {st['min_stretch']['value']:.4g}"
+    )
     if "analytic_relative_error_max" in st:
-        yield (f"  max relative error against the analytic bar solution (2.22): "
-               f"{st['analytic_relative_error_max']:.3e}")
+        yield (
+            f"  max relative error against the analytic bar solution (2.22): {st['analytic_relative_error_max']:.3e}"
+        )
 
 
 def exudyn_report(verification, unit):
@@ -51,13 +58,21 @@ def exudyn_report(verification, unit):
     """
     ver = verification
     s = ver.settings
-    return [f"  verification (Exudyn, {s['elements']} {unit}, {s['steps']} steps, {ver.runtime_s:.3f} s): tracking "
-            f"error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
-            + (f"; angle max {s['max_theta_error_rad']:.3e} rad" if s.get("max_theta_error_rad") is not None else "")
-            + (f"; orientation max {s['max_orientation_error_rad']:.3e} rad"
-               if s.get("max_orientation_error_rad") is not None else "")
-            + (f"; the open-loop motion diverged and was stopped at t = {s['stopped_at_s']:.4g} s"
-               if s.get("stopped_at_s") is not None else "")]
+    return [
+        f"  verification (Exudyn, {s['elements']} {unit}, {s['steps']} steps, {ver.runtime_s:.3f} s): tracking "
+        f"error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
+        + (f"; angle max {s['max_theta_error_rad']:.3e} rad" if s.get("max_theta_error_rad") is not None else "")
+        + (
+            f"; orientation max {s['max_orientation_error_rad']:.3e} rad"
+            if s.get("max_orientation_error_rad") is not None
+            else ""
+        )
+        + (
+            f"; the open-loop motion diverged and was stopped at t = {s['stopped_at_s']:.4g} s"
+            if s.get("stopped_at_s") is not None
+            else ""
+        )
+    ]
 
 
 def check(scene, estimate, prep, model_line, extra=()):
@@ -83,6 +98,7 @@ def check(scene, estimate, prep, model_line, extra=()):
     """
     from ffcontrol.footprint import spacetime_counts
     from ffcontrol.memory import describe
+
     mesh, model = prep["mesh"], prep["model"]
     m = model.n_fields
     # the counts of the space-time system in closed form: nothing of its size is built here
@@ -92,25 +108,35 @@ def check(scene, estimate, prep, model_line, extra=()):
     c = prep["wave_speeds"]
     yield f"scene {scene['scene.name']}: valid"
     yield model_line
-    yield (f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
-           f"{c[:, 0].max():.4g} m/s, fastest {c[:, -1].min():.4g} .. {c[:, -1].max():.4g} m/s")
+    yield (
+        f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
+        f"{c[:, 0].max():.4g} m/s, fastest {c[:, -1].min():.4g} .. {c[:, -1].max():.4g} m/s"
+    )
     w = prep["window"]
-    yield (f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
-           f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s")
+    yield (
+        f"  travel time s = L -> s = 0: {prep['travel_time']:.4g} s; motion window "
+        f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s"
+    )
     yield f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {counts['nonzeros']} Jacobian nonzeros"
     method = scene["solver.method"]
     if method == "stfem-recursive" and not complete:
         method = "stfem"
     if method == "stfem-recursive":
-        how = (f"recursive space stepping: {mesh.n_s + 1} slabs, iteration matrix {2 * mesh.n_t * m} unknowns per "
-               f"slab (simultaneous: {unknowns})")
+        how = (
+            f"recursive space stepping: {mesh.n_s + 1} slabs, iteration matrix {2 * mesh.n_t * m} unknowns per "
+            f"slab (simultaneous: {unknowns})"
+        )
     elif method == "stfem":
-        how = ("simultaneous Newton, " + (f"linear solver {scene['solver.linear_solver']}" if complete
-                                          else "direct sparse LU (partial servo: both ends couple)"))
+        how = "simultaneous Newton, " + (
+            f"linear solver {scene['solver.linear_solver']}"
+            if complete
+            else "direct sparse LU (partial servo: both ends couple)"
+        )
     else:
         how = "method of characteristics"
-    yield (f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep "
-           f"c h_t / h_s >= 1/2)")
+    yield (
+        f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)"
+    )
     yield f"  {describe(estimate)}"
     yield from extra
 
@@ -142,10 +168,18 @@ def footprint(scene, sizes, n_s_key, m, fields, space_quadrature, n_servo):
         The estimate, see :mod:`ffcontrol.footprint`.
     """
     from ffcontrol.footprint import estimate_1d
-    get = lambda key: sizes.get(key, scene.get(key))    # noqa: E731
-    return estimate_1d(n_s=get(n_s_key), n_t=get("time.elements"), m=m,
-                       R=space_quadrature * scene["solver.time_quadrature"], fields=fields,
-                       method=scene["solver.method"], linear_solver=scene["solver.linear_solver"], n_servo=n_servo)
+
+    get = lambda key: sizes.get(key, scene.get(key))  # noqa: E731
+    return estimate_1d(
+        n_s=get(n_s_key),
+        n_t=get("time.elements"),
+        m=m,
+        R=space_quadrature * scene["solver.time_quadrature"],
+        fields=fields,
+        method=scene["solver.method"],
+        linear_solver=scene["solver.linear_solver"],
+        n_servo=n_servo,
+    )
 
 
 def bench_fields(stats):
@@ -162,8 +196,12 @@ def bench_fields(stats):
         ``solve_s``, ``unknowns``, ``iterations``, ``mesh`` (``"n_s x n_t"``) and, for the bar with an
         analytic solution, ``error``.
     """
-    out = {"solve_s": stats["solve_s"], "unknowns": stats["unknowns"], "iterations": stats["newton"]["iterations"],
-           "mesh": f"{stats['mesh']['n_s']}x{stats['mesh']['n_t']}"}
+    out = {
+        "solve_s": stats["solve_s"],
+        "unknowns": stats["unknowns"],
+        "iterations": stats["newton"]["iterations"],
+        "mesh": f"{stats['mesh']['n_s']}x{stats['mesh']['n_t']}",
+    }
     if "analytic_relative_error_max" in stats:
         out["error"] = stats["analytic_relative_error_max"]
     return out

@@ -8,13 +8,24 @@ from ffcontrol.kinds import register
 from ffcontrol.kinds.base import Kind
 
 KEYS = [
-    Key("crane.trolley_mass", "float", 1.0, "Mass of the trolley on the rail (m_1 of Ex. 3.11).", "kg",
-        positive=True),
+    Key("crane.trolley_mass", "float", 1.0, "Mass of the trolley on the rail (m_1 of Ex. 3.11).", "kg", positive=True),
     Key("crane.load_mass", "float", 1.0, "Mass of the load on the rope (m_2).", "kg", positive=True),
-    Key("crane.pulley_inertia", "float", 1.0, "Moment of inertia J of the pulley that winds the rope.",
-        "kg m^2", positive=True),
-    Key("crane.pulley_radius", "float", 1.0, "Radius r of the pulley; the torque on it is M = r times the "
-        "rope force it takes up.", "m", positive=True),
+    Key(
+        "crane.pulley_inertia",
+        "float",
+        1.0,
+        "Moment of inertia J of the pulley that winds the rope.",
+        "kg m^2",
+        positive=True,
+    ),
+    Key(
+        "crane.pulley_radius",
+        "float",
+        1.0,
+        "Radius r of the pulley; the torque on it is M = r times the rope force it takes up.",
+        "m",
+        positive=True,
+    ),
 ]
 
 
@@ -39,8 +50,10 @@ def sequential_lines(st, routes):
             yield f"  sequential route, {what}: failed: {info['failed']}"
         else:
             diff = ", ".join(f"{d:.2e}" for d in info["max_relative_difference"])
-            yield (f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
-                   f"step-matrix condition {info['step_condition']:.1e}")
+            yield (
+                f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
+                f"step-matrix condition {info['step_condition']:.1e}"
+            )
 
 
 class Discrete(Kind):
@@ -69,29 +82,36 @@ class Discrete(Kind):
 
     def check(self, scene, estimate):
         from ffcontrol.memory import describe
+
         plan = self.plan(scene)
-        yield (f"scene {scene['scene.name']}: valid ({self.name}, {plan.stats['time_steps']} time steps; "
-               f"nothing larger to check, it was planned in {plan.stats['runtime_s']:.3f} s)")
+        yield (
+            f"scene {scene['scene.name']}: valid ({self.name}, {plan.stats['time_steps']} time steps; "
+            f"nothing larger to check, it was planned in {plan.stats['runtime_s']:.3f} s)"
+        )
         yield from self.lines(plan)
         yield f"  {describe(estimate)}"
 
     def report(self, plan, scene):
-        yield (f"{scene['scene.name']}: {self.what}, {plan.stats['time_steps']} time steps, "
-               f"{plan.stats['runtime_s']:.3f} s")
+        yield (
+            f"{scene['scene.name']}: {self.what}, {plan.stats['time_steps']} time steps, "
+            f"{plan.stats['runtime_s']:.3f} s"
+        )
         yield from self.lines(plan)
 
     def verification_report(self, plan, verification):
         ver = verification
-        return [f"  verification ({ver.settings['model']}, {ver.settings['integrator']}, {ver.runtime_s:.3f} s): "
-                f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"]
+        return [
+            f"  verification ({ver.settings['model']}, {ver.settings['integrator']}, {ver.runtime_s:.3f} s): "
+            f"tracking error max {ver.max_error:.3e} m, RMS {ver.rms_error:.3e} m"
+        ]
 
     def footprint(self, scene, sizes, parallel=None):
         from ffcontrol.footprint import estimate_discrete
+
         return estimate_discrete(sizes.get("time.elements", scene["time.elements"]))
 
     def bench_fields(self, plan, scene):
         return {"solve_s": None, "unknowns": plan.u.size, "iterations": 0, "mesh": f"{len(plan.t) - 1} steps"}
-
 
 
 class Crane(Discrete):
@@ -118,16 +138,20 @@ class Crane(Discrete):
     def validate(self, scene):
         g = scene["gravity"]
         if len(g) != 2 or g[0] != 0 or not g[1] < 0:
-            raise SceneError(f"gravity: a crane scene is planar with the rail along x and gravity along -y, "
-                             f"[0, -g] (got {g!r})")
+            raise SceneError(
+                f"gravity: a crane scene is planar with the rail along x and gravity along -y, [0, -g] (got {g!r})"
+            )
         if scene["trajectory.origin"] != "absolute":
-            raise SceneError("trajectory.origin: a crane scene gives the load's path in world coordinates; set "
-                             "'absolute' and trajectory.start = [x, y] of the load, below the rail (y < 0)")
+            raise SceneError(
+                "trajectory.origin: a crane scene gives the load's path in world coordinates; set "
+                "'absolute' and trajectory.start = [x, y] of the load, below the rail (y < 0)"
+            )
         if scene["trajectory.kind"] == "helix":
             raise SceneError("trajectory.kind: a helix needs a 3-D rope scene")
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.discrete import plan_crane
+
         return plan_crane(scene, **options)
 
     def lines(self, plan):
@@ -145,25 +169,40 @@ class Crane(Discrete):
         """
         st = plan.stats
         r = st["realisation"]
-        yield (f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "
-               f"{r['redundant']['rank']} of 2), {r['generalised']['class']} in generalised ones (rank "
-               f"{r['generalised']['rank']}); index {st['index']} (the actuation needs the path's derivatives up to "
-               f"order {st['derivatives_of_path']}), {st['reduced_index']} after the minimal extension (Ex. 3.22)")
-        yield (f"  least rope tension {st['rope_tension_min_N']['value']:.4g} N at t = "
-               f"{st['rope_tension_min_N']['t']:.4g} s; peak force {st['peak_force_N']:.4g} N, peak torque "
-               f"{st['peak_torque_Nm']:.4g} N m")
-        yield from sequential_lines(st, (("minimal_extension", "BDF2 on the minimal extension (index 3)"),
-                                         ("index5", "BDF2 on (3.64) as it stands (index 5)")))
+        yield (
+            f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "
+            f"{r['redundant']['rank']} of 2), {r['generalised']['class']} in generalised ones (rank "
+            f"{r['generalised']['rank']}); index {st['index']} (the actuation needs the path's derivatives up to "
+            f"order {st['derivatives_of_path']}), {st['reduced_index']} after the minimal extension (Ex. 3.22)"
+        )
+        yield (
+            f"  least rope tension {st['rope_tension_min_N']['value']:.4g} N at t = "
+            f"{st['rope_tension_min_N']['t']:.4g} s; peak force {st['peak_force_N']:.4g} N, peak torque "
+            f"{st['peak_torque_Nm']:.4g} N m"
+        )
+        yield from sequential_lines(
+            st,
+            (
+                ("minimal_extension", "BDF2 on the minimal extension (index 3)"),
+                ("index5", "BDF2 on (3.64) as it stands (index 5)"),
+            ),
+        )
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.discrete import verify_crane
+
         return verify_crane(plan, scene, steps=steps)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import crane_snapshots_figure, write_discrete_plots
-        return write_discrete_plots(plan, directory, "flat inverse (AD)",
-                                    plan.stats["realisation"]["redundant"]["class"],
-                                    extra=[("crane_snapshots", crane_snapshots_figure)])
+
+        return write_discrete_plots(
+            plan,
+            directory,
+            "flat inverse (AD)",
+            plan.stats["realisation"]["redundant"]["class"],
+            extra=[("crane_snapshots", crane_snapshots_figure)],
+        )
 
 
 KIND = register(Crane())

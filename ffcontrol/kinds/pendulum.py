@@ -8,11 +8,23 @@ from ffcontrol.kinds import register, rope, transport
 from ffcontrol.kinds.base import Kind
 
 KEYS = [
-    Key("pendulum.velocity", "vector", [0.0, 0.0, 0.0], "Velocity given to the body (and the rope mass "
-        "joined to it) at time.start, out of the static equilibrium; the rope is otherwise at rest.", "m/s"),
-    Key("pendulum.attachment", "vector", None, "Point of the body the rope is joined to (spherical joint), "
+    Key(
+        "pendulum.velocity",
+        "vector",
+        [0.0, 0.0, 0.0],
+        "Velocity given to the body (and the rope mass "
+        "joined to it) at time.start, out of the static equilibrium; the rope is otherwise at rest.",
+        "m/s",
+    ),
+    Key(
+        "pendulum.attachment",
+        "vector",
+        None,
+        "Point of the body the rope is joined to (spherical joint), "
         "body coordinates relative to the centre of mass; default the middle of the top face (0, 0, a_z/2) "
-        "of body.box, required with body.inertia.", "m"),
+        "of body.box, required with body.inertia.",
+        "m",
+    ),
     Key("pendulum.top", "vector", [0.0, 0.0, 0.0], "Fixed position of the rope's top.", "m"),
 ]
 
@@ -52,6 +64,7 @@ class Pendulum(Kind):
 
     def simulate(self, scene, steps=None):
         from ffcontrol.simulate import simulate_pendulum
+
         return simulate_pendulum(scene, steps=steps)
 
 

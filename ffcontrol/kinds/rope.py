@@ -52,25 +52,64 @@ def check_law(scene):
 
 
 KEYS = [
-    Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`).",
-        identifier=True),
-    Key("rope.law", "choice", "hyperelastic", "Constitutive law: (2.7) hyperelastic, (2.8) linear, or a law "
-        "an installed plugin adds (docs/extending.md).", choices=_LawNames()),
-    Key("rope.law_parameters", "table", {}, "The law's own parameters by name: a table of numbers (`c = 2.0` "
-        "under `[rope.law_parameters]`, or `--set rope.law_parameters.c=2.0`); the built-in laws have none."),
+    Key("rope.name", "str", "rope", "Name of the rope in result keys (`<name>.x`, `<name>.fx`).", identifier=True),
+    Key(
+        "rope.law",
+        "choice",
+        "hyperelastic",
+        "Constitutive law: (2.7) hyperelastic, (2.8) linear, or a law an installed plugin adds (docs/extending.md).",
+        choices=_LawNames(),
+    ),
+    Key(
+        "rope.law_parameters",
+        "table",
+        {},
+        "The law's own parameters by name: a table of numbers (`c = 2.0` "
+        "under `[rope.law_parameters]`, or `--set rope.law_parameters.c=2.0`); the built-in laws have none.",
+    ),
     Key("rope.EA", "float", None, "Axial stiffness.", "N", required=True, positive=True),
     Key("rope.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
     Key("rope.L", "float", None, "Reference (unstretched) length.", "m", required=True, positive=True),
-    Key("rope.elements", "int", None, "Space-time elements along s (n_s); for a pendulum the segments of "
-        "its point-mass chain.", required=True, minimum=1),
-    Key("rope.anchor", "vector", None, "Position of the actuated end s = 0 at t = time.start "
-        "(origin = equilibrium); default the origin.", "m"),
-    Key("rope.direction", "vector", None, "Direction of the unstretched rope that starts the "
-        "equilibrium iteration; default along the resultant load, else +x.", ""),
-    Key("rope.end.kind", "choice", "free", "Condition at s = L: `free`, point `mass` (2.13) or "
-        "prescribed `force` (Rem. 2.3).", choices=("free", "mass", "force")),
-    Key("rope.end.mass", "float", None, "Point mass at s = L.", "kg", required=True, positive=True,
-        when={"rope.end.kind": ("mass",)}),
+    Key(
+        "rope.elements",
+        "int",
+        None,
+        "Space-time elements along s (n_s); for a pendulum the segments of its point-mass chain.",
+        required=True,
+        minimum=1,
+    ),
+    Key(
+        "rope.anchor",
+        "vector",
+        None,
+        "Position of the actuated end s = 0 at t = time.start (origin = equilibrium); default the origin.",
+        "m",
+    ),
+    Key(
+        "rope.direction",
+        "vector",
+        None,
+        "Direction of the unstretched rope that starts the "
+        "equilibrium iteration; default along the resultant load, else +x.",
+        "",
+    ),
+    Key(
+        "rope.end.kind",
+        "choice",
+        "free",
+        "Condition at s = L: `free`, point `mass` (2.13) or prescribed `force` (Rem. 2.3).",
+        choices=("free", "mass", "force"),
+    ),
+    Key(
+        "rope.end.mass",
+        "float",
+        None,
+        "Point mass at s = L.",
+        "kg",
+        required=True,
+        positive=True,
+        when={"rope.end.kind": ("mass",)},
+    ),
     *trajectory_keys("rope.end.force", "N", force=True),
 ]
 # the force keys of the end only apply to a force end
@@ -89,9 +128,9 @@ class Rope(Kind):
     summary = "a `rope` (a string in d = 1, 2 or 3; the bar of Ex. 2.5)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
     tables = ("rope",)
-    infer_rank = 1000          # what a scene is when no other kind claims it
+    infer_rank = 1000  # what a scene is when no other kind claims it
     tolerance = 0.03
-    nodal_fields = ("x", "y", "z")        # the first d of them, for a plan that does not name its fields
+    nodal_fields = ("x", "y", "z")  # the first d of them, for a plan that does not name its fields
 
     def keys(self):
         return KEYS
@@ -101,8 +140,10 @@ class Rope(Kind):
 
     def validate(self, scene):
         if scene.get("trajectory.origin") == "absolute" and scene.get("rope.anchor") is not None:
-            raise SceneError("rope.anchor: does not apply when trajectory.origin = 'absolute' "
-                             "(the rope hangs above trajectory.start)")
+            raise SceneError(
+                "rope.anchor: does not apply when trajectory.origin = 'absolute' "
+                "(the rope hangs above trajectory.start)"
+            )
         if scene.get("trajectory.kind") == "arc" and scene.dim != 2:
             raise SceneError(f"trajectory.kind: an arc needs a planar scene (gravity has {scene.dim} components)")
         check_law(scene)
@@ -125,14 +166,25 @@ class Rope(Kind):
         from ffcontrol.planner import build_trajectory
         from flexible.models.base import EndCondition
         from flexible.models.string import String
+
         kind = scene["rope.end.kind"]
         force = None
         if kind == "force":
-            force = end_force if end_force is not None else build_trajectory(
-                scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
+            force = (
+                end_force
+                if end_force is not None
+                else build_trajectory(scene, "rope.end.force", scene["rope.end.force.start"], scene["gravity"])
+            )
         end = EndCondition(kind, mass=scene.get("rope.end.mass") or 0.0, force=force)
-        return String(scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["gravity"],
-                      law=scene["rope.law"], end=end, law_parameters=scene["rope.law_parameters"])
+        return String(
+            scene["rope.EA"],
+            scene["rope.rhoA"],
+            scene["rope.L"],
+            scene["gravity"],
+            law=scene["rope.law"],
+            end=end,
+            law_parameters=scene["rope.law_parameters"],
+        )
 
     def components(self, scene):
         """Every field is servo-constrained at s = L and actuated at s = 0.
@@ -196,7 +248,7 @@ class Rope(Kind):
         list of str
             ``fx``, ``fy``, ``fz`` up to the dimension.
         """
-        return [f"f{c}" for c in "xyz"[:model.n_fields]]
+        return [f"f{c}" for c in "xyz"[: model.n_fields]]
 
     def positions(self, model):
         """How many of the nodal fields are positions: all of them.
@@ -229,6 +281,7 @@ class Rope(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import plan
+
         return plan(scene, **options)
 
     def report(self, plan, scene):
@@ -247,12 +300,15 @@ class Rope(Kind):
         str
         """
         model, m = prep["model"], prep["model"].n_fields
-        return (f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
-                f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
-                f"{prep['stretch0'].max():.4g}")
+        return (
+            f"  rope '{prep['name']}': d = {m}, law {model.law}, end {model.end.kind}, "
+            f"equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} .. "
+            f"{prep['stretch0'].max():.4g}"
+        )
 
     def check(self, scene, estimate):
         from ffcontrol.planner import prepare
+
         prep = prepare(scene)
         return continuum.check(scene, estimate, prep, self.model_line(prep))
 
@@ -261,11 +317,13 @@ class Rope(Kind):
 
     def footprint(self, scene, sizes, parallel=None):
         from flexible.models.string import String
+
         m = scene.dim
         return continuum.footprint(scene, sizes, "rope.elements", m, False, String.space_quadrature, m)
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.rope import verify_rope
+
         return verify_rope(plan, scene, elements=elements, steps=steps)
 
     def verification_report(self, plan, verification):

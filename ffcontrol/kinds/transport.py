@@ -11,43 +11,106 @@ from ffcontrol.kinds.base import Kind
 KEYS = [
     Key("body.mass", "float", None, "Mass of the rigid body.", "kg", required=True, positive=True),
     Key("body.box", "vector", None, "Side lengths of a homogeneous box (gives the inertia).", "m"),
-    Key("body.inertia", "vector", None, "Principal moments of inertia about the centre of mass, body axes "
-        "(instead of body.box).", "kg m^2"),
-    Key("body.attachments", "points", None, "Four rope attachment points in body coordinates, relative to "
-        "the centre of mass; they must span a tetrahedron.", "m", required=True),
+    Key(
+        "body.inertia",
+        "vector",
+        None,
+        "Principal moments of inertia about the centre of mass, body axes (instead of body.box).",
+        "kg m^2",
+    ),
+    Key(
+        "body.attachments",
+        "points",
+        None,
+        "Four rope attachment points in body coordinates, relative to "
+        "the centre of mass; they must span a tetrahedron.",
+        "m",
+        required=True,
+    ),
     Key("body.start", "vector", [0.0, 0.0, 0.0], "Centre of mass at time.start.", "m"),
     Key("pose.displacement", "vector", [0.0, 0.0, 0.0], "Translation of the centre of mass.", "m"),
     Key("pose.axis", "vector", [0.0, 0.0, 1.0], "World axis of the rotation."),
     Key("pose.angle", "float", 0.0, "Rotation about pose.axis.", "rad"),
-    Key("pose.profile", "choice", "composite_step", "Time profile of the rotation (and of the translation "
-        "unless pose.translation_profile is set).",
-        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step")),
-    Key("pose.translation_profile", "choice", None, "Time profile of the translation; Ex. 5.3 (5.11) uses "
+    Key(
+        "pose.profile",
+        "choice",
+        "composite_step",
+        "Time profile of the rotation (and of the translation unless pose.translation_profile is set).",
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
+    ),
+    Key(
+        "pose.translation_profile",
+        "choice",
+        None,
+        "Time profile of the translation; Ex. 5.3 (5.11) uses "
         "`double_composite_step` = (1 - cos(pi y))/2, y the composite step.",
-        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step")),
-    Key("pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1,
-        maximum=MAX_SMOOTHNESS),
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
+    ),
+    Key(
+        "pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1, maximum=MAX_SMOOTHNESS
+    ),
     Key("pose.t0", "float", None, "Start of the maneuver.", "s", required=True),
     Key("pose.tf", "float", None, "End of the maneuver.", "s", required=True),
-    Key("stress.kind", "choice", "prescribed", "Internal stress Lambda of the body (Rem. 5.1): `prescribed` "
+    Key(
+        "stress.kind",
+        "choice",
+        "prescribed",
+        "Internal stress Lambda of the body (Rem. 5.1): `prescribed` "
         "constant components, or `optimal`: chosen on the time grid to keep every rope taut with small "
-        "forces and a smooth Lambda(t).", choices=("prescribed", "optimal")),
-    Key("stress.lambda", "vector6", [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], "Components (11, 22, 33, 12, 13, 23) of "
-        "the prescribed Lambda; Ex. 5.3 (5.12) uses (0, 0, M g, 0, 0, 0).", "N m"),
-    Key("stress.margin", "float", 0.5, "Least pull of every rope on the body along 'up' (optimal stress).",
-        "N", nonnegative=True),
-    Key("stress.cone", "float", None, "Half angle of a cone about 'up' that every rope force must stay in "
-        "(optimal stress; none if not given).", "deg", positive=True),
-    Key("stress.smoothing", "float", 1.0, "Weight of the smoothness of Lambda(t) against small contact "
-        "forces (optimal stress).", nonnegative=True),
+        "forces and a smooth Lambda(t).",
+        choices=("prescribed", "optimal"),
+    ),
+    Key(
+        "stress.lambda",
+        "vector6",
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        "Components (11, 22, 33, 12, 13, 23) of the prescribed Lambda; Ex. 5.3 (5.12) uses (0, 0, M g, 0, 0, 0).",
+        "N m",
+    ),
+    Key(
+        "stress.margin",
+        "float",
+        0.5,
+        "Least pull of every rope on the body along 'up' (optimal stress).",
+        "N",
+        nonnegative=True,
+    ),
+    Key(
+        "stress.cone",
+        "float",
+        None,
+        "Half angle of a cone about 'up' that every rope force must stay in (optimal stress; none if not given).",
+        "deg",
+        positive=True,
+    ),
+    Key(
+        "stress.smoothing",
+        "float",
+        1.0,
+        "Weight of the smoothness of Lambda(t) against small contact forces (optimal stress).",
+        nonnegative=True,
+    ),
     Key("solver.workers", "int", 2, "Parallel rope solves (transport); 1 solves them in this process.", minimum=1),
-    Key("solver.executor", "str", "process", "`process` (a process pool of solver.workers), `serial`, or a "
+    Key(
+        "solver.executor",
+        "str",
+        "process",
+        "`process` (a process pool of solver.workers), `serial`, or a "
         "dask.distributed scheduler: `dask://HOST:PORT` (a host name or IP address, an IPv6 one in brackets, "
         "and a port 1..65535) or the path of an existing scheduler file (JSON with the scheduler's `address`, "
         "relative to the working directory); anything else is refused when the scene is read.",
-        check=check_executor),
-    Key("solver.executor_timeout", "float", 10.0, "Seconds to wait for the dask scheduler of solver.executor "
-        "to answer; a scheduler that does not is refused (exit code 2).", "s", positive=True, maximum=3600.0),
+        check=check_executor,
+    ),
+    Key(
+        "solver.executor_timeout",
+        "float",
+        10.0,
+        "Seconds to wait for the dask scheduler of solver.executor "
+        "to answer; a scheduler that does not is refused (exit code 2).",
+        "s",
+        positive=True,
+        maximum=3600.0,
+    ),
 ]
 #: the body's keys the pendulum takes for its body
 SHARED_BODY = ("body.mass", "body.box", "body.inertia")
@@ -71,8 +134,9 @@ def check_body(scene):
             raise SceneError(f"{k}: must be three positive numbers, at least {SMALLEST:g} (got {scene[k]!r})")
     J = scene["body.inertia"]
     if J is not None and any(J[i] > J[(i + 1) % 3] + J[(i + 2) % 3] for i in range(3)):
-        raise SceneError(f"body.inertia: the principal moments of a body satisfy J1 <= J2 + J3 (and so on "
-                         f"cyclically) (got {J!r})")
+        raise SceneError(
+            f"body.inertia: the principal moments of a body satisfy J1 <= J2 + J3 (and so on cyclically) (got {J!r})"
+        )
 
 
 class Transport(Kind):
@@ -105,26 +169,35 @@ class Transport(Kind):
         if not scene["pose.tf"] > scene["pose.t0"]:
             raise SceneError(f"pose.tf: must be greater than pose.t0 (got {scene['pose.tf']!r})")
         if scene["stress.kind"] == "optimal" and scene["time.elements"] < 3:
-            raise SceneError(f"time.elements: an optimal stress is a cubic spline through at least 4 time nodes, "
-                             f"so at least 3 time elements (got {scene['time.elements']})")
+            raise SceneError(
+                f"time.elements: an optimal stress is a cubic spline through at least 4 time nodes, "
+                f"so at least 3 time elements (got {scene['time.elements']})"
+            )
         if not sum(g * g for g in scene["gravity"]) > 0:
-            raise SceneError("gravity: a transport scene needs gravity: the ropes pull the body 'up', against it "
-                             f"(got {scene['gravity']!r})")
+            raise SceneError(
+                "gravity: a transport scene needs gravity: the ropes pull the body 'up', against it "
+                f"(got {scene['gravity']!r})"
+            )
         check_body(scene)
         rope.check_law(scene)
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.cascade import plan_transport
+
         return plan_transport(scene, workers=workers, executor=executor, **options)
 
     def report(self, plan, scene):
         st, sm = plan.stats, plan.summary()
-        yield (f"{scene['scene.name']}: body and {len(plan.ropes)} ropes, {sm['unknowns']} unknowns, at most "
-               f"{sm['newton_iterations']} Newton iterations, {st['runtime_s']:.3f} s ({st['executor']})")
+        yield (
+            f"{scene['scene.name']}: body and {len(plan.ropes)} ropes, {sm['unknowns']} unknowns, at most "
+            f"{sm['newton_iterations']} Newton iterations, {st['runtime_s']:.3f} s ({st['executor']})"
+        )
         yield f"  internal stress {st['stress_kind']}; least pull of a rope on the body {st['min_pull_N']:.4g} N"
         for r in plan.ropes:
-            yield (f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
-                   f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N")
+            yield (
+                f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
+                f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N"
+            )
 
     def check(self, scene, estimate):
         import numpy as np
@@ -132,20 +205,27 @@ class Transport(Kind):
         from ffcontrol.footprint import spacetime_counts
         from ffcontrol.memory import describe
         from ffcontrol.planner import prepare
+
         tp = prepare_transport(scene)
         body, pull = tp["body"], tp["contact"] @ tp["up"]
         yield f"scene {scene['scene.name']}: valid"
-        yield (f"  body: mass {body.mass:g} kg, Euler tensor diag {np.round(np.diag(body.euler), 4).tolist()}, "
-               f"attachments span a tetrahedron; internal stress {scene['stress.kind']}")
-        yield (f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope "
-               f"{int(np.argmin(pull.min(axis=0))) + 1}), largest force {np.linalg.norm(tp['contact'], axis=2).max():.4g} N")
+        yield (
+            f"  body: mass {body.mass:g} kg, Euler tensor diag {np.round(np.diag(body.euler), 4).tolist()}, "
+            f"attachments span a tetrahedron; internal stress {scene['stress.kind']}"
+        )
+        yield (
+            f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope "
+            f"{int(np.argmin(pull.min(axis=0))) + 1}), largest force {np.linalg.norm(tp['contact'], axis=2).max():.4g} N"
+        )
         for k, (rope_scene, servo, force) in enumerate(tp["jobs"]):
             prep = prepare(rope_scene, servo, force)
             mesh, m = prep["mesh"], prep["model"].n_fields
             unknowns = spacetime_counts(mesh.n_s, mesh.n_t, m)["unknowns"]
-            yield (f"  rope{k + 1}: equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} "
-                   f".. {prep['stretch0'].max():.4g}, travel time {prep['travel_time']:.4g} s, {unknowns} unknowns, "
-                   f"march stability estimate {prep['amplification']:.3g}")
+            yield (
+                f"  rope{k + 1}: equilibrium length {prep['length0']:.4f} m, stretch {prep['stretch0'].min():.4g} "
+                f".. {prep['stretch0'].max():.4g}, travel time {prep['travel_time']:.4g} s, {unknowns} unknowns, "
+                f"march stability estimate {prep['amplification']:.3g}"
+            )
         yield f"  solver: {estimate.how}"
         yield f"  {describe(estimate)}"
 
@@ -155,7 +235,7 @@ class Transport(Kind):
     def parallel(self, scene, workers=None, executor=None):
         spec = executor if executor is not None else scene["solver.executor"]
         n = workers or scene["solver.workers"]
-        if not isinstance(spec, str):        # an Executor given as is: as many at once as there are ropes
+        if not isinstance(spec, str):  # an Executor given as is: as many at once as there are ropes
             return 4
         return 1 if spec == "serial" or n <= 1 else min(n, 4)
 
@@ -163,37 +243,57 @@ class Transport(Kind):
         from ffcontrol.footprint import F8
         from ffcontrol.kinds import continuum
         from flexible.models.string import String
+
         one = continuum.footprint(scene, sizes, "rope.elements", 3, False, String.space_quadrature, 3)
         if parallel is None:
             parallel = self.parallel(scene)
         n_s = sizes.get("rope.elements", scene["rope.elements"])
         n_t = sizes.get("time.elements", scene["time.elements"])
         result = F8 * (n_s + 1) * (n_t + 1) * 3 * 3 + F8 * (n_t + 1) * n_s * 2
-        items = {f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
-                 "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
-                 # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
-                 # (6) and the rows of its quadratic programme (18)
-                 "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60}
-        where = (f"each in its own worker process, {parallel} at once" if parallel > 1
-                 else "one after the other in this process")
+        items = {
+            f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
+            "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
+            # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
+            # (6) and the rows of its quadratic programme (18)
+            "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60,
+        }
+        where = (
+            f"each in its own worker process, {parallel} at once"
+            if parallel > 1
+            else "one after the other in this process"
+        )
         total = sum(items.values())
-        return dict(total=total, items=items, solver=f"transport: four ropes, {one['solver']}",
-                    how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
-                    lower=total - parallel * (one["total"] - one["lower"]), lower_items=items, unknowns=one["unknowns"],
-                    nonzeros=one["nonzeros"], phase=one["phase"], notes=one["notes"])
+        return dict(
+            total=total,
+            items=items,
+            solver=f"transport: four ropes, {one['solver']}",
+            how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
+            lower=total - parallel * (one["total"] - one["lower"]),
+            lower_items=items,
+            unknowns=one["unknowns"],
+            nonzeros=one["nonzeros"],
+            phase=one["phase"],
+            notes=one["notes"],
+        )
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.transport import verify_transport
+
         return verify_transport(plan, scene, elements=elements, steps=steps)
 
     def verification_report(self, plan, verification):
         from ffcontrol.kinds import continuum
+
         return continuum.exudyn_report(verification, "segments per rope")
 
     def bench_fields(self, plan, scene):
         sm = plan.summary()
-        return {"solve_s": plan.stats["ropes_s"], "unknowns": sm["unknowns"], "iterations": sm["newton_iterations"],
-                "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}"}
+        return {
+            "solve_s": plan.stats["ropes_s"],
+            "unknowns": sm["unknowns"],
+            "iterations": sm["newton_iterations"],
+            "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
+        }
 
 
 KIND = register(Transport())

@@ -82,5 +82,13 @@ def verify(result, scene, elements=None, steps=None):
     return kind.verify(result, scene, elements=elements, steps=steps).judge(tolerance(kind.name, scene))
 
 
-__all__ = ["Verification", "default_tolerance", "tolerance", "verify", "verify_arm", "verify_beam", "verify_rope",
-           "verify_transport"]
+__all__ = [
+    "Verification",
+    "default_tolerance",
+    "tolerance",
+    "verify",
+    "verify_arm",
+    "verify_beam",
+    "verify_rope",
+    "verify_transport",
+]

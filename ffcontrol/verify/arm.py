@@ -59,13 +59,21 @@ DIVERGENCE = 0.25
 def _add_link(mbs, link, proximal, angle, gravity):
     """An ``ObjectRigidBody2D`` link whose proximal joint is at ``proximal``; returns body and node."""
     from exudyn.itemInterface import LoadMassProportional, MarkerBodyMass, NodeRigidBody2D, ObjectRigidBody2D
+
     com = np.asarray(proximal, float) + link.com * np.array([np.cos(angle), np.sin(angle)])
-    node = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[float(com[0]), float(com[1]), float(angle)],
-                                       initialCoordinates=[0.0, 0.0, 0.0]))
+    node = mbs.AddNode(
+        NodeRigidBody2D(
+            referenceCoordinates=[float(com[0]), float(com[1]), float(angle)], initialCoordinates=[0.0, 0.0, 0.0]
+        )
+    )
     body = mbs.AddObject(ObjectRigidBody2D(mass=link.mass, inertia=link.inertia, nodeNumber=node))
     if np.any(gravity):
-        mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                         loadVector=[float(gravity[0]), float(gravity[1]), 0.0]))
+        mbs.AddLoad(
+            LoadMassProportional(
+                markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
+                loadVector=[float(gravity[0]), float(gravity[1]), 0.0],
+            )
+        )
     return body, node
 
 
@@ -121,9 +129,18 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     absolute angles ``Theta_1, Theta_2`` of (5.15) and the clamp angle.
     """
     import exudyn as exu
-    from exudyn.itemInterface import (LoadMassProportional, LoadTorqueVector, MarkerBodyMass,
-                                      MarkerBodyPosition, MarkerBodyRigid, MarkerNodePosition, MarkerNodeRigid,
-                                      ObjectGround, ObjectJointRevolute2D, ObjectRigidBody2D)
+    from exudyn.itemInterface import (
+        LoadMassProportional,
+        LoadTorqueVector,
+        MarkerBodyMass,
+        MarkerBodyPosition,
+        MarkerBodyRigid,
+        MarkerNodePosition,
+        MarkerNodeRigid,
+        ObjectGround,
+        ObjectJointRevolute2D,
+        ObjectRigidBody2D,
+    )
 
     from ffcontrol.arm import beam_scene
     from ffcontrol.planner import build_model
@@ -135,7 +152,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
-    t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
+    t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
     chain = result.chain
     gravity = np.asarray(scene["gravity"], float)
     clamp0 = np.asarray(result.beam.x[0, 0], float)
@@ -158,8 +175,12 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
         # its reference point is the clamp node, so the inertia is about C as in the scene
         hub = mbs.AddObject(ObjectRigidBody2D(mass=m_hub, inertia=J_hub, nodeNumber=nodes[0]))
         if m_hub > 0 and np.any(gravity):
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=hub)),
-                                             loadVector=[float(gravity[0]), float(gravity[1]), 0.0]))
+            mbs.AddLoad(
+                LoadMassProportional(
+                    markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=hub)),
+                    loadVector=[float(gravity[0]), float(gravity[1]), 0.0],
+                )
+            )
 
     ground = mbs.AddObject(ObjectGround())
 
@@ -171,8 +192,11 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     l1, l2 = chain.links
     base = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[*map(float, chain.base), 0.0]))
     clamp = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[0]))
-    for pair in ((base, at(links[0], l1, "proximal")), (at(links[0], l1, "distal"), at(links[1], l2, "proximal")),
-                 (at(links[1], l2, "distal"), clamp)):
+    for pair in (
+        (base, at(links[0], l1, "proximal")),
+        (at(links[0], l1, "distal"), at(links[1], l2, "proximal")),
+        (at(links[1], l2, "distal"), clamp),
+    ):
         mbs.AddObject(ObjectJointRevolute2D(markerNumbers=list(pair)))
 
     # (body marker, torque column, sign): each motor turns its distal body, its reaction the proximal one;
@@ -180,13 +204,27 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     rigid = [mbs.AddMarker(MarkerBodyRigid(bodyNumber=b)) for b in links]
     rigid.append(mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0])))
     t_table = t_plan - t0
-    for marker, column, sign in ((rigid[0], 0, 1.0), (rigid[1], 1, 1.0), (rigid[0], 1, -1.0),
-                                 (rigid[2], 2, 1.0), (rigid[1], 2, -1.0)):
-        mbs.AddLoad(LoadTorqueVector(markerNumber=marker, loadVector=[0, 0, 0],
-                                     loadVectorUserFunction=torque_load(t_table, sign * u_plan[:, column])))
+    for marker, column, sign in (
+        (rigid[0], 0, 1.0),
+        (rigid[1], 1, 1.0),
+        (rigid[0], 1, -1.0),
+        (rigid[2], 2, 1.0),
+        (rigid[1], 2, -1.0),
+    ):
+        mbs.AddLoad(
+            LoadTorqueVector(
+                markerNumber=marker,
+                loadVector=[0, 0, 0],
+                loadVectorUserFunction=torque_load(t_table, sign * u_plan[:, column]),
+            )
+        )
 
-    sensors = {"tool": add_pose_sensors(mbs, nodes[-1]), "clamp": add_pose_sensors(mbs, nodes[0]),
-               "link1": add_pose_sensors(mbs, link_nodes[0]), "link2": add_pose_sensors(mbs, link_nodes[1])}
+    sensors = {
+        "tool": add_pose_sensors(mbs, nodes[-1]),
+        "clamp": add_pose_sensors(mbs, nodes[0]),
+        "link1": add_pose_sensors(mbs, link_nodes[0]),
+        "link2": add_pose_sensors(mbs, link_nodes[1]),
+    }
     limit = DIVERGENCE * model.length
     path = result.trajectory.position(t_plan)[:, :2]
     stopped = []
@@ -221,22 +259,39 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     joints_sim = np.stack([np.broadcast_to(chain.base, B.shape), B, clamp_pose[:, :2]], axis=1)
     C_plan = np.stack([np.interp(t, t_plan, result.joints[:, 2, c]) for c in range(2)], axis=1)
     return Verification(
-        t=t, prescribed=target[:, :2], simulated=tool[:, :2], error=error,
-        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime,
+        t=t,
+        prescribed=target[:, :2],
+        simulated=tool[:, :2],
+        error=error,
+        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1]),
+        runtime_s=runtime,
         size=float(l1.length + l2.length + model.length),
-        settings={"model": "Exudyn ObjectRigidBody2D links, ObjectJointRevolute2D joints, "
-                           "ObjectBeamGeometricallyExact2D beam",
-                  "elements": n, "steps": n_steps, "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
-                  "integrator": "generalized-alpha", "spectral_radius": float(scene["verify.spectral_radius"]),
-                  "initial_offset": float(error[0]),
-                  "stopped_at_s": stopped[0] if stopped else None,
-                  "divergence_limit_m": limit,
-                  "initial_joint_gap_m": float(np.linalg.norm(joints0[2] - clamp0[:2])),
-                  "max_theta_error_rad": float(np.max(np.abs(theta_error))),
-                  "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))),
-                  "max_joint_angle_error_rad": {f"q{c + 1}": float(np.max(np.abs(q_error[:, c]))) for c in range(3)},
-                  "clamp_deviation_max": float(np.max(np.linalg.norm(clamp_pose[:, :2] - C_plan, axis=1))),
-                  "axial_law": axial_law,
-                  "torques": "m_A, m_B, m_C on link 1, link 2, hub; reactions on ground, link 1, link 2"},
-        extra={"theta_prescribed": target[:, 2], "theta_simulated": tool[:, 2], "theta_error": theta_error,
-               "q_simulated": q_sim, "q_plan": q_plan, "q_error": q_error, "joints_simulated": joints_sim})
+        settings={
+            "model": "Exudyn ObjectRigidBody2D links, ObjectJointRevolute2D joints, "
+            "ObjectBeamGeometricallyExact2D beam",
+            "elements": n,
+            "steps": n_steps,
+            "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
+            "integrator": "generalized-alpha",
+            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "initial_offset": float(error[0]),
+            "stopped_at_s": stopped[0] if stopped else None,
+            "divergence_limit_m": limit,
+            "initial_joint_gap_m": float(np.linalg.norm(joints0[2] - clamp0[:2])),
+            "max_theta_error_rad": float(np.max(np.abs(theta_error))),
+            "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))),
+            "max_joint_angle_error_rad": {f"q{c + 1}": float(np.max(np.abs(q_error[:, c]))) for c in range(3)},
+            "clamp_deviation_max": float(np.max(np.linalg.norm(clamp_pose[:, :2] - C_plan, axis=1))),
+            "axial_law": axial_law,
+            "torques": "m_A, m_B, m_C on link 1, link 2, hub; reactions on ground, link 1, link 2",
+        },
+        extra={
+            "theta_prescribed": target[:, 2],
+            "theta_simulated": tool[:, 2],
+            "theta_error": theta_error,
+            "q_simulated": q_sim,
+            "q_plan": q_plan,
+            "q_error": q_error,
+            "joints_simulated": joints_sim,
+        },
+    )

@@ -91,15 +91,15 @@ def axial_correction(X, h, EA, with_tangent=False):
     for a, sign in ((0, -1.0), (3, 1.0)):
         for b in (2, 5):
             # mixed position/angle term: d d3 / d theta_m = d1, and theta_m is the mean angle
-            hess[:, a:a + 2, b] = sign * d1 / (2 * h)
-            hess[:, b, a:a + 2] = sign * d1 / (2 * h)
+            hess[:, a : a + 2, b] = sign * d1 / (2 * h)
+            hess[:, b, a : a + 2] = sign * d1 / (2 * h)
     for a in (2, 5):
         for b in (2, 5):
             hess[:, a, b] = -g3 / 4
     Ke = h * (dN_dg[:, None, None] * grad[:, :, None] * grad[:, None, :] + dN[:, None, None] * hess)
     K = np.zeros((3 * (n + 1), 3 * (n + 1)))
     for e in range(n):
-        K[3 * e:3 * e + 6, 3 * e:3 * e + 6] += Ke[e]
+        K[3 * e : 3 * e + 6, 3 * e : 3 * e + 6] += Ke[e]
     return F, K
 
 
@@ -163,8 +163,14 @@ def add_beam(mbs, model, X0, axial_law="hyperelastic"):
     straight beam from ``X0[0]`` and the initial coordinates carry ``X0``.
     Nothing holds or drives the beam; the caller attaches its first node.
     """
-    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, NodeRigidBody2D,
-                                      ObjectBeamGeometricallyExact2D, ObjectGenericODE2, ObjectRigidBody2D)
+    from exudyn.itemInterface import (
+        LoadMassProportional,
+        MarkerBodyMass,
+        NodeRigidBody2D,
+        ObjectBeamGeometricallyExact2D,
+        ObjectGenericODE2,
+        ObjectRigidBody2D,
+    )
 
     if axial_law not in AXIAL_LAWS:
         raise ValueError(f"axial_law must be one of {AXIAL_LAWS} (got {axial_law!r})")
@@ -173,25 +179,37 @@ def add_beam(mbs, model, X0, axial_law="hyperelastic"):
     h = model.length / n
     s = np.linspace(0.0, model.length, n + 1)
     X_ref, _ = model.straight_configuration(s, X0[0])
-    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=list(X_ref[i]),
-                                         initialCoordinates=list(X0[i] - X_ref[i])))
-             for i in range(n + 1)]
+    nodes = [
+        mbs.AddNode(NodeRigidBody2D(referenceCoordinates=list(X_ref[i]), initialCoordinates=list(X0[i] - X_ref[i])))
+        for i in range(n + 1)
+    ]
     g3 = [float(model.gravity[0]), float(model.gravity[1]), 0.0]
     has_gravity = bool(np.any(model.gravity))
     for i in range(n):
-        beam = mbs.AddObject(ObjectBeamGeometricallyExact2D(
-            nodeNumbers=[nodes[i], nodes[i + 1]], length=h, massPerLength=model.rhoA,
-            crossSectionInertia=model.rhoI, bendingStiffness=model.EI, axialStiffness=model.EA,
-            shearStiffness=model.GA, includeReferenceRotations=True))
+        beam = mbs.AddObject(
+            ObjectBeamGeometricallyExact2D(
+                nodeNumbers=[nodes[i], nodes[i + 1]],
+                length=h,
+                massPerLength=model.rhoA,
+                crossSectionInertia=model.rhoI,
+                bendingStiffness=model.EI,
+                axialStiffness=model.EA,
+                shearStiffness=model.GA,
+                includeReferenceRotations=True,
+            )
+        )
         if has_gravity:
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)),
-                                             loadVector=g3))
+            mbs.AddLoad(
+                LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=beam)), loadVector=g3)
+            )
     if model.end_mass > 0 or model.end_rot_inertia > 0:
-        body = mbs.AddObject(ObjectRigidBody2D(mass=model.end_mass, inertia=model.end_rot_inertia,
-                                               nodeNumber=nodes[-1]))
+        body = mbs.AddObject(
+            ObjectRigidBody2D(mass=model.end_mass, inertia=model.end_rot_inertia, nodeNumber=nodes[-1])
+        )
         if has_gravity and model.end_mass > 0:
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                             loadVector=g3))
+            mbs.AddLoad(
+                LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)), loadVector=g3)
+            )
 
     if axial_law == "hyperelastic":
         EA, size = model.EA, 3 * (n + 1)
@@ -204,9 +222,14 @@ def add_beam(mbs, model, X0, axial_law="hyperelastic"):
             return f_ode2 * axial_correction(X_ref + np.reshape(q, (n + 1, 3)), h, EA, with_tangent=True)[1]
 
         # GenericODE2 insists on an n x n mass matrix; the beam elements already carry all the inertia
-        mbs.AddObject(ObjectGenericODE2(nodeNumbers=nodes, massMatrix=np.zeros((size, size)),
-                                        forceUserFunction=correction_force,
-                                        jacobianUserFunction=correction_jacobian))
+        mbs.AddObject(
+            ObjectGenericODE2(
+                nodeNumbers=nodes,
+                massMatrix=np.zeros((size, size)),
+                forceUserFunction=correction_force,
+                jacobianUserFunction=correction_jacobian,
+            )
+        )
     return nodes
 
 
@@ -224,6 +247,7 @@ def torque_load(t_table, values):
 
     def load(mbs, t, load_vector):
         return [0.0, 0.0, float(np.interp(t, t_table, values))]
+
     return load
 
 
@@ -244,9 +268,13 @@ def add_pose_sensors(mbs, node):
     """
     import exudyn as exu
     from exudyn.itemInterface import SensorNode
-    return tuple(mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,
-                                          outputVariableType=getattr(exu.OutputVariableType, what)))
-                 for what in ("Position", "Rotation"))
+
+    return tuple(
+        mbs.AddSensor(
+            SensorNode(nodeNumber=node, storeInternal=True, outputVariableType=getattr(exu.OutputVariableType, what))
+        )
+        for what in ("Position", "Rotation")
+    )
 
 
 def stored_pose(mbs, sensors):
@@ -320,7 +348,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
-    t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
+    t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
     servo, actuated = components(scene)
     tracked = [c for c in servo if c < 2]
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
@@ -335,8 +363,11 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
 
     m_top = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
     mbs.AddLoad(LoadForceVector(markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=force))
-    mbs.AddLoad(LoadTorqueVector(markerNumber=m_top, loadVector=[0, 0, 0],
-                                 loadVectorUserFunction=torque_load(t_plan - t0, u_cols[2])))
+    mbs.AddLoad(
+        LoadTorqueVector(
+            markerNumber=m_top, loadVector=[0, 0, 0], loadVectorUserFunction=torque_load(t_plan - t0, u_cols[2])
+        )
+    )
     sensors = {"end": add_pose_sensors(mbs, nodes[-1]), "top": add_pose_sensors(mbs, nodes[0])}
     mbs.Assemble()
 
@@ -355,22 +386,41 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(3)], axis=1)
     spectral_radius = float(scene["verify.spectral_radius"])
     return Verification(
-        t=t, prescribed=target[:, tracked], simulated=end[:, tracked], error=error,
-        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1], tracked), runtime_s=runtime,
+        t=t,
+        prescribed=target[:, tracked],
+        simulated=end[:, tracked],
+        error=error,
+        distance=planar_path_length(result.trajectory, t_plan[0], t_plan[-1], tracked),
+        runtime_s=runtime,
         size=float(model.length),
-        settings={"model": "Exudyn ObjectBeamGeometricallyExact2D", "elements": n, "steps": n_steps,
-                  "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
-                  "spectral_radius": spectral_radius,
-                  "initial_offset": float(error[0]),
-                  "servo": [("x", "y", "theta")[c] for c in servo],
-                  "max_theta_error_rad": float(np.max(np.abs(theta_error))) if theta_tracked else None,
-                  "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))) if theta_tracked else None,
-                  "top_deviation_max": float(np.max(np.linalg.norm(top[:, :2] - top_plan[:, :2], axis=1))),
-                  "axial_law": axial_law,
-                  "axial_law_note": (
-                      "plan: hyperelastic N3 = EA/2 (gamma3 - 1/gamma3) (2.57); Exudyn's element: linear "
-                      "EA (gamma3 - 1); " + ("the difference is added by an ObjectGenericODE2 on the beam's "
-                                             "nodes, so both use (2.57)" if axial_law == "hyperelastic" else
-                                             "left as it is (linear law), for comparison"))},
-        extra={"theta_prescribed": target[:, 2], "theta_simulated": end[:, 2], "theta_error": theta_error,
-               "top_simulated": top, "top_plan": top_plan})
+        settings={
+            "model": "Exudyn ObjectBeamGeometricallyExact2D",
+            "elements": n,
+            "steps": n_steps,
+            "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
+            "integrator": "generalized-alpha",
+            "spectral_radius": spectral_radius,
+            "initial_offset": float(error[0]),
+            "servo": [("x", "y", "theta")[c] for c in servo],
+            "max_theta_error_rad": float(np.max(np.abs(theta_error))) if theta_tracked else None,
+            "rms_theta_error_rad": float(np.sqrt(np.mean(theta_error**2))) if theta_tracked else None,
+            "top_deviation_max": float(np.max(np.linalg.norm(top[:, :2] - top_plan[:, :2], axis=1))),
+            "axial_law": axial_law,
+            "axial_law_note": (
+                "plan: hyperelastic N3 = EA/2 (gamma3 - 1/gamma3) (2.57); Exudyn's element: linear "
+                "EA (gamma3 - 1); "
+                + (
+                    "the difference is added by an ObjectGenericODE2 on the beam's nodes, so both use (2.57)"
+                    if axial_law == "hyperelastic"
+                    else "left as it is (linear law), for comparison"
+                )
+            ),
+        },
+        extra={
+            "theta_prescribed": target[:, 2],
+            "theta_simulated": end[:, 2],
+            "theta_error": theta_error,
+            "top_simulated": top,
+            "top_plan": top_plan,
+        },
+    )

@@ -30,13 +30,14 @@ def integrate(mbs, duration, steps, spectral_radius):
         If Exudyn reports that the simulation did not finish.
     """
     import exudyn as exu
+
     ss = exu.SimulationSettings()
     ss.timeIntegration.startTime = 0.0
     ss.timeIntegration.endTime = float(duration)
     ss.timeIntegration.numberOfSteps = int(steps)
     ss.timeIntegration.generalizedAlpha.spectralRadius = float(spectral_radius)
     ss.timeIntegration.verboseMode = 0
-    ss.solution.file.write = False          # Exudyn writes a solution file by default
+    ss.solution.file.write = False  # Exudyn writes a solution file by default
     ss.solution.sensors.writePeriod = duration / steps
     ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     if mbs.SolveDynamic(ss) is False:

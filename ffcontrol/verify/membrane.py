@@ -74,17 +74,16 @@ REFINE = 2
 # ---------------------------------------------------------------------------
 # structured Q4 mesh
 # ---------------------------------------------------------------------------
-_XI = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])   # element corners (reference square)
+_XI = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])  # element corners (reference square)
 _G = 1.0 / np.sqrt(3.0)
-_GP = np.array([[-_G, -_G], [_G, -_G], [_G, _G], [-_G, _G]])          # 2 x 2 Gauss, weights 1
+_GP = np.array([[-_G, -_G], [_G, -_G], [_G, _G], [-_G, _G]])  # 2 x 2 Gauss, weights 1
 
 
 def _q4_shape(pts):
     """Shape functions (g, 4) and their reference gradients (g, 4, 2) at points (g, 2) of [-1, 1]^2."""
     xi, eta = pts[:, 0:1], pts[:, 1:2]
     N = 0.25 * (1 + xi * _XI[:, 0]) * (1 + eta * _XI[:, 1])
-    dN = np.stack([0.25 * _XI[:, 0] * (1 + eta * _XI[:, 1]),
-                   0.25 * _XI[:, 1] * (1 + xi * _XI[:, 0])], axis=-1)
+    dN = np.stack([0.25 * _XI[:, 0] * (1 + eta * _XI[:, 1]), 0.25 * _XI[:, 1] * (1 + xi * _XI[:, 0])], axis=-1)
     return N, dN
 
 
@@ -171,20 +170,20 @@ class MembraneFE:
             raise ValueError(f"nu must lie in [0, 0.5) (got {nu!r})")
         self.E, self.nu, self.rho, self.h = float(E), float(nu), float(rho), float(thickness)
         self.mu = self.E / (2 * (1 + self.nu))
-        self.lam_bar = self.E * self.nu / (1 - self.nu ** 2)
+        self.lam_bar = self.E * self.nu / (1 - self.nu**2)
         self.n1, self.n2 = int(n1), int(n2)
         self.origin, self.size = np.asarray(origin, float), np.asarray(size, float)
         self.ref, self.elements = structured_q4(origin, size, n1, n2)
         self.n_nodes = (self.n1 + 1) * (self.n2 + 1)
         S = self.ref.reshape(-1, 2)
-        N, dN = _q4_shape(_GP)                                   # (g, 4), (g, 4, 2)
-        Se = S[self.elements]                                    # (e, 4, 2)
-        J = np.einsum("eai,gaj->egij", Se, dN)                   # ds_i / dxi_j
+        N, dN = _q4_shape(_GP)  # (g, 4), (g, 4, 2)
+        Se = S[self.elements]  # (e, 4, 2)
+        J = np.einsum("eai,gaj->egij", Se, dN)  # ds_i / dxi_j
         detJ = np.linalg.det(J)
         if np.any(detJ <= 0):
             raise ValueError("degenerate reference mesh")
-        self.dN = np.einsum("gak,egkj->egaj", dN, np.linalg.inv(J))   # dN_a / ds_j  (e, g, 4, 2)
-        self.wdet = detJ                                         # Gauss weights are 1
+        self.dN = np.einsum("gak,egkj->egaj", dN, np.linalg.inv(J))  # dN_a / ds_j  (e, g, 4, 2)
+        self.wdet = detJ  # Gauss weights are 1
         self._dNw = self.dN * detJ[:, :, None, None]
         m_el = self.rho * self.h * np.einsum("ga,eg->ea", N, detJ)
         self.mass = np.bincount(self.elements.ravel(), weights=m_el.ravel(), minlength=self.n_nodes)
@@ -220,7 +219,7 @@ class MembraneFE:
         ndarray (n_el, 4, 2, 2)
             ``F[e, g, i, j] = d x_i / d s_j``.
         """
-        G = (self._D @ self._flat(X)).reshape(2, self._n_q, 2)          # [j, q, i] = d x_i / d s_j
+        G = (self._D @ self._flat(X)).reshape(2, self._n_q, 2)  # [j, q, i] = d x_i / d s_j
         return G.transpose(1, 2, 0).reshape(self.dN.shape[0], self.dN.shape[1], 2, 2)
 
     def stress(self, F):
@@ -247,8 +246,13 @@ class MembraneFE:
         S12 = self.h * (2 * self.mu * E12)
         Eg = np.stack([np.stack([E11, E12], -1), np.stack([E12, E22], -1)], -2)
         S = np.stack([np.stack([S11, S12], -1), np.stack([S12, S22], -1)], -2)
-        P = np.stack([np.stack([F11 * S11 + F12 * S12, F11 * S12 + F12 * S22], -1),
-                      np.stack([F21 * S11 + F22 * S12, F21 * S12 + F22 * S22], -1)], -2)
+        P = np.stack(
+            [
+                np.stack([F11 * S11 + F12 * S12, F11 * S12 + F12 * S22], -1),
+                np.stack([F21 * S11 + F22 * S12, F21 * S12 + F22 * S22], -1),
+            ],
+            -2,
+        )
         return Eg, S, P
 
     def internal_force(self, X):
@@ -265,8 +269,8 @@ class MembraneFE:
             Forces [N].
         """
         _, _, P = self.stress(self.gradients(X))
-        wP = P.reshape(self._n_q, 2, 2) * self._w[:, None, None]        # [q, i, j]
-        return self._DT @ wP.transpose(2, 0, 1).reshape(2 * self._n_q, 2)   # sum_j,q dN_a/ds_j w P_ij
+        wP = P.reshape(self._n_q, 2, 2) * self._w[:, None, None]  # [q, i, j]
+        return self._DT @ wP.transpose(2, 0, 1).reshape(2 * self._n_q, 2)  # sum_j,q dN_a/ds_j w P_ij
 
     def internal_force_einsum(self, X):
         """The same force element by element (einsum gather and scatter); a cross-check of the sparse operator.
@@ -303,7 +307,7 @@ class MembraneFE:
         """
         Eg, _, _ = self.stress(self.gradients(X))
         tr = Eg[..., 0, 0] + Eg[..., 1, 1]
-        W = self.h * (self.mu * np.einsum("...ij,...ij->...", Eg, Eg) + 0.5 * self.lam_bar * tr ** 2)
+        W = self.h * (self.mu * np.einsum("...ij,...ij->...", Eg, Eg) + 0.5 * self.lam_bar * tr**2)
         return float(np.sum(W * self.wdet))
 
     def kinetic_energy(self, V):
@@ -339,13 +343,13 @@ class MembraneFE:
         _, S, _ = self.stress(F)
         I = np.eye(2)
         h, lb, mu = self.h, self.lam_bar, self.mu
-        C = h * (lb * np.einsum("mj,nl->mjnl", I, I)
-                 + mu * (np.einsum("mn,jl->mjnl", I, I) + np.einsum("ml,jn->mjnl", I, I)))
+        C = h * (
+            lb * np.einsum("mj,nl->mjnl", I, I) + mu * (np.einsum("mn,jl->mjnl", I, I) + np.einsum("ml,jn->mjnl", I, I))
+        )
         # A_iJkL = dP_iJ / dF_kL = delta_ik S_JL + F_iM C_MJNL F_kN
-        A = (np.einsum("ik,egJL->egiJkL", I, S)
-             + np.einsum("egim,egkn,mjnl->egijkl", F, F, C, optimize=True))
+        A = np.einsum("ik,egJL->egiJkL", I, S) + np.einsum("egim,egkn,mjnl->egijkl", F, F, C, optimize=True)
         Ke = np.einsum("egaj,egijkl,egbl->eaibk", self._dNw, A, self.dN, optimize=True)
-        dof = (2 * self.elements[:, :, None] + np.arange(2))      # (e, 4, 2)
+        dof = 2 * self.elements[:, :, None] + np.arange(2)  # (e, 4, 2)
         rows = np.broadcast_to(dof[:, :, :, None, None], Ke.shape).ravel()
         cols = np.broadcast_to(dof[:, None, None, :, :], Ke.shape).ravel()
         n = 2 * self.n_nodes
@@ -368,7 +372,7 @@ class MembraneFE:
         d = 1.0 / np.sqrt(np.repeat(self.mass, 2))
         Kt = sp.diags(d) @ K @ sp.diags(d)
         Kt = 0.5 * (Kt + Kt.T)
-        try:                              # ARPACK: far cheaper than a dense eigvalsh already at a few hundred dofs
+        try:  # ARPACK: far cheaper than a dense eigvalsh already at a few hundred dofs
             lam = spla.eigsh(Kt, k=1, which="LA", tol=1e-8, return_eigenvectors=False)[0]
         except (spla.ArpackNoConvergence, ValueError, TypeError):
             lam = np.linalg.eigvalsh(Kt.toarray())[-1]
@@ -401,12 +405,11 @@ class MembraneFE:
         s2 = self.ref[0, :, 1]
         tol = 1e-12 * max(1.0, abs(s2[-1]))
         if knots[0] > s2[0] + tol or knots[-1] < s2[-1] - tol:
-            raise ValueError(f"traction knots [{knots[0]}, {knots[-1]}] must cover the left edge "
-                             f"[{s2[0]}, {s2[-1]}]")
+            raise ValueError(f"traction knots [{knots[0]}, {knots[-1]}] must cover the left edge [{s2[0]}, {s2[-1]}]")
         xg, wg = np.polynomial.legendre.leggauss(2)
         eye = np.eye(len(knots))
         L = np.zeros((len(s2), len(knots)))
-        for j in range(len(s2) - 1):                  # setup only: the time loop uses L
+        for j in range(len(s2) - 1):  # setup only: the time loop uses L
             a, b = s2[j], s2[j + 1]
             cuts = np.concatenate([[a], knots[(knots > a) & (knots < b)], [b]])
             lo, hi = cuts[:-1, None], cuts[1:, None]
@@ -437,16 +440,18 @@ class MembraneRun(NamedTuple):
     info : dict
         Scheme, steps and diagnostics (see :func:`simulate_membrane`).
     """
-    t: np.ndarray          # (N_t,) the t_nodes
-    X: np.ndarray          # (N_t, n1+1, n2+1, 2) nodal positions
-    right: np.ndarray      # (N_t, n2+1, 2) right-edge positions
-    energy: np.ndarray     # (N_t,) kinetic + elastic
-    work: np.ndarray       # (N_t,) work done by the traction since t_nodes[0]
+
+    t: np.ndarray  # (N_t,) the t_nodes
+    X: np.ndarray  # (N_t, n1+1, n2+1, 2) nodal positions
+    right: np.ndarray  # (N_t, n2+1, 2) right-edge positions
+    energy: np.ndarray  # (N_t,) kinetic + elastic
+    work: np.ndarray  # (N_t,) work done by the traction since t_nodes[0]
     info: dict
 
 
-def simulate_membrane(E, nu, rho, thickness, origin, size, n1, n2, t_nodes, traction_knots_s2, traction,
-                      steps, x0=None, cfl=0.8):
+def simulate_membrane(
+    E, nu, rho, thickness, origin, size, n1, n2, t_nodes, traction_knots_s2, traction, steps, x0=None, cfl=0.8
+):
     """Forward simulation of the membrane under a left-edge traction, from rest.
 
     Parameters
@@ -498,7 +503,7 @@ def simulate_membrane(E, nu, rho, thickness, origin, size, n1, n2, t_nodes, trac
     if int(steps) < 1:
         raise ValueError(f"steps must be >= 1 (got {steps!r})")
     L = fe.edge_load_matrix(knots)
-    G = np.einsum("jk,tkm->tjm", L, traction)          # left-edge nodal loads at t_nodes (N_t, n2+1, 2)
+    G = np.einsum("jk,tkm->tjm", L, traction)  # left-edge nodal loads at t_nodes (N_t, n2+1, 2)
 
     X = fe.ref.reshape(-1, 2).copy() if x0 is None else fe._flat(x0).copy()
     V = np.zeros_like(X)
@@ -522,7 +527,7 @@ def simulate_membrane(E, nu, rho, thickness, origin, size, n1, n2, t_nodes, trac
     fext[left] = G[0]
     acc = minv * (fext - fe.internal_force(X))
     W = 0.0
-    with np.errstate(over="ignore", invalid="ignore"):   # a blow-up ends in the RuntimeError below
+    with np.errstate(over="ignore", invalid="ignore"):  # a blow-up ends in the RuntimeError below
         for k in range(n_t - 1):
             m = int(n_sub[k])
             dt = (t_nodes[k + 1] - t_nodes[k]) / m
@@ -538,8 +543,10 @@ def simulate_membrane(E, nu, rho, thickness, origin, size, n1, n2, t_nodes, trac
                 V += 0.5 * dt * acc
                 if not np.isfinite(X).all() or not np.isfinite(V).all():
                     t_bad = t_nodes[k] + n * dt
-                    raise RuntimeError(f"simulate_membrane: non-finite state at t = {t_bad:.6g} s "
-                                       f"(dt = {dt:.3g} s, stability limit 2/omega_max = {dt_stable:.3g} s)")
+                    raise RuntimeError(
+                        f"simulate_membrane: non-finite state at t = {t_bad:.6g} s "
+                        f"(dt = {dt:.3g} s, stability limit 2/omega_max = {dt_stable:.3g} s)"
+                    )
             X_out[k + 1], V_out[k + 1] = X, V
             e_el[k + 1], e_kin[k + 1], work[k + 1] = fe.elastic_energy(X), fe.kinetic_energy(V), W
 
@@ -549,14 +556,19 @@ def simulate_membrane(E, nu, rho, thickness, origin, size, n1, n2, t_nodes, trac
     info = {
         "scheme": "explicit central differences (velocity Verlet), lumped mass",
         "mass": "lumped (row sums of the consistent Q4 mass)",
-        "dt": float(dts.max()), "dt_min": float(dts.min()),
-        "dt_stable": float(dt_stable), "omega_max": omega, "cfl": float(cfl),
-        "steps": int(n_sub.sum()), "steps_requested": int(steps),
+        "dt": float(dts.max()),
+        "dt_min": float(dts.min()),
+        "dt_stable": float(dt_stable),
+        "omega_max": omega,
+        "cfl": float(cfl),
+        "steps": int(n_sub.sum()),
+        "steps_requested": int(steps),
         "stability_limited": bool(cfl * dt_stable < T / int(steps)),
         "runtime_s": time.perf_counter() - t0_wall,
         "velocities": V_out,
         "momentum": np.einsum("a,tam->tm", fe.mass, V_out.reshape(n_t, -1, 2)),
-        "elastic": e_el, "kinetic": e_kin,
+        "elastic": e_el,
+        "kinetic": e_kin,
     }
     return MembraneRun(t_nodes.copy(), X_out, X_out[:, -1].copy(), e_el + e_kin, work, info)
 
@@ -588,10 +600,20 @@ def verify_membrane(result, scene, refine=REFINE, steps=None):
     """
     t_wall = time.perf_counter()
     n1, n2 = scene["membrane.elements"]
-    run = simulate_membrane(scene["membrane.E"], scene["membrane.nu"], scene["membrane.rho"],
-                            scene["membrane.thickness"], scene["membrane.origin"], scene["membrane.size"],
-                            refine * n1, refine * n2, result.t, result.traction_s2, result.traction,
-                            steps=int(steps or scene["verify.steps"] or 4 * (len(result.t) - 1)))
+    run = simulate_membrane(
+        scene["membrane.E"],
+        scene["membrane.nu"],
+        scene["membrane.rho"],
+        scene["membrane.thickness"],
+        scene["membrane.origin"],
+        scene["membrane.size"],
+        refine * n1,
+        refine * n2,
+        result.t,
+        result.traction_s2,
+        result.traction,
+        steps=int(steps or scene["verify.steps"] or 4 * (len(result.t) - 1)),
+    )
     if not np.all(np.isfinite(run.right)):
         raise RuntimeError("the forward simulation of the membrane returned non-finite positions")
     o, a = scene["membrane.origin"], scene["membrane.size"]
@@ -604,16 +626,26 @@ def verify_membrane(result, scene, refine=REFINE, steps=None):
     t0, tf = result.trajectory.t0, result.trajectory.tf
     during = (result.t >= (result.t[0] if t0 is None else t0)) & (result.t <= (result.t[-1] if tf is None else tf))
     return Verification(
-        t=result.t.copy(), prescribed=prescribed, simulated=simulated, error=gap.max(axis=1),
+        t=result.t.copy(),
+        prescribed=prescribed,
+        simulated=simulated,
+        error=gap.max(axis=1),
         distance=float(np.sum(np.linalg.norm(np.diff(result.gamma, axis=0), axis=1))),
-        runtime_s=time.perf_counter() - t_wall, size=float(scene["membrane.size"][0]),
-        settings={"model": f"independent Q4 membrane, {refine * n1} x {refine * n2} elements, lumped mass, "
-                           f"central differences", "elements": refine * n1 * refine * n2,
-                  "steps": int(info["steps"]), "time_step_s": float(info["dt"]),
-                  "integrator": info["scheme"], "energy_balance_relative": _energy_balance(run),
-                  "max_edge_shape_error_m": float((gap - gap.mean(axis=1, keepdims=True)).max()),
-                  "max_tracking_error_during_motion_m": float(gap.max(axis=1)[during].max())},
-        extra={"right_edge": run.right, "right_target": target})
+        runtime_s=time.perf_counter() - t_wall,
+        size=float(scene["membrane.size"][0]),
+        settings={
+            "model": f"independent Q4 membrane, {refine * n1} x {refine * n2} elements, lumped mass, "
+            f"central differences",
+            "elements": refine * n1 * refine * n2,
+            "steps": int(info["steps"]),
+            "time_step_s": float(info["dt"]),
+            "integrator": info["scheme"],
+            "energy_balance_relative": _energy_balance(run),
+            "max_edge_shape_error_m": float((gap - gap.mean(axis=1, keepdims=True)).max()),
+            "max_tracking_error_during_motion_m": float(gap.max(axis=1)[during].max()),
+        },
+        extra={"right_edge": run.right, "right_target": target},
+    )
 
 
 def _energy_balance(run):

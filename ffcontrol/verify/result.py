@@ -69,8 +69,16 @@ class Verification:
             With empty arrays.
         """
         empty = np.zeros(0)
-        return cls(t=empty, prescribed=empty, simulated=empty, error=empty, distance=0.0, runtime_s=runtime_s,
-                   settings={}, failure=str(why))
+        return cls(
+            t=empty,
+            prescribed=empty,
+            simulated=empty,
+            error=empty,
+            distance=0.0,
+            runtime_s=runtime_s,
+            settings={},
+            failure=str(why),
+        )
 
     @property
     def max_error(self):
@@ -141,33 +149,51 @@ class Verification:
         if self.failure is not None:
             return f"the forward simulation could not finish: {self.failure}"
         if self.stopped_at is not None:
-            return (f"the open-loop forward simulation diverged and was stopped at t = {self.stopped_at:.4g} s "
-                    f"(tracking error {self.max_error:.3e} m by then)")
+            return (
+                f"the open-loop forward simulation diverged and was stopped at t = {self.stopped_at:.4g} s "
+                f"(tracking error {self.max_error:.3e} m by then)"
+            )
         if not self.scale > 0:
             return "nothing moves and the system has no size to relate the tracking error to"
-        return (f"tracking error {self.max_error:.3e} m = {self.max_error / self.scale:.3e} of the {self.scale:.4g} m "
-                f"{self.relative_to} exceeds verify.tolerance = {self.tolerance:.3g}; worst at "
-                f"t = {self.worst_time:.4g} s")
+        return (
+            f"tracking error {self.max_error:.3e} m = {self.max_error / self.scale:.3e} of the {self.scale:.4g} m "
+            f"{self.relative_to} exceeds verify.tolerance = {self.tolerance:.3g}; worst at "
+            f"t = {self.worst_time:.4g} s"
+        )
 
     def summary(self):
         """The ``verification`` entry of ``summary.json``."""
         if self.failure is not None:
-            return {"passed": False if self.tolerance is not None else None, "failure": self.failure,
-                    "tolerance": self.tolerance, "runtime_s": self.runtime_s}
-        rel = (lambda e: e / self.scale) if self.scale > 0 else (lambda e: None)
-        return {"max_tracking_error": self.max_error, "rms_tracking_error": self.rms_error,
-                "max_tracking_error_relative": rel(self.max_error),
-                "rms_tracking_error_relative": rel(self.rms_error),
-                "worst_time_s": self.worst_time,
-                "distance_travelled": self.distance, "relative_to": self.relative_to, "scale_m": self.scale,
+            return {
+                "passed": False if self.tolerance is not None else None,
+                "failure": self.failure,
                 "tolerance": self.tolerance,
-                "tolerance_m": None if self.tolerance is None else self.tolerance * self.scale,
-                "passed": self.passed, "runtime_s": self.runtime_s,
-                "units": {"tracking_error": "m", "relative": f"tracking error / {self.relative_to}",
-                          "runtime_s": "s"},
-                **self.settings}
+                "runtime_s": self.runtime_s,
+            }
+        rel = (lambda e: e / self.scale) if self.scale > 0 else (lambda e: None)
+        return {
+            "max_tracking_error": self.max_error,
+            "rms_tracking_error": self.rms_error,
+            "max_tracking_error_relative": rel(self.max_error),
+            "rms_tracking_error_relative": rel(self.rms_error),
+            "worst_time_s": self.worst_time,
+            "distance_travelled": self.distance,
+            "relative_to": self.relative_to,
+            "scale_m": self.scale,
+            "tolerance": self.tolerance,
+            "tolerance_m": None if self.tolerance is None else self.tolerance * self.scale,
+            "passed": self.passed,
+            "runtime_s": self.runtime_s,
+            "units": {"tracking_error": "m", "relative": f"tracking error / {self.relative_to}", "runtime_s": "s"},
+            **self.settings,
+        }
 
     def arrays(self):
         """Time series for ``verification.npz``."""
-        return {"t": self.t, "prescribed": self.prescribed, "simulated": self.simulated,
-                "error": self.error, **self.extra}
+        return {
+            "t": self.t,
+            "prescribed": self.prescribed,
+            "simulated": self.simulated,
+            "error": self.error,
+            **self.extra,
+        }

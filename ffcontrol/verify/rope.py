@@ -113,8 +113,16 @@ def add_chain(mbs, X0, mass, h, law, gravity, tension=None):
         reference to it until the simulation has finished.
     """
     import exudyn as exu
-    from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyPosition, MassPoint,
-                                      MassPoint2D, NodePoint, NodePoint2D, ObjectConnectorSpringDamper)
+    from exudyn.itemInterface import (
+        LoadMassProportional,
+        MarkerBodyMass,
+        MarkerBodyPosition,
+        MassPoint,
+        MassPoint2D,
+        NodePoint,
+        NodePoint2D,
+        ObjectConnectorSpringDamper,
+    )
     from exudyn.utilities import CreateSymbolicUserFunction
 
     planar = np.shape(X0)[1] < 3
@@ -132,22 +140,31 @@ def add_chain(mbs, X0, mass, h, law, gravity, tension=None):
         nodes.append(node)
         markers.append(mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[0, 0, 0])))
         if np.any(g3):
-            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                             loadVector=list(g3)))
-    springs = [mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[markers[i], markers[i + 1]],
-                                                         referenceLength=h, stiffness=law.EA / h))
-               for i in range(n)]
+            mbs.AddLoad(
+                LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=body)), loadVector=list(g3))
+            )
+    springs = [
+        mbs.AddObject(
+            ObjectConnectorSpringDamper(
+                markerNumbers=[markers[i], markers[i + 1]], referenceLength=h, stiffness=law.EA / h
+            )
+        )
+        for i in range(n)
+    ]
     if law.linear:
         return nodes, markers, None
     # u is the elongation of a segment, so its stretch is 1 + u / h
     if tension is None and law.tension_expression(1.0, np) is not None:
+
         def spring_force(mbs, t, item, u, v, k, damping, f):
             return law.tension_expression(1 + u / h, exu.symbolic)
+
         tension = CreateSymbolicUserFunction(mbs, spring_force, "springForceUserFunction", springs[0])
     elif tension is None:
         # called at every residual evaluation: several times the cost of a symbolic one
         def tension(mbs, t, item, u, v, k, damping, f):
             return float(law.tension(1 + u / h))
+
     for s in springs:
         mbs.SetObjectParameter(s, "springForceUserFunction", tension)
     return nodes, markers, tension
@@ -186,9 +203,10 @@ def verify_rope(result, scene, elements=None, steps=None):
     n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
     n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
     t_plan, u_plan = result.t, result.u
-    t0 = float(t_plan[0])      # Exudyn's clock runs from 0 (see integrate)
-    X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], direction=result.x[0, -1] - result.x[0, 0],
-                                  t=t_plan[0])
+    t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
+    X0, _, _ = static_equilibrium(
+        model, n, anchor=result.x[0, 0], direction=result.x[0, -1] - result.x[0, 0], t=t_plan[0]
+    )
     h, mass = lumped_masses(model.rhoA, model.length, n)
     mass[-1] += model.end.mass
 
@@ -199,18 +217,26 @@ def verify_rope(result, scene, elements=None, steps=None):
     if model.end.kind == "force":
         eta_t = np.linspace(t_plan[0], t_plan[-1], 4 * len(t_plan))
         eta = model.end.force(eta_t, d)
-        mbs.AddLoad(LoadForceVector(markerNumber=markers[-1], loadVector=[0, 0, 0],
-                                    loadVectorUserFunction=lambda mbs, t, load: list(
-                                        _pad3([np.interp(t + t0, eta_t, eta[:, c]) for c in range(d)]))))
+        mbs.AddLoad(
+            LoadForceVector(
+                markerNumber=markers[-1],
+                loadVector=[0, 0, 0],
+                loadVectorUserFunction=lambda mbs, t, load: list(
+                    _pad3([np.interp(t + t0, eta_t, eta[:, c]) for c in range(d)])
+                ),
+            )
+        )
 
     def actuation(mbs, t, load):
         return list(_pad3([np.interp(t + t0, t_plan, u_plan[:, c]) for c in range(d)]))
 
     mbs.AddLoad(LoadForceVector(markerNumber=markers[0], loadVector=[0, 0, 0], loadVectorUserFunction=actuation))
-    s_end = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True,
-                                     outputVariableType=exu.OutputVariableType.Position))
-    s_top = mbs.AddSensor(SensorNode(nodeNumber=nodes[0], storeInternal=True,
-                                     outputVariableType=exu.OutputVariableType.Position))
+    s_end = mbs.AddSensor(
+        SensorNode(nodeNumber=nodes[-1], storeInternal=True, outputVariableType=exu.OutputVariableType.Position)
+    )
+    s_top = mbs.AddSensor(
+        SensorNode(nodeNumber=nodes[0], storeInternal=True, outputVariableType=exu.OutputVariableType.Position)
+    )
     mbs.Assemble()
 
     integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
@@ -218,7 +244,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     end = mbs.GetSensorStoredData(s_end)
     top = mbs.GetSensorStoredData(s_top)
     t = end[:, 0] + t0
-    simulated = end[:, 1:1 + d]
+    simulated = end[:, 1 : 1 + d]
     prescribed = result.trajectory.position(t)
     if not np.all(np.isfinite(simulated)):
         raise RuntimeError("the Exudyn forward simulation returned non-finite positions")
@@ -226,12 +252,24 @@ def verify_rope(result, scene, elements=None, steps=None):
     top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(d)], axis=1)
     del keep_alive
     from ffcontrol.verify.result import Verification
+
     return Verification(
-        t=t, prescribed=prescribed, simulated=simulated, error=error,
-        distance=path_length(result.trajectory, t_plan[0], t_plan[-1]), runtime_s=runtime, size=float(model.length),
-        settings={"model": "Exudyn chain of point masses", "elements": n, "steps": n_steps,
-                  "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps, "integrator": "generalized-alpha",
-                  "spectral_radius": float(scene["verify.spectral_radius"]),
-                  "initial_offset": float(error[0]),
-                  "top_deviation_max": float(np.max(np.linalg.norm(top[:, 1:1 + d] - top_plan, axis=1)))},
-        extra={"top_simulated": top[:, 1:1 + d], "top_plan": top_plan})
+        t=t,
+        prescribed=prescribed,
+        simulated=simulated,
+        error=error,
+        distance=path_length(result.trajectory, t_plan[0], t_plan[-1]),
+        runtime_s=runtime,
+        size=float(model.length),
+        settings={
+            "model": "Exudyn chain of point masses",
+            "elements": n,
+            "steps": n_steps,
+            "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
+            "integrator": "generalized-alpha",
+            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "initial_offset": float(error[0]),
+            "top_deviation_max": float(np.max(np.linalg.norm(top[:, 1 : 1 + d] - top_plan, axis=1))),
+        },
+        extra={"top_simulated": top[:, 1 : 1 + d], "top_plan": top_plan},
+    )

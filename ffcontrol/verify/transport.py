@@ -61,6 +61,7 @@ def _interpolated(t_table, values):
 
     def load(mbs, t, load_vector):
         return [float(np.interp(t, t_table, values[:, c])) for c in range(3)]
+
     return load
 
 
@@ -107,8 +108,7 @@ def verify_transport(result, scene, elements=None, steps=None):
     the body that grows in time.
     """
     import exudyn as exu
-    from exudyn.itemInterface import (LoadForceVector, MarkerBodyPosition, ObjectJointSpherical, SensorBody,
-                                      SensorNode)
+    from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition, ObjectJointSpherical, SensorBody, SensorNode
     from exudyn.utilities import RigidBodyInertia
 
     from flexible.models.base import EndCondition
@@ -129,10 +129,12 @@ def verify_transport(result, scene, elements=None, steps=None):
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
-    rigid = mbs.CreateRigidBody(referencePosition=list(x0), referenceRotationMatrix=R0,
-                                inertia=RigidBodyInertia(body.mass, np.asarray(body.inertia, float),
-                                                         inertiaTensorAtCOM=True),
-                                gravity=list(gravity))
+    rigid = mbs.CreateRigidBody(
+        referencePosition=list(x0),
+        referenceRotationMatrix=R0,
+        inertia=RigidBodyInertia(body.mass, np.asarray(body.inertia, float), inertiaTensorAtCOM=True),
+        gravity=list(gravity),
+    )
     tension, tops = None, []
     for k, rope in enumerate(result.ropes):
         # the body pulls the rope's end with the reaction of the planned contact force
@@ -145,14 +147,24 @@ def verify_transport(result, scene, elements=None, steps=None):
         nodes, markers, tension = add_chain(mbs, X0, mass, h, model.constitutive_law, gravity, tension)
         at_body = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rigid, localPosition=list(body.attachments[k])))
         mbs.AddObject(ObjectJointSpherical(markerNumbers=[at_body, markers[-1]]))
-        mbs.AddLoad(LoadForceVector(markerNumber=markers[0], loadVector=[0, 0, 0],
-                                    loadVectorUserFunction=_interpolated(t_plan - t_start, rope.u)))
-        tops.append(mbs.AddSensor(SensorNode(nodeNumber=nodes[0], storeInternal=True,
-                                             outputVariableType=exu.OutputVariableType.Position)))
-    s_pos = mbs.AddSensor(SensorBody(bodyNumber=rigid, storeInternal=True,
-                                     outputVariableType=exu.OutputVariableType.Position))
-    s_rot = mbs.AddSensor(SensorBody(bodyNumber=rigid, storeInternal=True,
-                                     outputVariableType=exu.OutputVariableType.RotationMatrix))
+        mbs.AddLoad(
+            LoadForceVector(
+                markerNumber=markers[0],
+                loadVector=[0, 0, 0],
+                loadVectorUserFunction=_interpolated(t_plan - t_start, rope.u),
+            )
+        )
+        tops.append(
+            mbs.AddSensor(
+                SensorNode(nodeNumber=nodes[0], storeInternal=True, outputVariableType=exu.OutputVariableType.Position)
+            )
+        )
+    s_pos = mbs.AddSensor(
+        SensorBody(bodyNumber=rigid, storeInternal=True, outputVariableType=exu.OutputVariableType.Position)
+    )
+    s_rot = mbs.AddSensor(
+        SensorBody(bodyNumber=rigid, storeInternal=True, outputVariableType=exu.OutputVariableType.RotationMatrix)
+    )
     mbs.Assemble()
 
     integrate(mbs, t_plan[-1] - t_start, n_steps, scene["verify.spectral_radius"])
@@ -170,22 +182,43 @@ def verify_transport(result, scene, elements=None, steps=None):
     prescribed, R_prescribed = pose[:, :3], _directors(pose)
     error = np.linalg.norm(simulated - prescribed, axis=1)
     angle = rotation_angle(R, R_prescribed)
-    top_plan = np.stack([np.stack([np.interp(t, t_plan, r.x[:, 0, c]) for c in range(3)], axis=1)
-                         for r in result.ropes], axis=1)
+    top_plan = np.stack(
+        [np.stack([np.interp(t, t_plan, r.x[:, 0, c]) for c in range(3)], axis=1) for r in result.ropes], axis=1
+    )
     # the path length of the centre only: the directors' rates are no distance
     t_fine = np.linspace(t_plan[0], t_plan[-1], 4001)
     distance = float(np.trapezoid(np.linalg.norm(result.trajectory.velocity(t_fine)[:, :3], axis=1), t_fine))
     from ffcontrol.verify.result import Verification
+
     return Verification(
-        t=t, prescribed=prescribed, simulated=simulated, error=error, distance=distance, runtime_s=runtime, size=float(L),
-        settings={"model": "Exudyn rigid body on four point-mass rope chains", "elements": n, "ropes": len(tops),
-                  "steps": n_steps, "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
-                  "integrator": "generalized-alpha", "spectral_radius": float(scene["verify.spectral_radius"]),
-                  "joint": "ObjectJointSpherical at each attachment point",
-                  "rotation_parameters": "Euler parameters",
-                  "max_orientation_error_rad": float(np.max(angle)),
-                  "rms_orientation_error_rad": float(np.sqrt(np.mean(angle**2))),
-                  "initial_offset": float(error[0]), "initial_orientation_offset_rad": float(angle[0]),
-                  "top_deviation_max": float(np.max(np.linalg.norm(top - top_plan, axis=2)))},
-        extra={"orientation_error": angle, "rotation_simulated": R, "rotation_prescribed": R_prescribed,
-               "top_simulated": top, "top_plan": top_plan})
+        t=t,
+        prescribed=prescribed,
+        simulated=simulated,
+        error=error,
+        distance=distance,
+        runtime_s=runtime,
+        size=float(L),
+        settings={
+            "model": "Exudyn rigid body on four point-mass rope chains",
+            "elements": n,
+            "ropes": len(tops),
+            "steps": n_steps,
+            "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
+            "integrator": "generalized-alpha",
+            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "joint": "ObjectJointSpherical at each attachment point",
+            "rotation_parameters": "Euler parameters",
+            "max_orientation_error_rad": float(np.max(angle)),
+            "rms_orientation_error_rad": float(np.sqrt(np.mean(angle**2))),
+            "initial_offset": float(error[0]),
+            "initial_orientation_offset_rad": float(angle[0]),
+            "top_deviation_max": float(np.max(np.linalg.norm(top - top_plan, axis=2))),
+        },
+        extra={
+            "orientation_error": angle,
+            "rotation_simulated": R,
+            "rotation_prescribed": R_prescribed,
+            "top_simulated": top,
+            "top_plan": top_plan,
+        },
+    )

@@ -36,6 +36,7 @@ def _family(plan):
         The family's page module, with ``checked``, ``scene``, ``subtitle`` and ``legend``.
     """
     from ffcontrol import kinds
+
     name = getattr(plan, "kind", None)
     kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
     return importlib.import_module(kind.page_family)
@@ -99,8 +100,7 @@ def animation_html(plan, fps=30, duration=None, title=None, contact=True):
     frames = frame_count(float(data["t"][-1] - data["t"][0]), fps, duration)
     lowered, facts = family.scene(data, frames, float(fps), contact)
     heading = str(title) if title is not None else (data["scene_name"] or data["name"])
-    return page_html(lowered, facts, heading, family.subtitle(data, facts),
-                     family.legend(data, facts))
+    return page_html(lowered, facts, heading, family.subtitle(data, facts), family.legend(data, facts))
 
 
 def write_animation(plan, path, **kw):

@@ -29,27 +29,37 @@ from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 
 from ffcontrol.viz.continuum_figures import continuum_arrays, continuum_figures
-from ffcontrol.viz.figure_tools import (TIME_CMAP, component_label,
-                                        finite_range, new_figure, phases,
-                                        progress_indices, shade_phases,
-                                        title, zero_line)
+from ffcontrol.viz.figure_tools import (
+    TIME_CMAP,
+    component_label,
+    finite_range,
+    new_figure,
+    phases,
+    progress_indices,
+    shade_phases,
+    title,
+    zero_line,
+)
 
-__all__ = ["FIGURE_SIZES", "arm_figures", "arm_snapshots_figure",
-           "figure_size", "joint_angles_figure", "torques_figure"]
+__all__ = [
+    "FIGURE_SIZES",
+    "arm_figures",
+    "arm_snapshots_figure",
+    "figure_size",
+    "joint_angles_figure",
+    "torques_figure",
+]
 
 #: Size (width, height) [in] of each figure of an arm: one panel of
 #: torques; angles and rates; the arm with the tool path fills a square
 #: about as wide as high, plus the legend below it.
-FIGURE_SIZES = {"torques": (8.0, 5.0), "joint_angles": (8.0, 6.5),
-                "snapshots": (7.5, 8.0)}
+FIGURE_SIZES = {"torques": (8.0, 5.0), "joint_angles": (8.0, 6.5), "snapshots": (7.5, 8.0)}
 
 # The joints with the body each motor drives (the distal one), what each
 # relative joint angle measures, one colour per joint in every figure, and
 # the line width of a drawn rigid link [points].
-_ARM_JOINTS = (("A", "link 1"), ("B", "link 2"),
-               ("C", "the hub with the beam"))
-_ARM_ANGLES = ("link 1 against the x axis", "link 2 against link 1",
-               "beam clamp against link 2")
+_ARM_JOINTS = (("A", "link 1"), ("B", "link 2"), ("C", "the hub with the beam"))
+_ARM_ANGLES = ("link 1 against the x axis", "link 2 against link 1", "beam clamp against link 2")
 _ARM_COLOURS = ("tab:blue", "tab:orange", "tab:green")
 _LINK_WIDTH = 5.0
 # Fraction of the arm's whole motion below which it counts as at rest.
@@ -84,12 +94,12 @@ def figure_size(kind, dim):
         # Worded as for every planar kind of plan, "a <kind> plan".
         raise ValueError(f"a arm plan is planar (d = 2), got {dim!r}")
     if kind not in FIGURE_SIZES:
-        raise ValueError(f"unknown figure kind {kind!r} for an arm "
-                         "plan")
+        raise ValueError(f"unknown figure kind {kind!r} for an arm plan")
     return FIGURE_SIZES[kind]
 
 
 # ----------------------------------------------------------------- figures
+
 
 def _arm_arrays(plan):
     """Read and check the arrays of a rotational arm plan.
@@ -111,12 +121,10 @@ def _arm_arrays(plan):
     t = np.asarray(plan.t, dtype=float).ravel()
     nt1 = t.size
     out = {"t": t}
-    for label, shape in (("u", (3,)), ("q", (3,)), ("qd", (3,)),
-                         ("joints", (3, 2)), ("gamma", (3,))):
+    for label, shape in (("u", (3,)), ("q", (3,)), ("qd", (3,)), ("joints", (3, 2)), ("gamma", (3,))):
         arr = np.asarray(getattr(plan, label), dtype=float)
         if arr.shape != (nt1,) + shape:
-            raise ValueError(f"plan.{label} must have shape "
-                             f"{(nt1,) + shape}, got {arr.shape}")
+            raise ValueError(f"plan.{label} must have shape {(nt1,) + shape}, got {arr.shape}")
         out[label] = arr
     beam = continuum_arrays(plan.beam)
     if not beam["angle"]:
@@ -136,12 +144,9 @@ def _mark_motion(ax, beam, t, legend):
     """
     shade_phases(ax, phases(beam, t), legend)
     window = getattr(beam, "motion_window", None)
-    inside = [tw for tw in (window if window is not None else ())
-              if t[0] <= tw <= t[-1]]
+    inside = [tw for tw in (window if window is not None else ()) if t[0] <= tw <= t[-1]]
     for j, tw in enumerate(inside):
-        ax.axvline(tw, color="0.3", ls="--", lw=0.9,
-                   label="motion window of P" if legend and j == 0
-                   else None)
+        ax.axvline(tw, color="0.3", ls="--", lw=0.9, label="motion window of P" if legend and j == 0 else None)
 
 
 def torques_figure(plan):
@@ -178,21 +183,24 @@ def torques_figure(plan):
     ax = fig.subplots()
     for k, (joint, body) in enumerate(_ARM_JOINTS):
         peak = float(np.nanmax(np.abs(u[:, k])))
-        ax.plot(t, u[:, k], color=_ARM_COLOURS[k], lw=1.6,
-                label=f"{component_label(plan, k)}: m$_{joint}$ at {joint} "
-                      f"on {body} (peak |m$_{joint}$| = {peak:.3g} N m)")
+        ax.plot(
+            t,
+            u[:, k],
+            color=_ARM_COLOURS[k],
+            lw=1.6,
+            label=f"{component_label(plan, k)}: m$_{joint}$ at {joint} on {body} (peak |m$_{joint}$| = {peak:.3g} N m)",
+        )
     # After the curves, so the legend names the torques first.
     _mark_motion(ax, plan.beam, t, True)
     zero_line(ax, u)
-    ax.set(xlabel="time t [s]", ylabel="motor torque m [N m]",
-           xlim=(t[0], t[-1]))
+    ax.set(xlabel="time t [s]", ylabel="motor torque m [N m]", xlim=(t[0], t[-1]))
     ax.grid(True, alpha=0.3)
     # Below the panel: the three curves and the shading fill it.
-    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
-               ncol=2, fontsize="small", frameon=False)
-    fig.suptitle(title(plan, "motor torques at the joints A, B, C")
-                 + "\ntorque each motor applies to the distal body, "
-                   "counter-clockwise positive")
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize="small", frameon=False)
+    fig.suptitle(
+        title(plan, "motor torques at the joints A, B, C") + "\ntorque each motor applies to the distal body, "
+        "counter-clockwise positive"
+    )
     return fig
 
 
@@ -226,18 +234,15 @@ def joint_angles_figure(plan):
     ax_q, ax_w = fig.subplots(2, 1, sharex=True)
     for ax, values in ((ax_q, data["q"]), (ax_w, data["qd"])):
         for k, what in enumerate(_ARM_ANGLES):
-            ax.plot(t, values[:, k], color=_ARM_COLOURS[k], lw=1.6,
-                    label=f"q$_{k + 1}$ at {_ARM_JOINTS[k][0]}: {what}")
+            ax.plot(t, values[:, k], color=_ARM_COLOURS[k], lw=1.6, label=f"q$_{k + 1}$ at {_ARM_JOINTS[k][0]}: {what}")
         _mark_motion(ax, plan.beam, t, ax is ax_q)
         zero_line(ax, values)
         ax.grid(True, alpha=0.3)
     ax_q.set_ylabel("joint angle q [rad]")
-    ax_q.secondary_yaxis("right", functions=(np.degrees, np.radians)
-                         ).set_ylabel("[deg]")
+    ax_q.secondary_yaxis("right", functions=(np.degrees, np.radians)).set_ylabel("[deg]")
     ax_w.set_ylabel("joint rate dq/dt [rad/s]")
     ax_w.set(xlabel="time t [s]", xlim=(t[0], t[-1]))
-    fig.legend(*ax_q.get_legend_handles_labels(), loc="outside lower "
-               "center", ncol=2, fontsize="small", frameon=False)
+    fig.legend(*ax_q.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize="small", frameon=False)
     fig.suptitle(title(plan, "relative joint angles and rates"))
     return fig
 
@@ -263,8 +268,7 @@ def _verification_path(ax, plan):
         label += f", max error {np.nanmax(error):.2g} m"
     # On top of the dashed prescribed path, thin, so the dashes stay
     # visible where both agree.
-    ax.plot(simulated[:, 0], simulated[:, 1], color="tab:red", lw=1.0,
-            zorder=5, label=label + ")")
+    ax.plot(simulated[:, 0], simulated[:, 1], color="tab:red", lw=1.0, zorder=5, label=label + ")")
     return True
 
 
@@ -290,10 +294,8 @@ def _arm_snapshot_indices(joints, beam, count):
         Increasing time indices.
     """
     moving = np.concatenate([joints[:, 1:], beam[:, -1:]], axis=1)
-    step = np.nan_to_num(np.linalg.norm(np.diff(moving, axis=0),
-                                        axis=-1).sum(axis=1))
-    idx = progress_indices(step, min(int(count), joints.shape[0]),
-                            tol=_ARM_CREEP)
+    step = np.nan_to_num(np.linalg.norm(np.diff(moving, axis=0), axis=-1).sum(axis=1))
+    idx = progress_indices(step, min(int(count), joints.shape[0]), tol=_ARM_CREEP)
     moved = np.cumsum(step) > _ARM_CREEP * step.sum()
     if idx.size > 1 and moved.any():
         # The space-time solution creeps by ~1e-5 m while the arm rests;
@@ -324,22 +326,26 @@ def _time_label(ax, centre_line, time, room):
     ax.update_datalim([centre_line[-1] + room * d])
     ha = "left" if d[0] > 0.4 else "right" if d[0] < -0.4 else "center"
     va = "bottom" if d[1] > 0.4 else "top" if d[1] < -0.4 else "center"
-    ax.annotate(f"{time:.3g} s", xy=centre_line[-1],
-                xytext=tuple(7.0 * d), textcoords="offset points",
-                ha=ha, va=va, fontsize="x-small", color="0.2")
+    ax.annotate(
+        f"{time:.3g} s",
+        xy=centre_line[-1],
+        xytext=tuple(7.0 * d),
+        textcoords="offset points",
+        ha=ha,
+        va=va,
+        fontsize="x-small",
+        color="0.2",
+    )
 
 
 def _arm_legend():
-    return [Line2D([], [], color="0.4", lw=_LINK_WIDTH,
-                   solid_capstyle="round", label="rigid links A–B, B–C"),
-            Line2D([], [], color="0.4", lw=1.8,
-                   label="flexible beam C–P (centre line)"),
-            Line2D([], [], ls="none", marker="^", color="k", ms=9,
-                   label="joint A (fixed)"),
-            Line2D([], [], ls="none", marker="o", mfc="white", mec="k",
-                   ms=6, label="joints B, C"),
-            Line2D([], [], ls="none", marker="D", color="0.4", mec="k",
-                   ms=5, label="tool P")]
+    return [
+        Line2D([], [], color="0.4", lw=_LINK_WIDTH, solid_capstyle="round", label="rigid links A–B, B–C"),
+        Line2D([], [], color="0.4", lw=1.8, label="flexible beam C–P (centre line)"),
+        Line2D([], [], ls="none", marker="^", color="k", ms=9, label="joint A (fixed)"),
+        Line2D([], [], ls="none", marker="o", mfc="white", mec="k", ms=6, label="joints B, C"),
+        Line2D([], [], ls="none", marker="D", color="0.4", mec="k", ms=5, label="tool P"),
+    ]
 
 
 def arm_snapshots_figure(plan, count=9):
@@ -375,8 +381,7 @@ def arm_snapshots_figure(plan, count=9):
         If the shapes of the plan's arrays do not fit together.
     """
     data = _arm_arrays(plan)
-    t, joints, beam, gamma = (data["t"], data["joints"], data["beam"],
-                              data["gamma"])
+    t, joints, beam, gamma = (data["t"], data["joints"], data["beam"], data["gamma"])
     idx = _arm_snapshot_indices(joints, beam, count)
     cmap = colormaps[TIME_CMAP]
     # Over the drawn times only: the arm rests before and after them, and
@@ -385,39 +390,30 @@ def arm_snapshots_figure(plan, count=9):
     norm = Normalize(*finite_range(t[idx]))
     fig = new_figure(FIGURE_SIZES["snapshots"])
     ax = fig.subplots()
-    pts = np.concatenate([joints.reshape(-1, 2), beam[idx].reshape(-1, 2),
-                          gamma[:, :2]])
+    pts = np.concatenate([joints.reshape(-1, 2), beam[idx].reshape(-1, 2), gamma[:, :2]])
     pts = pts[np.all(np.isfinite(pts), axis=1)]
     room = 0.1 * float(np.hypot(*np.ptp(pts, axis=0))) if pts.size else 0.1
-    ax.plot(gamma[:, 0], gamma[:, 1], "k--", lw=1.2,
-            label="prescribed tool path γ of P")
-    ax.plot(joints[:, 2, 0], joints[:, 2, 1], ":", color="0.35", lw=1.4,
-            label="path of C")
+    ax.plot(gamma[:, 0], gamma[:, 1], "k--", lw=1.2, label="prescribed tool path γ of P")
+    ax.plot(joints[:, 2, 0], joints[:, 2, 1], ":", color="0.35", lw=1.4, label="path of C")
     _verification_path(ax, plan)
     for k in idx:
         c = cmap(norm(t[k]))
-        ax.plot(joints[k, :, 0], joints[k, :, 1], color=c, lw=_LINK_WIDTH,
-                solid_capstyle="round", alpha=0.85, zorder=2)
+        ax.plot(joints[k, :, 0], joints[k, :, 1], color=c, lw=_LINK_WIDTH, solid_capstyle="round", alpha=0.85, zorder=2)
         ax.plot(beam[k, :, 0], beam[k, :, 1], color=c, lw=1.8, zorder=3)
-        ax.plot(joints[k, 1:, 0], joints[k, 1:, 1], ls="none", marker="o",
-                mfc="white", mec="k", ms=6, zorder=4)
-        ax.plot(beam[k, -1, 0], beam[k, -1, 1], ls="none", marker="D",
-                color=c, mec="k", ms=5, zorder=4)
+        ax.plot(joints[k, 1:, 0], joints[k, 1:, 1], ls="none", marker="o", mfc="white", mec="k", ms=6, zorder=4)
+        ax.plot(beam[k, -1, 0], beam[k, -1, 1], ls="none", marker="D", color=c, mec="k", ms=5, zorder=4)
         _time_label(ax, beam[k], t[k], room)
-    ax.plot(joints[0, 0, 0], joints[0, 0, 1], ls="none", marker="^",
-            color="k", ms=11, zorder=5)
+    ax.plot(joints[0, 0, 0], joints[0, 0, 1], ls="none", marker="^", color="k", ms=11, zorder=5)
     ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.grid(True, alpha=0.3)
     handles, _ = ax.get_legend_handles_labels()
-    fig.legend(handles=handles + _arm_legend(), loc="outside lower center",
-               ncol=3, fontsize="small", frameon=False)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[ax],
-                 label="time t [s] (at rest before the first and after "
-                       "the last)")
-    fig.suptitle(title(plan, f"{idx.size} configurations, spaced along "
-                              "the motion"))
+    fig.legend(handles=handles + _arm_legend(), loc="outside lower center", ncol=3, fontsize="small", frameon=False)
+    fig.colorbar(
+        ScalarMappable(norm=norm, cmap=cmap), ax=[ax], label="time t [s] (at rest before the first and after the last)"
+    )
+    fig.suptitle(title(plan, f"{idx.size} configurations, spaced along the motion"))
     # As for the beam: a first draw fixes the tick labels of the equal
     # aspect axes before the layout makes room for them.
     fig.draw_without_rendering()
@@ -451,12 +447,12 @@ def arm_figures(plan, snapshots):
     _arm_arrays(plan)
     # The beam's own figures, as for a beam alone: its s = 0 is the
     # clamp C, its actuation the force and torque of the hub on it.
-    beam = [(f"beam_{name}", build)
-            for name, build in continuum_figures(plan.beam, snapshots)]
-    return [("torques", lambda: torques_figure(plan)),
-            ("joint_angles", lambda: joint_angles_figure(plan)),
-            ("arm_snapshots", lambda: arm_snapshots_figure(
-                plan, snapshots))] + beam
+    beam = [(f"beam_{name}", build) for name, build in continuum_figures(plan.beam, snapshots)]
+    return [
+        ("torques", lambda: torques_figure(plan)),
+        ("joint_angles", lambda: joint_angles_figure(plan)),
+        ("arm_snapshots", lambda: arm_snapshots_figure(plan, snapshots)),
+    ] + beam
 
 
 # the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)

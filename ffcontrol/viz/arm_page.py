@@ -26,10 +26,24 @@ import numpy as np
 
 from ffcontrol.viz import continuum_page
 from ffcontrol.viz.page import finish, key, playback
-from ffcontrol.viz.primitives import (DIRECTOR_COLOR, PATH_COLOR, ROOT, ROPE_COLOR, TARGET_COLOR,
-                                      TORQUE_COLOR, TORQUE_RADIUS, Commands, add_rope,
-                                      add_torque_ring, embed, plan_array, plan_times, resample,
-                                      scene_size, translation)
+from ffcontrol.viz.primitives import (
+    DIRECTOR_COLOR,
+    PATH_COLOR,
+    ROOT,
+    ROPE_COLOR,
+    TARGET_COLOR,
+    TORQUE_COLOR,
+    TORQUE_RADIUS,
+    Commands,
+    add_rope,
+    add_torque_ring,
+    embed,
+    plan_array,
+    plan_times,
+    resample,
+    scene_size,
+    translation,
+)
 
 # Joints A, B, C (one motor each) and the sizes of the rigid links and
 # joints relative to the scene size, links twice as thick as the beam so
@@ -38,9 +52,9 @@ _ARM_JOINTS = 3
 _LINK_RADIUS = 0.018
 _JOINT_RADIUS = 0.026
 
-_LINK_COLOR = 0xA3A8AD      # neutral grey: rigid, apart from the orange beam and the blue sky
-_JOINT_COLOR = 0x455A64     # dark slate: apart from the light links and the tool body
-_C_PATH_COLOR = 0x4DD0E1    # cyan: apart from the white tool path
+_LINK_COLOR = 0xA3A8AD  # neutral grey: rigid, apart from the orange beam and the blue sky
+_JOINT_COLOR = 0x455A64  # dark slate: apart from the light links and the tool body
+_C_PATH_COLOR = 0x4DD0E1  # cyan: apart from the white tool path
 
 
 def checked(plan):
@@ -67,8 +81,7 @@ def checked(plan):
     """
     t = plan_times(plan)
     out = dict(t=t)
-    for name, shape in (("u", (_ARM_JOINTS,)), ("q", (_ARM_JOINTS,)),
-                        ("joints", (_ARM_JOINTS, 2))):
+    for name, shape in (("u", (_ARM_JOINTS,)), ("q", (_ARM_JOINTS,)), ("joints", (_ARM_JOINTS, 2))):
         a = plan_array(plan, name, 1 + len(shape))
         if a.shape != (t.size,) + shape:
             raise ValueError(f"plan.{name} must have shape {(t.size,) + shape}, got {a.shape}")
@@ -81,9 +94,13 @@ def checked(plan):
         raise ValueError("plan.beam must be a planar beam plan")
     if beam["t"].shape != t.shape or not np.allclose(beam["t"], t):
         raise ValueError("plan.beam is not on the time grid of the arm plan")
-    out.update(beam=beam, kind="arm", name=str(getattr(plan, "name", "arm")),
-               scene_name=str(getattr(plan, "scene_name", "")),
-               u_names=[str(n) for n in (getattr(plan, "u_names", None) or [])])
+    out.update(
+        beam=beam,
+        kind="arm",
+        name=str(getattr(plan, "name", "arm")),
+        scene_name=str(getattr(plan, "scene_name", "")),
+        u_names=[str(n) for n in (getattr(plan, "u_names", None) or [])],
+    )
     return out
 
 
@@ -123,10 +140,9 @@ def scene(data, frames, fps, contact=True):
     times = np.linspace(t[0], t[-1], frames)
     beam = data["beam"]
     s = continuum_page.sampled(beam, times)
-    joints = embed(resample(t, data["joints"], times))             # (frames, 3, 3)
-    joint_nodes = embed(data["joints"])                             # (n_t + 1, 3, 3)
-    size, lo, hi = scene_size(np.concatenate([s["x"].reshape(-1, 3), s["gamma_nodes"],
-                                              joint_nodes.reshape(-1, 3)]))
+    joints = embed(resample(t, data["joints"], times))  # (frames, 3, 3)
+    joint_nodes = embed(data["joints"])  # (n_t + 1, 3, 3)
+    size, lo, hi = scene_size(np.concatenate([s["x"].reshape(-1, 3), s["gamma_nodes"], joint_nodes.reshape(-1, 3)]))
     out = Commands(frames, fps)
     extent = [hi, lo] + continuum_page.add_body(out, beam, s, times, size)
 
@@ -141,27 +157,35 @@ def scene(data, frames, fps, contact=True):
         path = Path((ROOT, "joints", name))
         out.append(SetObject(g.Sphere(r_joint), joint_material, path=path))
         out.clip(path, position=("vector3", joints[:, k]))
-    out.append(SetObject(g.Line(g.PointsGeometry(joint_nodes[:, 2].T.astype(np.float32)),
-                                g.LineBasicMaterial(color=_C_PATH_COLOR)),
-                         path=Path((ROOT, "path_C"))))
+    out.append(
+        SetObject(
+            g.Line(g.PointsGeometry(joint_nodes[:, 2].T.astype(np.float32)), g.LineBasicMaterial(color=_C_PATH_COLOR)),
+            path=Path((ROOT, "path_C")),
+        )
+    )
 
     # the torque of each motor acts on the distal body: its ring's gap
     # faces along that body (link 1, link 2, the beam's clamp)
-    m = resample(t, data["u"], times)                               # (frames, 3)
+    m = resample(t, data["u"], times)  # (frames, 3)
     angle = np.cumsum(resample(t, data["q"], times), axis=1)
     m_max = float(np.abs(m).max())
     if m_max > 0:
         for k, name in enumerate("ABC"):
-            reach = add_torque_ring(out, (ROOT, "torques", name), joints[:, k], angle[:, k],
-                                    m[:, k], m_max, size)
+            reach = add_torque_ring(out, (ROOT, "torques", name), joints[:, k], angle[:, k], m[:, k], m_max, size)
         extent += [joints.max(axis=(0, 1)) + reach, joints.min(axis=(0, 1)) - reach]
     extent += [joints.max(axis=(0, 1)) + r_joint, joints.min(axis=(0, 1)) - r_joint]
 
     lowered = finish(out, extent, 2, size)
     lengths = np.linalg.norm(np.diff(data["joints"][0], axis=0), axis=1)
-    facts = dict(playback(t, frames, fps), frames=frames, size=size, m_max=m_max,
-                 torque_radius=TORQUE_RADIUS * size if m_max > 0 else 0.0,
-                 peaks=np.abs(data["u"]).max(axis=0), lengths=lengths)
+    facts = dict(
+        playback(t, frames, fps),
+        frames=frames,
+        size=size,
+        m_max=m_max,
+        torque_radius=TORQUE_RADIUS * size if m_max > 0 else 0.0,
+        peaks=np.abs(data["u"]).max(axis=0),
+        lengths=lengths,
+    )
     return lowered, facts
 
 
@@ -184,10 +208,12 @@ def subtitle(data, facts):
     a, b = facts["lengths"]
     base = data["joints"][0, 0]
     mass = f"{beam['end_mass']:g} kg" if beam["end_mass"] > 0 else "none"
-    return (f"rotational arm: rigid links A&ndash;B {a:.3g} m and B&ndash;C {b:.3g} m from "
-            f"A = ({base[0]:.3g}, {base[1]:.3g}) m, flexible beam "
-            f"&lsquo;{html.escape(beam['name'])}&rsquo; C&ndash;P of {beam['x'].shape[1] - 1} "
-            f"elements; tool body at P {mass}")
+    return (
+        f"rotational arm: rigid links A&ndash;B {a:.3g} m and B&ndash;C {b:.3g} m from "
+        f"A = ({base[0]:.3g}, {base[1]:.3g}) m, flexible beam "
+        f"&lsquo;{html.escape(beam['name'])}&rsquo; C&ndash;P of {beam['x'].shape[1] - 1} "
+        f"elements; tool body at P {mass}"
+    )
 
 
 def legend(data, facts):
@@ -205,21 +231,23 @@ def legend(data, facts):
     str
         The lines.
     """
-    shapes = (f"{key(_LINK_COLOR)}rigid links &nbsp; {key(_JOINT_COLOR)}joints "
-              f"(A fixed: cube) &nbsp; {key(ROPE_COLOR)}beam centre line &nbsp; "
-              f"{key(DIRECTOR_COLOR)}cross-section directors d1 &nbsp; "
-              f"{key(PATH_COLOR)}prescribed tool path &gamma; of P &nbsp; "
-              f"{key(TARGET_COLOR)}prescribed orientation of P (long bar) &nbsp; "
-              f"{key(_C_PATH_COLOR)}path of C")
-    names = data["u_names"] if len(data["u_names"]) == _ARM_JOINTS else [
-        f"m_{j}" for j in "ABC"]
+    shapes = (
+        f"{key(_LINK_COLOR)}rigid links &nbsp; {key(_JOINT_COLOR)}joints "
+        f"(A fixed: cube) &nbsp; {key(ROPE_COLOR)}beam centre line &nbsp; "
+        f"{key(DIRECTOR_COLOR)}cross-section directors d1 &nbsp; "
+        f"{key(PATH_COLOR)}prescribed tool path &gamma; of P &nbsp; "
+        f"{key(TARGET_COLOR)}prescribed orientation of P (long bar) &nbsp; "
+        f"{key(_C_PATH_COLOR)}path of C"
+    )
+    names = data["u_names"] if len(data["u_names"]) == _ARM_JOINTS else [f"m_{j}" for j in "ABC"]
     peaks = ", ".join(f"{html.escape(n)} {p:.3g}" for n, p in zip(names, facts["peaks"]))
     if facts["m_max"] > 0:
-        torque = (f"{key(TORQUE_COLOR)}<b>motor torques</b> m<sub>A</sub>, m<sub>B</sub>, "
-                  "m<sub>C</sub>, each applied to the distal body: rings around A, B, C, radius "
-                  f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
-                  "the arrow head gives the sense (counter-clockwise: m &gt; 0)")
+        torque = (
+            f"{key(TORQUE_COLOR)}<b>motor torques</b> m<sub>A</sub>, m<sub>B</sub>, "
+            "m<sub>C</sub>, each applied to the distal body: rings around A, B, C, radius "
+            f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
+            "the arrow head gives the sense (counter-clockwise: m &gt; 0)"
+        )
     else:
         torque = "<b>motor torques</b>: zero"
-    return (f"<div>{shapes}</div>\n<div>{torque}</div>\n"
-            f"<div>peak |m| [N m]: {peaks}</div>")
+    return f"<div>{shapes}</div>\n<div>{torque}</div>\n<div>peak |m| [N m]: {peaks}</div>"

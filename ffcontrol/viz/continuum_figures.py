@@ -35,15 +35,32 @@ from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 
 from ffcontrol.viz.continuum_snapshots import draw_snapshots
-from ffcontrol.viz.figure_tools import (AXES, TIME_CMAP, component_label,
-                                        finite_range, new_figure, phases,
-                                        save_figure, shade_phases,
-                                        snapshot_indices, title)
+from ffcontrol.viz.figure_tools import (
+    AXES,
+    TIME_CMAP,
+    component_label,
+    finite_range,
+    new_figure,
+    phases,
+    save_figure,
+    shade_phases,
+    snapshot_indices,
+    title,
+)
 
-__all__ = ["BEAM_ACTUATION", "BEAM_FIELDS", "actuation_figure",
-           "continuum_arrays", "continuum_figures", "field_names",
-           "figure_size", "has_angle_field", "plot_stretch",
-           "snapshots_figure", "stretch_figure"]
+__all__ = [
+    "BEAM_ACTUATION",
+    "BEAM_FIELDS",
+    "actuation_figure",
+    "continuum_arrays",
+    "continuum_figures",
+    "field_names",
+    "figure_size",
+    "has_angle_field",
+    "plot_stretch",
+    "snapshots_figure",
+    "stretch_figure",
+]
 
 #: Nodal fields of a planar beam, in order; the last is the cross-section
 #: angle that tells a beam from a rope.
@@ -52,14 +69,15 @@ BEAM_FIELDS = ("x", "y", "theta")
 BEAM_ACTUATION = ("fx", "fy", "m")
 
 
-
 def _kind_fields(name):
     """The nodal fields a continuum kind implies for a plan that names its kind but not its fields
     (plans are duck-typed); None if no continuum kind is registered under ``name``."""
     from ffcontrol import kinds
+
     if not isinstance(name, str) or name not in kinds.names():
         return None
     return getattr(kinds.get(name), "nodal_fields", None)
+
 
 _STRETCH_CMAP = "cividis"
 # Markers on every node of a 2000-step plan would merge into a thick line
@@ -68,6 +86,7 @@ _MAX_MARKERS = 60
 
 
 # ------------------------------------------------------------------ fields
+
 
 def field_names(plan):
     """Names of the nodal fields of a rope or beam plan.
@@ -210,41 +229,47 @@ def continuum_arrays(plan):
     if x.ndim == 2:
         x = x[:, :, None]
     if x.ndim != 3 or x.shape[:2] != (nt1, ns1):
-        raise ValueError(f"plan.x must have shape ({nt1}, {ns1}, d), "
-                         f"got {np.shape(plan.x)}")
+        raise ValueError(f"plan.x must have shape ({nt1}, {ns1}, d), got {np.shape(plan.x)}")
     fields = x.shape[2]
     if angle and fields != len(BEAM_FIELDS):
-        raise ValueError(f"plan.x of a beam must hold (x, y, theta), got "
-                         f"{fields} components")
+        raise ValueError(f"plan.x of a beam must hold (x, y, theta), got {fields} components")
     if fields not in (1, 2, 3):
-        raise ValueError(f"plan.x has {fields} components, expected 1, 2 "
-                         "or 3")
+        raise ValueError(f"plan.x has {fields} components, expected 1, 2 or 3")
 
     def per_time(value, label):
         arr = np.asarray(value, dtype=float)
         if arr.ndim == 1:
             arr = arr[:, None]
         if arr.shape != (nt1, fields):
-            raise ValueError(f"plan.{label} must have shape ({nt1}, "
-                             f"{fields}), got {np.shape(value)}")
+            raise ValueError(f"plan.{label} must have shape ({nt1}, {fields}), got {np.shape(value)}")
         return arr
 
     stretch = np.asarray(plan.stretch, dtype=float)
     if stretch.shape != (nt1, ns1 - 1):
-        raise ValueError(f"plan.stretch must have shape ({nt1}, {ns1 - 1}),"
-                         f" got {stretch.shape}")
-    out = {"t": t, "s": s, "x": x, "dim": fields, "angle": angle,
-           "u": per_time(plan.u, "u"),
-           "gamma": per_time(plan.gamma, "gamma"),
-           "stretch": stretch}
+        raise ValueError(f"plan.stretch must have shape ({nt1}, {ns1 - 1}), got {stretch.shape}")
+    out = {
+        "t": t,
+        "s": s,
+        "x": x,
+        "dim": fields,
+        "angle": angle,
+        "u": per_time(plan.u, "u"),
+        "gamma": per_time(plan.gamma, "gamma"),
+        "stretch": stretch,
+    }
     if angle:
-        out.update(x=x[..., :2], theta=x[..., 2], dim=2,
-                   servo=_listed(plan, "servo", BEAM_FIELDS),
-                   actuated=_listed(plan, "actuation", BEAM_ACTUATION))
+        out.update(
+            x=x[..., :2],
+            theta=x[..., 2],
+            dim=2,
+            servo=_listed(plan, "servo", BEAM_FIELDS),
+            actuated=_listed(plan, "actuation", BEAM_ACTUATION),
+        )
     return out
 
 
 # --------------------------------------------------------------- actuation
+
 
 def _axis_label(angle, k):
     """Label of the value axis of actuation component ``k``; `angle` for a beam."""
@@ -309,15 +334,20 @@ def actuation_figure(plan):
         if analytic is None:
             ax.plot(t, u[:, k], color="tab:blue", lw=1.4, label=name)
         else:
-            err = (float(np.nanmax(np.abs(u[:, k] - analytic[:, k])))
-                   / scale if scale > 0 else float("nan"))
+            err = float(np.nanmax(np.abs(u[:, k] - analytic[:, k]))) / scale if scale > 0 else float("nan")
             errors.append(err)
-            ax.plot(t, analytic[:, k], color="black", lw=1.2,
-                    label="analytic (2.22)")
-            ax.plot(t, u[:, k], ls="none", marker="o", ms=3.5, mfc="none",
-                    color="tab:red",
-                    markevery=max(1, t.size // _MAX_MARKERS),
-                    label=f"{name}, max rel. err. {err:.2e}")
+            ax.plot(t, analytic[:, k], color="black", lw=1.2, label="analytic (2.22)")
+            ax.plot(
+                t,
+                u[:, k],
+                ls="none",
+                marker="o",
+                ms=3.5,
+                mfc="none",
+                color="tab:red",
+                markevery=max(1, t.size // _MAX_MARKERS),
+                label=f"{name}, max rel. err. {err:.2e}",
+            )
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
         ax.set_ylabel(_axis_label(angle, k))
         ax.grid(True, alpha=0.3)
@@ -335,6 +365,7 @@ def actuation_figure(plan):
 
 
 # --------------------------------------------------------------- snapshots
+
 
 def snapshots_figure(plan, count=9):
     """Figure of configurations at equally spaced time nodes.
@@ -384,9 +415,7 @@ def snapshots_figure(plan, count=9):
     norm = Normalize(*finite_range(t))
     fig = new_figure(_size("snapshots", dim, data["angle"]))
     axes = draw_snapshots(fig, data, idx, cmap, norm)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes,
-                 label="time t [s]",
-                 shrink=0.75 if dim == 3 else 1.0)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, label="time t [s]", shrink=0.75 if dim == 3 else 1.0)
     fig.suptitle(title(plan, f"{idx.size} configurations"))
     if data["angle"]:
         # The equal aspect moves the data limits at draw time, after the
@@ -397,6 +426,7 @@ def snapshots_figure(plan, count=9):
 
 
 # ----------------------------------------------------------------- stretch
+
 
 def _edges(nodes):
     """Cell edges around nodes, clipped to the first and last node."""
@@ -456,44 +486,37 @@ def stretch_figure(plan):
     vmin, vmax = finite_range(v)
     # pcolorfast draws a rectilinear grid as one image, several times
     # faster than a QuadMesh of 2000 x 200 cells.
-    mesh = ax.pcolorfast(s, t_edges, values, cmap=_STRETCH_CMAP,
-                         vmin=vmin, vmax=vmax)
+    mesh = ax.pcolorfast(s, t_edges, values, cmap=_STRETCH_CMAP, vmin=vmin, vmax=vmax)
     fig.colorbar(mesh, ax=ax, label=f"{name} [-]")
     change = values - values[0]
     # Symmetric limits so that white means "as at the start".
     finite = np.abs(change.compressed())
     lim = float(finite.max()) if finite.size else 0.0
     lim = lim if lim > 0 else 1e-12
-    mesh = ax_dv.pcolorfast(s, t_edges, change, cmap="RdBu_r", vmin=-lim,
-                            vmax=lim)
+    mesh = ax_dv.pcolorfast(s, t_edges, change, cmap="RdBu_r", vmin=-lim, vmax=lim)
     fig.colorbar(mesh, ax=ax_dv, label=change_label)
     handles = []
     # A bar (d = 1) may be compressed, so v = 1 is no limit for it.
     bounded = angle or dim >= 2
     if bounded and vmin < limit < vmax and t.size > 1 and s.size > 2:
         s_mid = 0.5 * (s[:-1] + s[1:])
-        ax.contour(s_mid, t, values, levels=[limit], colors="tab:red",
-                   linewidths=1.2)
-        handles.append(Line2D([], [], color="tab:red", lw=1.2,
-                              label=limit_label))
+        ax.contour(s_mid, t, values, levels=[limit], colors="tab:red", linewidths=1.2)
+        handles.append(Line2D([], [], color="tab:red", lw=1.2, label=limit_label))
     window = getattr(plan, "motion_window", None)
     if window is not None:
         for tw in window:
             if t[0] <= tw <= t[-1]:
                 ax.axhline(tw, color="white", ls="--", lw=0.9)
                 ax_dv.axhline(tw, color="0.3", ls="--", lw=0.9)
-        handles.append(Line2D([], [], color="white", ls="--", lw=0.9,
-                              label="motion window"))
+        handles.append(Line2D([], [], color="white", ls="--", lw=0.9, label="motion window"))
     if handles:
-        leg = ax.legend(handles=handles, loc="upper right",
-                        fontsize="small", framealpha=0.6)
+        leg = ax.legend(handles=handles, loc="upper right", fontsize="small", framealpha=0.6)
         # Grey behind the white dashes, which vanish on a white frame.
         leg.get_frame().set_facecolor("0.5")
-    ax.set(xlabel="arc length s [m]", ylabel="time t [s]",
-           xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]),
-           title=name)
-    ax_dv.set(xlabel="arc length s [m]", xlim=(s[0], s[-1]),
-              title=f"{sym}(s,t) − {sym}(s,t$_{{start}}$)")
+    ax.set(
+        xlabel="arc length s [m]", ylabel="time t [s]", xlim=(s[0], s[-1]), ylim=(t_edges[0], t_edges[-1]), title=name
+    )
+    ax_dv.set(xlabel="arc length s [m]", xlim=(s[0], s[-1]), title=f"{sym}(s,t) − {sym}(s,t$_{{start}}$)")
     fig.suptitle(title(plan, heading))
     return fig
 
@@ -524,6 +547,7 @@ def plot_stretch(plan, path):
 
 # -------------------------------------------------------------------- all
 
+
 def continuum_figures(plan, snapshots):
     """Name and builder of every figure of a rope or beam, in the order written.
 
@@ -540,9 +564,11 @@ def continuum_figures(plan, snapshots):
         File stem (``actuation``, ``snapshots``, ``stretch``) and a
         function of no arguments returning the figure.
     """
-    return [("actuation", lambda: actuation_figure(plan)),
-            ("snapshots", lambda: snapshots_figure(plan, snapshots)),
-            ("stretch", lambda: stretch_figure(plan))]
+    return [
+        ("actuation", lambda: actuation_figure(plan)),
+        ("snapshots", lambda: snapshots_figure(plan, snapshots)),
+        ("stretch", lambda: stretch_figure(plan)),
+    ]
 
 
 # the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)

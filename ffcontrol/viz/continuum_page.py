@@ -30,30 +30,49 @@ import math
 import numpy as np
 
 from ffcontrol.viz.page import finish, key, playback
-from ffcontrol.viz.primitives import (ARROW_LENGTH, DIRECTOR_COLOR, FORCE_COLOR, PATH_COLOR, ROOT,
-                                      ROPE_COLOR, ROPE_RADIUS, TARGET_COLOR, TORQUE_COLOR,
-                                      TORQUE_RADIUS, Commands, add_arrow, add_rope,
-                                      add_torque_ring, embed, force_material, plan_array,
-                                      plan_times, quaternion_theta, resample, rope_material,
-                                      scene_size)
+from ffcontrol.viz.primitives import (
+    ARROW_LENGTH,
+    DIRECTOR_COLOR,
+    FORCE_COLOR,
+    PATH_COLOR,
+    ROOT,
+    ROPE_COLOR,
+    ROPE_RADIUS,
+    TARGET_COLOR,
+    TORQUE_COLOR,
+    TORQUE_RADIUS,
+    Commands,
+    add_arrow,
+    add_rope,
+    add_torque_ring,
+    embed,
+    force_material,
+    plan_array,
+    plan_times,
+    quaternion_theta,
+    resample,
+    rope_material,
+    scene_size,
+)
 
 # Planar beam: nodal fields (x, y, theta) and actuated components.
 BEAM_FIELDS = ("x", "y", "theta")
 BEAM_ACTUATION = ("fx", "fy", "m")
 
 
-
 def _kind_fields(name):
     """The nodal fields a continuum kind implies for a plan that does not name its own, or None if no
     continuum kind is registered under ``name``."""
     from ffcontrol import kinds
+
     if not isinstance(name, str) or name not in kinds.names():
         return None
     return getattr(kinds.get(name), "nodal_fields", None)
 
+
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 _BEAM_RADIUS = 0.009
-_DIRECTOR_LENGTH = 0.08     # cross-section bar of a beam
+_DIRECTOR_LENGTH = 0.08  # cross-section bar of a beam
 _DIRECTOR_WIDTH = 0.006
 _MASS_RADIUS = 0.03
 _TARGET_RADIUS = 0.012
@@ -66,6 +85,7 @@ _MAX_DIRECTORS = 41
 
 
 # ---------------------------------------------------------------- inputs
+
 
 def _listed(plan, name, default):
     """Entry ``name`` of ``plan.stats`` as a tuple, ``default`` if absent."""
@@ -148,14 +168,23 @@ def checked(plan):
         raise ValueError("plan.end_mass must be a number") from None
     if not (math.isfinite(end_mass) and end_mass >= 0.0):
         raise ValueError(f"plan.end_mass must be finite and >= 0, got {end_mass}")
-    return dict(t=t, x=x, u=u, gamma=gamma, end_mass=end_mass, kind=kind, fields=fields,
-                servo=_listed(plan, "servo", BEAM_FIELDS),
-                actuation=_listed(plan, "actuation", BEAM_ACTUATION),
-                name=str(getattr(plan, "name", kind)),
-                scene_name=str(getattr(plan, "scene_name", "")))
+    return dict(
+        t=t,
+        x=x,
+        u=u,
+        gamma=gamma,
+        end_mass=end_mass,
+        kind=kind,
+        fields=fields,
+        servo=_listed(plan, "servo", BEAM_FIELDS),
+        actuation=_listed(plan, "actuation", BEAM_ACTUATION),
+        name=str(getattr(plan, "name", kind)),
+        scene_name=str(getattr(plan, "scene_name", "")),
+    )
 
 
 # ---------------------------------------------------------------- scene
+
 
 def sampled(data, times):
     """The motion of a rope or beam plan at the frame times.
@@ -188,7 +217,8 @@ def sampled(data, times):
         gamma_nodes=embed(data["gamma"][:, :n_pos]),
         gamma=embed(resample(t, data["gamma"][:, :n_pos], times)),
         # only enforced components of gamma are a prescription worth drawing
-        show_path=not beam or ("x" in servo and "y" in servo))
+        show_path=not beam or ("x" in servo and "y" in servo),
+    )
 
 
 def _director_nodes(n_nodes):
@@ -227,8 +257,7 @@ def add_body(out, data, s, times, size):
     x, theta, gamma = s["x"], s["theta"], s["gamma"]
     commands, add_clip = out.commands, out.clip
     r_rope = (_BEAM_RADIUS if beam else ROPE_RADIUS) * size
-    add_rope(out, (ROOT, data["kind"]), x, r_rope, rope_material(),
-             [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
+    add_rope(out, (ROOT, data["kind"]), x, r_rope, rope_material(), [1.0, 0.0, 0.0] if beam else [0.0, 0.0, -1.0])
 
     extent = []
     bar = _DIRECTOR_LENGTH * size
@@ -240,18 +269,22 @@ def add_body(out, data, s, times, size):
         for j in _director_nodes(x.shape[1]):
             path = Path((ROOT, "directors", f"n{j:03d}"))
             commands.append(SetObject(g.Box([width, width, bar]), director_material, path=path))
-            add_clip(path, position=("vector3", x[:, j]),
-                     quaternion=("quaternion", quaternion_theta(theta[:, j])))
+            add_clip(path, position=("vector3", x[:, j]), quaternion=("quaternion", quaternion_theta(theta[:, j])))
         extent += [x.max(axis=(0, 1)) + 0.5 * bar, x.min(axis=(0, 1)) - 0.5 * bar]
 
     # prescribed path of s = L (static) and the point on it at time t
     if s["show_path"]:
         line = g.PointsGeometry(s["gamma_nodes"].T.astype(np.float32))
-        commands.append(SetObject(g.Line(line, g.LineBasicMaterial(color=PATH_COLOR)),
-                                  path=Path((ROOT, "gamma", "path"))))
-        commands.append(SetObject(g.Sphere(_TARGET_RADIUS * size),
-                                  g.MeshPhongMaterial(color=TARGET_COLOR, emissive=0x0B4A1F),
-                                  path=Path((ROOT, "gamma", "target"))))
+        commands.append(
+            SetObject(g.Line(line, g.LineBasicMaterial(color=PATH_COLOR)), path=Path((ROOT, "gamma", "path")))
+        )
+        commands.append(
+            SetObject(
+                g.Sphere(_TARGET_RADIUS * size),
+                g.MeshPhongMaterial(color=TARGET_COLOR, emissive=0x0B4A1F),
+                path=Path((ROOT, "gamma", "target")),
+            )
+        )
         add_clip(Path((ROOT, "gamma", "target")), position=("vector3", gamma))
     if beam and "theta" in data["servo"]:
         # longer and thinner than the end's own director: its ends stick
@@ -259,24 +292,32 @@ def add_body(out, data, s, times, size):
         # orientation shows as an angle between the two
         gamma_theta = resample(t, data["gamma"][:, 2], times)
         path = Path((ROOT, "gamma", "orientation"))
-        commands.append(SetObject(g.Box([0.6 * width, 0.6 * width, 1.6 * bar]),
-                                  g.MeshPhongMaterial(color=TARGET_COLOR, emissive=0x0B4A1F),
-                                  path=path))
-        add_clip(path, position=("vector3", gamma if s["show_path"] else x[:, -1]),
-                 quaternion=("quaternion", quaternion_theta(gamma_theta)))
+        commands.append(
+            SetObject(
+                g.Box([0.6 * width, 0.6 * width, 1.6 * bar]),
+                g.MeshPhongMaterial(color=TARGET_COLOR, emissive=0x0B4A1F),
+                path=path,
+            )
+        )
+        add_clip(
+            path,
+            position=("vector3", gamma if s["show_path"] else x[:, -1]),
+            quaternion=("quaternion", quaternion_theta(gamma_theta)),
+        )
 
     if data["end_mass"] > 0:
         r_mass = _MASS_RADIUS * size
         mass_material = g.MeshPhongMaterial(color=_MASS_COLOR, emissive=0x303030)
         if beam:
             # a cube, so the rigid end body is seen to turn with the end
-            commands.append(SetObject(g.Box([1.6 * r_mass] * 3), mass_material,
-                                      path=Path((ROOT, "end_mass"))))
-            add_clip(Path((ROOT, "end_mass")), position=("vector3", x[:, -1]),
-                     quaternion=("quaternion", quaternion_theta(theta[:, -1])))
+            commands.append(SetObject(g.Box([1.6 * r_mass] * 3), mass_material, path=Path((ROOT, "end_mass"))))
+            add_clip(
+                Path((ROOT, "end_mass")),
+                position=("vector3", x[:, -1]),
+                quaternion=("quaternion", quaternion_theta(theta[:, -1])),
+            )
         else:
-            commands.append(SetObject(g.Sphere(r_mass), mass_material,
-                                      path=Path((ROOT, "end_mass"))))
+            commands.append(SetObject(g.Sphere(r_mass), mass_material, path=Path((ROOT, "end_mass"))))
             add_clip(Path((ROOT, "end_mass")), position=("vector3", x[:, -1]))
         extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
     return extent
@@ -298,7 +339,7 @@ def _add_actuation(out, data, s, times, size):
     t = data["t"]
     x = s["x"]
     extent = []
-    u = embed(resample(t, data["u"][:, :s["n_pos"]], times))      # (frames, 3)
+    u = embed(resample(t, data["u"][:, : s["n_pos"]], times))  # (frames, 3)
     u_max = float(np.linalg.norm(u, axis=-1).max())
     force_scale = ARROW_LENGTH * size / u_max if u_max > 0 else 0.0
     if u_max > 0:
@@ -310,11 +351,9 @@ def _add_actuation(out, data, s, times, size):
     m_max = float(np.abs(m).max())
     torque_radius = TORQUE_RADIUS * size if m_max > 0 else 0.0
     if m_max > 0:
-        reach = add_torque_ring(out, (ROOT, "torque"), x[:, 0], s["theta"][:, 0], m, m_max,
-                                size)
+        reach = add_torque_ring(out, (ROOT, "torque"), x[:, 0], s["theta"][:, 0], m, m_max, size)
         extent += [x[:, 0].max(axis=0) + reach, x[:, 0].min(axis=0) - reach]
-    return extent, dict(u_max=u_max, force_scale=force_scale, m_max=m_max,
-                        torque_radius=torque_radius)
+    return extent, dict(u_max=u_max, force_scale=force_scale, m_max=m_max, torque_radius=torque_radius)
 
 
 def scene(data, frames, fps, contact=True):
@@ -346,7 +385,7 @@ def scene(data, frames, fps, contact=True):
     size, lo, hi = scene_size(pts)
 
     out = Commands(frames, fps)
-    extent = [hi, lo] + add_body(out, data, s, times, size)     # what the camera must take in
+    extent = [hi, lo] + add_body(out, data, s, times, size)  # what the camera must take in
     more, facts = _add_actuation(out, data, s, times, size)
     lowered = finish(out, extent + more, s["n_pos"], size)
     facts.update(playback(t, frames, fps), frames=frames, size=size)
@@ -354,6 +393,7 @@ def scene(data, frames, fps, contact=True):
 
 
 # -------------------------------------------------------------- caption
+
 
 def subtitle(data, facts):
     """Caption line describing the rope or beam (HTML).
@@ -374,9 +414,11 @@ def subtitle(data, facts):
     elements = data["x"].shape[1] - 1
     mass = f"{data['end_mass']:g} kg" if data["end_mass"] > 0 else "none (free end)"
     if is_planar_beam(data):
-        return (f"planar beam &lsquo;{name}&rsquo;, {elements} elements; end body {mass}; "
-                f"enforced at s = L: {html.escape(', '.join(data['servo']))}; "
-                f"actuated: {html.escape(', '.join(data['actuation']))}")
+        return (
+            f"planar beam &lsquo;{name}&rsquo;, {elements} elements; end body {mass}; "
+            f"enforced at s = L: {html.escape(', '.join(data['servo']))}; "
+            f"actuated: {html.escape(', '.join(data['actuation']))}"
+        )
     return f"rope &lsquo;{name}&rsquo;, d = {data['x'].shape[-1]}, {elements} elements; end mass {mass}"
 
 
@@ -395,13 +437,16 @@ def legend(data, facts):
     str
         The lines.
     """
-    force_note = (f" (arrow {facts['force_scale']:.3g} m/N, |u| &le; {facts['u_max']:.3g} N)"
-                  if facts["u_max"] > 0 else " (zero)")
+    force_note = (
+        f" (arrow {facts['force_scale']:.3g} m/N, |u| &le; {facts['u_max']:.3g} N)" if facts["u_max"] > 0 else " (zero)"
+    )
     if not is_planar_beam(data):
-        return (f"<div>{key(ROPE_COLOR)}rope &nbsp;\n"
-                f"{key(PATH_COLOR)}prescribed path &gamma; of s = L\n"
-                f"&nbsp; {key(FORCE_COLOR)}\n"
-                f"applied force u = &minus;n(0,t){force_note}</div>")
+        return (
+            f"<div>{key(ROPE_COLOR)}rope &nbsp;\n"
+            f"{key(PATH_COLOR)}prescribed path &gamma; of s = L\n"
+            f"&nbsp; {key(FORCE_COLOR)}\n"
+            f"applied force u = &minus;n(0,t){force_note}</div>"
+        )
     servo = data["servo"]
     shapes = f"{key(ROPE_COLOR)}beam centre line &nbsp; {key(DIRECTOR_COLOR)}cross-section directors d1"
     if "x" in servo and "y" in servo:
@@ -409,10 +454,14 @@ def legend(data, facts):
     if "theta" in servo:
         shapes += f" &nbsp; {key(TARGET_COLOR)}prescribed orientation of s = L (long bar)"
     if facts["m_max"] > 0:
-        torque = (f"{key(TORQUE_COLOR)}torque m = &minus;m(0,t): ring around s = 0, radius "
-                  f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
-                  "its arrow head gives the sense (counter-clockwise: m &gt; 0)")
+        torque = (
+            f"{key(TORQUE_COLOR)}torque m = &minus;m(0,t): ring around s = 0, radius "
+            f"&prop; |m| ({facts['torque_radius']:.3g} m at |m| = {facts['m_max']:.3g} N m), "
+            "its arrow head gives the sense (counter-clockwise: m &gt; 0)"
+        )
     else:
         torque = "torque m = &minus;m(0,t): zero"
-    return (f"<div>{shapes}</div>\n<div><b>applied force u and torque m</b>: "
-            f"{key(FORCE_COLOR)}force u = &minus;n(0,t){force_note} &nbsp; {torque}</div>")
+    return (
+        f"<div>{shapes}</div>\n<div><b>applied force u and torque m</b>: "
+        f"{key(FORCE_COLOR)}force u = &minus;n(0,t){force_note} &nbsp; {torque}</div>"
+    )

@@ -15,10 +15,16 @@ import numpy as np
 
 from ffcontrol.viz.figure_tools import new_axes, save_figure
 
-_LABELS = {"crane.F": "force on the trolley F [N]", "crane.M": "torque on the pulley M [N m]",
-           "carriage.F": "force on the carriage F [N]"}
-_ROUTES = {"bdf2_minimal_extension": "BDF2, minimal extension (index 3)", "bdf2_index5": "BDF2 on (3.64) (index 5)",
-           "bdf2": "BDF2 on the DAE"}
+_LABELS = {
+    "crane.F": "force on the trolley F [N]",
+    "crane.M": "torque on the pulley M [N m]",
+    "carriage.F": "force on the carriage F [N]",
+}
+_ROUTES = {
+    "bdf2_minimal_extension": "BDF2, minimal extension (index 3)",
+    "bdf2_index5": "BDF2 on (3.64) (index 5)",
+    "bdf2": "BDF2 on the DAE",
+}
 
 
 def actuation_figure(plan, exact, realisation):
@@ -154,8 +160,10 @@ def write_discrete_plots(plan, directory, exact, realisation, extra=()):
         The files written.
     """
     directory = pathlib.Path(directory)
-    out = [save_figure(actuation_figure(plan, exact, realisation), directory / "actuation.png"),
-           save_figure(coordinates_figure(plan), directory / "coordinates.png")]
+    out = [
+        save_figure(actuation_figure(plan, exact, realisation), directory / "actuation.png"),
+        save_figure(coordinates_figure(plan), directory / "coordinates.png"),
+    ]
     out += [save_figure(build(plan), directory / f"{stem}.png") for stem, build in extra]
     if plan.verification is not None:
         out.append(save_figure(tracking_figure(plan), directory / "tracking_error.png"))

@@ -18,11 +18,26 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-__all__ = ["AXES", "DPI", "TIME_CMAP", "component_label", "draw_ropes_3d",
-           "end_marker_legend", "equal_box_3d", "finite_range", "new_axes",
-           "new_figure", "phases", "progress_indices", "save_figure",
-           "shade_phases", "snapshot_indices", "title", "upright_axis",
-           "zero_line"]
+__all__ = [
+    "AXES",
+    "DPI",
+    "TIME_CMAP",
+    "component_label",
+    "draw_ropes_3d",
+    "end_marker_legend",
+    "equal_box_3d",
+    "finite_range",
+    "new_axes",
+    "new_figure",
+    "phases",
+    "progress_indices",
+    "save_figure",
+    "shade_phases",
+    "snapshot_indices",
+    "title",
+    "upright_axis",
+    "zero_line",
+]
 
 #: Resolution of every written PNG [dots per inch].
 DPI = 120
@@ -35,6 +50,7 @@ TIME_CMAP = "viridis"
 
 
 # ------------------------------------------------------------------ canvas
+
 
 def new_figure(size):
     """A constrained-layout figure on an Agg canvas.
@@ -103,6 +119,7 @@ def save_figure(fig, path):
 
 
 # ------------------------------------------------------------ data helpers
+
 
 def finite_range(values):
     """Data range of finite values, widened where it is degenerate.
@@ -182,6 +199,7 @@ def progress_indices(step, count, tol=1e-9):
 
 # ------------------------------------------------------------------ labels
 
+
 def title(plan, what):
     """Title of a figure: the scene, what is shown and the plan's name.
 
@@ -221,6 +239,7 @@ def component_label(plan, k):
 
 # ------------------------------------------------------------------ phases
 
+
 def phases(plan, t):
     """Pre- and post-actuation intervals clipped to the time grid.
 
@@ -245,8 +264,7 @@ def phases(plan, t):
     t0, tf = (float(v) for v in window)
     lo, hi = float(np.nanmin(t)), float(np.nanmax(t))
     out = []
-    for a, b, label in ((t0 - travel, t0, "pre-actuation"),
-                        (tf, tf + travel, "post-actuation")):
+    for a, b, label in ((t0 - travel, t0, "pre-actuation"), (tf, tf + travel, "post-actuation")):
         a, b = max(a, lo), min(b, hi)
         if b > a:
             out.append((a, b, label))
@@ -267,8 +285,7 @@ def shade_phases(ax, intervals, legend):
     """
     for a, b, label in intervals:
         colour = "tab:orange" if label.startswith("pre") else "tab:green"
-        ax.axvspan(a, b, color=colour, alpha=0.12, lw=0,
-                   label=label if legend else None)
+        ax.axvspan(a, b, color=colour, alpha=0.12, lw=0, label=label if legend else None)
 
 
 def zero_line(ax, values):
@@ -291,6 +308,7 @@ def zero_line(ax, values):
 
 # ---------------------------------------------------------- configurations
 
+
 def end_marker_legend():
     """Legend entries of the markers at the two ends of a rope or beam.
 
@@ -299,10 +317,10 @@ def end_marker_legend():
     list of matplotlib.lines.Line2D
         Square at the actuator s = 0, circle at the end s = L.
     """
-    return [Line2D([], [], ls="none", marker="s", color="0.4", mec="k",
-                   label="s = 0 (actuator)"),
-            Line2D([], [], ls="none", marker="o", color="0.4", mec="k",
-                   label="s = L (end)")]
+    return [
+        Line2D([], [], ls="none", marker="s", color="0.4", mec="k", label="s = 0 (actuator)"),
+        Line2D([], [], ls="none", marker="o", color="0.4", mec="k", label="s = L (end)"),
+    ]
 
 
 def draw_ropes_3d(ax, x, t, idx, cmap, norm, path_label):
@@ -326,15 +344,12 @@ def draw_ropes_3d(ax, x, t, idx, cmap, norm, path_label):
         Legend label of the dotted path of the actuator end s = 0; ``None``
         leaves it out of the legend, so several ropes share one entry.
     """
-    ax.plot(x[:, 0, 0], x[:, 0, 1], x[:, 0, 2], ":", color="0.45", lw=1.2,
-            label=path_label)
+    ax.plot(x[:, 0, 0], x[:, 0, 1], x[:, 0, 2], ":", color="0.45", lw=1.2, label=path_label)
     for k in idx:
         c = cmap(norm(t[k]))
         ax.plot(x[k, :, 0], x[k, :, 1], x[k, :, 2], color=c, lw=1.5)
-        ax.scatter(*x[k, 0], marker="s", color=c, edgecolors="k", s=20,
-                   depthshade=False)
-        ax.scatter(*x[k, -1], marker="o", color=c, edgecolors="k", s=20,
-                   depthshade=False)
+        ax.scatter(*x[k, 0], marker="s", color=c, edgecolors="k", s=20, depthshade=False)
+        ax.scatter(*x[k, -1], marker="o", color=c, edgecolors="k", s=20, depthshade=False)
 
 
 def upright_axis(ax, hang):
@@ -392,14 +407,11 @@ def equal_box_3d(ax, pts, vertical):
         # labels, which would otherwise be clipped at the figure edge.
         ax.set_box_aspect(tuple(span / span.max()), zoom=0.9)
         # The default tick count crowds the labels of a short box edge.
-        for axis, rel in zip((ax.xaxis, ax.yaxis, ax.zaxis),
-                             span / span.max()):
-            axis.set_major_locator(MaxNLocator(nbins=max(3, round(7 * rel)),
-                                               steps=[1, 2, 2.5, 5, 10]))
+        for axis, rel in zip((ax.xaxis, ax.yaxis, ax.zaxis), span / span.max()):
+            axis.set_major_locator(MaxNLocator(nbins=max(3, round(7 * rel)), steps=[1, 2, 2.5, 5, 10]))
     # With the default pad the label of the upright axis runs into its
     # tick labels.
-    for k, setter in enumerate((ax.set_xlabel, ax.set_ylabel,
-                                ax.set_zlabel)):
+    for k, setter in enumerate((ax.set_xlabel, ax.set_ylabel, ax.set_zlabel)):
         setter(f"{AXES[k]} [m]", labelpad=12 if k == vertical else 6)
     # ... and its tick marks cover the minus signs of its tick labels.
     ax.tick_params(axis=AXES[vertical], pad=6)

@@ -61,15 +61,22 @@ def snapshots_figure(plan, snapshots=9, data=None):
     fig, axes = new_axes(1, size=(8.0, 6.5))
     ax = axes[0]
     # reference configuration
-    ref = np.array([[d["s1"][0], d["s2"][0]], [d["s1"][-1], d["s2"][0]], [d["s1"][-1], d["s2"][-1]],
-                    [d["s1"][0], d["s2"][-1]], [d["s1"][0], d["s2"][0]]])
+    ref = np.array(
+        [
+            [d["s1"][0], d["s2"][0]],
+            [d["s1"][-1], d["s2"][0]],
+            [d["s1"][-1], d["s2"][-1]],
+            [d["s1"][0], d["s2"][-1]],
+            [d["s1"][0], d["s2"][0]],
+        ]
+    )
     ax.plot(ref[:, 0], ref[:, 1], color="0.55", lw=1.0, ls=":", label="reference configuration")
     for n, ti in enumerate(times):
         c = cmap(norm(ti))
         xi = x[n]
-        for a in range(xi.shape[0]):                      # lines s1 = const
+        for a in range(xi.shape[0]):  # lines s1 = const
             ax.plot(xi[a, :, 0], xi[a, :, 1], color=c, lw=0.7)
-        for b in range(xi.shape[1]):                      # lines s2 = const
+        for b in range(xi.shape[1]):  # lines s2 = const
             ax.plot(xi[:, b, 0], xi[:, b, 1], color=c, lw=0.7)
         ax.plot(xi[0, :, 0], xi[0, :, 1], color=c, lw=2.2, solid_capstyle="round")
         ax.plot(xi[-1, :, 0], xi[-1, :, 1], "o", color=c, ms=2.5, zorder=6)
@@ -121,16 +128,22 @@ def traction_figure(plan, data=None, resolution=200):
         ax.set_ylabel(f"${names[c]}$ [N/m]")
         ax.set_title(f"traction ${names[c]}$ at the knots")
         ax.grid(alpha=0.3)
-    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=len(knots) + 1,
-               fontsize=8, frameon=False)
+    fig.legend(
+        *axes[0, 0].get_legend_handles_labels(),
+        loc="outside lower center",
+        ncol=len(knots) + 1,
+        fontsize=8,
+        frameon=False,
+    )
     # colour maps over (t, s2), linear in s2 between the knots
     s = np.linspace(d["s2"][0], d["s2"][-1], resolution)
-    field = edge_traction(F, knots, s)                   # (N, resolution, 2)
+    field = edge_traction(F, knots, s)  # (N, resolution, 2)
     for c in range(2):
         ax = axes[1, c]
         vmax = float(np.abs(field[..., c]).max()) or 1.0
-        mesh = ax.pcolormesh(t, s, field[..., c].T, cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="gouraud",
-                             rasterized=True)
+        mesh = ax.pcolormesh(
+            t, s, field[..., c].T, cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="gouraud", rasterized=True
+        )
         for k in knots:
             ax.axhline(k, color="0.3", lw=0.5, ls=":")
         for w in d["window"]:
@@ -139,8 +152,9 @@ def traction_figure(plan, data=None, resolution=200):
         ax.set_xlabel("t [s]")
         ax.set_ylabel("s2 [m]")
         ax.set_title(f"${names[c]}(t, s_2)$ on the actuated edge")
-    fig.suptitle(f"{d['scene_name']}: traction applied on the edge s1 = {d['s1'][0]:g} m "
-                 f"(force per unit reference length)")
+    fig.suptitle(
+        f"{d['scene_name']}: traction applied on the edge s1 = {d['s1'][0]:g} m (force per unit reference length)"
+    )
     return fig
 
 
@@ -189,8 +203,11 @@ def edge_deviation_figure(plan, data=None):
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     size = max(d["s1"][-1] - d["s1"][0], d["s2"][-1] - d["s2"][0])
-    ax.set_title(f"prescribed edge s1 = {d['s1'][-1]:g} m against its target: max {worst.max():.3g} m\n"
-                 f"({100 * worst.max() / size:.2g} % of the membrane's size)", fontsize=10)
+    ax.set_title(
+        f"prescribed edge s1 = {d['s1'][-1]:g} m against its target: max {worst.max():.3g} m\n"
+        f"({100 * worst.max() / size:.2g} % of the membrane's size)",
+        fontsize=10,
+    )
     return fig
 
 
@@ -244,9 +261,11 @@ def write_membrane_plots(plan, directory, snapshots=9):
     """
     directory = pathlib.Path(directory)
     data = checked_membrane(plan)
-    out = [save_figure(snapshots_figure(plan, snapshots, data), directory / "membrane_snapshots.png"),
-           save_figure(traction_figure(plan, data), directory / "traction.png"),
-           save_figure(edge_deviation_figure(plan, data), directory / "edge_deviation.png")]
+    out = [
+        save_figure(snapshots_figure(plan, snapshots, data), directory / "membrane_snapshots.png"),
+        save_figure(traction_figure(plan, data), directory / "traction.png"),
+        save_figure(edge_deviation_figure(plan, data), directory / "edge_deviation.png"),
+    ]
     if getattr(plan, "verification", None) is not None:
         out.append(save_figure(tracking_figure(plan), directory / "tracking_error.png"))
     return out

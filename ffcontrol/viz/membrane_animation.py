@@ -34,6 +34,7 @@ DECIMALS = 5
 
 # ---------------------------------------------------------------- inputs
 
+
 def checked_membrane(plan):
     """The arrays of a membrane plan after checking their shapes and values.
 
@@ -74,8 +75,10 @@ def checked_membrane(plan):
     if x.shape != shape:
         raise ValueError(f"plan.x must have shape (len(t), len(s1), len(s2), 2) = {shape}, got {x.shape}")
     if traction.shape != (t.size, knots.size, 2):
-        raise ValueError(f"plan.traction must have shape (len(t), len(traction_s2), 2) = "
-                         f"{(t.size, knots.size, 2)}, got {traction.shape}")
+        raise ValueError(
+            f"plan.traction must have shape (len(t), len(traction_s2), 2) = "
+            f"{(t.size, knots.size, 2)}, got {traction.shape}"
+        )
     if gamma.shape != (t.size, 2):
         raise ValueError(f"plan.gamma must have shape (len(t), 2) = {(t.size, 2)}, got {gamma.shape}")
     traj = getattr(plan, "trajectory", None)
@@ -84,9 +87,17 @@ def checked_membrane(plan):
     tf = t[-1] if tf is None else min(max(float(tf), t0), t[-1])
     if tf <= t0:
         t0, tf = t[0], t[-1]
-    return dict(t=t, s1=s1, s2=s2, x=x, traction=traction, traction_s2=knots, gamma=gamma,
-                scene_name=str(getattr(plan, "scene_name", "") or getattr(plan, "name", "membrane")),
-                window=(float(t0), float(tf)))
+    return dict(
+        t=t,
+        s1=s1,
+        s2=s2,
+        x=x,
+        traction=traction,
+        traction_s2=knots,
+        gamma=gamma,
+        scene_name=str(getattr(plan, "scene_name", "") or getattr(plan, "name", "membrane")),
+        window=(float(t0), float(tf)),
+    )
 
 
 def edge_traction(traction, knots, s2):
@@ -166,6 +177,7 @@ def _rounded(a):
 
 # ---------------------------------------------------------------- page
 
+
 def membrane_animation_data(plan, fps=25, duration=None):
     """The JSON-ready dict embedded in the page (see the module docstring).
 
@@ -203,15 +215,17 @@ def membrane_animation_data(plan, fps=25, duration=None):
         "scene": data["scene_name"],
         "frames": frames,
         "duration": duration,
-        "n1": int(data["s1"].size), "n2": int(data["s2"].size),
-        "s1": _rounded(data["s1"]), "s2": _rounded(data["s2"]),
+        "n1": int(data["s1"].size),
+        "n2": int(data["s2"].size),
+        "s1": _rounded(data["s1"]),
+        "s2": _rounded(data["s2"]),
         "window": [round(w, DECIMALS) for w in data["window"]],
         "t": _rounded(times),
-        "x": _rounded(x),                       # (frames, n1, n2, 2)
-        "traction": _rounded(f),                # (frames, n2, 2) at the actuated edge's nodes
-        "traction_knots": _rounded(knots),      # (frames, p + 1, 2) at traction_s2
+        "x": _rounded(x),  # (frames, n1, n2, 2)
+        "traction": _rounded(f),  # (frames, n2, 2) at the actuated edge's nodes
+        "traction_knots": _rounded(knots),  # (frames, p + 1, 2) at traction_s2
         "traction_s2": _rounded(data["traction_s2"]),
-        "target": _rounded(target),             # (frames, n2, 2)
+        "target": _rounded(target),  # (frames, n2, 2)
         "peak_traction": float(np.abs(data["traction"]).max()),
     }
 
@@ -462,15 +476,22 @@ def membrane_animation_html(plan, fps=25, duration=None, title=None):
     d = membrane_animation_data(plan, fps, duration)
     heading = str(title) if title is not None else (d["scene"] or "membrane")
     p = len(d["traction_s2"]) - 1
-    caption = (f"plane-stress membrane, {d['n1'] - 1} x {d['n2'] - 1} elements; traction applied on the edge "
-               f"s<sub>1</sub> = {d['s1'][0]:g} (linear in s<sub>2</sub>, {p} piece{'s' * (p != 1)}), "
-               f"edge s<sub>1</sub> = {d['s1'][-1]:g} prescribed; peak |t<sub>x</sub>|, |t<sub>y</sub>| = "
-               f"{d['peak_traction']:.3g} N/m; {d['frames']} frames over {d['t'][-1] - d['t'][0]:g} s of plan "
-               f"time, played in {d['duration']:g} s")
+    caption = (
+        f"plane-stress membrane, {d['n1'] - 1} x {d['n2'] - 1} elements; traction applied on the edge "
+        f"s<sub>1</sub> = {d['s1'][0]:g} (linear in s<sub>2</sub>, {p} piece{'s' * (p != 1)}), "
+        f"edge s<sub>1</sub> = {d['s1'][-1]:g} prescribed; peak |t<sub>x</sub>|, |t<sub>y</sub>| = "
+        f"{d['peak_traction']:.3g} N/m; {d['frames']} frames over {d['t'][-1] - d['t'][0]:g} s of plan "
+        f"time, played in {d['duration']:g} s"
+    )
     # "</" inside the JSON must not close the script element
     text = json.dumps(d, separators=(",", ":")).replace("</", "<\\/")
-    return _PAGE.format(title=html.escape(f"{heading} - membrane animation"), heading=html.escape(heading),
-                        caption=caption, last=d["frames"] - 1, data=text)
+    return _PAGE.format(
+        title=html.escape(f"{heading} - membrane animation"),
+        heading=html.escape(heading),
+        caption=caption,
+        last=d["frames"] - 1,
+        data=text,
+    )
 
 
 def write_membrane_animation(plan, path, fps=25, duration=None, title=None):

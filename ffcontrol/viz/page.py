@@ -51,6 +51,7 @@ _FIT_LIFT = 0.06
 
 # -------------------------------------------------------------- meshcat
 
+
 def import_meshcat():
     """The meshcat package, imported without its server's deprecation warning.
 
@@ -77,6 +78,7 @@ def _read_viewer_js():
 
 
 # ------------------------------------------------------------- playback
+
 
 def frame_count(span, fps, duration):
     """Number of animation frames for a plan of ``span`` seconds, checking the options.
@@ -107,15 +109,13 @@ def frame_count(span, fps, duration):
         raise ValueError(f"fps must be finite and > 0, got {fps}")
     if duration is None:
         duration = span
-    elif isinstance(duration, bool) or not isinstance(
-            duration, (int, float, np.integer, np.floating)):
+    elif isinstance(duration, bool) or not isinstance(duration, (int, float, np.integer, np.floating)):
         raise ValueError(f"duration must be a number or None, got {duration!r}")
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration must be finite and > 0, got {duration}")
     frames = max(2, int(round(duration * fps)) + 1)
     if frames > MAX_FRAMES:
-        raise ValueError(f"fps * duration gives {frames} frames, more than {MAX_FRAMES}; "
-                         "lower fps or duration")
+        raise ValueError(f"fps * duration gives {frames} frames, more than {MAX_FRAMES}; lower fps or duration")
     return frames
 
 
@@ -140,6 +140,7 @@ def playback(t, frames, fps):
 
 
 # ----------------------------------------------------------------- view
+
 
 def _camera_distance(corners, center, view, vfov_deg, aspect, margin):
     """Distance from ``center`` along unit ``view`` that frames ``corners``."""
@@ -181,14 +182,12 @@ def _view_commands(extent, d, size):
     # root group is shifted to put the middle of the motion there
     lo, hi = extent.min(axis=0), extent.max(axis=0)
     center = 0.5 * (lo + hi)
-    corners = np.array([[cx, cy, cz] for cx in (lo[0], hi[0])
-                        for cy in (lo[1], hi[1]) for cz in (lo[2], hi[2])])
+    corners = np.array([[cx, cy, cz] for cx in (lo[0], hi[0]) for cy in (lo[1], hi[1]) for cz in (lo[2], hi[2])])
     # a planar plan lies in the x-z plane: look at it from the front, a bit
     # from above so the floor reads as a floor; a spatial one obliquely
     view = np.array([0.0, -1.0, 0.18]) if d < 3 else np.array([0.9, -1.5, 0.55])
     view /= np.linalg.norm(view)
-    dist = max(_camera_distance(corners, center, view, _CAMERA_FOV, _FIT_ASPECT, _FIT_MARGIN),
-               0.05 * size)
+    dist = max(_camera_distance(corners, center, view, _CAMERA_FOV, _FIT_ASPECT, _FIT_MARGIN), 0.05 * size)
     offset = dist * view
     center = center - [0.0, 0.0, _FIT_LIFT * 2.0 * dist * math.tan(math.radians(_CAMERA_FOV) / 2)]
     camera = Path(("Cameras", "default", "rotated", "<object>"))
@@ -207,8 +206,7 @@ def _view_commands(extent, d, size):
     grid_scale = 10.0 ** math.floor(math.log10(size / 2.0))
     grid = translation([-center[0], -center[1], lo[2] - 0.03 * size - center[2]])
     grid[:3, :3] *= grid_scale
-    commands += [SetTransform(grid, Path(("Grid",))),
-                 SetProperty("visible", False, Path(("Axes",)))]
+    commands += [SetTransform(grid, Path(("Grid",))), SetProperty("visible", False, Path(("Axes",)))]
     if d == 1:
         # a bar has no gravity and no floor; seen edge-on the grid is clutter
         commands.append(SetProperty("visible", False, Path(("Grid",))))
@@ -371,7 +369,8 @@ def page_html(lowered, facts, heading, subtitle, legend):
         heading=html.escape(heading),
         subtitle=subtitle,
         legend=legend,
-        t0=facts["t0"], rate=facts["rate"],
+        t0=facts["t0"],
+        rate=facts["rate"],
         viewer_js=_read_viewer_js(),
         commands=json.dumps(packed),
     )

@@ -25,24 +25,31 @@ from collections.abc import Callable
 
 from ffcontrol.viz.figure_tools import save_figure
 
-__all__ = ["actuation_figure", "figure_builders", "figure_size",
-           "plot_actuation", "plot_snapshots", "snapshots_figure",
-           "write_plots"]
+__all__ = [
+    "actuation_figure",
+    "figure_builders",
+    "figure_size",
+    "plot_actuation",
+    "plot_snapshots",
+    "snapshots_figure",
+    "write_plots",
+]
 
 
 class _Family(NamedTuple):
     """The figures of one family of plan kinds."""
 
-    figures: Callable      # (plan, snapshots) -> [(file stem, builder)]
-    actuation: Callable    # plan -> Figure
-    snapshots: Callable    # (plan, count) -> Figure
-    size: Callable         # (figure kind, dim, plan kind) -> (w, h) [in]
+    figures: Callable  # (plan, snapshots) -> [(file stem, builder)]
+    actuation: Callable  # plan -> Figure
+    snapshots: Callable  # (plan, count) -> Figure
+    size: Callable  # (figure kind, dim, plan kind) -> (w, h) [in]
 
 
 def _family(plan):
     """The figure family of a plan's kind (:attr:`ffcontrol.kinds.Kind.figure_family`); a rope's
     for a plan without a kind, or with one no kind is registered under (whose figures refuse it)."""
     from ffcontrol import kinds
+
     name = getattr(plan, "kind", None)
     kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
     module = importlib.import_module(kind.figure_family)
@@ -236,5 +243,4 @@ def write_plots(plan, directory, snapshots=9):
         If the shapes of the plan's arrays do not fit together.
     """
     directory = pathlib.Path(directory)
-    return [save_figure(build(), directory / f"{name}.png")
-            for name, build in figure_builders(plan, snapshots)]
+    return [save_figure(build(), directory / f"{name}.png") for name, build in figure_builders(plan, snapshots)]

@@ -37,20 +37,20 @@ import numpy as np
 
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 ROPE_RADIUS = 0.006
-TORQUE_RADIUS = 0.09        # ring at the largest |m|
+TORQUE_RADIUS = 0.09  # ring at the largest |m|
 TORQUE_TUBE = 0.009
 TORQUE_HEAD = 0.05
-ARROW_LENGTH = 0.25         # longest arrow (largest |u|)
+ARROW_LENGTH = 0.25  # longest arrow (largest |u|)
 SHAFT_RADIUS = 0.006
 HEAD_RADIUS = 0.016
 HEAD_LENGTH = 0.05
 
-ROPE_COLOR = 0xFF6A00       # orange: stands out on the blue backdrop
+ROPE_COLOR = 0xFF6A00  # orange: stands out on the blue backdrop
 PATH_COLOR = 0xFFFFFF
 TARGET_COLOR = 0x33DD66
 FORCE_COLOR = 0xE0201B
-DIRECTOR_COLOR = 0xFFE14D   # pale yellow: apart from the orange beam
-TORQUE_COLOR = 0xE040FB     # magenta: apart from the red force arrow
+DIRECTOR_COLOR = 0xFFE14D  # pale yellow: apart from the orange beam
+TORQUE_COLOR = 0xE040FB  # magenta: apart from the red force arrow
 
 # Arc of the torque ring [rad] and its start, measured from the direction
 # its gap faces; the remaining quarter is the gap.
@@ -62,6 +62,7 @@ ROOT = "plan"
 
 
 # ---------------------------------------------------------------- inputs
+
 
 def plan_array(plan, name, ndim):
     """Attribute ``name`` of the plan as a finite float array of ``ndim`` dimensions.
@@ -129,6 +130,7 @@ def plan_times(plan):
 
 
 # ------------------------------------------------------------- geometry
+
 
 def embed(a):
     """Map d-dimensional points (last axis) to meshcat's z-up space.
@@ -307,6 +309,7 @@ def translation(p):
 
 # -------------------------------------------------------------- meshcat
 
+
 @functools.cache
 def _array_track_class():
     """A meshcat animation track lowered as packed Float32Arrays.
@@ -347,17 +350,22 @@ def _torus_class():
     from meshcat.geometry import Geometry
 
     class Torus(Geometry):
-        def __init__(self, radius, tube, arc=2.0 * math.pi, radial_segments=12,
-                     tubular_segments=64):
+        def __init__(self, radius, tube, arc=2.0 * math.pi, radial_segments=12, tubular_segments=64):
             super().__init__()
             self.radius, self.tube, self.arc = float(radius), float(tube), float(arc)
             self.radial_segments = int(radial_segments)
             self.tubular_segments = int(tubular_segments)
 
         def lower(self, object_data):
-            return {"uuid": self.uuid, "type": "TorusGeometry", "radius": self.radius,
-                    "tube": self.tube, "radialSegments": self.radial_segments,
-                    "tubularSegments": self.tubular_segments, "arc": self.arc}
+            return {
+                "uuid": self.uuid,
+                "type": "TorusGeometry",
+                "radius": self.radius,
+                "tube": self.tube,
+                "radialSegments": self.radial_segments,
+                "tubularSegments": self.tubular_segments,
+                "arc": self.arc,
+            }
 
     return Torus
 
@@ -419,6 +427,7 @@ def rope_material():
         Orange, a little glowing.
     """
     import meshcat.geometry as g
+
     return g.MeshPhongMaterial(color=ROPE_COLOR, emissive=0x3A1500, shininess=20)
 
 
@@ -431,10 +440,12 @@ def force_material():
         Red.
     """
     import meshcat.geometry as g
+
     return g.MeshPhongMaterial(color=FORCE_COLOR, emissive=0x500000)
 
 
 # ---------------------------------------------------------- drawn parts
+
 
 def add_rope(out, group, x, radius, material, fallback):
     """Draw a rope (or a beam's centre line) as animated unit cylinders.
@@ -471,8 +482,9 @@ def add_rope(out, group, x, radius, material, fallback):
     for j in range(mid.shape[1]):
         path = Path(tuple(group) + (f"e{j:03d}",))
         out.append(SetObject(g.Cylinder(1.0, radius), material, path=path))
-        out.clip(path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]),
-                 scale=("vector3", scale[:, j]))
+        out.clip(
+            path, position=("vector3", mid[:, j]), quaternion=("quaternion", quat[:, j]), scale=("vector3", scale[:, j])
+        )
 
 
 def add_arrow(out, group, base, vec, scale, size, material, thickness=1.0):
@@ -516,20 +528,30 @@ def add_arrow(out, group, base, vec, scale, size, material, thickness=1.0):
     shaft = np.maximum(arrow - head, 1e-9 * size)
     zeros = np.zeros(frames)
     group = tuple(group)
-    out.append(SetObject(g.Cylinder(1.0, thickness * SHAFT_RADIUS * size), material,
-                         path=Path(group + ("shaft",))))
-    out.append(SetObject(g.Cylinder(HEAD_LENGTH * size, radiusTop=0.0,
-                                    radiusBottom=thickness * HEAD_RADIUS * size),
-                         material, path=Path(group + ("head",))))
-    out.clip(Path(group), position=("vector3", base),
-             quaternion=("quaternion", _quaternion_y_to(_unit_or_previous(vec, [0, 0, 1]))))
-    out.clip(Path(group + ("shaft",)),
-             position=("vector3", np.stack([zeros, 0.5 * shaft, zeros], axis=-1)),
-             scale=("vector3", np.stack([np.ones(frames), shaft, np.ones(frames)], axis=-1)))
+    out.append(SetObject(g.Cylinder(1.0, thickness * SHAFT_RADIUS * size), material, path=Path(group + ("shaft",))))
+    out.append(
+        SetObject(
+            g.Cylinder(HEAD_LENGTH * size, radiusTop=0.0, radiusBottom=thickness * HEAD_RADIUS * size),
+            material,
+            path=Path(group + ("head",)),
+        )
+    )
+    out.clip(
+        Path(group),
+        position=("vector3", base),
+        quaternion=("quaternion", _quaternion_y_to(_unit_or_previous(vec, [0, 0, 1]))),
+    )
+    out.clip(
+        Path(group + ("shaft",)),
+        position=("vector3", np.stack([zeros, 0.5 * shaft, zeros], axis=-1)),
+        scale=("vector3", np.stack([np.ones(frames), shaft, np.ones(frames)], axis=-1)),
+    )
     head_scale = np.maximum(head / (HEAD_LENGTH * size), 1e-9)
-    out.clip(Path(group + ("head",)),
-             position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
-             scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)))
+    out.clip(
+        Path(group + ("head",)),
+        position=("vector3", np.stack([zeros, shaft + 0.5 * head, zeros], axis=-1)),
+        scale=("vector3", np.repeat(head_scale[:, None], 3, axis=1)),
+    )
     return base + scale * vec
 
 
@@ -577,7 +599,8 @@ def add_torque_ring(out, group, position, angle, m, m_max, size):
     # by the start angle there, then lay that plane onto x-z (y -> z)
     ring_rotation = _quaternion_product(
         np.array([math.sin(math.pi / 4), 0.0, 0.0, math.cos(math.pi / 4)]),
-        np.array([0.0, 0.0, math.sin(TORQUE_START / 2), math.cos(TORQUE_START / 2)]))
+        np.array([0.0, 0.0, math.sin(TORQUE_START / 2), math.cos(TORQUE_START / 2)]),
+    )
     ring = Path(group + ("ring",))
     out.append(SetObject(_torus_class()(radius, tube, TORQUE_ARC), torque_material, path=ring))
     out.append(SetTransform(matrix(ring_rotation, np.zeros(3)), ring))
@@ -587,13 +610,15 @@ def add_torque_ring(out, group, position, angle, m, m_max, size):
     tangent = np.array([-math.sin(end), 0.0, math.cos(end)])
     base = radius * np.array([math.cos(end), 0.0, math.sin(end)])
     head_path = Path(group + ("head",))
-    out.append(SetObject(g.Cylinder(cone, radiusTop=0.0, radiusBottom=2.2 * tube),
-                         torque_material, path=head_path))
-    out.append(SetTransform(matrix(_quaternion_y_to(tangent), base + 0.5 * cone * tangent),
-                            head_path))
+    out.append(SetObject(g.Cylinder(cone, radiusTop=0.0, radiusBottom=2.2 * tube), torque_material, path=head_path))
+    out.append(SetTransform(matrix(_quaternion_y_to(tangent), base + 0.5 * cone * tangent), head_path))
     flip = np.where((m < 0)[:, None], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0])
     turn = _quaternion_product(quaternion_theta(angle), flip)
     size_m = np.maximum(np.abs(m) / m_max, 1e-9)
-    out.clip(Path(group), position=("vector3", position), quaternion=("quaternion", turn),
-             scale=("vector3", np.repeat(size_m[:, None], 3, axis=1)))
+    out.clip(
+        Path(group),
+        position=("vector3", position),
+        quaternion=("quaternion", turn),
+        scale=("vector3", np.repeat(size_m[:, None], 3, axis=1)),
+    )
     return radius + tube + cone

@@ -27,23 +27,43 @@ from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 
 from ffcontrol.viz.continuum_figures import continuum_arrays
-from ffcontrol.viz.figure_tools import (AXES, TIME_CMAP, draw_ropes_3d,
-                                        end_marker_legend, equal_box_3d,
-                                        finite_range, new_figure, phases,
-                                        shade_phases, snapshot_indices,
-                                        upright_axis, zero_line)
+from ffcontrol.viz.figure_tools import (
+    AXES,
+    TIME_CMAP,
+    draw_ropes_3d,
+    end_marker_legend,
+    equal_box_3d,
+    finite_range,
+    new_figure,
+    phases,
+    shade_phases,
+    snapshot_indices,
+    upright_axis,
+    zero_line,
+)
 
-__all__ = ["FIGURE_SIZES", "contact_figure", "figure_size",
-           "stress_figure", "tensions_figure", "transport_actuation_figure",
-           "transport_figures", "transport_snapshots_figure"]
+__all__ = [
+    "FIGURE_SIZES",
+    "contact_figure",
+    "figure_size",
+    "stress_figure",
+    "tensions_figure",
+    "transport_actuation_figure",
+    "transport_figures",
+    "transport_snapshots_figure",
+]
 
 #: Size (width, height) [in] of each figure of a transport: three panels
 #: for the force components, two for the tensions (top and body end) and
 #: the stress (normal and shear); the ropes are long next to the body, so
 #: the 3-D view is upright.
-FIGURE_SIZES = {"actuation": (8.0, 7.5), "contact": (8.0, 7.5),
-                "tensions": (8.0, 5.5), "stress": (8.0, 5.5),
-                "snapshots": (6.5, 8.5)}
+FIGURE_SIZES = {
+    "actuation": (8.0, 7.5),
+    "contact": (8.0, 7.5),
+    "tensions": (8.0, 5.5),
+    "stress": (8.0, 5.5),
+    "snapshots": (6.5, 8.5),
+}
 
 # Number of ropes, their line colours (the same in every figure, so a rope
 # is recognised across them) and the components of the internal stress Λ
@@ -82,15 +102,14 @@ def figure_size(kind, dim):
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
     if dim != 3:
-        raise ValueError(f"a transport plan is spatial (d = 3), got "
-                         f"{dim!r}")
+        raise ValueError(f"a transport plan is spatial (d = 3), got {dim!r}")
     if kind not in FIGURE_SIZES:
-        raise ValueError(f"unknown figure kind {kind!r} for a "
-                         "transport plan")
+        raise ValueError(f"unknown figure kind {kind!r} for a transport plan")
     return FIGURE_SIZES[kind]
 
 
 # ----------------------------------------------------------------- figures
+
 
 def _transport_arrays(plan):
     """Read and check the arrays of a cooperative transport plan.
@@ -112,32 +131,31 @@ def _transport_arrays(plan):
     t = np.asarray(plan.t, dtype=float).ravel()
     nt1 = t.size
     out = {"t": t}
-    for label, shape in (("pose", (12,)), ("contact", (_ROPES, 3)),
-                         ("stress", (len(_STRESS),))):
+    for label, shape in (("pose", (12,)), ("contact", (_ROPES, 3)), ("stress", (len(_STRESS),))):
         arr = np.asarray(getattr(plan, label), dtype=float)
         if arr.shape != (nt1,) + shape:
-            raise ValueError(f"plan.{label} must have shape "
-                             f"{(nt1,) + shape}, got {arr.shape}")
+            raise ValueError(f"plan.{label} must have shape {(nt1,) + shape}, got {arr.shape}")
         out[label] = arr
     ropes = list(plan.ropes)
     if len(ropes) != _ROPES:
-        raise ValueError(f"plan.ropes must hold {_ROPES} rope plans, got "
-                         f"{len(ropes)}")
+        raise ValueError(f"plan.ropes must hold {_ROPES} rope plans, got {len(ropes)}")
     xs, us = [], []
     for k, rope in enumerate(ropes):
         data = continuum_arrays(rope)
         if data["angle"] or data["dim"] != 3:
             raise ValueError(f"plan.ropes[{k}] must be a spatial rope plan")
         if data["t"].shape != t.shape or not np.allclose(data["t"], t):
-            raise ValueError(f"plan.ropes[{k}] is not on the time grid of "
-                             "the transport plan")
+            raise ValueError(f"plan.ropes[{k}] is not on the time grid of the transport plan")
         xs.append(data["x"])
         us.append(data["u"])
     # Ropes of a transport share one mesh (the scene's rope data), so their
     # positions stack into one array.
-    out.update(ropes=ropes, x=np.stack(xs), u=np.stack(us),
-               names=[str(getattr(r, "name", f"rope{k + 1}"))
-                      for k, r in enumerate(ropes)])
+    out.update(
+        ropes=ropes,
+        x=np.stack(xs),
+        u=np.stack(us),
+        names=[str(getattr(r, "name", f"rope{k + 1}")) for k, r in enumerate(ropes)],
+    )
     return out
 
 
@@ -177,16 +195,19 @@ def _per_rope_panels(plan, kind, data, values, ylabel, what):
     for c, ax in enumerate(axes):
         shade_phases(ax, intervals, c == 0)
         for k, name in enumerate(names):
-            ax.plot(t, values[k, :, c], color=_ROPE_COLOURS[k],
-                    lw=_ROPE_WIDTHS[k], label=name)
+            ax.plot(t, values[k, :, c], color=_ROPE_COLOURS[k], lw=_ROPE_WIDTHS[k], label=name)
         zero_line(ax, values[:, :, c])
         ax.set_ylabel(ylabel.format(c=AXES[c]))
         ax.grid(True, alpha=0.3)
     # One legend for all panels, which show the same ropes; below them,
     # since an outside legend on top collides with the title.
-    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower "
-               "center", ncol=len(names) + len(intervals), fontsize="small",
-               frameon=False)
+    fig.legend(
+        *axes[0].get_legend_handles_labels(),
+        loc="outside lower center",
+        ncol=len(names) + len(intervals),
+        fontsize="small",
+        frameon=False,
+    )
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
     fig.suptitle(_transport_title(plan, what))
@@ -219,8 +240,13 @@ def transport_actuation_figure(plan):
     """
     data = _transport_arrays(plan)
     return _per_rope_panels(
-        plan, "actuation", data, data["u"], "applied force $u^k_{c}$ [N]",
-        "applied forces u$^k$ = −n$^k$(0,t) at the rope tops")
+        plan,
+        "actuation",
+        data,
+        data["u"],
+        "applied force $u^k_{c}$ [N]",
+        "applied forces u$^k$ = −n$^k$(0,t) at the rope tops",
+    )
 
 
 def contact_figure(plan):
@@ -246,18 +272,30 @@ def contact_figure(plan):
     """
     data = _transport_arrays(plan)
     return _per_rope_panels(
-        plan, "contact", data, data["contact"].transpose(1, 0, 2),
+        plan,
+        "contact",
+        data,
+        data["contact"].transpose(1, 0, 2),
         "contact force $n^k_{c}$ [N]",
-        "contact forces n$^k$ of the ropes on the body")
+        "contact forces n$^k$ of the ropes on the body",
+    )
 
 
 def _mark_least(ax, t, values, names):
     """Mark the least value of all ropes over time and say whose it is."""
     k, j = np.unravel_index(np.nanargmin(values), values.shape)
     least = float(values[k, j])
-    ax.plot(t[j], least, ls="none", marker="v", ms=9, color="k",
-            mfc=_ROPE_COLOURS[k], zorder=4,
-            label=f"least: {least:.3g} N ({names[k]}, t = {t[j]:.3g} s)")
+    ax.plot(
+        t[j],
+        least,
+        ls="none",
+        marker="v",
+        ms=9,
+        color="k",
+        mfc=_ROPE_COLOURS[k],
+        zorder=4,
+        label=f"least: {least:.3g} N ({names[k]}, t = {t[j]:.3g} s)",
+    )
 
 
 def tensions_figure(plan):
@@ -287,32 +325,30 @@ def tensions_figure(plan):
     data = _transport_arrays(plan)
     t, names = data["t"], data["names"]
     intervals = phases(data["ropes"][0], t)
-    ends = (("tension at the top $|u^k|$ [N]",
-             np.linalg.norm(data["u"], axis=-1)),
-            ("tension at the body $|n^k|$ [N]",
-             np.linalg.norm(data["contact"], axis=-1).T))
+    ends = (
+        ("tension at the top $|u^k|$ [N]", np.linalg.norm(data["u"], axis=-1)),
+        ("tension at the body $|n^k|$ [N]", np.linalg.norm(data["contact"], axis=-1).T),
+    )
     fig = new_figure(FIGURE_SIZES["tensions"])
     axes = fig.subplots(2, 1, sharex=True)
     for ax, (ylabel, values) in zip(axes, ends):
         shade_phases(ax, intervals, ax is axes[0])
         for k, name in enumerate(names):
-            ax.plot(t, values[k], color=_ROPE_COLOURS[k],
-                    lw=_ROPE_WIDTHS[k], label=name)
+            ax.plot(t, values[k], color=_ROPE_COLOURS[k], lw=_ROPE_WIDTHS[k], label=name)
         _mark_least(ax, t, values, names)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         # Only the marker of the least tension goes into each panel's
         # legend; the ropes and phases are named once below the panels.
         handles, labels = ax.get_legend_handles_labels()
-        ax.legend(handles[-1:], labels[-1:], loc="best", fontsize="small",
-                  framealpha=0.85)
+        ax.legend(handles[-1:], labels[-1:], loc="best", fontsize="small", framealpha=0.85)
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles[:-1], labels[:-1], loc="outside lower center",
-               ncol=len(handles) - 1, fontsize="small", frameon=False)
+    fig.legend(
+        handles[:-1], labels[:-1], loc="outside lower center", ncol=len(handles) - 1, fontsize="small", frameon=False
+    )
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(t[0], t[-1])
-    fig.suptitle(_transport_title(plan, "rope tensions N = |n| at both "
-                                        "ends"))
+    fig.suptitle(_transport_title(plan, "rope tensions N = |n| at both ends"))
     return fig
 
 
@@ -349,8 +385,7 @@ def stress_figure(plan):
     for ax, (kind, components) in zip(axes, groups):
         shade_phases(ax, intervals, ax is axes[0])
         for j, c in enumerate(components):
-            ax.plot(t, stress[:, c], color=f"C{j}", lw=_ROPE_WIDTHS[j],
-                    label=f"Λ$_{{{_STRESS[c]}}}$")
+            ax.plot(t, stress[:, c], color=f"C{j}", lw=_ROPE_WIDTHS[j], label=f"Λ$_{{{_STRESS[c]}}}$")
         # A prescribed stress is constant, often zero: without a floor on
         # the range the axis would be scaled to rounding noise.
         lo, hi = finite_range(stress[:, list(components)])
@@ -400,16 +435,13 @@ def _box_edges(pose, centre, sides):
         Start and end point of every edge of every pose.
     """
     pose = np.asarray(pose, dtype=float).reshape(-1, 12)
-    directors = pose[:, 3:].reshape(-1, 3, 3)        # rows d1, d2, d3
-    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1)
-                      for k in (-1, 1)], dtype=float)
-    local = centre + 0.5 * signs * sides              # (8, 3)
-    corners = pose[:, None, :3] + local @ directors   # (N, 8, 3)
+    directors = pose[:, 3:].reshape(-1, 3, 3)  # rows d1, d2, d3
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], dtype=float)
+    local = centre + 0.5 * signs * sides  # (8, 3)
+    corners = pose[:, None, :3] + local @ directors  # (N, 8, 3)
     # Corners joined by an edge differ in the sign along one director.
-    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8)
-             if np.count_nonzero(signs[a] != signs[b]) == 1]
-    return np.stack([corners[:, [a for a, _ in pairs]],
-                     corners[:, [b for _, b in pairs]]], axis=2)
+    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8) if np.count_nonzero(signs[a] != signs[b]) == 1]
+    return np.stack([corners[:, [a for a, _ in pairs]], corners[:, [b for _, b in pairs]]], axis=2)
 
 
 def transport_snapshots_figure(plan, count=9):
@@ -450,33 +482,28 @@ def transport_snapshots_figure(plan, count=9):
     norm = Normalize(*finite_range(t))
     fig = new_figure(FIGURE_SIZES["snapshots"])
     ax = fig.add_subplot(projection="3d")
-    ax.plot(pose[:, 0], pose[:, 1], pose[:, 2], "k--", lw=1.2,
-            label="prescribed path of the centre x̄")
+    ax.plot(pose[:, 0], pose[:, 1], pose[:, 2], "k--", lw=1.2, label="prescribed path of the centre x̄")
     for k in range(_ROPES):
-        draw_ropes_3d(ax, x[k], t, idx, cmap, norm,
-                       "paths of the rope tops x$^k$(0,t)" if k == 0
-                       else None)
+        draw_ropes_3d(ax, x[k], t, idx, cmap, norm, "paths of the rope tops x$^k$(0,t)" if k == 0 else None)
     edges = _box_edges(pose[idx], *_box_geometry(plan.body))
-    ax.add_collection3d(Line3DCollection(
-        edges.reshape(-1, 2, 3), colors=np.repeat(cmap(norm(t[idx])), 12,
-                                                  axis=0),
-        linewidths=1.3))
+    ax.add_collection3d(
+        Line3DCollection(edges.reshape(-1, 2, 3), colors=np.repeat(cmap(norm(t[idx])), 12, axis=0), linewidths=1.3)
+    )
     vertical = upright_axis(ax, x[:, idx, 0] - x[:, idx, -1])
-    equal_box_3d(ax, np.concatenate([x[:, idx].reshape(-1, 3),
-                                      x[:, :, 0].reshape(-1, 3),
-                                      pose[:, :3],
-                                      edges.reshape(-1, 3)]), vertical)
+    equal_box_3d(
+        ax,
+        np.concatenate([x[:, idx].reshape(-1, 3), x[:, :, 0].reshape(-1, 3), pose[:, :3], edges.reshape(-1, 3)]),
+        vertical,
+    )
     handles, _ = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], color="0.4", lw=1.3, label="body (box)"))
     # Below the axes: the ropes are long next to the body, so the view is
     # a narrow upright box whose corner an inset legend would cover.
-    fig.legend(handles=handles + end_marker_legend(),
-               loc="outside lower center", ncol=2, fontsize="small",
-               frameon=False)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[ax],
-                 label="time t [s]", shrink=0.75)
-    fig.suptitle(_transport_title(
-        plan, f"body and {_ROPES} ropes, {idx.size} configurations"))
+    fig.legend(
+        handles=handles + end_marker_legend(), loc="outside lower center", ncol=2, fontsize="small", frameon=False
+    )
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[ax], label="time t [s]", shrink=0.75)
+    fig.suptitle(_transport_title(plan, f"body and {_ROPES} ropes, {idx.size} configurations"))
     return fig
 
 
@@ -503,12 +530,13 @@ def transport_figures(plan, snapshots):
         after the first figures.
     """
     _transport_arrays(plan)
-    return [("actuation", lambda: transport_actuation_figure(plan)),
-            ("contact", lambda: contact_figure(plan)),
-            ("tensions", lambda: tensions_figure(plan)),
-            ("stress", lambda: stress_figure(plan)),
-            ("snapshots", lambda: transport_snapshots_figure(
-                plan, snapshots))]
+    return [
+        ("actuation", lambda: transport_actuation_figure(plan)),
+        ("contact", lambda: contact_figure(plan)),
+        ("tensions", lambda: tensions_figure(plan)),
+        ("stress", lambda: stress_figure(plan)),
+        ("snapshots", lambda: transport_snapshots_figure(plan, snapshots)),
+    ]
 
 
 # the family's interface (see :func:`ffcontrol.viz.plots.figure_builders`)

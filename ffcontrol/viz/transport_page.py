@@ -24,10 +24,24 @@ import numpy as np
 
 from ffcontrol.viz import continuum_page
 from ffcontrol.viz.page import finish, key, playback
-from ffcontrol.viz.primitives import (ARROW_LENGTH, FORCE_COLOR, PATH_COLOR, ROOT, ROPE_COLOR,
-                                      ROPE_RADIUS, Commands, add_arrow, add_rope, force_material,
-                                      plan_array, plan_times, resample, rope_material,
-                                      scene_size, translation)
+from ffcontrol.viz.primitives import (
+    ARROW_LENGTH,
+    FORCE_COLOR,
+    PATH_COLOR,
+    ROOT,
+    ROPE_COLOR,
+    ROPE_RADIUS,
+    Commands,
+    add_arrow,
+    add_rope,
+    force_material,
+    plan_array,
+    plan_times,
+    resample,
+    rope_material,
+    scene_size,
+    translation,
+)
 
 # Number of ropes, see of the body through its faces (the ropes run to
 # attachment points inside or behind it), and contact arrows a little
@@ -36,12 +50,13 @@ _ROPES = 4
 _BODY_OPACITY = 0.7
 _CONTACT_THICKNESS = 1.6
 
-_BODY_COLOR = 0x2FD67B      # green: apart from the blue sky and the orange ropes
+_BODY_COLOR = 0x2FD67B  # green: apart from the blue sky and the orange ropes
 _BODY_EDGE_COLOR = 0xD9FFE8
-_CONTACT_COLOR = 0xE040FB   # magenta: apart from the red applied forces
+_CONTACT_COLOR = 0xE040FB  # magenta: apart from the red applied forces
 
 
 # ---------------------------------------------------------------- inputs
+
 
 def _box_geometry(body):
     """Centre and side lengths of the drawn body in body coordinates.
@@ -58,8 +73,7 @@ def _box_geometry(body):
         return np.zeros(3), sides
     points = np.asarray(body.attachments, dtype=float)
     if points.shape != (_ROPES, 3) or not np.all(np.isfinite(points)):
-        raise ValueError(f"plan.body.attachments must be {_ROPES} finite points, got shape "
-                         f"{points.shape}")
+        raise ValueError(f"plan.body.attachments must be {_ROPES} finite points, got shape {points.shape}")
     lo, hi = points.min(axis=0), points.max(axis=0)
     sides = np.maximum(hi - lo, 0.1 * max(float(np.max(hi - lo)), 1e-9))
     return 0.5 * (lo + hi), sides
@@ -111,14 +125,23 @@ def checked(plan):
         raise ValueError("plan has no attribute 'body'")
     centre, sides = _box_geometry(body)
     mass = getattr(body, "mass", None)
-    return dict(t=t, pose=pose, contact=contact, ropes=checked_ropes, centre=centre, sides=sides,
-                has_box=getattr(body, "box", None) is not None,
-                mass=None if mass is None else float(mass), kind="transport",
-                name=str(getattr(plan, "name", "body")),
-                scene_name=str(getattr(plan, "scene_name", "")))
+    return dict(
+        t=t,
+        pose=pose,
+        contact=contact,
+        ropes=checked_ropes,
+        centre=centre,
+        sides=sides,
+        has_box=getattr(body, "box", None) is not None,
+        mass=None if mass is None else float(mass),
+        kind="transport",
+        name=str(getattr(plan, "name", "body")),
+        scene_name=str(getattr(plan, "scene_name", "")),
+    )
 
 
 # ---------------------------------------------------------------- scene
+
 
 def _box_corners(pose, centre, sides):
     """World positions (N, 8, 3) of the corners of the body's box."""
@@ -131,8 +154,7 @@ def _box_edge_points(sides):
     """End points (3, 24) of the twelve edges of a box centred on the origin."""
     signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
     # corners joined by an edge differ in the sign along one axis
-    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8)
-             if np.count_nonzero(signs[a] != signs[b]) == 1]
+    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8) if np.count_nonzero(signs[a] != signs[b]) == 1]
     return (0.5 * signs[np.ravel(pairs)] * sides).T
 
 
@@ -158,12 +180,13 @@ def quaternion_of_directors(pose):
     trace = np.trace(r, axis1=1, axis2=2)
     # 4 x^2, 4 y^2, 4 z^2 and 4 w^2; computing from the largest of them
     # keeps the division below well away from zero (Shepperd's method)
-    big = np.stack([1.0 + 2.0 * r[:, 0, 0] - trace, 1.0 + 2.0 * r[:, 1, 1] - trace,
-                    1.0 + 2.0 * r[:, 2, 2] - trace, 1.0 + trace], axis=1)
+    big = np.stack(
+        [1.0 + 2.0 * r[:, 0, 0] - trace, 1.0 + 2.0 * r[:, 1, 1] - trace, 1.0 + 2.0 * r[:, 2, 2] - trace, 1.0 + trace],
+        axis=1,
+    )
     pick = np.argmax(big, axis=1)
     root = 0.5 * np.sqrt(np.maximum(big[np.arange(len(pick)), pick], 1e-300))
-    sums = {(0, 1): r[:, 0, 1] + r[:, 1, 0], (0, 2): r[:, 0, 2] + r[:, 2, 0],
-            (1, 2): r[:, 1, 2] + r[:, 2, 1]}
+    sums = {(0, 1): r[:, 0, 1] + r[:, 1, 0], (0, 2): r[:, 0, 2] + r[:, 2, 0], (1, 2): r[:, 1, 2] + r[:, 2, 1]}
     # 4 w x, 4 w y, 4 w z
     diffs = (r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1])
     q = np.empty((len(pick), 4))
@@ -212,9 +235,9 @@ def scene(data, frames, fps, contact=True):
 
     t = data["t"]
     times = np.linspace(t[0], t[-1], frames)
-    x = np.stack([resample(t, r["x"], times) for r in data["ropes"]])     # (4, frames, n_s + 1, 3)
-    u = np.stack([resample(t, r["u"], times) for r in data["ropes"]])     # (4, frames, 3)
-    n = resample(t, data["contact"], times).transpose(1, 0, 2)           # (4, frames, 3)
+    x = np.stack([resample(t, r["x"], times) for r in data["ropes"]])  # (4, frames, n_s + 1, 3)
+    u = np.stack([resample(t, r["u"], times) for r in data["ropes"]])  # (4, frames, 3)
+    n = resample(t, data["contact"], times).transpose(1, 0, 2)  # (4, frames, 3)
     centre_path = data["pose"][:, :3]
     position = resample(t, centre_path, times)
     # nlerp between the plan's poses; three.js slerps between the frames
@@ -229,28 +252,38 @@ def scene(data, frames, fps, contact=True):
 
     material = rope_material()
     for k in range(_ROPES):
-        add_rope(out, (ROOT, f"rope{k + 1}"), x[k], ROPE_RADIUS * size, material,
-                 [0.0, 0.0, -1.0])
+        add_rope(out, (ROOT, f"rope{k + 1}"), x[k], ROPE_RADIUS * size, material, [0.0, 0.0, -1.0])
 
     # the body: a group following the pose, holding the translucent box
     # and its edges, shifted to the box's centre in body coordinates
     body = Path((ROOT, "body"))
     box = Path((ROOT, "body", "box"))
-    out.append(SetObject(g.Box(data["sides"].tolist()),
-                         g.MeshPhongMaterial(color=_BODY_COLOR, emissive=0x0B3A1F,
-                                             opacity=_BODY_OPACITY),
-                         path=Path((ROOT, "body", "box", "solid"))))
-    out.append(SetObject(g.LineSegments(g.PointsGeometry(_box_edge_points(data["sides"])
-                                                         .astype(np.float32)),
-                                        g.LineBasicMaterial(color=_BODY_EDGE_COLOR)),
-                         path=Path((ROOT, "body", "box", "edges"))))
+    out.append(
+        SetObject(
+            g.Box(data["sides"].tolist()),
+            g.MeshPhongMaterial(color=_BODY_COLOR, emissive=0x0B3A1F, opacity=_BODY_OPACITY),
+            path=Path((ROOT, "body", "box", "solid")),
+        )
+    )
+    out.append(
+        SetObject(
+            g.LineSegments(
+                g.PointsGeometry(_box_edge_points(data["sides"]).astype(np.float32)),
+                g.LineBasicMaterial(color=_BODY_EDGE_COLOR),
+            ),
+            path=Path((ROOT, "body", "box", "edges")),
+        )
+    )
     out.append(SetTransform(translation(data["centre"]), box))
     out.clip(body, position=("vector3", position), quaternion=("quaternion", quaternion))
 
     # prescribed path of the centre (static)
-    out.append(SetObject(g.Line(g.PointsGeometry(centre_path.T.astype(np.float32)),
-                                g.LineBasicMaterial(color=PATH_COLOR)),
-                         path=Path((ROOT, "path"))))
+    out.append(
+        SetObject(
+            g.Line(g.PointsGeometry(centre_path.T.astype(np.float32)), g.LineBasicMaterial(color=PATH_COLOR)),
+            path=Path((ROOT, "path")),
+        )
+    )
 
     # one force scale for the applied and the contact forces, so their
     # arrows compare
@@ -262,26 +295,44 @@ def scene(data, frames, fps, contact=True):
     contact_material = g.MeshPhongMaterial(color=_CONTACT_COLOR, emissive=0x4A0060)
     for k in range(_ROPES):
         if u_max > 0:
-            tips = add_arrow(out, (ROOT, "force", f"rope{k + 1}"), x[k, :, 0], u[k],
-                             force_scale, size, applied_material)
+            tips = add_arrow(
+                out, (ROOT, "force", f"rope{k + 1}"), x[k, :, 0], u[k], force_scale, size, applied_material
+            )
             extent += [tips.max(axis=0), tips.min(axis=0)]
         if contact and n_max > 0:
-            tips = add_arrow(out, (ROOT, "contact", f"rope{k + 1}"), x[k, :, -1], n[k],
-                             force_scale, size, contact_material, _CONTACT_THICKNESS)
+            tips = add_arrow(
+                out,
+                (ROOT, "contact", f"rope{k + 1}"),
+                x[k, :, -1],
+                n[k],
+                force_scale,
+                size,
+                contact_material,
+                _CONTACT_THICKNESS,
+            )
             extent += [tips.max(axis=0), tips.min(axis=0)]
 
     lowered = finish(out, extent, 3, size)
 
-    tension = [dict(name=r["name"], top=np.linalg.norm(r["u"], axis=-1),
-                    end=np.linalg.norm(data["contact"][:, k], axis=-1))
-               for k, r in enumerate(data["ropes"])]
-    facts = dict(playback(t, frames, fps),
-                 u_max=u_max, n_max=n_max, force_scale=force_scale, frames=frames, size=size,
-                 contact=bool(contact and n_max > 0), tension=tension)
+    tension = [
+        dict(name=r["name"], top=np.linalg.norm(r["u"], axis=-1), end=np.linalg.norm(data["contact"][:, k], axis=-1))
+        for k, r in enumerate(data["ropes"])
+    ]
+    facts = dict(
+        playback(t, frames, fps),
+        u_max=u_max,
+        n_max=n_max,
+        force_scale=force_scale,
+        frames=frames,
+        size=size,
+        contact=bool(contact and n_max > 0),
+        tension=tension,
+    )
     return lowered, facts
 
 
 # -------------------------------------------------------------- caption
+
 
 def subtitle(data, facts):
     """Caption line describing the body and its ropes (HTML).
@@ -305,8 +356,10 @@ def subtitle(data, facts):
         shape = "drawn as the box around its attachment points"
     mass = f", {data['mass']:g} kg" if data["mass"] is not None else ""
     elements = data["ropes"][0]["x"].shape[1] - 1
-    return (f"cooperative transport: body &lsquo;{name}&rsquo; ({shape}{mass}) on "
-            f"{len(data['ropes'])} ropes of {elements} elements each")
+    return (
+        f"cooperative transport: body &lsquo;{name}&rsquo; ({shape}{mass}) on "
+        f"{len(data['ropes'])} ropes of {elements} elements each"
+    )
 
 
 def legend(data, facts):
@@ -324,15 +377,21 @@ def legend(data, facts):
     str
         The lines.
     """
-    shapes = (f"{key(_BODY_COLOR)}body (box along its directors d1, d2, d3) &nbsp; "
-              f"{key(ROPE_COLOR)}ropes &nbsp; "
-              f"{key(PATH_COLOR)}prescribed path of the centre x&#772;")
+    shapes = (
+        f"{key(_BODY_COLOR)}body (box along its directors d1, d2, d3) &nbsp; "
+        f"{key(ROPE_COLOR)}ropes &nbsp; "
+        f"{key(PATH_COLOR)}prescribed path of the centre x&#772;"
+    )
     if facts["force_scale"] > 0:
-        forces = (f"{key(FORCE_COLOR)}applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t) "
-                  f"at the rope tops (|u| &le; {facts['u_max']:.3g} N)")
+        forces = (
+            f"{key(FORCE_COLOR)}applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t) "
+            f"at the rope tops (|u| &le; {facts['u_max']:.3g} N)"
+        )
         if facts["contact"]:
-            forces += (f" &nbsp; {key(_CONTACT_COLOR)}contact forces n<sup>k</sup> on the body "
-                       f"(|n| &le; {facts['n_max']:.3g} N)")
+            forces += (
+                f" &nbsp; {key(_CONTACT_COLOR)}contact forces n<sup>k</sup> on the body "
+                f"(|n| &le; {facts['n_max']:.3g} N)"
+            )
         forces += f"; arrows {facts['force_scale']:.3g} m/N"
     else:
         forces = "applied forces u<sup>k</sup> = &minus;n<sup>k</sup>(0,t): zero"
@@ -341,6 +400,6 @@ def legend(data, facts):
     ropes = " &nbsp;&middot;&nbsp; ".join(
         f"{html.escape(r['name'])} {r['top'].min():.3g}&ndash;{r['top'].max():.3g} / "
         f"{r['end'].min():.3g}&ndash;{r['end'].max():.3g}"
-        for r in facts["tension"])
-    return (f"<div>{shapes}</div>\n<div>{forces}</div>\n"
-            f"<div>tension at top / body [N]: {ropes}</div>")
+        for r in facts["tension"]
+    )
+    return f"<div>{shapes}</div>\n<div>{forces}</div>\n<div>tension at top / body [N]: {ropes}</div>"

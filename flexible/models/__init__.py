@@ -5,5 +5,4 @@ from flexible.models.laws import StringLaw, law_names, make_law, register_law
 from flexible.models.string import String, EndCondition
 from flexible.models.beam import PlanarBeam
 
-__all__ = ["Continuum1D", "String", "EndCondition", "PlanarBeam", "StringLaw", "law_names", "make_law",
-           "register_law"]
+__all__ = ["Continuum1D", "String", "EndCondition", "PlanarBeam", "StringLaw", "law_names", "make_law", "register_law"]

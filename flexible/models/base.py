@@ -77,8 +77,12 @@ class Continuum1D:
             mx = ca.gradient(w, x)
             self._evaluators = {
                 "stress": PointwiseFunction("stress", [x, p], [n, mx]),
-                "tangent": PointwiseFunction("tangent", [x, p], [n, mx, ca.jacobian(n, p), ca.jacobian(n, x),
-                                                                 ca.jacobian(mx, p), ca.jacobian(mx, x)])}
+                "tangent": PointwiseFunction(
+                    "tangent",
+                    [x, p],
+                    [n, mx, ca.jacobian(n, p), ca.jacobian(n, x), ca.jacobian(mx, p), ca.jacobian(mx, x)],
+                ),
+            }
         return self._evaluators[which]
 
     def stress(self, x, p):

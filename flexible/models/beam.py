@@ -123,7 +123,7 @@ class PlanarBeam(Continuum1D):
         n[:, :2] = N3[:, None] * d3 + N1[:, None] * d1
         n[:, 2] = self.EI * p[:, 2]
         mx = np.zeros_like(p)
-        mx[:, 2] = N3 * g1 - N1 * g3          # d gamma3/d theta = gamma1, d gamma1/d theta = -gamma3
+        mx[:, 2] = N3 * g1 - N1 * g3  # d gamma3/d theta = gamma1, d gamma1/d theta = -gamma3
         return n, mx
 
     def tangent(self, x, p):
@@ -131,8 +131,9 @@ class PlanarBeam(Continuum1D):
         n, mx = self.stress(x, p)
         k = len(p)
         n_p = np.zeros((k, 3, 3))
-        n_p[:, :2, :2] = (dN3[:, None, None] * d3[:, :, None] * d3[:, None, :]
-                          + self.GA * d1[:, :, None] * d1[:, None, :])
+        n_p[:, :2, :2] = (
+            dN3[:, None, None] * d3[:, :, None] * d3[:, None, :] + self.GA * d1[:, :, None] * d1[:, None, :]
+        )
         n_p[:, 2, 2] = self.EI
         cross = (dN3 * g1 - N1)[:, None] * d3 + (N3 - self.GA * g3)[:, None] * d1
         n_x = np.zeros((k, 3, 3))
@@ -236,7 +237,7 @@ class PlanarBeam(Continuum1D):
         """
         dth = pose[:, 2] - pose[0, 2]
         c, s = np.cos(dth), np.sin(dth)
-        rel = X0[:, None, :2] - X0[-1, :2]                 # (n, 1, 2)
+        rel = X0[:, None, :2] - X0[-1, :2]  # (n, 1, 2)
         rot = np.stack([c * rel[..., 0] - s * rel[..., 1], s * rel[..., 0] + c * rel[..., 1]], axis=-1)
         X = np.empty((len(X0), len(pose), 3))
         X[..., :2] = pose[None, :, :2] + rot

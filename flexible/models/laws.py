@@ -31,13 +31,21 @@ ENTRY_POINT_GROUP = "ffcontrol.laws"
 # the module F of its functions (CasADi's symbols take the built-in abs, Exudyn's do not)
 _REPLAY = {
     ca.OP_ASSIGN: lambda F, a: a,
-    ca.OP_ADD: lambda F, a, b: a + b, ca.OP_SUB: lambda F, a, b: a - b,
-    ca.OP_MUL: lambda F, a, b: a * b, ca.OP_DIV: lambda F, a, b: a / b,
-    ca.OP_POW: lambda F, a, b: a ** b, ca.OP_CONSTPOW: lambda F, a, b: a ** b,
-    ca.OP_NEG: lambda F, a: -a, ca.OP_SQ: lambda F, a: a * a, ca.OP_TWICE: lambda F, a: a + a,
-    ca.OP_INV: lambda F, a: 1 / a, ca.OP_FABS: lambda F, a: getattr(F, "abs", abs)(a),
-    **{getattr(ca, f"OP_{name.upper()}"): (lambda name: lambda F, a: getattr(F, name)(a))(name)  # noqa: B023
-       for name in ("sqrt", "exp", "log", "sin", "cos", "tan", "sinh", "cosh", "tanh")},
+    ca.OP_ADD: lambda F, a, b: a + b,
+    ca.OP_SUB: lambda F, a, b: a - b,
+    ca.OP_MUL: lambda F, a, b: a * b,
+    ca.OP_DIV: lambda F, a, b: a / b,
+    ca.OP_POW: lambda F, a, b: a**b,
+    ca.OP_CONSTPOW: lambda F, a, b: a**b,
+    ca.OP_NEG: lambda F, a: -a,
+    ca.OP_SQ: lambda F, a: a * a,
+    ca.OP_TWICE: lambda F, a: a + a,
+    ca.OP_INV: lambda F, a: 1 / a,
+    ca.OP_FABS: lambda F, a: getattr(F, "abs", abs)(a),
+    **{
+        getattr(ca, f"OP_{name.upper()}"): (lambda name: lambda F, a: getattr(F, name)(a))(name)  # noqa: B023
+        for name in ("sqrt", "exp", "log", "sin", "cos", "tan", "sinh", "cosh", "tanh")
+    },
 }
 
 
@@ -144,12 +152,17 @@ class StringLaw:
         while lo < len(flat):
             left = len(flat) - lo
             # the largest map that the points fill; the last few padded to the smallest map but one
-            count = (1 if left == 1 else self._CHUNKS[1] if left <= self._CHUNKS[1]
-                     else max(c for c in self._CHUNKS if c <= left))
+            count = (
+                1
+                if left == 1
+                else self._CHUNKS[1]
+                if left <= self._CHUNKS[1]
+                else max(c for c in self._CHUNKS if c <= left)
+            )
             hi = min(lo + count, len(flat))
             arg, res, run = self._function(count)
             arg[: hi - lo] = flat[lo:hi]
-            arg[hi - lo:] = 1.0
+            arg[hi - lo :] = 1.0
             run()
             out[:, lo:hi] = res[:, : hi - lo]
             lo = hi
@@ -233,8 +246,10 @@ class StringLaw:
             Na, dNa = self.tension_and_slope(v[active])
             if not np.all(dNa > 0):
                 k = int(np.flatnonzero(~(dNa > 0))[0])
-                raise ValueError(f"law {self.name or type(self).__name__!r} is not invertible at stretch "
-                                 f"{v[active][k]:.6g}: N'(v) = {dNa[k]:.4g} is not positive")
+                raise ValueError(
+                    f"law {self.name or type(self).__name__!r} is not invertible at stretch "
+                    f"{v[active][k]:.6g}: N'(v) = {dNa[k]:.4g} is not positive"
+                )
             step = (Na - target[active]) / dNa
             old = v[active]
             # a stretch is positive: a step beyond zero goes half-way there instead
@@ -245,8 +260,10 @@ class StringLaw:
         residual = np.abs(self.tension(v[known]) - target[known])
         if np.any(~(residual <= 1e-9 * (self.EA + np.abs(target[known])))):
             k = int(np.argmax(~(residual <= 1e-9 * (self.EA + np.abs(target[known])))))
-            raise ValueError(f"law {self.name or type(self).__name__!r}: no stretch found that carries the "
-                             f"tension {target[known][k]:.6g} N")
+            raise ValueError(
+                f"law {self.name or type(self).__name__!r}: no stretch found that carries the "
+                f"tension {target[known][k]:.6g} N"
+            )
         return np.where(known, v, np.nan).reshape(N.shape)
 
     def wave_speed_factors(self, v):
@@ -324,11 +341,11 @@ class StringLaw:
         N, dN = (float(a[0]) for a in self.tension_and_slope(np.ones(1)))
         label = self.name or type(self).__name__
         if not (np.isfinite(N) and abs(N) <= 1e-9 * self.EA):
-            raise ValueError(f"law {label!r}: the tension at the stress-free stretch 1 must vanish "
-                             f"(got N(1) = {N:.6g})")
+            raise ValueError(
+                f"law {label!r}: the tension at the stress-free stretch 1 must vanish (got N(1) = {N:.6g})"
+            )
         if not (np.isfinite(dN) and dN > 0):
-            raise ValueError(f"law {label!r}: the tension must grow with the stretch at v = 1 "
-                             f"(got N'(1) = {dN:.6g})")
+            raise ValueError(f"law {label!r}: the tension must grow with the stretch at v = 1 (got N'(1) = {dN:.6g})")
 
 
 class HyperelasticLaw(StringLaw):
@@ -496,10 +513,12 @@ class _Plugin:
         if self._factory is None:
             try:
                 self._factory = self.entry_point.load()
-            except Exception as exc:        # whatever a broken plugin raises, it is the plugin's
+            except Exception as exc:  # whatever a broken plugin raises, it is the plugin's
                 text = str(exc).splitlines()[0] if str(exc) else ""
-                raise ValueError(f"law {self.entry_point.name!r}: the plugin {self.label} cannot be loaded "
-                                 f"({type(exc).__name__}{': ' + text if text else ''})") from None
+                raise ValueError(
+                    f"law {self.entry_point.name!r}: the plugin {self.label} cannot be loaded "
+                    f"({type(exc).__name__}{': ' + text if text else ''})"
+                ) from None
             if not callable(self._factory):
                 self._factory = None
                 raise ValueError(f"law {self.entry_point.name!r}: the plugin {self.label} is not a factory of laws")
@@ -571,12 +590,14 @@ def law_parameter_names(factory):
         signature = inspect.signature(factory)
     except (TypeError, ValueError):
         return None
-    params = list(signature.parameters.values())[1:]       # the first is EA
+    params = list(signature.parameters.values())[1:]  # the first is EA
     if any(p.kind is p.VAR_KEYWORD for p in params):
         return None
     named = [p for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
-    return (tuple(p.name for p in named if p.default is p.empty),
-            tuple(p.name for p in named if p.default is not p.empty))
+    return (
+        tuple(p.name for p in named if p.default is p.empty),
+        tuple(p.name for p in named if p.default is not p.empty),
+    )
 
 
 def make_law(name, EA, **parameters):
@@ -610,12 +631,13 @@ def make_law(name, EA, **parameters):
         known = required + optional
         unknown = [p for p in parameters if p not in known]
         if unknown:
-            raise ValueError(f"law {name!r} has no parameter {unknown[0]!r} (its parameters: "
-                             f"{', '.join(known) if known else 'none'})")
+            raise ValueError(
+                f"law {name!r} has no parameter {unknown[0]!r} (its parameters: "
+                f"{', '.join(known) if known else 'none'})"
+            )
         missing = [p for p in required if p not in parameters]
         if missing:
-            raise ValueError(f"law {name!r} needs the parameter{'s' if len(missing) > 1 else ''} "
-                             f"{', '.join(missing)}")
+            raise ValueError(f"law {name!r} needs the parameter{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
     try:
         law = factory(EA, **parameters)
     except (TypeError, ValueError) as exc:

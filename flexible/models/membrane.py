@@ -78,12 +78,12 @@ class Membrane:
         self.E, self.nu, self.rho, self.thickness = float(E), float(nu), float(rho), float(thickness)
         self.mu = E / (2 * (1 + nu))
         self.lam = E * nu / ((1 + nu) * (1 - 2 * nu))
-        self.lam_bar = E * nu / (1 - nu ** 2)
+        self.lam_bar = E * nu / (1 - nu**2)
         self.density = rho * thickness
         self.body_force = self.density * np.asarray(gravity, float)
         Fs = ca.SX.sym("F", 2, 2)
         P = ca.reshape(ca.gradient(self.energy(Fs), ca.vec(Fs)), 2, 2)
-        A = ca.jacobian(ca.vec(P), ca.vec(Fs))      # d vec(P) / d vec(F), both column-major
+        A = ca.jacobian(ca.vec(P), ca.vec(Fs))  # d vec(P) / d vec(F), both column-major
         self._stress = PointwiseFunction("P", [Fs], [P])
         self._tangent = PointwiseFunction("PA", [Fs], [P, A])
 
@@ -102,7 +102,7 @@ class Membrane:
         """
         Eg = 0.5 * (F.T @ F - ca.DM.eye(2))
         tr = Eg[0, 0] + Eg[1, 1]
-        return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr ** 2)
+        return self.thickness * (self.mu * ca.sumsqr(Eg) + 0.5 * self.lam_bar * tr**2)
 
     def piola(self, Fg):
         """First Piola–Kirchhoff stress at deformation gradients.
@@ -148,8 +148,10 @@ class Membrane:
         """
         mu, lam, rho = self.mu, self.lam, self.rho
         cT = np.sqrt(mu / rho)
-        return {"plane_stress": (float(np.sqrt((self.lam_bar + 2 * mu) / rho)), float(cT)),
-                "plane_strain": (float(np.sqrt((lam + 2 * mu) / rho)), float(cT))}
+        return {
+            "plane_stress": (float(np.sqrt((self.lam_bar + 2 * mu) / rho)), float(cT)),
+            "plane_strain": (float(np.sqrt((lam + 2 * mu) / rho)), float(cT)),
+        }
 
     def acoustic_check(self, Fg):
         """Least eigenvalue of the acoustic tensor ``Q_ij(n) = A_iajb n_a n_b / density`` over directions ``n``.
@@ -195,4 +197,4 @@ class LinearMembrane(Membrane):
         G = F - ca.DM.eye(2)
         eps = 0.5 * (G + G.T)
         tr = eps[0, 0] + eps[1, 1]
-        return self.thickness * (self.mu * ca.sumsqr(eps) + 0.5 * self.lam_bar * tr ** 2)
+        return self.thickness * (self.mu * ca.sumsqr(eps) + 0.5 * self.lam_bar * tr**2)

@@ -58,7 +58,7 @@ class PointwiseFunction:
     def _buffer(self):
         if self._mapped is None:
             mapped = self.function.map(self.chunk, "serial")
-            self._mapped = (mapped, *mapped.buffer())   # the buffer needs its Function alive
+            self._mapped = (mapped, *mapped.buffer())  # the buffer needs its Function alive
         return self._mapped[1:]
 
     def __call__(self, *args):
@@ -75,8 +75,10 @@ class PointwiseFunction:
             One array per output, shape ``(N, r, c)``.
         """
         # CasADi stores matrices column-major: per point, a (r, c) argument is r * c numbers column by column
-        cols = [np.ascontiguousarray(np.asarray(a, float).reshape(-1, r, c).transpose(0, 2, 1)).reshape(-1, r * c)
-                for a, (r, c) in zip(args, self._in)]
+        cols = [
+            np.ascontiguousarray(np.asarray(a, float).reshape(-1, r, c).transpose(0, 2, 1)).reshape(-1, r * c)
+            for a, (r, c) in zip(args, self._in)
+        ]
         count = len(cols[0])
         buf, run = self._buffer()
         sizes = [r * c for r, c in self._out]

@@ -77,9 +77,9 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
         raise ValueError("bdf_dae needs a uniform time grid")
     n = n_q + n_w
     t_s, y_s = ca.SX.sym("t"), ca.SX.sym("y", n)
-    hist = ca.SX.sym("hist", 4 * n_q)       # q_{n-1}, q_{n-2}, q'_{n-1}, q'_{n-2}
+    hist = ca.SX.sym("hist", 4 * n_q)  # q_{n-1}, q_{n-2}, q'_{n-1}, q'_{n-2}
     q, w = y_s[:n_q], y_s[n_q:]
-    qm1, qm2, vm1, vm2 = (hist[k * n_q:(k + 1) * n_q] for k in range(4))
+    qm1, qm2, vm1, vm2 = (hist[k * n_q : (k + 1) * n_q] for k in range(4))
     v = (3 * q - 4 * qm1 + qm2) / (2 * h)
     a = (3 * v - 4 * vm1 + vm2) / (2 * h)
     R = residual(t_s, q, v, a, w)
@@ -90,8 +90,9 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
     zero = np.zeros(n_q)
     # at rest: solve the algebraic part at t_0 with q fixed (q' = q'' = 0)
     w_cur = np.zeros(n_w) if w0 is None else np.asarray(w0, float)
-    rest = ca.Function("rest", [t_s, y_s], [ca.jacobian(residual(t_s, q, zero, zero, w), w),
-                                            residual(t_s, q, zero, zero, w)])
+    rest = ca.Function(
+        "rest", [t_s, y_s], [ca.jacobian(residual(t_s, q, zero, zero, w), w), residual(t_s, q, zero, zero, w)]
+    )
     for _ in range(max_iterations):
         Jw, R0 = (np.asarray(v_) for v_ in rest(times[0], np.concatenate([q0, w_cur])))
         R0 = R0.ravel()
@@ -104,7 +105,7 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
     worst_iter, worst_cond = 0, 0.0
     for k in range(1, len(times)):
         H = np.concatenate([qm1_, qm2_, vm1_, vm2_])
-        y = np.concatenate([2 * qm1_ - qm2_, y[n_q:]])          # extrapolated start
+        y = np.concatenate([2 * qm1_ - qm2_, y[n_q:]])  # extrapolated start
         for it in range(max_iterations):  # noqa: B007 (the last count is kept below)
             R, J, _ = step(times[k], y, H)
             R, J = np.asarray(R).ravel(), np.asarray(J)
@@ -118,15 +119,20 @@ def bdf_dae(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_iterations=20
                 raise DAEError(f"BDF2 step at t = {times[k]:.4g} s: the step matrix is singular") from None
             y = y - dy
             if np.abs(dy).max() <= 1e-13 * (1.0 + np.abs(y).max()):
-                break                       # converged to round-off: the residual's scale is h^-2 q
+                break  # converged to round-off: the residual's scale is h^-2 q
         else:
-            raise DAEError(f"BDF2 step at t = {times[k]:.4g} s: Newton did not converge in {max_iterations} "
-                           f"iterations (residual {np.abs(R).max():.2e})")
+            raise DAEError(
+                f"BDF2 step at t = {times[k]:.4g} s: Newton did not converge in {max_iterations} "
+                f"iterations (residual {np.abs(R).max():.2e})"
+            )
         if k == 1:
             worst_cond = float(np.linalg.cond(J))
         worst_iter = max(worst_iter, it)
         v_new = np.asarray(step(times[k], y, H)[2]).ravel()
         qm2_, qm1_, vm2_, vm1_ = qm1_, y[:n_q].copy(), vm1_, v_new
         q_out[k], w_out[k] = y[:n_q], y[n_q:]
-    return q_out, w_out, {"runtime_s": time.perf_counter() - t_wall, "iterations": worst_iter,
-                          "step_condition": worst_cond}
+    return (
+        q_out,
+        w_out,
+        {"runtime_s": time.perf_counter() - t_wall, "iterations": worst_iter, "step_condition": worst_cond},
+    )

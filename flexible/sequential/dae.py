@@ -79,17 +79,20 @@ def sequential_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1
     """
     t_wall = time.perf_counter()
     M, K, B, H = bar_matrices(p, discretisation, EA, rhoA, L)
-    c = [int(np.flatnonzero(H[0])[0])]            # the prescribed coordinate
+    c = [int(np.flatnonzero(H[0])[0])]  # the prescribed coordinate
+
     def prescribed(t):
         g, _, a = displacement(np.atleast_1d(t))
         return np.asarray(g, float)[:, None], np.asarray(a, float)[:, None]
+
     try:
         u, info = reduced_forward(M, B, c, lambda q: K @ q, prescribed, np.zeros(len(M)), times, blowup)
     except SequentialError:
         raise SequentialError(
             f"the {discretisation} bar of {p} elements gives a servo-constrained DAE whose reduced system is not "
             f"an ODE (index 2p + 3 = {2 * p + 3}): its inverse needs {2 * p + 2} derivatives of the prescribed "
-            f"motion (Ex. 3.16)") from None
+            f"motion (Ex. 3.16)"
+        ) from None
     info["runtime_s"] = time.perf_counter() - t_wall
     return u[:, 0], info
 
@@ -98,8 +101,9 @@ class _OutOfTime(Exception):
     pass
 
 
-def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, times, blowup=1e6,
-                    max_evaluations=400_000):
+def reduced_forward(
+    M, B, prescribed_coordinates, force, prescribed, q_rest, times, blowup=1e6, max_evaluations=400_000
+):
     """Integrate the servo-constrained system ``M q'' + force(q) = B^T u``, ``q_c = gamma`` forward in time.
 
     The prescribed coordinates are substituted, the actuation is eliminated by
@@ -145,13 +149,15 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
     n = len(M)
     c = list(prescribed_coordinates)
     free = [j for j in range(n) if j not in c]
-    N_B = null_space(B).T                          # (n - m, n): the rows without the actuation
+    N_B = null_space(B).T  # (n - m, n): the rows without the actuation
     M_RF, M_Rc = (N_B @ M)[:, free], (N_B @ M)[:, c]
     cond = np.linalg.cond(M_RF)
     if not np.isfinite(cond) or cond > 1e12:
-        raise SequentialError(f"the reduced system is numerically not an ODE: its mass matrix has condition {cond:.1e} "
-                              f"(singular for lumped masses, exponentially ill-conditioned with the number of "
-                              f"consistent elements)")
+        raise SequentialError(
+            f"the reduced system is numerically not an ODE: its mass matrix has condition {cond:.1e} "
+            f"(singular for lumped masses, exponentially ill-conditioned with the number of "
+            f"consistent elements)"
+        )
     A_inv = np.linalg.inv(M_RF)
     times = np.asarray(times, float)
     g_all, _ = prescribed(times)
@@ -179,32 +185,51 @@ def reduced_forward(M, B, prescribed_coordinates, force, prescribed, q_rest, tim
 
     def runaway(t, y):
         return blowup * scale - np.max(np.abs(y[:nf] - q_rest[free]))
+
     runaway.terminal = True
 
     try:
-        sol = solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q_rest[free], np.zeros(nf)]), method="Radau",
-                        t_eval=times, rtol=1e-10, atol=1e-12 * scale, events=runaway)
+        sol = solve_ivp(
+            rhs,
+            (times[0], times[-1]),
+            np.concatenate([q_rest[free], np.zeros(nf)]),
+            method="Radau",
+            t_eval=times,
+            rtol=1e-10,
+            atol=1e-12 * scale,
+            events=runaway,
+        )
     except _OutOfTime:
         sol = None
-    if sol is None:     # crept on in ever smaller steps: the internal dynamics run away there
+    if sol is None:  # crept on in ever smaller steps: the internal dynamics run away there
         u = np.full((len(times), B.shape[0]), np.nan)
-        return u, {"blew_up_at": reached["t"], "failed": True, "internal_dynamics_size": nf,
-                   "integrator": f"stopped after {max_evaluations} evaluations, at t = {reached['t']:.4g} s, "
-                                 f"before the end of the window", "evaluations": max_evaluations}
+        return u, {
+            "blew_up_at": reached["t"],
+            "failed": True,
+            "internal_dynamics_size": nf,
+            "integrator": f"stopped after {max_evaluations} evaluations, at t = {reached['t']:.4g} s, "
+            f"before the end of the window",
+            "evaluations": max_evaluations,
+        }
     k = sol.y.shape[1]
     BBt_inv = np.linalg.inv(B @ B.T)
     u = np.full((len(times), B.shape[0]), np.nan)
-    for j in range(k):   # the recovered actuation, one time node after the other (the ODE is the cost)
+    for j in range(k):  # the recovered actuation, one time node after the other (the ODE is the cost)
         qf = sol.y[:nf, j]
         acc = np.empty(n)
         acc[free] = accel(times[j], qf)
-        acc[c] = prescribed(times[j:j + 1])[1][0]
+        acc[c] = prescribed(times[j : j + 1])[1][0]
         u[j] = BBt_inv @ (B @ (M @ acc + force(full(qf, g_all[j]))))
     blew = float(sol.t_events[0][0]) if len(sol.t_events[0]) else None
-    if blew is None and k < len(times):     # the integrator itself gave up (step size underflow)
+    if blew is None and k < len(times):  # the integrator itself gave up (step size underflow)
         blew = float(sol.t[-1]) if len(sol.t) else float(times[0])
-    return u, {"blew_up_at": blew, "failed": blew is not None, "internal_dynamics_size": nf,
-               "integrator": sol.message, "evaluations": reached["evaluations"]}
+    return u, {
+        "blew_up_at": blew,
+        "failed": blew is not None,
+        "internal_dynamics_size": nf,
+        "integrator": sol.message,
+        "evaluations": reached["evaluations"],
+    }
 
 
 def consistent_mass(model, n_elements):
@@ -223,6 +248,7 @@ def consistent_mass(model, n_elements):
         With ``m = model.n_fields``.
     """
     from flexible.spacetime.elements import band_matrix, mass_bands
+
     h = model.length / n_elements
     Ms = band_matrix(mass_bands(h, n_elements, density=model.rhoA)).toarray()
     Ms[-1, -1] += model.end.mass
@@ -256,6 +282,7 @@ def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
         As :func:`reduced_forward`, plus ``runtime_s``.
     """
     from flexible.semidiscrete import external_force, internal_force
+
     t_wall = time.perf_counter()
     d = model.n_fields
     s = np.linspace(0.0, model.length, n_elements + 1)

@@ -45,6 +45,7 @@ def _trig_basis(p, L):
     ``H = (1, 0, ...)``.  (The thesis prints ``sin(j pi / L)``; the matrices
     of its Ex. 3.28/3.29 are those of ``sin(j pi s / L)``.)
     """
+
     def values(s):
         out = [np.ones_like(s), (1 - s / L) ** 2]
         for j in range(1, p - 1):
@@ -100,11 +101,11 @@ def bar_matrices(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):
     K = np.zeros((n, n))
     M = np.zeros((n, n))
     for e in range(p):
-        K[e:e + 2, e:e + 2] += EA / h * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        K[e : e + 2, e : e + 2] += EA / h * np.array([[1.0, -1.0], [-1.0, 1.0]])
         if discretisation == "consistent":
-            M[e:e + 2, e:e + 2] += rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
+            M[e : e + 2, e : e + 2] += rhoA * h / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])
         else:
-            M[e:e + 2, e:e + 2] += rhoA * h / 2 * np.eye(2)
+            M[e : e + 2, e : e + 2] += rhoA * h / 2 * np.eye(2)
     B = np.zeros((1, n))
     B[0, 0] = 1.0
     H = np.zeros((1, n))
@@ -182,12 +183,19 @@ class Diagnosis:
     def summary(self):
         """The diagnosis as plain JSON-ready values (zeros as complex numbers)."""
         z = self.zeros
-        return {"norm_P": float(np.linalg.norm(self.P)), "rank": self.rank, "realisation": self.realisation,
-                "relative_degree": self.relative_degree, "index": self.index,
-                "zeros": [complex(v) for v in z], "max_real_zero": float(np.max(z.real)) if len(z) else None,
-                "internal_dynamics": self.internal_dynamics, "controllable": self.controllable,
-                "kalman_condition": self.kalman_condition,
-                "flat_output": None if self.flat_output is None else self.flat_output.tolist()}
+        return {
+            "norm_P": float(np.linalg.norm(self.P)),
+            "rank": self.rank,
+            "realisation": self.realisation,
+            "relative_degree": self.relative_degree,
+            "index": self.index,
+            "zeros": [complex(v) for v in z],
+            "max_real_zero": float(np.max(z.real)) if len(z) else None,
+            "internal_dynamics": self.internal_dynamics,
+            "controllable": self.controllable,
+            "kalman_condition": self.kalman_condition,
+            "flat_output": None if self.flat_output is None else self.flat_output.tolist(),
+        }
 
 
 def diagnose(M, K, B, H, tol=1e-9):
@@ -256,11 +264,20 @@ def diagnose(M, K, B, H, tol=1e-9):
         if cond < 1e12:
             controllable = bool(np.linalg.matrix_rank(ctrb, tol=1e-10 * np.linalg.norm(ctrb)) == N)
             if controllable:
-                row = np.linalg.inv(ctrb)[-1]                # last row of T, (3.91)
+                row = np.linalg.inv(ctrb)[-1]  # last row of T, (3.91)
                 flat = row / np.max(np.abs(row))
-    return Diagnosis(P=P, rank=rank, realisation=realisation, relative_degree=r,
-                     index=None if r is None else r + 1, zeros=zeros, internal_dynamics=internal,
-                     flat_output=flat, controllable=controllable, kalman_condition=cond)
+    return Diagnosis(
+        P=P,
+        rank=rank,
+        realisation=realisation,
+        relative_degree=r,
+        index=None if r is None else r + 1,
+        zeros=zeros,
+        internal_dynamics=internal,
+        flat_output=flat,
+        controllable=controllable,
+        kalman_condition=cond,
+    )
 
 
 def diagnose_bar(p, discretisation="lumped", EA=1.0, rhoA=1.0, L=1.0):

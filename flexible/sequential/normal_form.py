@@ -55,10 +55,10 @@ def normal_form(A, b, c, r):
     rows = [c]
     for _ in range(r - 1):
         rows.append(rows[-1] @ A)
-    Xi = np.vstack(rows)                                   # (r, n)
+    Xi = np.vstack(rows)  # (r, n)
     # eta spans what is orthogonal to b and to the xi rows that are orthogonal to b
-    known = np.vstack([b.reshape(1, n), Xi[:r - 1]]) if r > 1 else b.reshape(1, n)
-    N = null_space(known).T                                # (n - r, n)
+    known = np.vstack([b.reshape(1, n), Xi[: r - 1]]) if r > 1 else b.reshape(1, n)
+    N = null_space(known).T  # (n - r, n)
     T = np.vstack([Xi, N])
     Ti = np.linalg.inv(T)
     NAT = N @ A @ Ti
@@ -79,6 +79,7 @@ def _internal_states(A_ex, A_e, trajectory, r, times, substeps):
 
     def f(tt, y):
         return Ax @ xi(tt) + Ae @ y
+
     y, dt = eta, h / substeps
     for j in range(substeps):
         tj = t0 + j * dt
@@ -115,6 +116,7 @@ def linear_inverse(M, K, B, H, trajectory, times, substeps=8):
         ``derivatives`` (of gamma used), ``runtime_s``.
     """
     from flexible.sequential.diagnostics import state_space
+
     t_wall = time.perf_counter()
     A, b, c = state_space(M, K, B, H)
     n = len(A)
@@ -130,12 +132,21 @@ def linear_inverse(M, K, B, H, trajectory, times, substeps=8):
     T, A_ex, A_e = normal_form(A, b[:, 0], c[0], r)
     Ti = np.linalg.inv(T)
     times = np.asarray(times, float)
-    jet = trajectory.derivatives(times, r)[:, :, 0]            # (N, r + 1)
+    jet = trajectory.derivatives(times, r)[:, :, 0]  # (N, r + 1)
     eta = np.zeros((len(times), n - r))
     if n > r:
         eta = _internal_states(A_ex, A_e, trajectory, r, times, substeps)
     x = np.hstack([jet[:, :r], eta]) @ Ti.T
     cAr = c[0] @ np.linalg.matrix_power(A, r)
     f = (jet[:, r] - x @ cAr) / (c[0] @ np.linalg.matrix_power(A, r - 1) @ b[:, 0])
-    return f, x[:, :n // 2], {"relative_degree": r, "index": r + 1, "internal_dynamics_size": n - r,
-                              "derivatives": r, "runtime_s": time.perf_counter() - t_wall}
+    return (
+        f,
+        x[:, : n // 2],
+        {
+            "relative_degree": r,
+            "index": r + 1,
+            "internal_dynamics_size": n - r,
+            "derivatives": r,
+            "runtime_s": time.perf_counter() - t_wall,
+        },
+    )

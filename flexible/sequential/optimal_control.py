@@ -37,8 +37,7 @@ def _solve(opti):
         return opti.debug, opti.stats().get("return_status", "failed")
 
 
-def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, weight=1e6, effort=1e-4,
-            rest_at_end=True):
+def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, weight=1e6, effort=1e-4, rest_at_end=True):
     """Actuation of the semi-discrete bar by direct transcription and IPOPT.
 
     Parameters
@@ -81,8 +80,7 @@ def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, wei
     Md, Kd, Bd = ca.DM(M), ca.DM(K), ca.DM(B.T)
     # trapezoidal rule for q' = v and M v' = -K q + B^T u, all steps at once
     opti.subject_to(Q[:, 1:] - Q[:, :-1] == h / 2 * (V[:, 1:] + V[:, :-1]))
-    opti.subject_to(Md @ (V[:, 1:] - V[:, :-1]) == h / 2 * (-Kd @ (Q[:, 1:] + Q[:, :-1])
-                                                          + Bd @ (U[:, 1:] + U[:, :-1])))
+    opti.subject_to(Md @ (V[:, 1:] - V[:, :-1]) == h / 2 * (-Kd @ (Q[:, 1:] + Q[:, :-1]) + Bd @ (U[:, 1:] + U[:, :-1])))
     if rest_at_end:
         opti.subject_to(V[:, -1] == 0)
         # at rest again, the bar has moved rigidly by the final displacement: H q = gamma and K q = 0
@@ -94,8 +92,12 @@ def ocp_bar(p, discretisation, displacement, times, EA=1.0, rhoA=1.0, L=1.0, wei
     sol, status = _solve(opti)
     u = np.asarray(sol.value(U)).ravel()
     track = np.abs(np.asarray(sol.value(miss)).ravel()).max()
-    return u, {"runtime_s": time.perf_counter() - t_wall, "tracking_error": float(track),
-               "variables": 2 * n * N + N, "status": status}
+    return u, {
+        "runtime_s": time.perf_counter() - t_wall,
+        "tracking_error": float(track),
+        "variables": 2 * n * N + N,
+        "status": status,
+    }
 
 
 def string_internal_force(model, n_elements):
@@ -121,15 +123,15 @@ def string_internal_force(model, n_elements):
     """
     d, nn = model.n_fields, int(n_elements) + 1
     x = ca.SX.sym("x", nn * d)
-    X = ca.reshape(x, d, nn)                          # column j = node j
+    X = ca.reshape(x, d, nn)  # column j = node j
     P = (X[:, 1:] - X[:, :-1]) / (model.length / n_elements)
     v = ca.sqrt(ca.sum1(P**2))
     law = model.constitutive_law
     N = law.tension_expression(v, ca)
-    if N is None:       # a tension with a condition in it: CasADi differentiates the energy itself
+    if N is None:  # a tension with a condition in it: CasADi differentiates the energy itself
         w = ca.SX.sym("v", v.shape)
         N = ca.substitute(ca.jacobian(ca.sum2(law.energy(w)), w), w, v)
-    n = P * ca.repmat(N / v, d, 1)                    # (d, n_elements): contact force of each element
+    n = P * ca.repmat(N / v, d, 1)  # (d, n_elements): contact force of each element
     Z = ca.SX.zeros(d, 1)
     F = ca.horzcat(Z, n) - ca.horzcat(n, Z)
     return ca.Function("string_internal_force", [x], [ca.reshape(F, nn * d, 1)])
@@ -198,23 +200,24 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
 
     from flexible.semidiscrete import external_force
     from flexible.sequential.dae import consistent_mass
+
     # the semi-discrete model of sequential_string: consistent masses with the end mass, consistent loads
     Md = ca.sparsify(ca.DM(consistent_mass(model, ne)))
     s = np.linspace(0.0, model.length, nn)
     Ext = ca.DM(np.stack([external_force(model, s, tt).ravel() for tt in times], axis=1))
 
-    f_int = f_int.map(N)                              # all time nodes at once
+    f_int = f_int.map(N)  # all time nodes at once
     Bt = ca.DM.zeros(n, d)
     Bt[:d, :] = ca.DM.eye(d)
 
-    gamma = servo.position(times)                     # (N, d)
+    gamma = servo.position(times)  # (N, d)
     opti = ca.Opti()
     Q, V, U = opti.variable(n, N), opti.variable(n, N), opti.variable(d, N)
-    R = -f_int(Q) + Ext + Bt @ U                      # M q'' at every time node
+    R = -f_int(Q) + Ext + Bt @ U  # M q'' at every time node
     opti.subject_to(Q[:, 0] == X0.ravel())
     opti.subject_to(V[:, 0] == 0)
-    opti.subject_to(R[:d, 0] == 0)                    # at rest: the force holds the rope still (the other
-                                                      # rows hold already, X0 being an equilibrium)
+    opti.subject_to(R[:d, 0] == 0)  # at rest: the force holds the rope still (the other
+    # rows hold already, X0 being an equilibrium)
     opti.subject_to(Q[:, 1:] - Q[:, :-1] == h / 2 * (V[:, 1:] + V[:, :-1]))
     opti.subject_to(Md @ (V[:, 1:] - V[:, :-1]) == h / 2 * (R[:, 1:] + R[:, :-1]))
     if rest_at_end:
@@ -224,11 +227,12 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     miss = Q[-d:, :] - ca.DM(gamma.T)
     opti.minimize(weight * h * ca.sumsqr(miss) + effort * h * ca.sumsqr(U))
 
-    if guess is None:     # the rest state carried rigidly along the path
+    if guess is None:  # the rest state carried rigidly along the path
         Xg = X0[None, :, :] + (gamma - X0[-1])[:, None, :]
         Vg = np.repeat(servo.velocity(times)[:, None, :], nn, axis=1)
-        ug = model.total_mass() * (servo.acceleration(times) - np.asarray(model.gravity)[None, :]) \
-            - model.end.force(times, d)
+        ug = model.total_mass() * (servo.acceleration(times) - np.asarray(model.gravity)[None, :]) - model.end.force(
+            times, d
+        )
     else:
         Xg, Vg, ug = (np.asarray(a, float) for a in guess)
         if Xg.shape != (N, nn, d) or Vg.shape != (N, nn, d) or ug.shape != (N, d):
@@ -238,11 +242,26 @@ def ocp_string(model, n_elements, servo, times, X0, weight=1e6, effort=1e-4, res
     opti.set_initial(U, ug.T)
     # MUMPS' own scaling and weighted-matching permutation wreck the banded structure of this KKT system
     # (20 x 60: 0.5 s per iteration and no convergence in 500, against 7 iterations in 0.4 s without)
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 500,
-                                                 "mumps_scaling": 0, "mumps_permuting_scaling": 0})
+    opti.solver(
+        "ipopt",
+        {"print_time": False},
+        {
+            "print_level": 0,
+            "sb": "yes",
+            "tol": 1e-10,
+            "max_iter": 500,
+            "mumps_scaling": 0,
+            "mumps_permuting_scaling": 0,
+        },
+    )
     sol, status = _solve(opti)
     u = np.asarray(sol.value(U)).reshape(d, N).T
     track = np.linalg.norm(np.asarray(sol.value(miss)).reshape(d, N), axis=0).max()
-    return u, {"runtime_s": time.perf_counter() - t_wall, "tracking_error": float(track),
-               "variables": 2 * n * N + d * N, "status": status,
-               "iterations": int(opti.stats().get("iter_count", -1)), "objective": float(sol.value(opti.f))}
+    return u, {
+        "runtime_s": time.perf_counter() - t_wall,
+        "tracking_error": float(track),
+        "variables": 2 * n * N + d * N,
+        "status": status,
+        "iterations": int(opti.stats().get("iter_count", -1)),
+        "objective": float(sol.value(opti.f)),
+    }

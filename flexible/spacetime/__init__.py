@@ -5,5 +5,4 @@ from flexible.spacetime.assembly import SpaceTimeSystem
 from flexible.spacetime.newton import newton, NewtonError
 from flexible.spacetime.march import BlockForwardSubstitution, DirectSolver
 
-__all__ = ["SpaceTimeMesh", "SpaceTimeSystem", "newton", "NewtonError", "BlockForwardSubstitution",
-           "DirectSolver"]
+__all__ = ["SpaceTimeMesh", "SpaceTimeSystem", "newton", "NewtonError", "BlockForwardSubstitution", "DirectSolver"]

@@ -71,16 +71,19 @@ class SpaceTimeSystem:
     could suggest, would break ``v = x_t`` at the end point.
     """
 
-    def __init__(self, model, mesh, x0, v0, f0, servo, time_quadrature=2, servo_components=None,
-                 actuated_components=None):
+    def __init__(
+        self, model, mesh, x0, v0, f0, servo, time_quadrature=2, servo_components=None, actuated_components=None
+    ):
         self.model, self.mesh = model, mesh
         m = self.m = model.n_fields
         ns, nt = mesh.n_s, mesh.n_t
         self.servo_components = list(range(m)) if servo_components is None else sorted(servo_components)
         self.actuated_components = list(range(m)) if actuated_components is None else sorted(actuated_components)
         if len(self.servo_components) != len(self.actuated_components):
-            raise ValueError(f"{len(self.servo_components)} servo constraints need as many actuated components "
-                             f"(got {len(self.actuated_components)})")
+            raise ValueError(
+                f"{len(self.servo_components)} servo constraints need as many actuated components "
+                f"(got {len(self.actuated_components)})"
+            )
         self.complete = len(self.servo_components) == m
         self.x0 = np.asarray(x0, float).reshape(ns + 1, m)
         self.v0 = np.asarray(v0, float).reshape(ns + 1, m)
@@ -93,11 +96,12 @@ class SpaceTimeSystem:
         self.size = (ns + 1) * self.block + nt * m
         # data that do not change between Newton steps
         self.gamma_load = mesh.time_load(servo)
-        self.f_ext = (model.body_force[None, None, :] * mesh.space_weights()[:, None, None]
-                      * mesh.time_weights()[None, :, None])
+        self.f_ext = (
+            model.body_force[None, None, :] * mesh.space_weights()[:, None, None] * mesh.time_weights()[None, :, None]
+        )
         self.f_ext[-1] += mesh.time_load(model.end_load)
         self.end_inertia = model.end_inertia()
-        self._pattern_built = False   # the recursive solver never needs the whole matrix
+        self._pattern_built = False  # the recursive solver never needs the whole matrix
         self.size_full = self.size
         if not self.complete:
             # drop the servo rows of free fields and the actuation columns of unactuated ones
@@ -159,7 +163,7 @@ class SpaceTimeSystem:
         X[:, 1:], V[:, 1:] = lines[:, 0], lines[:, 1]
         F = np.empty((nt + 1, m))
         F[0] = self.f0
-        F[1:] = z[(ns + 1) * self.block:].reshape(nt, m)
+        F[1:] = z[(ns + 1) * self.block :].reshape(nt, m)
         return X, V, F
 
     def pack(self, X, V, F):
@@ -253,12 +257,12 @@ class SpaceTimeSystem:
         Wt = self.W.reshape(R)
         corners = self._corners(X)
         # quadrature-point values as matrix products over all elements at once
-        p = np.matmul(G.T, corners)                   # (E, R, m)
+        p = np.matmul(G.T, corners)  # (E, R, m)
         x = np.matmul(N.T, corners) if self.with_fields else np.zeros_like(p)
         pts = (x.reshape(-1, m), p.reshape(-1, m))
         out = self.model.tangent(*pts) if with_tangent else self.model.stress(*pts)
         n, mx = out[0].reshape(p.shape), out[1].reshape(p.shape)
-        Fe = np.matmul(G * Wt, n)                     # (E, 4, m)
+        Fe = np.matmul(G * Wt, n)  # (E, 4, m)
         if self.with_fields:
             Fe += np.matmul(N * Wt, mx)
         F = self._scatter(Fe)
@@ -298,13 +302,12 @@ class SpaceTimeSystem:
         if Fint is None:
             Fint = self.internal_force(X)
         kin = mesh.time_derivative(X) - mesh.time_mass(V)
-        mom = (self.model.inertia * mesh.time_derivative(mesh.space_mass(V))
-               + Fint[:, 1:] - self.f_ext)
+        mom = self.model.inertia * mesh.time_derivative(mesh.space_mass(V)) + Fint[:, 1:] - self.f_ext
         mom[-1] += self.end_inertia * mesh.time_derivative(V[-1])
         mom[0] += mesh.time_mass(F)
         servo = mesh.time_mass(X[-1]) - self.gamma_load
         # block ordering: [servo, kin_N], [mom_{i+1}, kin_i] ..., mom_0
-        first = np.concatenate([servo[None], mom[:0:-1]], axis=0)   # (n_s+1, n_t, m)
+        first = np.concatenate([servo[None], mom[:0:-1]], axis=0)  # (n_s+1, n_t, m)
         second = kin[::-1]
         lines = np.stack([first, second], axis=1)
         R = np.concatenate([lines.ravel(), mom[0].ravel()])
@@ -330,7 +333,7 @@ class SpaceTimeSystem:
         C_t, M_t = difference_bands(nt)[1:], mass_bands(mesh.h_t, nt)[1:]
         d_stencil = [(off, C_t[:, off + 1]) for off in (-1, 0, 1)]
         m_stencil = [(off, M_t[:, off + 1]) for off in (-1, 0, 1)]
-        M_s = mass_bands(mesh.h_s, ns)   # rows = lines 0..n_s
+        M_s = mass_bands(mesh.h_s, ns)  # rows = lines 0..n_s
         rows, cols, vals = [], [], []
 
         def add(r, q, v, ok):
@@ -344,22 +347,21 @@ class SpaceTimeSystem:
             ok = (jl >= 1) & (jl <= nt) & (coef[None, :, None] != 0)
             jl = np.clip(jl, 1, nt)
             cf = coef[None, :, None]
-            add(self._kin(I, Jj, C), self._q(I, jl, C), cf, ok)                       # C_t Q_i
-            for di in (-1, 0, 1):                                                    # A (M_s x C_t) V
+            add(self._kin(I, Jj, C), self._q(I, jl, C), cf, ok)  # C_t Q_i
+            for di in (-1, 0, 1):  # A (M_s x C_t) V
                 i2 = I + di
                 mass = M_s[:, di + 1][:, None, None] * self.model.inertia[None, None, :]
-                if di == 0:   # the point mass at s = L joins the diagonal of the last line
+                if di == 0:  # the point mass at s = L joins the diagonal of the last line
                     mass = mass + np.where(I == ns, 1.0, 0.0) * self.end_inertia[None, None, :]
-                add(self._mom(I, Jj, C), self._v(np.clip(i2, 0, ns), jl, C), mass * cf,
-                    ok & (i2 >= 0) & (i2 <= ns))
+                add(self._mom(I, Jj, C), self._v(np.clip(i2, 0, ns), jl, C), mass * cf, ok & (i2 >= 0) & (i2 <= ns))
         for off, coef in m_stencil:
             jl = Jj + off
             ok = (jl >= 1) & (jl <= nt) & (coef[None, :, None] != 0)
             jl = np.clip(jl, 1, nt)
             cf = coef[None, :, None]
-            add(self._kin(I, Jj, C), self._v(I, jl, C), -cf, ok)                      # - M_t V_i
-            add(self._mom(0, Jj[0], C[0]), self._f(jl[0], C[0]), cf[0], ok[0])        # M_t f
-            add(self._servo(Jj[0], C[0]), self._q(ns, jl[0], C[0]), cf[0], ok[0])    # M_t Q_N
+            add(self._kin(I, Jj, C), self._v(I, jl, C), -cf, ok)  # - M_t V_i
+            add(self._mom(0, Jj[0], C[0]), self._f(jl[0], C[0]), cf[0], ok[0])  # M_t f
+            add(self._servo(Jj[0], C[0]), self._q(ns, jl[0], C[0]), cf[0], ok[0])  # M_t Q_N
         self._const_vals = np.concatenate(vals)
 
         # stencil entries: row node (i, j >= 1), column node (i + di, j + dj), components (c, d)
@@ -401,7 +403,7 @@ class SpaceTimeSystem:
         corner = ((0, 0), (1, 0), (0, 1), (1, 1))
         for a, (ia, ja) in enumerate(corner):
             for b, (ib, jb) in enumerate(corner):
-                S[ia:ia + ns, ja:ja + nt, ib - ia + 1, jb - ja + 1] += Ke[:, :, a, b]
+                S[ia : ia + ns, ja : ja + nt, ib - ia + 1, jb - ja + 1] += Ke[:, :, a, b]
         return S[:, 1:]
 
     def jacobian(self, z):

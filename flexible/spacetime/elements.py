@@ -104,8 +104,15 @@ class Quad4:
         """
         a, b = xi[:, 0], xi[:, 1]
         N = np.stack([(1 - a) * (1 - b), a * (1 - b), a * b, (1 - a) * b], axis=1)
-        dN = np.stack([np.stack([-(1 - b), -(1 - a)], axis=1), np.stack([1 - b, -a], axis=1),
-                       np.stack([b, a], axis=1), np.stack([-b, 1 - a], axis=1)], axis=1)
+        dN = np.stack(
+            [
+                np.stack([-(1 - b), -(1 - a)], axis=1),
+                np.stack([1 - b, -a], axis=1),
+                np.stack([b, a], axis=1),
+                np.stack([-b, 1 - a], axis=1),
+            ],
+            axis=1,
+        )
         return N, dN
 
     @staticmethod
@@ -130,8 +137,8 @@ class Quad4:
 # -- the two-node element on [0, h] ----------------------------------------------
 # Integer patterns times one factor: an operator is applied as h / 6 (y_0 + 4 y_1 + y_2),
 # so the factor is rounded once and the integer weights are exact.
-_MASS = np.array([[2.0, 1.0], [1.0, 2.0]])          # int N_a N_b ds = h / 6 * _MASS
-_DIFFERENCE = np.array([[-1.0, 1.0], [-1.0, 1.0]])   # int N_a N_b' ds = 1 / 2 * _DIFFERENCE
+_MASS = np.array([[2.0, 1.0], [1.0, 2.0]])  # int N_a N_b ds = h / 6 * _MASS
+_DIFFERENCE = np.array([[-1.0, 1.0], [-1.0, 1.0]])  # int N_a N_b' ds = 1 / 2 * _DIFFERENCE
 
 
 def element_mass(h, density=1.0):
@@ -303,8 +310,9 @@ def band_matrix(bands, first_row=0):
         rows.append(node[inside] - first_row)
         cols.append(node[inside] + offset)
         vals.append(bands[first_row:, k][inside])
-    return sp.coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                         shape=(n + 1 - first_row, n + 1)).tocsr()
+    return sp.coo_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n + 1 - first_row, n + 1)
+    ).tocsr()
 
 
 def lapack_bands(bands):
@@ -353,7 +361,7 @@ def _apply_pattern(pattern, factor, y, axis, first_row):
     if first_row == 0:
         o[0] = factor * _stencil_sum(((p00, y0[0]), (p01, y0[1])))
     if len(y0) > 2:
-        o[1 - first_row:-1] = factor * _stencil_sum(((p10, y0[:-2]), (p00 + p11, y0[1:-1]), (p01, y0[2:])))
+        o[1 - first_row : -1] = factor * _stencil_sum(((p10, y0[:-2]), (p00 + p11, y0[1:-1]), (p01, y0[2:])))
     o[-1] = factor * _stencil_sum(((p10, y0[-2]), (p11, y0[-1])))
     return out
 
@@ -449,7 +457,7 @@ class SpaceMesh:
         h = np.linalg.norm(np.diff(xy, axis=0), axis=1)
         M = np.zeros((len(idx), len(idx)))
         for e, he in enumerate(h):
-            M[e:e + 2, e:e + 2] += element_mass(he)
+            M[e : e + 2, e : e + 2] += element_mass(he)
         return M
 
     def boundary_coordinates(self, name):

@@ -55,11 +55,11 @@ class BlockForwardSubstitution:
     def _prepare(self, J):
         indptr, indices = J.indptr, J.indices
         self._blocks = []
-        orderings = {}   # interior blocks share one pattern: order it once
+        orderings = {}  # interior blocks share one pattern: order it once
         for r0, r1 in self.ranges:
             n = r1 - r0
             seg = np.arange(indptr[r0], indptr[r1])
-            local_rows = np.repeat(np.arange(n), np.diff(indptr[r0:r1 + 1]))
+            local_rows = np.repeat(np.arange(n), np.diff(indptr[r0 : r1 + 1]))
             cols = indices[seg]
             on = cols >= r0
             lr, lc = local_rows[on], cols[on] - r0
@@ -74,9 +74,21 @@ class BlockForwardSubstitution:
                 orderings[key] = (perm, kl, ku, (ku + pr - pc) * n + pc)
             perm, kl, ku, band_index = orderings[key]
             off = ~on
-            self._blocks.append(dict(r0=r0, r1=r1, n=n, perm=perm, kl=kl, ku=ku, diag_pos=seg[on],
-                                     band_index=band_index, off_pos=seg[off], off_rows=local_rows[off],
-                                     off_cols=cols[off]))
+            self._blocks.append(
+                dict(
+                    r0=r0,
+                    r1=r1,
+                    n=n,
+                    perm=perm,
+                    kl=kl,
+                    ku=ku,
+                    diag_pos=seg[on],
+                    band_index=band_index,
+                    off_pos=seg[off],
+                    off_rows=local_rows[off],
+                    off_cols=cols[off],
+                )
+            )
         self._pattern = (J.shape, J.nnz, indices.ctypes.data)
 
     def factor(self, J):
@@ -127,8 +139,7 @@ class BlockForwardSubstitution:
             # LAPACK gbsv storage: kl extra rows on top receive the fill of partial pivoting
             ab = np.zeros((2 * kl + ku + 1) * n)
             ab[blk["band_index"] + kl * n] = data[blk["diag_pos"]]
-            _, _, y, info = dgbsv(kl, ku, ab.reshape(2 * kl + ku + 1, n), b[blk["perm"]],
-                                  overwrite_ab=1, overwrite_b=1)
+            _, _, y, info = dgbsv(kl, ku, ab.reshape(2 * kl + ku + 1, n), b[blk["perm"]], overwrite_ab=1, overwrite_b=1)
             if info != 0:
                 raise SingularBlockError(f"block {k} of the space march is singular (LAPACK gbsv info {info})")
             x[r0 + blk["perm"]] = y

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from flexible.spacetime.elements import (Line2, apply_difference, apply_mass, assemble_line, gauss_01,
-                                         line_weights)
+from flexible.spacetime.elements import Line2, apply_difference, apply_mass, assemble_line, gauss_01, line_weights
 
 
 class SpaceTimeMesh:
@@ -148,8 +147,8 @@ class SpaceTimeMesh:
         xi, wxi = gauss_01(n_space)
         tau, wtau = gauss_01(n_time)
         ls, dls = Line2.shape(xi[:, None])
-        ls, dls = ls.T, dls[0, :, 0] / self.h_s    # (2, r), (2,)
-        lt = Line2.shape(tau[:, None])[0].T       # (2, q)
+        ls, dls = ls.T, dls[0, :, 0] / self.h_s  # (2, r), (2,)
+        lt = Line2.shape(tau[:, None])[0].T  # (2, q)
         N = np.empty((4, n_space, n_time))
         G = np.empty((4, n_space, n_time))
         for a, (i, j) in enumerate(((0, 0), (1, 0), (0, 1), (1, 1))):
@@ -160,5 +159,4 @@ class SpaceTimeMesh:
 
     def __repr__(self):
         """Its length, element counts and time window."""
-        return (f"SpaceTimeMesh(L={self.length}, n_s={self.n_s}, n_t={self.n_t}, "
-                f"t=[{self.t_start}, {self.t_end}])")
+        return f"SpaceTimeMesh(L={self.length}, n_s={self.n_s}, n_t={self.n_t}, t=[{self.t_start}, {self.t_end}])"

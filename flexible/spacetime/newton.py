@@ -26,8 +26,7 @@ class NewtonError(RuntimeError):
         self.z = z
 
 
-def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0,
-           scale=None):
+def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0, scale=None):
     """Solve ``R(z) = 0`` by Newton's method with backtracking.
 
     Parameters
@@ -80,13 +79,15 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
     history = [r0 / scale]
     rel = history[-1]
     it = 0
+
     def done(rel):
         return rel <= tol or rel * scale <= atol
 
     while not done(rel):
         if it >= max_iterations:
-            raise NewtonError(f"Newton did not converge: relative residual {rel:.3e} after {it} iterations "
-                              f"(tolerance {tol:.1e})", z)
+            raise NewtonError(
+                f"Newton did not converge: relative residual {rel:.3e} after {it} iterations (tolerance {tol:.1e})", z
+            )
         it += 1
         dz = linear_solver.factor(J).solve(-R)
         if not np.all(np.isfinite(dz)):
@@ -100,8 +101,9 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
                 break
             step *= 0.5
         else:
-            raise NewtonError(f"Newton step {it} found no decrease of the residual "
-                              f"(relative residual {norm_old / scale:.3e})", z)
+            raise NewtonError(
+                f"Newton step {it} found no decrease of the residual (relative residual {norm_old / scale:.3e})", z
+            )
         z = z + step * dz
         rel = norm_new / scale
         history.append(rel)
@@ -110,5 +112,10 @@ def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, 
             J, R = jacobian(z)
         else:
             R = R_new
-    return z, {"iterations": it, "residual": float(rel), "residual_abs": float(np.max(np.abs(R))),
-               "history": [float(h) for h in history], "time_s": time.perf_counter() - t_start}
+    return z, {
+        "iterations": it,
+        "residual": float(rel),
+        "residual_abs": float(np.max(np.abs(R))),
+        "history": [float(h) for h in history],
+        "time_s": time.perf_counter() - t_start,
+    }

@@ -32,8 +32,15 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from flexible.spacetime.elements import (Line2, assemble_line, band_matrix, difference_bands, gauss_01, line_weights,
-                                         mass_bands)
+from flexible.spacetime.elements import (
+    Line2,
+    assemble_line,
+    band_matrix,
+    difference_bands,
+    gauss_01,
+    line_weights,
+    mass_bands,
+)
 
 
 def _time_operators(n_t, h):
@@ -75,8 +82,21 @@ class ProductSystem:
         :mod:`flexible.models.membrane`); ``f0`` then holds ``n_modes`` rows.
     """
 
-    def __init__(self, model, space, times, x0, v0, f0, actuated, prescribed, gamma, space_quadrature=2,
-                 time_quadrature=2, basis=None):
+    def __init__(
+        self,
+        model,
+        space,
+        times,
+        x0,
+        v0,
+        f0,
+        actuated,
+        prescribed,
+        gamma,
+        space_quadrature=2,
+        time_quadrature=2,
+        basis=None,
+    ):
         self.model, self.space = model, space
         self.t = np.asarray(times, float)
         self.n_t = n_t = len(self.t) - 1
@@ -86,8 +106,10 @@ class ProductSystem:
         self.act = np.asarray(space.boundaries[actuated])
         self.pre = np.asarray(space.boundaries[prescribed])
         if len(self.act) != len(self.pre):
-            raise ValueError(f"the actuated boundary has {len(self.act)} nodes and the prescribed one "
-                             f"{len(self.pre)}: one basis serves both only with as many")
+            raise ValueError(
+                f"the actuated boundary has {len(self.act)} nodes and the prescribed one "
+                f"{len(self.pre)}: one basis serves both only with as many"
+            )
         self.basis = np.eye(len(self.act)) if basis is None else np.asarray(basis, float)
         self.n_modes = n_f = self.basis.shape[1]
         self.x0 = np.asarray(x0, float).reshape(n_n, m)
@@ -98,8 +120,8 @@ class ProductSystem:
         self._element_data(space_quadrature, time_quadrature)
         self.C_t, self.M_t = _time_operators(n_t, h)
         # traction sum_k f_k phi_k on the actuated boundary, servo tested with the same phi_k
-        self.M_f = space.boundary_mass(actuated) @ self.basis              # (n_b, n_modes)
-        self.M_eta = self.basis.T @ space.boundary_mass(prescribed)        # (n_modes, n_b)
+        self.M_f = space.boundary_mass(actuated) @ self.basis  # (n_b, n_modes)
+        self.M_eta = self.basis.T @ space.boundary_mass(prescribed)  # (n_modes, n_b)
         self.gamma_load = np.einsum("bk,tbm->tkm", self.basis, self._boundary_load(prescribed, gamma))
         w_t = line_weights(h, n_t)[1:]
         self.f_ext = w_t[:, None, None] * self.node_volume[None, :, None] * np.asarray(model.body_force)[None, None, :]
@@ -110,18 +132,18 @@ class ProductSystem:
     def _element_data(self, nq_s, nq_t):
         sp_el = self.space.element
         xi, w = sp_el.gauss(nq_s)
-        N, dN = sp_el.shape(xi)                                   # (P, k), (P, k, dim)
-        X = self.space.nodes[self.space.elements]                 # (E, k, dim)
-        J = np.einsum("eka,pkb->epab", X, dN)                     # dX/dxi
+        N, dN = sp_el.shape(xi)  # (P, k), (P, k, dim)
+        X = self.space.nodes[self.space.elements]  # (E, k, dim)
+        J = np.einsum("eka,pkb->epab", X, dN)  # dX/dxi
         Jinv = np.linalg.inv(J)
         detJ = np.linalg.det(J)
         if np.any(detJ <= 0):
             raise ValueError("a spatial element is inverted or degenerate")
-        self.grad = np.einsum("pkb,epba->epka", dN, Jinv)         # dN/ds (E, P, k, dim)
+        self.grad = np.einsum("pkb,epba->epka", dN, Jinv)  # dN/ds (E, P, k, dim)
         self.N = N
-        self.w_s = w[None, :] * detJ                              # (E, P)
+        self.w_s = w[None, :] * detJ  # (E, P)
         tau, wt = gauss_01(nq_t)
-        self.Lt = Line2.shape(tau[:, None])[0]                    # (Q, 2)
+        self.Lt = Line2.shape(tau[:, None])[0]  # (Q, 2)
         self.w_t = wt * self.h_t
         # consistent spatial mass and nodal volumes, integrated exactly whatever the stiffness rule
         E, k = self.space.elements.shape
@@ -132,23 +154,24 @@ class ProductSystem:
         rows = np.repeat(self.space.elements, k, axis=1).ravel()
         cols = np.tile(self.space.elements, (1, k)).ravel()
         self.M_s = sp.coo_matrix((Me.ravel(), (rows, cols)), shape=(self.n_n, self.n_n)).tocsr()
-        self.node_volume = np.bincount(self.space.elements.ravel(), weights=np.einsum("ep,pa->ea", wm, Nm).ravel(),
-                                       minlength=self.n_n)
+        self.node_volume = np.bincount(
+            self.space.elements.ravel(), weights=np.einsum("ep,pa->ea", wm, Nm).ravel(), minlength=self.n_n
+        )
 
     def _boundary_load(self, name, gamma, order=3):
         """``int int N_a L_j gamma`` on a boundary, (n_t, n_b, m)."""
         idx = self.space.boundaries[name]
         tau, wt = gauss_01(order)
-        tq = self.t[:-1, None] + self.h_t * tau[None, :]          # (n_t, order)
+        tq = self.t[:-1, None] + self.h_t * tau[None, :]  # (n_t, order)
         Lt = Line2.shape(tau[:, None])[0]
         if self.space.element.dim == 1:
             pts = self.space.nodes[idx]
             g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, 1, self.m)
-            per = np.einsum("kqpc,qd,q->kdpc", g, Lt, wt * self.h_t)           # (n_t, 2, 1, m)
+            per = np.einsum("kqpc,qd,q->kdpc", g, Lt, wt * self.h_t)  # (n_t, 2, 1, m)
         else:
             xy = self.space.nodes[idx]
             xe, we = gauss_01(2)
-            Le = Line2.shape(xe[:, None])[0]                      # (2 pts, 2 nodes)
+            Le = Line2.shape(xe[:, None])[0]  # (2 pts, 2 nodes)
             seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
             pts = (xy[:-1, None, :] * Le[None, :, 0, None] + xy[1:, None, :] * Le[None, :, 1, None]).reshape(-1, 2)
             g = np.asarray(gamma(pts, tq.ravel()), float).reshape(self.n_t, order, len(seg), 2, self.m)
@@ -182,9 +205,9 @@ class ProductSystem:
             Applied traction coefficients on the actuated boundary.
         """
         n_t, n_n, m = self.n_t, self.n_n, self.m
-        X = np.concatenate([self.x0[None], z[:self.n_field].reshape(n_t, n_n, m)])
-        V = np.concatenate([self.v0[None], z[self.n_field:2 * self.n_field].reshape(n_t, n_n, m)])
-        F = np.concatenate([self.f0[None], z[2 * self.n_field:].reshape(n_t, self.n_modes, m)])
+        X = np.concatenate([self.x0[None], z[: self.n_field].reshape(n_t, n_n, m)])
+        V = np.concatenate([self.v0[None], z[self.n_field : 2 * self.n_field].reshape(n_t, n_n, m)])
+        F = np.concatenate([self.f0[None], z[2 * self.n_field :].reshape(n_t, self.n_modes, m)])
         return X, V, F
 
     def pack(self, X, V, F):
@@ -231,14 +254,25 @@ class ProductSystem:
         Ms = sp.kron(self.M_s, Im)
         n_f = self.n_modes
         kin = sp.hstack([sp.kron(C1, In), -sp.kron(M1, In), sp.csr_matrix((self.n_field, n_t * n_f * m))])
-        Pa = sp.coo_matrix((np.ones(len(self.act)), (self.act, np.arange(len(self.act)))),
-                           shape=(n_n, len(self.act))).tocsr()
-        mom = sp.hstack([sp.csr_matrix((self.n_field, self.n_field)), self.model.density * sp.kron(C1, Ms),
-                         -sp.kron(M1, sp.kron(Pa @ sp.csr_matrix(self.M_f), Im))])
-        Pe = sp.coo_matrix((np.ones(len(self.pre)), (np.arange(len(self.pre)), self.pre)),
-                           shape=(len(self.pre), n_n)).tocsr()
-        servo = sp.hstack([sp.kron(M1, sp.kron(sp.csr_matrix(self.M_eta) @ Pe, Im)),
-                           sp.csr_matrix((n_t * n_f * m, self.n_field + n_t * n_f * m))])
+        Pa = sp.coo_matrix(
+            (np.ones(len(self.act)), (self.act, np.arange(len(self.act)))), shape=(n_n, len(self.act))
+        ).tocsr()
+        mom = sp.hstack(
+            [
+                sp.csr_matrix((self.n_field, self.n_field)),
+                self.model.density * sp.kron(C1, Ms),
+                -sp.kron(M1, sp.kron(Pa @ sp.csr_matrix(self.M_f), Im)),
+            ]
+        )
+        Pe = sp.coo_matrix(
+            (np.ones(len(self.pre)), (np.arange(len(self.pre)), self.pre)), shape=(len(self.pre), n_n)
+        ).tocsr()
+        servo = sp.hstack(
+            [
+                sp.kron(M1, sp.kron(sp.csr_matrix(self.M_eta) @ Pe, Im)),
+                sp.csr_matrix((n_t * n_f * m, self.n_field + n_t * n_f * m)),
+            ]
+        )
         # equation order: momentum rows share the Q numbering, kinematics the V one, servo the f one
         self.J_const = sp.vstack([mom, kin, servo]).tocsr()
         self._Pa, self._Pe = Pa, Pe
@@ -248,9 +282,9 @@ class ProductSystem:
         n_t, m = self.n_t, self.m
         el = self.space.elements
         E, k = el.shape
-        kk = np.arange(n_t)[:, None, None, None, None]            # time interval
-        cc = np.arange(2)[None, None, :, None, None]              # local time node
-        aa = el[None, :, None, :, None]                           # spatial node
+        kk = np.arange(n_t)[:, None, None, None, None]  # time interval
+        cc = np.arange(2)[None, None, :, None, None]  # local time node
+        aa = el[None, :, None, :, None]  # spatial node
         ii = np.arange(m)[None, None, None, None, :]
         jn = np.broadcast_to(kk + cc, (n_t, E, 2, k, m))
         node = np.broadcast_to(aa, (n_t, E, 2, k, m))
@@ -293,11 +327,13 @@ class ProductSystem:
         ndarray (n_t, E, P, Q, m, dim)
             For every time element, spatial element, spatial and temporal Gauss point.
         """
-        Xe = X[:, self.space.elements]                            # (n_t + 1, E, k, m)
+        Xe = X[:, self.space.elements]  # (n_t + 1, E, k, m)
         G0 = np.einsum("tekm,epkd->tepmd", Xe[:-1], self.grad)
         G1 = np.einsum("tekm,epkd->tepmd", Xe[1:], self.grad)
-        return G0[:, :, :, None] * self.Lt[None, None, None, :, 0, None, None] + \
-            G1[:, :, :, None] * self.Lt[None, None, None, :, 1, None, None]
+        return (
+            G0[:, :, :, None] * self.Lt[None, None, None, :, 0, None, None]
+            + G1[:, :, :, None] * self.Lt[None, None, None, :, 1, None, None]
+        )
 
     def internal_force(self, X, with_tangent=False):
         """The internal forces at all nodes and, optionally, the element tangents.
@@ -328,7 +364,7 @@ class ProductSystem:
         else:
             P = self.model.piola(flat)
         P = P.reshape(shape)
-        W = self.w_s[None, :, :, None] * self.w_t[None, None, None, :]          # (1, E, P, Q)
+        W = self.w_s[None, :, :, None] * self.w_t[None, None, None, :]  # (1, E, P, Q)
         # local test functions grad(N_a) L_c: (E, P, Q, 2, k, dim)
         B = self.grad[:, :, None, None, :, :] * self.Lt[None, None, :, :, None, None]
         Fe = np.einsum("tepq,epqcad,tepqid->tecai", np.broadcast_to(W, (n_t,) + W.shape[1:]), B, P)
@@ -338,8 +374,9 @@ class ProductSystem:
             np.add.at(out, (np.arange(c, n_t + c)[:, None, None], el[None, :, :]), Fe[:, :, c])
         if not with_tangent:
             return out
-        Ke = np.einsum("tepq,epqcax,tepqixjy,epqdby->tecaidbj", np.broadcast_to(W, (n_t,) + W.shape[1:]), B, A, B,
-                       optimize=True)
+        Ke = np.einsum(
+            "tepq,epqcax,tepqixjy,epqdby->tecaidbj", np.broadcast_to(W, (n_t,) + W.shape[1:]), B, A, B, optimize=True
+        )
         return out, Ke.reshape(n_t, E, 2 * k * m, 2 * k * m)
 
     # -- residual and Jacobian -----------------------------------------------------
@@ -362,16 +399,20 @@ class ProductSystem:
             Fint = self.internal_force(X)
         n_t, m = self.n_t, self.m
 
-        def in_time(T, Y):              # T (n_t x n_t + 1) along the time axis of Y (n_t + 1, n, m)
+        def in_time(T, Y):  # T (n_t x n_t + 1) along the time axis of Y (n_t + 1, n, m)
             return (T @ Y.reshape(len(Y), -1)).reshape(n_t, Y.shape[1], m)
 
-        def in_space(S, Y):             # S (n' x n) along the node axis of Y (T, n, m)
+        def in_space(S, Y):  # S (n' x n) along the node axis of Y (T, n, m)
             T_, n, _ = Y.shape
             return (S @ Y.transpose(1, 0, 2).reshape(n, -1)).reshape(S.shape[0], T_, m).transpose(1, 0, 2)
 
         kin = in_time(self.C_t, X) - in_time(self.M_t, V)
-        mom = (self.model.density * in_space(self.M_s, in_time(self.C_t, V)) + Fint[1:]
-               - in_space(self._Pa @ self.M_f, in_time(self.M_t, F)) - self.f_ext)
+        mom = (
+            self.model.density * in_space(self.M_s, in_time(self.C_t, V))
+            + Fint[1:]
+            - in_space(self._Pa @ self.M_f, in_time(self.M_t, F))
+            - self.f_ext
+        )
         servo = in_space(sp.csr_matrix(self.M_eta), in_time(self.M_t, X[:, self.pre])) - self.gamma_load
         return np.concatenate([mom.ravel(), kin.ravel(), servo.ravel()])
 

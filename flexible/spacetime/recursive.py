@@ -45,7 +45,7 @@ def _time_stencils(mesh):
     """Coefficients of ``C_t`` and ``M_t`` per test row ``j = 1..n_t`` and column offset ``-1, 0, +1``."""
     C = difference_bands(mesh.n_t)[1:]
     M = mass_bands(mesh.h_t, mesh.n_t)[1:]
-    C[0, 0] = M[0, 0] = 0.0     # the column t_0 is the known initial line
+    C[0, 0] = M[0, 0] = 0.0  # the column t_0 is the known initial line
     return C, M
 
 
@@ -67,7 +67,7 @@ class SpaceStepping:
         self.system = system
         self.mesh, self.model, self.m = system.mesh, system.model, system.m
         self.C, self.M = _time_stencils(self.mesh)
-        self.S = mass_bands(self.mesh.h_s, self.mesh.n_s)     # space mass, rows = lines 0..n_s
+        self.S = mass_bands(self.mesh.h_s, self.mesh.n_s)  # space mass, rows = lines 0..n_s
         self.n = 2 * self.mesh.n_t * self.m
         self.kl = self.ku = 4 * self.m - 1
 
@@ -131,10 +131,10 @@ class SpaceStepping:
         """Equations of the slab that finds line ``i``: momentum of line ``i + 1``, kinematics of line ``i``."""
         mesh, sysm, m = self.mesh, self.system, self.m
         ns = mesh.n_s
-        out = sysm.internal_force(X[i:i + 2], with_tangent=with_tangent)
-        F2, Ke = (out if with_tangent else (out, None))
+        out = sysm.internal_force(X[i : i + 2], with_tangent=with_tangent)
+        F2, Ke = out if with_tangent else (out, None)
         up = i + 1
-        below, on, above = self.S[up]   # row up of the space mass M_s
+        below, on, above = self.S[up]  # row up of the space mass M_s
         smass = below * V[i] + on * V[up] + (above * V[up + 1] if up < ns else 0.0)
         mom = self.model.inertia * mesh.time_derivative(smass) + F2[1, 1:] + fixed
         if up == ns:
@@ -149,10 +149,10 @@ class SpaceStepping:
         K = np.zeros((nt + 1, 3, m, m))
         for a, ja in ((1, 0), (3, 1)):
             for b, jb in ((0, 0), (2, 1)):
-                K[ja:ja + nt, jb - ja + 1] += Ke[:, a, b]
+                K[ja : ja + nt, jb - ja + 1] += Ke[:, a, b]
         blocks = np.zeros((nt, 3, 2 * m, 2 * m))
         blocks[:, :, :m, :m] = K[1:]
-        blocks[:, 0, :m, :m] *= (np.arange(1, nt + 1) > 1)[:, None, None]   # t_0 is known
+        blocks[:, 0, :m, :m] *= (np.arange(1, nt + 1) > 1)[:, None, None]  # t_0 is known
         blocks[:, :, :m, m:] = (below * self.C)[:, :, None, None] * np.diag(self.model.inertia)
         self._kinematics_blocks(blocks)
         return R, blocks
@@ -242,21 +242,23 @@ class SpaceStepping:
             # what the lines already found contribute to the momentum balance of line i + 1
             fixed = -body[i + 1]
             if i + 2 <= ns:
-                fixed = fixed + sysm.internal_force(X[i + 1:i + 3])[0, 1:]
+                fixed = fixed + sysm.internal_force(X[i + 1 : i + 3])[0, 1:]
             R, blocks = self._line_residual(i, X, V, fixed, True)
             r = float(np.max(np.abs(R)))
             it = 0
             while r > limit:
                 if it >= max_iterations:
-                    raise NewtonError(f"Newton did not converge in slab {ns - i} (line s = {mesh.s[i]:.4g}): "
-                                      f"residual {r:.3e} after {it} iterations (limit {limit:.1e})")
+                    raise NewtonError(
+                        f"Newton did not converge in slab {ns - i} (line s = {mesh.s[i]:.4g}): "
+                        f"residual {r:.3e} after {it} iterations (limit {limit:.1e})"
+                    )
                 it += 1
                 y = self._pack(X[i], V[i])
                 dy = self._solve(blocks, R)
                 if not np.all(np.isfinite(dy)):
                     raise NewtonError(f"slab {ns - i}: Newton step {it} is not finite")
                 step, r_old = 1.0, r
-                for _ in range(9):   # backtracking, as in the simultaneous Newton
+                for _ in range(9):  # backtracking, as in the simultaneous Newton
                     self._unpack(y - step * dy, X[i], V[i])
                     R_try, _ = self._line_residual(i, X, V, fixed, False)
                     r = float(np.max(np.abs(R_try)))
@@ -264,15 +266,21 @@ class SpaceStepping:
                         break
                     step *= 0.5
                 else:
-                    raise NewtonError(f"slab {ns - i}: Newton step {it} found no decrease of the residual "
-                                      f"({r_old:.3e})")
+                    raise NewtonError(
+                        f"slab {ns - i}: Newton step {it} found no decrease of the residual ({r_old:.3e})"
+                    )
                 if r > limit:
                     R, blocks = self._line_residual(i, X, V, fixed, True)
             iterations.append(it)
             worst = max(worst, r)
         F = contact_forces(sysm, X, V, lines=[0])[:, 0]
-        return F, {"iterations": iterations, "residual_abs": worst, "slab_unknowns": self.n,
-                   "slabs": ns + 1, "time_s": time.perf_counter() - t0}
+        return F, {
+            "iterations": iterations,
+            "residual_abs": worst,
+            "slab_unknowns": self.n,
+            "slabs": ns + 1,
+            "time_s": time.perf_counter() - t0,
+        }
 
 
 def contact_forces(system, X, V, lines=None):
@@ -303,25 +311,25 @@ def contact_forces(system, X, V, lines=None):
     mesh, model = system.mesh, system.model
     hs, nt, ns = mesh.h_s, mesh.n_t, mesh.n_s
     lines = np.arange(ns + 1) if lines is None else np.asarray(lines)
-    share = element_weights(hs)[0]            # int N_a ds of one node of an element
+    share = element_weights(hs)[0]  # int N_a ds of one node of an element
     own_body = share * model.body_force[None, :] * mesh.time_weights()[:, None]
     s_el = np.array([0.0, hs])
     rhs, f0 = [], []
-    for i in lines:   # one element row each: O(n_t)
+    for i in lines:  # one element row each: O(n_t)
         lower = i < ns
         e = i if lower else ns - 1
         node = 0 if lower else 1
-        row = system.internal_force(X[e:e + 2])[node, 1:]
-        inertia = model.inertia * mesh.time_derivative(apply_mass(V[e:e + 2], hs)[node])
-        static = semidiscrete_force(model, s_el, X[e:e + 2, 0], per_element=True)[0, node]
+        row = system.internal_force(X[e : e + 2])[node, 1:]
+        inertia = model.inertia * mesh.time_derivative(apply_mass(V[e : e + 2], hs)[node])
+        static = semidiscrete_force(model, s_el, X[e : e + 2, 0], per_element=True)[0, node]
         if lower:
             rhs.append(-(inertia + row - own_body))
             f0.append(system.f0 if i == 0 else share * model.body_force - static)
         else:
             rhs.append(inertia + row - own_body)
             f0.append(static - share * model.body_force)
-    rhs, f0 = np.stack(rhs, axis=1), np.stack(f0)               # (n_t, k, m), (k, m)
-    M_t = mass_bands(mesh.h_t, nt)[1:]        # rows t_1 .. t_n; the column t_0 holds the known f0
+    rhs, f0 = np.stack(rhs, axis=1), np.stack(f0)  # (n_t, k, m), (k, m)
+    M_t = mass_bands(mesh.h_t, nt)[1:]  # rows t_1 .. t_n; the column t_0 holds the known f0
     rhs[0] -= M_t[0, 0] * f0
     f = solve_banded((1, 1), lapack_bands(M_t), rhs.reshape(nt, -1)).reshape(rhs.shape)
     return np.concatenate([f0[None], f], axis=0)

@@ -50,30 +50,42 @@ class PointMass(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import build_trajectory
+
         t = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
         traj = build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
         _, _, acc = traj.evaluate(t)
         u = scene["mass.m"] * (acc - np.asarray(scene["gravity"]))
         d = u.shape[1]
-        return PointMassPlan(scene["scene.name"], t, u, [f"mass.f{c}" for c in "xyz"[:d]], traj,
-                             stats={"runtime_s": 0.0})
+        return PointMassPlan(
+            scene["scene.name"], t, u, [f"mass.f{c}" for c in "xyz"[:d]], traj, stats={"runtime_s": 0.0}
+        )
 
     def report(self, plan, scene):
         return [f"{scene['scene.name']}: point mass, peak force {np.abs(plan.u).max():.4g} N"]
 
     def footprint(self, scene, sizes, parallel=None):
         n = 8 * 10 * (sizes.get("time.elements", scene["time.elements"]) + 1)
-        return dict(total=n, items={"time-node arrays": n}, solver="closed form", how="closed form",
-                    lower=n, lower_items={"time-node arrays": n}, unknowns=None, nonzeros=None, notes=[])
+        return dict(
+            total=n,
+            items={"time-node arrays": n},
+            solver="closed form",
+            how="closed form",
+            lower=n,
+            lower_items={"time-node arrays": n},
+            unknowns=None,
+            nonzeros=None,
+            notes=[],
+        )
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.result import Verification
+
         m, g = scene["mass.m"], np.asarray(scene["gravity"])
         t, u = plan.t, plan.u
         pos, vel, _ = plan.trajectory.evaluate(t[:1])
         x, v = pos[0].copy(), vel[0].copy()
         sim = [x.copy()]
-        for j in range(len(t) - 1):        # velocity Verlet with the force linear in between
+        for j in range(len(t) - 1):  # velocity Verlet with the force linear in between
             h = t[j + 1] - t[j]
             a0, a1 = u[j] / m + g, u[j + 1] / m + g
             x = x + h * v + h * h / 6 * (2 * a0 + a1)
@@ -83,9 +95,16 @@ class PointMass(Kind):
         want = plan.trajectory.position(t)
         err = np.linalg.norm(sim - want, axis=1)
         dist = float(np.sum(np.linalg.norm(np.diff(want, axis=0), axis=1)))
-        return Verification(t=t, prescribed=want, simulated=sim, error=err, distance=dist, runtime_s=0.0,
-                            size=1.0, settings={"model": "exact integration of m x'' = u + m g", "steps": len(t) - 1,
-                                                "elements": 0})
+        return Verification(
+            t=t,
+            prescribed=want,
+            simulated=sim,
+            error=err,
+            distance=dist,
+            runtime_s=0.0,
+            size=1.0,
+            settings={"model": "exact integration of m x'' = u + m g", "steps": len(t) - 1, "elements": 0},
+        )
 
 
 KIND = PointMass()
