@@ -202,7 +202,9 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
     """
     from flexible.semidiscrete import static_equilibrium, EquilibriumError
 
-    model = planner.build_model(beam_scene(scene, [0.0, 0.0, 0.0]))
+    from ffcontrol.kinds.beam import KIND as BEAM
+
+    model = BEAM.model(scene)
     ns = scene["beam.elements"]
 
     def tip(theta0):
@@ -230,34 +232,49 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
     )
 
 
-def beam_scene(scene, anchor):
-    """The beam sub-problem of an arm scene as a beam scene (fully servo-constrained and actuated).
+def beam_problem(scene, anchor, trajectory=None):
+    """The beam of an arm scene as its own inverse problem: clamped at C in the pose ``anchor`` at rest,
+    fully servo-constrained at the tool P and fully actuated at C.
 
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
-        An arm scene.
+        An arm scene (its ``beam.*``, ``trajectory``, ``time``, ``solver`` and ``checks`` keys).
     anchor : sequence of 3 float
-        ``beam.anchor``: the clamp's pose ``(x, y, theta)`` at rest [m, m, rad].
+        The clamp's pose ``(x, y, theta)`` at rest [m, m, rad].
+    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
+        The tool pose of P in world coordinates instead of the scene's ``trajectory`` table.
 
     Returns
     -------
-    ffcontrol.scene.Scene
-        A copy of ``scene`` of kind ``beam``, servo-constrained in ``x, y, theta`` at
-        ``s = L`` and actuated in ``fx, fy, m`` at ``s = 0``.
+    ffcontrol.problem.ContinuumProblem
     """
-    from ffcontrol.scene import Scene
+    from ffcontrol.kinds.beam import KIND as BEAM
+    from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions, TablePath, as_trajectory
 
-    sub = Scene(scene)
-    sub.update(
-        {
-            "scene.kind": "beam",
-            "beam.anchor": list(anchor),
-            "beam.servo": ["x", "y", "theta"],
-            "beam.actuation": ["fx", "fy", "m"],
-        }
+    model = BEAM.model(scene)
+    if trajectory is None:
+        path, start = TablePath.from_scene(scene), tuple(scene["trajectory.start"])
+    else:
+        traj = as_trajectory(trajectory, 3)
+        path, start = GivenPath(traj), tuple(traj.position(np.array([scene["time.start"]]))[0])
+    every = (0, 1, 2)
+    return ContinuumProblem(
+        kind=BEAM.name,
+        name=scene["beam.name"],
+        scene_name=scene["scene.name"],
+        model=model,
+        elements=scene["beam.elements"],
+        t_start=scene["time.start"],
+        t_end=scene["time.end"],
+        time_elements=scene["time.elements"],
+        path=path,
+        start=start,
+        servo_components=every,
+        actuated_components=every,
+        equilibrium={"anchor": list(anchor), "held": list(every)},
+        solver=SolverOptions.from_scene(scene),
     )
-    return sub
 
 
 def plan_arm(scene, trajectory=None, linear_solver=None):
@@ -301,10 +318,12 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     if trajectory is None:
         start = scene["trajectory.start"]
     else:
-        start = planner._as_trajectory(trajectory, 3).position(np.array([scene["time.start"]]))[0]
+        from ffcontrol.problem import as_trajectory
+
+        start = as_trajectory(trajectory, 3).position(np.array([scene["time.start"]]))[0]
     theta0 = clamp_angle(scene, start[2])
     t_clamp = time.perf_counter()
-    beam = planner.plan(beam_scene(scene, [0.0, 0.0, theta0]), linear_solver=linear_solver, trajectory=trajectory)
+    beam = planner.plan_problem(beam_problem(scene, [0.0, 0.0, theta0], trajectory), linear_solver=linear_solver)
     t_beam = time.perf_counter()
     chain, kin = build_chain(scene)
     t = beam.t
@@ -380,7 +399,7 @@ def check_arm(scene):
         :func:`ffcontrol.planner.prepare` of the beam sub-problem, clamped at
         the angle that holds the tool at its start orientation (the beam's own
         checks, for ``ffcontrol check`` to report).
-    sub : Scene
+    sub : ffcontrol.problem.ContinuumProblem
         That beam sub-problem.
     lines : list of str
         The links, their reach, the pose at rest, and the inverse kinematics of
@@ -391,7 +410,7 @@ def check_arm(scene):
 
     start = np.asarray(scene["trajectory.start"], float)
     theta0 = clamp_angle(scene, start[2])
-    sub = beam_scene(scene, [0.0, 0.0, theta0])
+    sub = beam_problem(scene, [0.0, 0.0, theta0])
     chain, kin = build_chain(scene)
     inner, outer = kin.reach()
     lines = [
@@ -400,7 +419,7 @@ def check_arm(scene):
         f"elbow {scene['arm.elbow']}; "
         f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"
     ]
-    prep = planner.prepare(sub)
+    prep = planner.prepare_problem(sub)
     t = prep["mesh"].t
     P = prep["servo"].position(t)
     L = scene["beam.L"]

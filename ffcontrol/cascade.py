@@ -337,63 +337,64 @@ def body_expressions(body, pose_traj, lam_expr, gravity):
     return forces, points
 
 
-def rope_scene(scene, k, start, force0):
-    """The scene of rope ``k`` (1..4): the transport's rope data, end force and servo end point.
+def rope_problem(scene, k, attachment, end_force):
+    """The inverse problem of rope ``k`` (1..4): the transport's rope data, its end on the body's
+    attachment point and loaded by the reaction of the contact force.
 
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
-        A transport scene (its ``rope.*``, ``time.*``, ``solver.*``, ``checks.*`` and ``verify.*``).
+        A transport scene (its ``rope.*``, ``time.*``, ``solver.*`` and ``checks.*``).
     k : int
         Number of the rope, 1 to 4; the rope is called ``rope{k}``.
-    start : array_like, shape (3,)
-        Attachment point at the start: the constant trajectory of the rope's end ``s = L`` [m].
-    force0 : array_like, shape (3,)
-        Force on the rope's end ``s = L`` at the start (the reaction of the contact force) [N]:
-        the scene's constant end force, which the plan replaces by the time-varying one.
+    attachment : ffcontrol.trajectories.Trajectory
+        The path of the attachment point, which the rope's end ``s = L`` follows [m].
+    end_force : ffcontrol.trajectories.Trajectory
+        Force of the body on the rope's end ``s = L`` [N].
 
     Returns
     -------
-    ffcontrol.scene.Scene
-        A rope scene with a force end.
+    ffcontrol.problem.ContinuumProblem
+        Every rope is solved by space stepping (``solver.method`` of a transport scene is not read).
     """
-    from ffcontrol.scene import scene_from_dict
+    from ffcontrol.kinds.rope import KIND as ROPE
+    from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions
+    from flexible.models.base import EndCondition
+    from flexible.models.string import String
 
-    data = {
-        "gravity": scene["gravity"],
-        "scene": {"name": f"{scene['scene.name']}_rope{k}", "kind": "rope"},
-        "time": {"start": scene["time.start"], "end": scene["time.end"], "elements": scene["time.elements"]},
-        "rope": {
-            "name": f"rope{k}",
-            "law": scene["rope.law"],
-            "law_parameters": scene["rope.law_parameters"],
-            "EA": scene["rope.EA"],
-            "rhoA": scene["rope.rhoA"],
-            "L": scene["rope.L"],
-            "elements": scene["rope.elements"],
-            "end": {"kind": "force", "force": {"kind": "constant", "start": list(map(float, force0))}},
-        },
-        "trajectory": {"kind": "constant", "origin": "absolute", "start": list(map(float, start))},
-        "solver": {
-            k2.split(".", 1)[1]: scene[k2]
-            for k2 in ("solver.tolerance", "solver.max_iterations", "solver.linear_solver", "solver.time_quadrature")
-        },
-        "checks": {"causality": scene["checks.causality"], "mesh": scene["checks.mesh"]},
-        "verify": {
-            k2.split(".", 1)[1]: scene[k2]
-            for k2 in ("verify.elements", "verify.steps", "verify.spectral_radius")
-            if scene[k2] is not None
-        },
-    }
-    return scene_from_dict(data)
+    model = String(
+        scene["rope.EA"],
+        scene["rope.rhoA"],
+        scene["rope.L"],
+        scene["gravity"],
+        law=scene["rope.law"],
+        end=EndCondition("force", force=end_force),
+        law_parameters=scene["rope.law_parameters"],
+    )
+    every = (0, 1, 2)
+    return ContinuumProblem(
+        kind=ROPE.name,
+        name=f"rope{k}",
+        scene_name=f"{scene['scene.name']}_rope{k}",
+        model=model,
+        elements=scene["rope.elements"],
+        t_start=scene["time.start"],
+        t_end=scene["time.end"],
+        time_elements=scene["time.elements"],
+        path=GivenPath(attachment),
+        start=tuple(attachment.position(np.array([scene["time.start"]]))[0]),
+        servo_components=every,
+        actuated_components=every,
+        equilibrium={"anchor": None, "direction": None},
+        solver=SolverOptions.from_scene(scene, method="stfem-recursive"),
+    )
 
 
-def _solve_rope(job):
+def _solve_rope(problem):
     """One rope's inverse problem (top level, so process pools can pickle it)."""
-    from ffcontrol.planner import plan
+    from ffcontrol.planner import plan_problem
 
-    scene, servo, force = job
-    return plan(scene, trajectory=servo, end_force=force)
+    return plan_problem(problem)
 
 
 def _executor(scene, workers=None, executor=None, jobs=4):
@@ -462,7 +463,7 @@ def prepare_transport(scene, pose=None, stress=None):
     -------
     dict
         ``body``, ``pose_traj``, ``times``, ``pose``, ``stress`` (grid values), ``contact``
-        (N, 4, 3), ``jobs`` (one ``(scene, servo, end_force)`` per rope) and ``up`` (the unit
+        (N, 4, 3), ``jobs`` (one :class:`~ffcontrol.problem.ContinuumProblem` per rope) and ``up`` (the unit
         vector against gravity).
 
     Raises
@@ -510,7 +511,7 @@ def prepare_transport(scene, pose=None, stress=None):
                 f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal"
             )
         eta = tr.Trajectory(-forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"end force {k + 1}")
-        jobs.append((rope_scene(scene, k + 1, p_k.position([times[0]])[0], -n_samples[0]), p_k, eta))
+        jobs.append(rope_problem(scene, k + 1, p_k, eta))
     return dict(
         body=body,
         pose_traj=pose_traj,

@@ -29,7 +29,8 @@ import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
-from ffcontrol.planner import PlanError, build_trajectory
+from ffcontrol.errors import PlanError
+from ffcontrol.problem import build_trajectory
 
 
 @dataclass

@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
-from ffcontrol.planner import PlanError, build_trajectory
+from ffcontrol.errors import PlanError
+from ffcontrol.problem import build_trajectory
 
 
 @dataclass

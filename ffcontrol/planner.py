@@ -14,8 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
-from ffcontrol import kinds
-from ffcontrol import trajectories as tr
+from ffcontrol import kinds, problem
 from flexible.analytic import bar_actuation
 from flexible.models.beam import PlanarBeam
 from flexible.models.string import String
@@ -148,70 +147,6 @@ class ContinuumPlan(PlanMethods):
         return out
 
 
-def build_trajectory(scene, prefix, start, gravity):
-    """Trajectory of a scene table (``trajectory`` or ``rope.end.force``).
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        The loaded scene.
-    prefix : str
-        The table: ``"trajectory"`` or ``"rope.end.force"``.
-    start : array_like (d,)
-        Value of the trajectory at its start (a position [m] or a force [N]).
-    gravity : array_like (d,)
-        Gravity [m/s^2]; a helix without ``axis`` winds about its opposite (about z without gravity).
-
-    Returns
-    -------
-    ffcontrol.trajectories.Trajectory
-        Constant, line, arc or helix as ``<prefix>.kind`` says, with noise if
-        ``<prefix>.noise.amplitude`` is set.
-
-    Raises
-    ------
-    SceneError
-        An arc whose centre is its start point.
-    """
-    kind = scene[f"{prefix}.kind"]
-    if kind == "constant":
-        traj = tr.constant(start)
-    else:
-        common = dict(
-            profile=scene[f"{prefix}.profile"],
-            t0=scene[f"{prefix}.t0"],
-            tf=scene[f"{prefix}.tf"],
-            smoothness=scene.get(f"{prefix}.smoothness") or 3,
-        )
-        if kind == "line":
-            traj = tr.line(start, scene[f"{prefix}.displacement"], **common)
-        elif kind == "arc":
-            if not np.hypot(*(np.asarray(start[:2], float) - scene[f"{prefix}.center"])) > 0:
-                from ffcontrol.errors import SceneError
-
-                raise SceneError(
-                    f"{prefix}.center: must differ from the start point of the arc, "
-                    f"{np.round(np.asarray(start, float), 6).tolist()}"
-                )
-            traj = tr.arc(start, scene[f"{prefix}.center"], scene[f"{prefix}.sweep"], **common)
-        else:
-            axis = scene[f"{prefix}.axis"]
-            if axis is None:
-                axis = -np.asarray(gravity) if np.linalg.norm(gravity) > 0 else [0.0, 0.0, 1.0]
-            traj = tr.helix(
-                start,
-                radius=scene[f"{prefix}.radius"],
-                turns=scene[f"{prefix}.turns"],
-                height=scene[f"{prefix}.height"],
-                axis=axis,
-                **common,
-            )
-    amp = scene.get(f"{prefix}.noise.amplitude", 0.0)
-    if amp:
-        traj = tr.with_noise(traj, amp, seed=scene[f"{prefix}.noise.seed"], spacing=scene[f"{prefix}.noise.spacing"])
-    return traj
-
-
 def build_model(scene, end_force=None):
     """The continuum model of a rope or beam scene, from its kind.
 
@@ -252,21 +187,9 @@ def _element_measure(model, s, X):
     return model.strain_measure(x_mid.reshape(-1, m), p.reshape(-1, m)).reshape(shape)
 
 
-def _window(traj, scene):
-    w = traj.motion_window(scene["time.start"], scene["time.end"])
+def _window(traj, t_start, t_end):
+    w = traj.motion_window(t_start, t_end)
     return None if w is None else (float(w[0]), float(w[1]))
-
-
-def _as_trajectory(trajectory, dim):
-    if isinstance(trajectory, tr.Trajectory):
-        traj = trajectory
-    elif isinstance(trajectory, tuple) and len(trajectory) == 2:
-        traj = tr.Trajectory(trajectory[0], trajectory[1], name="user trajectory")
-    else:
-        raise ValueError("trajectory must be a Trajectory or a tuple (casadi expression, time symbol)")
-    if traj.dim != dim:
-        raise ValueError(f"trajectory has {traj.dim} components, the scene has d = {dim}")
-    return traj
 
 
 def prepare(scene, trajectory=None, end_force=None):
@@ -296,31 +219,42 @@ def prepare(scene, trajectory=None, end_force=None):
         Initial state not hyperbolic (slack or compressed rope), or a time
         window that violates causality.
     """
-    continuum = kinds.get(scene["scene.kind"])
-    kind = continuum.name
-    name = scene[f"{kind}.name"]
-    model = continuum.model(scene, end_force)
-    d, ns = model.n_fields, scene[f"{kind}.elements"]
-    servo_c, actuated_c = continuum.components(scene)
-    t_start, t_end = scene["time.start"], scene["time.end"]
+    return prepare_problem(problem.from_scene(scene, trajectory, end_force))
+
+
+def prepare_problem(prob):
+    """Everything before the solve of a :class:`~ffcontrol.problem.ContinuumProblem`; see :func:`prepare`.
+
+    Parameters
+    ----------
+    prob : ffcontrol.problem.ContinuumProblem
+
+    Returns
+    -------
+    dict
+        As :func:`prepare`.
+
+    Raises
+    ------
+    PlanError
+        As :func:`prepare`.
+    """
+    continuum = kinds.get(prob.kind)
+    kind, name, model, ns = prob.kind, prob.name, prob.model, prob.elements
+    servo_c, actuated_c = list(prob.servo_components), list(prob.actuated_components)
+    t_start, t_end = prob.t_start, prob.t_end
     try:
-        X0, f0, eq_info = static_equilibrium(model, ns, t=t_start, **continuum.equilibrium_options(scene, actuated_c))
+        X0, f0, eq_info = static_equilibrium(model, ns, t=t_start, **prob.equilibrium)
     except EquilibriumError as exc:
         raise PlanError(f"{kind} '{name}': {exc}") from None
     s = np.linspace(0.0, model.length, ns + 1)
     stretch0 = _element_measure(model, s, X0)
     _check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
-    if trajectory is not None:
-        servo = _as_trajectory(trajectory, d)
-        if scene["trajectory.origin"] == "absolute":
-            X0 = X0 - X0[-1] + servo.position(np.array([t_start]))[0]
-        else:
-            servo = servo.shifted(X0[-1])
-    elif scene["trajectory.origin"] == "absolute":
-        X0 = X0 - X0[-1] + np.asarray(scene["trajectory.start"])
-        servo = build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
+    if prob.start is not None:
+        X0 = X0 - X0[-1] + np.asarray(prob.start, float)
+        servo = prob.path(prob.start)
     else:
-        servo = build_trajectory(scene, "trajectory", X0[-1], scene["gravity"])
+        servo = prob.path(X0[-1])
     g0 = servo.position(np.array([t_start]))[0]
     if np.max(np.abs(g0 - X0[-1])[servo_c]) > 1e-9 * (1 + np.max(np.abs(X0))):
         raise PlanError(
@@ -329,12 +263,12 @@ def prepare(scene, trajectory=None, end_force=None):
         )
     c2 = element_wave_speeds(model, s, X0)
     tau = travel_time(model, s, X0)
-    window = _window(servo, scene)
+    window = _window(servo, t_start, t_end)
     if model.end.kind == "force":
-        wf = _window(model.end._force, scene)
+        wf = _window(model.end._force, t_start, t_end)
         if wf is not None:
             window = wf if window is None else (min(window[0], wf[0]), max(window[1], wf[1]))
-    if scene["checks.causality"] and window is not None:
+    if prob.solver.check_causality and window is not None:
         need0, need1 = window[0] - tau, window[1] + tau
         tol = 1e-9 * (1 + abs(t_end))
         if need0 < t_start - tol or need1 > t_end + tol:
@@ -345,11 +279,11 @@ def prepare(scene, trajectory=None, end_force=None):
                 f"{tau:.4g} s between s = L and s = 0 (Rem. 4.9); set time.start <= {need0:.4g} and "
                 f"time.end >= {need1:.4g}"
             )
-    mesh = SpaceTimeMesh(model.length, ns, scene["time.elements"], t_start, t_end)
+    mesh = SpaceTimeMesh(model.length, ns, prob.time_elements, t_start, t_end)
     c_slow = np.sqrt(np.clip(c2[:, 0], 0, None))
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
     # the reverse Courant condition belongs to the space-time FEM; characteristics have none
-    if scene["checks.mesh"] and scene["solver.method"] != "moc" and amplification > MAX_AMPLIFICATION:
+    if prob.solver.check_mesh and prob.solver.method != "moc" and amplification > MAX_AMPLIFICATION:
         raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
     length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, : continuum.positions(model)], axis=0), axis=1)))
     return dict(
@@ -412,7 +346,7 @@ def _check_stretch(name, model, s, stretch, times, when, failure=None):
     return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
-def _solve_stfem(scene, prep, linear_solver=None):
+def _solve_stfem(options, prep, linear_solver=None):
     """The space-time FEM solve (4.80)-(4.85), recursive or simultaneous; see :func:`plan`."""
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     system = SpaceTimeSystem(
@@ -422,11 +356,11 @@ def _solve_stfem(scene, prep, linear_solver=None):
         np.zeros_like(prep["X0"]),
         prep["f0"],
         prep["servo"].position,
-        time_quadrature=scene["solver.time_quadrature"],
+        time_quadrature=options.time_quadrature,
         servo_components=prep["servo_components"],
         actuated_components=prep["actuated_components"],
     )
-    method = scene["solver.method"]
+    method = options.method
     if method == "stfem-recursive" and not system.complete:
         method = "stfem"  # partial servo: both ends couple, nothing to step along
     force_scale = max(np.abs(system.f_ext).max(), np.abs(system.gamma_load).max(), model.EA * mesh.h_t, 1e-300)
@@ -434,7 +368,7 @@ def _solve_stfem(scene, prep, linear_solver=None):
     # Newton starts from that line carried rigidly with the prescribed end
     scale = float(np.max(np.abs(system.residual(system.initial_guess()))))
     pose, rate, _ = prep["servo"].evaluate(mesh.t)
-    which = "banded slab LU" if method == "stfem-recursive" else (linear_solver or scene["solver.linear_solver"])
+    which = "banded slab LU" if method == "stfem-recursive" else (linear_solver or options.linear_solver)
     if method == "stfem" and not system.complete:
         which = "direct"
     try:
@@ -444,10 +378,10 @@ def _solve_stfem(scene, prep, linear_solver=None):
                 F, slabs = SpaceStepping(system).solve(
                     X,
                     V,
-                    tol=scene["solver.tolerance"],
+                    tol=options.tolerance,
                     scale=scale,
                     atol=1e-14 * force_scale,
-                    max_iterations=scene["solver.max_iterations"],
+                    max_iterations=options.max_iterations,
                 )
             except NewtonError as exc:  # X holds the lines found so far: a slack one explains it best
                 raise NewtonError(str(exc), system.pack(X, V, F)) from None
@@ -468,8 +402,8 @@ def _solve_stfem(scene, prep, linear_solver=None):
                 system.residual,
                 system.initial_guess(pose, rate),
                 solver,
-                tol=scene["solver.tolerance"],
-                max_iterations=scene["solver.max_iterations"],
+                tol=options.tolerance,
+                max_iterations=options.max_iterations,
                 atol=1e-14 * force_scale,
                 scale=scale,
             )
@@ -508,7 +442,7 @@ def _solve_stfem(scene, prep, linear_solver=None):
     )
 
 
-def _solve_moc(scene, prep):
+def _solve_moc(options, prep):
     """The method of characteristics (Sec. 4.1, Rem. 4.8) on the mesh's nodes; see :func:`plan`."""
     from flexible.characteristics import solve_characteristics, CharacteristicsError
 
@@ -522,8 +456,8 @@ def _solve_moc(scene, prep):
             mesh.t,
             prep["servo"],
             x0=prep["X0"],
-            tol=min(scene["solver.tolerance"], 1e-10),
-            max_iterations=scene["solver.max_iterations"],
+            tol=min(options.tolerance, 1e-10),
+            max_iterations=options.max_iterations,
         )
     except CharacteristicsError as exc:
         raise PlanError(f"rope '{name}': {exc}") from None
@@ -576,14 +510,36 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     PlanError
         Failed checks, slack solution, or Newton failure.
     """
-    t_wall = time.perf_counter()
     from ffcontrol.memory import require_fits
 
     require_fits(scene, linear_solver=linear_solver)  # from the mesh sizes, before the equilibrium or any array
-    prep = prepare(scene, trajectory, end_force)
+    return plan_problem(problem.from_scene(scene, trajectory, end_force), linear_solver)
+
+
+def plan_problem(prob, linear_solver=None):
+    """Solve the inverse dynamics of a :class:`~ffcontrol.problem.ContinuumProblem`; see :func:`plan`.
+
+    Parameters
+    ----------
+    prob : ffcontrol.problem.ContinuumProblem
+    linear_solver : {"march", "direct"}, optional
+        Overrides ``prob.solver.linear_solver``.
+
+    Returns
+    -------
+    ContinuumPlan
+
+    Raises
+    ------
+    PlanError
+        As :func:`plan`.
+    """
+    t_wall = time.perf_counter()
+    prep = prepare_problem(prob)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
-    solved = _solve_moc(scene, prep) if scene["solver.method"] == "moc" else _solve_stfem(scene, prep, linear_solver)
+    solver = prob.solver
+    solved = _solve_moc(solver, prep) if solver.method == "moc" else _solve_stfem(solver, prep, linear_solver)
     t_solved = time.perf_counter()
     x, v, contact, info = solved["x"], solved["v"], solved["contact"], solved["info"]
     stretch = _element_measure(model, mesh.s, x)
@@ -600,7 +556,7 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     mu = march_amplification(c_all, mesh.h_s, mesh.h_t).reshape(len(mesh.t), mesh.n_s)
     amp_t = np.prod(mu, axis=1)
     amplification = float(amp_t.max())
-    if scene["checks.mesh"] and solved["method"] != "moc" and amplification > MAX_AMPLIFICATION:
+    if solver.check_mesh and solved["method"] != "moc" and amplification > MAX_AMPLIFICATION:
         j = int(np.argmax(amp_t))
         raise PlanError(
             _mesh_message(
@@ -677,7 +633,7 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     names = continuum.actuation_names(model)
     return ContinuumPlan(
         name=name,
-        scene_name=scene["scene.name"],
+        scene_name=prob.scene_name,
         t=mesh.t,
         s=mesh.s,
         x=x,

@@ -252,10 +252,12 @@ class Beam(Kind):
         )
 
     def check(self, scene, estimate):
-        from ffcontrol.planner import prepare
+        from ffcontrol import problem
+        from ffcontrol.planner import prepare_problem
 
-        prep = prepare(scene)
-        return continuum.check(scene, estimate, prep, self.model_line(prep))
+        prob = problem.from_scene(scene)
+        prep = prepare_problem(prob)
+        return continuum.check(prob, estimate, prep, self.model_line(prep))
 
     def mesh_keys(self, scene):
         return ["beam.elements", "time.elements"]

@@ -75,17 +75,17 @@ def exudyn_report(verification, unit):
     ]
 
 
-def check(scene, estimate, prep, model_line, extra=()):
+def check(problem, estimate, prep, model_line, extra=()):
     """The lines of ``ffcontrol check`` for a prepared continuum.
 
     Parameters
     ----------
-    scene : Scene
-        The loaded scene.
+    problem : ffcontrol.problem.ContinuumProblem
+        The continuum's inverse problem (its scene's name and solver options).
     estimate : dict
         The memory estimate of its plan (see :mod:`ffcontrol.footprint`).
     prep : dict
-        The prepared scene (:func:`ffcontrol.planner.prepare`).
+        The prepared problem (:func:`ffcontrol.planner.prepare_problem`).
     model_line : str
         The line that describes the model.
     extra : iterable of str, optional
@@ -106,7 +106,7 @@ def check(scene, estimate, prep, model_line, extra=()):
     complete = len(prep["servo_components"]) == m
     unknowns = counts["unknowns"]
     c = prep["wave_speeds"]
-    yield f"scene {scene['scene.name']}: valid"
+    yield f"scene {problem.scene_name}: valid"
     yield model_line
     yield (
         f"  wave speeds (material, ds/dt) along the initial configuration: slowest {c[:, 0].min():.4g} .. "
@@ -118,7 +118,7 @@ def check(scene, estimate, prep, model_line, extra=()):
         f"{'none' if w is None else f'[{w[0]:g}, {w[1]:g}] s'}; time window [{mesh.t_start:g}, {mesh.t_end:g}] s"
     )
     yield f"  mesh {mesh.n_s} x {mesh.n_t} elements, {unknowns} unknowns, {counts['nonzeros']} Jacobian nonzeros"
-    method = scene["solver.method"]
+    method = problem.solver.method
     if method == "stfem-recursive" and not complete:
         method = "stfem"
     if method == "stfem-recursive":
@@ -128,7 +128,7 @@ def check(scene, estimate, prep, model_line, extra=()):
         )
     elif method == "stfem":
         how = "simultaneous Newton, " + (
-            f"linear solver {scene['solver.linear_solver']}"
+            f"linear solver {problem.solver.linear_solver}"
             if complete
             else "direct sparse LU (partial servo: both ends couple)"
         )

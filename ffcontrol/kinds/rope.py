@@ -163,7 +163,7 @@ class Rope(Kind):
         -------
         flexible.models.string.String
         """
-        from ffcontrol.planner import build_trajectory
+        from ffcontrol.problem import build_trajectory
         from flexible.models.base import EndCondition
         from flexible.models.string import String
 
@@ -307,10 +307,12 @@ class Rope(Kind):
         )
 
     def check(self, scene, estimate):
-        from ffcontrol.planner import prepare
+        from ffcontrol import problem
+        from ffcontrol.planner import prepare_problem
 
-        prep = prepare(scene)
-        return continuum.check(scene, estimate, prep, self.model_line(prep))
+        prob = problem.from_scene(scene)
+        prep = prepare_problem(prob)
+        return continuum.check(prob, estimate, prep, self.model_line(prep))
 
     def mesh_keys(self, scene):
         return ["rope.elements", "time.elements"]

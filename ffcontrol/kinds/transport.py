@@ -204,7 +204,7 @@ class Transport(Kind):
         from ffcontrol.cascade import prepare_transport
         from ffcontrol.footprint import spacetime_counts
         from ffcontrol.memory import describe
-        from ffcontrol.planner import prepare
+        from ffcontrol.planner import prepare_problem
 
         tp = prepare_transport(scene)
         body, pull = tp["body"], tp["contact"] @ tp["up"]
@@ -217,8 +217,8 @@ class Transport(Kind):
             f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope "
             f"{int(np.argmin(pull.min(axis=0))) + 1}), largest force {np.linalg.norm(tp['contact'], axis=2).max():.4g} N"
         )
-        for k, (rope_scene, servo, force) in enumerate(tp["jobs"]):
-            prep = prepare(rope_scene, servo, force)
+        for k, rope_problem in enumerate(tp["jobs"]):
+            prep = prepare_problem(rope_problem)
             mesh, m = prep["mesh"], prep["model"].n_fields
             unknowns = spacetime_counts(mesh.n_s, mesh.n_t, m)["unknowns"]
             yield (

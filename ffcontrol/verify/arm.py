@@ -142,8 +142,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
         ObjectRigidBody2D,
     )
 
-    from ffcontrol.arm import beam_scene
-    from ffcontrol.planner import build_model
+    from ffcontrol.kinds.beam import KIND as BEAM
     from ffcontrol.verify.result import Verification
 
     if result.kind != "arm":
@@ -156,7 +155,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     chain = result.chain
     gravity = np.asarray(scene["gravity"], float)
     clamp0 = np.asarray(result.beam.x[0, 0], float)
-    model = build_model(beam_scene(scene, clamp0))
+    model = BEAM.model(scene)
     X0, _, _ = static_equilibrium(model, n, anchor=clamp0, t=t0, held=[0, 1, 2])
     q0 = np.asarray(result.q[0], float)
     theta0 = np.cumsum(q0)

@@ -49,7 +49,7 @@ class PointMass(Kind):
         return [Key("mass.m", "float", None, "Mass.", "kg", required=True, positive=True)]
 
     def plan(self, scene, workers=None, executor=None, **options):
-        from ffcontrol.planner import build_trajectory
+        from ffcontrol.problem import build_trajectory
 
         t = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
         traj = build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
