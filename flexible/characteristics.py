@@ -108,6 +108,11 @@ and its node (no transverse speed).  Both are refused with ``s`` and ``t``.
 The time window must contain the pre- and post-actuation (Rem. 4.9,
 checked by :func:`ffcontrol.planner.prepare`): the scheme assumes rest
 beyond it.
+
+The pieces of the march: :mod:`flexible.moc_lines` (the material and the
+known lines), :mod:`flexible.moc_newton` (Newton on a new line) and
+:mod:`flexible.moc_checks` (the refusals); this module, the entry point,
+also gives their error, :class:`CharacteristicsError`.
 """
 
 from __future__ import annotations
@@ -116,11 +121,18 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
+from flexible.moc_checks import (
+    CharacteristicsError,
+    _check_inversion,
+    _check_slack,
+    _directions,
+    _slack_error,
+)
+from flexible.moc_lines import _Line, _Material, _rest_forces, _servo_data, _ServoLine
+from flexible.moc_newton import _LineSolver, _NewtonFailure
 
-class CharacteristicsError(ValueError):
-    """The MOC cannot solve the problem as posed (slack string, Newton failure)."""
+__all__ = ["CharacteristicsError", "MOCResult", "solve_characteristics"]
 
 
 @dataclass
@@ -177,181 +189,6 @@ class MOCResult:
     runtime: float
 
 
-class _Material:
-    """Characteristic speeds and their derivatives as functions of the contact force.
-
-    The state holds ``n``; the stretch follows from the model's inverse law
-    ``v = V(|n|)`` (``model.stretch_for_tension``) and the speeds from
-    ``model.analytic_wave_speeds``.  Derivatives use
-    ``H = (N / v)(I - e e^T) + N'(v) e e^T`` (4.5)/(4.22), i.e.
-    ``rhoA c_L^2 = N'`` and ``rhoA c_T^2 = N / v``: ``dV/dN = 1 / (rhoA c_L^2)``
-    and ``d c_T / dv = (c_L^2 - c_T^2) / (2 v c_T)``; ``d c_L / dv`` needs
-    ``N''`` and is a central difference of the model's closed form (it only
-    enters the Newton matrix, not the converged solution).
-    """
-
-    def __init__(self, model):
-        self.model = model
-        self.d = model.n_fields
-        self.rhoA = model.rhoA
-
-    def __call__(self, n):
-        """Tension, direction, stretch, speeds and ``dc/dN`` at contact forces ``n`` (..., d)."""
-        if self.d == 1:
-            N = n[..., 0]  # signed: a bar carries compression as well
-            e = np.ones_like(n)
-        else:
-            N = np.linalg.norm(n, axis=-1)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                e = n / N[..., None]
-        v = self.model.stretch_for_tension(N)
-        c_long, c_trans = self.model.analytic_wave_speeds(v)
-        dv_dN = 1.0 / (self.rhoA * c_long**2)
-        step = 1e-6 * np.abs(v)
-        dcl_dv = (self.model.analytic_wave_speeds(v + step)[0] - self.model.analytic_wave_speeds(v - step)[0]) / (
-            2 * step
-        )
-        if self.d == 1:
-            return N, e, v, c_long[..., None], (dcl_dv * dv_dN)[..., None]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            dct_dv = (c_long**2 - c_trans**2) / (2 * v * c_trans)
-        c = np.stack([c_long, c_trans], axis=-1)
-        dc = np.stack([dcl_dv, dct_dv], axis=-1) * dv_dN[..., None]
-        return N, e, v, c, dc
-
-
-class _Line:
-    """Known space line: a state ``z(t) = (v, n)`` on the time nodes, interpolated.
-
-    The cubic spline runs over the window padded with a few nodes of the
-    rest states on either side and has zero slope at the padded ends, so
-    it is exactly constant beyond them, as a system at rest is; the window
-    contains the pre- and post-actuation (Rem. 4.9).
-    """
-
-    PAD = 3
-
-    def __init__(self, t, Z, before, after, kind="cubic"):
-        h = t[1] - t[0]
-        k = np.arange(1, self.PAD + 1)
-        tt = np.concatenate([t[0] - h * k[::-1], t, t[-1] + h * k])
-        ZZ = np.concatenate([np.repeat(before[None], self.PAD, 0), Z, np.repeat(after[None], self.PAD, 0)])
-        self.lo, self.hi = tt[0], tt[-1]
-        self.kind = kind
-        if kind == "cubic":
-            self._spline = CubicSpline(tt, ZZ, axis=0, bc_type="clamped")
-        else:
-            self._tt, self._ZZ, self._h = tt, ZZ, h
-
-    def __call__(self, times):
-        """State and its time derivative at ``times`` (any shape) -> (..., 2d) each."""
-        tc = np.clip(times, self.lo, self.hi)
-        if self.kind == "cubic":
-            return self._spline(tc), self._spline(tc, 1)
-        if self.kind == "lagrange":  # the cubic through nodes i-1 .. i+2, x = offset from node i
-            i = np.clip(np.floor((tc - self.lo) / self._h).astype(int), 1, len(self._tt) - 3)
-            x = ((tc - self._tt[i]) / self._h)[..., None]
-            Z = [self._ZZ[i + k] for k in (-1, 0, 1, 2)]
-            w = [
-                -x * (x - 1) * (x - 2) / 6,
-                (x + 1) * (x - 1) * (x - 2) / 2,
-                -(x + 1) * x * (x - 2) / 2,
-                (x + 1) * x * (x - 1) / 6,
-            ]
-            dw = [
-                -(3 * x**2 - 6 * x + 2) / 6,
-                (3 * x**2 - 4 * x - 1) / 2,
-                -(3 * x**2 - 2 * x - 2) / 2,
-                (3 * x**2 - 1) / 6,
-            ]
-            return sum(a * b for a, b in zip(w, Z)), sum(a * b for a, b in zip(dw, Z)) / self._h
-        i = np.clip(((tc - self.lo) / self._h).astype(int), 0, len(self._tt) - 2)
-        w = ((tc - self._tt[i]) / self._h)[..., None]
-        slope = (self._ZZ[i + 1] - self._ZZ[i]) / self._h
-        return self._ZZ[i] + w * self._h * slope, slope
-
-
-class _ServoLine:
-    """The line ``s = L``: exact boundary data and their exact time derivatives.
-
-    The data are known at any time, so the feet need no interpolation here;
-    Newton's matrix then needs their exact slopes (a spline slope would not
-    match the kink of ``gamma'`` of the smooth step (4.101)).
-    """
-
-    def __init__(self, data):
-        self._data = data
-
-    def __call__(self, times):
-        z, dz = self._data(times.ravel())
-        return z.reshape(times.shape + (-1,)), dz.reshape(times.shape + (-1,))
-
-
-def _servo_data(model, servo):
-    """``z(L, t) = (gamma', n_L)`` with ``n_L = M g + eta - M gamma''`` and its time derivative."""
-    import casadi as ca
-
-    t_sym = servo.t
-    jerk = ca.Function("jerk", [t_sym], [ca.jacobian(ca.jacobian(ca.jacobian(servo.expr, t_sym), t_sym), t_sym)])
-    mapped = {}
-    inertia = model.end_inertia()
-    force = model.end._force
-    has_force = model.end.kind == "force"
-    eta_rate = getattr(force, "velocity", None) if has_force else None
-
-    def data(times):
-        _, vel, acc = servo.evaluate(times)
-        z = np.concatenate([vel, model.end_load(times) - inertia * acc], axis=1)
-        if np.any(inertia):
-            if len(times) not in mapped:
-                mapped[len(times)] = jerk.map(len(times))
-            jrk = mapped[len(times)](times.reshape(1, -1)).full().T.reshape(len(times), -1)
-        else:
-            jrk = np.zeros_like(acc)
-        dn = -inertia * jrk
-        if has_force:
-            if eta_rate is not None:
-                dn = dn + eta_rate(times)
-            else:  # a plain callable: central difference of the prescribed force
-                h = 1e-6 * max(1.0, float(np.max(np.abs(times))))
-                dn = dn + (model.end.force(times + h, model.n_fields) - model.end.force(times - h, model.n_fields)) / (
-                    2 * h
-                )
-        return z, np.concatenate([acc, dn], axis=1)
-
-    return data
-
-
-def _rest_forces(model, s, t_start, servo, x0, n_rest):
-    """Contact forces of the resting string at the nodes ``s`` (thesis sign)."""
-    d = model.n_fields
-    for name, a in (("n_rest", n_rest), ("x0", x0)):
-        if a is not None and np.shape(a) != (len(s), d):
-            raise ValueError(f"{name} must have shape {(len(s), d)} (one row per node of s), got {np.shape(a)}")
-    if n_rest is not None:
-        return np.asarray(n_rest, float)
-    if x0 is not None:
-        # consistent loads make the element forces of the discrete equilibrium
-        # exact at element midpoints, and the static force is linear in s:
-        # averaging and linear extrapolation recover it at the nodes
-        x0 = np.asarray(x0, float)
-        h = np.diff(s)[:, None]
-        n_el = model.stress(0.5 * (x0[1:] + x0[:-1]), np.diff(x0, axis=0) / h)[0]
-        out = np.empty((len(s), d))
-        out[1:-1] = 0.5 * (n_el[1:] + n_el[:-1])
-        if len(n_el) == 1:
-            out[0] = out[-1] = n_el[0]
-        else:
-            out[0] = 1.5 * n_el[0] - 0.5 * n_el[1]
-            out[-1] = 1.5 * n_el[-1] - 0.5 * n_el[-2]
-        return out
-    # statics n_s = -rhoA g with n(L) the resting end force: every node carries
-    # the weight hanging below it
-    acc = servo.acceleration(np.array([t_start]))[0]
-    n_end = model.end_load(np.array([t_start]))[0] - model.end_inertia() * acc
-    return n_end[None, :] + model.body_force[None, :] * (model.length - s)[:, None]
-
-
 def _uniform(a, name):
     a = np.asarray(a, float)
     if a.ndim != 1 or len(a) < 2 or not np.all(np.diff(a) > 0):
@@ -360,124 +197,6 @@ def _uniform(a, name):
     if np.max(np.abs(np.diff(a) - h)) > 1e-9 * h:
         raise ValueError(f"{name} must be uniform")
     return a, h
-
-
-class _LineSolver:
-    """Newton iteration for the nodes of one new line, vectorised over the time nodes."""
-
-    def __init__(self, model, h_s, t, families, tol, max_iterations, max_halvings=6):
-        self.mat = _Material(model)
-        self.d = model.n_fields
-        self.rhoA = model.rhoA
-        self.g = np.asarray(model.gravity, float)
-        self.h_s, self.t = h_s, t
-        self.sigma = np.array([f[0] for f in families], float)
-        self.group = np.array([0 if f[1] == "long" else 1 for f in families])
-        self.F = len(families)
-        self.nu = 2 * self.d + self.F
-        self.tol, self.max_iterations, self.max_halvings = tol, max_iterations, max_halvings
-
-    def residual(self, y, line, scale):
-        """Scaled residual and Jacobian at unknowns ``y`` (J, nu) of all nodes."""
-        d, F, rhoA, h_s = self.d, self.F, self.rhoA, self.h_s
-        J = len(y)
-        vQ, nQ, tau = y[:, :d], y[:, d : 2 * d], y[:, 2 * d :]
-        zP, dzP = line(self.t[:, None] - tau)  # (J, F, 2d)
-        vP, nP, dvP, dnP = zP[..., :d], zP[..., d:], dzP[..., :d], dzP[..., d:]
-        n_mean = 0.5 * (nQ[:, None, :] + nP)
-        N, e, _, c_all, dc_all = self.mat(n_mean)
-        pick = self.group[None, :, None]
-        c = np.take_along_axis(c_all, pick, axis=-1)[..., 0]  # (J, F)
-        dc = np.take_along_axis(dc_all, pick, axis=-1)[..., 0]
-        dc_dn = dc[..., None] * e  # (J, F, d)
-        sig = self.sigma[None, :]
-        dv = vQ[:, None, :] - vP
-        w = (nQ[:, None, :] - nP) + (sig * rhoA * c)[..., None] * dv - rhoA * h_s * self.g
-        eye = np.eye(d)
-        if d == 1:
-            proj = np.ones((J, F, 1, 1))
-            G = np.zeros((J, F, 1, 1))
-        else:
-            ee = e[..., :, None] * e[..., None, :]
-            long = (self.group == 0)[None, :, None, None]
-            proj = np.where(long, ee, eye - ee)
-            # d(E w)/d n_mean from de/dn = (I - e e^T) / |n|; the transverse
-            # projector I - e e^T changes with the opposite sign
-            ew = np.einsum("jfa,jfa->jf", e, w)
-            G = ((e[..., :, None] * w[..., None, :] + ew[..., None, None] * eye) @ (eye - ee)) / N[..., None, None]
-            G = np.where(long, G, -G)
-        R = np.zeros((J, self.nu))
-        Jac = np.zeros((J, self.nu, self.nu))
-        dw_dnQ = eye + 0.5 * (sig * rhoA)[..., None, None] * dv[..., :, None] * dc_dn[..., None, :]
-        dw_dtau = (
-            dnP
-            + (sig * rhoA * c)[..., None] * dvP
-            - 0.5 * (sig * rhoA)[..., None] * dv * np.einsum("jfa,jfa->jf", dc_dn, dnP)[..., None]
-        )
-        for f in range(F):
-            rows = slice(0, d) if self.sigma[f] > 0 else slice(d, 2 * d)
-            P = proj[:, f]
-            R[:, rows] += np.einsum("jab,jb->ja", P, w[:, f])
-            Jac[:, rows, :d] += P * (self.sigma[f] * rhoA * c[:, f])[:, None, None]
-            Jac[:, rows, d : 2 * d] += P @ dw_dnQ[:, f] + 0.5 * G[:, f]
-            Jac[:, rows, 2 * d + f] += np.einsum("jab,jb->ja", P, dw_dtau[:, f]) - 0.5 * np.einsum(
-                "jab,jb->ja", G[:, f], dnP[:, f]
-            )
-            k = 2 * d + f
-            R[:, k] = tau[:, f] - self.sigma[f] * h_s / c[:, f]
-            q = 0.5 * self.sigma[f] * h_s / c[:, f] ** 2
-            Jac[:, k, d : 2 * d] = q[:, None] * dc_dn[:, f]
-            Jac[:, k, k] = 1.0 - q * np.einsum("ja,ja->j", dc_dn[:, f], dnP[:, f])
-        R *= scale
-        Jac *= scale[..., None]
-        return R, Jac
-
-    def solve(self, y0, line, scale):
-        """Newton with per-node step halving; returns (y, iterations, max scaled residual).
-
-        Steps are halved where they do not decrease the node's 2-norm of the
-        scaled residual, for which the Newton direction is a descent
-        direction (the max-norm is not).
-        """
-
-        def merit(R):
-            m = np.sum(R * R, axis=1)
-            return np.where(np.isfinite(m), m, np.inf)
-
-        y = y0.copy()
-        R, Jac = self.residual(y, line, scale)
-        err, phi = np.max(np.abs(R), axis=1), merit(R)
-        for it in range(self.max_iterations + 1):
-            if np.max(err) < self.tol:
-                return y, it, float(np.max(err))
-            if it == self.max_iterations or not np.all(np.isfinite(phi)):
-                break
-            with np.errstate(all="ignore"):
-                try:
-                    step = np.linalg.solve(Jac, -R[..., None])[..., 0]
-                except np.linalg.LinAlgError:
-                    break
-            active = err >= self.tol  # converged nodes keep their values
-            lam = np.where(active, 1.0, 0.0)
-            for _ in range(self.max_halvings + 1):
-                y_try = y + lam[:, None] * step
-                with np.errstate(all="ignore"):
-                    R_try, J_try = self.residual(y_try, line, scale)
-                phi_try = merit(R_try)
-                worse = active & ~(phi_try < phi)
-                if not worse.any():
-                    break
-                lam[worse] *= 0.5
-            y, R, Jac, phi = y_try, R_try, J_try, phi_try
-            err = np.max(np.abs(R), axis=1)
-        j = int(np.argmax(np.where(np.isfinite(err), err, np.inf)))
-        raise _NewtonFailure(j, float(err[j]), y, it)
-
-
-class _NewtonFailure(Exception):
-    def __init__(self, j, err, y, iterations):
-        super().__init__()
-        self.j, self.err, self.y, self.iterations = j, err, y, iterations
 
 
 def _riemann(model, mat, n, v):
@@ -645,61 +364,3 @@ def solve_characteristics(
         residual=residual,
         runtime=time.perf_counter() - t_wall,
     )
-
-
-def _directions(model, n, acc, fallback=None):
-    """Unit direction of ``x_s`` from the contact force; where it vanishes, the end limit or ``fallback``."""
-    if model.n_fields == 1:
-        return np.ones_like(n)
-    N = np.linalg.norm(n, axis=-1)
-    small = N <= 1e-14 * max(np.max(N), 1e-300)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        e = n / N[:, None]
-    if np.any(small):
-        if acc is not None:
-            limit = model.gravity[None, :] - acc
-            e[small] = (limit / np.linalg.norm(limit, axis=1)[:, None])[small]
-        elif fallback is not None:
-            e[small] = fallback[small]
-    return e
-
-
-def _slack_error(model, s_k, t_j, signed):
-    """One-line refusal; ``signed`` is the tension along the previous direction of ``x_s`` (<= 0)."""
-    stretch = float(model.stretch_for_tension(signed)) if np.isfinite(signed) else 1.0
-    return CharacteristicsError(
-        f"characteristics: the string goes slack at s = {s_k:.4g} m, t = {t_j:.4g} s (stretch {stretch:.4g} <= 1; "
-        f"a string carries tension only, the problem is no longer hyperbolic, Ex. 4.2)"
-    )
-
-
-def _check_slack(model, s_k, t, n_line, tangent=None):
-    """Refuse a line whose tension reverses against the known line or between time nodes.
-
-    In ``z = (v, n)`` the tension is ``|n| >= 0`` by construction, and
-    ``p = V(|n|) n / |n|`` always has a stretch ``>= 1``; a slack or
-    compressed string shows instead as ``n`` turning against the direction
-    ``x_s`` had one space step (``tangent``, the known line) or one time step
-    before: the signed tension has gone through zero.
-    """
-    with np.errstate(invalid="ignore", divide="ignore"):
-        N = np.linalg.norm(n_line, axis=1)
-        before = n_line[:-1] / N[:-1, None]
-        along_time = np.concatenate([[np.inf], np.einsum("ja,ja->j", n_line[1:], before)])
-        along_time[1:][~(N[:-1] > 0)] = 0.0  # no direction a time step before: slack there already
-        along_space = np.full(len(N), np.inf) if tangent is None else np.einsum("ja,ja->j", n_line, tangent)
-    signed = np.minimum(along_time, along_space)
-    bad = ~(signed > 0) | ~(N > 0)
-    if np.any(bad):
-        j = int(np.argmax(bad))
-        raise _slack_error(model, s_k, t[j], min(signed[j], 0.0))
-
-
-def _check_inversion(model, s_k, t, n_line):
-    """A bar (``d = 1``) is hyperbolic for every stretch ``> 0`` only."""
-    v = model.stretch_for_tension(n_line[:, 0])
-    if np.any(~(v > 0)):
-        j = int(np.argmax(~(v > 0)))
-        raise CharacteristicsError(
-            f"characteristics: the bar is inverted at s = {s_k:.4g} m, t = {t[j]:.4g} s (stretch {v[j]:.4g} <= 0)"
-        )

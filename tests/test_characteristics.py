@@ -8,10 +8,11 @@ import pytest
 from ffcontrol import trajectories as tr
 from ffcontrol.planner import plan, prepare
 from ffcontrol.scene import load_scene
-from flexible import characteristics as moc
 from flexible.analytic import bar_actuation
 from flexible.characteristics import CharacteristicsError, solve_characteristics
 from flexible.models.string import String
+from flexible.moc_lines import _Line
+from flexible.moc_newton import _LineSolver
 
 
 def _scene(example, stem, ns=None, nt=None, extra=()):
@@ -263,9 +264,9 @@ def test_newton_matrix_equals_finite_differences(d, law):
     if d == 1:
         n_base[0] = 3.0
     Zk = np.concatenate([0.3 * rng.normal(size=(41, d)), n_base + rng.normal(size=(41, d))], axis=1)
-    line = moc._Line(t, Zk, Zk[0], Zk[-1])
+    line = _Line(t, Zk, Zk[0], Zk[-1])
     families = [(1, "long"), (-1, "long")] if d == 1 else [(1, "long"), (1, "trans"), (-1, "long"), (-1, "trans")]
-    solver = moc._LineSolver(model, 0.05, t, families, 1e-12, 30)
+    solver = _LineSolver(model, 0.05, t, families, 1e-12, 30)
     tau = rng.uniform(0.01, 0.05, size=(41, len(families))) * np.array([f[0] for f in families])
     y = np.concatenate([Zk + 0.1 * rng.normal(size=Zk.shape), tau], axis=1)
     scale = np.ones((1, solver.nu))
