@@ -16,7 +16,6 @@ import numpy as np
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import kinds, problem
 from flexible.analytic import bar_actuation
-from flexible.models.beam import PlanarBeam
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium, EquilibriumError
 from flexible.spacetime import (
@@ -31,10 +30,8 @@ from flexible.spacetime.march import SingularBlockError
 from flexible.spacetime.recursive import SpaceStepping, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
+from ffcontrol.continuum_checks import MAX_AMPLIFICATION, check_stretch, element_measure, mesh_message
 from ffcontrol.errors import PlanError  # noqa: E402,F401  (planner.PlanError is part of its API)
-
-# largest tolerated growth of high temporal frequencies from s = L to s = 0
-MAX_AMPLIFICATION = 100.0
 
 
 @dataclass
@@ -179,14 +176,6 @@ def components(scene):
     return kinds.get(scene["scene.kind"]).components(scene)
 
 
-def _element_measure(model, s, X):
-    """Strain measure per element (stretch of a rope, axial stretch of a beam) at the midpoints."""
-    x_mid, p = 0.5 * (X[..., 1:, :] + X[..., :-1, :]), np.diff(X, axis=-2) / np.diff(s)[:, None]
-    shape = x_mid.shape[:-1]
-    m = X.shape[-1]
-    return model.strain_measure(x_mid.reshape(-1, m), p.reshape(-1, m)).reshape(shape)
-
-
 def _window(traj, t_start, t_end):
     w = traj.motion_window(t_start, t_end)
     return None if w is None else (float(w[0]), float(w[1]))
@@ -248,8 +237,8 @@ def prepare_problem(prob):
     except EquilibriumError as exc:
         raise PlanError(f"{kind} '{name}': {exc}") from None
     s = np.linspace(0.0, model.length, ns + 1)
-    stretch0 = _element_measure(model, s, X0)
-    _check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
+    stretch0 = element_measure(model, s, X0)
+    check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
     if prob.start is not None:
         X0 = X0 - X0[-1] + np.asarray(prob.start, float)
         servo = prob.path(prob.start)
@@ -284,7 +273,7 @@ def prepare_problem(prob):
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
     # the reverse Courant condition belongs to the space-time FEM; characteristics have none
     if prob.solver.check_mesh and prob.solver.method != "moc" and amplification > MAX_AMPLIFICATION:
-        raise PlanError(_mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
+        raise PlanError(mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
     length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, : continuum.positions(model)], axis=0), axis=1)))
     return dict(
         amplification=amplification,
@@ -304,46 +293,6 @@ def prepare_problem(prob):
         servo_components=servo_c,
         actuated_components=actuated_c,
     )
-
-
-def _mesh_message(c, mesh, amplification, where):
-    courant = c * mesh.h_t / mesh.h_s
-    bad = int(np.sum(courant < 0.5))
-    # c h_t / h_s >= 1/2 in every element makes the march neutrally stable
-    nt_max = int(np.floor(2 * c.min() * (mesh.t_end - mesh.t_start) / mesh.h_s))
-    ns_min = int(np.ceil(mesh.length / (2 * c.min() * mesh.h_t)))
-    return (
-        f"time.elements: the {mesh.n_s} x {mesh.n_t} mesh is too fine in time: {where} the discrete problem "
-        f"amplifies the fastest temporal modes by {amplification:.1e} from s = L to s = 0 (Courant number "
-        f"c h_t / h_s = {courant.min():.3g} < 1/2 in {bad} of {mesh.n_s} elements); use at most about "
-        f"{max(nt_max, 1)} time elements, or about {ns_min} space elements, or set checks.mesh = false"
-    )
-
-
-def _check_stretch(name, model, s, stretch, times, when, failure=None):
-    """Refuse a non-hyperbolic state: slack or compressed string (d >= 2), inversion (d = 1 or a beam).
-
-    With ``failure`` (the message of a Newton iteration that stopped) the state is its last iterate,
-    and the message says that a slack iterate is the likely, not the certain, reason.
-    """
-    limit = model.measure_limit
-    what_is = "beam" if isinstance(model, PlanarBeam) else "rope"
-    if not np.all(np.isfinite(stretch)):
-        raise PlanError(f"{what_is} '{name}': the solution is not finite")
-    j, e = np.unravel_index(np.argmin(stretch), stretch.shape)
-    vmin = stretch[j, e]
-    if vmin <= limit:
-        what = "goes slack or into compression" if model.needs_tension() else "is inverted"
-        why = "; a string carries tension only" if model.needs_tension() else ""
-        s_mid = 0.5 * (s[e] + s[e + 1])
-        where = f"at s = {s_mid:.4g} m, t = {times[j]:.4g} s ({model.measure_name} {vmin:.4g} <= {limit:g}{why})"
-        if failure is not None:
-            raise PlanError(
-                f"{what_is} '{name}': {failure}; its last iterate {what} {where}: most likely the "
-                f"motion demands it there, else Newton started too far off (try a finer mesh)"
-            )
-        raise PlanError(f"{what_is} '{name}' {what} {when} {where}")
-    return float(vmin), float(0.5 * (s[e] + s[e + 1])), float(times[j])
 
 
 def _solve_stfem(options, prep, linear_solver=None):
@@ -411,11 +360,11 @@ def _solve_stfem(options, prep, linear_solver=None):
         z_last = getattr(exc, "z", None)
         if z_last is not None:  # a slack iterate explains a stalled Newton better than its residual
             x_last = system.unpack(z_last)[0].transpose(1, 0, 2)
-            _check_stretch(
+            check_stretch(
                 name,
                 model,
                 mesh.s,
-                _element_measure(model, mesh.s, x_last),
+                element_measure(model, mesh.s, x_last),
                 mesh.t,
                 "during the maneuver",
                 failure=str(exc),
@@ -542,8 +491,8 @@ def plan_problem(prob, linear_solver=None):
     solved = _solve_moc(solver, prep) if solver.method == "moc" else _solve_stfem(solver, prep, linear_solver)
     t_solved = time.perf_counter()
     x, v, contact, info = solved["x"], solved["v"], solved["contact"], solved["info"]
-    stretch = _element_measure(model, mesh.s, x)
-    vmin, s_min, t_min = _check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
+    stretch = element_measure(model, mesh.s, x)
+    vmin, s_min, t_min = check_stretch(name, model, mesh.s, stretch, mesh.t, "during the maneuver")
     # the stretch changes the wave speeds: the stability estimate on every time line of the solution
     x_mid, p_el = 0.5 * (x[:, 1:] + x[:, :-1]), np.diff(x, axis=1) / mesh.h_s
     c_all = np.sqrt(
@@ -559,7 +508,7 @@ def plan_problem(prob, linear_solver=None):
     if solver.check_mesh and solved["method"] != "moc" and amplification > MAX_AMPLIFICATION:
         j = int(np.argmax(amp_t))
         raise PlanError(
-            _mesh_message(
+            mesh_message(
                 c_all.reshape(len(mesh.t), -1)[j], mesh, amplification, f"at t = {mesh.t[j]:.4g} s of the solution"
             )
         )
