@@ -555,7 +555,7 @@ def test_transport_scrubbed_frame_matches_plan(transport, transport_page, chromi
 def test_body_quaternions_reproduce_the_directors():
     """Every branch of the matrix-to-quaternion conversion (the largest of
     x, y, z or w), and no sign flip between neighbouring poses."""
-    from ffcontrol.viz.primitives import matrix
+    from ffcontrol.viz.geometry import matrix
     from ffcontrol.viz.transport_page import quaternion_of_directors
 
     rng = np.random.default_rng(3)

@@ -1,9 +1,10 @@
-"""Independent forward model of the plane-stress membrane (ffcontrol/verify/membrane.py)."""
+"""Independent forward model of the plane-stress membrane (ffcontrol.verify.membrane_model, membrane_simulation)."""
 
 import numpy as np
 import pytest
 
-from ffcontrol.verify.membrane import MembraneFE, simulate_membrane
+from ffcontrol.verify.membrane_model import MembraneFE
+from ffcontrol.verify.membrane_simulation import simulate_membrane
 
 E, NU, RHO, H = 100.0, 0.3, 1.0, 1.0
 ORIGIN, SIZE = (0.5, 0.0), (0.5, 0.5)

@@ -34,9 +34,11 @@ whole at the end.  With ``--docs FILE`` the text between the markers
 section NAME, and the plot is copied to ``img/`` beside FILE.
 
 What is measured is defined in :mod:`ffcontrol.bench.cases`, measured by
-:mod:`ffcontrol.bench.studies` (in fresh processes through
-:mod:`ffcontrol.bench.worker`) and written by :mod:`ffcontrol.bench.report`;
-:func:`main` runs them in order.
+:mod:`ffcontrol.bench.studies` (the plans' runs, in fresh processes through
+:mod:`ffcontrol.bench.worker`) and :mod:`ffcontrol.bench.method_studies` (the
+methods), tabulated by :mod:`ffcontrol.bench.tables` and
+:mod:`ffcontrol.bench.method_tables`, and written by
+:mod:`ffcontrol.bench.report`; :func:`main` runs them in order.
 """
 
 from __future__ import annotations
@@ -69,37 +71,32 @@ from ffcontrol.bench.cases import (
     STUDY,
     TARGET_SECTIONS,
 )
-from ffcontrol.bench.report import (
-    _plot,
-    _write_csv,
-    marker_problems,
-    md_accuracy,
-    md_courant,
-    md_discrete,
-    md_forward,
-    md_machine,
-    md_march,
-    md_membrane,
-    md_scaling,
-    md_stability,
-    md_study,
-    md_targets,
-    md_values,
-    replace_blocks,
-)
-from ffcontrol.bench.studies import (
-    machine,
+from ffcontrol.bench.method_studies import (
     run_accuracy,
     run_courant,
     run_discrete,
     run_march,
+    run_values,
+)
+from ffcontrol.bench.method_tables import md_accuracy, md_courant, md_discrete, md_march, md_values
+from ffcontrol.bench.report import _plot, _write_csv, marker_problems, replace_blocks
+from ffcontrol.bench.studies import (
+    machine,
     run_membrane,
     run_scaling,
     run_stability,
     run_study,
     run_targets,
-    run_values,
     scaling,
+)
+from ffcontrol.bench.tables import (
+    md_forward,
+    md_machine,
+    md_membrane,
+    md_scaling,
+    md_stability,
+    md_study,
+    md_targets,
 )
 
 __all__ = [

@@ -1,6 +1,5 @@
-"""The bench's measurements, one function per section: the target cases, the work-precision and
-scaling studies, the forward comparison, the stability suite, the membrane, the discrete examples, the
-linear solves, the bar's accuracy, the reverse Courant condition, the other measured values, and the
+"""The bench's measurements of the plans' runs, one function per section: the target cases, the
+work-precision and scaling studies, the forward comparison, the stability suite, the membrane, and the
 machine they ran on."""
 
 from __future__ import annotations
@@ -21,25 +20,19 @@ from ffcontrol.bench.cases import (
     BASELINES,
     CASES,
     DIRECT_MAX_UNKNOWNS,
-    EQUILIBRIA,
     FORWARD_FACTORS,
     FORWARD_REFERENCE,
     MEMBRANE_TARGET,
     MEMORY_TARGET_MB,
     MEMORY_TARGETS_MB,
     METHODS,
-    PROFILES,
     QUICK_SKIP,
-    ROUTES,
     SCALING,
     STABILITY,
     STUDY,
-    THESIS_BAR_MESH,
-    THESIS_LENGTH,
-    UNKNOWN_COUNTS,
     _load,
 )
-from ffcontrol.bench.report import _short
+from ffcontrol.bench.tables import _short
 from ffcontrol.bench.worker import _run_worker
 
 
@@ -390,238 +383,6 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
         )
         forward["source"] = "finest refinement"
     return rows, forward
-
-
-def run_discrete(steps, log=print):
-    """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks."""
-    from ffcontrol.verify import verify
-
-    routes, forward = [], []
-    for label, stem in (("crane (Ex. 3.17)", "ex3_17_crane"), ("carriage (Ex. 3.15)", "ex3_15_carriage")):
-        for n in steps:
-            scene = _load(stem, [f"time.elements={n}"])
-            r = kinds.get(scene["scene.kind"]).plan(scene)
-            v = verify(r, scene)
-            forward.append(
-                {
-                    "example": label,
-                    "steps": n,
-                    "model": v.settings["model"],
-                    "integrator": v.settings["integrator"],
-                    "tracking_error_m": v.max_error,
-                }
-            )
-            for route, info in r.stats["sequential"].items():
-                routes.append(
-                    {
-                        "example": label,
-                        "route": ROUTES.get(route, route),
-                        "index": info.get("index"),
-                        "steps": n,
-                        "error": (info["max_relative_difference"][0] if "failed" not in info else None),
-                        "step_condition": info.get("step_condition"),
-                        "failed": info.get("failed"),
-                    }
-                )
-            log(f"  discrete {stem} {n} steps: forward check {v.max_error:.2e} m")
-    for rows, key, group in ((routes, "error", ("example", "route")), (forward, "tracking_error_m", ("example",))):
-        _orders(rows, key, group, "steps")
-    return routes, forward
-
-
-def _orders(rows, key, group, by):
-    """Add ``<key>_order``: log(e_prev / e) / log(by / by_prev) within each group of rows."""
-    last = {}
-    for r in rows:
-        g = tuple(r[k] for k in group)
-        r[f"{key}_order"] = None
-        if g in last and r[key] and last[g][0]:
-            e0, b0 = last[g]
-            r[f"{key}_order"] = float(np.log(e0 / r[key]) / np.log(r[by] / b0))
-        last[g] = (r[key], r[by])
-
-
-def _first_newton_matrix(stem, ns, nt):
-    """The Jacobian and residual of the first Newton step of the simultaneous solve, as the planner builds them."""
-    from ffcontrol.planner import prepare
-    from flexible.spacetime import SpaceTimeSystem
-
-    scene = _load(stem, [f"rope.elements={ns}", f"time.elements={nt}", "solver.method='stfem'"])
-    prep = prepare(scene)
-    system = SpaceTimeSystem(
-        prep["model"],
-        prep["mesh"],
-        prep["X0"],
-        np.zeros_like(prep["X0"]),
-        prep["f0"],
-        prep["servo"].position,
-        time_quadrature=scene["solver.time_quadrature"],
-        servo_components=prep["servo_components"],
-        actuated_components=prep["actuated_components"],
-    )
-    pose, rate, _ = prep["servo"].evaluate(prep["mesh"].t)
-    J, R = system.jacobian(system.initial_guess(pose, rate))
-    return system, J, R
-
-
-def run_march(repeat, cases, log=print):
-    """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian."""
-    from flexible.spacetime import BlockForwardSubstitution, DirectSolver
-
-    rows = []
-    for label, (stem, ns, nt) in cases.items():
-        system, J, R = _first_newton_matrix(stem, ns, nt)
-        march = BlockForwardSubstitution(system.block_ranges())
-        t0 = time.perf_counter()
-        march.factor(J).solve(-R)  # the first step builds the block orderings, later steps reuse them
-        first = time.perf_counter() - t0
-        t_march, x_march = _median_time(lambda: march.factor(J).solve(-R), repeat)
-        direct = DirectSolver()
-        t_lu, x_lu = _median_time(lambda: direct.factor(J).solve(-R), repeat)
-        rows.append(
-            {
-                "case": label,
-                "mesh": f"{ns}x{nt}",
-                "unknowns": system.size,
-                "jacobian_nonzeros": int(J.nnz),
-                "march_s": t_march,
-                "march_first_s": first,
-                "lu_s": t_lu,
-                "lu_factor_nonzeros": direct.factor_nnz,
-                "difference": float(np.abs(x_march - x_lu).max() / np.abs(x_lu).max()),
-            }
-        )
-        log(f"  march {label} {ns}x{nt}: {t_march:.4f} s against LU {t_lu:.3f} s")
-    return rows
-
-
-def run_accuracy(levels, log=print):
-    """The bar's actuation against (2.22) for three trajectories, meshes n_s x 4 n_s, and the thesis's mesh."""
-    from ffcontrol.planner import plan
-
-    rows = []
-    groups = [(name, overrides, [(ns, 4 * ns) for ns in levels]) for name, overrides in PROFILES.items()]
-    groups.append(
-        ("smooth step (4.101), C1, the thesis's mesh", PROFILES["smooth step (4.101), C1"], [THESIS_BAR_MESH])
-    )
-    for name, overrides, meshes in groups:
-        for ns, nt in meshes:
-            p = plan(_load("ex4_23_bar", overrides + [f"rope.elements={ns}", f"time.elements={nt}"]))
-            scale = np.abs(p.u_analytic).max()
-            rows.append(
-                {
-                    "trajectory": name,
-                    "mesh": f"{ns}x{nt}",
-                    "n_s": ns,
-                    "unknowns": p.stats["unknowns"],
-                    "newton_iterations": p.stats["newton"]["iterations"],
-                    "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
-                    "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale),
-                }
-            )
-        log(f"  accuracy {name}: {len(meshes)} meshes")
-    _orders(rows, "max_error", ("trajectory",), "n_s")
-    _orders(rows, "rms_error", ("trajectory",), "n_s")
-    return rows
-
-
-def run_courant(cases, log=print):
-    """Meshes too fine in time: the estimate, the planner's check, and what the solve gives without the check."""
-    from ffcontrol.planner import MAX_AMPLIFICATION, PlanError, plan, prepare
-
-    rows, references = [], {}
-    for label, stem, ns, nt, extra in cases:
-        # the simultaneous Newton solves the discrete problem as posed (the recursive one may stall first)
-        overrides = extra + [f"rope.elements={ns}", f"time.elements={nt}", "solver.method='stfem'"]
-        prep = prepare(_load(stem, overrides + ["checks.mesh=false"]))
-        mesh = prep["mesh"]
-        courant = prep["wave_speeds"][:, 0] * mesh.h_t / mesh.h_s
-        row = {
-            "case": label,
-            "mesh": f"{ns}x{nt}",
-            "min_courant": float(courant.min()),
-            "below_half": int(np.sum(courant < 0.5)),
-            "elements": int(len(courant)),
-            "amplification": prep["amplification"],
-            "limit": MAX_AMPLIFICATION,
-        }
-        try:
-            p = plan(_load(stem, overrides))
-            row["check"] = "passes"
-        except PlanError as exc:
-            row["check"] = "refused" if "too fine in time" in str(exc) else f"fails: {_short(str(exc), 80)}"
-            p = None
-        if p is None and row["check"] == "refused":
-            try:
-                p = plan(_load(stem, overrides + ["checks.mesh=false"]))
-            except PlanError as exc:
-                row["result"] = f"fails: {_short(str(exc), 90)}"
-        if p is not None:
-            peak = float(np.abs(p.u).max())
-            row["peak_force_N"] = peak
-            if p.u_analytic is not None:
-                row["error"] = float(np.abs(p.u - p.u_analytic).max() / np.abs(p.u_analytic).max())
-                row["result"] = f"max error {row['error']:.2e} against (2.22)"
-            else:
-                if stem not in references:
-                    scene = _load(stem, extra)
-                    references[stem] = (f"{scene['rope.elements']}x{scene['time.elements']}", plan(scene))
-                mesh_ref, ref = references[stem]
-                u = np.stack([np.interp(ref.t, p.t, p.u[:, c]) for c in range(p.u.shape[1])], axis=1)
-                row["difference_N"] = float(np.abs(u - ref.u).max())
-                row["result"] = (
-                    f"peak force {peak:.4g} N; off the example's mesh ({mesh_ref}, peak "
-                    f"{np.abs(ref.u).max():.4g} N) by at most {row['difference_N']:.2g} N at its "
-                    "time nodes"
-                )
-        row.setdefault("result", row["check"])
-        rows.append(row)
-        log(f"  courant {label} {ns}x{nt}: amplification {row['amplification']:.2g}, {row['check']}")
-    return rows
-
-
-def _continuum_length(model):
-    """Length of the hanging string in equilibrium, int_0^L v(N(s)) ds, by Gauss-Legendre quadrature."""
-    x, w = np.polynomial.legendre.leggauss(64)
-    s = 0.5 * model.length * (x + 1)
-    g = float(np.linalg.norm(model.gravity))
-    tension = g * (model.rhoA * (model.length - s) + model.end.mass)
-    return float(0.5 * model.length * np.sum(w * model.stretch_for_tension(tension)))
-
-
-def run_values(log=print):
-    """Static equilibrium lengths and wave travel times of the string examples, and the unknown counts."""
-    from ffcontrol.planner import plan, prepare
-
-    equilibria = []
-    for label, stem, n in EQUILIBRIA:
-        prep = prepare(_load(stem, [f"rope.elements={n}"]))
-        fine = prepare(_load(stem, [f"rope.elements={16 * n}"]))
-        equilibria.append(
-            {
-                "example": label,
-                "elements": n,
-                "length_m": prep["length0"],
-                "continuum_length_m": _continuum_length(prep["model"]),
-                "thesis_length_m": THESIS_LENGTH.get(stem),
-                "travel_time_s": prep["travel_time"],
-                "travel_time_fine_s": fine["travel_time"],
-            }
-        )
-    counts = []
-    for label, stem, ns, nt, thesis, convention in UNKNOWN_COUNTS:
-        p = plan(_load(stem, [f"rope.elements={ns}", f"time.elements={nt}"]))
-        counts.append(
-            {
-                "example": label,
-                "mesh": f"{ns}x{nt}",
-                "unknowns": p.stats["unknowns"],
-                "thesis": thesis,
-                "convention": convention,
-            }
-        )
-    log("  static equilibria, travel times and unknown counts")
-    return equilibria, counts
 
 
 def machine(args, run_s=None):

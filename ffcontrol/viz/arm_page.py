@@ -25,7 +25,9 @@ import html
 import numpy as np
 
 from ffcontrol.viz import continuum_page
+from ffcontrol.viz.geometry import embed, scene_size, translation
 from ffcontrol.viz.page import finish, key, playback
+from ffcontrol.viz.plan_arrays import plan_array, plan_times, resample
 from ffcontrol.viz.primitives import (
     DIRECTOR_COLOR,
     PATH_COLOR,
@@ -37,12 +39,6 @@ from ffcontrol.viz.primitives import (
     Commands,
     add_rope,
     add_torque_ring,
-    embed,
-    plan_array,
-    plan_times,
-    resample,
-    scene_size,
-    translation,
 )
 
 # Joints A, B, C (one motor each) and the sizes of the rigid links and

@@ -29,7 +29,9 @@ import math
 
 import numpy as np
 
+from ffcontrol.viz.geometry import embed, quaternion_theta, scene_size
 from ffcontrol.viz.page import finish, key, playback
+from ffcontrol.viz.plan_arrays import plan_array, plan_times, resample
 from ffcontrol.viz.primitives import (
     ARROW_LENGTH,
     DIRECTOR_COLOR,
@@ -45,14 +47,8 @@ from ffcontrol.viz.primitives import (
     add_arrow,
     add_rope,
     add_torque_ring,
-    embed,
     force_material,
-    plan_array,
-    plan_times,
-    quaternion_theta,
-    resample,
     rope_material,
-    scene_size,
 )
 
 # Planar beam: nodal fields (x, y, theta) and actuated components.

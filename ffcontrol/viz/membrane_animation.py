@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from ffcontrol.viz.page import write_page
-from ffcontrol.viz.primitives import plan_array
+from ffcontrol.viz.plan_arrays import plan_array
 
 MAX_FRAMES = 300
 DECIMALS = 5

@@ -32,7 +32,8 @@ import warnings
 
 import numpy as np
 
-from ffcontrol.viz.primitives import ROOT, translation
+from ffcontrol.viz.geometry import translation
+from ffcontrol.viz.primitives import ROOT
 
 # Largest number of animation frames a page may hold; beyond it the file
 # grows past what a browser loads comfortably.

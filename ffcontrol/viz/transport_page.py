@@ -23,7 +23,9 @@ import html
 import numpy as np
 
 from ffcontrol.viz import continuum_page
+from ffcontrol.viz.geometry import scene_size, translation
 from ffcontrol.viz.page import finish, key, playback
+from ffcontrol.viz.plan_arrays import plan_array, plan_times, resample
 from ffcontrol.viz.primitives import (
     ARROW_LENGTH,
     FORCE_COLOR,
@@ -35,12 +37,7 @@ from ffcontrol.viz.primitives import (
     add_arrow,
     add_rope,
     force_material,
-    plan_array,
-    plan_times,
-    resample,
     rope_material,
-    scene_size,
-    translation,
 )
 
 # Number of ropes, see of the body through its faces (the ropes run to

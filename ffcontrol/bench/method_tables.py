@@ -1,0 +1,185 @@
+"""The markdown of the bench's sections about the methods: the discrete examples' routes, the
+linear solve of a Newton step, the bar's accuracy, the reverse Courant condition and the reference
+values."""
+
+from __future__ import annotations
+
+from ffcontrol.bench.tables import _fmt, _short, _table
+
+
+def md_discrete(routes, forward):
+    out = [
+        "The sequential BDF2 route on the servo-constrained DAE against the exact inverse (flat inverse of "
+        "the crane, normal-form inverse of the carriage); *error*: max difference of the force F, relative "
+        "to its maximum; *step condition*: the largest condition number of a BDF2 step matrix:",
+        "",
+    ]
+    out += _table(
+        ["example", "route", "index", "steps", "error", "order", "step condition"],
+        [
+            (
+                r["example"],
+                r["route"],
+                _fmt(r["index"], "d"),
+                r["steps"],
+                _fmt(r["error"], ".2e") if not r["failed"] else f"failed: {_short(r['failed'], 60)}",
+                _fmt(r["error_order"], ".2f"),
+                _fmt(r["step_condition"], ".1e"),
+            )
+            for r in routes
+        ],
+    )
+    out += [
+        "",
+        "Forward check of the exact inverse in other coordinates, driven by the planned actuation "
+        "(linear between the time nodes):",
+        "",
+    ]
+    out += _table(
+        ["example", "steps", "model", "integrator", "tracking error [m]", "order"],
+        [
+            (
+                r["example"],
+                r["steps"],
+                r["model"],
+                r["integrator"],
+                f"{r['tracking_error_m']:.2e}",
+                _fmt(r["tracking_error_m_order"], ".2f"),
+            )
+            for r in forward
+        ],
+    )
+    return out
+
+
+def md_march(rows, repeat):
+    out = [
+        "One linear solve of the first Newton step of the simultaneous solver (the Jacobian at the start), "
+        f"median of {repeat} in the bench's process. The march reuses the block orderings it builds at its "
+        "first factorisation, as every later Newton step does (*march, first*: that first solve); the sparse "
+        "LU is SuperLU with COLAMD. *difference*: max |x_march - x_LU| / max |x_LU|.",
+        "",
+    ]
+    out += _table(
+        [
+            "case",
+            "mesh",
+            "unknowns",
+            "Jacobian nonzeros",
+            "march [s]",
+            "march, first [s]",
+            "sparse LU [s]",
+            "LU factor nonzeros",
+            "difference",
+        ],
+        [
+            (
+                r["case"],
+                r["mesh"],
+                r["unknowns"],
+                r["jacobian_nonzeros"],
+                f"{r['march_s']:.4f}",
+                f"{r['march_first_s']:.4f}",
+                f"{r['lu_s']:.3f}",
+                f"{r['lu_factor_nonzeros'] / 1e6:.1f} M",
+                f"{r['difference']:.1e}",
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_accuracy(rows):
+    out = [
+        "Error of the applied force against the analytic solution (2.22), relative to its maximum, at the "
+        "time nodes; meshes n_s x 4 n_s on [0, 4] s (c h_t / h_s = 1) and the thesis's mesh; *order*: "
+        "log2 of the ratio of successive errors.",
+        "",
+    ]
+    out += _table(
+        ["trajectory", "mesh", "unknowns", "Newton its", "max error", "order", "RMS error", "RMS order"],
+        [
+            (
+                r["trajectory"],
+                r["mesh"],
+                r["unknowns"],
+                r["newton_iterations"],
+                f"{r['max_error']:.2e}",
+                _fmt(r["max_error_order"], ".2f"),
+                f"{r['rms_error']:.2e}",
+                _fmt(r["rms_error_order"], ".2f"),
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_courant(rows):
+    limit = rows[0]["limit"] if rows else None
+    out = [
+        "The planner's estimate of the amplification of the fastest temporal modes from s = L to s = 0, "
+        f"its mesh check (refuses above {_fmt(limit, 'g')}), and what the simultaneous solver "
+        "(`solver.method = 'stfem'`) gives when the check is switched off (`checks.mesh = false`).",
+        "",
+    ]
+    out += _table(
+        ["case", "mesh", "min c h_t / h_s", "elements below 1/2", "estimated amplification", "mesh check", "result"],
+        [
+            (
+                r["case"],
+                r["mesh"],
+                f"{r['min_courant']:.2f}",
+                f"{r['below_half']} of {r['elements']}",
+                f"{r['amplification']:.2g}",
+                r["check"],
+                r["result"],
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_values(equilibria, counts):
+    out = [
+        "Static equilibrium (the initial state) and the wave travel time from s = L to s = 0 along it; "
+        "*continuum*: the equilibrium length int v(N(s)) ds by Gauss-Legendre quadrature; *thesis*: the "
+        "published value.",
+        "",
+    ]
+    out += _table(
+        [
+            "example",
+            "elements",
+            "l(0) [m]",
+            "l(0), continuum [m]",
+            "l(0), thesis [m]",
+            "travel time [s]",
+            "travel time, 16x the elements [s]",
+        ],
+        [
+            (
+                r["example"],
+                r["elements"],
+                f"{r['length_m']:.5f}",
+                f"{r['continuum_length_m']:.5f}",
+                _fmt(r["thesis_length_m"], "g"),
+                f"{r['travel_time_s']:.4f}",
+                f"{r['travel_time_fine_s']:.4f}",
+            )
+            for r in equilibria
+        ],
+    )
+    out += [
+        "",
+        "Unknowns of the space-time system (positions and velocities at every node after the first time "
+        "line, and the actuation) against the counts the thesis gives:",
+        "",
+    ]
+    out += _table(
+        ["example", "mesh", "unknowns", "thesis", "the thesis's count"],
+        [(r["example"], r["mesh"], r["unknowns"], r["thesis"], r["convention"]) for r in counts],
+    )
+    return out

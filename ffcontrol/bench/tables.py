@@ -1,0 +1,321 @@
+"""The markdown of the bench's sections about the plans' runs: the machine, the targets, the
+work-precision and scaling studies, the stability suite, the forward comparison and the membrane; and
+the cells and tables every section is written with."""
+
+from __future__ import annotations
+
+from ffcontrol.bench.cases import BASELINE_MAX_ELEMENTS, DIRECT_MAX_UNKNOWNS, FORWARD_FACTORS, FORWARD_REFERENCE
+
+
+def _fmt(v, spec):
+    return "—" if v is None else format(v, spec)
+
+
+def _short(text, n):
+    """``text`` cut at a word boundary to at most ``n`` characters (marked by an ellipsis)."""
+    text = " ".join(text.split())
+    return text if len(text) <= n else text[:n].rsplit(" ", 1)[0] + " …"
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    # a cell holding "|" (a message, a norm) would split its column
+    out += ["| " + " | ".join(str(c).replace("|", "\\|") for c in row) + " |" for row in rows]
+    return out
+
+
+def md_machine(m):
+    load = m["load_average_1min_at_start"]
+    rows = [
+        ("CPU", m["cpu"]),
+        ("memory", _fmt(m["memory_gb"], ".1f") + " GB"),
+        ("Python", m["python"]),
+        ("libraries", m["libraries"]),
+        ("command", f"`{m['command']}`"),
+        ("date", m["date"]),
+        ("load average (1 min) at the start", _fmt(load, ".2f")),
+        ("run time of the whole bench", _fmt(None if m["run_s"] is None else m["run_s"] / 60, ".1f") + " min"),
+    ]
+    return _table(["", ""], rows)
+
+
+def md_targets(targets, repeat):
+    met = sum(r["met"] for r in targets)
+    out = [
+        f"Median of {repeat} runs, each a fresh process whose first call is timed, after the imports of "
+        "the Python packages it needs. *wall* is `plan()` (static equilibrium, checks, assembly and Newton), "
+        "`plan_transport()` for Ex. 5.3 (*Newton*: the rope solves), `plan_arm()` for the arm (the whole "
+        "cascade; *Newton*: the beam's), the planners of the membrane and of the discrete examples, or, for "
+        "the `_verify` cases, `verify()` at the scene's default settings after an untimed plan in the same "
+        "process. *peak RSS* is the whole process (`VmHWM`); *RSS after imports* is the process before the "
+        f"timed call. {met} of {len(targets)} targets met.",
+        "",
+    ]
+    out += _table(
+        [
+            "case",
+            "mesh",
+            "unknowns",
+            "Newton its",
+            "wall [s]",
+            "Newton [s]",
+            "peak RSS [MB]",
+            "RSS after imports [MB]",
+            "tracking error [m]",
+            "target [s]",
+            "memory target [MB]",
+            "met",
+        ],
+        [
+            (
+                r["case"],
+                r["mesh"],
+                r["unknowns"],
+                r["iterations"],
+                f"{r['wall_s']:.3f}",
+                _fmt(r["solve_s"], ".3f"),
+                f"{r['peak_rss_mb']:.0f}",
+                f"{r['base_rss_mb']:.0f}",
+                _fmt(r["tracking_error_m"], ".2e"),
+                f"< {r['target_s']:g}",
+                f"< {r['memory_target_mb']}",
+                "met" if r["met"] else "missed",
+            )
+            for r in targets
+        ],
+    )
+    return out
+
+
+def md_study(rows, repeat, image, baselines):
+    methods = "the sequential baselines join the bar" if baselines else "without the sequential baselines"
+    out = [
+        f"![error against run time]({image})",
+        "",
+        f"Median of {repeat} fresh processes per row ({methods}, up to {BASELINE_MAX_ELEMENTS} elements). "
+        "*error*: relative max error of the applied actuation at the time nodes; *tracking error*: max "
+        f"|x(L,t) - gamma(t)| of an Exudyn simulation with {FORWARD_REFERENCE[0]}x the plan's elements and "
+        f"{FORWARD_REFERENCE[1]}x its steps. *stfem-direct* runs up to {DIRECT_MAX_UNKNOWNS} unknowns.",
+        "",
+    ]
+    out += _table(
+        [
+            "case",
+            "method",
+            "mesh",
+            "unknowns",
+            "Newton its",
+            "wall [s]",
+            "peak RSS [MB]",
+            "error",
+            "error against",
+            "tracking error [m]",
+        ],
+        [
+            (
+                r["case"],
+                r["method"],
+                r["mesh"],
+                r["unknowns"],
+                r["newton_iterations"],
+                f"{r['wall_s']:.3f}",
+                f"{r['peak_rss_mb']:.0f}",
+                _fmt(r["error"], ".2e"),
+                r["error_kind"],
+                _fmt(r["tracking_error_m"], ".2e"),
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_scaling(fit_rows, scaling_rows, repeat):
+    out = [
+        "Log-log fit of run time against space-time nodes over the finest levels spanning at least 16x "
+        "the nodes (*solve*: the Newton loop or the slab march alone):",
+        "",
+    ]
+    out += _table(
+        ["case", "method", "meshes", "node ratio", "exponent, wall", "exponent, solve", "peak RSS finest [MB]"],
+        [
+            (
+                r["case"],
+                r["method"],
+                f"{r['from']} .. {r['to']}",
+                f"{r['node_ratio']:.1f}",
+                f"{r['exponent_wall']:.2f}",
+                f"{r['exponent_solve']:.2f}",
+                f"{r['peak_rss_mb_finest']:.0f}",
+            )
+            for r in fit_rows
+        ],
+    )
+    if scaling_rows:
+        out += [
+            "",
+            f"The rows of the fit (median of {repeat} fresh processes; *of it the plan*: peak RSS minus "
+            "the RSS after imports):",
+            "",
+        ]
+        out += _table(
+            ["case", "method", "mesh", "unknowns", "wall [s]", "solve [s]", "peak RSS [MB]", "of it the plan [MB]"],
+            [
+                (
+                    r["case"],
+                    r["method"],
+                    r["mesh"],
+                    r["unknowns"],
+                    f"{r['wall_s']:.3f}",
+                    f"{r['solve_s']:.3f}",
+                    f"{r['peak_rss_mb']:.0f}",
+                    f"{r['peak_rss_mb'] - r['base_rss_mb']:.0f}",
+                )
+                for r in scaling_rows
+            ],
+        )
+    return out
+
+
+def md_stability(rows):
+    out = [
+        "Each case plans or is refused with a reason, in the bench's process; *ratio* is the change of the "
+        "actuation per change of the path for noisy data, N/m (Hadamard stability at this mesh):",
+        "",
+    ]
+    out += _table(
+        ["case", "result", "Newton its per slab", "wall [s]", "least stretch", "ratio", "reason"],
+        [
+            (
+                r["case"],
+                r["result"],
+                _fmt(r["newton"], "d"),
+                f"{r['wall_s']:.3f}",
+                _fmt(r["min_stretch"], ".5g"),
+                _fmt(r["ratio"], ".3g"),
+                r["reason"],
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_forward(rows, repeat):
+    out = [
+        "For each plan (the recursive solver), its tracking error is measured with an accurate forward "
+        f"model ({FORWARD_REFERENCE[0]}x its elements, {FORWARD_REFERENCE[1]}x its steps); then Exudyn chains "
+        f"with k = {', '.join(map(str, FORWARD_FACTORS))} times the plan's elements and steps, driven by the "
+        "same actuation, are timed until one is at least as accurate. The plan and the forward "
+        f"simulations are both timed warm in the bench's process, median of {repeat} calls after an "
+        "untimed first one (so these plan times differ from the fresh-process times above). The "
+        "interpolated columns estimate the forward cost at exactly the plan's error (log-log between the "
+        "last two chains).",
+        "",
+    ]
+    out += _table(
+        [
+            "case",
+            "plan mesh",
+            "plan wall [s]",
+            "plan tracking error [m]",
+            "forward elements x steps",
+            "forward error [m]",
+            "forward wall [s]",
+            "ratio plan / forward",
+            "forward wall at the plan's error, interpolated [s]",
+            "ratio, interpolated",
+        ],
+        [
+            (
+                r["case"],
+                r["plan_mesh"],
+                f"{r['plan_wall_s']:.3f}",
+                f"{r['tracking_error_m']:.2e}",
+                f"{r['forward_elements']} x {r['forward_steps']}",
+                f"{r['forward_error_m']:.2e}" + ("" if r["matched"] else " (not matched)"),
+                f"{r['forward_wall_s']:.3f}",
+                f"{r['ratio']:.2f}",
+                f"{r['forward_wall_interpolated_s']:.3f}",
+                f"{r['ratio_interpolated']:.2f}",
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
+def md_membrane(rows, forward, repeat):
+    out = [
+        f"Plans of `ex4_31_membrane` on n x n x n_t meshes (fresh processes, median of {repeat}; the "
+        "refinements without the mesh check; the thesis's mesh is the target case). *LU "
+        "factorisations*: the chord Newton keeps one sparse LU while convergence is fast enough; "
+        "*traction change*: largest change of the traction from the previous row, at that row's time "
+        "nodes; *edge deviation*: largest distance of the prescribed edge from its target (the edge's "
+        "shape is prescribed only in two moments); *order*: its rate against n where space and time are "
+        "refined together.",
+        "",
+    ]
+    out += _table(
+        [
+            "mesh",
+            "unknowns",
+            "Newton its",
+            "LU factorisations",
+            "Jacobian nonzeros",
+            "wall [s]",
+            "Newton [s]",
+            "peak RSS [MB]",
+            "peak traction [N/m]",
+            "max Green strain",
+            "traction change [N/m]",
+            "edge deviation [m]",
+            "order",
+        ],
+        [
+            (
+                r["mesh"],
+                r["unknowns"],
+                r["iterations"],
+                r["factorisations"],
+                r["jacobian_nonzeros"],
+                f"{r['wall_s']:.3f}",
+                _fmt(r["solve_s"], ".3f"),
+                f"{r['peak_rss_mb']:.0f}",
+                f"{r['peak_traction_N_per_m']:.3g}",
+                f"{r['max_green_strain']:.3g}",
+                _fmt(r["traction_change_N_per_m"], ".3g"),
+                f"{r['edge_deviation_m']:.2e}",
+                _fmt(r["edge_deviation_order"], ".2f"),
+            )
+            for r in rows
+        ],
+    )
+    out += [
+        "",
+        f"Forward check of the {forward['mesh']} plan ({forward['source']}; `verify()` timed as in the targets):",
+        "",
+    ]
+    out += _table(
+        [
+            "plan mesh",
+            "forward model",
+            "steps",
+            "max edge tracking error [m]",
+            "during the motion [m]",
+            "relative to the path",
+            "wall [s]",
+        ],
+        [
+            (
+                forward["mesh"],
+                forward["forward_model"],
+                forward["forward_steps"],
+                f"{forward['tracking_error_m']:.2e}",
+                _fmt(forward.get("tracking_during_motion_m"), ".2e"),
+                f"{forward['tracking_relative']:.2e}",
+                f"{forward['wall_s']:.3f}",
+            )
+        ],
+    )
+    return out
