@@ -83,7 +83,7 @@ def test_executor_is_refused_at_load(capfd, tmp_path, example, value):
 
 
 def test_executor_bogus_does_not_hang(tmp_path, example):
-    """It used to wait forever for a scheduler file called 'bogus' to appear."""
+    """A scheduler file called 'bogus' that does not exist is refused at once, not waited for."""
     t = time.perf_counter()
     proc = subprocess.run(
         [
@@ -331,7 +331,7 @@ def test_infeasible_stress_margin_is_refused_before_the_qp(capfd, tmp_path, exam
 
 
 def test_carriage_time_step_too_long_for_its_internal_dynamics(capfd, tmp_path, example):
-    """It used to write NaN actuation with exit 0: RK4 on the internal dynamics diverged."""
+    """A diverging RK4 on the internal dynamics is refused, never written as NaN actuation with exit 0."""
     err = refused(
         capfd, tmp_path, example, "ex3_15_carriage", ["time.end=1000.0", "time.elements=40"], "time.elements", code=3
     )

@@ -1,4 +1,4 @@
-"""Stability suite (issue 8, part 5): stiff, heavy, fast, long and noisy cases either plan or are refused
+"""Stability suite: stiff, heavy, fast, long and noisy cases either plan or are refused
 with a reason; nothing returns NaN.  Small meshes; the measured limits are in docs/why_spacetime.md."""
 
 from pathlib import Path
