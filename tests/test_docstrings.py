@@ -30,28 +30,19 @@ PACKAGES = ("ffcontrol", "flexible", "multibody")
 # of them is skipped (and named in the failure message), any other import error fails the test
 OPTIONAL = {"exudyn", "pinocchio", "meshcat", "casadi", "control", "matplotlib"}
 
-# modules being rewritten at the moment (a package stands for all its modules); they are checked
-# once rewritten, when this set is emptied
-PENDING = {"ffcontrol.cli", "ffcontrol.bench"}
-
 _PARAMETER_SECTIONS = ("Parameters", "Other Parameters")
 _DASHES = re.compile(r"-{3,}\s*$")
 
 
-def _pending(name):
-    parts = name.split(".")
-    return any(".".join(parts[:i]) in PENDING for i in range(1, len(parts) + 1))
-
-
 def _modules():
-    """The importable, public, non-pending modules of the packages, and the ones skipped."""
+    """The importable, public modules of the packages, and the ones skipped."""
     modules, skipped = [], []
     for package in PACKAGES:
         root = importlib.import_module(package)
         names = [package] + [info.name for info in pkgutil.walk_packages(root.__path__, package + ".")]
         for name in names:
             # a private module's content is private; __main__ would run the command line
-            if any(part.startswith("_") for part in name.split(".")) or _pending(name):
+            if any(part.startswith("_") for part in name.split(".")):
                 continue
             try:
                 modules.append(importlib.import_module(name))

@@ -118,6 +118,12 @@ def _sections_of(args):
 def check_arguments(args):
     """Refuse bad options before anything is measured or created.
 
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of ``ffcontrol bench`` (see :func:`main`); ``repeat``, ``out``, ``docs``, ``quick`` and
+        ``targets_only`` are checked.
+
     Raises
     ------
     ffcontrol.errors.InputError

@@ -24,7 +24,30 @@ from ffcontrol.bench.tables import _short
 
 
 def run_discrete(steps, log=print):
-    """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks."""
+    """The crane's and the carriage's exact inverses against the sequential BDF2 routes, and forward checks.
+
+    Each discrete example (the crane of Ex. 3.17, the carriage of Ex. 3.15) is planned with each number of
+    time steps in this process; the plan reports its sequential routes, and :func:`ffcontrol.verify.verify`
+    drives a forward model in other coordinates with the planned actuation.
+
+    Parameters
+    ----------
+    steps : sequence of int
+        The numbers of time elements (``time.elements``), coarse to fine.
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    routes : list of dict
+        One row per example, route and number of steps: the route's name and index, its ``error`` (the max
+        difference of the force from the exact inverse's, relative to its maximum; None when the route
+        failed), ``error_order`` (against the previous number of steps of the route; None for the
+        first), the largest condition number of a BDF2 step matrix and the failure message, if any.
+    forward : list of dict
+        One row per example and number of steps: the forward model and integrator, the tracking error
+        [m] and its order ``tracking_error_m_order``.
+    """
     from ffcontrol.verify import verify
 
     routes, forward = [], []
@@ -96,7 +119,28 @@ def _first_newton_matrix(stem, ns, nt):
 
 
 def run_march(repeat, cases, log=print):
-    """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian."""
+    """One linear solve of a Newton step: the block march against a sparse LU of the whole Jacobian.
+
+    The system is the Jacobian and residual of the first Newton step of the simultaneous solver.  Both
+    solvers are timed warm in this process; the march's first factorisation, which builds the block
+    orderings every later one reuses, is timed on its own.
+
+    Parameters
+    ----------
+    repeat : int
+        Timed solves per solver; the medians are reported.
+    cases : dict
+        Case label -> (example stem, n_s, n_t).
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    list of dict
+        One row per case: mesh, unknowns, Jacobian nonzeros, the march's median and first solve times
+        [s], the LU's median time [s] and factor nonzeros, and ``difference``,
+        max |x_march - x_LU| / max |x_LU|.
+    """
     from flexible.spacetime import BlockForwardSubstitution, DirectSolver
 
     rows = []
@@ -127,7 +171,23 @@ def run_march(repeat, cases, log=print):
 
 
 def run_accuracy(levels, log=print):
-    """The bar's actuation against (2.22) for three trajectories, meshes n_s x 4 n_s, and the thesis's mesh."""
+    """The bar's actuation against (2.22) for three trajectories, meshes n_s x 4 n_s, and the thesis's mesh.
+
+    Parameters
+    ----------
+    levels : sequence of int
+        The spatial elements n_s of the meshes n_s x 4 n_s, coarse to fine.
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    list of dict
+        One row per trajectory and mesh (the smooth step on the thesis's mesh is a trajectory of its
+        own): unknowns, Newton iterations, the max and RMS errors of the actuation against (2.22) at the
+        time nodes, relative to its maximum, and their orders in n_s, ``max_error_order`` and
+        ``rms_error_order`` (None for a trajectory's first mesh).
+    """
     from ffcontrol.planner import plan
 
     rows = []
@@ -157,7 +217,27 @@ def run_accuracy(levels, log=print):
 
 
 def run_courant(cases, log=print):
-    """Meshes too fine in time: the estimate, the planner's check, and what the solve gives without the check."""
+    """Meshes too fine in time: the estimate, the planner's check, and what the solve gives without the check.
+
+    Each case is planned by the simultaneous solver (``solver.method = 'stfem'``) with the mesh check; a
+    case the check refuses is planned again with ``checks.mesh = false``.
+
+    Parameters
+    ----------
+    cases : sequence of tuple
+        (label, example stem, n_s, n_t, overrides) per case.
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    list of dict
+        One row per case: the least c h_t / h_s and the number of elements below 1/2, the estimated
+        amplification and its limit, ``check`` (``"passes"``, ``"refused"`` or ``"fails: ..."``) and,
+        where a plan was obtained, its peak force [N] with either ``error`` against (2.22) or
+        ``difference_N``, the largest difference [N] from the plan on the example's own mesh at that
+        mesh's time nodes; ``result`` tells the outcome in words.
+    """
     from ffcontrol.planner import MAX_AMPLIFICATION, PlanError, plan, prepare
 
     rows, references = [], {}
@@ -221,7 +301,23 @@ def _continuum_length(model):
 
 
 def run_values(log=print):
-    """Static equilibrium lengths and wave travel times of the string examples, and the unknown counts."""
+    """Static equilibrium lengths and wave travel times of the string examples, and the unknown counts.
+
+    Parameters
+    ----------
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    equilibria : list of dict
+        One row per example: the equilibrium length l(0) [m] of the discrete model, of the continuum
+        (Gauss-Legendre quadrature) and as published (None where the thesis gives none), and the travel
+        time from s = L to s = 0 [s] on the example's mesh and with 16 times its elements.
+    counts : list of dict
+        One row per example and mesh: the unknowns of the space-time system, the thesis's count and the
+        convention it counts by.
+    """
     from ffcontrol.planner import plan, prepare
 
     equilibria = []

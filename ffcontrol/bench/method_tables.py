@@ -8,6 +8,18 @@ from ffcontrol.bench.tables import _fmt, _short, _table
 
 
 def md_discrete(routes, forward):
+    """The discrete examples' section: the sequential routes against the exact inverses, and the forward checks.
+
+    Parameters
+    ----------
+    routes, forward : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_discrete`.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: a caption and a table for the routes, and for the forward checks.
+    """
     out = [
         "The sequential BDF2 route on the servo-constrained DAE against the exact inverse (flat inverse of "
         "the crane, normal-form inverse of the carriage); *error*: max difference of the force F, relative "
@@ -53,6 +65,20 @@ def md_discrete(routes, forward):
 
 
 def md_march(rows, repeat):
+    """The section of one linear solve of a Newton step: the block march against the sparse LU.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_march`.
+    repeat : int
+        Timed solves per solver, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     out = [
         "One linear solve of the first Newton step of the simultaneous solver (the Jacobian at the start), "
         f"median of {repeat} in the bench's process. The march reuses the block orderings it builds at its "
@@ -91,6 +117,18 @@ def md_march(rows, repeat):
 
 
 def md_accuracy(rows):
+    """The section of the bar's accuracy: the errors against (2.22) and their orders.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_accuracy`.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     out = [
         "Error of the applied force against the analytic solution (2.22), relative to its maximum, at the "
         "time nodes; meshes n_s x 4 n_s on [0, 4] s (c h_t / h_s = 1) and the thesis's mesh; *order*: "
@@ -117,6 +155,19 @@ def md_accuracy(rows):
 
 
 def md_courant(rows):
+    """The section of the reverse Courant condition: the estimate, the mesh check and the result.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_courant`; the caption takes the limit of
+        the amplification from the first.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     limit = rows[0]["limit"] if rows else None
     out = [
         "The planner's estimate of the amplification of the fastest temporal modes from s = L to s = 0, "
@@ -143,6 +194,18 @@ def md_courant(rows):
 
 
 def md_values(equilibria, counts):
+    """The section of the other measured values: static equilibria, travel times and unknown counts.
+
+    Parameters
+    ----------
+    equilibria, counts : list of dict
+        The two lists of rows of :func:`~ffcontrol.bench.method_studies.run_values`.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: a caption and a table for the equilibria, and for the unknown counts.
+    """
     out = [
         "Static equilibrium (the initial state) and the wave travel time from s = L to s = 0 along it; "
         "*continuum*: the equilibrium length int v(N(s)) ds by Gauss-Legendre quadrature; *thesis*: the "

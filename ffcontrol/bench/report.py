@@ -82,7 +82,22 @@ def _markers(name):
 
 
 def marker_problems(text, names):
-    """Why ``text`` cannot take the sections ``names`` (one message per section), or an empty list."""
+    """Why ``text`` cannot take the sections ``names`` (one message per section), or an empty list.
+
+    Parameters
+    ----------
+    text : str
+        The document that is to receive the sections.
+    names : iterable of str
+        Section names; each needs exactly one ``<!-- bench:NAME -->`` ... ``<!-- /bench:NAME -->`` pair,
+        the opening marker first.
+
+    Returns
+    -------
+    list of str
+        One message for each section whose markers are missing, repeated or in the wrong order, to
+        follow the document's name; empty when every section can be written.
+    """
     problems = []
     for name in names:
         start, end = _markers(name)

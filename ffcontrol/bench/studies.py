@@ -114,7 +114,23 @@ def _nodes(mesh):
 
 def scaling(rows, span=16.0):
     """Exponent of run time against space-time nodes per (case, method): a log-log least-squares fit
-    over the finest levels that span at least ``span`` times the nodes (all levels if fewer)."""
+    over the finest levels that span at least ``span`` times the nodes (all levels if fewer).
+
+    Parameters
+    ----------
+    rows : list of dict
+        Measured rows with ``case``, ``method``, ``mesh``, ``nodes``, ``wall_s``, ``solve_s`` and
+        ``peak_rss_mb``, as :func:`run_scaling` and :func:`run_study` give them.
+    span : float
+        The least ratio of the finest level's nodes to those of the coarsest level fitted.
+
+    Returns
+    -------
+    list of dict
+        One row per (case, method) with at least two levels: the first and last mesh fitted
+        (``from``, ``to``), their ``node_ratio``, the exponents of the wall time and of the solve time
+        (``exponent_wall``, ``exponent_solve``) and the peak memory of the finest level [MB].
+    """
     out = []
     for case, method in sorted({(r["case"], r["method"]) for r in rows}):
         sel = sorted((r for r in rows if r["case"] == case and r["method"] == method), key=lambda r: r["nodes"])
@@ -142,7 +158,30 @@ def scaling(rows, span=16.0):
 
 
 def run_scaling(repeat, config=None, log=print):
-    """Run time and peak memory of each method on growing meshes (no error measurement)."""
+    """Run time and peak memory of each method on growing meshes (no error measurement).
+
+    Parameters
+    ----------
+    repeat : int
+        Fresh processes per row; the medians are reported.
+    config : dict, optional
+        Case -> ``stem`` (the example), ``levels`` (the (n_s, n_t) meshes) and ``methods`` (keys of
+        :data:`~ffcontrol.bench.cases.METHODS`); :data:`~ffcontrol.bench.cases.SCALING` by default.
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    list of dict
+        One row per case, mesh and method: the method's label, mesh, space-time nodes, unknowns, the
+        medians of the wall time and of the solve time [s], the peak RSS and the RSS after the imports
+        [MB].
+
+    Raises
+    ------
+    RuntimeError
+        A worker process fails.
+    """
     rows = []
     for case, cfg in (config or SCALING).items():
         for ns, nt in cfg["levels"]:
@@ -175,7 +214,23 @@ def run_scaling(repeat, config=None, log=print):
 
 
 def run_stability(log=print):
-    """Each case plans or is refused with a reason; noisy data report |du| / |d gamma| (Hadamard)."""
+    """Each case plans or is refused with a reason; noisy data report |du| / |d gamma| (Hadamard).
+
+    The cases of :data:`~ffcontrol.bench.cases.STABILITY` are planned in this process; a
+    :class:`~ffcontrol.planner.PlanError` makes a refused row, not an error.
+
+    Parameters
+    ----------
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    list of dict
+        One row per case: ``result`` (``"plans"`` or ``"refused"``), Newton iterations, wall time [s],
+        whether the actuation is finite, the least stretch, ``ratio``, max |u - u_ref| / max |gamma -
+        gamma_ref| against the noise-free plan (None without noise), and the refusal's reason, shortened.
+    """
     from ffcontrol.planner import PlanError, plan
 
     rows = []
@@ -336,7 +391,37 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
 def run_membrane(repeat, levels, targets, workdir, log=print):
     """The membrane planned on refined meshes (fresh processes), with the thesis's mesh from the targets.
 
-    Returns (rows, forward): the plans, and the forward check of the finest plan.
+    Parameters
+    ----------
+    repeat : int
+        Fresh processes per mesh; the medians are reported.
+    levels : sequence of tuple of int
+        (n, n_t): meshes of n x n elements and n_t time elements, coarse to fine, planned without the
+        mesh check.
+    targets : list of dict
+        The rows of :func:`run_targets`: the row of the membrane's target case (the thesis's mesh) is
+        the study's last row, and the row of ``ex4_31_verify`` is its forward check, where present.
+    workdir : str or pathlib.Path
+        Where the plans save their tractions; the target case's row names its own file (see the
+        ``workdir`` of :func:`run_targets`).
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+
+    Returns
+    -------
+    rows : list of dict
+        The measured row of each plan with ``source``, ``traction_change_N_per_m`` (the largest change of
+        the traction from the previous row, at that row's time nodes) and ``edge_deviation_order`` (the
+        order of the edge deviation in n; None for the first row and where space and time were not
+        refined together).
+    forward : dict
+        The forward check: the row of the ``ex4_31_verify`` target, or else a run of ``verify()`` on the
+        finest refinement; its ``source`` tells which.
+
+    Raises
+    ------
+    RuntimeError
+        A worker process fails.
     """
     by_case = {r["case"]: r for r in targets}
     rows = []
@@ -386,7 +471,23 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
 
 
 def machine(args, run_s=None):
-    """Where and how this run was measured."""
+    """Where and how this run was measured.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The options of ``ffcontrol bench``; ``repeat``, ``methods``, ``quick`` and ``targets_only`` make
+        up the command line reported.
+    run_s : float, optional
+        The run time of the whole bench [s]; :func:`~ffcontrol.bench.main` sets it at the end of the run.
+
+    Returns
+    -------
+    dict
+        ``cpu`` (cores and model), ``memory_gb`` (None where it cannot be read), the 1-minute load
+        average at the start (None where there is none), the ``python`` version, the versions of the
+        installed ``libraries``, the ``command``, the ``date`` and ``run_s``.
+    """
     from importlib.metadata import PackageNotFoundError, version
 
     cpu = platform.processor() or platform.machine()

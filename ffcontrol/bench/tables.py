@@ -25,6 +25,18 @@ def _table(header, rows):
 
 
 def md_machine(m):
+    """The section of the machine and the run: a two-column table.
+
+    Parameters
+    ----------
+    m : dict
+        What :func:`~ffcontrol.bench.studies.machine` returns, with ``run_s`` set.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the table.
+    """
     load = m["load_average_1min_at_start"]
     rows = [
         ("CPU", m["cpu"]),
@@ -40,6 +52,20 @@ def md_machine(m):
 
 
 def md_targets(targets, repeat):
+    """The section of the targets: each case's run time and peak memory against its targets.
+
+    Parameters
+    ----------
+    targets : list of dict
+        The rows of :func:`~ffcontrol.bench.studies.run_targets`; the caption counts the targets met.
+    repeat : int
+        Fresh processes per case, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     met = sum(r["met"] for r in targets)
     out = [
         f"Median of {repeat} runs, each a fresh process whose first call is timed, after the imports of "
@@ -88,6 +114,24 @@ def md_targets(targets, repeat):
 
 
 def md_study(rows, repeat, image, baselines):
+    """The work-precision section: the plot, and every method's run time and error on every mesh.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The study's rows, the first list of :func:`~ffcontrol.bench.studies.run_study`.
+    repeat : int
+        Fresh processes per row, as the caption tells.
+    image : str
+        The plot's path as the markdown links to it.
+    baselines : bool
+        Whether the sequential baselines were run, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the plot, the caption and the table.
+    """
     methods = "the sequential baselines join the bar" if baselines else "without the sequential baselines"
     out = [
         f"![error against run time]({image})",
@@ -131,6 +175,22 @@ def md_study(rows, repeat, image, baselines):
 
 
 def md_scaling(fit_rows, scaling_rows, repeat):
+    """The section of the growth of run time and memory with the mesh.
+
+    Parameters
+    ----------
+    fit_rows : list of dict
+        The fits of :func:`~ffcontrol.bench.studies.scaling`.
+    scaling_rows : list of dict
+        The rows of :func:`~ffcontrol.bench.studies.run_scaling`, tabulated below the fits unless empty.
+    repeat : int
+        Fresh processes per row, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table of the fits, then those of the rows.
+    """
     out = [
         "Log-log fit of run time against space-time nodes over the finest levels spanning at least 16x "
         "the nodes (*solve*: the Newton loop or the slab march alone):",
@@ -178,6 +238,18 @@ def md_scaling(fit_rows, scaling_rows, repeat):
 
 
 def md_stability(rows):
+    """The section of the stability suite: each case's plan or refusal.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.studies.run_stability`.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     out = [
         "Each case plans or is refused with a reason, in the bench's process; *ratio* is the change of the "
         "actuation per change of the path for noisy data, N/m (Hadamard stability at this mesh):",
@@ -202,6 +274,20 @@ def md_stability(rows):
 
 
 def md_forward(rows, repeat):
+    """The section of the inverse plans against the forward simulations as accurate as they are.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The forward comparison, the second list of :func:`~ffcontrol.bench.studies.run_study`.
+    repeat : int
+        Timed calls per plan and forward simulation, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
     out = [
         "For each plan (the recursive solver), its tracking error is measured with an accurate forward "
         f"model ({FORWARD_REFERENCE[0]}x its elements, {FORWARD_REFERENCE[1]}x its steps); then Exudyn chains "
@@ -246,6 +332,22 @@ def md_forward(rows, repeat):
 
 
 def md_membrane(rows, forward, repeat):
+    """The membrane's section: its plans on refined meshes, and the forward check.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The plans, the first result of :func:`~ffcontrol.bench.studies.run_membrane`.
+    forward : dict
+        The forward check, its second result.
+    repeat : int
+        Fresh processes per mesh, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: a caption and a table for the plans, and for the forward check.
+    """
     out = [
         f"Plans of `ex4_31_membrane` on n x n x n_t meshes (fresh processes, median of {repeat}; the "
         "refinements without the mesh check; the thesis's mesh is the target case). *LU "
