@@ -13,10 +13,12 @@ BROWSER_TIMEOUT = 300
 DOM_WINDOW = "480,360"
 
 
-def run_chromium(exe, tmp_path, page, *mode, window=None, js_errors=False):
+def run_chromium(exe, tmp_path, page, *mode, window=None, js_errors=False, virtual_ms=1000):
     """Run ``page`` in headless Chromium with ``mode`` (``--dump-dom``, ``--screenshot=...``); its stdout.
 
     ``window`` defaults to 1024 x 768 for a screenshot and to the small ``DOM_WINDOW`` otherwise.
+    ``virtual_ms`` is the page's (virtual) time before the dump: a WebGL page renders in software
+    here, frame by frame in real time, so a second is enough to be ready and draw frames.
     With ``js_errors`` Chromium logs to stderr and an uncaught JavaScript error fails the test.
     """
     if window is None:
@@ -36,7 +38,7 @@ def run_chromium(exe, tmp_path, page, *mode, window=None, js_errors=False):
         *logging,
         f"--user-data-dir={profile}",
         f"--window-size={window}",
-        "--virtual-time-budget=3000",
+        f"--virtual-time-budget={virtual_ms}",
         *mode,
         page.resolve().as_uri(),
     ]

@@ -220,7 +220,8 @@ def test_invalid_plans_are_refused(plan, tmp_path):
 
 
 def run_chromium_js(exe, tmp_path, page, *mode):
-    return run_chromium(exe, tmp_path, page, *mode, window="1024,900", js_errors=True)
+    # the membrane's page draws on a 2-D canvas: 3 s of its playback are cheap
+    return run_chromium(exe, tmp_path, page, *mode, window="1024,900", js_errors=True, virtual_ms=3000)
 
 
 def test_page_plays_in_chromium(page, chromium, tmp_path):
