@@ -121,15 +121,15 @@ class ArmPlan(PlanMethods):
         out = {
             "scene": self.scene_name,
             "runtime_s": st["runtime_s"],
-            "newton_iterations": bs["newton"]["iterations"],
-            "unknowns": bs["unknowns"],
-            "residual": bs["newton"]["residual"],
+            "newton_iterations": bs.newton.iterations,
+            "unknowns": bs.unknowns,
+            "residual": bs.newton.residual,
             "units": "SI (m, s, kg, N, rad)",
             "u_convention": "motor torques m_A, m_B, m_C [N m], each applied to the distal body (link 1, "
             "link 2, the hub clamping the beam), counter-clockwise positive; the reaction "
             "acts on the proximal body",
             "subsystems": {
-                self.beam.name: {k: v for k, v in bs.items() if k != "runtime_s"},
+                self.beam.name: {k: v for k, v in bs.to_dict().items() if k != "runtime_s"},
                 "arm": {k: v for k, v in st.items() if k != "runtime_s"},
             },
         }

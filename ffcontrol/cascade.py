@@ -109,13 +109,15 @@ class TransportPlan(PlanMethods):
         out = {
             "scene": self.scene_name,
             "runtime_s": st["runtime_s"],
-            "newton_iterations": max(r.stats["newton"]["iterations"] for r in self.ropes),
-            "unknowns": sum(r.stats["unknowns"] for r in self.ropes),
-            "residual": max(r.stats["newton"]["residual"] for r in self.ropes),
+            "newton_iterations": max(r.stats.newton.iterations for r in self.ropes),
+            "unknowns": sum(r.stats.unknowns for r in self.ropes),
+            "residual": max(r.stats.newton.residual for r in self.ropes),
             "units": "SI (m, s, kg, N)",
             "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
             "body": {k: v for k, v in st.items() if k != "runtime_s"},
-            "subsystems": {r.name: {k: v for k, v in r.stats.items() if k != "runtime_s"} for r in self.ropes},
+            "subsystems": {
+                r.name: {k: v for k, v in r.stats.to_dict().items() if k != "runtime_s"} for r in self.ropes
+            },
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()

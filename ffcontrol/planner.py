@@ -9,7 +9,7 @@ sign convention of the project (the *applied* actuation ``u = -n(0, t)``).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,6 +31,15 @@ from flexible.spacetime.recursive import SpaceStepping, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
 from ffcontrol.continuum_checks import MAX_AMPLIFICATION, check_stretch, element_measure, mesh_message
+from ffcontrol.statistics import (
+    Amplification,
+    ContinuumStats,
+    EquilibriumStats,
+    Extremum,
+    MeshStats,
+    NewtonStats,
+    SpeedRange,
+)
 from ffcontrol.errors import PlanError  # noqa: E402,F401  (planner.PlanError is part of its API)
 
 
@@ -80,8 +89,9 @@ class ContinuumPlan(PlanMethods):
         slab-boundary forces of Rem. 4.19): the actuation ``f = -u`` at
         ``s = 0``, the end condition at ``s = L``.  ``None`` with partial
         servo constraints.
-    stats : dict
-        Solver statistics and checks (the per-rope part of ``summary.json``).
+    stats : ffcontrol.statistics.ContinuumStats
+        Solver statistics and checks (:meth:`~ffcontrol.statistics.ContinuumStats.to_dict` is the per-rope
+        part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify` (``--verify``).
     """
@@ -104,7 +114,7 @@ class ContinuumPlan(PlanMethods):
     field_names: tuple = ("x", "y", "z")
     trajectory: object = None
     contact: np.ndarray | None = None
-    stats: dict = field(default_factory=dict)
+    stats: ContinuumStats = None
     verification: object = None
 
     def arrays(self):
@@ -130,14 +140,14 @@ class ContinuumPlan(PlanMethods):
         st = self.stats
         out = {
             "scene": self.scene_name,
-            "runtime_s": st["runtime_s"],
-            "newton_iterations": st["newton"]["iterations"],
-            "unknowns": st["unknowns"],
-            "residual": st["newton"]["residual"],
+            "runtime_s": st.runtime_s,
+            "newton_iterations": st.newton.iterations,
+            "unknowns": st.unknowns,
+            "residual": st.newton.residual,
             "units": "SI (m, s, kg, N)",
             "u_convention": "force (and for a beam torque) applied by the actuator at s = 0, "
             "u = -n(0, t) (and -m(0, t))",
-            "subsystems": {self.name: {k: v for k, v in st.items() if k not in ("runtime_s",)}},
+            "subsystems": {self.name: {k: v for k, v in st.to_dict().items() if k != "runtime_s"}},
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
@@ -532,53 +542,43 @@ def plan_problem(prob, linear_solver=None):
         if scale > 0:
             analytic_error = float(np.max(np.abs(u - u_analytic)) / scale)
     runtime = time.perf_counter() - t_wall
-    stats = {
-        "runtime_s": runtime,
-        "setup_s": t_setup - t_wall,
-        "solve_s": t_solved - t_setup,
-        "unknowns": solved["unknowns"],
-        "nonzeros": solved["nonzeros"],
-        "method": solved["method"],
-        "iteration_matrix": solved["iteration_matrix"],
-        "mesh": {
-            "n_s": mesh.n_s,
-            "n_t": mesh.n_t,
-            "h_s": mesh.h_s,
-            "h_t": mesh.h_t,
-            "t_start": mesh.t_start,
-            "t_end": mesh.t_end,
-        },
-        "newton": {
-            k: info[k]
-            for k in ("iterations", "residual", "residual_abs", "history", "per_slab", "total_iterations")
-            if k in info
-        },
-        "linear_solver": solved["linear_solver"],
-        "equilibrium": {
-            "length": prep["length0"],
-            "u0": (-prep["f0"]).tolist(),
-            "load_steps": prep["equilibrium"]["load_steps"],
-            "iterations": prep["equilibrium"]["iterations"],
-            "min_stretch": float(prep["stretch0"].min()),
-            "max_stretch": float(prep["stretch0"].max()),
-        },
-        "wave_speeds": {"min": float(prep["wave_speeds"].min()), "max": float(prep["wave_speeds"].max())},
-        "travel_time_s": prep["travel_time"],
-        "motion_window": prep["window"],
-        "march_amplification": {
-            "initial": prep["amplification"],
-            "max_over_solution": amplification,
-            "limit": MAX_AMPLIFICATION,
-        },
-        "min_stretch": {"value": vmin, "s": s_min, "t": t_min},
-        "max_stretch": float(stretch.max()),
-        "servo_error_max": float(np.max(np.abs(x[:, -1] - gamma)[:, prep["servo_components"]])),
-        "measure": model.measure_name,
-    }
     continuum = kinds.get(prep["kind"])
-    stats.update(continuum.component_stats(prep["servo_components"], prep["actuated_components"]))
-    if analytic_error is not None:
-        stats["analytic_relative_error_max"] = analytic_error
+    stats = ContinuumStats(
+        runtime_s=runtime,
+        setup_s=t_setup - t_wall,
+        solve_s=t_solved - t_setup,
+        unknowns=solved["unknowns"],
+        nonzeros=solved["nonzeros"],
+        method=solved["method"],
+        iteration_matrix=solved["iteration_matrix"],
+        mesh=MeshStats(mesh.n_s, mesh.n_t, mesh.h_s, mesh.h_t, mesh.t_start, mesh.t_end),
+        newton=NewtonStats(
+            **{
+                k: info[k]
+                for k in ("iterations", "residual", "residual_abs", "history", "per_slab", "total_iterations")
+                if k in info
+            }
+        ),
+        linear_solver=solved["linear_solver"],
+        equilibrium=EquilibriumStats(
+            length=prep["length0"],
+            u0=(-prep["f0"]).tolist(),
+            load_steps=prep["equilibrium"]["load_steps"],
+            iterations=prep["equilibrium"]["iterations"],
+            min_stretch=float(prep["stretch0"].min()),
+            max_stretch=float(prep["stretch0"].max()),
+        ),
+        wave_speeds=SpeedRange(float(prep["wave_speeds"].min()), float(prep["wave_speeds"].max())),
+        travel_time_s=prep["travel_time"],
+        motion_window=prep["window"],
+        march_amplification=Amplification(prep["amplification"], amplification, MAX_AMPLIFICATION),
+        min_stretch=Extremum(vmin, s_min, t_min),
+        max_stretch=float(stretch.max()),
+        servo_error_max=float(np.max(np.abs(x[:, -1] - gamma)[:, prep["servo_components"]])),
+        measure=model.measure_name,
+        analytic_relative_error_max=analytic_error,
+        **continuum.component_stats(prep["servo_components"], prep["actuated_components"]),
+    )
     names = continuum.actuation_names(model)
     return ContinuumPlan(
         name=name,

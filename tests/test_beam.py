@@ -174,7 +174,7 @@ def test_unknowns_match_the_thesis_count():
     """Ex. 4.29 at 10 x 50: the thesis's 3450 unknowns are 11*50*3 positions + as many velocities
     + 50*3 actuation values, i.e. velocities kept (not eliminated)."""
     r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml"))
-    assert r.stats["unknowns"] == 3450 == 11 * 50 * 3 * 2 + 50 * 3
+    assert r.stats.unknowns == 3450 == 11 * 50 * 3 * 2 + 50 * 3
 
 
 def _pinned(**traj):
@@ -205,10 +205,10 @@ def test_partial_servo_pinned_beam():
     """A beam on a pin (no torque at s = 0) whose end is steered in (x, y) only: solved with the
     direct solver, the end follows (x, y), the torque stays zero and the weight is carried."""
     r = plan(_pinned())
-    assert r.stats["linear_solver"] == "direct" and r.stats["servo"] == ["x", "y"]
+    assert r.stats.linear_solver == "direct" and r.stats.servo == ["x", "y"]
     np.testing.assert_allclose(r.u[:, 2], 0.0)
     np.testing.assert_allclose(r.u[0, :2], [0.0, 1.5 * 9.81], atol=1e-8)
-    assert r.stats["servo_error_max"] < 1e-3
+    assert r.stats.servo_error_max < 1e-3
     assert np.max(np.abs(r.x[:, -1, 2] - r.x[0, -1, 2])) > 1e-3  # the end's angle is free and moves
 
 

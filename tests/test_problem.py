@@ -76,7 +76,7 @@ def test_a_beam_problem_in_python_with_a_partial_servo(example):
     from_file = plan(
         load_scene(example("ex4_29_beam_circle"), ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"])
     )
-    assert p.stats["method"] == "stfem" and p.stats["servo"] == ["x", "y"]  # partial servo: simultaneous
+    assert p.stats.method == "stfem" and p.stats.servo == ["x", "y"]  # partial servo: simultaneous
     np.testing.assert_allclose(p.u, from_file.u, rtol=0, atol=1e-10 * np.abs(from_file.u).max())
     assert np.abs(p.u[:, 2]).max() == 0.0  # no torque at s = 0
     moved = dataclasses.replace(prob, t_end=4.5)  # too short: refused

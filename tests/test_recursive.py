@@ -28,15 +28,15 @@ def _both(stem, overrides=()):
 )
 def test_same_discrete_solution_as_the_simultaneous_solver(stem, overrides):
     rec, sim = _both(stem, overrides)
-    assert rec.stats["method"] == "stfem-recursive" and sim.stats["method"] == "stfem"
-    assert rec.stats["newton"]["residual"] < 1e-10  # the whole system's residual, not just the slabs'
+    assert rec.stats.method == "stfem-recursive" and sim.stats.method == "stfem"
+    assert rec.stats.newton.residual < 1e-10  # the whole system's residual, not just the slabs'
     scale = np.abs(sim.u).max()
     assert np.abs(rec.u - sim.u).max() < 1e-8 * scale
     assert np.abs(rec.x - sim.x).max() < 1e-8 * (1 + np.abs(sim.x).max())
     # Rem. 4.20: one slab's iteration matrix against the whole one
-    nt, m = rec.stats["mesh"]["n_t"], rec.x.shape[-1]
-    assert rec.stats["iteration_matrix"] == {"simultaneous": sim.stats["unknowns"], "slab": 2 * nt * m}
-    assert len(rec.stats["newton"]["per_slab"]) == rec.stats["mesh"]["n_s"] + 1
+    nt, m = rec.stats.mesh.n_t, rec.x.shape[-1]
+    assert rec.stats.iteration_matrix == {"simultaneous": sim.stats.unknowns, "slab": 2 * nt * m}
+    assert len(rec.stats.newton.per_slab) == rec.stats.mesh.n_s + 1
 
 
 def test_the_march_is_stable_along_the_slabs():
@@ -46,8 +46,8 @@ def test_the_march_is_stable_along_the_slabs():
     rec, sim = _both("ex4_23_bar", ["rope.elements=80", "time.elements=400"])
     per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]  # from s = L
     assert per_line.max() < 1e-10  # measured 2.0e-11
-    assert set(rec.stats["newton"]["per_slab"]) == {1}
-    assert rec.stats["analytic_relative_error_max"] == pytest.approx(sim.stats["analytic_relative_error_max"], rel=1e-6)
+    assert set(rec.stats.newton.per_slab) == {1}
+    assert rec.stats.analytic_relative_error_max == pytest.approx(sim.stats.analytic_relative_error_max, rel=1e-6)
 
 
 def test_contact_forces_along_the_slab_boundaries():
@@ -75,7 +75,7 @@ def test_contact_forces_along_the_slab_boundaries():
 
 def test_partial_servo_falls_back_to_the_simultaneous_solver():
     p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
-    assert p.stats["method"] == "stfem" and p.stats["linear_solver"] == "direct" and p.contact is None
+    assert p.stats.method == "stfem" and p.stats.linear_solver == "direct" and p.contact is None
 
 
 @pytest.mark.parametrize("method", ["stfem-recursive", "stfem", "moc"])

@@ -30,9 +30,9 @@ def test_sequential_inverse_blows_up_while_space_time_converges():
         assert np.nanmax(np.abs(u - exact)) > 100 * np.abs(exact).max()
     assert blew[1] < blew[0]
     errors = [
-        plan(load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"])).stats[
-            "analytic_relative_error_max"
-        ]
+        plan(
+            load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"])
+        ).stats.analytic_relative_error_max
         for n in (5, 10, 20)
     ]
     assert np.all(np.log2(np.array(errors[:-1]) / np.array(errors[1:])) > 1.8), errors

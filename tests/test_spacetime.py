@@ -23,13 +23,13 @@ def _bar(example, ns, nt, profile="smooth_step"):
 @pytest.mark.parametrize("ns, nt, count", [(5, 15, 195), (10, 50, 1150)])
 def test_unknown_counts_of_the_thesis(example, ns, nt, count):
     """Ex. 4.23 with velocities kept as unknowns: 195 (5 x 15) and 1150 (10 x 50)."""
-    assert _bar(example, ns, nt).stats["unknowns"] == count
+    assert _bar(example, ns, nt).stats.unknowns == count
 
 
 def test_bar_matches_analytic_solution(example):
     """Ex. 4.23 at the thesis's 10 x 50 mesh against (2.22); the linear problem needs one step."""
     r = _bar(example, 10, 50)
-    assert r.stats["newton"]["iterations"] == 1
+    assert r.stats.newton.iterations == 1
     err = np.max(np.abs(r.u - r.u_analytic)) / np.max(np.abs(r.u_analytic))
     assert err < 0.1
     # the reported actuation is the applied one: it first pushes the bar towards +x
@@ -45,7 +45,7 @@ def _orders(errors):
 
 def test_second_order_for_c3_trajectory(example):
     """Composite step (4.105), C^3: the max-norm actuation error falls with order 2."""
-    errs = [_bar(example, ns, 4 * ns, "composite_step").stats["analytic_relative_error_max"] for ns in (5, 10, 20, 40)]
+    errs = [_bar(example, ns, 4 * ns, "composite_step").stats.analytic_relative_error_max for ns in (5, 10, 20, 40)]
     orders = _orders(errs)
     assert np.all(orders[1:] > 1.9) and np.all(orders < 2.1), orders
 
@@ -182,7 +182,7 @@ def test_march_equals_direct_sparse_lu(example, stem, ns, nt):
     """Two independent linear solvers inside Newton give the same plan."""
     scene = _string_case(example, stem, ns, nt)
     a, b = plan(scene, linear_solver="march"), plan(scene, linear_solver="direct")
-    assert a.stats["newton"]["iterations"] == b.stats["newton"]["iterations"]
+    assert a.stats.newton.iterations == b.stats.newton.iterations
     np.testing.assert_allclose(a.u, b.u, atol=1e-9 * np.abs(a.u).max())
     np.testing.assert_allclose(a.x, b.x, atol=1e-9)
 
@@ -196,8 +196,8 @@ def test_march_amplification_predicts_the_reverse_courant_limit(example):
     np.testing.assert_allclose(march_amplification(c, 0.1, np.array([0.05, 0.06, 0.1, 1.0])), 1.0)
     assert march_amplification(np.array([1.0]), 0.1, 0.049)[0] > 1.0
     ok = _bar(example, 40, 320, "composite_step")  # c h_t / h_s = 1/2 exactly
-    assert ok.stats["march_amplification"]["initial"] == pytest.approx(1.0)
-    assert ok.stats["analytic_relative_error_max"] < 2e-3
+    assert ok.stats.march_amplification.initial == pytest.approx(1.0)
+    assert ok.stats.analytic_relative_error_max < 2e-3
     # the simultaneous Newton on the discrete problem (the recursive one may instead stall in the round-off)
     scene = load_scene(
         example("ex4_23_bar"),
@@ -210,8 +210,8 @@ def test_march_amplification_predicts_the_reverse_courant_limit(example):
         ],
     )
     bad = plan(scene)  # c h_t / h_s = 0.4
-    assert bad.stats["march_amplification"]["initial"] > 1e5
-    assert bad.stats["analytic_relative_error_max"] > 0.5  # the solve "converges" to garbage
+    assert bad.stats.march_amplification.initial > 1e5
+    assert bad.stats.analytic_relative_error_max > 0.5  # the solve "converges" to garbage
     from ffcontrol.planner import PlanError
 
     with pytest.raises(PlanError, match="too fine in time"):

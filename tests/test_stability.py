@@ -16,7 +16,7 @@ BASE = ["rope.elements=10", "time.elements=100", "trajectory.profile='composite_
 
 def _ok(p):
     assert np.all(np.isfinite(p.u)) and np.all(np.isfinite(p.x))
-    assert p.stats["newton"]["residual_abs"] < 1e-6 * np.abs(p.u).max()
+    assert p.stats.newton.residual_abs < 1e-6 * np.abs(p.u).max()
     return p
 
 
@@ -51,7 +51,7 @@ def test_long_horizon_of_100_travel_times():
 
 def test_fast_maneuver_near_the_travel_time():
     p = _ok(plan(load_scene(EX425, BASE + ["trajectory.tf=1.5"])))  # 0.5 s of motion, travel time 0.47 s
-    assert (1.5 - 1.0) / p.travel_time < 1.1 and p.stats["min_stretch"]["value"] > 1
+    assert (1.5 - 1.0) / p.travel_time < 1.1 and p.stats.min_stretch.value > 1
 
 
 def test_noisy_data_depend_stably_on_the_perturbation():

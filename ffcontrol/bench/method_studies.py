@@ -204,8 +204,8 @@ def run_accuracy(levels, log=print):
                     "trajectory": name,
                     "mesh": f"{ns}x{nt}",
                     "n_s": ns,
-                    "unknowns": p.stats["unknowns"],
-                    "newton_iterations": p.stats["newton"]["iterations"],
+                    "unknowns": p.stats.unknowns,
+                    "newton_iterations": p.stats.newton.iterations,
                     "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
                     "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale),
                 }
@@ -342,7 +342,7 @@ def run_values(log=print):
             {
                 "example": label,
                 "mesh": f"{ns}x{nt}",
-                "unknowns": p.stats["unknowns"],
+                "unknowns": p.stats.unknowns,
                 "thesis": thesis,
                 "convention": convention,
             }

@@ -241,10 +241,10 @@ def run_stability(log=print):
             row = {
                 "case": name,
                 "result": "plans",
-                "newton": p.stats["newton"]["iterations"],
+                "newton": p.stats.newton.iterations,
                 "wall_s": time.perf_counter() - t0,
                 "finite": bool(np.all(np.isfinite(p.u))),
-                "min_stretch": p.stats["min_stretch"]["value"],
+                "min_stretch": p.stats.min_stretch.value,
                 "ratio": None,
                 "reason": "",
             }

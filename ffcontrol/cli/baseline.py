@@ -52,7 +52,7 @@ def baseline_command(args):
             f"against (2.22), relative to its largest force"
         )
         print(
-            f"  space-time FEM ({ref.stats['method']}): "
+            f"  space-time FEM ({ref.stats.method}): "
             f"{_relative_error(ref.u[:, 0], reference):.3e} in {_time.perf_counter() - t0:.3f} s"
         )
         kinds = ("consistent", "trigonometric", "lumped")
@@ -63,7 +63,7 @@ def baseline_command(args):
         print(
             f"{scene['scene.name']}: string (d = {scene.dim}, {scene['rope.law']}) of {scene['rope.elements']} "
             f"elements, {len(ref.t) - 1} time steps; error against the space-time plan "
-            f"({ref.stats['method']}, {_time.perf_counter() - t0:.3f} s) on the same mesh, relative to its "
+            f"({ref.stats.method}, {_time.perf_counter() - t0:.3f} s) on the same mesh, relative to its "
             f"largest force"
         )
         kinds = ("consistent",)

@@ -126,8 +126,8 @@ class Arm(Kind):
     def report(self, plan, scene):
         st, bs = plan.stats, plan.beam.stats
         yield (
-            f"{scene['scene.name']}: beam {bs['unknowns']} unknowns, {bs['newton']['iterations']} Newton "
-            f"iterations, relative residual {bs['newton']['residual']:.1e}; arm {st['runtime_s']:.3f} s in all"
+            f"{scene['scene.name']}: beam {bs.unknowns} unknowns, {bs.newton.iterations} Newton "
+            f"iterations, relative residual {bs.newton.residual:.1e}; arm {st['runtime_s']:.3f} s in all"
         )
         ms = st["min_abs_sin_q2"]
         yield (

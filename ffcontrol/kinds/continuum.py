@@ -20,25 +20,23 @@ def report(plan, scene):
         The lines, without line ends.
     """
     st = plan.stats
-    if st["method"] == "stfem-recursive":
+    if st.method == "stfem-recursive":
         how = (
-            f"space stepping over {len(st['newton']['per_slab'])} slabs of {st['iteration_matrix']['slab']} "
-            f"unknowns, at most {st['newton']['iterations']} Newton iterations per slab"
+            f"space stepping over {len(st.newton.per_slab)} slabs of {st.iteration_matrix['slab']} "
+            f"unknowns, at most {st.newton.iterations} Newton iterations per slab"
         )
     else:
-        how = f"{st['method']}, {st['newton']['iterations']} Newton iterations"
+        how = f"{st.method}, {st.newton.iterations} Newton iterations"
     yield (
-        f"{scene['scene.name']}: {st['unknowns']} unknowns, {how}, relative residual "
-        f"{st['newton']['residual']:.1e}, {st['runtime_s']:.3f} s"
+        f"{scene['scene.name']}: {st.unknowns} unknowns, {how}, relative residual "
+        f"{st.newton.residual:.1e}, {st.runtime_s:.3f} s"
     )
     yield (
-        f"  equilibrium length {st['equilibrium']['length']:.4f} m, travel time {st['travel_time_s']:.4g} s, "
-        f"min {st['measure']} {st['min_stretch']['value']:.4g}"
+        f"  equilibrium length {st.equilibrium.length:.4f} m, travel time {st.travel_time_s:.4g} s, "
+        f"min {st.measure} {st.min_stretch.value:.4g}"
     )
-    if "analytic_relative_error_max" in st:
-        yield (
-            f"  max relative error against the analytic bar solution (2.22): {st['analytic_relative_error_max']:.3e}"
-        )
+    if st.analytic_relative_error_max is not None:
+        yield (f"  max relative error against the analytic bar solution (2.22): {st.analytic_relative_error_max:.3e}")
 
 
 def exudyn_report(verification, unit):
@@ -187,7 +185,7 @@ def bench_fields(stats):
 
     Parameters
     ----------
-    stats : dict
+    stats : ffcontrol.statistics.ContinuumStats
         The plan's statistics.
 
     Returns
@@ -197,11 +195,11 @@ def bench_fields(stats):
         analytic solution, ``error``.
     """
     out = {
-        "solve_s": stats["solve_s"],
-        "unknowns": stats["unknowns"],
-        "iterations": stats["newton"]["iterations"],
-        "mesh": f"{stats['mesh']['n_s']}x{stats['mesh']['n_t']}",
+        "solve_s": stats.solve_s,
+        "unknowns": stats.unknowns,
+        "iterations": stats.newton.iterations,
+        "mesh": f"{stats.mesh.n_s}x{stats.mesh.n_t}",
     }
-    if "analytic_relative_error_max" in stats:
-        out["error"] = stats["analytic_relative_error_max"]
+    if stats.analytic_relative_error_max is not None:
+        out["error"] = stats.analytic_relative_error_max
     return out

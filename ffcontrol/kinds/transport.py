@@ -195,8 +195,8 @@ class Transport(Kind):
         yield f"  internal stress {st['stress_kind']}; least pull of a rope on the body {st['min_pull_N']:.4g} N"
         for r in plan.ropes:
             yield (
-                f"  {r.name}: travel time {r.stats['travel_time_s']:.4g} s, min stretch "
-                f"{r.stats['min_stretch']['value']:.4g}, peak force {abs(r.u).max():.4g} N"
+                f"  {r.name}: travel time {r.stats.travel_time_s:.4g} s, min stretch "
+                f"{r.stats.min_stretch.value:.4g}, peak force {abs(r.u).max():.4g} N"
             )
 
     def check(self, scene, estimate):

@@ -191,7 +191,7 @@ def _size(kind, dim, angle):
 def _listed(plan, key, default):
     """Entry ``key`` of ``plan.stats`` as a tuple, ``default`` if absent."""
     stats = getattr(plan, "stats", None)
-    value = stats.get(key) if isinstance(stats, dict) else None
+    value = stats.get(key) if isinstance(stats, dict) else getattr(stats, key, None)
     return tuple(default if value is None else value)
 
 

@@ -86,7 +86,7 @@ _MAX_DIRECTORS = 41
 def _listed(plan, name, default):
     """Entry ``name`` of ``plan.stats`` as a tuple, ``default`` if absent."""
     stats = getattr(plan, "stats", None)
-    value = stats.get(name) if isinstance(stats, dict) else None
+    value = stats.get(name) if isinstance(stats, dict) else getattr(stats, name, None)
     return tuple(default if value is None else value)
 
 
