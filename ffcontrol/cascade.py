@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
@@ -23,6 +23,7 @@ import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
+from ffcontrol.transport_statistics import TransportStats
 from multibody.cosserat import RigidBody, DegenerateAttachmentError
 
 
@@ -52,8 +53,9 @@ class TransportPlan(PlanMethods):
         The transported body.
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed pose path (12 components).
-    stats : dict
-        Run times, the executor, the stress kind, the least pull and the body's data (the
+    stats : ffcontrol.transport_statistics.TransportStats
+        Run times, the executor, the stress kind, the least pull and the body's data
+        (:meth:`~ffcontrol.transport_statistics.TransportStats.to_dict` without ``runtime_s`` is the
         ``body`` part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify`.
@@ -73,7 +75,7 @@ class TransportPlan(PlanMethods):
     ropes: list
     body: RigidBody
     trajectory: object
-    stats: dict = field(default_factory=dict)
+    stats: TransportStats = None
     verification: object = None
     kind: str = "transport"
     name: str = "body"
@@ -108,13 +110,13 @@ class TransportPlan(PlanMethods):
         st = self.stats
         out = {
             "scene": self.scene_name,
-            "runtime_s": st["runtime_s"],
+            "runtime_s": st.runtime_s,
             "newton_iterations": max(r.stats.newton.iterations for r in self.ropes),
             "unknowns": sum(r.stats.unknowns for r in self.ropes),
             "residual": max(r.stats.newton.residual for r in self.ropes),
             "units": "SI (m, s, kg, N)",
             "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
-            "body": {k: v for k, v in st.items() if k != "runtime_s"},
+            "body": {k: v for k, v in st.to_dict().items() if k != "runtime_s"},
             "subsystems": {
                 r.name: {k: v for k, v in r.stats.to_dict().items() if k != "runtime_s"} for r in self.ropes
             },
@@ -580,16 +582,16 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
         close()
     t_done = time.perf_counter()
     contact = prep["contact"]
-    stats = {
-        "runtime_s": t_done - t_wall,
-        "body_s": t_ropes - t_wall,
-        "ropes_s": t_done - t_ropes,
-        "executor": how,
-        "stress_kind": scene["stress.kind"],
-        "min_pull_N": float((contact @ up).min()),
-        "mass": prep["body"].mass,
-        "euler_tensor": prep["body"].euler.tolist(),
-    }
+    stats = TransportStats(
+        runtime_s=t_done - t_wall,
+        body_s=t_ropes - t_wall,
+        ropes_s=t_done - t_ropes,
+        executor=how,
+        stress_kind=scene["stress.kind"],
+        min_pull_N=float((contact @ up).min()),
+        mass=prep["body"].mass,
+        euler_tensor=prep["body"].euler.tolist(),
+    )
     return TransportPlan(
         scene_name=scene["scene.name"],
         t=prep["times"],

@@ -190,9 +190,9 @@ class Transport(Kind):
         st, sm = plan.stats, plan.summary()
         yield (
             f"{scene['scene.name']}: body and {len(plan.ropes)} ropes, {sm['unknowns']} unknowns, at most "
-            f"{sm['newton_iterations']} Newton iterations, {st['runtime_s']:.3f} s ({st['executor']})"
+            f"{sm['newton_iterations']} Newton iterations, {st.runtime_s:.3f} s ({st.executor})"
         )
-        yield f"  internal stress {st['stress_kind']}; least pull of a rope on the body {st['min_pull_N']:.4g} N"
+        yield f"  internal stress {st.stress_kind}; least pull of a rope on the body {st.min_pull_N:.4g} N"
         for r in plan.ropes:
             yield (
                 f"  {r.name}: travel time {r.stats.travel_time_s:.4g} s, min stretch "
@@ -289,7 +289,7 @@ class Transport(Kind):
     def bench_fields(self, plan, scene):
         sm = plan.summary()
         return {
-            "solve_s": plan.stats["ropes_s"],
+            "solve_s": plan.stats.ropes_s,
             "unknowns": sm["unknowns"],
             "iterations": sm["newton_iterations"],
             "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
