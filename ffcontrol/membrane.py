@@ -26,12 +26,13 @@ edge to the forward dynamics, which is well posed.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol.errors import PlanError
+from ffcontrol.membrane_statistics import MembraneMeshStats, MembraneNewtonStats, MembraneStats, MembraneWaveSpeeds
 from ffcontrol.problem import build_trajectory
 
 
@@ -59,7 +60,7 @@ class MembranePlan(PlanMethods):
         Prescribed displacement of the prescribed edge.
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed displacement as a path.
-    stats : dict
+    stats : ffcontrol.membrane_statistics.MembraneStats or None
         Mesh, Newton, wave speeds, strain, hyperbolicity, edge deviation and momentum balance
         (``summary.json``).
     verification : ffcontrol.verify.Verification or None
@@ -78,7 +79,7 @@ class MembranePlan(PlanMethods):
     traction_s2: np.ndarray
     gamma: np.ndarray
     trajectory: object
-    stats: dict = field(default_factory=dict)
+    stats: MembraneStats | None = None
     verification: object = None
     kind: str = "membrane"
     name: str = "membrane"
@@ -114,14 +115,14 @@ class MembranePlan(PlanMethods):
         out = {
             "scene": self.scene_name,
             "kind": "membrane",
-            "runtime_s": st["runtime_s"],
-            "newton_iterations": st["newton"]["iterations"],
-            "unknowns": st["unknowns"],
-            "residual": st["newton"]["residual"],
+            "runtime_s": st.runtime_s,
+            "newton_iterations": st.newton.iterations,
+            "unknowns": st.unknowns,
+            "residual": st.newton.residual,
             "units": "SI (m, s, kg, N)",
             "u_convention": "traction the actuator applies on the edge s_1 = origin_1, per unit reference "
             "length, at the knots membrane.traction_s2",
-            "subsystems": {"membrane": {k: v for k, v in st.items() if k != "runtime_s"}},
+            "subsystems": {"membrane": {k: v for k, v in st.to_dict().items() if k != "runtime_s"}},
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
@@ -345,26 +346,29 @@ def plan_membrane(scene, trajectory=None):
     force = np.einsum("k,tkc->tc", system.M_f.sum(axis=0), F)
     dP = np.gradient(P_tot, t, axis=0)
     shape = (len(t), n1 + 1, n2 + 1, 2)
-    stats = {
-        "unknowns": system.size,
-        "mesh": {"n1": n1, "n2": n2, "n_t": len(t) - 1},
-        "jacobian_nonzeros": system.nnz,
-        "newton": {
-            **{k: v for k, v in info.items() if k != "history"},
-            "factorisations": solver.factorisations,
-            "history": info["history"],
-        },
-        "traction_elements": scene["membrane.traction_elements"],
-        "wave_speeds": prep["wave_speeds"],
-        "travel_time_s": prep["travel_time"],
-        "max_green_strain": float(strain),
-        "least_acoustic_eigenvalue": float(acoustic.min()),
-        "edge_deviation_max_m": float(np.abs(edge).max()),
-        "momentum_balance_max_N": float(np.abs(dP - force)[1:-1].max()),
-        "peak_traction_N_per_m": float(np.abs(F).max()),
-        "law": "St. Venant-Kirchhoff, plane stress",
-        "runtime_s": time.perf_counter() - t_wall,
-    }
+    stats = MembraneStats(
+        unknowns=system.size,
+        mesh=MembraneMeshStats(n1, n2, len(t) - 1),
+        jacobian_nonzeros=system.nnz,
+        newton=MembraneNewtonStats(
+            iterations=info["iterations"],
+            residual=info["residual"],
+            residual_abs=info["residual_abs"],
+            history=info["history"],
+            time_s=info["time_s"],
+            factorisations=solver.factorisations,
+        ),
+        traction_elements=scene["membrane.traction_elements"],
+        wave_speeds=MembraneWaveSpeeds(**prep["wave_speeds"]),
+        travel_time_s=prep["travel_time"],
+        max_green_strain=float(strain),
+        least_acoustic_eigenvalue=float(acoustic.min()),
+        edge_deviation_max_m=float(np.abs(edge).max()),
+        momentum_balance_max_N=float(np.abs(dP - force)[1:-1].max()),
+        peak_traction_N_per_m=float(np.abs(F).max()),
+        law="St. Venant-Kirchhoff, plane stress",
+        runtime_s=time.perf_counter() - t_wall,
+    )
     s1 = np.unique(mesh.nodes[:, 0])
     s2 = np.unique(mesh.nodes[:, 1])
     return MembranePlan(

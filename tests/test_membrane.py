@@ -147,7 +147,7 @@ def test_membrane_self_convergence():
     for n in (2, 4, 8):
         p = plan_membrane(small(n, 10 * n, ["checks.mesh=false"]))
         F[n] = np.stack([np.interp(tc, p.t, p.traction[:, k, c]) for k in range(2) for c in range(2)])
-        dev[n] = p.stats["edge_deviation_max_m"]
+        dev[n] = p.stats.edge_deviation_max_m
     d1, d2 = np.abs(F[2] - F[4]).max(), np.abs(F[4] - F[8]).max()
     assert d2 < d1 / 3, (d1, d2)
     assert np.log2(dev[2] / dev[4]) > 1.7 and np.log2(dev[4] / dev[8]) > 1.7, dev

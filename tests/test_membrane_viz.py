@@ -93,7 +93,7 @@ def test_edge_deviation_matches_stats(plan):
     assert worst.shape == mean.shape == plan.t.shape
     assert np.all(mean <= worst + 1e-15)
     # the planner's statistic is the largest component, the plot the largest distance
-    assert plan.stats["edge_deviation_max_m"] <= worst.max() <= np.sqrt(2) * plan.stats["edge_deviation_max_m"]
+    assert plan.stats.edge_deviation_max_m <= worst.max() <= np.sqrt(2) * plan.stats.edge_deviation_max_m
 
 
 # ------------------------------------------------------------- the page

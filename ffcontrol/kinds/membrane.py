@@ -114,22 +114,22 @@ class Membrane(Kind):
 
     def report(self, plan, scene):
         st = plan.stats
-        nw = st["newton"]
+        nw = st.newton
         yield (
-            f"{scene['scene.name']}: membrane {st['mesh']['n1']} x {st['mesh']['n2']} x {st['mesh']['n_t']} "
-            f"space-time elements, {st['unknowns']} unknowns, {nw['iterations']} Newton iterations "
-            f"({nw['factorisations']} factorisation{'s' if nw['factorisations'] != 1 else ''}), relative residual "
-            f"{nw['residual']:.1e}, {st['runtime_s']:.3f} s"
+            f"{scene['scene.name']}: membrane {st.mesh.n1} x {st.mesh.n2} x {st.mesh.n_t} "
+            f"space-time elements, {st.unknowns} unknowns, {nw.iterations} Newton iterations "
+            f"({nw.factorisations} factorisation{'s' if nw.factorisations != 1 else ''}), relative residual "
+            f"{nw.residual:.1e}, {st.runtime_s:.3f} s"
         )
-        cL, cT = st["wave_speeds"]["plane_stress"]
+        cL, cT = st.wave_speeds.plane_stress
         yield (
             f"  wave speeds (plane stress) c_L {cL:.4g} m/s, c_T {cT:.4g} m/s; travel time across "
-            f"{st['travel_time_s']:.4g} s; largest Green strain {st['max_green_strain']:.3g}; peak traction "
-            f"{st['peak_traction_N_per_m']:.4g} N/m"
+            f"{st.travel_time_s:.4g} s; largest Green strain {st.max_green_strain:.3g}; peak traction "
+            f"{st.peak_traction_N_per_m:.4g} N/m"
         )
         yield (
-            f"  prescribed edge: largest deviation from its target {st['edge_deviation_max_m']:.3e} m "
-            f"({st['traction_elements']} linear piece(s) of traction along the actuated edge)"
+            f"  prescribed edge: largest deviation from its target {st.edge_deviation_max_m:.3e} m "
+            f"({st.traction_elements} linear piece(s) of traction along the actuated edge)"
         )
 
     def verification_report(self, plan, verification):
@@ -198,15 +198,15 @@ class Membrane(Kind):
     def bench_fields(self, plan, scene):
         st = plan.stats
         return {
-            "solve_s": st["newton"]["time_s"],
-            "unknowns": st["unknowns"],
-            "iterations": st["newton"]["iterations"],
-            "mesh": f"{st['mesh']['n1']}x{st['mesh']['n2']}x{st['mesh']['n_t']}",
-            "factorisations": int(st["newton"]["factorisations"]),
-            "jacobian_nonzeros": int(st["jacobian_nonzeros"]),
-            "peak_traction_N_per_m": float(st["peak_traction_N_per_m"]),
-            "max_green_strain": float(st["max_green_strain"]),
-            "edge_deviation_m": float(st["edge_deviation_max_m"]),
+            "solve_s": st.newton.time_s,
+            "unknowns": st.unknowns,
+            "iterations": st.newton.iterations,
+            "mesh": f"{st.mesh.n1}x{st.mesh.n2}x{st.mesh.n_t}",
+            "factorisations": int(st.newton.factorisations),
+            "jacobian_nonzeros": int(st.jacobian_nonzeros),
+            "peak_traction_N_per_m": float(st.peak_traction_N_per_m),
+            "max_green_strain": float(st.max_green_strain),
+            "edge_deviation_m": float(st.edge_deviation_max_m),
         }
 
 
