@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffcontrol.arm_statistics import ArmStats, SingularityMargin
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import planner
 from ffcontrol.planner import PlanError
@@ -60,7 +61,7 @@ class ArmPlan(PlanMethods):
         Branch of the inverse kinematics (``arm.elbow``).
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed tool pose of P.
-    stats : dict
+    stats : ffcontrol.arm_statistics.ArmStats
         Run times, the clamp angle at rest, the inverse-kinematics residual, the
         least ``|sin q2|`` and the peak torques (the arm's part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
@@ -85,7 +86,7 @@ class ArmPlan(PlanMethods):
     hub_inertia: float
     elbow: str
     trajectory: object
-    stats: dict = field(default_factory=dict)
+    stats: ArmStats = None
     verification: object = None
     kind: str = "arm"
     name: str = "arm"
@@ -120,7 +121,7 @@ class ArmPlan(PlanMethods):
         bs = self.beam.stats
         out = {
             "scene": self.scene_name,
-            "runtime_s": st["runtime_s"],
+            "runtime_s": st.runtime_s,
             "newton_iterations": bs.newton.iterations,
             "unknowns": bs.unknowns,
             "residual": bs.newton.residual,
@@ -130,7 +131,7 @@ class ArmPlan(PlanMethods):
             "acts on the proximal body",
             "subsystems": {
                 self.beam.name: {k: v for k, v in bs.to_dict().items() if k != "runtime_s"},
-                "arm": {k: v for k, v in st.items() if k != "runtime_s"},
+                "arm": {k: v for k, v in st.to_dict().items() if k != "runtime_s"},
             },
         }
         if self.verification is not None:
@@ -350,22 +351,22 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     joints = chain.joints(q12)
     sin2 = np.abs(np.sin(q12[:, 1]))
     runtime = time.perf_counter() - t_wall
-    stats = {
-        "runtime_s": runtime,
-        "clamp_s": t_clamp - t_wall,
-        "beam_s": t_beam - t_clamp,
-        "rigid_s": runtime - (t_beam - t_wall),
-        "clamp_angle_at_rest_rad": float(theta0),
-        "elbow": scene["arm.elbow"],
-        "ik_residual_max_m": float(residual.max()),
-        "min_abs_sin_q2": {
-            "value": float(sin2.min()),
-            "t": float(t[np.argmin(sin2)]),
-            "limit": scene["arm.singular_margin"],
-        },
-        "peak_torque_Nm": {n: float(np.abs(u[:, i]).max()) for i, n in enumerate(("m_A", "m_B", "m_C"))},
-        "accelerations": "central differences of the beam's nodal velocities at C",
-    }
+    stats = ArmStats(
+        runtime_s=runtime,
+        clamp_s=t_clamp - t_wall,
+        beam_s=t_beam - t_clamp,
+        rigid_s=runtime - (t_beam - t_wall),
+        clamp_angle_at_rest_rad=float(theta0),
+        elbow=scene["arm.elbow"],
+        ik_residual_max_m=float(residual.max()),
+        min_abs_sin_q2=SingularityMargin(
+            value=float(sin2.min()),
+            t=float(t[np.argmin(sin2)]),
+            limit=scene["arm.singular_margin"],
+        ),
+        peak_torque_Nm={n: float(np.abs(u[:, i]).max()) for i, n in enumerate(("m_A", "m_B", "m_C"))},
+        accelerations="central differences of the beam's nodal velocities at C",
+    )
     return ArmPlan(
         scene_name=scene["scene.name"],
         t=t,

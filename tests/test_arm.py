@@ -194,7 +194,7 @@ def test_arm_at_rest_holds_gravity_by_moment_balance():
     assert plan.u[0, 0] == pytest.approx(m_A, rel=1e-9)
     # the tool starts at its prescribed orientation although the beam sags under gravity
     assert x[-1, 2] == pytest.approx(scene["trajectory.start"][2], abs=1e-10)
-    assert plan.stats["clamp_angle_at_rest_rad"] > 0.01
+    assert plan.stats.clamp_angle_at_rest_rad > 0.01
 
 
 def test_python_trajectory_gives_the_same_plan():

@@ -127,14 +127,14 @@ class Arm(Kind):
         st, bs = plan.stats, plan.beam.stats
         yield (
             f"{scene['scene.name']}: beam {bs.unknowns} unknowns, {bs.newton.iterations} Newton "
-            f"iterations, relative residual {bs.newton.residual:.1e}; arm {st['runtime_s']:.3f} s in all"
+            f"iterations, relative residual {bs.newton.residual:.1e}; arm {st.runtime_s:.3f} s in all"
         )
-        ms = st["min_abs_sin_q2"]
+        ms = st.min_abs_sin_q2
         yield (
-            f"  clamp angle at rest {st['clamp_angle_at_rest_rad']:.4g} rad; elbow {st['elbow']}, least "
-            f"|sin q2| {ms['value']:.3g} at t = {ms['t']:.4g} s; IK residual {st['ik_residual_max_m']:.1e} m"
+            f"  clamp angle at rest {st.clamp_angle_at_rest_rad:.4g} rad; elbow {st.elbow}, least "
+            f"|sin q2| {ms.value:.3g} at t = {ms.t:.4g} s; IK residual {st.ik_residual_max_m:.1e} m"
         )
-        yield "  peak torques " + ", ".join(f"{k} {v:.4g} N m" for k, v in st["peak_torque_Nm"].items())
+        yield "  peak torques " + ", ".join(f"{k} {v:.4g} N m" for k, v in st.peak_torque_Nm.items())
 
     def check(self, scene, estimate):
         from ffcontrol.arm import check_arm
