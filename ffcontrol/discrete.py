@@ -22,13 +22,21 @@ dynamics remain.  Each plan
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
+from ffcontrol.discrete_statistics import (
+    CarriageStats,
+    CraneRealisation,
+    CraneStats,
+    Realisation,
+    SequentialRoute,
+    TimedValue,
+)
 from ffcontrol.errors import PlanError
 from ffcontrol.problem import build_trajectory
 
@@ -61,8 +69,9 @@ class DiscretePlan(PlanMethods):
         Prescribed position of the tracked point.
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed path, world frame.
-    stats : dict
-        Realisation class, index, sequential routes, peaks and run time (``summary.json``).
+    stats : ffcontrol.discrete_statistics.CraneStats or ffcontrol.discrete_statistics.CarriageStats
+        Realisation class, index, sequential routes, peaks and run time (its ``to_dict`` is the plan's part
+        of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify`.
     """
@@ -77,7 +86,7 @@ class DiscretePlan(PlanMethods):
     u_sequential: dict
     gamma: np.ndarray
     trajectory: object
-    stats: dict = field(default_factory=dict)
+    stats: CraneStats | CarriageStats = None
     verification: object = None
 
     @property
@@ -103,9 +112,9 @@ class DiscretePlan(PlanMethods):
         out = {
             "scene": self.scene_name,
             "kind": self.kind,
-            "runtime_s": self.stats["runtime_s"],
+            "runtime_s": self.stats.runtime_s,
             "units": "SI (m, s, kg, N, rad)",
-            **{k: v for k, v in self.stats.items() if k != "runtime_s"},
+            **{k: v for k, v in self.stats.to_dict().items() if k != "runtime_s"},
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()
@@ -125,23 +134,24 @@ def _at_rest_at_start(scene, traj, t):
         )
 
 
-def _sequential(residual, n_q, n_w, t, q0, w_exact, columns):
-    """Run the BDF2 route; its actuation, its largest difference to the exact one, or why it failed."""
+def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index):
+    """Run the BDF2 route on a DAE of index ``index``; its actuation and its record (None and why it failed)."""
     from flexible.sequential.bdf import DAEError, bdf_dae
 
     try:
         _, w, info = bdf_dae(residual, n_q, n_w, t, q0, w0=w_exact[0])
     except DAEError as exc:
-        return None, {"failed": str(exc)}
+        return None, SequentialRoute(index=index, failed=str(exc))
     u = w[:, columns]
     exact = w_exact[:, columns]
     diff = np.abs(u - exact).max(axis=0) / np.maximum(np.abs(exact).max(axis=0), 1e-300)
-    return u, {
-        "max_relative_difference": diff.tolist(),
-        "step_condition": info["step_condition"],
-        "newton_iterations": info["iterations"],
-        "runtime_s": info["runtime_s"],
-    }
+    return u, SequentialRoute(
+        index=index,
+        max_relative_difference=diff.tolist(),
+        step_condition=info["step_condition"],
+        newton_iterations=info["iterations"],
+        runtime_s=info["runtime_s"],
+    )
 
 
 def _z_down(traj):
@@ -217,29 +227,27 @@ def plan_crane(scene, trajectory=None):
         w_ref = np.column_stack([w_exact, np.zeros((len(t), na - 3))]) if extended else w_exact
         if extended:
             w_ref[:, 3:] = path.acceleration(t)
-        u, info = _sequential(R, 4, na, t, q0, w_ref, [1, 2])
-        info["index"] = 3 if extended else r["index"]
-        seq[name] = info
+        u, seq[name] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], 3 if extended else r["index"])
         if u is not None:
             u_seq["bdf2_" + name] = u
     realisation = {}
     for coords in ("redundant", "generalised"):
         rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)
-        realisation[coords] = {"rank": rank, "of": 2, "class": cls}
+        realisation[coords] = Realisation(rank=rank, of=2, class_=cls)
     tension = r["lam"] * r["l"]
-    stats = {
-        "realisation": realisation,
-        "index": r["index"],
-        "derivatives_of_path": r["derivatives"],
-        "reduced_index": 3,
-        "sequential": seq,
-        "time_steps": len(t) - 1,
-        "rope_tension_min_N": {"value": float(tension.min()), "t": float(t[np.argmin(tension)])},
-        "peak_force_N": float(np.abs(r["F"]).max()),
-        "peak_torque_Nm": float(np.abs(r["M"]).max()),
-        "parameters": asdict(p),
-        "runtime_s": time.perf_counter() - t_wall,
-    }
+    stats = CraneStats(
+        realisation=CraneRealisation(**realisation),
+        index=r["index"],
+        derivatives_of_path=r["derivatives"],
+        reduced_index=3,
+        sequential=seq,
+        time_steps=len(t) - 1,
+        rope_tension_min_N=TimedValue(value=float(tension.min()), t=float(t[np.argmin(tension)])),
+        peak_force_N=float(np.abs(r["F"]).max()),
+        peak_torque_Nm=float(np.abs(r["M"]).max()),
+        parameters=p,
+        runtime_s=time.perf_counter() - t_wall,
+    )
     q = np.column_stack([r["s"], r["l"], r["phi"], gamma])
     return DiscretePlan(
         kind="crane",
@@ -331,23 +339,22 @@ def plan_carriage(scene, trajectory=None):
         [tt, qs, qd, qa, w],
         [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)],
     )
-    u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0])
-    seq["index"] = d.index
+    u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index)
     zeros = [[float(z.real), float(z.imag)] for z in d.zeros]
-    stats = {
-        "realisation": {"rank": d.rank, "of": 1, "class": d.realisation, "norm_P": float(np.abs(d.P).max())},
-        "index": d.index,
-        "relative_degree": d.relative_degree,
-        "internal_dynamics": d.internal_dynamics,
-        "internal_dynamics_size": info["internal_dynamics_size"],
-        "zeros": zeros,
-        "derivatives_of_path": info["derivatives"],
-        "sequential": {"bdf2": seq},
-        "time_steps": len(t) - 1,
-        "peak_force_N": float(np.abs(f).max()),
-        "angle_rad": scene["carriage.angle"],
-        "runtime_s": time.perf_counter() - t_wall,
-    }
+    stats = CarriageStats(
+        realisation=Realisation(rank=d.rank, of=1, class_=d.realisation, norm_P=float(np.abs(d.P).max())),
+        index=d.index,
+        relative_degree=d.relative_degree,
+        internal_dynamics=d.internal_dynamics,
+        internal_dynamics_size=info["internal_dynamics_size"],
+        zeros=zeros,
+        derivatives_of_path=info["derivatives"],
+        sequential={"bdf2": seq},
+        time_steps=len(t) - 1,
+        peak_force_N=float(np.abs(f).max()),
+        angle_rad=scene["carriage.angle"],
+        runtime_s=time.perf_counter() - t_wall,
+    )
     x1 = q[:, 0] + x_rest
     gamma = world.position(t)
     return DiscretePlan(

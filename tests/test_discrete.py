@@ -78,8 +78,8 @@ def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
     assert np.log2(errors[0] / errors[1]) > 1.9, errors
     # at rest the pulley holds the load (torque -r m2 g) and the trolley needs no force
     assert r.u[0, 1] == pytest.approx(-0.2 * 0.5 * 9.81) and r.u[0, 0] == pytest.approx(0.0, abs=1e-12)
-    assert r.stats["realisation"]["redundant"]["class"] == "tangential"
-    assert r.stats["realisation"]["generalised"]["class"] == "mixed"
+    assert r.stats.realisation.redundant.class_ == "tangential"
+    assert r.stats.realisation.generalised.class_ == "mixed"
 
 
 @pytest.mark.slow

@@ -65,16 +65,16 @@ def run_discrete(steps, log=print):
                     "tracking_error_m": v.max_error,
                 }
             )
-            for route, info in r.stats["sequential"].items():
+            for route, info in r.stats.sequential.items():
                 routes.append(
                     {
                         "example": label,
                         "route": ROUTES.get(route, route),
-                        "index": info.get("index"),
+                        "index": info.index,
                         "steps": n,
-                        "error": (info["max_relative_difference"][0] if "failed" not in info else None),
-                        "step_condition": info.get("step_condition"),
-                        "failed": info.get("failed"),
+                        "error": (info.max_relative_difference[0] if info.failed is None else None),
+                        "step_condition": info.step_condition,
+                        "failed": info.failed,
                     }
                 )
             log(f"  discrete {stem} {n} steps: forward check {v.max_error:.2e} m")

@@ -86,12 +86,12 @@ class Carriage(Discrete):
             The lines, without line ends.
         """
         st = plan.stats
-        r = st["realisation"]
-        zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st["zeros"]) or "none"
+        r = st.realisation
+        zeros = ", ".join(f"{re:.4g}{im:+.4g}j" for re, im in st.zeros) or "none"
         yield (
-            f"  servo constraint: {r['class']} (H M^-1 B^T = {r['norm_P']:.4g}), relative degree "
-            f"{st['relative_degree']}, index {st['index']}; internal dynamics {st['internal_dynamics']} "
-            f"({st['internal_dynamics_size']} states, zeros: {zeros}); peak force {st['peak_force_N']:.4g} N"
+            f"  servo constraint: {r.class_} (H M^-1 B^T = {r.norm_P:.4g}), relative degree "
+            f"{st.relative_degree}, index {st.index}; internal dynamics {st.internal_dynamics} "
+            f"({st.internal_dynamics_size} states, zeros: {zeros}); peak force {st.peak_force_N:.4g} N"
         )
         yield from sequential_lines(st, (("bdf2", "BDF2 on the servo-constrained DAE"),))
 
@@ -103,7 +103,7 @@ class Carriage(Discrete):
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import write_discrete_plots
 
-        return write_discrete_plots(plan, directory, "normal-form inverse (AD)", plan.stats["realisation"]["class"])
+        return write_discrete_plots(plan, directory, "normal-form inverse (AD)", plan.stats.realisation.class_)
 
 
 KIND = register(Carriage())

@@ -34,10 +34,10 @@ def sequential_lines(st, routes):
 
     Parameters
     ----------
-    st : dict
-        The plan's statistics, with the results of each route under ``"sequential"``.
+    st : ffcontrol.discrete_statistics.CraneStats or ffcontrol.discrete_statistics.CarriageStats
+        The plan's statistics, with the record of each route in ``st.sequential``.
     routes : iterable of (str, str)
-        The key of each route in ``st["sequential"]`` and what to call it.
+        The name of each route in ``st.sequential`` and what to call it.
 
     Yields
     ------
@@ -45,14 +45,14 @@ def sequential_lines(st, routes):
         One line per route, without line end.
     """
     for key, what in routes:
-        info = st["sequential"][key]
-        if "failed" in info:
-            yield f"  sequential route, {what}: failed: {info['failed']}"
+        route = st.sequential[key]
+        if route.failed is not None:
+            yield f"  sequential route, {what}: failed: {route.failed}"
         else:
-            diff = ", ".join(f"{d:.2e}" for d in info["max_relative_difference"])
+            diff = ", ".join(f"{d:.2e}" for d in route.max_relative_difference)
             yield (
                 f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
-                f"step-matrix condition {info['step_condition']:.1e}"
+                f"step-matrix condition {route.step_condition:.1e}"
             )
 
 
@@ -85,17 +85,14 @@ class Discrete(Kind):
 
         plan = self.plan(scene)
         yield (
-            f"scene {scene['scene.name']}: valid ({self.name}, {plan.stats['time_steps']} time steps; "
-            f"nothing larger to check, it was planned in {plan.stats['runtime_s']:.3f} s)"
+            f"scene {scene['scene.name']}: valid ({self.name}, {plan.stats.time_steps} time steps; "
+            f"nothing larger to check, it was planned in {plan.stats.runtime_s:.3f} s)"
         )
         yield from self.lines(plan)
         yield f"  {describe(estimate)}"
 
     def report(self, plan, scene):
-        yield (
-            f"{scene['scene.name']}: {self.what}, {plan.stats['time_steps']} time steps, "
-            f"{plan.stats['runtime_s']:.3f} s"
-        )
+        yield (f"{scene['scene.name']}: {self.what}, {plan.stats.time_steps} time steps, {plan.stats.runtime_s:.3f} s")
         yield from self.lines(plan)
 
     def verification_report(self, plan, verification):
@@ -168,17 +165,17 @@ class Crane(Discrete):
             The lines, without line ends.
         """
         st = plan.stats
-        r = st["realisation"]
+        r = st.realisation
         yield (
-            f"  servo constraint: {r['redundant']['class']} in redundant coordinates (rank(H M^-1 B^T) = "
-            f"{r['redundant']['rank']} of 2), {r['generalised']['class']} in generalised ones (rank "
-            f"{r['generalised']['rank']}); index {st['index']} (the actuation needs the path's derivatives up to "
-            f"order {st['derivatives_of_path']}), {st['reduced_index']} after the minimal extension (Ex. 3.22)"
+            f"  servo constraint: {r.redundant.class_} in redundant coordinates (rank(H M^-1 B^T) = "
+            f"{r.redundant.rank} of 2), {r.generalised.class_} in generalised ones (rank "
+            f"{r.generalised.rank}); index {st.index} (the actuation needs the path's derivatives up to "
+            f"order {st.derivatives_of_path}), {st.reduced_index} after the minimal extension (Ex. 3.22)"
         )
         yield (
-            f"  least rope tension {st['rope_tension_min_N']['value']:.4g} N at t = "
-            f"{st['rope_tension_min_N']['t']:.4g} s; peak force {st['peak_force_N']:.4g} N, peak torque "
-            f"{st['peak_torque_Nm']:.4g} N m"
+            f"  least rope tension {st.rope_tension_min_N.value:.4g} N at t = "
+            f"{st.rope_tension_min_N.t:.4g} s; peak force {st.peak_force_N:.4g} N, peak torque "
+            f"{st.peak_torque_Nm:.4g} N m"
         )
         yield from sequential_lines(
             st,
@@ -200,7 +197,7 @@ class Crane(Discrete):
             plan,
             directory,
             "flat inverse (AD)",
-            plan.stats["realisation"]["redundant"]["class"],
+            plan.stats.realisation.redundant.class_,
             extra=[("crane_snapshots", crane_snapshots_figure)],
         )
 

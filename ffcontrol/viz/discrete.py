@@ -53,7 +53,7 @@ def actuation_figure(plan, exact, realisation):
         ax.grid(alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    axes[0].set_title(f"{plan.scene_name}: {realisation} realisation, index {plan.stats['index']}")
+    axes[0].set_title(f"{plan.scene_name}: {realisation} realisation, index {plan.stats.index}")
     return fig
 
 
