@@ -34,8 +34,10 @@ class Plan(Protocol):
         Name of each column of ``u``.
     trajectory : ffcontrol.trajectories.Trajectory
         The prescribed motion of the tracked point.
-    stats : dict
-        Solver statistics and checks (the plan's part of ``summary.json``).
+    stats : object
+        Solver statistics and checks, a typed record of the kind (``ffcontrol.statistics.ContinuumStats``,
+        ``ffcontrol.transport_statistics.TransportStats``, ...); its ``to_dict()`` is the plan's part of
+        ``summary.json``.
     verification : ffcontrol.verify.Verification or None
         Its forward check, once :meth:`verify` ran.
     """
@@ -45,7 +47,7 @@ class Plan(Protocol):
     scene_name: str
     t: np.ndarray
     trajectory: object
-    stats: dict
+    stats: object
     verification: object
 
     @property

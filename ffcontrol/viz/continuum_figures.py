@@ -386,7 +386,7 @@ def snapshots_figure(plan, count=9):
     arrows along d3 = (cos θ_γ, sin θ_γ), coloured by their time, show
     where the beam is to point at s = L at a few times spread evenly
     along the prescribed motion.  Only enforced components
-    (``stats["servo"]``) of the prescribed motion are drawn.
+    (``stats.servo``) of the prescribed motion are drawn.
 
     Parameters
     ----------
