@@ -5,29 +5,85 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffcontrol.planner import plan
+from ffcontrol import trajectories as tr
+from ffcontrol.planner import plan, plan_problem
+from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions
 from ffcontrol.scene import load_scene
+from flexible.models.base import EndCondition
+from flexible.models.beam import PlanarBeam
+from flexible.models.string import String
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def _both(stem, overrides=()):
-    rec = plan(load_scene(EXAMPLES / f"{stem}.toml", list(overrides)))
-    sim = plan(load_scene(EXAMPLES / f"{stem}.toml", [*overrides, "solver.method='stfem'"]))
-    return rec, sim
+def _problem(case, n_s, n_t, profile=None, **solver):
+    """The rope of Ex. 4.23 (``bar``), 4.24 (``line``), 4.25 (``mass``) or 4.26 (``helix``) with the
+    examples' data, written in Python; ``profile`` replaces the example's time profile."""
+    mass = EndCondition("mass", 1.0)
+    if case == "bar":
+        model, t_end = String(1.0, 1.0, 1.0, [0.0], law="linear"), 4.0
+        path = tr.line([0.0], [1.0], profile=profile or "smooth_step", t0=1.0, tf=3.0)
+    elif case == "line":
+        model, t_end = String(1.0, 1.0, 1.0, [0.0, -9.81]), 6.0
+        path = tr.line([0.0, 0.0], [1.0, 1.0], profile=profile or "smooth_step", t0=2.0, tf=4.0)
+    elif case == "mass":
+        model, t_end = String(10.0, 1.0, 1.0, [0.0, -9.81], end=mass), 4.0
+        path = tr.line([0.0, 0.0], [1.0, 1.0], profile=profile or "smooth_step", t0=1.0, tf=3.0)
+    else:
+        model, t_end = String(10.0, 1.0, 1.0, [0.0, 0.0, -9.81], end=mass), 10.0
+        # the scene's helix winds about the axis against gravity
+        path = tr.helix(
+            [0.0, 0.0, 0.0], 1.0, 1.0, 5.0, axis=[0.0, 0.0, 9.81], profile=profile or "composite_step", t0=2.0, tf=8.0
+        )
+    fields = tuple(range(model.n_fields))
+    return ContinuumProblem(
+        kind="rope",
+        name="bar" if case == "bar" else "rope",
+        scene_name="python",
+        model=model,
+        elements=n_s,
+        t_start=0.0,
+        t_end=t_end,
+        time_elements=n_t,
+        path=GivenPath(path, relative=True),
+        servo_components=fields,
+        actuated_components=fields,
+        equilibrium={"anchor": None, "direction": None},
+        solver=SolverOptions(**solver),
+    )
+
+
+def _beam(servo=(0, 1, 2), **solver):
+    """Ex. 4.29's beam on its 10 x 50 mesh, the fields ``servo`` prescribed at s = L and as many
+    components actuated at s = 0."""
+    arc = tr.arc([1.0, 0.0, 0.0], [0.0, 0.0], np.pi / 2, profile="composite_step", t0=2.0, tf=4.0)
+    return ContinuumProblem(
+        kind="beam",
+        name="beam",
+        scene_name="python",
+        model=PlanarBeam(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, gravity=(0.0, 0.0)),
+        elements=10,
+        t_start=0.0,
+        t_end=6.0,
+        time_elements=50,
+        path=GivenPath(arc),
+        servo_components=tuple(servo),
+        actuated_components=tuple(servo),
+        equilibrium={"anchor": [0.0, 0.0, 0.0], "held": list(servo)},
+        solver=SolverOptions(**solver),
+    )
+
+
+def _both(make, *args):
+    return plan_problem(make(*args)), plan_problem(make(*args, method="stfem"))
 
 
 @pytest.mark.parametrize(
-    "stem, overrides",
-    [
-        ("ex4_24_string_line", ["rope.elements=25", "time.elements=75"]),
-        ("ex4_25_string_mass", ["rope.elements=20", "time.elements=80"]),
-        ("ex4_26_string_helix", ["rope.elements=8", "time.elements=75"]),
-        ("ex4_29_beam_circle", []),
-    ],
+    "make, mesh",
+    [(_problem, ("line", 25, 75)), (_problem, ("mass", 20, 80)), (_problem, ("helix", 8, 75)), (_beam, ())],
 )
-def test_same_discrete_solution_as_the_simultaneous_solver(stem, overrides):
-    rec, sim = _both(stem, overrides)
+def test_same_discrete_solution_as_the_simultaneous_solver(make, mesh):
+    rec, sim = _both(make, *mesh)
     assert rec.stats.method == "stfem-recursive" and sim.stats.method == "stfem"
     assert rec.stats.newton.residual < 1e-10  # the whole system's residual, not just the slabs'
     scale = np.abs(sim.u).max()
@@ -43,7 +99,7 @@ def test_the_march_is_stable_along_the_slabs():
     """The difference to the simultaneous solution stays at round-off level over 80 slabs of the bar
     (measured 2e-11 m at s = 0, growing polynomially, not exponentially, with the slab count) and each
     slab of the linear bar needs one Newton step."""
-    rec, sim = _both("ex4_23_bar", ["rope.elements=80", "time.elements=400"])
+    rec, sim = _both(_problem, "bar", 80, 400)
     per_line = np.abs(rec.x - sim.x).max(axis=(0, 2))[::-1]  # from s = L
     assert per_line.max() < 1e-10  # measured 2.0e-11
     assert set(rec.stats.newton.per_slab) == {1}
@@ -53,28 +109,23 @@ def test_the_march_is_stable_along_the_slabs():
 def test_contact_forces_along_the_slab_boundaries():
     """Rem. 4.19: f_i = n(s_i, t).  At s = 0 it is the actuation; at a free end it vanishes; at an end
     mass it is M (g - a), second order in the mesh for a C3 motion."""
-    free = plan(load_scene(EXAMPLES / "ex4_24_string_line.toml", ["rope.elements=25", "time.elements=75"]))
+    free = plan_problem(_problem("line", 25, 75))
     np.testing.assert_allclose(free.contact[:, 0], -free.u, atol=1e-12 * np.abs(free.u).max())
     assert np.abs(free.contact[:, -1]).max() < 1e-10 * np.abs(free.u).max()
     # a hanging rope at rest: the tension grows linearly towards the top
     assert np.all(np.linalg.norm(free.contact[0, :-1], axis=1) > np.linalg.norm(free.contact[0, 1:], axis=1))
     errors = []
     for ns, nt in ((12, 50), (24, 100)):
-        p = plan(
-            load_scene(
-                EXAMPLES / "ex4_25_string_mass.toml",
-                [f"rope.elements={ns}", f"time.elements={nt}", "trajectory.profile='composite_step'"],
-            )
-        )
-        scene = load_scene(EXAMPLES / "ex4_25_string_mass.toml")
-        M, g = scene["rope.end.mass"], np.asarray(scene["gravity"])
+        prob = _problem("mass", ns, nt, "composite_step")
+        p = plan_problem(prob)
+        M, g = prob.model.end.mass, np.asarray(prob.model.gravity)
         expected = M * (g - p.trajectory.acceleration(p.t))
         errors.append(np.abs(p.contact[:, -1] - expected).max())
     assert np.log2(errors[0] / errors[1]) > 1.8, errors
 
 
 def test_partial_servo_falls_back_to_the_simultaneous_solver():
-    p = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", ["beam.servo=['x', 'y']", "beam.actuation=['fx', 'fy']"]))
+    p = plan_problem(_beam(servo=(0, 1)))
     assert p.stats.method == "stfem" and p.stats.linear_solver == "direct" and p.contact is None
 
 

@@ -5,30 +5,65 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ffcontrol.planner import plan, prepare
-from ffcontrol.scene import load_scene
-from flexible.models.base import Continuum1D
+from ffcontrol import trajectories as tr
+from ffcontrol.planner import plan_problem, prepare_problem
+from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions
+from flexible.models.base import Continuum1D, EndCondition
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
 
 
-def _bar(example, ns, nt, profile="smooth_step"):
-    scene = load_scene(
-        example("ex4_23_bar"), [f"rope.elements={ns}", f"time.elements={nt}", f'trajectory.profile="{profile}"']
+def _problem(case, n_s, n_t, profile=None, **solver):
+    """The rope of Ex. 4.23 (``bar``), 4.24 (``line``), 4.25 (``mass``) or 4.26 (``helix``) with the
+    examples' data, written in Python; ``profile`` replaces the example's time profile."""
+    mass = EndCondition("mass", 1.0)
+    if case == "bar":
+        model, t_end = String(1.0, 1.0, 1.0, [0.0], law="linear"), 4.0
+        path = tr.line([0.0], [1.0], profile=profile or "smooth_step", t0=1.0, tf=3.0)
+    elif case == "line":
+        model, t_end = String(1.0, 1.0, 1.0, [0.0, -9.81]), 6.0
+        path = tr.line([0.0, 0.0], [1.0, 1.0], profile=profile or "smooth_step", t0=2.0, tf=4.0)
+    elif case == "mass":
+        model, t_end = String(10.0, 1.0, 1.0, [0.0, -9.81], end=mass), 4.0
+        path = tr.line([0.0, 0.0], [1.0, 1.0], profile=profile or "smooth_step", t0=1.0, tf=3.0)
+    else:
+        model, t_end = String(10.0, 1.0, 1.0, [0.0, 0.0, -9.81], end=mass), 10.0
+        # the scene's helix winds about the axis against gravity
+        path = tr.helix(
+            [0.0, 0.0, 0.0], 1.0, 1.0, 5.0, axis=[0.0, 0.0, 9.81], profile=profile or "composite_step", t0=2.0, tf=8.0
+        )
+    fields = tuple(range(model.n_fields))
+    return ContinuumProblem(
+        kind="rope",
+        name="bar" if case == "bar" else "rope",
+        scene_name="python",
+        model=model,
+        elements=n_s,
+        t_start=0.0,
+        t_end=t_end,
+        time_elements=n_t,
+        path=GivenPath(path, relative=True),
+        servo_components=fields,
+        actuated_components=fields,
+        equilibrium={"anchor": None, "direction": None},
+        solver=SolverOptions(**solver),
     )
-    return plan(scene)
+
+
+def _bar(ns, nt, profile="smooth_step"):
+    return plan_problem(_problem("bar", ns, nt, profile))
 
 
 @pytest.mark.parametrize("ns, nt, count", [(5, 15, 195), (10, 50, 1150)])
-def test_unknown_counts_of_the_thesis(example, ns, nt, count):
+def test_unknown_counts_of_the_thesis(ns, nt, count):
     """Ex. 4.23 with velocities kept as unknowns: 195 (5 x 15) and 1150 (10 x 50)."""
-    assert _bar(example, ns, nt).stats.unknowns == count
+    assert _bar(ns, nt).stats.unknowns == count
 
 
-def test_bar_matches_analytic_solution(example):
+def test_bar_matches_analytic_solution():
     """Ex. 4.23 at the thesis's 10 x 50 mesh against (2.22); the linear problem needs one step."""
-    r = _bar(example, 10, 50)
+    r = _bar(10, 50)
     assert r.stats.newton.iterations == 1
     err = np.max(np.abs(r.u - r.u_analytic)) / np.max(np.abs(r.u_analytic))
     assert err < 0.1
@@ -43,39 +78,34 @@ def _orders(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-def test_second_order_for_c3_trajectory(example):
+def test_second_order_for_c3_trajectory():
     """Composite step (4.105), C^3: the max-norm actuation error falls with order 2."""
-    errs = [_bar(example, ns, 4 * ns, "composite_step").stats.analytic_relative_error_max for ns in (5, 10, 20, 40)]
+    errs = [_bar(ns, 4 * ns, "composite_step").stats.analytic_relative_error_max for ns in (5, 10, 20, 40)]
     orders = _orders(errs)
     assert np.all(orders[1:] > 1.9) and np.all(orders < 2.1), orders
 
 
-def test_first_order_for_c1_smooth_step(example):
+def test_first_order_for_c1_smooth_step():
     """Smooth step (4.101) is only C^1: the actuation has kinks and the RMS error
     falls with order 1 (measured 0.98-1.10), not 2."""
     rms = []
     for ns in (5, 10, 20, 40):
-        r = _bar(example, ns, 4 * ns, "smooth_step")
+        r = _bar(ns, 4 * ns, "smooth_step")
         rms.append(np.sqrt(np.mean((r.u - r.u_analytic) ** 2)) / np.max(np.abs(r.u_analytic)))
     orders = _orders(rms)
     assert np.all(orders > 0.9) and np.all(orders < 1.2), orders
 
 
-def _string_case(example, stem, ns, nt):
-    return load_scene(example(stem), [f"rope.elements={ns}", f"time.elements={nt}"])
-
-
-@pytest.mark.parametrize("stem", ["ex4_24_string_line", "ex4_25_string_mass", "ex4_26_string_helix"])
-def test_discrete_momentum_balance(example, stem):
+@pytest.mark.parametrize("case", ["line", "mass", "helix"])
+def test_discrete_momentum_balance(case):
     """Summing all momentum equations (the test functions add up to one) gives the
     discrete balance of linear momentum exactly; for a rest-to-rest maneuver the
     time integral of applied force plus weight then vanishes up to the final
     momentum, which is small and falls with refinement."""
     res = []
     for ns, nt in ((6, 40), (12, 80)):
-        r = plan(_string_case(example, stem, ns, nt))
-        scene = _string_case(example, stem, ns, nt)
-        prep = prepare(scene)
+        r = plan_problem(_problem(case, ns, nt))
+        prep = prepare_problem(_problem(case, ns, nt))
         model, mesh = prep["model"], prep["mesh"]
         ht, g = mesh.h_t, model.gravity
         m_tot = model.total_mass()
@@ -91,13 +121,13 @@ def test_discrete_momentum_balance(example, stem):
     assert res[1] < res[0] and res[1] < 2e-3, res
 
 
-def test_end_state_is_final_equilibrium(example):
+def test_end_state_is_final_equilibrium():
     """After tf + travel time the rope rests in the initial equilibrium shifted by
     the displacement of its end (uniform gravity); the deviation is
     discretisation error and falls under refinement."""
     errs = []
     for ns, nt in ((10, 30), (20, 60), (40, 120)):
-        r = plan(_string_case(example, "ex4_24_string_line", ns, nt))
+        r = plan_problem(_problem("line", ns, nt))
         x0, xT = r.x[0], r.x[-1]
         errs.append(np.max(np.abs(xT - (x0 + np.array([1.0, 1.0])))) / 10.0)  # rope length ~ 10 m
         assert np.max(np.abs(r.v[-1])) < 0.05
@@ -177,17 +207,17 @@ def test_jacobian_is_block_lower_triangular():
     assert np.all(block_of[J.col] <= block_of[J.row])
 
 
-@pytest.mark.parametrize("stem, ns, nt", [("ex4_24_string_line", 12, 60), ("ex4_26_string_helix", 8, 60)])
-def test_march_equals_direct_sparse_lu(example, stem, ns, nt):
+@pytest.mark.parametrize("case, ns, nt", [("line", 12, 60), ("helix", 8, 60)])
+def test_march_equals_direct_sparse_lu(case, ns, nt):
     """Two independent linear solvers inside Newton give the same plan."""
-    scene = _string_case(example, stem, ns, nt)
-    a, b = plan(scene, linear_solver="march"), plan(scene, linear_solver="direct")
+    prob = _problem(case, ns, nt)
+    a, b = plan_problem(prob, linear_solver="march"), plan_problem(prob, linear_solver="direct")
     assert a.stats.newton.iterations == b.stats.newton.iterations
     np.testing.assert_allclose(a.u, b.u, atol=1e-9 * np.abs(a.u).max())
     np.testing.assert_allclose(a.x, b.x, atol=1e-9)
 
 
-def test_march_amplification_predicts_the_reverse_courant_limit(example):
+def test_march_amplification_predicts_the_reverse_courant_limit():
     """The recursion along s is neutral for c h_t / h_s >= 1/2 and amplifies the
     fastest temporal modes below: the estimate must separate good from useless meshes."""
     from flexible.waves import march_amplification
@@ -195,24 +225,16 @@ def test_march_amplification_predicts_the_reverse_courant_limit(example):
     c = np.ones(4)
     np.testing.assert_allclose(march_amplification(c, 0.1, np.array([0.05, 0.06, 0.1, 1.0])), 1.0)
     assert march_amplification(np.array([1.0]), 0.1, 0.049)[0] > 1.0
-    ok = _bar(example, 40, 320, "composite_step")  # c h_t / h_s = 1/2 exactly
+    ok = _bar(40, 320, "composite_step")  # c h_t / h_s = 1/2 exactly
     assert ok.stats.march_amplification.initial == pytest.approx(1.0)
     assert ok.stats.analytic_relative_error_max < 2e-3
     # the simultaneous Newton on the discrete problem (the recursive one may instead stall in the round-off)
-    scene = load_scene(
-        example("ex4_23_bar"),
-        [
-            "rope.elements=20",
-            "time.elements=200",
-            "solver.method='stfem'",
-            'trajectory.profile="composite_step"',
-            "checks.mesh=false",
-        ],
-    )
-    bad = plan(scene)  # c h_t / h_s = 0.4
+    bad = plan_problem(
+        _problem("bar", 20, 200, "composite_step", method="stfem", check_mesh=False)
+    )  # c h_t / h_s = 0.4
     assert bad.stats.march_amplification.initial > 1e5
     assert bad.stats.analytic_relative_error_max > 0.5  # the solve "converges" to garbage
     from ffcontrol.planner import PlanError
 
     with pytest.raises(PlanError, match="too fine in time"):
-        plan(load_scene(example("ex4_23_bar"), ["rope.elements=20", "time.elements=200"]))
+        plan_problem(_problem("bar", 20, 200))
