@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from ffcontrol import load_scene, plan, scene_from_dict
+from ffcontrol import trajectories as tr
+from ffcontrol.planner import plan_problem
+from ffcontrol.problem import ContinuumProblem
 from flexible.models.beam import PlanarBeam
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
 
@@ -97,12 +100,34 @@ def test_ad_tangent_of_the_beam_equals_finite_differences():
     np.testing.assert_allclose(J.toarray(), fd, atol=1e-7 * np.abs(fd).max())
 
 
-def _stiff(nt):
-    k = 1e4
-    return load_scene(
-        EXAMPLES / "ex4_29_beam_circle.toml",
-        [f"beam.EA={k}", f"beam.GA={k}", f"beam.EI={k}", f"time.elements={nt}", "time.end=5.0"],
+def _example(stem, elements=10, time_elements=50, t_end=6.0, stiffness=1.0):
+    """The beam of Ex. 4.29 (its end on a quarter circle about the anchor) or Ex. 4.30 (on a line), all
+    parameters 1 (EA, GA, EI = ``stiffness``), clamped at the origin, C3 motion from 2 s to 4 s."""
+
+    def path(start):
+        if stem == "ex4_29_beam_circle":
+            return tr.arc(start, [0.0, 0.0], np.pi / 2, profile="composite_step", t0=2.0, tf=4.0, smoothness=3)
+        return tr.line(start, [1.0, 1.0, 0.0], profile="composite_step", t0=2.0, tf=4.0, smoothness=3)
+
+    k = stiffness
+    return ContinuumProblem(
+        kind="beam",
+        name="beam",
+        scene_name=stem,
+        model=PlanarBeam(k, k, k, 1.0, 1.0, 1.0, gravity=(0.0, 0.0)),
+        elements=elements,
+        t_start=0.0,
+        t_end=t_end,
+        time_elements=time_elements,
+        path=path,
+        servo_components=(0, 1, 2),
+        actuated_components=(0, 1, 2),
+        equilibrium={"anchor": [0.0, 0.0, 0.0], "held": [0, 1, 2]},
     )
+
+
+def _stiff(nt):
+    return _example("ex4_29_beam_circle", time_elements=nt, t_end=5.0, stiffness=1e4)
 
 
 def _rigid_rod(result):
@@ -125,7 +150,7 @@ def test_stiff_beam_moves_like_a_rigid_rod():
     remaining difference is the second-order time discretisation (ratio ~4 per halving)."""
     errs = []
     for nt in (50, 100):
-        r = plan(_stiff(nt))
+        r = plan_problem(_stiff(nt))
         ref = _rigid_rod(r)
         errs.append(np.max(np.abs(r.u - ref), axis=0) / np.max(np.abs(ref), axis=0))
     assert np.all(errs[1] < 0.01), errs[1]
@@ -136,7 +161,7 @@ def test_stiff_beam_moves_like_a_rigid_rod():
 def test_momentum_balance_of_the_beam(stem):
     """Rest to rest: the linear impulse of the applied force vanishes up to the final momentum
     (exactly, discretely), and the angular impulse about the origin nearly vanishes."""
-    r = plan(load_scene(EXAMPLES / f"{stem}.toml"))
+    r = plan_problem(_example(stem))
     t, u, x, v = r.t, r.u, r.x, r.v
     ht, hs = t[1] - t[0], r.s[1] - r.s[0]
     w = np.full(len(r.s), hs)
@@ -163,7 +188,7 @@ def test_self_convergence_order_two():
     80 x 400) fall with an order approaching 2 (measured 1.72, 1.88)."""
     us = []
     for ns in (10, 20, 40, 80):
-        r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [f"beam.elements={ns}", f"time.elements={5 * ns}"]))
+        r = plan_problem(_example("ex4_29_beam_circle", ns, 5 * ns))
         us.append(r.u[:: ns // 10])  # on the coarsest time nodes
     diffs = [np.max(np.abs(us[k + 1] - us[k])) for k in range(3)]
     orders = np.log2(np.array(diffs[:-1]) / np.array(diffs[1:]))
@@ -173,7 +198,7 @@ def test_self_convergence_order_two():
 def test_unknowns_match_the_thesis_count():
     """Ex. 4.29 at 10 x 50: the thesis's 3450 unknowns are 11*50*3 positions + as many velocities
     + 50*3 actuation values, i.e. velocities kept (not eliminated)."""
-    r = plan(load_scene(EXAMPLES / "ex4_29_beam_circle.toml"))
+    r = plan_problem(_example("ex4_29_beam_circle"))
     assert r.stats.unknowns == 3450 == 11 * 50 * 3 * 2 + 50 * 3
 
 

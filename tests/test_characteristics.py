@@ -6,31 +6,106 @@ import numpy as np
 import pytest
 
 from ffcontrol import trajectories as tr
-from ffcontrol.planner import plan, prepare
-from ffcontrol.scene import load_scene
+from ffcontrol.planner import plan_problem, prepare_problem
+from ffcontrol.problem import ContinuumProblem, GivenPath
 from flexible.analytic import bar_actuation
 from flexible.characteristics import CharacteristicsError, solve_characteristics
+from flexible.models.base import EndCondition
 from flexible.models.string import String
 from flexible.moc_lines import _Line
 from flexible.moc_newton import _LineSolver
 
+# the data of Ex. 4.23-4.26: model, mesh, window and motion of the free end
+EXAMPLE_DATA = {
+    "ex4_23_bar": dict(
+        EA=1.0,
+        g=[0.0],
+        law="linear",
+        mass=0.0,
+        ns=10,
+        t_end=4.0,
+        nt=50,
+        path=dict(kind="line", displacement=[1.0], profile="smooth_step", t0=1.0, tf=3.0),
+    ),
+    "ex4_24_string_line": dict(
+        EA=1.0,
+        g=[0.0, -9.81],
+        law="hyperelastic",
+        mass=0.0,
+        ns=50,
+        t_end=6.0,
+        nt=150,
+        path=dict(kind="line", displacement=[1.0, 1.0], profile="smooth_step", t0=2.0, tf=4.0),
+    ),
+    "ex4_25_string_mass": dict(
+        EA=10.0,
+        g=[0.0, -9.81],
+        law="hyperelastic",
+        mass=1.0,
+        ns=50,
+        t_end=4.0,
+        nt=200,
+        path=dict(kind="line", displacement=[1.0, 1.0], profile="smooth_step", t0=1.0, tf=3.0),
+    ),
+    "ex4_26_string_helix": dict(
+        EA=10.0,
+        g=[0.0, 0.0, -9.81],
+        law="hyperelastic",
+        mass=1.0,
+        ns=15,
+        t_end=10.0,
+        nt=149,
+        path=dict(
+            kind="helix",
+            radius=1.0,
+            turns=1.0,
+            height=5.0,
+            axis=[0.0, 0.0, 9.81],
+            profile="composite_step",
+            t0=2.0,
+            tf=8.0,
+        ),
+    ),
+}
 
-def _scene(example, stem, ns=None, nt=None, extra=()):
-    keys = list(extra)
-    if ns is not None:
-        keys += [f"rope.elements={ns}", f"time.elements={nt}"]
-    return load_scene(example(stem), keys)
+
+def _string(stem, ns=None, nt=None, trajectory=None, **motion):
+    """The rope of example ``stem`` in Python, on its mesh or ``ns x nt``; ``motion`` changes its path's data,
+    ``trajectory`` replaces the path (a displacement from the equilibrium)."""
+    ex = EXAMPLE_DATA[stem]
+    data = ex["path"] | {"smoothness": 3} | motion
+    kind = data.pop("kind")
+
+    def path(start):
+        return (tr.line if kind == "line" else tr.helix)(start, **data)
+
+    end = EndCondition("mass", mass=ex["mass"]) if ex["mass"] else EndCondition()
+    d = len(ex["g"])
+    return ContinuumProblem(
+        kind="rope",
+        name="bar" if stem == "ex4_23_bar" else "rope",
+        scene_name=stem,
+        model=String(ex["EA"], 1.0, 1.0, ex["g"], law=ex["law"], end=end),
+        elements=ns or ex["ns"],
+        t_start=0.0,
+        t_end=ex["t_end"],
+        time_elements=nt or ex["nt"],
+        path=path if trajectory is None else GivenPath(trajectory, relative=True),
+        servo_components=tuple(range(d)),
+        actuated_components=tuple(range(d)),
+        equilibrium={"anchor": None, "direction": None},
+    )
 
 
-def _moc(scene, **kw):
-    prep = prepare(scene)
+def _moc(prob, **kw):
+    prep = prepare_problem(prob)
     mesh = prep["mesh"]
     return solve_characteristics(prep["model"], mesh.s, mesh.t, prep["servo"], **kw), prep
 
 
-def _bar_moc(example, ns, nt, profile="smooth_step", **kw):
+def _bar_moc(ns, nt, profile="smooth_step", **kw):
     """MOC of Ex. 4.23 on [0, 4] s (c = 1) and the analytic actuation (2.22) at its nodes."""
-    prep = prepare(_scene(example, "ex4_23_bar", extra=[f'trajectory.profile="{profile}"']))
+    prep = prepare_problem(_string("ex4_23_bar", profile=profile))
     model, servo = prep["model"], prep["servo"]
     s, t = np.linspace(0.0, model.length, ns + 1), np.linspace(0.0, 4.0, nt + 1)
     r = solve_characteristics(model, s, t, servo, **kw)
@@ -55,9 +130,9 @@ def _orders(errors, sizes):
 
 
 @pytest.mark.parametrize("ns, nt", [(10, 40), (20, 80), (10, 200)])
-def test_bar_is_exact_when_the_feet_fall_on_time_nodes(example, ns, nt):
+def test_bar_is_exact_when_the_feet_fall_on_time_nodes(ns, nt):
     """Ex. 4.23: c h_t / h_s = 1 (and 1/5) puts every foot on a node: (2.22) to round-off."""
-    r, f, _ = _bar_moc(example, ns, nt)
+    r, f, _ = _bar_moc(ns, nt)
     assert _rel(r.f[:, 0], f) < 1e-12
     np.testing.assert_array_equal(r.u, -r.f)
     assert np.all(r.iterations == 1)  # the bar is linear: one Newton step per line
@@ -67,9 +142,9 @@ def test_bar_is_exact_when_the_feet_fall_on_time_nodes(example, ns, nt):
     np.testing.assert_allclose(r.net, np.broadcast_to([h_s, -h_s], r.net.shape), rtol=1e-14)
 
 
-def test_riemann_invariants_are_transported(example):
+def test_riemann_invariants_are_transported():
     """(4.47) with q = v: h_1 = n - rhoA c v along ds/dt = +c, h_2 = n + rhoA c v along ds/dt = -c."""
-    r, _, prep = _bar_moc(example, 10, 40)
+    r, _, prep = _bar_moc(10, 40)
     m = prep["model"]
     c = np.sqrt(m.EA / m.rhoA)
     h1, h2 = r.riemann[..., 0], r.riemann[..., 1]
@@ -90,18 +165,18 @@ def test_riemann_invariants_are_transported(example):
 
 
 @pytest.mark.parametrize(
-    "profile, extra, order",
+    "profile, smoothness, order",
     [
-        ("composite_step", [], 2.2),  # C3 (4.105): measured 2.31, 2.33
-        ("polynomial", ["trajectory.smoothness=6"], 2.9),  # C6: measured 3.05, 2.98 = the O(h_t^4 / h_s) of the spline
-        ("smooth_step", [], 0.7),  # C1 (4.101), kinks in f: measured 0.77, 0.81
+        ("composite_step", 3, 2.2),  # C3 (4.105): measured 2.31, 2.33
+        ("polynomial", 6, 2.9),  # C6: measured 3.05, 2.98 = the O(h_t^4 / h_s) of the spline
+        ("smooth_step", 3, 0.7),  # C1 (4.101), kinks in f: measured 0.77, 0.81
     ],
 )
-def test_bar_converges_with_interpolation(example, profile, extra, order):
+def test_bar_converges_with_interpolation(profile, smoothness, order):
     """Courant number 0.8: the feet need the cubic spline; order measured against (2.22)."""
     errors = []
     for ns in (10, 20, 40):
-        prep = prepare(_scene(example, "ex4_23_bar", extra=[f'trajectory.profile="{profile}"', *extra]))
+        prep = prepare_problem(_string("ex4_23_bar", profile=profile, smoothness=smoothness))
         model, servo = prep["model"], prep["servo"]
         s, t = np.linspace(0, 1, ns + 1), np.linspace(0, 4, 5 * ns + 1)
         r = solve_characteristics(model, s, t, servo)
@@ -114,14 +189,14 @@ def test_bar_converges_with_interpolation(example, profile, extra, order):
 
 
 @pytest.mark.parametrize("ns", [6, 15, 100, 172])
-def test_bar_has_no_courant_limit(example, ns):
+def test_bar_has_no_courant_limit(ns):
     """160 time elements and c h_t / h_s = 0.15, 0.375, 2.5, 4.3: the feet lie several time steps
     away or inside one, and nothing grows (measured 5.7e-6, 1.0e-5, 4.4e-5, 4.7e-5).
 
     The ST-FEM's space march amplifies for c h_t / h_s < 1/2 (theory.md Sec. 5.3); interpolating
     with a cubic spline is a semi-Lagrangian step, whose amplification is at most 1 for every shift.
     """
-    r, f, _ = _bar_moc(example, ns, 160, profile="composite_step")
+    r, f, _ = _bar_moc(ns, 160, profile="composite_step")
     assert _rel(r.f[:, 0], f) < 1e-4
 
 
@@ -136,7 +211,7 @@ STRINGS = {
 
 @pytest.mark.parametrize("stem", list(STRINGS))
 @pytest.mark.slow
-def test_strings_agree_with_stfem_under_refinement(example, stem):
+def test_strings_agree_with_stfem_under_refinement(stem):
     """C3 data (composite step): the MOC - ST-FEM difference shrinks with order 2 and both approach
     one limit.  Measured (max of |u| relative), 4.24: differences 1.9e-3, 4.1e-4, 1.0e-4, 3.0e-5;
     4.25: 8.9e-4, 2.2e-4, 5.9e-5, 1.7e-5; the finest ST-FEM and MOC plans differ by less than the
@@ -144,9 +219,9 @@ def test_strings_agree_with_stfem_under_refinement(example, stem):
     levels = STRINGS[stem]
     M, F = [], []
     for ns, nt in levels:
-        scene = _scene(example, stem, ns, nt, ['trajectory.profile="composite_step"'])
-        M.append(_moc(scene)[0])
-        F.append(plan(scene))
+        prob = _string(stem, ns, nt, profile="composite_step")
+        M.append(_moc(prob)[0])
+        F.append(plan_problem(prob))
     scale = np.max(np.abs(F[-1].u))
     diff = np.array([np.max(np.abs(m.u - f.u)) / scale for m, f in zip(M, F)])
     assert diff[2] < 1.5e-4
@@ -173,11 +248,11 @@ def test_strings_agree_with_stfem_under_refinement(example, stem):
         ("ex4_26_string_helix", 1e-3, 5e-4),  # 3-D, double transverse speed; measured 6.7e-4, 3.4e-4
     ],
 )
-def test_thesis_examples_agree_with_stfem(example, stem, tol_max, tol_rms):
+def test_thesis_examples_agree_with_stfem(stem, tol_max, tol_rms):
     """The scenes as given (smooth step (4.101), C1): MOC and ST-FEM on the scene's mesh."""
-    scene = _scene(example, stem)
-    r, _ = _moc(scene)
-    p = plan(scene)
+    prob = _string(stem)
+    r, _ = _moc(prob)
+    p = plan_problem(prob)
     err = r.u - p.u
     scale = np.max(np.abs(p.u))
     assert np.max(np.abs(err)) / scale < tol_max
@@ -185,18 +260,18 @@ def test_thesis_examples_agree_with_stfem(example, stem, tol_max, tol_rms):
     # at rest at both ends of the window: the suspension force g (rhoA L + M), applied upwards
     # (to 1e-7: the interpolation spreads a tiny precursor beyond the cone of Rem. 4.9; measured
     # 1.1e-7, 3.5e-11, 9e-16 relative for the three scenes)
-    m = prepare(scene)["model"]
+    m = prepare_problem(prob)["model"]
     u_rest = -m.total_mass() * m.gravity
     assert np.max(np.abs(r.u[[0, -1]] - u_rest)) < 3e-7 * np.max(np.abs(u_rest))
     assert np.max(r.iterations) <= 4
 
 
-def test_ex4_24_coarse_moc_at_the_accuracy_of_the_50x150_stfem(example):
+def test_ex4_24_coarse_moc_at_the_accuracy_of_the_50x150_stfem():
     """25 x 75 MOC against the 50 x 150 ST-FEM, equally accurate (measured max errors against 400 x 1200
     MOC / ST-FEM references: 6.3e-4 / 7.6e-4 and 6.8e-4 / 7.3e-4): they agree to 1e-3.  How long
     either takes is measured by ``ffcontrol bench``, not asserted here."""
-    r, _ = _moc(_scene(example, "ex4_24_string_line", 25, 75))
-    p = plan(_scene(example, "ex4_24_string_line"))
+    r, _ = _moc(_string("ex4_24_string_line", 25, 75))
+    p = plan_problem(_string("ex4_24_string_line"))
     assert np.max(np.abs(r.u - _on(r.t, p.t, p.u))) / np.max(np.abs(p.u)) < 1e-3
 
 
@@ -204,23 +279,23 @@ def test_ex4_24_coarse_moc_at_the_accuracy_of_the_50x150_stfem(example):
 
 
 @pytest.mark.parametrize(
-    "stem, extra, where",
+    "stem, motion, where",
     [
         # the end mass is pulled down at 19.7 m/s^2 > g from t0 = 1 s: the end force reverses
-        ("ex4_25_string_mass", ["trajectory.displacement=[0.0, -1.0]", "trajectory.tf=1.5"], "s = 1 m, t = 1.02 s"),
+        ("ex4_25_string_mass", dict(displacement=[0.0, -1.0], tf=1.5), "s = 1 m, t = 1.02 s"),
         # free end pulled down at up to 14.8 m/s^2 > g: the tension next to the end reverses
-        ("ex4_24_string_line", ["trajectory.displacement=[0.0, -3.0]", "trajectory.tf=3.0"], "s = 0.98 m, t = 2.04 s"),
+        ("ex4_24_string_line", dict(displacement=[0.0, -3.0], tf=3.0), "s = 0.98 m, t = 2.04 s"),
     ],
 )
-def test_slack_string_is_refused(example, stem, extra, where):
+def test_slack_string_is_refused(stem, motion, where):
     with pytest.raises(ValueError, match="goes slack at " + where.replace(".", r"\.")) as info:
-        _moc(_scene(example, stem, extra=extra))
+        _moc(_string(stem, **motion))
     assert isinstance(info.value, CharacteristicsError)
     assert "\n" not in str(info.value) and "stretch" in str(info.value)
 
 
-def test_bad_grids_are_refused(example):
-    prep = prepare(_scene(example, "ex4_23_bar"))
+def test_bad_grids_are_refused():
+    prep = prepare_problem(_string("ex4_23_bar"))
     m, servo = prep["model"], prep["servo"]
     t = np.linspace(0, 4, 41)
     with pytest.raises(ValueError, match="uniform"):
@@ -232,10 +307,10 @@ def test_bad_grids_are_refused(example):
 # -- rest states, equilibrium input, exact tangent ------------------------------------------------
 
 
-def test_rest_is_an_exact_steady_state_and_equilibrium_input_is_accepted(example):
+def test_rest_is_an_exact_steady_state_and_equilibrium_input_is_accepted():
     """A resting servo end gives the statics n = n(L) + rhoA g (L - s) exactly; the rest state may
     also come from the semi-discrete equilibrium X0 (its element forces) with the same result."""
-    prep = prepare(_scene(example, "ex4_25_string_mass", 20, 40), trajectory=tr.constant([0.0, 0.0]))
+    prep = prepare_problem(_string("ex4_25_string_mass", 20, 40, trajectory=tr.constant([0.0, 0.0])))
     mesh = prep["mesh"]
     r = solve_characteristics(prep["model"], mesh.s, mesh.t, prep["servo"])
     m = prep["model"]
