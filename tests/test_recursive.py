@@ -7,11 +7,10 @@ import pytest
 
 from ffcontrol import trajectories as tr
 from ffcontrol.planner import plan, plan_problem
-from problems import string_problem as _problem
-
 from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions
 from ffcontrol.scene import load_scene
 from flexible.models.beam import PlanarBeam
+from problems import string_problem as _problem
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

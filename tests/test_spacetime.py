@@ -6,12 +6,11 @@ import numpy as np
 import pytest
 
 from ffcontrol.planner import plan_problem, prepare_problem
-from problems import string_problem as _problem
-
 from flexible.models.base import Continuum1D
 from flexible.models.string import String
 from flexible.semidiscrete import static_equilibrium
 from flexible.spacetime import SpaceTimeMesh, SpaceTimeSystem
+from problems import string_problem as _problem
 
 
 def _bar(ns, nt, profile="smooth_step"):
