@@ -379,7 +379,8 @@ class Kind:
         dict
             ``solve_s``, ``unknowns``, ``iterations`` and ``mesh`` (a description of the mesh).
         """
-        st = plan.stats
+        # a typed record gives its summary form; a plugin's plan may keep a plain dict
+        st = plan.stats.to_dict() if hasattr(plan.stats, "to_dict") else dict(plan.stats or {})
         return {
             "solve_s": st.get("solve_s"),
             "unknowns": st.get("unknowns"),
