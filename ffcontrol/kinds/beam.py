@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from ffcontrol.errors import SceneError
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY, Key
+from ffcontrol.keys import Key
 from ffcontrol.kinds import continuum, register
-from ffcontrol.kinds.base import Kind
 
 KEYS = [
     Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`).", identifier=True),
@@ -61,16 +60,16 @@ ACTUATION = ("fx", "fy", "m")
 SHARED = tuple(k.path for k in KEYS if k.path not in ("beam.anchor", "beam.servo", "beam.actuation"))
 
 
-class Beam(Kind):
+class Beam(continuum.Continuum):
     """The planar geometrically exact beam: a one-dimensional continuum with fields x, y and theta,
     planned in space-time.
 
-    Registered as ``scene.kind = "beam"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    Registered as ``scene.kind = "beam"``; the methods are those of :class:`~ffcontrol.kinds.continuum.Continuum`.
     """
 
     name = "beam"
     summary = "a planar `beam` (geometrically exact, Ex. 2.11)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
+    verify_unit = "beam elements"
     tables = ("beam",)
     infer_rank = 50
     tolerance = 0.05
@@ -221,14 +220,6 @@ class Beam(Kind):
         """
         return model.end_mass
 
-    def plan(self, scene, workers=None, executor=None, **options):
-        from ffcontrol.planner import plan
-
-        return plan(scene, **options)
-
-    def report(self, plan, scene):
-        return continuum.report(plan, scene)
-
     def model_line(self, prep):
         """The check's line about the model of a prepared beam.
 
@@ -251,17 +242,6 @@ class Beam(Kind):
             f"{prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}"
         )
 
-    def check(self, scene, estimate):
-        from ffcontrol import problem
-        from ffcontrol.planner import prepare_problem
-
-        prob = problem.from_scene(scene)
-        prep = prepare_problem(prob)
-        return continuum.check(prob, estimate, prep, self.model_line(prep))
-
-    def mesh_keys(self, scene):
-        return ["beam.elements", "time.elements"]
-
     def footprint(self, scene, sizes, parallel=None):
         from flexible.models.beam import PlanarBeam
 
@@ -273,12 +253,6 @@ class Beam(Kind):
         from ffcontrol.verify.beam import verify_beam
 
         return verify_beam(plan, scene, elements=elements, steps=steps)
-
-    def verification_report(self, plan, verification):
-        return continuum.exudyn_report(verification, "beam elements")
-
-    def bench_fields(self, plan, scene):
-        return continuum.bench_fields(plan.stats)
 
 
 KIND = register(Beam())

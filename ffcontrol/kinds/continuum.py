@@ -3,6 +3,9 @@ report, their check, their memory estimate and their bench figures."""
 
 from __future__ import annotations
 
+from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY
+from ffcontrol.kinds.base import Kind
+
 
 def report(plan, scene):
     """The lines ``ffcontrol plan`` prints about a rope or beam plan.
@@ -203,3 +206,55 @@ def bench_fields(stats):
     if stats.analytic_relative_error_max is not None:
         out["error"] = stats.analytic_relative_error_max
     return out
+
+
+class Continuum(Kind):
+    """What the one-dimensional continuum kinds (rope, beam) share: the shared keys they take, the
+    space-time planner, its console report and check, the memory's mesh keys, the Exudyn report.
+
+    A subclass gives its model to the planner (``model``, ``components``, ``equilibrium_options``,
+    ``component_stats``, ``actuation_names``, ``positions``, ``end_mass``), a ``model_line`` for the
+    check, its ``footprint`` and its ``verify``; ``verify_unit`` names its verifier's elements.
+    """
+
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
+    verify_unit = "segments"
+
+    def plan(self, scene, workers=None, executor=None, **options):
+        from ffcontrol.planner import plan
+
+        return plan(scene, **options)
+
+    def report(self, plan, scene):
+        return report(plan, scene)
+
+    def model_line(self, prep):
+        """The check's line about the model of a prepared continuum.
+
+        Parameters
+        ----------
+        prep : dict
+            The prepared problem (:func:`ffcontrol.planner.prepare_problem`).
+
+        Returns
+        -------
+        str
+        """
+        raise NotImplementedError
+
+    def check(self, scene, estimate):
+        from ffcontrol import problem
+        from ffcontrol.planner import prepare_problem
+
+        prob = problem.from_scene(scene)
+        prep = prepare_problem(prob)
+        return check(prob, estimate, prep, self.model_line(prep))
+
+    def mesh_keys(self, scene):
+        return [f"{self.name}.elements", "time.elements"]
+
+    def verification_report(self, plan, verification):
+        return exudyn_report(verification, self.verify_unit)
+
+    def bench_fields(self, plan, scene):
+        return bench_fields(plan.stats)

@@ -5,10 +5,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from flexible.models.laws import BUILTIN_LAWS, law_factory, law_names, make_law
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, SPACE_TIME, TRAJECTORY, Key, trajectory_keys
+from ffcontrol.keys import Key, trajectory_keys
 from ffcontrol.errors import SceneError
 from ffcontrol.kinds import continuum, register
-from ffcontrol.kinds.base import Kind
 
 #: the rope's keys the cooperative transport and the pendulum take for their ropes
 SHARED = ("rope.law", "rope.law_parameters", "rope.EA", "rope.rhoA", "rope.L", "rope.elements")
@@ -118,15 +117,14 @@ for _k in KEYS:
         _k.when = {"rope.end.kind": ("force",), **_k.when}
 
 
-class Rope(Kind):
+class Rope(continuum.Continuum):
     """A string in d = 1, 2 or 3, or the linear bar: a one-dimensional continuum planned in space-time.
 
-    Registered as ``scene.kind = "rope"``; the methods are those of :class:`~ffcontrol.kinds.base.Kind`.
+    Registered as ``scene.kind = "rope"``; the methods are those of :class:`~ffcontrol.kinds.continuum.Continuum`.
     """
 
     name = "rope"
     summary = "a `rope` (a string in d = 1, 2 or 3; the bar of Ex. 2.5)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
     tables = ("rope",)
     infer_rank = 1000  # what a scene is when no other kind claims it
     tolerance = 0.03
@@ -279,14 +277,6 @@ class Rope(Kind):
         """
         return model.end.mass
 
-    def plan(self, scene, workers=None, executor=None, **options):
-        from ffcontrol.planner import plan
-
-        return plan(scene, **options)
-
-    def report(self, plan, scene):
-        return continuum.report(plan, scene)
-
     def model_line(self, prep):
         """The check's line about the model of a prepared rope.
 
@@ -306,17 +296,6 @@ class Rope(Kind):
             f"{prep['stretch0'].max():.4g}"
         )
 
-    def check(self, scene, estimate):
-        from ffcontrol import problem
-        from ffcontrol.planner import prepare_problem
-
-        prob = problem.from_scene(scene)
-        prep = prepare_problem(prob)
-        return continuum.check(prob, estimate, prep, self.model_line(prep))
-
-    def mesh_keys(self, scene):
-        return ["rope.elements", "time.elements"]
-
     def footprint(self, scene, sizes, parallel=None):
         from flexible.models.string import String
 
@@ -327,12 +306,6 @@ class Rope(Kind):
         from ffcontrol.verify.rope import verify_rope
 
         return verify_rope(plan, scene, elements=elements, steps=steps)
-
-    def verification_report(self, plan, verification):
-        return continuum.exudyn_report(verification, "segments")
-
-    def bench_fields(self, plan, scene):
-        return continuum.bench_fields(plan.stats)
 
 
 KIND = register(Rope())
