@@ -35,6 +35,7 @@ from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 
 from ffcontrol.viz.continuum_snapshots import draw_snapshots
+from ffcontrol.viz.plan_arrays import kind_fields, stats_entry
 from ffcontrol.viz.figure_tools import (
     AXES,
     TIME_CMAP,
@@ -69,16 +70,6 @@ BEAM_FIELDS = ("x", "y", "theta")
 BEAM_ACTUATION = ("fx", "fy", "m")
 
 
-def _kind_fields(name):
-    """The nodal fields a continuum kind implies for a plan that names its kind but not its fields
-    (plans are duck-typed); None if no continuum kind is registered under ``name``."""
-    from ffcontrol import kinds
-
-    if not isinstance(name, str) or name not in kinds.names():
-        return None
-    return getattr(kinds.get(name), "nodal_fields", None)
-
-
 _STRETCH_CMAP = "cividis"
 # Markers on every node of a 2000-step plan would merge into a thick line
 # and hide the analytic curve they are meant to be compared with.
@@ -109,7 +100,7 @@ def field_names(plan):
         If the plan's kind is neither a rope nor a beam.
     """
     kind = getattr(plan, "kind", None) or "rope"
-    implied = _kind_fields(kind)
+    implied = kind_fields(kind)
     if implied is None:
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     names = getattr(plan, "field_names", None)
@@ -165,7 +156,7 @@ def figure_size(kind, dim, body="rope"):
     """
     if dim not in (1, 2, 3):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dim!r}")
-    implied = _kind_fields(body)
+    implied = kind_fields(body)
     if implied is None:
         raise ValueError(f"unknown plan kind {body!r}")
     angle = BEAM_FIELDS[-1] in implied
@@ -186,13 +177,6 @@ def _size(kind, dim, angle):
     if kind == "stretch":
         return (12.0, 5.5)
     raise ValueError(f"unknown figure kind {kind!r}")
-
-
-def _listed(plan, key, default):
-    """Entry ``key`` of ``plan.stats`` as a tuple, ``default`` if absent."""
-    stats = getattr(plan, "stats", None)
-    value = stats.get(key) if isinstance(stats, dict) else getattr(stats, key, None)
-    return tuple(default if value is None else value)
 
 
 def continuum_arrays(plan):
@@ -262,8 +246,8 @@ def continuum_arrays(plan):
             x=x[..., :2],
             theta=x[..., 2],
             dim=2,
-            servo=_listed(plan, "servo", BEAM_FIELDS),
-            actuated=_listed(plan, "actuation", BEAM_ACTUATION),
+            servo=stats_entry(plan, "servo", BEAM_FIELDS),
+            actuated=stats_entry(plan, "actuation", BEAM_ACTUATION),
         )
     return out
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from ffcontrol.viz.geometry import embed, quaternion_theta, scene_size
 from ffcontrol.viz.page import finish, key, playback
-from ffcontrol.viz.plan_arrays import plan_array, plan_times, resample
+from ffcontrol.viz.plan_arrays import kind_fields, plan_array, plan_times, resample, stats_entry
 from ffcontrol.viz.primitives import (
     ARROW_LENGTH,
     DIRECTOR_COLOR,
@@ -56,16 +56,6 @@ BEAM_FIELDS = ("x", "y", "theta")
 BEAM_ACTUATION = ("fx", "fy", "m")
 
 
-def _kind_fields(name):
-    """The nodal fields a continuum kind implies for a plan that does not name its own, or None if no
-    continuum kind is registered under ``name``."""
-    from ffcontrol import kinds
-
-    if not isinstance(name, str) or name not in kinds.names():
-        return None
-    return getattr(kinds.get(name), "nodal_fields", None)
-
-
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 _BEAM_RADIUS = 0.009
 _DIRECTOR_LENGTH = 0.08  # cross-section bar of a beam
@@ -83,18 +73,11 @@ _MAX_DIRECTORS = 41
 # ---------------------------------------------------------------- inputs
 
 
-def _listed(plan, name, default):
-    """Entry ``name`` of ``plan.stats`` as a tuple, ``default`` if absent."""
-    stats = getattr(plan, "stats", None)
-    value = stats.get(name) if isinstance(stats, dict) else getattr(stats, name, None)
-    return tuple(default if value is None else value)
-
-
 def _field_names(plan, kind, d):
     """Nodal field names of a plan: its own ``field_names``, else those its kind implies."""
     names = getattr(plan, "field_names", None)
     if names is None:
-        implied = _kind_fields(kind)
+        implied = kind_fields(kind)
         # a rope's fields are its positions, as many as it has coordinates; a beam's are fixed
         names = implied if BEAM_FIELDS[-1] in implied else implied[:d]
     return tuple(str(n) for n in names)
@@ -139,7 +122,7 @@ def checked(plan):
         the wrong shape or holds non-finite values.
     """
     kind = getattr(plan, "kind", None) or "rope"
-    if _kind_fields(kind) is None:
+    if kind_fields(kind) is None:
         raise ValueError(f"plan.kind must be 'rope' or 'beam', got {kind!r}")
     t = plan_times(plan)
     x = plan_array(plan, "x", 3)
@@ -172,8 +155,8 @@ def checked(plan):
         end_mass=end_mass,
         kind=kind,
         fields=fields,
-        servo=_listed(plan, "servo", BEAM_FIELDS),
-        actuation=_listed(plan, "actuation", BEAM_ACTUATION),
+        servo=stats_entry(plan, "servo", BEAM_FIELDS),
+        actuation=stats_entry(plan, "actuation", BEAM_ACTUATION),
         name=str(getattr(plan, "name", kind)),
         scene_name=str(getattr(plan, "scene_name", "")),
     )

@@ -91,3 +91,44 @@ def resample(t, values, times):
     i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
     w = ((times - t[i]) / (t[i + 1] - t[i])).reshape((-1,) + (1,) * (values.ndim - 1))
     return (1.0 - w) * values[i] + w * values[i + 1]
+
+
+def stats_entry(plan, name, default):
+    """Entry ``name`` of a plan's statistics as a tuple, ``default`` if it has none.
+
+    Parameters
+    ----------
+    plan : object
+        A plan; its ``stats`` a typed record or (a duck-typed plan's) a dict.
+    name : str
+        The entry, e.g. ``"servo"``.
+    default : sequence
+        What a plan without the entry stands for.
+
+    Returns
+    -------
+    tuple
+    """
+    stats = getattr(plan, "stats", None)
+    value = stats.get(name) if isinstance(stats, dict) else getattr(stats, name, None)
+    return tuple(default if value is None else value)
+
+
+def kind_fields(name):
+    """The nodal fields a continuum kind implies for a plan that names its kind but not its fields.
+
+    Parameters
+    ----------
+    name : str
+        The plan's kind.
+
+    Returns
+    -------
+    tuple of str or None
+        The kind's ``nodal_fields``; None if no continuum kind is registered under ``name``.
+    """
+    from ffcontrol import kinds
+
+    if not isinstance(name, str) or name not in kinds.names():
+        return None
+    return getattr(kinds.get(name), "nodal_fields", None)
