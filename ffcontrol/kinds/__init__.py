@@ -104,13 +104,16 @@ def get(name):
         raise SceneError(f"scene.kind: must be one of {', '.join(_KINDS)} (got {name!r})") from None
 
 
-def of(plan):
+def of(plan, fallback=None):
     """The kind of a plan (its ``kind`` attribute; a rope if it has none).
 
     Parameters
     ----------
     plan : Plan
         A plan, as :meth:`Kind.plan` returns.
+    fallback : str, optional
+        The kind to take when the plan's is not registered (duck-typed plans of the figures and
+        pages, whose own checks then name what is wrong), instead of raising.
 
     Returns
     -------
@@ -119,9 +122,12 @@ def of(plan):
     Raises
     ------
     SceneError
-        If the plan's kind is not registered.
+        If the plan's kind is not registered and there is no ``fallback``.
     """
-    return get(getattr(plan, "kind", "rope"))
+    name = getattr(plan, "kind", None) or "rope"
+    if fallback is not None and not (isinstance(name, str) and name in names()):
+        name = fallback
+    return get(name)
 
 
 __all__ = ["BUILTIN", "ENTRY_POINTS", "Kind", "get", "kinds", "names", "of", "register"]

@@ -37,8 +37,7 @@ def _family(plan):
     """
     from ffcontrol import kinds
 
-    name = getattr(plan, "kind", None)
-    kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
+    kind = kinds.of(plan, fallback="rope")
     return importlib.import_module(kind.page_family)
 
 

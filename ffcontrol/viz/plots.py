@@ -50,8 +50,7 @@ def _family(plan):
     for a plan without a kind, or with one no kind is registered under (whose figures refuse it)."""
     from ffcontrol import kinds
 
-    name = getattr(plan, "kind", None)
-    kind = kinds.get(name) if isinstance(name, str) and name in kinds.names() else kinds.get("rope")
+    kind = kinds.of(plan, fallback="rope")
     module = importlib.import_module(kind.figure_family)
     return _Family(module.figures, module.actuation, module.snapshots, module.size)
 
