@@ -3,6 +3,7 @@ and the refusal of meshes that cannot fit, before anything is built."""
 
 import io
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -351,7 +352,8 @@ def test_check_prints_the_computed_estimate(capsys, example):
         out = capsys.readouterr().out
         assert "memory: the plan needs" in out and "this process holds now" in out and "available" in out
         for canned in ("130 bytes", "70 MB", "885 MB"):
-            assert canned not in out
+            # a whole figure, not the tail of another ("370 MB" is what the process may hold)
+            assert not re.search(rf"(?<![\d.]){canned}", out), canned
     main(["check", str(example("ex4_31_membrane"))])
     assert "at least" in capsys.readouterr().out
 
