@@ -94,6 +94,8 @@ class ContinuumPlan(PlanMethods):
         part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify` (``--verify``).
+    problem : ffcontrol.problem.ContinuumProblem
+        The problem it solves (its model is what the forward check simulates).
     """
 
     name: str
@@ -116,6 +118,7 @@ class ContinuumPlan(PlanMethods):
     contact: np.ndarray | None = None
     stats: ContinuumStats = None
     verification: object = None
+    problem: object = None
 
     def arrays(self):
         """Arrays for ``result.npz``."""
@@ -600,4 +603,5 @@ def plan_problem(prob, linear_solver=None):
         trajectory=prep["servo"],
         contact=contact,
         stats=stats,
+        problem=prob,
     )

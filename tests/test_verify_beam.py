@@ -17,6 +17,7 @@ from ffcontrol import load_scene, plan, scene_from_dict
 from ffcontrol.cli import main
 from ffcontrol.verify import verify
 from ffcontrol.verify.beam import axial_correction, verify_beam
+from ffcontrol.verify.options import VerifyOptions
 from flexible.models.base import Continuum1D
 from flexible.models.beam import PlanarBeam
 from flexible.semidiscrete import internal_force
@@ -173,9 +174,9 @@ def test_gravity_and_end_body_hold_the_plans_equilibrium():
     scene = _hanging_beam(8)
     result = plan(scene)
     assert result.u[0, 2] > 7.0  # the torque holds the beam up: the sign convention matters
-    same = verify_beam(result, scene, elements=8)
+    same = verify_beam(result, VerifyOptions(elements=8))
     assert same.max_error < 5e-13 and same.settings["max_theta_error_rad"] < 5e-13
-    linear = verify_beam(result, scene, elements=8, axial_law="linear")
+    linear = verify_beam(result, VerifyOptions(elements=8), axial_law="linear")
     assert linear.max_error > 3e-3 and linear.settings["max_theta_error_rad"] > 0.01
     finer = verify(result, scene)
     assert finer.settings["elements"] == 16 and finer.max_error < 2e-3
@@ -188,8 +189,8 @@ def test_axial_law_effect(example, EA, ratio):
     give 9.05e-3 m (0.1 % apart)."""
     scene = load_scene(example("ex4_30_beam_line"), ["beam.elements=10", "time.elements=50", f"beam.EA={EA}"])
     result = plan(scene)
-    hyper = verify_beam(result, scene)
-    linear = verify_beam(result, scene, axial_law="linear")
+    hyper = verify_beam(result, VerifyOptions.from_scene(scene))
+    linear = verify_beam(result, VerifyOptions.from_scene(scene), axial_law="linear")
     if ratio is not None:
         assert linear.max_error > ratio * hyper.max_error, (linear.max_error, hyper.max_error)
     else:

@@ -106,9 +106,10 @@ def _verify_baselines(scene, ref, runs):
     import numpy as np
     from ffcontrol.planner import PlanError
     from ffcontrol.verify import verify_rope
+    from ffcontrol.verify.options import VerifyOptions
 
     try:
-        ver = verify_rope(ref, scene)
+        ver = verify_rope(ref, VerifyOptions.from_scene(scene))
     except RuntimeError as exc:
         raise PlanError(f"verification failed: {exc}") from None
     print(
@@ -129,7 +130,7 @@ def _verify_baselines(scene, ref, runs):
             print(f"  {label}: not verifiable: {why}")
             continue
         try:
-            v = verify_rope(dataclasses.replace(ref, u=u, verification=None), scene)
+            v = verify_rope(dataclasses.replace(ref, u=u, verification=None), VerifyOptions.from_scene(scene))
         except RuntimeError as exc:  # the forward simulation itself diverged
             print(f"  {label}: the forward simulation failed: {exc}")
             continue

@@ -251,8 +251,9 @@ class Beam(continuum.Continuum):
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.beam import verify_beam
+        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_beam(plan, scene, elements=elements, steps=steps)
+        return verify_beam(plan, VerifyOptions.from_scene(scene, elements, steps))
 
 
 KIND = register(Beam())

@@ -303,9 +303,10 @@ class Rope(continuum.Continuum):
         return continuum.footprint(scene, sizes, "rope.elements", m, False, String.space_quadrature, m)
 
     def verify(self, plan, scene, elements=None, steps=None):
+        from ffcontrol.verify.options import VerifyOptions
         from ffcontrol.verify.rope import verify_rope
 
-        return verify_rope(plan, scene, elements=elements, steps=steps)
+        return verify_rope(plan, VerifyOptions.from_scene(scene, elements, steps))
 
 
 KIND = register(Rope())

@@ -299,17 +299,16 @@ def stored_pose(mbs, sensors):
     return position[:, 0], np.column_stack([position[:, 1:3], rotation[:, 3]])
 
 
-def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelastic"):
+def verify_beam(result, options=None, axial_law="hyperelastic"):
     """Simulate the beam of a plan forward in Exudyn, driven by the plan's force and torque.
 
     Parameters
     ----------
     result : ffcontrol.planner.ContinuumPlan
         A plan of ``kind == "beam"``.
-    scene : ffcontrol.scene.Scene
-    elements, steps : int, optional
-        Override ``verify.elements`` (default 2 x ``beam.elements``) and
-        ``verify.steps`` (default 4 x ``time.elements``).
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        Forward mesh (default twice the plan's elements), steps (default four per time element) and
+        the integrator's spectral radius.
     axial_law : {"hyperelastic", "linear"}
         ``"hyperelastic"`` gives Exudyn the plan's axial law (2.57) through
         :func:`axial_correction`; ``"linear"`` uses the element's own
@@ -338,18 +337,20 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     import exudyn as exu
     from exudyn.itemInterface import LoadForceVector, LoadTorqueVector, MarkerNodeRigid
 
-    from ffcontrol.planner import build_model, components
+    from ffcontrol.verify.options import VerifyOptions
     from ffcontrol.verify.result import Verification
 
     if result.kind != "beam":
         raise ValueError(f"verify_beam needs a beam plan (got kind {result.kind!r})")
     t_wall = time.perf_counter()
-    model = build_model(scene)
-    n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
-    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    options = options or VerifyOptions()
+    problem = result.problem
+    model = problem.model
+    n = options.elements_or(2 * problem.elements)
+    n_steps = options.steps_or(4 * problem.time_elements)
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
     t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
-    servo, actuated = components(scene)
+    servo, actuated = problem.servo_components, problem.actuated_components
     tracked = [c for c in servo if c < 2]
     X0, _, _ = static_equilibrium(model, n, anchor=result.x[0, 0], t=t_plan[0], held=actuated)
     sc = exu.SystemContainer()
@@ -371,7 +372,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     sensors = {"end": add_pose_sensors(mbs, nodes[-1]), "top": add_pose_sensors(mbs, nodes[0])}
     mbs.Assemble()
 
-    integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t0, n_steps, options.spectral_radius)
     runtime = time.perf_counter() - t_wall
 
     t, end = stored_pose(mbs, sensors["end"])
@@ -384,7 +385,7 @@ def verify_beam(result, scene, elements=None, steps=None, axial_law="hyperelasti
     theta_error = end[:, 2] - target[:, 2]
     theta_tracked = 2 in servo
     top_plan = np.stack([np.interp(t, t_plan, result.x[:, 0, c]) for c in range(3)], axis=1)
-    spectral_radius = float(scene["verify.spectral_radius"])
+    spectral_radius = options.spectral_radius
     return Verification(
         t=t,
         prescribed=target[:, tracked],

@@ -170,15 +170,16 @@ def add_chain(mbs, X0, mass, h, law, gravity, tension=None):
     return nodes, markers, tension
 
 
-def verify_rope(result, scene, elements=None, steps=None):
+def verify_rope(result, options=None):
     """Simulate the rope of a plan forward in Exudyn, driven by the plan's actuation.
 
     Parameters
     ----------
     result : ffcontrol.planner.ContinuumPlan
-    scene : ffcontrol.scene.Scene
-    elements, steps : int, optional
-        Override ``verify.elements`` and ``verify.steps``.
+        The plan; its problem's model is simulated.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        Forward mesh and steps (default twice the plan's elements, four steps per time element) and
+        the integrator's spectral radius.
 
     Returns
     -------
@@ -195,13 +196,15 @@ def verify_rope(result, scene, elements=None, steps=None):
     import exudyn as exu
     from exudyn.itemInterface import LoadForceVector, SensorNode
 
-    from ffcontrol.planner import build_model
+    from ffcontrol.verify.options import VerifyOptions
 
+    options = options or VerifyOptions()
     t_wall = time.perf_counter()
-    model = build_model(scene)
+    problem = result.problem
+    model = problem.model
     d = model.n_fields
-    n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
-    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    n = options.elements_or(2 * problem.elements)
+    n_steps = options.steps_or(4 * problem.time_elements)
     t_plan, u_plan = result.t, result.u
     t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
     X0, _, _ = static_equilibrium(
@@ -239,7 +242,7 @@ def verify_rope(result, scene, elements=None, steps=None):
     )
     mbs.Assemble()
 
-    integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t0, n_steps, options.spectral_radius)
     runtime = time.perf_counter() - t_wall
     end = mbs.GetSensorStoredData(s_end)
     top = mbs.GetSensorStoredData(s_top)
@@ -267,7 +270,7 @@ def verify_rope(result, scene, elements=None, steps=None):
             "steps": n_steps,
             "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
             "integrator": "generalized-alpha",
-            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "spectral_radius": options.spectral_radius,
             "initial_offset": float(error[0]),
             "top_deviation_max": float(np.max(np.linalg.norm(top[:, 1 : 1 + d] - top_plan, axis=1))),
         },
