@@ -87,12 +87,19 @@ class Trajectory:
         n = times.size
         if n == 0:
             return [np.zeros((0, self.dim)) for _ in which]
-        if n not in self._mapped:
-            self._mapped[n] = self._function.map(n)
-        out = self._mapped[n](times.reshape(1, n))
+        if n == 1:
+            # one instant (what an ODE integrator asks for, thousands of times): a plain call, and the
+            # values read off a dense result, cost a fraction of a mapped call and its conversion
+            out = self._function(float(times[0]))
+            arrays = [np.array(out[k].nonzeros()) if out[k].is_dense() else out[k].full().ravel() for k in which]
+            arrays = [a.reshape(1, self.dim) for a in arrays]
+        else:
+            if n not in self._mapped:
+                self._mapped[n] = self._function.map(n)
+            out = self._mapped[n](times.reshape(1, n))
+            arrays = [out[k].full().T.reshape(n, self.dim) for k in which]
         result = []
-        for k in which:
-            values = out[k].full().T.reshape(n, self.dim)
+        for k, values in zip(which, arrays):
             bad = ~np.all(np.isfinite(values), axis=1)
             if bad.any():
                 what = ("position", "velocity", "acceleration")[k]

@@ -152,6 +152,13 @@ def check_arguments(args):
         )
 
 
+# a quick run measures the study's rows in its own process, so its caption's "fresh processes" is untrue there
+QUICK_STUDY_NOTE = (
+    "*Quick run: these rows were measured one after another in the bench's own process (warm imports "
+    "and caches), not each in fresh processes as in a full run.*"
+)
+
+
 def main(args):
     """Run the bench and write its folder (and, with ``--docs``, the docs' sections).
 
@@ -198,7 +205,9 @@ def main(args):
         if not args.targets_only:
             phase(
                 "work-precision study",
-                lambda: run_study(study_repeat, work, QUICK_STUDY if quick else STUDY, baselines=baselines),
+                lambda: run_study(
+                    study_repeat, work, QUICK_STUDY if quick else STUDY, baselines=baselines, fresh=not quick
+                ),
                 "study",
                 "forward",
             )
@@ -237,7 +246,8 @@ def main(args):
             if not args.targets_only:
                 out.update(
                     {
-                        "work-precision": md_study(data["study"], study_repeat, image, baselines),
+                        "work-precision": ([QUICK_STUDY_NOTE, ""] if quick else [])
+                        + md_study(data["study"], study_repeat, image, baselines),
                         "scaling": md_scaling(scaling(data["scaling"] or data["study"]), data["scaling"], study_repeat),
                         "stability": md_stability(data["stability"]),
                         "forward": md_forward(data["forward"], study_repeat),

@@ -291,7 +291,7 @@ def _matched_forward(scene, result, ns, nt, tracking, v_ref, repeat):
     return m, wall_f, own, matched, wall_i
 
 
-def run_study(repeat, workdir, study=None, log=print, baselines=True):
+def run_study(repeat, workdir, study=None, log=print, baselines=True, fresh=True):
     """Work-precision sweep (fresh processes) and the inverse-against-forward comparison (warm, in process).
 
     Parameters
@@ -306,6 +306,8 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
     baselines : bool
         The sequential routes (semi-discrete DAE, optimal control) join the bar on its levels up to
         :data:`BASELINE_MAX_ELEMENTS` elements.
+    fresh : bool
+        Each row in fresh processes; False measures them in this process (the quick bench).
 
     Returns
     -------
@@ -337,7 +339,9 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True):
                 if method in BASELINES and ns > BASELINE_MAX_ELEMENTS:
                     continue
                 save = str(Path(workdir) / f"{case}_{ns}x{nt}.npz")
-                r = _run_worker({"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save}, repeat)
+                r = _run_worker(
+                    {"stem": cfg["stem"], "overrides": overrides, "method": method, "save": save}, repeat, fresh
+                )
                 row = {
                     "case": case,
                     "method": METHODS[method][1],

@@ -61,6 +61,24 @@ def _plan_kind(scene, timed):
 
 def _worker(spec):
     """Run one measurement in this (fresh) process and print it as JSON."""
+    print(json.dumps(measure(spec)))
+
+
+def measure(spec):
+    """One measurement of a bench spec in this process.
+
+    Parameters
+    ----------
+    spec : dict
+        ``stem`` and ``overrides`` of the scene, and optionally ``method``, ``timed`` (``plan``,
+        ``verify`` or an executor) and ``save`` (where the actuation is saved).
+
+    Returns
+    -------
+    dict
+        The row's fields: ``wall_s`` (the timed call), ``peak_rss_mb`` and ``base_rss_mb`` (after the
+        imports), and the kind's solver fields.
+    """
     # a study names its method; a target case may set solver.method in its own overrides
     scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     timed = spec.get("timed", "plan")
@@ -69,8 +87,7 @@ def _worker(spec):
     _preload(kinds.get(scene["scene.kind"]), timed, spec.get("method"))
     base = _rss_mb()
     if spec.get("method") in BASELINES:
-        print(json.dumps({**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
-        return
+        return {**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
     t0 = time.perf_counter()
     result, out = _plan_kind(scene, timed)
     wall = time.perf_counter() - t0
@@ -93,7 +110,7 @@ def _worker(spec):
 
         field = kinds.get(scene["scene.kind"]).actuation_field
         np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
-    print(json.dumps({**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}))
+    return {**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
 
 
 def _baseline(scene, method):
@@ -117,10 +134,17 @@ def _baseline(scene, method):
     }
 
 
-def _run_worker(spec, repeat):
-    """Median over ``repeat`` fresh processes of one measurement."""
-    runs = []
-    for _ in range(repeat):
+def _run_worker(spec, repeat, fresh=True):
+    """Median over ``repeat`` fresh processes of one measurement.
+
+    ``fresh=False`` (the quick bench) measures in this process instead: no process start per row, but
+    warm caches and this process's peak memory.
+    """
+    if not fresh:
+        runs = [measure(spec) for _ in range(repeat)]
+    else:
+        runs = []
+    for _ in range(repeat if fresh else 0):
         proc = subprocess.run(
             [sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)], capture_output=True, text=True
         )
