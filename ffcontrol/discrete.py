@@ -3,7 +3,8 @@
 They are not flexible, but they show in two or three coordinates what
 Ch. 3 says about every semi-discrete model: the realisation of the servo
 constraint (Tab. 3.1) decides the index of the DAE and whether internal
-dynamics remain.  Each plan
+dynamics remain.  The planners solve the typed problems of
+:mod:`ffcontrol.discrete_problem` (:func:`plan_crane`, :func:`plan_carriage`).  Each plan
 
 * computes the actuation **exactly** from the prescribed path and its
   derivatives by AD — the crane's flat inverse (:func:`multibody.crane.inverse`),
@@ -38,7 +39,6 @@ from ffcontrol.discrete_statistics import (
     TimedValue,
 )
 from ffcontrol.errors import PlanError
-from ffcontrol.problem import build_trajectory
 
 
 @dataclass
@@ -50,7 +50,7 @@ class DiscretePlan(PlanMethods):
     kind : {"crane", "carriage"}
         The system; also the plan's :attr:`name`.
     scene_name : str
-        ``scene.name`` of the scene.
+        The problem's ``scene_name`` (``scene.name`` of its scene).
     t : ndarray (N,)
         Time nodes [s].
     q : ndarray (N, n)
@@ -74,6 +74,8 @@ class DiscretePlan(PlanMethods):
         of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify`.
+    problem : ffcontrol.discrete_problem.CraneProblem or ffcontrol.discrete_problem.CarriageProblem
+        The problem it solves (its parameters are what the forward check simulates).
     """
 
     kind: str
@@ -88,6 +90,7 @@ class DiscretePlan(PlanMethods):
     trajectory: object
     stats: CraneStats | CarriageStats = None
     verification: object = None
+    problem: object = None
 
     @property
     def name(self):
@@ -121,11 +124,7 @@ class DiscretePlan(PlanMethods):
         return out
 
 
-def _grid(scene):
-    return np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
-
-
-def _at_rest_at_start(scene, traj, t):
+def _at_rest_at_start(traj, t):
     _, v, a = traj.evaluate(t[:1])
     if np.abs(v).max() > 1e-9 or np.abs(a).max() > 1e-9:
         raise PlanError(
@@ -159,39 +158,14 @@ def _z_down(traj):
     return tr.Trajectory(ca.vertcat(traj.expr[0], -traj.expr[1]), traj.t, t0=traj.t0, tf=traj.tf, name=traj.name)
 
 
-def crane_parameters(scene):
-    """The crane's parameters from a crane scene (``crane.*``; gravity is the scene's along ``-y``).
+def plan_crane(problem):
+    """Actuation of the overhead crane (Ex. 3.17) that moves its load along the problem's path.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A crane scene.
-
-    Returns
-    -------
-    multibody.crane.CraneParameters
-    """
-    from multibody.crane import CraneParameters
-
-    return CraneParameters(
-        trolley_mass=scene["crane.trolley_mass"],
-        load_mass=scene["crane.load_mass"],
-        pulley_inertia=scene["crane.pulley_inertia"],
-        pulley_radius=scene["crane.pulley_radius"],
-        gravity=-scene["gravity"][1],
-    )
-
-
-def plan_crane(scene, trajectory=None):
-    """Actuation of the overhead crane (Ex. 3.17) for the load path of a crane scene.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        ``scene.kind = "crane"``; the rail is the x axis, the load's path
-        ``trajectory`` is given in world coordinates (y up, below the rail).
-    trajectory : ffcontrol.trajectories.Trajectory, optional
-        Replaces the scene's trajectory table.
+    problem : ffcontrol.discrete_problem.CraneProblem
+        The crane's parameters, the load's path in world coordinates (the rail is the x axis, y up,
+        the load below the rail) and the time window.
 
     Returns
     -------
@@ -209,10 +183,10 @@ def plan_crane(scene, trajectory=None):
     from multibody import crane
 
     t_wall = time.perf_counter()
-    p = crane_parameters(scene)
-    t = _grid(scene)
-    world = trajectory or build_trajectory(scene, "trajectory", scene["trajectory.start"], scene["gravity"])
-    _at_rest_at_start(scene, world, t)
+    p = problem.parameters
+    t = problem.grid()
+    world = problem.trajectory
+    _at_rest_at_start(world, t)
     path = _z_down(world)
     try:
         r = crane.inverse(path, t, p)
@@ -251,7 +225,7 @@ def plan_crane(scene, trajectory=None):
     q = np.column_stack([r["s"], r["l"], r["phi"], gamma])
     return DiscretePlan(
         kind="crane",
-        scene_name=scene["scene.name"],
+        scene_name=problem.scene_name,
         t=t,
         q=q,
         q_names=["s", "l", "phi", "x", "y"],
@@ -261,40 +235,17 @@ def plan_crane(scene, trajectory=None):
         gamma=gamma,
         trajectory=world,
         stats=stats,
+        problem=problem,
     )
 
 
-def carriage_model(scene):
-    """The matrices of a carriage scene's oscillator, (3.55)-(3.57).
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A carriage scene (``carriage.angle``, ``carriage.mass``, ``carriage.oscillator_mass``,
-        ``carriage.stiffness``).
-
-    Returns
-    -------
-    M, K, B, H : ndarray
-        As :func:`multibody.carriage.carriage_matrices`.
-    """
-    from multibody.carriage import carriage_matrices
-
-    return carriage_matrices(
-        scene["carriage.angle"], scene["carriage.mass"], scene["carriage.oscillator_mass"], scene["carriage.stiffness"]
-    )
-
-
-def plan_carriage(scene, trajectory=None):
+def plan_carriage(problem):
     """Force on the carriage of Ex. 3.15 that moves the oscillator's mass along a prescribed horizontal path.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        ``scene.kind = "carriage"``.
-    trajectory : ffcontrol.trajectories.Trajectory, optional
-        Horizontal path of the mass on the spring (one component) instead of the scene's
-        trajectory table.
+    problem : ffcontrol.discrete_problem.CarriageProblem
+        The oscillator's parameters, the mass's horizontal path (world frame) and the time window.
 
     Returns
     -------
@@ -311,12 +262,11 @@ def plan_carriage(scene, trajectory=None):
     from flexible.sequential.normal_form import linear_inverse
 
     t_wall = time.perf_counter()
-    t = _grid(scene)
-    start = [0.0] if scene["trajectory.origin"] == "equilibrium" else scene["trajectory.start"]
-    world = trajectory or build_trajectory(scene, "trajectory", start, [0.0])
-    _at_rest_at_start(scene, world, t)
+    t = problem.grid()
+    world = problem.trajectory
+    _at_rest_at_start(world, t)
     x_rest = float(world.position(t[:1])[0, 0])
-    M, K, B, H = carriage_model(scene)
+    M, K, B, H = problem.parameters.matrices()
     relative = world.shifted([-x_rest])
     d = diagnose(M, K, B, H)
     # the internal dynamics are integrated by RK4 in 8 steps per time step: stable for |zero| h / 8 < 2.8
@@ -352,14 +302,14 @@ def plan_carriage(scene, trajectory=None):
         sequential={"bdf2": seq},
         time_steps=len(t) - 1,
         peak_force_N=float(np.abs(f).max()),
-        angle_rad=scene["carriage.angle"],
+        angle_rad=problem.parameters.angle,
         runtime_s=time.perf_counter() - t_wall,
     )
     x1 = q[:, 0] + x_rest
     gamma = world.position(t)
     return DiscretePlan(
         kind="carriage",
-        scene_name=scene["scene.name"],
+        scene_name=problem.scene_name,
         t=t,
         q=np.column_stack([x1, q[:, 1], gamma[:, 0]]),
         q_names=["x1", "s", "x2"],
@@ -369,6 +319,7 @@ def plan_carriage(scene, trajectory=None):
         gamma=gamma,
         trajectory=world,
         stats=stats,
+        problem=problem,
     )
 
 
@@ -403,16 +354,18 @@ def _driven_rk4(ode, y0, t, u, substeps):
     return np.vstack([np.asarray(y0, float)[None, :], Y.T])
 
 
-def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
+def _verification(result, options, ode, y0, model, simulated_point, size):
     """Forward integration driven by the plan's actuation (linear in time), in other coordinates than the plan's.
 
-    RK4 with ``verify.steps`` steps over the window (default four per time node interval), the
-    actuation linear between the plan's nodes; ``simulated_point`` maps the states to the tracked point.
+    RK4 with ``options.steps`` steps over the window (default four per time element of the plan's
+    problem), the actuation linear between the plan's nodes; ``simulated_point`` maps the states to
+    the tracked point.
     """
+    from ffcontrol.verify.options import VerifyOptions
     from ffcontrol.verify.result import Verification
 
     t_wall = time.perf_counter()
-    n = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    n = (options or VerifyOptions()).steps_or(4 * result.problem.time_elements)
     substeps = max(1, -(-n // (len(result.t) - 1)))
     Y = _driven_rk4(ode, y0, result.t, result.u, substeps)
     if not np.all(np.isfinite(Y)):
@@ -439,17 +392,15 @@ def _verification(result, scene, steps, ode, y0, model, simulated_point, size):
     )
 
 
-def verify_crane(result, scene, steps=None):
+def verify_crane(result, options=None):
     """The crane's plan driven forward in generalised coordinates (s, l, phi).
 
     Parameters
     ----------
     result : DiscretePlan
-        A crane plan.
-    scene : ffcontrol.scene.Scene
-        Its scene (the crane's parameters and ``verify.steps``).
-    steps : int, optional
-        RK4 steps over the window; ``verify.steps``, else four per time element.
+        A crane plan; its problem's parameters are simulated.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        ``steps``: RK4 steps over the window, default four per time element.
 
     Returns
     -------
@@ -464,7 +415,7 @@ def verify_crane(result, scene, steps=None):
     """
     from multibody.crane import generalised_model
 
-    p = crane_parameters(scene)
+    p = result.problem.parameters
     Mf, rest, load, _ = generalised_model(p)
 
     def ode(y, u):
@@ -478,8 +429,7 @@ def verify_crane(result, scene, steps=None):
     # relative to the crane's rope length at the start
     return _verification(
         result,
-        scene,
-        steps,
+        options,
         ode,
         y0,
         "crane in generalised coordinates (s, l, phi), Lagrange equations of (3.32) by CasADi AD",
@@ -488,17 +438,15 @@ def verify_crane(result, scene, steps=None):
     )
 
 
-def verify_carriage(result, scene, steps=None):
+def verify_carriage(result, options=None):
     """The carriage's plan driven forward in the coordinates (x_1, s) of (3.56).
 
     Parameters
     ----------
     result : DiscretePlan
-        A carriage plan.
-    scene : ffcontrol.scene.Scene
-        Its scene (the oscillator's parameters and ``verify.steps``).
-    steps : int, optional
-        RK4 steps over the window; ``verify.steps``, else four per time element.
+        A carriage plan; its problem's parameters are simulated.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        ``steps``: RK4 steps over the window, default four per time element.
 
     Returns
     -------
@@ -510,7 +458,7 @@ def verify_carriage(result, scene, steps=None):
     RuntimeError
         The integration became non-finite.
     """
-    M, K, B, H = carriage_model(scene)
+    M, K, B, H = result.problem.parameters.matrices()
     Mi, Bc, Kc = ca.DM(np.linalg.inv(M)), ca.DM(B[0]), ca.DM(K)
 
     def ode(y, u):
@@ -520,8 +468,7 @@ def verify_carriage(result, scene, steps=None):
     # the carriage has no length of its own: the error is relative to the distance travelled
     return _verification(
         result,
-        scene,
-        steps,
+        options,
         ode,
         y0,
         "carriage (3.56) in (x_1, s)",

@@ -5,14 +5,20 @@ sequential BDF2 route on the servo-constrained DAE, and a forward check in
 other coordinates; the tests compare them with each other and with rates.
 """
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
+from discrete_problems import carriage_problem, crane_problem
+from ffcontrol import kinds
 from ffcontrol import trajectories as tr
 from ffcontrol.cli import main
+from ffcontrol.discrete import plan_carriage, plan_crane, verify_carriage, verify_crane
+from ffcontrol.discrete_problem import CarriageProblem, CraneProblem
 from ffcontrol.scene import load_scene
+from ffcontrol.verify.options import VerifyOptions
 from flexible.sequential.bdf import bdf_dae
 
 CRANE = "ex3_17_crane"
@@ -56,25 +62,17 @@ def test_minimal_extension_keeps_order_two_where_the_index_5_dae_loses_it():
     assert cexp[False] > cexp[True] + 1.5, cexp
 
 
-def test_crane_flat_inverse_drives_the_generalised_model(tmp_path):
+def test_crane_flat_inverse_drives_the_generalised_model():
     """With non-unit parameters the hand-written flat inverse (redundant coordinates) and the Lagrangian of
     (3.32) differentiated by AD (generalised coordinates) are independent models; the forward check's
     error falls with order 2 in the time step (the actuation is linear between the nodes)."""
-    from ffcontrol.discrete import plan_crane, verify_crane
+    from multibody.crane import CraneParameters
 
-    base = [
-        "crane.trolley_mass=2.0",
-        "crane.load_mass=0.5",
-        "crane.pulley_inertia=0.3",
-        "crane.pulley_radius=0.2",
-        "gravity=[0.0, -9.81]",
-        "trajectory.displacement=[2.0, 0.3]",
-    ]
+    parameters = CraneParameters(2.0, 0.5, 0.3, 0.2, 9.81)
     errors = []
     for n in (100, 200):
-        scene = load_scene(_example(CRANE), base + [f"time.elements={n}", f"verify.steps={8 * n}"])
-        r = plan_crane(scene)
-        errors.append(verify_crane(r, scene).max_error)
+        r = plan_crane(crane_problem(n, parameters, displacement=(2.0, 0.3)))
+        errors.append(verify_crane(r, VerifyOptions(steps=8 * n)).max_error)
     assert np.log2(errors[0] / errors[1]) > 1.9, errors
     # at rest the pulley holds the load (torque -r m2 g) and the trolley needs no force
     assert r.u[0, 1] == pytest.approx(-0.2 * 0.5 * 9.81) and r.u[0, 0] == pytest.approx(0.0, abs=1e-12)
@@ -123,6 +121,40 @@ def test_normal_form_inverse_against_the_dae_and_the_reduced_ode():
     u, _ = sequential_bar(2, "consistent", lambda tt: tuple(path.derivatives(tt, 2)[:, k, 0] for k in range(3)), t)
     assert np.abs(g[:, 0]).max() > 0.1
     np.testing.assert_allclose(f, u, atol=1e-6 * np.abs(u).max())
+
+
+@pytest.mark.parametrize(
+    "stem, build, plan_, verify_, problem",
+    [
+        (CRANE, crane_problem, plan_crane, verify_crane, CraneProblem),
+        (CARRIAGE, carriage_problem, plan_carriage, verify_carriage, CarriageProblem),
+    ],
+    ids=["crane", "carriage"],
+)
+def test_a_problem_in_python_is_the_examples_problem(stem, build, plan_, verify_, problem):
+    """The example written in Python plans the actuation of its scene, and its forward check (from the
+    plan's own problem, without the scene) is the one the kind runs with the scene."""
+    scene = load_scene(_example(stem), ["time.elements=80"])
+    from_file = kinds.get(scene["scene.kind"]).plan(scene)
+    assert isinstance(from_file.problem, problem)
+    written = build(time_elements=80)
+    # the same parameters and time window (a trajectory compares by identity: its plan is compared below)
+    assert dataclasses.replace(written, scene_name=stem, trajectory=from_file.trajectory) == from_file.problem
+    in_python = plan_(written)
+    assert in_python.scene_name == "python" and from_file.scene_name == stem
+    np.testing.assert_allclose(in_python.t, from_file.t, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(in_python.u, from_file.u, rtol=0, atol=1e-12 * np.abs(from_file.u).max())
+    np.testing.assert_allclose(in_python.q, from_file.q, rtol=0, atol=1e-12)
+    assert in_python.u_sequential.keys() == from_file.u_sequential.keys() != set()
+    for route, u in from_file.u_sequential.items():
+        np.testing.assert_allclose(in_python.u_sequential[route], u, rtol=0, atol=1e-10 * np.abs(u).max())
+    ver = verify_(in_python)
+    # the default is four RK4 steps per time element, the same the kind's verify takes from the scene
+    assert ver.settings["steps"] == 4 * 80
+    by_kind = kinds.get(scene["scene.kind"]).verify(from_file, scene)
+    assert ver.settings == by_kind.settings
+    np.testing.assert_allclose(ver.error, by_kind.error, rtol=0, atol=1e-12)
+    assert 0 < ver.max_error < 0.05 * ver.distance
 
 
 def _example(stem):

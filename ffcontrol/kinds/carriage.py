@@ -50,7 +50,7 @@ class Carriage(Discrete):
     summary = "the oscillator on a `carriage` of Ex. 3.15"
     what = "oscillator on a carriage"
     tables = ("carriage",)
-    plan_modules = ("ffcontrol.discrete", "control")
+    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "control")
     verify_modules = ()
     infer_rank = 40
 
@@ -69,8 +69,9 @@ class Carriage(Discrete):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.discrete import plan_carriage
+        from ffcontrol.discrete_problem import CarriageProblem
 
-        return plan_carriage(scene, **options)
+        return plan_carriage(CarriageProblem.from_scene(scene, **options))
 
     def lines(self, plan):
         """What a carriage plan says about the realisation, the index and the sequential route.
@@ -97,8 +98,9 @@ class Carriage(Discrete):
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.discrete import verify_carriage
+        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_carriage(plan, scene, steps=steps)
+        return verify_carriage(plan, VerifyOptions.from_scene(scene, elements, steps))
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import write_discrete_plots

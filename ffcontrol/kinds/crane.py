@@ -122,7 +122,7 @@ class Crane(Discrete):
     what = "overhead crane"
     uses = GRAVITY + PLANNED + TRAJECTORY
     tables = ("crane",)
-    plan_modules = ("ffcontrol.discrete", "multibody.crane")
+    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "multibody.crane")
     verify_modules = ()
     infer_rank = 20
 
@@ -148,8 +148,9 @@ class Crane(Discrete):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.discrete import plan_crane
+        from ffcontrol.discrete_problem import CraneProblem
 
-        return plan_crane(scene, **options)
+        return plan_crane(CraneProblem.from_scene(scene, **options))
 
     def lines(self, plan):
         """What a crane plan says about the realisation, the index and the sequential route.
@@ -187,8 +188,9 @@ class Crane(Discrete):
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.discrete import verify_crane
+        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_crane(plan, scene, steps=steps)
+        return verify_crane(plan, VerifyOptions.from_scene(scene, elements, steps))
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import crane_snapshots_figure, write_discrete_plots
