@@ -70,9 +70,11 @@ def _load():
 
 
 def kinds():
-    """Every registered kind, built-in ones first, in registration order."""
+    """Every registered kind: the built-in ones in the order of :data:`BUILTIN`, then the others in
+    registration order (whichever module happened to be imported first)."""
     _load()
-    return list(_KINDS.values())
+    rank = {name: i for i, name in enumerate(BUILTIN)}
+    return sorted(_KINDS.values(), key=lambda k: rank.get(k.name, len(BUILTIN)))
 
 
 def names():
