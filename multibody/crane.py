@@ -307,12 +307,14 @@ def simulate(times, F, M, q0, qd0, p=CraneParameters(), rtol=1e-10):
     from scipy.integrate import solve_ivp
 
     Mf, rest, load, _ = generalised_model(p)
+    # the state's rate in one CasADi call: the integrator asks for it some 10^4 times, and each call
+    # costs far more in its Python wrapping than in its arithmetic
+    y, u = ca.SX.sym("y", 6), ca.SX.sym("u", 3)
+    ode = ca.Function("crane_ode", [y, u], [ca.vertcat(y[3:], ca.solve(Mf(y[:3]), rest(y[:3], y[3:]) + u))])
 
     def rhs(t, y):
-        q, qd = y[:3], y[3:]
-        u = np.array([np.interp(t, times, F), np.interp(t, times, M) / p.pulley_radius, 0.0])
-        acc = np.linalg.solve(np.asarray(Mf(q)), np.asarray(rest(q, qd)).ravel() + u)
-        return np.concatenate([qd, acc])
+        u = [np.interp(t, times, F), np.interp(t, times, M) / p.pulley_radius, 0.0]
+        return np.array(ca.densify(ode(y, u)).nonzeros())
 
     sol = solve_ivp(
         rhs,
