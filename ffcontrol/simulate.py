@@ -37,7 +37,6 @@ import numpy as np
 
 from ffcontrol.verify.integrate import integrate
 from ffcontrol.verify.rope import add_chain, lumped_masses
-from flexible.models.laws import make_law
 
 # default time step of a pendulum: 200 steps per second of the window
 STEPS_PER_SECOND = 200
@@ -197,17 +196,16 @@ def hanging_rotation(attachment, gravity):
     return np.eye(3) + K + K @ K / (1 + c)
 
 
-def pendulum_equilibrium(scene):
+def pendulum_equilibrium(problem):
     """Static equilibrium of the pendulum: rope nodes, centre and orientation of the body.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A pendulum scene.
+    problem : ffcontrol.pendulum_problem.PendulumProblem
 
     Returns
     -------
-    X : ndarray, shape (rope.elements + 1, 3)
+    X : ndarray, shape (elements + 1, 3)
         Positions of the chain's masses, top first.
     centre : ndarray, shape (3,)
         Centre of mass of the body.
@@ -216,50 +214,20 @@ def pendulum_equilibrium(scene):
 
     Notes
     -----
-    The body weighs on the rope's end like a point mass of ``body.mass``,
-    which is the static problem of :func:`flexible.semidiscrete.static_equilibrium`
-    for a rope with an end mass; on the chain's mesh its consistent loads are
-    the chain's lumped weights, so the result is the chain's own equilibrium.
+    The body weighs on the rope's end like a point mass (the rope model's end mass), which is the
+    static problem of :func:`flexible.semidiscrete.static_equilibrium` for a rope with an end mass;
+    on the chain's mesh its consistent loads are the chain's lumped weights, so the result is the
+    chain's own equilibrium.
     """
-    from flexible.models.base import EndCondition
-    from flexible.models.string import String
     from flexible.semidiscrete import static_equilibrium
 
-    g = np.asarray(scene["gravity"], float)
-    model = String(
-        scene["rope.EA"],
-        scene["rope.rhoA"],
-        scene["rope.L"],
-        g,
-        law=scene["rope.law"],
-        end=EndCondition("mass", mass=scene["body.mass"]),
-        law_parameters=scene["rope.law_parameters"],
-    )
+    g = np.asarray(problem.rope.gravity, float)
     X, _, _ = static_equilibrium(
-        model, scene["rope.elements"], anchor=scene["pendulum.top"], direction=g if np.any(g) else None
+        problem.rope, problem.elements, anchor=list(problem.top), direction=g if np.any(g) else None
     )
-    attachment = attachment_point(scene)
+    attachment = np.asarray(problem.attachment, float)
     R = hanging_rotation(attachment, g)
     return X, X[-1] - R @ attachment, R
-
-
-def attachment_point(scene):
-    """Point of the body the rope is attached to.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A pendulum scene.
-
-    Returns
-    -------
-    ndarray, shape (3,)
-        ``pendulum.attachment``, or else the middle of the top face of
-        ``body.box``; body coordinates relative to the centre of mass [m].
-    """
-    if scene["pendulum.attachment"] is not None:
-        return np.asarray(scene["pendulum.attachment"], float)
-    return np.array([0.0, 0.0, 0.5 * scene["body.box"][2]])
 
 
 def segment_stretch(x, h):
@@ -303,16 +271,14 @@ def elastic_energy(stretch, h, law):
     return h * law.stored_energy(np.asarray(stretch, float)).sum(axis=-1)
 
 
-def simulate_pendulum(scene, steps=None):
+def simulate_pendulum(problem, options=None):
     """Release the pendulum of Ex. 5.2 from its equilibrium and integrate it in Exudyn.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A pendulum scene.
-    steps : int, optional
-        Time steps; overrides ``verify.steps`` (default 200 per second of
-        the window).
+    problem : ffcontrol.pendulum_problem.PendulumProblem
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        Time steps (default 200 per second of the window) and the integrator's spectral radius.
 
     Returns
     -------
@@ -328,18 +294,22 @@ def simulate_pendulum(scene, steps=None):
     from exudyn.itemInterface import MarkerBodyPosition, ObjectGround, ObjectJointSpherical, SensorBody, SensorNode
     from exudyn.utilities import RigidBodyInertia
 
+    from ffcontrol.verify.options import VerifyOptions
+
+    options = options or VerifyOptions()
     t_wall = time.perf_counter()
-    t_start, t_end = float(scene["time.start"]), float(scene["time.end"])
-    n_steps = int(steps or scene["verify.steps"] or np.ceil(STEPS_PER_SECOND * (t_end - t_start)))
-    g = np.asarray(scene["gravity"], float)
-    EA, rhoA, L, law = scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["rope.law"]
-    n = int(scene["rope.elements"])
-    M = float(scene["body.mass"])
-    J = box_inertia(M, scene["body.box"]) if scene["body.box"] is not None else np.asarray(scene["body.inertia"], float)
-    v0 = np.asarray(scene["pendulum.velocity"], float)
-    attachment = attachment_point(scene)
-    X0, x0, R0 = pendulum_equilibrium(scene)
-    h, mass = lumped_masses(rhoA, L, n)
+    t_start, t_end = problem.t_start, problem.t_end
+    n_steps = options.steps_or(np.ceil(STEPS_PER_SECOND * (t_end - t_start)))
+    rope = problem.rope
+    g = np.asarray(rope.gravity, float)
+    L, law = rope.length, rope.law
+    n = problem.elements
+    M = problem.mass
+    J = np.asarray(problem.inertia, float)
+    v0 = np.asarray(problem.velocity, float)
+    attachment = np.asarray(problem.attachment, float)
+    X0, x0, R0 = pendulum_equilibrium(problem)
+    h, mass = lumped_masses(rope.rhoA, L, n)
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -350,10 +320,10 @@ def simulate_pendulum(scene, steps=None):
         gravity=list(g),
         initialVelocity=list(v0),
     )
-    rope_law = make_law(law, EA, **scene["rope.law_parameters"])
+    rope_law = rope.constitutive_law
     nodes, markers, tension = add_chain(mbs, X0, mass, h, rope_law, g)
     mbs.SetNodeParameter(nodes[-1], "initialVelocities", list(v0))
-    ground = mbs.AddObject(ObjectGround(referencePosition=list(map(float, scene["pendulum.top"]))))
+    ground = mbs.AddObject(ObjectGround(referencePosition=list(problem.top)))
     at_top = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0, 0, 0]))
     mbs.AddObject(ObjectJointSpherical(markerNumbers=[at_top, markers[0]]))
     at_body = mbs.AddMarker(MarkerBodyPosition(bodyNumber=rigid, localPosition=list(attachment)))
@@ -375,7 +345,7 @@ def simulate_pendulum(scene, steps=None):
     mbs.Assemble()
 
     # Exudyn's clock runs from 0 (see integrate); time.start only shifts the reported times
-    integrate(mbs, t_end - t_start, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_end - t_start, n_steps, options.spectral_radius)
     runtime = time.perf_counter() - t_wall
     data = {name: mbs.GetSensorStoredData(s) for name, s in body_sensors.items()}
     t = data["x"][:, 0] + t_start
@@ -404,7 +374,7 @@ def simulate_pendulum(scene, steps=None):
         "time_step_s": (t_end - t_start) / n_steps,
         "time_window_s": [t_start, t_end],
         "integrator": "generalized-alpha",
-        "spectral_radius": float(scene["verify.spectral_radius"]),
+        "spectral_radius": options.spectral_radius,
         "joint": "ObjectJointSpherical at the attachment point and at the top",
         "rotation_parameters": "Euler parameters",
         "law": law,
@@ -413,7 +383,7 @@ def simulate_pendulum(scene, steps=None):
         "body_inertia": J.tolist(),
         "attachment": attachment.tolist(),
         "initial_velocity": v0.tolist(),
-        "top": list(map(float, scene["pendulum.top"])),
+        "top": list(problem.top),
         "equilibrium_length": float(np.sum(np.linalg.norm(np.diff(X0, axis=0), axis=1))),
         "equilibrium_stretch": [float(segment_stretch(X0, h).min()), float(segment_stretch(X0, h).max())],
     }
@@ -429,7 +399,7 @@ def simulate_pendulum(scene, steps=None):
         energy=energy,
         runtime_s=runtime,
         settings=settings,
-        name=scene["scene.name"],
+        name=problem.scene_name,
     )
 
 

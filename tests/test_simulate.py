@@ -11,9 +11,32 @@ from ffcontrol import load_scene
 from ffcontrol.cli import main
 from ffcontrol.output import MARKER
 from ffcontrol.scene import SceneError, scene_from_dict
-from ffcontrol.simulate import hanging_rotation, simulate
+from ffcontrol.pendulum_problem import PendulumProblem
+from ffcontrol.simulate import hanging_rotation, simulate, simulate_pendulum
+from ffcontrol.verify.options import VerifyOptions
+from flexible.models.base import EndCondition
+from flexible.models.string import String
 
 STEM = "ex5_2_pendulum"
+
+
+def ex5_2(law="hyperelastic"):
+    """Ex. 5.2 written in Python: the cube (a = 2 m, 0.1 kg) on the rope EA = rhoA = L = 1, 20 segments,
+    released with (2, -5, 0) m/s."""
+    rope = String(1.0, 1.0, 1.0, np.array([0.0, 0.0, -9.81]), law=law, end=EndCondition("mass", mass=0.1))
+    J = 0.1 / 12 * 8.0
+    return PendulumProblem(rope, 20, (0.0, 0.0, 0.0), 0.1, (J, J, J), (0.0, 0.0, 1.0), (2.0, -5.0, 0.0), 0.0, 5.0)
+
+
+def test_a_problem_in_python_is_the_examples_problem(example):
+    scene = load_scene(example(STEM), ["verify.steps=200"])
+    ours, theirs = ex5_2(), PendulumProblem.from_scene(scene)
+    for field in ("elements", "top", "mass", "attachment", "velocity", "t_start", "t_end"):
+        assert getattr(ours, field) == getattr(theirs, field), field
+    np.testing.assert_allclose(ours.inertia, theirs.inertia, rtol=1e-15)
+    a, b = simulate_pendulum(ours, VerifyOptions(steps=200)), simulate(scene)
+    np.testing.assert_allclose(a.body_position, b.body_position, rtol=0, atol=1e-12)
+    assert a.settings["steps"] == b.settings["steps"] == 200
 
 
 def _pendulum(**tables):
@@ -41,14 +64,14 @@ def _pendulum(**tables):
         ("linear", (5.36e-4, 1.39e-4, 3.49e-5)),
     ],
 )
-def test_energy_is_conserved_to_second_order(example, law, drifts):
+def test_energy_is_conserved_to_second_order(law, drifts):
     """Ex. 5.2 over 5 s with 1000, 2000 and 4000 steps: the largest relative drift of the total energy
     (1.8125 J above the equilibrium) measured 1.32e-4, 3.33e-5, 8.34e-6 (hyperelastic rope; rates
     1.99, 2.00) and 5.36e-4, 1.39e-4, 3.49e-5 (linear rope; rates 1.95, 1.99): the integrator's
     second-order error, not a modelling error, which would not fall with the step."""
     got = []
     for steps in (1000, 2000, 4000):
-        sm = simulate(load_scene(example(STEM), [f'rope.law="{law}"', f"verify.steps={steps}"])).summary()
+        sm = simulate_pendulum(ex5_2(law), VerifyOptions(steps=steps)).summary()
         assert sm["energy_start"] == pytest.approx(0.5 * (0.1 + 0.5 / 20) * 29, rel=1e-12)
         got.append(sm["max_relative_energy_drift"])
     rates = np.log2(np.array(got[:-1]) / got[1:])
@@ -57,11 +80,11 @@ def test_energy_is_conserved_to_second_order(example, law, drifts):
     assert np.all(np.array(got) < 2 * np.array(drifts)), (got, drifts)
 
 
-def test_example_swings_and_its_rope_goes_slack(example):
+def test_example_swings_and_its_rope_goes_slack():
     """The energy splits between motion, height and stretch and returns; the rope, ten times heavier
     than the cube, is compressed next to the cube around t = 3.35 s (measured: from 3.35 s, 1.2 % of
     the time, least stretch 0.27), which the summary reports."""
-    sim = simulate(load_scene(example(STEM)))
+    sim = simulate_pendulum(ex5_2(), VerifyOptions(steps=1000))
     sm = sim.summary()
     E = sim.energy
     assert E["kinetic"].min() < 0.5 * E["kinetic"][0] and E["gravity"].max() > 0.3 * E["total"][0]

@@ -63,9 +63,11 @@ class Pendulum(Kind):
         rope.check_law(scene)
 
     def simulate(self, scene, steps=None):
+        from ffcontrol.pendulum_problem import PendulumProblem
         from ffcontrol.simulate import simulate_pendulum
+        from ffcontrol.verify.options import VerifyOptions
 
-        return simulate_pendulum(scene, steps=steps)
+        return simulate_pendulum(PendulumProblem.from_scene(scene), VerifyOptions.from_scene(scene, steps=steps))
 
 
 KIND = register(Pendulum())
