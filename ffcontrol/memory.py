@@ -156,7 +156,7 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         A scene of a kind that is planned.
     workers, executor : optional
         For a transport: the overrides of ``solver.workers`` and
-        ``solver.executor`` that :func:`ffcontrol.cascade.plan_transport` gets.
+        ``solver.executor`` that :func:`ffcontrol.transport_problem.from_scene` gets.
     linear_solver : {"march", "direct"}, optional
         The override of ``solver.linear_solver`` that :func:`ffcontrol.planner.plan` gets.
 
@@ -177,12 +177,31 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         scene["solver.linear_solver"] = linear_solver
     parallel = kind.parallel(scene, workers, executor)
     e = kind.footprint(scene, {}, parallel)
+    return from_footprint(e, _dominant_key(scene, e["total"], parallel))
+
+
+def from_footprint(footprint, key):
+    """The estimate of a kind's footprint (:meth:`ffcontrol.kinds.base.Kind.footprint`).
+
+    Parameters
+    ----------
+    footprint : dict
+        The footprint: ``total``, ``items``, ``solver``, ``how``, ``lower``, ``lower_items``, ``unknowns``,
+        ``nonzeros``, ``notes``.
+    key : str
+        The mesh key whose refinement grows it most.
+
+    Returns
+    -------
+    MemoryEstimate
+    """
+    e = footprint
     return MemoryEstimate(
         total=int(e["total"]),
         items=e["items"],
         solver=e["solver"],
         how=e["how"],
-        key=_dominant_key(scene, e["total"], parallel),
+        key=key,
         lower=int(e["lower"]),
         lower_items=e["lower_items"],
         unknowns=e["unknowns"],
@@ -250,11 +269,35 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
         The estimate (its lower bound, for a sparse LU) exceeds the available
         memory; the one-line message names the dominant mesh key.
     """
-    from ffcontrol.errors import PlanError
-
     if not kinds.get(scene["scene.kind"]).planned:
         return None
-    est = estimate(scene, workers, executor, linear_solver)
+    return require_estimate_fits(estimate(scene, workers, executor, linear_solver), available, out)
+
+
+def require_estimate_fits(est, available=None, out=None):
+    """Refuse a plan whose estimate cannot fit in memory; warn when it might not (see :func:`require_fits`).
+
+    Parameters
+    ----------
+    est : MemoryEstimate
+        The plan's estimate.
+    available : int, optional
+        Bytes available (default :func:`available_bytes`).
+    out : file, optional
+        Where to write the warning line; default a :class:`MemoryWarning`.
+
+    Returns
+    -------
+    MemoryEstimate
+        ``est``.
+
+    Raises
+    ------
+    ffcontrol.planner.PlanError
+        As :func:`require_fits`.
+    """
+    from ffcontrol.errors import PlanError
+
     available = available_bytes() if available is None else available
     if available is None:
         return est
@@ -276,5 +319,5 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
             if out is not None:
                 print(f"warning: {msg}", file=out)
             else:
-                warnings.warn(msg, MemoryWarning, stacklevel=2)
+                warnings.warn(msg, MemoryWarning, stacklevel=3)
     return est
