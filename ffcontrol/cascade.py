@@ -23,8 +23,9 @@ import numpy as np
 
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
+from ffcontrol.transport_problem import ROPES
 from ffcontrol.transport_statistics import TransportStats
-from multibody.cosserat import RigidBody, DegenerateAttachmentError
+from multibody.cosserat import RigidBody
 
 
 class TransportError(RuntimeError):
@@ -59,6 +60,8 @@ class TransportPlan(PlanMethods):
         ``body`` part of ``summary.json``).
     verification : ffcontrol.verify.Verification or None
         Set by :func:`ffcontrol.verify.verify`.
+    problem : ffcontrol.transport_problem.TransportProblem
+        The problem it solves (its body and ropes are what the forward check simulates).
     kind : str
         ``"transport"``.
     name : str
@@ -77,6 +80,7 @@ class TransportPlan(PlanMethods):
     trajectory: object
     stats: TransportStats = None
     verification: object = None
+    problem: object = None
     kind: str = "transport"
     name: str = "body"
 
@@ -124,59 +128,6 @@ class TransportPlan(PlanMethods):
         if self.verification is not None:
             out["verification"] = self.verification.summary()
         return out
-
-
-def build_body(scene):
-    """The rigid body of a transport scene.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A transport scene (``body.mass``, ``body.attachments``, ``body.inertia`` or ``body.box``).
-
-    Returns
-    -------
-    multibody.cosserat.RigidBody
-
-    Raises
-    ------
-    ffcontrol.errors.SceneError
-        The attachment points span no tetrahedron.
-    """
-    try:
-        return RigidBody(
-            scene["body.mass"], scene["body.attachments"], inertia=scene["body.inertia"], box=scene["body.box"]
-        )
-    except DegenerateAttachmentError as exc:
-        from ffcontrol.errors import SceneError
-
-        raise SceneError(f"body.attachments: {exc}") from None
-
-
-def build_pose(scene):
-    """The prescribed pose path of a transport scene's body, from its ``body.start`` and ``pose.*`` keys.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A transport scene.
-
-    Returns
-    -------
-    ffcontrol.trajectories.Trajectory
-        ``(x, d1, d2, d3)``, 12 components (:func:`ffcontrol.trajectories.pose`).
-    """
-    return tr.pose(
-        scene["body.start"],
-        scene["pose.displacement"],
-        axis=scene["pose.axis"],
-        angle=scene["pose.angle"],
-        profile=scene["pose.profile"],
-        translation_profile=scene["pose.translation_profile"],
-        t0=scene["pose.t0"],
-        tf=scene["pose.tf"],
-        smoothness=scene["pose.smoothness"],
-    )
 
 
 def _up(gravity):
@@ -341,16 +292,16 @@ def body_expressions(body, pose_traj, lam_expr, gravity):
     return forces, points
 
 
-def rope_problem(scene, k, attachment, end_force):
+def rope_problem(problem, k, attachment, end_force):
     """The inverse problem of rope ``k`` (1..4): the transport's rope data, its end on the body's
     attachment point and loaded by the reaction of the contact force.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A transport scene (its ``rope.*``, ``time.*``, ``solver.*`` and ``checks.*``).
+    problem : ffcontrol.transport_problem.TransportProblem
+        The transport (its rope data, gravity, time window and solver options).
     k : int
-        Number of the rope, 1 to 4; the rope is called ``rope{k}``.
+        Number of the rope, 1 to 4; the rope is called ``<rope.name>{k}`` (``rope1`` ...).
     attachment : ffcontrol.trajectories.Trajectory
         The path of the attachment point, which the rope's end ``s = L`` follows [m].
     end_force : ffcontrol.trajectories.Trajectory
@@ -359,38 +310,29 @@ def rope_problem(scene, k, attachment, end_force):
     Returns
     -------
     ffcontrol.problem.ContinuumProblem
-        Every rope is solved by space stepping (``solver.method`` of a transport scene is not read).
+        Solved with the transport's :class:`~ffcontrol.problem.SolverOptions`, its method included.
     """
     from ffcontrol.kinds.rope import KIND as ROPE
-    from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions
+    from ffcontrol.problem import ContinuumProblem, GivenPath
     from flexible.models.base import EndCondition
-    from flexible.models.string import String
 
-    model = String(
-        scene["rope.EA"],
-        scene["rope.rhoA"],
-        scene["rope.L"],
-        scene["gravity"],
-        law=scene["rope.law"],
-        end=EndCondition("force", force=end_force),
-        law_parameters=scene["rope.law_parameters"],
-    )
+    name = f"{problem.rope.name}{k}"
     every = (0, 1, 2)
     return ContinuumProblem(
         kind=ROPE.name,
-        name=f"rope{k}",
-        scene_name=f"{scene['scene.name']}_rope{k}",
-        model=model,
-        elements=scene["rope.elements"],
-        t_start=scene["time.start"],
-        t_end=scene["time.end"],
-        time_elements=scene["time.elements"],
+        name=name,
+        scene_name=f"{problem.scene_name}_{name}",
+        model=problem.rope.model(problem.gravity, EndCondition("force", force=end_force)),
+        elements=problem.rope.elements,
+        t_start=problem.t_start,
+        t_end=problem.t_end,
+        time_elements=problem.time_elements,
         path=GivenPath(attachment),
-        start=tuple(attachment.position(np.array([scene["time.start"]]))[0]),
+        start=tuple(attachment.position(np.array([problem.t_start]))[0]),
         servo_components=every,
         actuated_components=every,
         equilibrium={"anchor": None, "direction": None},
-        solver=SolverOptions.from_scene(scene, method="stfem-recursive"),
+        solver=problem.solver,
     )
 
 
@@ -401,22 +343,20 @@ def _solve_rope(problem):
     return plan_problem(problem)
 
 
-def _executor(scene, workers=None, executor=None, jobs=4):
+def _executor(options, jobs=ROPES):
     """The pool for the rope solves: ``(executor or None for serial, description, close)``.
 
-    ``executor`` (the ``--executor`` option) overrides ``solver.executor``, ``workers`` (``--workers``)
-    ``solver.workers``; both are checked as the scene's keys are.  A dask scheduler that does not answer
-    within ``solver.executor_timeout`` seconds is refused with a :class:`SceneError` naming the key.
+    ``options`` is an :class:`~ffcontrol.transport_problem.ExecutorOptions`; an executor in its ``spec``
+    is used as it is (and left open).  A dask scheduler that does not answer within ``options.timeout``
+    seconds is refused with a :class:`SceneError` naming the key the spec came from.
     """
     from ffcontrol.errors import SceneError
-    from ffcontrol.executors import check_executor
 
-    key = "solver.executor" if executor is None else "--executor"
-    spec = scene["solver.executor"] if executor is None else check_executor(executor, key)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SceneError(f"--workers: must be an integer >= 1 (got {workers!r})")
+    spec, key = options.spec, options.key
+    if not isinstance(spec, str):
+        return spec, type(spec).__name__, lambda: None
     # more processes than ropes would only idle (and a fork per worker is not free)
-    n = min(workers or scene["solver.workers"], jobs)
+    n = min(options.workers, jobs)
     if spec == "serial" or n == 1:
         return None, "serial", lambda: None
     if spec == "process":
@@ -435,7 +375,7 @@ def _executor(scene, workers=None, executor=None, jobs=4):
             address = json.loads(Path(spec).read_text())["address"]
         except (OSError, ValueError, KeyError, TypeError):
             raise SceneError(f"{key}: {spec} is no longer a readable dask scheduler file") from None
-    timeout = scene["solver.executor_timeout"]
+    timeout = options.timeout
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except OSError:  # refused, unreachable, unknown host, or no answer in time
@@ -451,17 +391,13 @@ def _executor(scene, workers=None, executor=None, jobs=4):
     return pool, f"dask ({spec})", close
 
 
-def prepare_transport(scene, pose=None, stress=None):
-    """Everything before the rope solves: body, pose, internal stress, contact forces, rope jobs.
+def prepare_transport(problem):
+    """Everything before the rope solves: pose, internal stress, contact forces, rope jobs.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A transport scene.
-    pose : ffcontrol.trajectories.Trajectory, optional
-        A pose path (12 components) instead of the scene's ``pose.*``.
-    stress : ffcontrol.trajectories.Trajectory, optional
-        A prescribed internal stress (6 components) instead of ``stress.*``.
+    problem : ffcontrol.transport_problem.TransportProblem
+        The transport (:func:`ffcontrol.transport_problem.from_scene` makes one of a scene).
 
     Returns
     -------
@@ -472,37 +408,35 @@ def prepare_transport(scene, pose=None, stress=None):
 
     Raises
     ------
-    TransportError, SceneError, ValueError
+    TransportError, ValueError
         As :func:`plan_transport`.
     """
-    body = build_body(scene)
-    pose_traj = build_pose(scene) if pose is None else pose
+    body, pose_traj, opts = problem.body, problem.pose, problem.stress
     if pose_traj.dim != 12:
         raise ValueError(f"a pose path has 12 components (x, d1, d2, d3), got {pose_traj.dim}")
-    gravity = np.asarray(scene["gravity"], float)
-    times = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
+    gravity = np.asarray(problem.gravity, float)
+    times = np.linspace(problem.t_start, problem.t_end, problem.time_elements + 1)
     pose, _, acc = pose_traj.evaluate(times)
     R = pose[:, 3:].reshape(-1, 3, 3)
     if np.max(np.abs(R @ R.transpose(0, 2, 1) - np.eye(3))) > 1e-8:
         raise ValueError("the directors of the pose path are not orthonormal")
-    if stress is not None:
+    if opts.trajectory is not None:
+        stress = opts.trajectory
         if stress.dim != 6:
             raise ValueError(f"an internal stress has 6 components, got {stress.dim}")
         lam_grid = stress.position(times)
         # the stress enters the body expressions in the pose's time symbol
         lam_expr = ca.Function("lam", [stress.t], [stress.expr])(pose_traj.t)
-    elif scene["stress.kind"] == "optimal":
-        lam_grid = optimal_stress(
-            body, pose, acc, gravity, times, scene["stress.margin"], scene["stress.cone"], scene["stress.smoothing"]
-        )
+    elif opts.kind == "optimal":
+        lam_grid = optimal_stress(body, pose, acc, gravity, times, opts.margin, opts.cone, opts.smoothing)
         lam_expr = _stress_expression(pose_traj.t, times, lam_grid)
     else:
-        lam_grid = np.tile(scene["stress.lambda"], (len(times), 1))
-        lam_expr = ca.DM(scene["stress.lambda"])
+        lam_grid = np.tile(opts.components, (len(times), 1))
+        lam_expr = ca.DM(list(opts.components))
     forces, points = body_expressions(body, pose_traj, lam_expr, gravity)
     up = _up(gravity)
     jobs, contact = [], []
-    for k in range(4):
+    for k in range(ROPES):
         n_k = tr.Trajectory(forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"contact force {k + 1}")
         p_k = tr.Trajectory(points[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"attachment {k + 1}")
         n_samples = n_k.position(times)
@@ -515,7 +449,7 @@ def prepare_transport(scene, pose=None, stress=None):
                 f"'up' is {pull[j]:.3g} N); a rope only pulls: choose another stress.lambda or stress.kind = optimal"
             )
         eta = tr.Trajectory(-forces[k], pose_traj.t, t0=pose_traj.t0, tf=pose_traj.tf, name=f"end force {k + 1}")
-        jobs.append(rope_problem(scene, k + 1, p_k, eta))
+        jobs.append(rope_problem(problem, k + 1, p_k, eta))
     return dict(
         body=body,
         pose_traj=pose_traj,
@@ -528,26 +462,15 @@ def prepare_transport(scene, pose=None, stress=None):
     )
 
 
-def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
-    """Plan the cooperative transport of a scene (``scene.kind = "transport"``).
+def plan_transport(problem):
+    """Plan a cooperative transport.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        ``scene.kind = "transport"``.
-    workers : int, optional
-        Overrides ``solver.workers``.
-    executor : str or concurrent.futures.Executor, optional
-        Overrides ``solver.executor``: ``"serial"``, ``"process"``, ``"dask://HOST:PORT"``, the path
-        of a dask scheduler file, or an executor to use as is.
-    pose : Trajectory, optional
-        Any pose path ``(x, d1, d2, d3)`` (12 components, a CasADi expression
-        of time) instead of the scene's ``pose.*``; its directors must stay
-        orthonormal.
-    stress : Trajectory, optional
-        A prescribed internal stress ``Lambda(t)`` (6 components, a CasADi
-        expression of the same time symbol as ``pose`` if both are given)
-        instead of ``stress.*``.
+    problem : ffcontrol.transport_problem.TransportProblem
+        The transport: :func:`ffcontrol.transport_problem.from_scene` makes it of a scene (``scene.kind =
+        "transport"``), with any pose path, a prescribed ``Lambda(t)``, workers or an executor given in
+        Python; the pose's directors must stay orthonormal.
 
     Returns
     -------
@@ -556,25 +479,20 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
     Raises
     ------
     TransportError
-        Degenerate attachments, no internal stress that keeps the ropes taut,
-        a rope that would have to push.
+        No internal stress that keeps the ropes taut, a rope that would have to push.
     ffcontrol.planner.PlanError
-        A rope problem fails its checks (it names the rope).
+        A rope problem fails its checks (it names the rope), or the plan cannot fit in memory.
     ffcontrol.scene.SceneError
-        ``executor`` or ``workers`` is not one ``solver.executor`` or ``solver.workers`` accepts, or
-        the dask scheduler does not answer within ``solver.executor_timeout`` seconds.
+        The dask scheduler does not answer within the executor's timeout.
     """
     t_wall = time.perf_counter()
-    from ffcontrol.memory import require_fits
+    from ffcontrol.kinds.transport import require_fits
 
-    require_fits(scene, workers=workers, executor=executor)  # from the mesh sizes, before anything is built
+    require_fits(problem)  # from the mesh sizes, before anything is built
     # the executor first: an unreachable dask scheduler is refused before any work
-    if executor is not None and not isinstance(executor, str):
-        pool, how, close = executor, type(executor).__name__, lambda: None
-    else:
-        pool, how, close = _executor(scene, workers, executor)
+    pool, how, close = _executor(problem.executor)
     try:
-        prep = prepare_transport(scene, pose, stress)
+        prep = prepare_transport(problem)
         jobs, up = prep["jobs"], prep["up"]
         t_ropes = time.perf_counter()
         ropes = [_solve_rope(j) for j in jobs] if pool is None else list(pool.map(_solve_rope, jobs))
@@ -587,13 +505,13 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
         body_s=t_ropes - t_wall,
         ropes_s=t_done - t_ropes,
         executor=how,
-        stress_kind=scene["stress.kind"],
+        stress_kind=problem.stress.kind,
         min_pull_N=float((contact @ up).min()),
         mass=prep["body"].mass,
         euler_tensor=prep["body"].euler.tolist(),
     )
     return TransportPlan(
-        scene_name=scene["scene.name"],
+        scene_name=problem.scene_name,
         t=prep["times"],
         pose=prep["pose"],
         contact=contact,
@@ -602,4 +520,5 @@ def plan_transport(scene, workers=None, executor=None, pose=None, stress=None):
         body=prep["body"],
         trajectory=prep["pose_traj"],
         stats=stats,
+        problem=problem,
     )

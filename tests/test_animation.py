@@ -21,6 +21,7 @@ from matplotlib.image import imread
 
 from ffcontrol import load_scene, plan
 from ffcontrol.cascade import plan_transport
+from ffcontrol.transport_problem import from_scene as transport_problem
 from ffcontrol.viz.animation import animation_html, write_animation
 
 from browser import body_data, run_chromium
@@ -406,7 +407,7 @@ TRANSPORT = (EXAMPLES / "ex5_3_cooperative.toml", ["rope.elements=5", "time.elem
 
 @pytest.fixture(scope="module")
 def transport():
-    return plan_transport(load_scene(*TRANSPORT), executor="serial")
+    return plan_transport(transport_problem(load_scene(*TRANSPORT), executor="serial"))
 
 
 @pytest.fixture(scope="module")

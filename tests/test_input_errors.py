@@ -170,12 +170,13 @@ def test_dask_scheduler_that_does_not_answer_is_refused_quickly(capfd, tmp_path,
 def test_dask_scheduler_file_reaches_the_cluster(example, tmp_path):
     distributed = pytest.importorskip("distributed")
     from ffcontrol.cascade import _executor
+    from ffcontrol.transport_problem import ExecutorOptions
 
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
         sched = tmp_path / "scheduler.json"
         sched.write_text(json.dumps({"address": cl.scheduler_address}))
         scene = load_scene(example(TRANSPORT), [f'solver.executor="{sched}"'])
-        pool, how, close = _executor(scene)
+        pool, how, close = _executor(ExecutorOptions.from_scene(scene))
         try:
             assert list(pool.map(abs, [-1, -2, 3])) == [1, 2, 3] and how == f"dask ({sched})"
         finally:
@@ -188,13 +189,15 @@ def test_executor_timeout_is_a_positive_number(capfd, tmp_path, example):
 
 
 def test_api_refuses_bad_workers_and_executor(example):
-    from ffcontrol.cascade import plan_transport
+    from ffcontrol import plan
+    from ffcontrol.transport_problem import from_scene
 
     scene = load_scene(example(TRANSPORT), SMALL)
-    with pytest.raises(SceneError, match=r"^--workers: must be an integer >= 1 \(got 0\)$"):
-        plan_transport(scene, workers=0)
-    with pytest.raises(SceneError, match=r"^--executor: must be serial, process"):
-        plan_transport(scene, executor="bogus")
+    for entry in (from_scene, plan):
+        with pytest.raises(SceneError, match=r"^--workers: must be an integer >= 1 \(got 0\)$"):
+            entry(scene, workers=0)
+        with pytest.raises(SceneError, match=r"^--executor: must be serial, process"):
+            entry(scene, executor="bogus")
 
 
 # ---- command-line numbers ----------------------------------------------------------------------------

@@ -298,16 +298,40 @@ def test_api_entry_points_refuse_before_building(example, nothing_built):
     from ffcontrol.cascade import plan_transport
     from ffcontrol.membrane import plan_membrane
     from ffcontrol.planner import plan
+    from ffcontrol.transport_problem import from_scene as transport_problem
 
     cases = [
         (plan, "ex4_24_string_line", "rope.elements=100000000"),
-        (plan_transport, "ex5_3_cooperative", "time.elements=100000000"),
+        (lambda scene: plan_transport(transport_problem(scene)), "ex5_3_cooperative", "time.elements=100000000"),
         (plan_arm, "ex5_arm", "beam.elements=100000000"),
         (plan_membrane, "ex4_31_membrane", "membrane.elements=[3000,3000]"),
     ]
     for entry, stem, override in cases:
         with pytest.raises(PlanError, match=f"^{override.split('=')[0]}: the plan needs"):
             entry(load_scene(example(stem), [override]))
+
+
+@pytest.mark.parametrize("sets", [[], ["rope.elements=40000"], ['solver.method="stfem"', "solver.workers=1"]])
+def test_a_transport_problem_is_estimated_as_its_scene(example, sets):
+    """The problem's own estimate (what plan_transport checks) is the scene's: the same figures, the same
+    dominant key, the same refusal; the ropes' solver.method is what both count."""
+    from ffcontrol.kinds.transport import require_fits as problem_fits
+    from ffcontrol.transport_problem import from_scene
+
+    scene = load_scene(example("ex5_3_cooperative"), sets)
+    est, problem = estimate(scene), from_scene(scene)
+    mine = problem_fits(problem, available=est.total + 1)
+    fields = ("total", "lower", "items", "key", "solver", "how", "unknowns", "nonzeros")
+    assert [getattr(mine, f) for f in fields] == [getattr(est, f) for f in fields]
+    assert est.key == ("rope.elements" if "rope.elements=40000" in sets else "time.elements")
+    simultaneous = 'solver.method="stfem"' in sets  # with one worker
+    assert ("simultaneous Newton" in est.how) == simultaneous
+    assert est.dominant.startswith("1 rope solve at once" if simultaneous else "2 rope solves at once")
+    with pytest.raises(PlanError) as scene_says:
+        require_fits(scene, available=est.lower - 1)
+    with pytest.raises(PlanError) as problem_says:
+        problem_fits(problem, available=est.lower - 1)
+    assert str(problem_says.value) == str(scene_says.value)
 
 
 def test_require_fits_against_the_available_memory(example):

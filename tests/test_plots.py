@@ -10,6 +10,7 @@ from matplotlib.text import Text
 
 from ffcontrol import load_scene, plan
 from ffcontrol.cascade import plan_transport
+from ffcontrol.transport_problem import from_scene as transport_problem
 from ffcontrol.viz import write_plots
 from ffcontrol.viz.continuum_figures import plot_stretch, stretch_figure
 from ffcontrol.viz.figure_tools import DPI
@@ -256,9 +257,8 @@ TRANSPORT_KINDS = ("actuation", "contact", "tensions", "stress", "snapshots")
 @pytest.fixture(scope="module")
 def transport():
     """Ex. 5.3 on a small mesh (4 ropes of 5 elements, 60 steps, < 0.2 s)."""
-    return plan_transport(
-        load_scene(EXAMPLES / "ex5_3_cooperative.toml", ["rope.elements=5", "time.elements=60"]), executor="serial"
-    )
+    scene = load_scene(EXAMPLES / "ex5_3_cooperative.toml", ["rope.elements=5", "time.elements=60"])
+    return plan_transport(transport_problem(scene, executor="serial"))
 
 
 def test_transport_write_plots_creates_five_valid_pngs(tmp_path, transport):

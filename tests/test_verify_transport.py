@@ -7,11 +7,12 @@ import json
 import numpy as np
 import pytest
 
-from ffcontrol import load_scene
 from ffcontrol.cascade import plan_transport
 from ffcontrol.cli import main
-from ffcontrol.verify import verify
-from ffcontrol.verify.transport import rotation_angle
+from ffcontrol.transport_problem import StressOptions
+from ffcontrol.verify.options import VerifyOptions
+from ffcontrol.verify.transport import verify_transport, rotation_angle
+from transport_problems import ex5_3
 
 STEM = "ex5_3_cooperative"
 
@@ -21,13 +22,8 @@ def _rates(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-def _planned(example, stem=STEM, sets=()):
-    scene = load_scene(example(stem), list(sets))
-    return plan_transport(scene, executor="serial"), scene
-
-
 @pytest.mark.slow
-def test_pose_tracking_error_converges(example):
+def test_pose_tracking_error_converges():
     """Ex. 5.3 on (rope.elements, time.elements) = (5, 60), (10, 120), (20, 240), verified on twice
     the segments and four times the steps.  Measured errors of the centre 2.85e-2, 7.24e-3,
     1.82e-3 m (max; rates 1.98, 1.99) and 1.19e-2, 3.05e-3, 7.66e-4 m (RMS; rates 1.97, 1.99);
@@ -36,7 +32,7 @@ def test_pose_tracking_error_converges(example):
     verifier's schemes are."""
     errors = {"max": [], "rms": [], "max_angle": [], "rms_angle": []}
     for ns, nt in ((5, 60), (10, 120), (20, 240)):
-        v = verify(*_planned(example, sets=[f"rope.elements={ns}", f"time.elements={nt}"]))
+        v = verify_transport(plan_transport(ex5_3(ns, nt)))
         errors["max"].append(v.max_error)
         errors["rms"].append(v.rms_error)
         errors["max_angle"].append(v.settings["max_orientation_error_rad"])
@@ -46,35 +42,36 @@ def test_pose_tracking_error_converges(example):
     assert errors["max"][-1] < 2.5e-3 and errors["max_angle"][-1] < 1.5e-3, errors
 
 
-def test_constant_actuation_leaves_the_body_behind(example):
+def test_constant_actuation_leaves_the_body_behind():
     """The check is not trivially satisfied: holding every rope top with its initial force keeps
     the body where it started (measured 1.8e-13 m, since each chain starts in its own equilibrium and
     the body in its), the whole 3.46 m displacement and the turn by pi away from its target."""
-    result, scene = _planned(example, sets=["rope.elements=5", "time.elements=60"])
-    good = verify(result, scene)
+    result = plan_transport(ex5_3(5, 60))
+    good = verify_transport(result)
+    assert (good.settings["elements"], good.settings["steps"]) == (10, 240)  # twice the segments, 4x the steps
     for rope in result.ropes:
         rope.u = np.tile(rope.u[0], (len(rope.t), 1))
-    bad = verify(result, scene)
+    bad = verify_transport(result)
     assert good.max_error < 0.05 and good.settings["max_orientation_error_rad"] < 0.03
     assert np.abs(bad.simulated - bad.simulated[0]).max() < 1e-12
     assert bad.error[-1] == pytest.approx(np.sqrt(12), rel=1e-10)
     assert bad.extra["orientation_error"][-1] == pytest.approx(np.pi, rel=1e-10)
 
 
-def test_inclined_ropes_are_verified(example):
+def test_inclined_ropes_are_verified():
     """With the optimal internal stress the ropes pull at an angle, so the chains start inclined
     and the joints carry sideways forces; the plan is verified as closely as with vertical ropes
     (measured 7.06e-3 m and 3.63e-3 rad).  The inclined start is a true equilibrium of the forward
     model: with every top held at its initial force, body and chains stay where they start (measured
     3.2e-14 m for the centre, 4.1e-14 for the rotation matrix, 8.5e-14 m for the tops over the 12 s),
     so the body's weight, the four inclined contact forces and the chains' equilibria balance."""
-    result, scene = _planned(example, "ex5_3_cooperative_optimal")
+    result = plan_transport(ex5_3(10, 120, stress=StressOptions("optimal", margin=1.5, cone=40.0)))
     assert np.abs(result.contact[:, :, :2]).max() > 0.1  # the premise: sideways pulls
-    v = verify(result, scene)
+    v = verify_transport(result, VerifyOptions(elements=20, steps=480))
     assert v.max_error < 1e-2 and v.settings["max_orientation_error_rad"] < 5e-3
     for rope in result.ropes:
         rope.u = np.tile(rope.u[0], (len(rope.t), 1))
-    held = verify(result, scene)
+    held = verify_transport(result)
     # round-off level; the bound leaves a margin of about 10x for other BLAS and Exudyn builds
     assert np.abs(held.simulated - held.simulated[0]).max() < 1e-12
     assert np.abs(held.extra["rotation_simulated"] - held.extra["rotation_simulated"][0]).max() < 1e-12

@@ -139,6 +139,119 @@ def check_body(scene):
         )
 
 
+def resized(problem, sizes):
+    """The problem with other mesh sizes.
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    sizes : dict
+        ``rope.elements`` and ``time.elements`` by key, in place of the problem's.
+
+    Returns
+    -------
+    ffcontrol.transport_problem.TransportProblem
+    """
+    from dataclasses import replace
+
+    if "rope.elements" in sizes:
+        problem = replace(problem, rope=replace(problem.rope, elements=sizes["rope.elements"]))
+    if "time.elements" in sizes:
+        problem = replace(problem, time_elements=sizes["time.elements"])
+    return problem
+
+
+def footprint(problem, parallel=None):
+    """The memory estimate of a transport's plan, from its mesh sizes and solver options (see
+    :mod:`ffcontrol.footprint`).
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    parallel : int, optional
+        Rope solves at once; default what the problem's executor runs.
+
+    Returns
+    -------
+    dict
+        The estimate: ``total``, ``items``, ``solver``, ``how``, ``lower``, ``lower_items``, ``unknowns``,
+        ``nonzeros``, ``phase``, ``notes``.
+    """
+    from ffcontrol.footprint import F8, estimate_1d
+    from flexible.models.string import String
+
+    n_s, n_t, solver = problem.rope.elements, problem.time_elements, problem.solver
+    one = estimate_1d(
+        n_s=n_s,
+        n_t=n_t,
+        m=3,
+        R=String.space_quadrature * solver.time_quadrature,
+        fields=False,
+        method=solver.method,
+        linear_solver=solver.linear_solver,
+        n_servo=3,
+    )
+    if parallel is None:
+        parallel = problem.executor.parallel
+    result = F8 * (n_s + 1) * (n_t + 1) * 3 * 3 + F8 * (n_t + 1) * n_s * 2
+    items = {
+        f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
+        "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
+        # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
+        # (6) and the rows of its quadratic programme (18)
+        "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60,
+    }
+    where = (
+        f"each in its own worker process, {parallel} at once" if parallel > 1 else "one after the other in this process"
+    )
+    total = sum(items.values())
+    return dict(
+        total=total,
+        items=items,
+        solver=f"transport: four ropes, {one['solver']}",
+        how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
+        lower=total - parallel * (one["total"] - one["lower"]),
+        lower_items=items,
+        unknowns=one["unknowns"],
+        nonzeros=one["nonzeros"],
+        phase=one["phase"],
+        notes=one["notes"],
+    )
+
+
+def require_fits(problem, available=None, out=None):
+    """Refuse a transport that cannot fit in memory, from its mesh sizes alone; warn when it might not.
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    available : int, optional
+        Bytes available (default :func:`ffcontrol.memory.available_bytes`).
+    out : file, optional
+        Where to write the warning line; default a :class:`~ffcontrol.memory.MemoryWarning`.
+
+    Returns
+    -------
+    ffcontrol.memory.MemoryEstimate
+        Its ``key`` is the mesh key whose doubling grows the estimate most, as for a scene.
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        As :func:`ffcontrol.memory.require_fits`.
+    """
+    from ffcontrol.memory import from_footprint, require_estimate_fits
+
+    e = footprint(problem)
+    sizes = {"rope.elements": problem.rope.elements, "time.elements": problem.time_elements}
+    # as ffcontrol.memory ranks a scene's mesh keys: by the growth on doubling, then by the size
+    growth = {
+        k: (round(footprint(resized(problem, {k: 2 * n}))["total"] / max(e["total"], 1), 1), n)
+        for k, n in sizes.items()
+    }
+    return require_estimate_fits(from_footprint(e, max(sizes, key=lambda k: growth[k])), available, out)
+
+
 class Transport(Kind):
     """The cooperative transport of a rigid body by four ropes, planned in space-time.
 
@@ -183,8 +296,9 @@ class Transport(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.cascade import plan_transport
+        from ffcontrol.transport_problem import from_scene
 
-        return plan_transport(scene, workers=workers, executor=executor, **options)
+        return plan_transport(from_scene(scene, workers=workers, executor=executor, **options))
 
     def report(self, plan, scene):
         st, sm = plan.stats, plan.summary()
@@ -205,13 +319,15 @@ class Transport(Kind):
         from ffcontrol.footprint import spacetime_counts
         from ffcontrol.memory import describe
         from ffcontrol.planner import prepare_problem
+        from ffcontrol.transport_problem import from_scene
 
-        tp = prepare_transport(scene)
+        problem = from_scene(scene)
+        tp = prepare_transport(problem)
         body, pull = tp["body"], tp["contact"] @ tp["up"]
-        yield f"scene {scene['scene.name']}: valid"
+        yield f"scene {problem.scene_name}: valid"
         yield (
             f"  body: mass {body.mass:g} kg, Euler tensor diag {np.round(np.diag(body.euler), 4).tolist()}, "
-            f"attachments span a tetrahedron; internal stress {scene['stress.kind']}"
+            f"attachments span a tetrahedron; internal stress {problem.stress.kind}"
         )
         yield (
             f"  contact forces: least pull along 'up' {pull.min():.4g} N (rope "
@@ -233,53 +349,20 @@ class Transport(Kind):
         return ["rope.elements", "time.elements"]
 
     def parallel(self, scene, workers=None, executor=None):
-        spec = executor if executor is not None else scene["solver.executor"]
-        n = workers or scene["solver.workers"]
-        if not isinstance(spec, str):  # an Executor given as is: as many at once as there are ropes
-            return 4
-        return 1 if spec == "serial" or n <= 1 else min(n, 4)
+        from ffcontrol.transport_problem import ExecutorOptions
+
+        return ExecutorOptions.from_scene(scene, workers, executor).parallel
 
     def footprint(self, scene, sizes, parallel=None):
-        from ffcontrol.footprint import F8
-        from ffcontrol.kinds import continuum
-        from flexible.models.string import String
+        from ffcontrol.transport_problem import from_scene
 
-        one = continuum.footprint(scene, sizes, "rope.elements", 3, False, String.space_quadrature, 3)
-        if parallel is None:
-            parallel = self.parallel(scene)
-        n_s = sizes.get("rope.elements", scene["rope.elements"])
-        n_t = sizes.get("time.elements", scene["time.elements"])
-        result = F8 * (n_s + 1) * (n_t + 1) * 3 * 3 + F8 * (n_t + 1) * n_s * 2
-        items = {
-            f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
-            "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
-            # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
-            # (6) and the rows of its quadratic programme (18)
-            "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60,
-        }
-        where = (
-            f"each in its own worker process, {parallel} at once"
-            if parallel > 1
-            else "one after the other in this process"
-        )
-        total = sum(items.values())
-        return dict(
-            total=total,
-            items=items,
-            solver=f"transport: four ropes, {one['solver']}",
-            how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
-            lower=total - parallel * (one["total"] - one["lower"]),
-            lower_items=items,
-            unknowns=one["unknowns"],
-            nonzeros=one["nonzeros"],
-            phase=one["phase"],
-            notes=one["notes"],
-        )
+        return footprint(resized(from_scene(scene), sizes), parallel)
 
     def verify(self, plan, scene, elements=None, steps=None):
+        from ffcontrol.verify.options import VerifyOptions
         from ffcontrol.verify.transport import verify_transport
 
-        return verify_transport(plan, scene, elements=elements, steps=steps)
+        return verify_transport(plan, VerifyOptions.from_scene(scene, elements, steps))
 
     def verification_report(self, plan, verification):
         from ffcontrol.kinds import continuum
@@ -292,7 +375,7 @@ class Transport(Kind):
             "solve_s": plan.stats.ropes_s,
             "unknowns": sm["unknowns"],
             "iterations": sm["newton_iterations"],
-            "mesh": f"4x{scene['rope.elements']}x{scene['time.elements']}",
+            "mesh": f"4x{plan.problem.rope.elements}x{plan.problem.time_elements}",
         }
 
 

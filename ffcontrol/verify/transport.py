@@ -70,20 +70,16 @@ def _directors(pose):
     return np.asarray(pose)[:, 3:12].reshape(-1, 3, 3).transpose(0, 2, 1)
 
 
-def verify_transport(result, scene, elements=None, steps=None):
+def verify_transport(result, options=None):
     """Simulate a planned transport forward in Exudyn, driven by the four ropes' actuation.
 
     Parameters
     ----------
     result : ffcontrol.cascade.TransportPlan
-    scene : ffcontrol.scene.Scene
-        The transport scene (``rope.*``, ``gravity``, ``verify.*``).
-    elements : int, optional
-        Segments per rope; overrides ``verify.elements`` (default twice
-        ``rope.elements``).
-    steps : int, optional
-        Time steps; overrides ``verify.steps`` (default four times
-        ``time.elements``).
+        The plan; its ``problem`` gives the ropes' data and gravity.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        Segments per rope (default twice the plan's rope elements), time steps (default four per
+        time element of the plan) and the integrator's spectral radius.
 
     Returns
     -------
@@ -111,21 +107,23 @@ def verify_transport(result, scene, elements=None, steps=None):
     from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition, ObjectJointSpherical, SensorBody, SensorNode
     from exudyn.utilities import RigidBodyInertia
 
+    from ffcontrol.verify.options import VerifyOptions
     from flexible.models.base import EndCondition
-    from flexible.models.string import String
 
     t_wall = time.perf_counter()
-    n = int(elements or scene["verify.elements"] or 2 * scene["rope.elements"])
-    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    options = VerifyOptions() if options is None else options
+    problem = result.problem
+    rope_data = problem.rope
+    n = options.elements_or(2 * rope_data.elements)
+    n_steps = options.steps_or(4 * problem.time_elements)
     t_plan, body = result.t, result.body
     # Exudyn refuses negative start times, and a transport's window opens early to pre-actuate the
     # ropes (Ex. 5.3: at -1 s), so Exudyn's clock runs from 0 at t_start
     t_start = float(t_plan[0])
-    gravity = np.asarray(scene["gravity"], float)
-    EA, rhoA, L, law = scene["rope.EA"], scene["rope.rhoA"], scene["rope.L"], scene["rope.law"]
+    gravity = np.asarray(problem.gravity, float)
     x0, R0 = result.pose[0, :3], _directors(result.pose[:1])[0]
     attached0 = x0 + body.attachments @ R0.T
-    h, mass = lumped_masses(rhoA, L, n)
+    h, mass = lumped_masses(rope_data.rhoA, rope_data.L, n)
 
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -140,7 +138,7 @@ def verify_transport(result, scene, elements=None, steps=None):
         # the body pulls the rope's end with the reaction of the planned contact force
         eta = -np.asarray(result.contact[0, k], float)
         end = EndCondition("force", force=lambda times, eta=eta: np.tile(eta, (len(times), 1)))
-        model = String(EA, rhoA, L, gravity, law=law, end=end, law_parameters=scene["rope.law_parameters"])
+        model = rope_data.model(gravity, end)
         X0, _, _ = static_equilibrium(model, n, direction=rope.x[0, -1] - rope.x[0, 0], t=t_start)
         # gravity and the end force do not depend on position, so a translate is an equilibrium too
         X0 = X0 + (attached0[k] - X0[-1])
@@ -167,7 +165,7 @@ def verify_transport(result, scene, elements=None, steps=None):
     )
     mbs.Assemble()
 
-    integrate(mbs, t_plan[-1] - t_start, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t_start, n_steps, options.spectral_radius)
     runtime = time.perf_counter() - t_wall
     pos = mbs.GetSensorStoredData(s_pos)
     t = pos[:, 0] + t_start
@@ -197,7 +195,7 @@ def verify_transport(result, scene, elements=None, steps=None):
         error=error,
         distance=distance,
         runtime_s=runtime,
-        size=float(L),
+        size=float(rope_data.L),
         settings={
             "model": "Exudyn rigid body on four point-mass rope chains",
             "elements": n,
@@ -205,7 +203,7 @@ def verify_transport(result, scene, elements=None, steps=None):
             "steps": n_steps,
             "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
             "integrator": "generalized-alpha",
-            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "spectral_radius": float(options.spectral_radius),
             "joint": "ObjectJointSpherical at each attachment point",
             "rotation_parameters": "Euler parameters",
             "max_orientation_error_rad": float(np.max(angle)),
