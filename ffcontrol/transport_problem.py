@@ -89,7 +89,8 @@ class StressOptions:
     smoothing : float
         Weight of the smoothness of an optimal ``Lambda(t)`` against small contact forces [-].
     trajectory : ffcontrol.trajectories.Trajectory or None
-        A prescribed ``Lambda(t)`` (6 components, in the pose's time symbol) instead of the constant.
+        A prescribed ``Lambda(t)`` (6 components, an expression of its own time symbol) [N m]; when given
+        it is the stress, with ``kind = "prescribed"``.
     """
 
     kind: str = "prescribed"
