@@ -33,7 +33,6 @@ import numpy as np
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol.errors import PlanError
 from ffcontrol.membrane_statistics import MembraneMeshStats, MembraneNewtonStats, MembraneStats, MembraneWaveSpeeds
-from ffcontrol.problem import build_trajectory
 
 
 @dataclass
@@ -43,7 +42,7 @@ class MembranePlan(PlanMethods):
     Attributes
     ----------
     scene_name : str
-        ``scene.name`` of the membrane scene.
+        The problem's ``scene_name`` (``scene.name`` of a membrane scene).
     t : ndarray (n_t + 1,)
         Time nodes [s].
     s1, s2 : ndarray
@@ -67,6 +66,8 @@ class MembranePlan(PlanMethods):
         Set by :func:`ffcontrol.verify.verify`.
     kind, name : str
         ``"membrane"``.
+    problem : ffcontrol.membrane_problem.MembraneProblem or None
+        The problem it solves (its law and rectangle are what the forward check simulates).
     """
 
     scene_name: str
@@ -83,6 +84,7 @@ class MembranePlan(PlanMethods):
     verification: object = None
     kind: str = "membrane"
     name: str = "membrane"
+    problem: object = None
 
     @property
     def u(self):
@@ -129,23 +131,6 @@ class MembranePlan(PlanMethods):
         return out
 
 
-def build_membrane(scene):
-    """The membrane's law from a membrane scene (``membrane.E``, ``nu``, ``rho``, ``thickness``).
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A membrane scene.
-
-    Returns
-    -------
-    flexible.models.membrane.Membrane
-    """
-    from flexible.models.membrane import Membrane
-
-    return Membrane(scene["membrane.E"], scene["membrane.nu"], scene["membrane.rho"], scene["membrane.thickness"])
-
-
 def traction_basis(s2, knots):
     """Hat functions on ``knots`` at the edge nodes ``s2``.
 
@@ -164,15 +149,13 @@ def traction_basis(s2, knots):
     return np.stack([np.interp(s2, knots, np.eye(len(knots))[k]) for k in range(len(knots))], axis=1)
 
 
-def prepare_membrane(scene, trajectory=None):
-    """Mesh, model, trajectory and the checks that need no solve (causality, mesh).
+def prepare_membrane(problem):
+    """Mesh, time nodes, traction knots and the checks that need no solve (causality, mesh).
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A membrane scene.
-    trajectory : ffcontrol.trajectories.Trajectory, optional
-        Displacement of the prescribed edge (2 components) instead of the scene's table.
+    problem : ffcontrol.membrane_problem.MembraneProblem
+        The membrane's inverse problem.
 
     Returns
     -------
@@ -185,20 +168,19 @@ def prepare_membrane(scene, trajectory=None):
     ------
     PlanError
         The window is too short for the waves, the edge is not at rest at the start, or the
-        mesh is too fine in time (with ``checks.*`` on).
+        mesh is too fine in time (with the solver's ``check_causality`` and ``check_mesh`` on).
     """
     from flexible.spacetime.elements import rectangle_mesh
 
-    model = build_membrane(scene)
-    (a1, a2), o = scene["membrane.size"], scene["membrane.origin"]
-    n1, n2 = scene["membrane.elements"]
+    model, traj, options = problem.model, problem.trajectory, problem.solver
+    (a1, a2), o = problem.size, problem.origin
+    n1, n2 = problem.elements
     mesh = rectangle_mesh(o, [a1, a2], n1, n2)
-    t = np.linspace(scene["time.start"], scene["time.end"], scene["time.elements"] + 1)
-    traj = trajectory or build_trajectory(scene, "trajectory", [0.0, 0.0], [0.0, 0.0])
+    t = np.linspace(problem.t_start, problem.t_end, problem.time_elements + 1)
     cL, cT = model.wave_speeds()["plane_stress"]
     travel = a1 / cT
     window = traj.motion_window(t[0], t[-1])
-    if scene["checks.causality"] and window is not None:
+    if options.check_causality and window is not None:
         if window[0] - travel < t[0] - 1e-12 or window[1] + travel > t[-1] + 1e-12:
             raise PlanError(
                 f"time.start/time.end: the motion on [{window[0]:g}, {window[1]:g}] s needs actuation "
@@ -212,14 +194,14 @@ def prepare_membrane(scene, trajectory=None):
             f"trajectory.t0: the membrane starts at rest at time.start = {t[0]:g} s, so its edge must be at rest there"
         )
     h_t, h_s = t[1] - t[0], min(a1 / n1, a2 / n2)
-    if scene["checks.mesh"] and cT * h_t / h_s < 0.5:
+    if options.check_mesh and cT * h_t / h_s < 0.5:
         raise PlanError(
             f"time.elements: the mesh is too fine in time against the space elements (c_T h_t / h_s "
             f"= {cT * h_t / h_s:.3g} < 1/2: the discrete problem then amplifies the fastest temporal "
             f"modes across the membrane); use at most about "
             f"{int(2 * cT * (t[-1] - t[0]) / h_s)} time elements or set checks.mesh = false"
         )
-    p = scene["membrane.traction_elements"]
+    p = problem.traction_elements
     knots = o[1] + np.linspace(0.0, a2, p + 1)
     return {
         "model": model,
@@ -251,15 +233,25 @@ def _loss_of_hyperbolicity(system, model, mesh, t, X):
     )
 
 
-def plan_membrane(scene, trajectory=None):
-    """Traction on the actuated edge of a membrane scene (Ex. 4.31).
+def _linear_solver(name):
+    """The sparse LU of the membrane's Newton: kept across steps (``"chord"``) or new at each (``"direct"``)."""
+    from flexible.spacetime.march import ChordSolver
+
+    if name == "chord":
+        return ChordSolver()
+    if name == "direct":
+        return ChordSolver(slow=0.0)  # refactors whenever the residual is not zero: Newton's own tangent
+    raise ValueError(f"solver.linear_solver: the membrane is solved with 'chord' or 'direct' (got {name!r})")
+
+
+def plan_membrane(problem):
+    """Traction on the actuated edge of a membrane (Ex. 4.31).
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        ``scene.kind = "membrane"``.
-    trajectory : ffcontrol.trajectories.Trajectory, optional
-        Displacement of the prescribed edge (2 components) instead of the scene's table.
+    problem : ffcontrol.membrane_problem.MembraneProblem
+        The membrane's inverse problem (:func:`ffcontrol.membrane_problem.from_scene` makes it from a
+        scene; :func:`ffcontrol.plan` also checks a scene's memory first).
 
     Returns
     -------
@@ -270,16 +262,15 @@ def plan_membrane(scene, trajectory=None):
     PlanError
         The window is too short for the waves, the mesh too fine in time,
         Newton fails, or the law stops being hyperbolic somewhere.
+    ValueError
+        A linear solver other than ``"chord"`` or ``"direct"``.
     """
-    from flexible.spacetime.march import ChordSolver
     from flexible.spacetime.newton import NewtonError, newton
     from flexible.spacetime.product import ProductSystem
 
     t_wall = time.perf_counter()
-    from ffcontrol.memory import require_fits
-
-    require_fits(scene)  # from the mesh sizes, before the spatial mesh or the system is built
-    prep = prepare_membrane(scene, trajectory)
+    solver = _linear_solver(problem.solver.linear_solver)
+    prep = prepare_membrane(problem)
     model, mesh, t, traj = prep["model"], prep["mesh"], prep["t"], prep["trajectory"]
     n1, n2 = mesh.shape
     basis = traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
@@ -292,7 +283,6 @@ def plan_membrane(scene, trajectory=None):
         model, mesh, t, x0, np.zeros_like(x0), np.zeros((len(prep["knots"]), 2)), "left", "right", gamma, basis=basis
     )
     d = traj.position(t)
-    solver = ChordSolver()
 
     def tangent(z):
         # the chord method factors the first tangent and seldom another: build one only when asked
@@ -305,8 +295,8 @@ def plan_membrane(scene, trajectory=None):
             system.residual,
             system.initial_guess(),
             solver,
-            tol=scene["solver.tolerance"],
-            max_iterations=scene["solver.max_iterations"],
+            tol=problem.solver.tolerance,
+            max_iterations=problem.solver.max_iterations,
             atol=1e-13,
         )
     except NewtonError as exc:
@@ -320,7 +310,7 @@ def plan_membrane(scene, trajectory=None):
                 f"membrane: {exc}; most likely because the law stops being hyperbolic: in its last iterate "
                 f"{where} (the motion compresses the membrane too much)"
             ) from None
-        p = scene["membrane.traction_elements"]
+        p = problem.traction_elements
         raise PlanError(
             f"membrane: {exc}"
             + (
@@ -358,7 +348,7 @@ def plan_membrane(scene, trajectory=None):
             time_s=info["time_s"],
             factorisations=solver.factorisations,
         ),
-        traction_elements=scene["membrane.traction_elements"],
+        traction_elements=problem.traction_elements,
         wave_speeds=MembraneWaveSpeeds(**prep["wave_speeds"]),
         travel_time_s=prep["travel_time"],
         max_green_strain=float(strain),
@@ -372,7 +362,7 @@ def plan_membrane(scene, trajectory=None):
     s1 = np.unique(mesh.nodes[:, 0])
     s2 = np.unique(mesh.nodes[:, 1])
     return MembranePlan(
-        scene_name=scene["scene.name"],
+        scene_name=problem.scene_name,
         t=t,
         s1=s1,
         s2=s2,
@@ -383,4 +373,5 @@ def plan_membrane(scene, trajectory=None):
         gamma=d,
         trajectory=traj,
         stats=stats,
+        problem=problem,
     )

@@ -6,16 +6,15 @@ import numpy as np
 import pytest
 
 from ffcontrol.cli import examples_dir, main
+from ffcontrol.membrane import plan_membrane, prepare_membrane, traction_basis
 from ffcontrol.scene import load_scene
 from flexible.models.membrane import Membrane
 from flexible.spacetime.elements import rectangle_mesh
 from flexible.spacetime.product import ProductSystem
 
+from membrane_problems import membrane_problem
+
 EXAMPLE = examples_dir() / "ex4_31_membrane.toml"
-
-
-def small(n=4, nt=40, extra=()):
-    return load_scene(EXAMPLE, [f"membrane.elements=[{n}, {n}]", f"time.elements={nt}", *extra])
 
 
 def test_acoustic_tensor_at_rest_gives_the_wave_speeds_of_ex_4_7():
@@ -101,15 +100,57 @@ def test_product_assembly_reproduces_the_1d_space_time_system():
 
 @pytest.fixture(scope="module")
 def plan4():
-    from ffcontrol.membrane import plan_membrane
+    return plan_membrane(membrane_problem(4, 40))
 
-    return plan_membrane(small())
+
+def test_the_problem_in_python_is_the_scenes(plan4):
+    """Ex. 4.31 written in Python (tests/membrane_problems.py) and read from its example file are the same
+    problem: the same traction and motion to round-off, and the plan keeps the problem it solved."""
+    from ffcontrol.membrane_problem import from_scene
+
+    scene = load_scene(EXAMPLE, ["membrane.elements=[4, 4]", "time.elements=40"])
+    problem = from_scene(scene)
+    from_file = plan_membrane(problem)
+    scale = np.abs(from_file.traction).max()
+    assert scale > 0.1
+    np.testing.assert_allclose(plan4.traction, from_file.traction, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(plan4.x, from_file.x, rtol=0, atol=1e-12)
+    assert from_file.problem is problem and plan4.scene_name == "python"
+    assert from_file.scene_name == "ex4_31_membrane" and problem.elements == (4, 4)
+    assert problem.solver.linear_solver == "chord" and problem.solver.tolerance == scene["solver.tolerance"]
+
+
+def test_a_python_trajectory_replaces_the_scenes_table():
+    """``from_scene(scene, trajectory=...)`` plans the given displacement of the edge; half of it needs
+    about half the traction (the strains stay small); a trajectory with three components is refused."""
+    from ffcontrol import trajectories as tr
+    from ffcontrol.membrane_problem import from_scene
+
+    scene = load_scene(EXAMPLE, ["membrane.elements=[2, 2]", "time.elements=20"])
+    half = tr.line([0.0, 0.0], [0.5, 0.5], profile="composite_step", t0=2.0, tf=4.0)
+    full, reduced = plan_membrane(from_scene(scene)), plan_membrane(from_scene(scene, trajectory=half))
+    np.testing.assert_allclose(reduced.gamma, full.gamma / 2, atol=1e-14)
+    ratio = np.abs(reduced.traction).max() / np.abs(full.traction).max()
+    assert 0.45 < ratio < 0.55, ratio
+    with pytest.raises(ValueError, match="3 components"):
+        from_scene(scene, trajectory=tr.line([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]))
+
+
+def test_direct_and_chord_newton_solve_the_same_equations():
+    """A new LU at every Newton step (``linear_solver="direct"``) reaches the traction of the kept LU to the
+    Newton tolerance, with one factorisation per iteration; an unknown linear solver is refused."""
+    chord = plan_membrane(membrane_problem(2, 20))
+    direct = plan_membrane(membrane_problem(2, 20, linear_solver="direct"))
+    assert chord.stats.newton.factorisations == 1
+    assert direct.stats.newton.factorisations == direct.stats.newton.iterations > 1
+    np.testing.assert_allclose(direct.traction, chord.traction, rtol=0, atol=1e-8 * np.abs(chord.traction).max())
+    with pytest.raises(ValueError, match="'chord' or 'direct'"):
+        plan_membrane(membrane_problem(2, 20, linear_solver="march"))
 
 
 def test_discrete_momentum_balance(plan4):
     """Internal forces cancel in the sum over nodes, so the weak form makes C_t (total momentum) = M_t (total
     applied force) hold exactly on the time grid (momentum balance (2.93) of the discrete solution)."""
-    from ffcontrol.membrane import traction_basis
     from flexible.spacetime.product import _time_operators
 
     p = plan4
@@ -140,12 +181,10 @@ def test_membrane_self_convergence():
     """Refining space and time together, the traction converges (knot values at common times; measured
     differences 1.13 and 0.24 N/m, 2x2x20 -> 4x4x40 -> 8x8x80), and the prescribed edge's deviation from its
     target (only two moments of it are prescribed) falls with order 2 (0.0175, 0.0044, 0.0013 m)."""
-    from ffcontrol.membrane import plan_membrane
-
     tc = np.linspace(0, 6, 21)
     F, dev = {}, {}
     for n in (2, 4, 8):
-        p = plan_membrane(small(n, 10 * n, ["checks.mesh=false"]))
+        p = plan_membrane(membrane_problem(n, 10 * n, check_mesh=False))
         F[n] = np.stack([np.interp(tc, p.t, p.traction[:, k, c]) for k in range(2) for c in range(2)])
         dev[n] = p.stats.edge_deviation_max_m
     d1, d2 = np.abs(F[2] - F[4]).max(), np.abs(F[4] - F[8]).max()
@@ -159,8 +198,6 @@ def test_nodal_traction_is_ill_conditioned():
     across the membrane: its condition number grows by about 1e6 from 2x2 to 3x3 elements (measured 5e8, 6e14),
     against a modest growth with a linear traction.  The thesis's unknown count (40 480 at 10 x 10 x 80) is
     that of the nodal traction."""
-    from ffcontrol.membrane import traction_basis
-
     m = Membrane(100.0, 0.3, 1.0)
     cond = {}
     for n in (2, 3):
@@ -183,9 +220,7 @@ def test_nodal_traction_is_ill_conditioned():
             cond[n, p] = np.linalg.cond(S.jacobian(S.initial_guess())[0].toarray())
     assert cond[3, 3] / cond[2, 2] > 1e4, cond
     assert cond[3, 1] / cond[2, 1] < 1e2, cond
-    from ffcontrol.membrane import prepare_membrane
-
-    prep = prepare_membrane(load_scene(EXAMPLE, ["membrane.traction_elements=10"]))
+    prep = prepare_membrane(membrane_problem(10, 80, traction_elements=10))
     mesh = prep["mesh"]
     S = ProductSystem(
         m,
@@ -246,13 +281,11 @@ def test_membrane_plan_verifies_forward(capsys, tmp_path):
     its prescribed edge follows the target to 0.07 % of the 1.41 m path during the motion at 4 x 4 x 40, ten
     times closer than at 2 x 2 x 20 (measured 9.0e-3, 9.5e-4 m), with the energy balance of the forward run
     closed to 1e-4."""
-    from ffcontrol.membrane import plan_membrane
     from ffcontrol.verify.membrane import verify_membrane
 
     errs = []
     for n in (2, 4):
-        scene = small(n, 10 * n, ["checks.mesh=false"])
-        v = verify_membrane(plan_membrane(scene), scene)
+        v = verify_membrane(plan_membrane(membrane_problem(n, 10 * n, check_mesh=False)))
         errs.append(v.settings["max_tracking_error_during_motion_m"])
         assert v.settings["energy_balance_relative"] < 1e-4
     assert errs[1] < 1e-3 * v.distance and errs[0] > 5 * errs[1], errs
@@ -282,15 +315,13 @@ def test_small_amplitude_limit_is_linear_plane_stress():
     """Moved by 1e-3 m and 2e-3 m along s_1, the nonlinear membrane's traction approaches that of linear plane-
     stress elasticity (Ex. 4.7, the law of the wave speed (4.44)): the relative difference is O(amplitude),
     halving with it (measured 1.7e-6, 8.5e-7; ratio 2.0)."""
-    from ffcontrol.membrane import prepare_membrane, traction_basis
     from flexible.models.membrane import LinearMembrane
     from flexible.spacetime.march import DirectSolver
     from flexible.spacetime.newton import newton
 
     diffs = []
     for amp in (2e-3, 1e-3):
-        scene = small(3, 30, [f"trajectory.displacement=[{amp}, 0.0]"])
-        prep = prepare_membrane(scene)
+        prep = prepare_membrane(membrane_problem(3, 30, displacement=(amp, 0.0)))
         mesh, t, traj = prep["mesh"], prep["t"], prep["trajectory"]
         basis = traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
         F = {}

@@ -12,14 +12,12 @@ import re
 import stat
 import types
 from html.parser import HTMLParser
-from pathlib import Path
 
 import numpy as np
 import pytest
 from matplotlib.image import imread
 
 from ffcontrol.membrane import plan_membrane
-from ffcontrol.scene import load_scene
 from ffcontrol.viz.membrane import edge_deviation, write_membrane_plots
 from ffcontrol.viz.membrane_animation import (
     MAX_FRAMES,
@@ -29,16 +27,14 @@ from ffcontrol.viz.membrane_animation import (
 )
 
 from browser import body_data, run_chromium
+from membrane_problems import membrane_problem
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 PNGS = ["membrane_snapshots.png", "traction.png", "edge_deviation.png"]
 
 
 @pytest.fixture(scope="module")
 def plan():
-    return plan_membrane(
-        load_scene(EXAMPLES / "ex4_31_membrane.toml", ["membrane.elements=[4, 4]", "time.elements=40"])
-    )
+    return plan_membrane(membrane_problem(4, 40))
 
 
 @pytest.fixture(scope="module")

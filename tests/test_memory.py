@@ -95,6 +95,7 @@ def test_time_major_bandwidth(example, stem, key, n_s, n_t):
 
 def _product_system(example, n1, n2, nt, p):
     from ffcontrol import membrane
+    from ffcontrol.membrane_problem import from_scene
     from flexible.spacetime.product import ProductSystem
 
     scene = load_scene(
@@ -107,7 +108,7 @@ def _product_system(example, n1, n2, nt, p):
             "checks.causality=false",
         ],
     )
-    prep = membrane.prepare_membrane(scene)
+    prep = membrane.prepare_membrane(from_scene(scene))
     mesh, traj = prep["mesh"], prep["trajectory"]
     basis = membrane.traction_basis(mesh.nodes[mesh.boundaries["left"], 1], prep["knots"])
     return ProductSystem(
@@ -197,11 +198,10 @@ def test_estimate_is_what_the_solver_allocates(example, stem, sets):
 _RSS_SCRIPT = textwrap.dedent("""
     import json, resource, sys
     from ffcontrol.scene import Scene, load_scene
+    from ffcontrol import kinds
     from ffcontrol.memory import current_bytes, estimate
-    from ffcontrol.planner import plan
-    from ffcontrol.membrane import plan_membrane
     scene = load_scene(sys.argv[1], sys.argv[2:])
-    run = plan_membrane if scene["scene.kind"] == "membrane" else plan
+    run = kinds.get(scene["scene.kind"]).plan
     warm = Scene(scene)
     for key in ("rope.elements", "beam.elements"):
         if key in warm:
@@ -294,20 +294,28 @@ def test_huge_meshes_are_refused_before_anything_is_built(
 
 
 def test_api_entry_points_refuse_before_building(example, nothing_built):
+    import ffcontrol
     from ffcontrol.arm import plan_arm
     from ffcontrol.cascade import plan_transport
-    from ffcontrol.membrane import plan_membrane
     from ffcontrol.planner import plan
 
     cases = [
         (plan, "ex4_24_string_line", "rope.elements=100000000"),
         (plan_transport, "ex5_3_cooperative", "time.elements=100000000"),
         (plan_arm, "ex5_arm", "beam.elements=100000000"),
-        (plan_membrane, "ex4_31_membrane", "membrane.elements=[3000,3000]"),
+        (ffcontrol.plan, "ex4_31_membrane", "membrane.elements=[3000,3000]"),
     ]
     for entry, stem, override in cases:
         with pytest.raises(PlanError, match=f"^{override.split('=')[0]}: the plan needs"):
             entry(load_scene(example(stem), [override]))
+    # a membrane's problem holds nothing of the mesh's size, and its kind's planner refuses it as well
+    from ffcontrol import kinds
+    from ffcontrol.membrane_problem import from_scene
+
+    huge = load_scene(example("ex4_31_membrane"), ["membrane.elements=[3000,3000]"])
+    assert from_scene(huge).elements == (3000, 3000)
+    with pytest.raises(PlanError, match="^membrane.elements: the plan needs"):
+        kinds.get("membrane").plan(huge)
 
 
 def test_require_fits_against_the_available_memory(example):

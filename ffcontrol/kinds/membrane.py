@@ -74,7 +74,7 @@ class Membrane(Kind):
     summary = "the plane-stress `membrane` of Ex. 4.31"
     uses = PLANNED + SPACE_TIME + TRAJECTORY
     tables = ("membrane",)
-    plan_modules = ("ffcontrol.membrane", "flexible.spacetime.product")
+    plan_modules = ("ffcontrol.membrane", "ffcontrol.membrane_problem", "flexible.spacetime.product")
     verify_modules = ("ffcontrol.verify.membrane",)
     infer_rank = 30
     tolerance = 0.01
@@ -109,8 +109,11 @@ class Membrane(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.membrane import plan_membrane
+        from ffcontrol.membrane_problem import from_scene
+        from ffcontrol.memory import require_fits
 
-        return plan_membrane(scene, **options)
+        require_fits(scene)  # from the mesh sizes, before the spatial mesh or the system is built
+        return plan_membrane(from_scene(scene, **options))
 
     def report(self, plan, scene):
         st = plan.stats
@@ -148,16 +151,18 @@ class Membrane(Kind):
     def check(self, scene, estimate):
         from ffcontrol.footprint import product_counts
         from ffcontrol.membrane import prepare_membrane
+        from ffcontrol.membrane_problem import from_scene
         from ffcontrol.memory import describe
 
-        prep = prepare_membrane(scene)
+        problem = from_scene(scene)
+        prep = prepare_membrane(problem)
         n1, n2 = prep["mesh"].shape
         nt = len(prep["t"]) - 1
-        p = scene["membrane.traction_elements"]
+        p = problem.traction_elements
         counts = product_counts(n1, n2, nt, p)
         cL, cT = prep["wave_speeds"]["plane_stress"]
         pl, _ = prep["wave_speeds"]["plane_strain"]
-        yield f"scene {scene['scene.name']}: valid (membrane)"
+        yield f"scene {problem.scene_name}: valid (membrane)"
         yield (
             f"  wave speeds of the linearised law (Ex. 4.7): plane stress c_L {cL:.4g}, c_T {cT:.4g} m/s; plane "
             f"strain c_L {pl:.4g} m/s; the slowest wave crosses the membrane in {prep['travel_time']:.4g} s"
@@ -182,8 +187,9 @@ class Membrane(Kind):
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.membrane import verify_membrane
+        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_membrane(plan, scene, steps=steps)
+        return verify_membrane(plan, VerifyOptions.from_scene(scene, elements, steps))
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.membrane import write_membrane_plots

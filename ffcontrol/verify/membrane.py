@@ -30,20 +30,19 @@ from ffcontrol.verify.result import Verification
 REFINE = 2
 
 
-def verify_membrane(result, scene, refine=REFINE, steps=None):
+def verify_membrane(result, options=None, refine=REFINE):
     """Simulate the membrane forward with the planned traction; the error of its prescribed edge.
 
     Parameters
     ----------
     result : ffcontrol.membrane.MembranePlan
-        The plan: its time nodes, traction and prescribed edge motion.
-    scene : ffcontrol.scene.Scene
-        The membrane's material, reference rectangle, mesh and ``verify.steps``.
+        The plan: its time nodes, traction and prescribed edge motion; its problem's law, rectangle
+        and mesh are simulated.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        The least number of time steps (default four per time element of the plan; stability may
+        ask for more).  ``elements`` does not apply: the forward mesh is set by ``refine``.
     refine : int
         Elements of the forward model per element of the plan, in each direction.
-    steps : int, optional
-        Least number of time steps (default ``verify.steps``, else four per
-        time element of the plan); stability may ask for more.
 
     Returns
     -------
@@ -52,25 +51,30 @@ def verify_membrane(result, scene, refine=REFINE, steps=None):
         prescribed edge; ``error`` is the largest distance of an edge node
         from its target at each output time.
     """
+    from ffcontrol.verify.options import VerifyOptions
+
+    options = options or VerifyOptions()
     t_wall = time.perf_counter()
-    n1, n2 = scene["membrane.elements"]
+    problem = result.problem
+    model = problem.model
+    n1, n2 = problem.elements
+    o, a = problem.origin, problem.size
     run = simulate_membrane(
-        scene["membrane.E"],
-        scene["membrane.nu"],
-        scene["membrane.rho"],
-        scene["membrane.thickness"],
-        scene["membrane.origin"],
-        scene["membrane.size"],
+        model.E,
+        model.nu,
+        model.rho,
+        model.thickness,
+        o,
+        a,
         refine * n1,
         refine * n2,
         result.t,
         result.traction_s2,
         result.traction,
-        steps=int(steps or scene["verify.steps"] or 4 * (len(result.t) - 1)),
+        steps=options.steps_or(4 * (len(result.t) - 1)),
     )
     if not np.all(np.isfinite(run.right)):
         raise RuntimeError("the forward simulation of the membrane returned non-finite positions")
-    o, a = scene["membrane.origin"], scene["membrane.size"]
     s2 = o[1] + np.linspace(0.0, a[1], refine * n2 + 1)
     ref = np.stack([np.full_like(s2, o[0] + a[0]), s2], axis=1)
     target = ref[None] + result.gamma[:, None, :]
@@ -86,7 +90,7 @@ def verify_membrane(result, scene, refine=REFINE, steps=None):
         error=gap.max(axis=1),
         distance=float(np.sum(np.linalg.norm(np.diff(result.gamma, axis=0), axis=1))),
         runtime_s=time.perf_counter() - t_wall,
-        size=float(scene["membrane.size"][0]),
+        size=float(a[0]),
         settings={
             "model": f"independent Q4 membrane, {refine * n1} x {refine * n2} elements, lumped mass, "
             f"central differences",
