@@ -6,9 +6,11 @@ import json
 import numpy as np
 import pytest
 
-from ffcontrol import load_scene, plan
+from problems import string_problem
+
 from ffcontrol.cli import main
-from ffcontrol.verify import verify
+from ffcontrol.planner import plan_problem
+from ffcontrol.verify.rope import verify_rope
 
 
 def _rates(errors):
@@ -17,19 +19,19 @@ def _rates(errors):
 
 
 @pytest.mark.parametrize(
-    "stem, levels, rms_finest",
+    "case, levels, rms_finest",
     [
-        # measured RMS rates 1.91, 1.73 (C^1 smooth step (4.101) limits them below 2); finest RMS 4.5e-4 m
-        ("ex4_24_string_line", [(12, 36), (25, 75), (50, 150)], 1e-3),
-        # measured RMS rates 2.27, 1.54; finest RMS 6.3e-5 m
-        ("ex4_25_string_mass", [(12, 48), (25, 100), (50, 200)], 2e-4),
+        # Ex. 4.24: measured RMS rates 1.91, 1.73 (C^1 smooth step (4.101) limits them below 2); finest
+        # RMS 4.5e-4 m
+        ("line", [(12, 36), (25, 75), (50, 150)], 1e-3),
+        # Ex. 4.25: measured RMS rates 2.27, 1.54; finest RMS 6.3e-5 m
+        ("mass", [(12, 48), (25, 100), (50, 200)], 2e-4),
     ],
 )
-def test_tracking_error_converges(example, stem, levels, rms_finest):
+def test_tracking_error_converges(case, levels, rms_finest):
     max_err, rms_err = [], []
     for ns, nt in levels:
-        scene = load_scene(example(stem), [f"rope.elements={ns}", f"time.elements={nt}"])
-        v = verify(plan(scene), scene)
+        v = verify_rope(plan_problem(string_problem(case, ns, nt)))
         max_err.append(v.max_error)
         rms_err.append(v.rms_error)
     assert np.all(np.diff(max_err) < 0) and np.all(np.diff(rms_err) < 0), (max_err, rms_err)
@@ -38,25 +40,23 @@ def test_tracking_error_converges(example, stem, levels, rms_finest):
     assert rms_err[-1] < rms_finest
 
 
-def test_helix_verification_converges_with_order_two(example):
+def test_helix_verification_converges_with_order_two():
     """Ex. 4.26: the phase of the helix is C^3, and the tracking error falls with order 2."""
     errs = []
     for ns, nt in ((8, 75), (16, 150)):
-        scene = load_scene(example("ex4_26_string_helix"), [f"rope.elements={ns}", f"time.elements={nt}"])
-        errs.append(verify(plan(scene), scene).rms_error)
+        errs.append(verify_rope(plan_problem(string_problem("helix", ns, nt))).rms_error)
     assert _rates(errs)[0] > 1.8, errs
 
 
-def test_unverified_actuation_would_not_track(example):
+def test_unverified_actuation_would_not_track():
     """The check is not trivially satisfied: the static suspension force instead of the plan's
     actuation leaves the load at rest, so behind by the whole displacement sqrt(2) m at the end
     (measured 1.41424 m: 2e-5 relative more, the offset between the plan's and the verifier's
     equilibria); the plan's actuation tracks to 2.8e-3 m."""
-    scene = load_scene(example("ex4_25_string_mass"), ["rope.elements=12", "time.elements=48"])
-    result = plan(scene)
-    good = verify(result, scene)
+    result = plan_problem(string_problem("mass", 12, 48))
+    good = verify_rope(result)
     result.u = np.tile(result.u[0], (len(result.t), 1))
-    bad = verify(result, scene)
+    bad = verify_rope(result)
     assert good.max_error < 0.01
     assert bad.max_error == pytest.approx(np.sqrt(2), rel=1e-4)
 
@@ -97,7 +97,8 @@ def test_verify_writes_npz_and_summary(capsys, tmp_path, example):
 
 def test_verification_of_prescribed_end_force():
     """Rem. 2.3: with a prescribed end force the forward model applies it too (measured 6.6e-4 m)."""
-    from ffcontrol import scene_from_dict
+    from ffcontrol import plan, scene_from_dict
+    from ffcontrol.verify import verify
 
     scene = scene_from_dict(
         {
