@@ -34,6 +34,16 @@ def _string_problem(n_s=12, n_t=36, **solver):
     )
 
 
+@pytest.mark.parametrize("case, stem", [("circle", "ex4_29_beam_circle"), ("line", "ex4_30_beam_line")])
+def test_the_beams_of_the_examples_in_python_are_their_scenes_problems(example, case, stem):
+    from problems import beam_problem
+
+    from_file = plan(load_scene(example(stem), ["beam.elements=5", "time.elements=25"]))
+    in_python = plan_problem(beam_problem(case, 5, 25))
+    np.testing.assert_allclose(in_python.u, from_file.u, rtol=0, atol=1e-12 * np.abs(from_file.u).max())
+    np.testing.assert_allclose(in_python.x, from_file.x, rtol=0, atol=1e-12)
+
+
 def test_a_problem_in_python_is_the_scenes_problem(example):
     from_file = plan(load_scene(example("ex4_24_string_line"), ["rope.elements=12", "time.elements=36"]))
     in_python = plan_problem(_string_problem())

@@ -7,13 +7,17 @@ verifier adds the difference, and the tests show both that this makes the two mo
 and that leaving it out would matter at the examples' stretches.
 """
 
+import dataclasses
 import json
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from ffcontrol import load_scene, plan, scene_from_dict
+from problems import beam_problem
+
+from ffcontrol import plan, scene_from_dict
+from ffcontrol.planner import plan_problem
 from ffcontrol.cli import main
 from ffcontrol.verify import verify
 from ffcontrol.verify.beam import axial_correction, verify_beam
@@ -28,8 +32,8 @@ def _rates(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-@pytest.mark.parametrize("stem", ["ex4_29_beam_circle", "ex4_30_beam_line"])
-def test_tracking_error_converges(example, stem):
+@pytest.mark.parametrize("case", ["circle", "line"])
+def test_tracking_error_converges(case):
     """Plan 5x25, 10x50, 20x100 (verification 2x the elements, 4x the steps).
 
     Measured rates (successive levels):
@@ -43,8 +47,7 @@ def test_tracking_error_converges(example, stem):
     """
     err = {"max": [], "rms": [], "theta_max": [], "theta_rms": []}
     for ns, nt in ((5, 25), (10, 50), (20, 100)):
-        scene = load_scene(example(stem), [f"beam.elements={ns}", f"time.elements={nt}"])
-        v = verify(plan(scene), scene)
+        v = verify_beam(plan_problem(beam_problem(case, ns, nt)))
         assert v.settings["model"] == "Exudyn ObjectBeamGeometricallyExact2D"
         err["max"].append(v.max_error)
         err["rms"].append(v.rms_error)
@@ -59,14 +62,13 @@ def test_tracking_error_converges(example, stem):
     assert err["max"][-1] < 7e-3 and err["theta_max"][-1] < 6e-3
 
 
-def test_unverified_actuation_would_not_track(example):
+def test_unverified_actuation_would_not_track():
     """The check is not trivially satisfied: the static (here zero) actuation instead of the plan's
     leaves the end at its start, about the whole chord (sqrt 2 m) and a quarter turn away."""
-    scene = load_scene(example("ex4_29_beam_circle"), ["beam.elements=10", "time.elements=50"])
-    result = plan(scene)
-    good = verify(result, scene)
+    result = plan_problem(beam_problem("circle", 10, 50))
+    good = verify_beam(result)
     result.u = np.tile(result.u[0], (len(result.t), 1))
-    bad = verify(result, scene)
+    bad = verify_beam(result)
     assert good.max_error < 0.03 < 1.3 < bad.max_error
     assert good.settings["max_theta_error_rad"] < 0.03 < 1.5 < bad.settings["max_theta_error_rad"]
 
@@ -183,14 +185,14 @@ def test_gravity_and_end_body_hold_the_plans_equilibrium():
 
 
 @pytest.mark.parametrize("EA, ratio", [(1.0, 5.0), (100.0, None)])
-def test_axial_law_effect(example, EA, ratio):
+def test_axial_law_effect(EA, ratio):
     """Ex. 4.30 at 10x50: with EA = 1 (stretch 0.47..1.67) the linear law gives 0.143 m instead of
     0.0135 m and does not converge (0.143 m at 20x100 too); with EA = 100 (stretch 0.98..1.02) both
     give 9.05e-3 m (0.1 % apart)."""
-    scene = load_scene(example("ex4_30_beam_line"), ["beam.elements=10", "time.elements=50", f"beam.EA={EA}"])
-    result = plan(scene)
-    hyper = verify_beam(result, VerifyOptions.from_scene(scene))
-    linear = verify_beam(result, VerifyOptions.from_scene(scene), axial_law="linear")
+    base = beam_problem("line", 10, 50)
+    result = plan_problem(dataclasses.replace(base, model=PlanarBeam(EA, 1.0, 1.0, 1.0, 1.0, 1.0, gravity=(0.0, 0.0))))
+    hyper = verify_beam(result)
+    linear = verify_beam(result, axial_law="linear")
     if ratio is not None:
         assert linear.max_error > ratio * hyper.max_error, (linear.max_error, hyper.max_error)
     else:
