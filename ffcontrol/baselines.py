@@ -1,34 +1,60 @@
 """The sequential baselines (docs/why_spacetime.md): shared by ``ffcontrol baseline``,
 ``ffcontrol bench --methods all`` and the tests.
 
-Two kinds of rope scene have them: the linear bar (``d = 1``, ``rope.law =
-'linear'``), measured against the analytic actuation (2.22), and the
-geometrically exact string (any other rope scene), measured against the
-space-time plan on the same mesh, for there is no analytic solution.
+Two kinds of rope problem (:class:`ffcontrol.problem.ContinuumProblem`) have them: the linear bar
+(``d = 1``, the linear law), measured against the analytic actuation (2.22), and the geometrically
+exact string (any other rope), measured against the space-time plan on the same mesh, for there is no
+analytic solution.  A rope scene becomes such a problem through :func:`ffcontrol.problem.from_scene`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ffcontrol.planner import prepare
+from ffcontrol.planner import prepare_problem
 from ffcontrol.errors import SceneError
 from flexible.analytic import bar_actuation
 
 
-def bar_problem(scene):
-    """What the baselines need of a linear bar scene.
+def rope_problem(scene):
+    """The inverse problem of a rope scene, the only kind the baselines are written for.
 
     Parameters
     ----------
     scene : ffcontrol.scene.Scene
-        A rope scene with d = 1 and ``rope.law = "linear"``.
+
+    Returns
+    -------
+    ffcontrol.problem.ContinuumProblem
+
+    Raises
+    ------
+    SceneError
+        The scene is not a rope scene.
+    """
+    from ffcontrol import kinds, problem
+    from ffcontrol.kinds.rope import KIND as ROPE
+
+    if kinds.get(scene["scene.kind"]) is not ROPE:
+        raise SceneError(
+            f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got {scene['scene.kind']!r})"
+        )
+    return problem.from_scene(scene)
+
+
+def bar_problem(problem):
+    """What the baselines need of a linear bar.
+
+    Parameters
+    ----------
+    problem : ffcontrol.problem.ContinuumProblem
+        A rope with d = 1 and the linear law.
 
     Returns
     -------
     model : flexible.models.string.String
     times : ndarray
-        The scene's time nodes.
+        The problem's time nodes.
     displacement : callable
         ``displacement(times) -> (u, u', u'')`` of ``s = L`` from its rest position (exact, by AD).
     exact : ndarray
@@ -37,14 +63,14 @@ def bar_problem(scene):
     Raises
     ------
     SceneError
-        The scene is not a linear bar.
+        The problem is not a linear bar.
     """
-    if not _is_rope(scene) or scene.dim != 1 or scene["rope.law"] != "linear":
+    if not _is_rope(problem) or not _linear_bar(problem):
         raise SceneError(
             "scene.kind: the baselines solve the linear bar (a rope scene with d = 1 and "
             "rope.law = 'linear', like examples/ex4_23_bar.toml)"
         )
-    prep = prepare(scene)
+    prep = prepare_problem(problem)
     servo, model, t = prep["servo"], prep["model"], prep["mesh"].t
     x0 = servo.position(t[:1])[0, 0]
 
@@ -56,21 +82,25 @@ def bar_problem(scene):
     return model, t, displacement, exact
 
 
-def _is_rope(scene):
-    """Whether the scene is of the rope kind, the only one the sequential baselines are written for."""
+def _is_rope(problem):
+    """Whether the problem is of the rope kind, the only one the sequential baselines are written for."""
     from ffcontrol import kinds
     from ffcontrol.kinds.rope import KIND as ROPE
 
-    return kinds.get(scene["scene.kind"]) is ROPE
+    return kinds.get(problem.kind) is ROPE
 
 
-def is_bar(scene):
-    """Whether a rope scene is the linear bar or a string.
+def _linear_bar(problem):
+    return problem.model.n_fields == 1 and problem.model.law == "linear"
+
+
+def is_bar(problem):
+    """Whether a rope problem is the linear bar or a string.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A rope scene.
+    problem : ffcontrol.problem.ContinuumProblem
+        A rope.
 
     Returns
     -------
@@ -80,56 +110,55 @@ def is_bar(scene):
     Raises
     ------
     SceneError
-        The scene is not a rope scene.
+        The problem is not a rope.
     """
-    if not _is_rope(scene):
+    if not _is_rope(problem):
         raise SceneError(
-            f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got {scene['scene.kind']!r})"
+            f"scene.kind: the baselines solve a rope scene, a linear bar or a string (got {problem.kind!r})"
         )
-    return scene.dim == 1 and scene["rope.law"] == "linear"
+    return _linear_bar(problem)
 
 
-def string_problem(scene):
-    """What the baselines need of a string scene.
+def string_problem(problem):
+    """What the baselines need of a string.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A rope scene other than the linear bar.
+    problem : ffcontrol.problem.ContinuumProblem
+        A rope other than the linear bar.
 
     Returns
     -------
     prep : dict
-        :func:`ffcontrol.planner.prepare` of the scene (``model``, ``servo``, ``mesh``, ``X0``, ...).
+        :func:`ffcontrol.planner.prepare_problem` of it (``model``, ``servo``, ``mesh``, ``X0``, ...).
     reference : ffcontrol.planner.ContinuumPlan
-        The space-time plan of the scene, on its mesh: the reference, for a string has no analytic
-        actuation.
+        Its space-time plan, on its mesh: the reference, for a string has no analytic actuation.
 
     Raises
     ------
     SceneError
         The scene is not a rope, or it is the linear bar (:func:`bar_problem`).
     """
-    from ffcontrol.planner import plan
+    from ffcontrol.planner import plan_problem
 
-    if is_bar(scene):
+    if is_bar(problem):
         raise SceneError("scene.kind: a linear bar's baselines are measured against (2.22): use bar_problem")
-    return prepare(scene), plan(scene)
+    return prepare_problem(problem), plan_problem(problem)
 
 
-def run(scene, method, discretisation="consistent", problem=None):
-    """One baseline on a bar or string scene at its mesh: ``method`` is ``"sequential"`` or ``"ocp"``.
+def run(problem, method, discretisation="consistent", prepared=None):
+    """One baseline on a bar or string at its mesh: ``method`` is ``"sequential"`` or ``"ocp"``.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        A rope scene: the linear bar (``d = 1``, ``rope.law = 'linear'``) or a string.
+    problem : ffcontrol.problem.ContinuumProblem
+        A rope: the linear bar (``d = 1``, the linear law) or a string.
     method : {"sequential", "ocp"}
     discretisation : {"consistent", "trigonometric", "lumped"}
         Of the bar; a string has consistent masses only.
-    problem : tuple, optional
-        :func:`string_problem` of the scene, if already at hand (a string scene only; it saves the
-        space-time solve).
+    prepared : tuple, optional
+        :func:`string_problem` of it, if already at hand (a string only; it saves the space-time
+        solve).
 
     Returns
     -------
@@ -144,11 +173,11 @@ def run(scene, method, discretisation="consistent", problem=None):
     """
     if method not in ("sequential", "ocp"):
         raise ValueError(f"method must be 'sequential' or 'ocp' (got {method!r})")
-    if not is_bar(scene):
+    if not is_bar(problem):
         if discretisation != "consistent":
             raise ValueError(f"the string baselines have consistent masses only (got {discretisation!r})")
-        prep, ref = problem if problem is not None else string_problem(scene)
-        args = (prep["model"], scene["rope.elements"], prep["servo"], prep["mesh"].t, prep["X0"])
+        prep, ref = prepared if prepared is not None else string_problem(problem)
+        args = (prep["model"], problem.elements, prep["servo"], prep["mesh"].t, prep["X0"])
         if method == "sequential":
             from flexible.sequential.dae import sequential_string
 
@@ -158,8 +187,8 @@ def run(scene, method, discretisation="consistent", problem=None):
 
             u, info = ocp_string(*args)
         return u, ref.u, info
-    model, t, displacement, exact = bar_problem(scene)
-    p = scene["rope.elements"]
+    model, t, displacement, exact = bar_problem(problem)
+    p = problem.elements
     if method == "sequential":
         from flexible.sequential.dae import sequential_bar
 

@@ -5,13 +5,19 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffcontrol.planner import plan, prepare
-from ffcontrol.scene import load_scene
+from problems import string_problem
+
+from ffcontrol.planner import plan_problem, prepare_problem
 from flexible.sequential.dae import SequentialError, sequential_bar
 
 BAR = Path(__file__).resolve().parents[1] / "examples" / "ex4_23_bar.toml"
 STRING = BAR.parent / "ex4_24_string_line.toml"
 SMOOTH = ["trajectory.profile='composite_step'"]
+
+
+def smooth(case, n_s, n_t):
+    """The bar of Ex. 4.23 or the string of Ex. 4.24 with the C3 composite step instead of their profile."""
+    return string_problem(case, n_s, n_t, profile="composite_step")
 
 
 @pytest.mark.slow
@@ -21,7 +27,7 @@ def test_sequential_inverse_blows_up_while_space_time_converges():
     window, errors 9e6 and 1e7 times the actuation), while the ST-FEM's error falls with order 2."""
     from ffcontrol.baselines import bar_problem
 
-    model, t, displacement, exact = bar_problem(load_scene(BAR, SMOOTH))
+    model, t, displacement, exact = bar_problem(smooth("bar", 10, 50))
     blew = []
     for p in (2, 4):
         u, info = sequential_bar(p, "consistent", displacement, t, model.EA, model.rhoA, model.length)
@@ -29,12 +35,7 @@ def test_sequential_inverse_blows_up_while_space_time_converges():
         blew.append(info["blew_up_at"])
         assert np.nanmax(np.abs(u - exact)) > 100 * np.abs(exact).max()
     assert blew[1] < blew[0]
-    errors = [
-        plan(
-            load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"])
-        ).stats.analytic_relative_error_max
-        for n in (5, 10, 20)
-    ]
+    errors = [plan_problem(smooth("bar", n, 4 * n)).stats.analytic_relative_error_max for n in (5, 10, 20)]
     assert np.all(np.log2(np.array(errors[:-1]) / np.array(errors[1:])) > 1.8), errors
 
 
@@ -51,7 +52,7 @@ def test_optimal_control_baseline_tracks_but_its_actuation_converges_slowly():
     for n in (5, 10):
         from ffcontrol.baselines import run
 
-        u, exact, info = run(load_scene(BAR, SMOOTH + [f"rope.elements={n}", f"time.elements={4 * n}"]), "ocp")
+        u, exact, info = run(smooth("bar", n, 4 * n), "ocp")
         assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-3
         errors.append(np.abs(u - exact).max() / np.abs(exact).max())
     assert errors[1] < errors[0] / 4 and errors[1] > 0.5  # converging, but still off by its own size
@@ -91,15 +92,14 @@ def test_sequential_string_runs_away():
     space-time plan on the same mesh is within a few per cent of a 25 x 75 one."""
     from flexible.sequential.dae import sequential_string
 
-    ex = Path(BAR).parent / "ex4_24_string_line.toml"
-    scene = load_scene(ex, ["rope.elements=5", "time.elements=15"] + SMOOTH)
-    prep = prepare(scene)
-    coarse = plan(scene)
+    problem = smooth("line", 5, 15)
+    prep = prepare_problem(problem)
+    coarse = plan_problem(problem)
     u, info = sequential_string(prep["model"], 5, prep["servo"], prep["mesh"].t, prep["X0"])
     assert info["failed"] and info["blew_up_at"] is not None and info["blew_up_at"] < prep["mesh"].t[-1]
     assert np.nanmax(np.abs(u - coarse.u)) > 100 * np.abs(coarse.u).max()
     np.testing.assert_allclose(u[0], coarse.u[0], rtol=1e-9)  # both start from the same rest
-    fine = plan(load_scene(ex, ["rope.elements=25", "time.elements=75"] + SMOOTH))
+    fine = plan_problem(smooth("line", 25, 75))
     ref = np.stack([np.interp(coarse.t, fine.t, fine.u[:, k]) for k in range(2)], axis=1)
     assert np.abs(coarse.u - ref).max() < 0.05 * np.abs(ref).max()
 
@@ -113,13 +113,12 @@ def test_string_ocp_tracks_and_its_actuation_approaches_the_space_time_plan():
 
     errors = []
     for n in (5, 10):
-        scene = load_scene(STRING, [f"rope.elements={n}", f"time.elements={6 * n}"] + SMOOTH)
-        u, ref, info = run(scene, "ocp")
+        u, ref, info = run(smooth("line", n, 6 * n), "ocp")
         assert info["status"] == "Solve_Succeeded" and info["tracking_error"] < 1e-4
         np.testing.assert_allclose(u[[0, -1]], [[0.0, 9.81]] * 2, atol=1e-9)  # rest to rest: holds the weight
         errors.append(np.abs(u - ref).max() / np.abs(ref).max())
     assert errors[1] < errors[0] / 2, errors
-    prep = prepare(scene)
+    prep = prepare_problem(smooth("line", 10, 60))
     from flexible.models.string import String
     from flexible.sequential.optimal_control import string_internal_force
     from flexible.semidiscrete import internal_force

@@ -115,10 +115,11 @@ def measure(spec):
 
 def _baseline(scene, method):
     """A sequential baseline on a bar scene: wall time and the error against (2.22)."""
-    from ffcontrol.baselines import run
+    from ffcontrol.baselines import rope_problem, run
 
+    problem = rope_problem(scene)
     t0 = time.perf_counter()
-    u, exact, info = run(scene, method)
+    u, exact, info = run(problem, method)
     wall = time.perf_counter() - t0
     ns, nt = scene["rope.elements"], scene["time.elements"]
     # a run that went away before the end of the window has no actuation there: no finite error

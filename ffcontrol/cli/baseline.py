@@ -35,17 +35,18 @@ def baseline_command(args):
     """
     import time as _time
     import numpy as np
-    from ffcontrol.baselines import bar_problem, is_bar, run, string_problem
-    from ffcontrol.planner import plan
+    from ffcontrol.baselines import bar_problem, is_bar, rope_problem, run, string_problem
+    from ffcontrol.planner import plan_problem
     from ffcontrol.scene import load_scene
     from flexible.sequential.dae import SequentialError
 
     scene = load_scene(args.scene, args.set)
-    bar = is_bar(scene)
+    rope = rope_problem(scene)
+    bar = is_bar(rope)
     t0 = _time.perf_counter()
     if bar:
-        _, t, _, reference = bar_problem(scene)
-        ref = plan(scene)
+        _, t, _, reference = bar_problem(rope)
+        ref = plan_problem(rope)
         problem = None
         print(
             f"{scene['scene.name']}: bar of {scene['rope.elements']} elements, {len(t) - 1} time steps; error "
@@ -57,7 +58,7 @@ def baseline_command(args):
         )
         kinds = ("consistent", "trigonometric", "lumped")
     else:
-        problem = string_problem(scene)
+        problem = string_problem(rope)
         ref = problem[1]
         reference = ref.u
         print(
@@ -71,7 +72,7 @@ def baseline_command(args):
     for kind in kinds:
         label = f"sequential DAE, {kind} {'basis' if kind == 'trigonometric' else 'mass'}"
         try:
-            u, _, info = run(scene, "sequential", kind, problem=problem)
+            u, _, info = run(rope, "sequential", kind, prepared=problem)
         except SequentialError as exc:
             print(f"  {label}: refused: {exc}")
             runs.append((label, None, {"refused": str(exc)}))
@@ -88,7 +89,7 @@ def baseline_command(args):
         )
         runs.append((label, u, info))
     if args.ocp:
-        u, _, info = run(scene, "ocp", problem=problem)
+        u, _, info = run(rope, "ocp", prepared=problem)
         label = "optimal control (IPOPT, consistent mass)"
         print(
             f"  {label}: {_relative_error(u, reference):.3e} in {info['runtime_s']:.3f} s, tracking error "
