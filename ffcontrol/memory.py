@@ -126,25 +126,53 @@ def current_bytes():
 
 
 # -- closed-form counts ----------------------------------------------------------
-def _dominant_key(scene, total, parallel=None):
+def _dominant_key(footprint, sizes, total):
     """The mesh key whose doubling grows the estimate most (ties: the one with more elements)."""
-    kind = kinds.get(scene["scene.kind"])
-    keys = kind.mesh_keys(scene)
-    if len(keys) == 1:
-        return keys[0]
+    if len(sizes) == 1:
+        return next(iter(sizes))
     growth = {}
-    for key in keys:
-        value = scene[key]
+    for key, value in sizes.items():
         if isinstance(value, (list, tuple)):
             g = max(
-                kind.footprint(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]}, parallel)["total"]
+                footprint({key: [2 * v if i == j else v for j, v in enumerate(value)]})["total"]
                 for i in range(len(value))
             )
         else:
-            g = kind.footprint(scene, {key: 2 * value}, parallel)["total"]
+            g = footprint({key: 2 * value})["total"]
         size = value[0] * value[1] if isinstance(value, (list, tuple)) else value
         growth[key] = (round(g / max(total, 1), 1), size)
-    return max(keys, key=lambda k: growth[k])
+    return max(sizes, key=lambda k: growth[k])
+
+
+def footprint_estimate(footprint, sizes):
+    """The :class:`MemoryEstimate` of a plan whose closed-form footprint is known, before anything is built.
+
+    Parameters
+    ----------
+    footprint : callable
+        ``footprint(changes)`` is the estimate (see :mod:`ffcontrol.footprint`) with the mesh sizes of
+        ``changes`` (a dict by mesh key) in place of the plan's.
+    sizes : dict
+        The plan's mesh sizes by their keys (``"beam.elements"``, ...): the keys a refusal may name.
+
+    Returns
+    -------
+    MemoryEstimate
+    """
+    e = footprint({})
+    return MemoryEstimate(
+        total=int(e["total"]),
+        items=e["items"],
+        solver=e["solver"],
+        how=e["how"],
+        key=_dominant_key(footprint, sizes, e["total"]),
+        lower=int(e["lower"]),
+        lower_items=e["lower_items"],
+        unknowns=e["unknowns"],
+        nonzeros=e["nonzeros"],
+        baseline=current_bytes(),
+        notes=e["notes"],
+    )
 
 
 def estimate(scene, workers=None, executor=None, linear_solver=None):
@@ -176,19 +204,8 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         scene = type(scene)(scene)
         scene["solver.linear_solver"] = linear_solver
     parallel = kind.parallel(scene, workers, executor)
-    e = kind.footprint(scene, {}, parallel)
-    return MemoryEstimate(
-        total=int(e["total"]),
-        items=e["items"],
-        solver=e["solver"],
-        how=e["how"],
-        key=_dominant_key(scene, e["total"], parallel),
-        lower=int(e["lower"]),
-        lower_items=e["lower_items"],
-        unknowns=e["unknowns"],
-        nonzeros=e["nonzeros"],
-        baseline=current_bytes(),
-        notes=e["notes"],
+    return footprint_estimate(
+        lambda changes: kind.footprint(scene, changes, parallel), {k: scene[k] for k in kind.mesh_keys(scene)}
     )
 
 
@@ -250,11 +267,36 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
         The estimate (its lower bound, for a sparse LU) exceeds the available
         memory; the one-line message names the dominant mesh key.
     """
-    from ffcontrol.errors import PlanError
-
     if not kinds.get(scene["scene.kind"]).planned:
         return None
-    est = estimate(scene, workers, executor, linear_solver)
+    return require_estimate_fits(estimate(scene, workers, executor, linear_solver), available, out)
+
+
+def require_estimate_fits(est, available=None, out=None):
+    """Refuse a plan whose estimate cannot fit in memory; warn when it might not.
+
+    Parameters
+    ----------
+    est : MemoryEstimate
+        From :func:`estimate` or :func:`footprint_estimate`.
+    available : int, optional
+        Bytes available (default :func:`available_bytes`).
+    out : file, optional
+        Where to write the warning line; default a :class:`MemoryWarning`.  A warning is given once
+        per process.
+
+    Returns
+    -------
+    MemoryEstimate
+        ``est``.
+
+    Raises
+    ------
+    ffcontrol.planner.PlanError
+        As :func:`require_fits`.
+    """
+    from ffcontrol.errors import PlanError
+
     available = available_bytes() if available is None else available
     if available is None:
         return est
@@ -276,5 +318,5 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
             if out is not None:
                 print(f"warning: {msg}", file=out)
             else:
-                warnings.warn(msg, MemoryWarning, stacklevel=2)
+                warnings.warn(msg, MemoryWarning, stacklevel=3)
     return est
