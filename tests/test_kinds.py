@@ -17,6 +17,16 @@ from ffcontrol.scene import load_scene, schema
 PLUGINS = Path(__file__).resolve().parent / "plugins"
 
 
+def test_the_builtin_order_does_not_depend_on_what_was_imported_first():
+    """A planner that imports another kind's module (the arm's imports the beam's) before any scene is
+    loaded must not reorder the registry."""
+    import subprocess
+
+    code = "import ffcontrol.kinds.beam, ffcontrol.kinds.arm; from ffcontrol import kinds; print(kinds.names())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == str(list(kinds.BUILTIN))
+
+
 def test_every_builtin_kind_is_registered_with_its_keys():
     assert kinds.names()[: len(kinds.BUILTIN)] == list(kinds.BUILTIN)
     owned = {}

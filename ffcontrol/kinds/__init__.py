@@ -57,6 +57,12 @@ def _load():
     _loaded = True
     for name in BUILTIN:
         importlib.import_module(f"ffcontrol.kinds.{name}")
+    # a kind's module imported before the registry was loaded (the arm's planner imports the beam's) has
+    # registered early: the built-in kinds keep BUILTIN's order, ahead of any other
+    ordered = {name: _KINDS[name] for name in BUILTIN}
+    ordered.update(_KINDS)
+    _KINDS.clear()
+    _KINDS.update(ordered)
     for entry in metadata.entry_points(group=ENTRY_POINTS):
         try:
             obj = entry.load()
