@@ -8,6 +8,9 @@ rigid links (least squares in CasADi) -> inverse dynamics of the links in
 Pinocchio with the beam's reaction at C as an external wrench ((5.16)-(5.18)
 are what ``rnea`` evaluates) -> the motor torques at A, B and C.
 
+:func:`plan_arm` solves an :class:`ffcontrol.arm_problem.ArmProblem`; the beam's own
+problem is built from it (:func:`beam_problem`).
+
 Signs: every torque is the one the motor applies to the *distal* body (link 1
 at A, link 2 at B, the hub with the beam at C), counter-clockwise positive; its
 reaction acts on the proximal body.  The thesis's (5.17) writes ``m_C - m_B``
@@ -70,6 +73,8 @@ class ArmPlan(PlanMethods):
         ``"arm"``.
     u_names : list of str
         Names of the columns of ``u``.
+    problem : ffcontrol.arm_problem.ArmProblem
+        The problem it solves (its chain, hub and beam are what the forward check simulates).
     """
 
     scene_name: str
@@ -91,6 +96,7 @@ class ArmPlan(PlanMethods):
     kind: str = "arm"
     name: str = "arm"
     u_names: list = field(default_factory=lambda: ["arm.m_A", "arm.m_B", "arm.m_C"])
+    problem: object = None
 
     @property
     def gamma(self):
@@ -139,38 +145,7 @@ class ArmPlan(PlanMethods):
         return out
 
 
-def build_chain(scene):
-    """The two rigid links of an arm scene as a :class:`multibody.chain.PlanarChain` and its kinematics.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        An arm scene (its ``arm.*`` keys and ``gravity``).
-
-    Returns
-    -------
-    chain : multibody.chain.PlanarChain
-        Links 1 and 2 from the base A, with the hub's mass at the tip C.
-    kinematics : multibody.inverse_kinematics.TwoLinkKinematics
-        The inverse kinematics of C.
-    """
-    from multibody.chain import Link, PlanarChain
-    from multibody.inverse_kinematics import TwoLinkKinematics
-
-    links = [
-        Link(
-            scene[f"arm.link{i}.length"],
-            scene[f"arm.link{i}.mass"],
-            scene[f"arm.link{i}.com"],
-            scene[f"arm.link{i}.inertia"],
-        )
-        for i in (1, 2)
-    ]
-    chain = PlanarChain(links, base=scene["arm.base"], gravity=scene["gravity"], tip_mass=scene["arm.hub.mass"])
-    return chain, TwoLinkKinematics(links[0].length, links[1].length, scene["arm.base"])
-
-
-def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
+def clamp_angle(problem, tip_angle, tol=1e-12, max_iterations=30):
     """Angle of the clamp C at rest for which the beam's tip hangs at ``tip_angle``.
 
     Under gravity the beam bends, so the clamp must be turned against the sag
@@ -180,8 +155,8 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        An arm scene.
+    problem : ffcontrol.arm_problem.ArmProblem
+        The arm (its beam's model, mesh and name).
     tip_angle : float
         Prescribed angle of the beam's tip at rest [rad].
     tol : float, optional
@@ -203,16 +178,13 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
     """
     from flexible.semidiscrete import static_equilibrium, EquilibriumError
 
-    from ffcontrol.kinds.beam import KIND as BEAM
-
-    model = BEAM.model(scene)
-    ns = scene["beam.elements"]
+    model, ns = problem.beam, problem.beam_elements
 
     def tip(theta0):
         try:
             X, _, _ = static_equilibrium(model, ns, anchor=[0.0, 0.0, theta0], held=[0, 1, 2])
         except EquilibriumError as exc:
-            raise PlanError(f"beam '{scene['beam.name']}' on the arm: {exc}") from None
+            raise PlanError(f"beam '{problem.beam_name}' on the arm: {exc}") from None
         return X[-1, 2] - tip_angle
 
     a, fa = tip_angle, tip(tip_angle)
@@ -228,69 +200,84 @@ def clamp_angle(scene, tip_angle, tol=1e-12, max_iterations=30):
         a, b, fa = b, b - fb * (b - a) / (fb - fa), fb
         fb = tip(b)
     raise PlanError(
-        f"beam '{scene['beam.name']}' on the arm: no clamp angle holds the tool at "
+        f"beam '{problem.beam_name}' on the arm: no clamp angle holds the tool at "
         f"{tip_angle:.4g} rad at rest (the beam is too soft for gravity: tip misses by {fb:.3g} rad)"
     )
 
 
-def beam_problem(scene, anchor, trajectory=None):
-    """The beam of an arm scene as its own inverse problem: clamped at C in the pose ``anchor`` at rest,
+def beam_problem(problem, anchor):
+    """The beam of an arm as its own inverse problem: clamped at C in the pose ``anchor`` at rest,
     fully servo-constrained at the tool P and fully actuated at C.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        An arm scene (its ``beam.*``, ``trajectory``, ``time``, ``solver`` and ``checks`` keys).
+    problem : ffcontrol.arm_problem.ArmProblem
+        The arm (its beam, tool path, time window and solver options).
     anchor : sequence of 3 float
         The clamp's pose ``(x, y, theta)`` at rest [m, m, rad].
-    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
-        The tool pose of P in world coordinates instead of the scene's ``trajectory`` table.
 
     Returns
     -------
     ffcontrol.problem.ContinuumProblem
     """
     from ffcontrol.kinds.beam import KIND as BEAM
-    from ffcontrol.problem import ContinuumProblem, GivenPath, SolverOptions, TablePath, as_trajectory
+    from ffcontrol.problem import ContinuumProblem
 
-    model = BEAM.model(scene)
-    if trajectory is None:
-        path, start = TablePath.from_scene(scene), tuple(scene["trajectory.start"])
-    else:
-        traj = as_trajectory(trajectory, 3)
-        path, start = GivenPath(traj), tuple(traj.position(np.array([scene["time.start"]]))[0])
     every = (0, 1, 2)
     return ContinuumProblem(
         kind=BEAM.name,
-        name=scene["beam.name"],
-        scene_name=scene["scene.name"],
-        model=model,
-        elements=scene["beam.elements"],
-        t_start=scene["time.start"],
-        t_end=scene["time.end"],
-        time_elements=scene["time.elements"],
-        path=path,
-        start=start,
+        name=problem.beam_name,
+        scene_name=problem.scene_name,
+        model=problem.beam,
+        elements=problem.beam_elements,
+        t_start=problem.t_start,
+        t_end=problem.t_end,
+        time_elements=problem.time_elements,
+        path=problem.path,
+        start=tuple(problem.start),
         servo_components=every,
         actuated_components=every,
         equilibrium={"anchor": list(anchor), "held": list(every)},
-        solver=SolverOptions.from_scene(scene),
+        solver=problem.solver,
     )
 
 
-def plan_arm(scene, trajectory=None, linear_solver=None):
-    """Solve the inverse dynamics of an arm scene: the motor torques at A, B and C.
+def require_fits(problem, available=None):
+    """Refuse an arm whose plan cannot fit in memory, from its mesh sizes alone.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        ``scene.kind = "arm"``.
-    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
-        Tool pose ``(x, y, theta)`` of P in world coordinates instead of the
-        scene's ``trajectory`` table.
-    linear_solver : {"march", "direct"}, optional
-        Linear solver of the beam's Newton iteration; ``solver.linear_solver``
-        when omitted.
+    problem : ffcontrol.arm_problem.ArmProblem
+    available : int, optional
+        Bytes available (default :func:`ffcontrol.memory.available_bytes`).
+
+    Returns
+    -------
+    ffcontrol.memory.MemoryEstimate
+
+    Raises
+    ------
+    PlanError
+        The estimate exceeds the available memory; the message names the mesh key whose
+        refinement grows it most.
+    """
+    from ffcontrol.arm_problem import footprint
+    from ffcontrol.memory import footprint_estimate, require_estimate_fits
+
+    sizes = problem.mesh_sizes
+    return require_estimate_fits(
+        footprint_estimate(lambda changes: footprint(problem.solver, {**sizes, **changes}), sizes), available
+    )
+
+
+def plan_arm(problem):
+    """Solve the inverse dynamics of an arm: the motor torques at A, B and C.
+
+    Parameters
+    ----------
+    problem : ffcontrol.arm_problem.ArmProblem
+        From :func:`ffcontrol.arm_problem.from_scene` (which takes a trajectory given in Python
+        and the beam's linear solver as overrides) or built in Python.
 
     Returns
     -------
@@ -299,8 +286,8 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     Raises
     ------
     PlanError
-        A failed check of the beam (causality, mesh, hyperbolicity, Newton),
-        or a path of C out of reach or through a singular pose.
+        A plan too large for the memory, a failed check of the beam (causality, mesh,
+        hyperbolicity, Newton), or a path of C out of reach or through a singular pose.
 
     Notes
     -----
@@ -313,34 +300,26 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
     from multibody.inverse_kinematics import KinematicsError
 
     t_wall = time.perf_counter()
-    from ffcontrol.memory import require_fits
-
-    require_fits(scene)  # from the mesh sizes, before the clamp's equilibria and the beam
-    if trajectory is None:
-        start = scene["trajectory.start"]
-    else:
-        from ffcontrol.problem import as_trajectory
-
-        start = as_trajectory(trajectory, 3).position(np.array([scene["time.start"]]))[0]
-    theta0 = clamp_angle(scene, start[2])
+    require_fits(problem)  # from the mesh sizes, before the clamp's equilibria and the beam
+    theta0 = clamp_angle(problem, problem.start[2])
     t_clamp = time.perf_counter()
-    beam = planner.plan_problem(beam_problem(scene, [0.0, 0.0, theta0], trajectory), linear_solver=linear_solver)
+    beam = planner.plan_problem(beam_problem(problem, [0.0, 0.0, theta0]))
     t_beam = time.perf_counter()
-    chain, kin = build_chain(scene)
+    chain, kin = problem.chain, problem.kinematics
     t = beam.t
     C, vC = beam.x[:, 0, :2], beam.v[:, 0, :2]
     theta, omega = beam.x[:, 0, 2], beam.v[:, 0, 2]
     aC = np.gradient(vC, t, axis=0, edge_order=2)
     alpha = np.gradient(omega, t, edge_order=2)
     try:
-        q12, residual = kin.solve(t, C, elbow=scene["arm.elbow"], min_sin=scene["arm.singular_margin"])
+        q12, residual = kin.solve(t, C, elbow=problem.elbow, min_sin=problem.singular_margin)
     except KinematicsError as exc:
         raise PlanError(f"arm: {exc}") from None
     qd12, qdd12 = kin.rates(q12, vC, aC)
     q = np.column_stack([q12, theta - q12.sum(axis=1)])
     qd = np.column_stack([qd12, omega - qd12.sum(axis=1)])
     qdd = np.column_stack([qdd12, alpha - qdd12.sum(axis=1)])
-    J_hub = scene["arm.hub.inertia"]
+    J_hub = problem.hub_inertia
     # hub about C: m_C - u_m = J_hub alpha; the hub's mass rides on link 2 (PlanarChain tip_mass)
     m_C = beam.u[:, 2] + J_hub * alpha
     wrench = np.column_stack([-beam.u[:, :2], -m_C])
@@ -357,18 +336,18 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
         beam_s=t_beam - t_clamp,
         rigid_s=runtime - (t_beam - t_wall),
         clamp_angle_at_rest_rad=float(theta0),
-        elbow=scene["arm.elbow"],
+        elbow=problem.elbow,
         ik_residual_max_m=float(residual.max()),
         min_abs_sin_q2=SingularityMargin(
             value=float(sin2.min()),
             t=float(t[np.argmin(sin2)]),
-            limit=scene["arm.singular_margin"],
+            limit=problem.singular_margin,
         ),
         peak_torque_Nm={n: float(np.abs(u[:, i]).max()) for i, n in enumerate(("m_A", "m_B", "m_C"))},
         accelerations="central differences of the beam's nodal velocities at C",
     )
     return ArmPlan(
-        scene_name=scene["scene.name"],
+        scene_name=problem.scene_name,
         t=t,
         beam=beam,
         chain=chain,
@@ -380,24 +359,25 @@ def plan_arm(scene, trajectory=None, linear_solver=None):
         ik_residual=residual,
         wrench_C=wrench,
         hub_inertia=J_hub,
-        elbow=scene["arm.elbow"],
+        elbow=problem.elbow,
         trajectory=beam.trajectory,
         stats=stats,
+        problem=problem,
     )
 
 
-def check_arm(scene):
+def check_arm(problem):
     """What ``ffcontrol check`` says about an arm before the solve.
 
     Parameters
     ----------
-    scene : ffcontrol.scene.Scene
-        An arm scene.
+    problem : ffcontrol.arm_problem.ArmProblem
+        The arm.
 
     Returns
     -------
     prep : dict
-        :func:`ffcontrol.planner.prepare` of the beam sub-problem, clamped at
+        :func:`ffcontrol.planner.prepare_problem` of the beam sub-problem, clamped at
         the angle that holds the tool at its start orientation (the beam's own
         checks, for ``ffcontrol check`` to report).
     sub : ffcontrol.problem.ContinuumProblem
@@ -409,30 +389,30 @@ def check_arm(scene):
     """
     from multibody.inverse_kinematics import KinematicsError
 
-    start = np.asarray(scene["trajectory.start"], float)
-    theta0 = clamp_angle(scene, start[2])
-    sub = beam_problem(scene, [0.0, 0.0, theta0])
-    chain, kin = build_chain(scene)
+    start = np.asarray(problem.start, float)
+    theta0 = clamp_angle(problem, start[2])
+    sub = beam_problem(problem, [0.0, 0.0, theta0])
+    chain, kin = problem.chain, problem.kinematics
     inner, outer = kin.reach()
     lines = [
         f"  arm: links {chain.lengths[0]:g} m and {chain.lengths[1]:g} m from A = "
         f"({chain.base[0]:g}, {chain.base[1]:g}) m, reach {inner:.4g} .. {outer:.4g} m; "
-        f"elbow {scene['arm.elbow']}; "
+        f"elbow {problem.elbow}; "
         f"clamp angle at rest {theta0:.4g} rad (tool at {start[2]:.4g} rad)"
     ]
     prep = planner.prepare_problem(sub)
     t = prep["mesh"].t
     P = prep["servo"].position(t)
-    L = scene["beam.L"]
+    L = problem.beam.length
     sag = prep["X0"][0, :2] - (prep["X0"][-1, :2] - L * np.array([np.cos(start[2]), np.sin(start[2])]))
     C = P[:, :2] - L * np.column_stack([np.cos(P[:, 2]), np.sin(P[:, 2])]) + sag
     try:
-        q, _ = kin.solve(t, C, elbow=scene["arm.elbow"], min_sin=scene["arm.singular_margin"])
+        q, _ = kin.solve(t, C, elbow=problem.elbow, min_sin=problem.singular_margin)
         s2 = np.abs(np.sin(q[:, 1]))
         dist = np.linalg.norm(C - chain.base, axis=1)
         lines.append(
             f"  rigid-beam estimate of C's path: {dist.min():.4g} .. {dist.max():.4g} m from A, least "
-            f"|sin q2| {s2.min():.3g} (limit {scene['arm.singular_margin']:g})"
+            f"|sin q2| {s2.min():.3g} (limit {problem.singular_margin:g})"
         )
     except KinematicsError as exc:
         lines.append(f"  rigid-beam estimate of C's path: {exc}")

@@ -597,8 +597,9 @@ ARM = (EXAMPLES / "ex5_arm_horizontal.toml", ["beam.elements=4", "time.elements=
 @pytest.fixture(scope="module")
 def arm():
     from ffcontrol.arm import plan_arm
+    from ffcontrol.arm_problem import from_scene
 
-    return plan_arm(load_scene(*ARM))
+    return plan_arm(from_scene(load_scene(*ARM)))
 
 
 @pytest.fixture(scope="module")

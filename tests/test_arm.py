@@ -5,7 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ffcontrol.arm import plan_arm, build_chain
+from arm_problems import START, arm_problem, tool_arc
+from ffcontrol import arm_problem as problem
+from ffcontrol.arm import plan_arm
 from ffcontrol.cli import main
 from ffcontrol.scene import load_scene
 from multibody.chain import Link, PlanarChain
@@ -115,23 +117,24 @@ def test_ik_refuses_unreachable_and_singular_targets():
         Link(0.0, 1.0)
 
 
-def _rigid_arm_torques(scene, plan):
+def _rigid_arm_torques(arm, plan):
     """Inverse dynamics of the same arm with a rigid third link, all in Pinocchio."""
     import pinocchio as pin
 
-    L, rA, rI = scene["beam.L"], scene["beam.rhoA"], scene["beam.rhoI"]
-    me, Je = scene["beam.end.mass"], scene["beam.end.inertia"]
+    beam = arm.beam
+    L, rA, rI = beam.length, beam.rhoA, beam.rhoI
+    me, Je = beam.end_mass, beam.end_rot_inertia
     m3 = rA * L + me
     c3 = (rA * L * L / 2 + me * L) / m3
     i3 = (
-        rA * L**3 / 12 + rI * L + rA * L * (L / 2 - c3) ** 2 + me * (L - c3) ** 2 + Je + scene["arm.hub.inertia"]
+        rA * L**3 / 12 + rI * L + rA * L * (L / 2 - c3) ** 2 + me * (L - c3) ** 2 + Je + arm.hub_inertia
     )  # the massless part of the hub turns with link 3
-    chain, kin = build_chain(scene)
+    chain, kin = arm.chain, arm.kinematics
     rigid = PlanarChain(list(chain.links) + [Link(L, m3, c3, i3)], base=chain.base, gravity=chain.gravity)
     # the hub's mass sits at C, the tip of link 2: a point body there
     rigid.model.appendBodyToJoint(
         2,
-        pin.Inertia(scene["arm.hub.mass"], np.array([chain.links[1].length, 0.0, 0.0]), np.zeros((3, 3))),
+        pin.Inertia(arm.hub_mass, np.array([chain.links[1].length, 0.0, 0.0]), np.zeros((3, 3))),
         pin.SE3.Identity(),
     )
     rigid.data = rigid.model.createData()
@@ -141,7 +144,7 @@ def _rigid_arm_torques(scene, plan):
     C = P[:, :2] - L * e
     vC = Pd[:, :2] - L * w[:, None] * perp(e)
     aC = Pdd[:, :2] - L * al[:, None] * perp(e) + L * w[:, None] ** 2 * e
-    q12, _ = kin.solve(plan.t, C, elbow=scene["arm.elbow"])
+    q12, _ = kin.solve(plan.t, C, elbow=arm.elbow)
     qd12, qdd12 = kin.rates(q12, vC, aC)
     q = np.column_stack([q12, th - q12.sum(1)])
     qd = np.column_stack([qd12, w - qd12.sum(1)])
@@ -151,14 +154,13 @@ def _rigid_arm_torques(scene, plan):
 
 def test_stiff_beam_limit_is_the_rigid_three_link_arm():
     """EA = GA = EI = 1e4 (200 x the example): the torques approach a rigid third link's within 1 %."""
-    stiff = ["beam.EA=1e4", "beam.GA=1e4", "beam.EI=1e4"]
-    scene = load_scene(EXAMPLE, stiff)
-    plan = plan_arm(scene)
-    ref = _rigid_arm_torques(scene, plan)
+    stiff = arm_problem(stiffness=1e4)
+    plan = plan_arm(stiff)
+    ref = _rigid_arm_torques(stiff, plan)
     err = np.abs(plan.u - ref).max(axis=0) / np.abs(ref).max(axis=0)
     assert err.max() < 0.01, err
     # and the example's beam is flexible enough to matter: the same comparison is far off
-    soft = load_scene(EXAMPLE)
+    soft = arm_problem()
     plan_soft = plan_arm(soft)
     err_soft = np.abs(plan_soft.u - _rigid_arm_torques(soft, plan_soft)).max(axis=0) / np.abs(ref).max(axis=0)
     assert err_soft.max() > 5 * err.max()
@@ -168,49 +170,52 @@ def test_arm_at_rest_holds_gravity_by_moment_balance():
     """With the tool held still, m_A and m_C balance the weight moments about A and C."""
     from ffcontrol import trajectories as tr
 
-    scene = load_scene(EXAMPLE, ["time.elements=20"])
-    plan = plan_arm(scene, trajectory=tr.constant(scene["trajectory.start"]))
-    g = np.asarray(scene["gravity"])
+    arm = arm_problem(n_t=20, trajectory=tr.constant(START))
+    plan = plan_arm(arm)
+    beam, links = arm.beam, arm.chain.links
+    g = beam.gravity
     np.testing.assert_allclose(plan.u, np.broadcast_to(plan.u[0], plan.u.shape), atol=1e-9)
     x = plan.beam.x[0]
     mid = 0.5 * (x[1:, :2] + x[:-1, :2])
-    h = scene["beam.L"] / scene["beam.elements"]
+    h = beam.length / arm.beam_elements
     A, C, P = plan.joints[0, 0], plan.joints[0, 2], x[-1, :2]
     # beam (midpoint rule, as the beam's discrete weak form integrates its body force) and tool about C
-    weight = scene["beam.rhoA"] * h * g
-    m_C = -(np.sum(cross(mid - C, weight)) + cross(P - C, scene["beam.end.mass"] * g))
+    weight = beam.rhoA * h * g
+    m_C = -(np.sum(cross(mid - C, weight)) + cross(P - C, beam.end_mass * g))
     assert plan.u[0, 2] == pytest.approx(m_C, rel=1e-9)
     # everything about A: links at their centres, hub at C, beam, tool
     B = plan.joints[0, 1]
     c1 = A + plan.chain.links[0].com * (B - A) / np.linalg.norm(B - A)
     c2 = B + plan.chain.links[1].com * (C - B) / np.linalg.norm(C - B)
     m_A = -(
-        cross(c1 - A, scene["arm.link1.mass"] * g)
-        + cross(c2 - A, scene["arm.link2.mass"] * g)
-        + cross(C - A, scene["arm.hub.mass"] * g)
+        cross(c1 - A, links[0].mass * g)
+        + cross(c2 - A, links[1].mass * g)
+        + cross(C - A, arm.hub_mass * g)
         + np.sum(cross(mid - A, weight))
-        + cross(P - A, scene["beam.end.mass"] * g)
+        + cross(P - A, beam.end_mass * g)
     )
     assert plan.u[0, 0] == pytest.approx(m_A, rel=1e-9)
     # the tool starts at its prescribed orientation although the beam sags under gravity
-    assert x[-1, 2] == pytest.approx(scene["trajectory.start"][2], abs=1e-10)
+    assert x[-1, 2] == pytest.approx(START[2], abs=1e-10)
     assert plan.stats.clamp_angle_at_rest_rad > 0.01
 
 
-def test_python_trajectory_gives_the_same_plan():
-    from ffcontrol import trajectories as tr
+def test_the_examples_problem_in_python_plans_as_its_scene(example):
+    """``from_scene`` of both examples is the problem written in Python: the same torques to round-off."""
+    for stem, case in (("ex5_arm", "vertical"), ("ex5_arm_horizontal", "horizontal")):
+        scene = load_scene(example(stem), ["time.elements=30", "beam.elements=4"])
+        from_file = plan_arm(problem.from_scene(scene))
+        in_python = plan_arm(arm_problem(case, n_s=4, n_t=30))
+        assert from_file.problem.scene_name == stem and in_python.scene_name == "python"
+        np.testing.assert_allclose(in_python.u, from_file.u, rtol=0, atol=1e-12 * np.abs(from_file.u).max())
+        np.testing.assert_allclose(in_python.q, from_file.q, rtol=0, atol=1e-12)
 
+
+def test_python_trajectory_gives_the_same_plan():
     scene = load_scene(EXAMPLE, ["time.elements=30", "beam.elements=4"])
-    ref = plan_arm(scene)
-    traj = tr.arc(
-        scene["trajectory.start"],
-        scene["trajectory.center"],
-        scene["trajectory.sweep"],
-        profile="composite_step",
-        t0=scene["trajectory.t0"],
-        tf=scene["trajectory.tf"],
-    )
-    again = plan_arm(scene, trajectory=traj)
+    ref = plan_arm(problem.from_scene(scene))
+    again = plan_arm(problem.from_scene(scene, trajectory=tool_arc("vertical")))
+    assert again.problem.start == ref.problem.start == START
     np.testing.assert_allclose(again.u, ref.u, rtol=1e-10, atol=1e-10)
     # the links end exactly where the beam's clamp is, all along the path
     assert ref.ik_residual.max() < 1e-12
@@ -228,7 +233,7 @@ def test_joint_rates_are_consistent_with_the_angles():
     """qd from the beam's velocities at C and the time derivative of the IK angles agree to second order."""
     gaps = []
     for nt in (120, 240):
-        plan = plan_arm(load_scene(EXAMPLE, [f"time.elements={nt}"]))
+        plan = plan_arm(arm_problem(n_t=nt))
         dq = np.gradient(plan.q, plan.t, axis=0, edge_order=2)
         gaps.append(np.abs(dq - plan.qd).max() / np.abs(plan.qd).max())
     assert gaps[1] < 0.01

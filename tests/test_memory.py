@@ -295,6 +295,7 @@ def test_huge_meshes_are_refused_before_anything_is_built(
 
 def test_api_entry_points_refuse_before_building(example, nothing_built):
     from ffcontrol.arm import plan_arm
+    from ffcontrol.arm_problem import from_scene as arm_problem
     from ffcontrol.cascade import plan_transport
     from ffcontrol.membrane import plan_membrane
     from ffcontrol.planner import plan
@@ -302,12 +303,31 @@ def test_api_entry_points_refuse_before_building(example, nothing_built):
     cases = [
         (plan, "ex4_24_string_line", "rope.elements=100000000"),
         (plan_transport, "ex5_3_cooperative", "time.elements=100000000"),
-        (plan_arm, "ex5_arm", "beam.elements=100000000"),
+        (lambda scene: plan_arm(arm_problem(scene)), "ex5_arm", "beam.elements=100000000"),
         (plan_membrane, "ex4_31_membrane", "membrane.elements=[3000,3000]"),
     ]
     for entry, stem, override in cases:
         with pytest.raises(PlanError, match=f"^{override.split('=')[0]}: the plan needs"):
             entry(load_scene(example(stem), [override]))
+
+
+def test_an_arm_problem_is_estimated_as_its_scene(example):
+    """plan_arm refuses from the problem's own mesh sizes and solver: the estimate of its scene, key and all."""
+    from ffcontrol.arm import require_fits as arm_fits
+    from ffcontrol.arm_problem import from_scene
+
+    plenty = 10**15
+    simultaneous = ["beam.elements=200", "solver.method='stfem'"]
+    for sets, override in (([], None), (simultaneous, None), (simultaneous, "direct")):
+        scene = load_scene(example("ex5_arm"), sets + ([f"solver.linear_solver='{override}'"] if override else []))
+        of_problem = arm_fits(from_scene(load_scene(example("ex5_arm"), sets), linear_solver=override), plenty)
+        of_scene = estimate(scene)
+        assert of_problem.total == of_scene.total > 0 and of_problem.items == of_scene.items
+        assert (of_problem.key, of_problem.solver, of_problem.lower) == (of_scene.key, of_scene.solver, of_scene.lower)
+    # the direct solver's LU has only bounds; the default mesh is led by its time elements, this one by the beam's
+    assert of_problem.lower < of_problem.total and of_problem.key == "beam.elements"
+    with pytest.raises(PlanError, match="^beam.elements: the plan needs at least"):
+        arm_fits(from_scene(scene), of_problem.lower - 1)
 
 
 def test_require_fits_against_the_available_memory(example):

@@ -420,8 +420,9 @@ def arm():
     """The arm of Sec. 5.2 on a small mesh (4 beam elements, 30 steps,
     planned in about 0.1 s)."""
     from ffcontrol.arm import plan_arm
+    from ffcontrol.arm_problem import from_scene
 
-    return plan_arm(load_scene(EXAMPLES / "ex5_arm.toml", ["beam.elements=4", "time.elements=30"]))
+    return plan_arm(from_scene(load_scene(EXAMPLES / "ex5_arm.toml", ["beam.elements=4", "time.elements=30"])))
 
 
 @pytest.mark.slow

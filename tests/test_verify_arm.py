@@ -7,16 +7,16 @@ the vertical ex5_arm lowers its tool, ex5_arm_horizontal runs (5.13) in a horizo
 """
 
 import json
-import tomllib
 
 import numpy as np
 import pytest
 
+from arm_problems import START, arm_problem
+from ffcontrol import trajectories as tr
 from ffcontrol.arm import plan_arm
 from ffcontrol.cli import main
-from ffcontrol.scene import load_scene, scene_from_dict
-from ffcontrol.verify import verify
 from ffcontrol.verify.arm import DIVERGENCE, verify_arm
+from ffcontrol.verify.options import VerifyOptions
 
 LEVELS = ((10, 60), (20, 120), (40, 240))  # beam x time elements; the verifier doubles and quadruples them
 
@@ -26,11 +26,10 @@ def _rates(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-def _errors(example, stem):
+def _errors(case):
     err = {"max": [], "rms": [], "theta": [], "q": []}
     for ns, nt in LEVELS:
-        scene = load_scene(example(stem), [f"beam.elements={ns}", f"time.elements={nt}"])
-        v = verify(plan_arm(scene), scene)
+        v = verify_arm(plan_arm(arm_problem(case, ns, nt)))
         assert v.settings["stopped_at_s"] is None
         assert v.settings["elements"] == 2 * ns and v.settings["steps"] == 4 * nt
         err["max"].append(v.max_error)
@@ -43,48 +42,41 @@ def _errors(example, stem):
 
 
 @pytest.mark.slow
-def test_tracking_error_converges_with_order_two_in_the_horizontal_plane(example):
+def test_tracking_error_converges_with_order_two_in_the_horizontal_plane():
     """(5.13) without gravity in the plane: plan and verifier refined together by 2x per level.
 
     Measured (max over the window): tool position 7.12e-2, 1.69e-2, 4.17e-3 m (rates 2.08, 2.02);
     RMS 2.86e-2, 6.83e-3, 1.69e-3 m; a coarser 5x30 plan drifts off (the arm is neutrally stable
     without gravity, so a torque error grows into a position error like t^2)."""
-    err = _errors(example, "ex5_arm_horizontal")
+    err = _errors("horizontal")
     for key in ("max", "rms", "theta"):
         assert np.all(_rates(err[key]) > 1.8), (key, _rates(err[key]))
 
 
 @pytest.mark.slow
-def test_tracking_error_converges_under_gravity(example):
+def test_tracking_error_converges_under_gravity():
     """The vertical example: measured tool position 9.70e-3, 3.06e-3, 1.11e-3 m (rates 1.66, 1.47;
     a fourth level 80x480 gives 3.23e-4 m, 1.78), below 0.1 % of the 3.14 m path from 20x120 on.
     The order is less regular than without gravity; the test asserts better than first order."""
-    err = _errors(example, "ex5_arm")
+    err = _errors("vertical")
     for key in ("max", "rms", "theta"):
         assert np.all(_rates(err[key]) > 1.0), (key, _rates(err[key]))
     assert err["max"][1] < 1e-3 * np.pi * 1.5
 
 
-def _rest_scene(example, overrides):
-    data = tomllib.loads(example("ex5_arm").read_text())
-    data["trajectory"] = {"kind": "constant", "origin": "absolute", "start": data["trajectory"]["start"]}
-    return scene_from_dict(data, overrides, name="ex5_arm_rest")
-
-
-def test_rest_torques_hold_the_arm_still(example):
+def test_rest_torques_hold_the_arm_still():
     """The torques of a plan at rest hold the arm where it is: on the plan's own beam mesh the
     Exudyn arm starts in exactly the plan's equilibrium and stays there (measured drift 4.8e-12 m,
     beam angle 1.3e-12 rad, joint angles 9.8e-12 rad over 2 s), which checks gravity on every body, the hub and tool, the
     joints, and the sign and body of each of the five torques at once (all three are far from
     zero).  On the verifier's default mesh the offset is the difference of the two meshes'
     equilibria (3.9e-5 m), and it stays of that size (5.9e-5 m at most) over the 2 s."""
-    scene = _rest_scene(example, ["time.end=2.0", "time.elements=20", "beam.elements=8"])
-    result = plan_arm(scene)
+    result = plan_arm(arm_problem(n_s=8, n_t=20, trajectory=tr.constant(START), t_end=2.0))
     assert np.all(np.abs(result.u[0]) > 5.0)
-    same = verify_arm(result, scene, elements=8)
+    same = verify_arm(result, VerifyOptions(elements=8))
     assert same.max_error < 3e-11 and same.settings["max_theta_error_rad"] < 3e-11
     assert max(same.settings["max_joint_angle_error_rad"].values()) < 3e-11
-    finer = verify_arm(result, scene)
+    finer = verify_arm(result)
     assert finer.settings["elements"] == 16
     assert 1e-5 < finer.settings["initial_offset"] < 1e-4 and finer.max_error < 2e-4
 

@@ -86,7 +86,7 @@ class Arm(Kind):
     summary = "the rotational `arm` of Sec. 5.2 (two rigid links and a beam)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED
     tables = ("arm",)
-    plan_modules = ("ffcontrol.arm", "pinocchio")
+    plan_modules = ("ffcontrol.arm", "ffcontrol.arm_problem", "pinocchio")
     figure_family = "ffcontrol.viz.arm_figures"
     page_family = "ffcontrol.viz.arm_page"
     infer_rank = 10
@@ -120,8 +120,9 @@ class Arm(Kind):
 
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.arm import plan_arm
+        from ffcontrol.arm_problem import from_scene
 
-        return plan_arm(scene, **options)
+        return plan_arm(from_scene(scene, **options))
 
     def report(self, plan, scene):
         st, bs = plan.stats, plan.beam.stats
@@ -138,22 +139,27 @@ class Arm(Kind):
 
     def check(self, scene, estimate):
         from ffcontrol.arm import check_arm
+        from ffcontrol.arm_problem import from_scene
 
-        prep, sub, lines = check_arm(scene)
+        prep, sub, lines = check_arm(from_scene(scene))
         return continuum.check(sub, estimate, prep, beam.KIND.model_line(prep), extra=lines)
 
     def mesh_keys(self, scene):
-        return ["beam.elements", "time.elements"]
+        from ffcontrol.arm_problem import MESH_KEYS
+
+        return list(MESH_KEYS)
 
     def footprint(self, scene, sizes, parallel=None):
-        from flexible.models.beam import PlanarBeam
+        from ffcontrol.arm_problem import MESH_KEYS, footprint
+        from ffcontrol.problem import SolverOptions
 
-        return continuum.footprint(scene, sizes, "beam.elements", 3, True, PlanarBeam.space_quadrature, 3)
+        return footprint(SolverOptions.from_scene(scene), {k: sizes.get(k, scene[k]) for k in MESH_KEYS})
 
     def verify(self, plan, scene, elements=None, steps=None):
         from ffcontrol.verify.arm import verify_arm
+        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_arm(plan, scene, elements=elements, steps=steps)
+        return verify_arm(plan, VerifyOptions.from_scene(scene, elements, steps))
 
     def verification_report(self, plan, verification):
         return continuum.exudyn_report(verification, "beam elements")

@@ -77,21 +77,16 @@ def _add_link(mbs, link, proximal, angle, gravity):
     return body, node
 
 
-def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic"):
+def verify_arm(result, options=None, axial_law="hyperelastic"):
     """Simulate a planned arm forward in Exudyn, driven by the plan's three motor torques.
 
     Parameters
     ----------
     result : ffcontrol.arm.ArmPlan
-        A plan of ``kind == "arm"``.
-    scene : ffcontrol.scene.Scene
-        The arm scene (``beam.*``, ``arm.*``, ``gravity``, ``verify.*``).
-    elements : int, optional
-        Beam elements; overrides ``verify.elements`` (default twice
-        ``beam.elements``).
-    steps : int, optional
-        Time steps; overrides ``verify.steps`` (default four times
-        ``time.elements``).
+        A plan of ``kind == "arm"``; its problem's chain, hub and beam are simulated.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        Beam elements (default twice the plan's), time steps (default four per time element) and
+        the integrator's spectral radius.
     axial_law : {"hyperelastic", "linear"}
         The beam's axial law, as in :func:`ffcontrol.verify.beam.verify_beam`.
 
@@ -142,20 +137,22 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
         ObjectRigidBody2D,
     )
 
-    from ffcontrol.kinds.beam import KIND as BEAM
+    from ffcontrol.verify.options import VerifyOptions
     from ffcontrol.verify.result import Verification
 
     if result.kind != "arm":
         raise ValueError(f"verify_arm needs an arm plan (got kind {result.kind!r})")
     t_wall = time.perf_counter()
-    n = int(elements or scene["verify.elements"] or 2 * scene["beam.elements"])
-    n_steps = int(steps or scene["verify.steps"] or 4 * scene["time.elements"])
+    options = options or VerifyOptions()
+    problem = result.problem
+    n = options.elements_or(2 * problem.beam_elements)
+    n_steps = options.steps_or(4 * problem.time_elements)
     t_plan, u_plan = np.asarray(result.t, float), np.asarray(result.u, float)
     t0 = float(t_plan[0])  # Exudyn's clock runs from 0 (see integrate)
-    chain = result.chain
-    gravity = np.asarray(scene["gravity"], float)
+    chain = problem.chain
+    gravity = chain.gravity
     clamp0 = np.asarray(result.beam.x[0, 0], float)
-    model = BEAM.model(scene)
+    model = result.beam.problem.model
     X0, _, _ = static_equilibrium(model, n, anchor=clamp0, t=t0, held=[0, 1, 2])
     q0 = np.asarray(result.q[0], float)
     theta0 = np.cumsum(q0)
@@ -169,9 +166,9 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
         links.append(body)
         link_nodes.append(node)
     nodes = add_beam(mbs, model, X0, axial_law)
-    J_hub, m_hub = float(scene["arm.hub.inertia"]), float(scene["arm.hub.mass"])
+    J_hub, m_hub = float(problem.hub_inertia), float(problem.hub_mass)
     if m_hub > 0 or J_hub > 0:
-        # its reference point is the clamp node, so the inertia is about C as in the scene
+        # its reference point is the clamp node, so the inertia is about C as in the problem
         hub = mbs.AddObject(ObjectRigidBody2D(mass=m_hub, inertia=J_hub, nodeNumber=nodes[0]))
         if m_hub > 0 and np.any(gravity):
             mbs.AddLoad(
@@ -240,7 +237,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
     mbs.SetPreStepUserFunction(watch)
     mbs.Assemble()
 
-    integrate(mbs, t_plan[-1] - t0, n_steps, scene["verify.spectral_radius"])
+    integrate(mbs, t_plan[-1] - t0, n_steps, options.spectral_radius)
     runtime = time.perf_counter() - t_wall
 
     t, tool = stored_pose(mbs, sensors["tool"])
@@ -272,7 +269,7 @@ def verify_arm(result, scene, elements=None, steps=None, axial_law="hyperelastic
             "steps": n_steps,
             "time_step_s": (t_plan[-1] - t_plan[0]) / n_steps,
             "integrator": "generalized-alpha",
-            "spectral_radius": float(scene["verify.spectral_radius"]),
+            "spectral_radius": float(options.spectral_radius),
             "initial_offset": float(error[0]),
             "stopped_at_s": stopped[0] if stopped else None,
             "divergence_limit_m": limit,
