@@ -1,5 +1,6 @@
 """Rotational arm (Sec. 5.2): Pinocchio chain, least-squares inverse kinematics, the cascade, bad input."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -209,6 +210,17 @@ def test_the_examples_problem_in_python_plans_as_its_scene(example):
         assert from_file.problem.scene_name == stem and in_python.scene_name == "python"
         np.testing.assert_allclose(in_python.u, from_file.u, rtol=0, atol=1e-12 * np.abs(from_file.u).max())
         np.testing.assert_allclose(in_python.q, from_file.q, rtol=0, atol=1e-12)
+
+
+def test_an_arm_problem_refuses_parts_that_disagree():
+    arm = arm_problem(n_s=4, n_t=30)
+    assert (arm.kinematics.l1, arm.kinematics.l2) == (0.6, 0.6) and arm.hub_mass == 0.3  # derived from the chain
+    with pytest.raises(ValueError, match="two rigid links"):
+        dataclasses.replace(arm, chain=PlanarChain([Link(0.6, 2.0)], base=(0.3, -0.3)), kinematics=None)
+    with pytest.raises(ValueError, match="kinematics must be those of its chain"):
+        dataclasses.replace(arm, kinematics=TwoLinkKinematics(0.6, 0.5, (0.3, -0.3)))
+    with pytest.raises(ValueError, match="beam's gravity"):
+        dataclasses.replace(arm, beam=arm_problem("horizontal").beam)
 
 
 def test_python_trajectory_gives_the_same_plan():
