@@ -126,25 +126,53 @@ def current_bytes():
 
 
 # -- closed-form counts ----------------------------------------------------------
-def _dominant_key(scene, total, parallel=None):
+def _dominant_key(footprint, sizes, total):
     """The mesh key whose doubling grows the estimate most (ties: the one with more elements)."""
-    kind = kinds.get(scene["scene.kind"])
-    keys = kind.mesh_keys(scene)
-    if len(keys) == 1:
-        return keys[0]
+    if len(sizes) == 1:
+        return next(iter(sizes))
     growth = {}
-    for key in keys:
-        value = scene[key]
+    for key, value in sizes.items():
         if isinstance(value, (list, tuple)):
             g = max(
-                kind.footprint(scene, {key: [2 * v if i == j else v for j, v in enumerate(value)]}, parallel)["total"]
+                footprint({key: [2 * v if i == j else v for j, v in enumerate(value)]})["total"]
                 for i in range(len(value))
             )
         else:
-            g = kind.footprint(scene, {key: 2 * value}, parallel)["total"]
+            g = footprint({key: 2 * value})["total"]
         size = value[0] * value[1] if isinstance(value, (list, tuple)) else value
         growth[key] = (round(g / max(total, 1), 1), size)
-    return max(keys, key=lambda k: growth[k])
+    return max(sizes, key=lambda k: growth[k])
+
+
+def footprint_estimate(footprint, sizes):
+    """The :class:`MemoryEstimate` of a plan whose closed-form footprint is known, before anything is built.
+
+    Parameters
+    ----------
+    footprint : callable
+        ``footprint(changes)`` is the estimate (see :mod:`ffcontrol.footprint`) with the mesh sizes of
+        ``changes`` (a dict by mesh key) in place of the plan's.
+    sizes : dict
+        The plan's mesh sizes by their keys (``"beam.elements"``, ...): the keys a refusal may name.
+
+    Returns
+    -------
+    MemoryEstimate
+    """
+    e = footprint({})
+    return MemoryEstimate(
+        total=int(e["total"]),
+        items=e["items"],
+        solver=e["solver"],
+        how=e["how"],
+        key=_dominant_key(footprint, sizes, e["total"]),
+        lower=int(e["lower"]),
+        lower_items=e["lower_items"],
+        unknowns=e["unknowns"],
+        nonzeros=e["nonzeros"],
+        baseline=current_bytes(),
+        notes=e["notes"],
+    )
 
 
 def estimate(scene, workers=None, executor=None, linear_solver=None):
@@ -156,7 +184,7 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         A scene of a kind that is planned.
     workers, executor : optional
         For a transport: the overrides of ``solver.workers`` and
-        ``solver.executor`` that :func:`ffcontrol.transport_problem.from_scene` gets.
+        ``solver.executor`` that :func:`ffcontrol.cascade.plan_transport` gets.
     linear_solver : {"march", "direct"}, optional
         The override of ``solver.linear_solver`` that :func:`ffcontrol.planner.plan` gets.
 
@@ -176,38 +204,8 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         scene = type(scene)(scene)
         scene["solver.linear_solver"] = linear_solver
     parallel = kind.parallel(scene, workers, executor)
-    e = kind.footprint(scene, {}, parallel)
-    return from_footprint(e, _dominant_key(scene, e["total"], parallel))
-
-
-def from_footprint(footprint, key):
-    """The estimate of a kind's footprint (:meth:`ffcontrol.kinds.base.Kind.footprint`).
-
-    Parameters
-    ----------
-    footprint : dict
-        The footprint: ``total``, ``items``, ``solver``, ``how``, ``lower``, ``lower_items``, ``unknowns``,
-        ``nonzeros``, ``notes``.
-    key : str
-        The mesh key whose refinement grows it most.
-
-    Returns
-    -------
-    MemoryEstimate
-    """
-    e = footprint
-    return MemoryEstimate(
-        total=int(e["total"]),
-        items=e["items"],
-        solver=e["solver"],
-        how=e["how"],
-        key=key,
-        lower=int(e["lower"]),
-        lower_items=e["lower_items"],
-        unknowns=e["unknowns"],
-        nonzeros=e["nonzeros"],
-        baseline=current_bytes(),
-        notes=e["notes"],
+    return footprint_estimate(
+        lambda changes: kind.footprint(scene, changes, parallel), {k: scene[k] for k in kind.mesh_keys(scene)}
     )
 
 
@@ -275,16 +273,17 @@ def require_fits(scene, available=None, out=None, workers=None, executor=None, l
 
 
 def require_estimate_fits(est, available=None, out=None):
-    """Refuse a plan whose estimate cannot fit in memory; warn when it might not (see :func:`require_fits`).
+    """Refuse a plan whose estimate cannot fit in memory; warn when it might not.
 
     Parameters
     ----------
     est : MemoryEstimate
-        The plan's estimate.
+        From :func:`estimate` or :func:`footprint_estimate`.
     available : int, optional
         Bytes available (default :func:`available_bytes`).
     out : file, optional
-        Where to write the warning line; default a :class:`MemoryWarning`.
+        Where to write the warning line; default a :class:`MemoryWarning`.  A warning is given once
+        per process.
 
     Returns
     -------

@@ -240,16 +240,11 @@ def require_fits(problem, available=None, out=None):
     ffcontrol.errors.PlanError
         As :func:`ffcontrol.memory.require_fits`.
     """
-    from ffcontrol.memory import from_footprint, require_estimate_fits
+    from ffcontrol.memory import footprint_estimate, require_estimate_fits
 
-    e = footprint(problem)
     sizes = {"rope.elements": problem.rope.elements, "time.elements": problem.time_elements}
-    # as ffcontrol.memory ranks a scene's mesh keys: by the growth on doubling, then by the size
-    growth = {
-        k: (round(footprint(resized(problem, {k: 2 * n}))["total"] / max(e["total"], 1), 1), n)
-        for k, n in sizes.items()
-    }
-    return require_estimate_fits(from_footprint(e, max(sizes, key=lambda k: growth[k])), available, out)
+    est = footprint_estimate(lambda changes: footprint(resized(problem, changes)), sizes)
+    return require_estimate_fits(est, available, out)
 
 
 class Transport(Kind):
