@@ -50,17 +50,20 @@ def plan(scene, **options):
     return kind.plan(scene, **options)
 
 
-def verify(result, scene, elements=None, steps=None):
-    """Prove a plan by its kind's forward simulation and judge it against ``verify.tolerance``.
+def verify(result, scene=None, elements=None, steps=None, options=None):
+    """Prove a plan by its kind's forward simulation and judge it against its tolerance.
 
     Parameters
     ----------
     result : Plan
-        A plan of any kind; its kind's verifier (:meth:`ffcontrol.kinds.Kind.verify`) simulates it.
-    scene : ffcontrol.scene.Scene
+        A plan of any kind; its kind's verifier (:meth:`ffcontrol.kinds.Kind.verify`) simulates the
+        problem the plan holds.
+    scene : ffcontrol.scene.Scene, optional
         The scene it was planned from; supplies the verification settings (``verify.*``).
     elements, steps : int, optional
-        Override ``verify.elements`` and ``verify.steps``.
+        Override the forward model's elements and steps.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        The settings in Python; without them and without a scene, the defaults.
 
     Returns
     -------
@@ -73,7 +76,7 @@ def verify(result, scene, elements=None, steps=None):
     """
     from ffcontrol.verify import verify as _verify
 
-    return _verify(result, scene, elements=elements, steps=steps)
+    return _verify(result, scene, elements=elements, steps=steps, options=options)
 
 
 def write_results(result, directory, plots=False, snapshots=9, animate=False):

@@ -64,15 +64,17 @@ class Plan(Protocol):
     def summary(self) -> dict:
         """Content of ``summary.json``."""
 
-    def verify(self, scene, elements=None, steps=None):
+    def verify(self, scene=None, elements=None, steps=None, options=None):
         """Prove the plan by its kind's forward simulation; sets and returns :attr:`verification`.
 
         Parameters
         ----------
-        scene : ffcontrol.scene.Scene
+        scene : ffcontrol.scene.Scene, optional
             The scene the plan was made from (its ``verify.*`` settings).
         elements, steps : int, optional
-            Override ``verify.elements`` and ``verify.steps``.
+            Override the forward model's elements and steps.
+        options : ffcontrol.verify.options.VerifyOptions, optional
+            The settings in Python instead of a scene's.
 
         Returns
         -------
@@ -103,15 +105,18 @@ class Plan(Protocol):
 class PlanMethods:
     """What every plan class does the same way: verify itself and write its folder."""
 
-    def verify(self, scene, elements=None, steps=None):
-        """Prove the plan by its kind's forward simulation and judge it against ``verify.tolerance``.
+    def verify(self, scene=None, elements=None, steps=None, options=None):
+        """Prove the plan by its kind's forward simulation and judge it against its tolerance.
 
         Parameters
         ----------
-        scene : ffcontrol.scene.Scene
-            The scene the plan was made from (its ``verify.*`` settings).
+        scene : ffcontrol.scene.Scene, optional
+            The scene the plan was made from (its ``verify.*`` settings); without it and without
+            ``options``, the defaults.
         elements, steps : int, optional
-            Override ``verify.elements`` and ``verify.steps``.
+            Override the forward model's elements and steps.
+        options : ffcontrol.verify.options.VerifyOptions, optional
+            The settings in Python instead of a scene's.
 
         Returns
         -------
@@ -120,7 +125,7 @@ class PlanMethods:
         """
         from ffcontrol.verify import verify
 
-        self.verification = verify(self, scene, elements=elements, steps=steps)
+        self.verification = verify(self, scene, elements=elements, steps=steps, options=options)
         return self.verification
 
     def write(self, directory, plots=False, snapshots=9, animate=False):

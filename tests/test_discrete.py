@@ -151,7 +151,7 @@ def test_a_problem_in_python_is_the_examples_problem(stem, build, plan_, verify_
     ver = verify_(in_python)
     # the default is four RK4 steps per time element, the same the kind's verify takes from the scene
     assert ver.settings["steps"] == 4 * 80
-    by_kind = kinds.get(scene["scene.kind"]).verify(from_file, scene)
+    by_kind = kinds.get(scene["scene.kind"]).verify(from_file, VerifyOptions.from_scene(scene))
     assert ver.settings == by_kind.settings
     np.testing.assert_allclose(ver.error, by_kind.error, rtol=0, atol=1e-12)
     assert 0 < ver.max_error < 0.05 * ver.distance

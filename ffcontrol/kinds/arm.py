@@ -155,11 +155,10 @@ class Arm(Kind):
 
         return footprint(SolverOptions.from_scene(scene), {k: sizes.get(k, scene[k]) for k in MESH_KEYS})
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.verify.arm import verify_arm
-        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_arm(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_arm(plan, options)
 
     def verification_report(self, plan, verification):
         return continuum.exudyn_report(verification, "beam elements")

@@ -269,19 +269,16 @@ class Kind:
         raise NotImplementedError(f"no memory estimate for a {self.name} plan")
 
     # -- verification --------------------------------------------------------------------------------
-    def verify(self, plan, scene, elements=None, steps=None):
-        """Forward simulation of the plan's actuation.
+    def verify(self, plan, options):
+        """Forward simulation of the plan's actuation, from what the plan holds (its ``problem``).
 
         Parameters
         ----------
         plan : Plan
-            The plan of ``scene``.
-        scene : Scene
-            The scene it was planned from.
-        elements : int, optional
-            Elements of the forward model; None takes the scene's ``verify`` settings.
-        steps : int, optional
-            Time steps of the forward simulation; None takes the scene's ``verify`` settings.
+            A plan of this kind.
+        options : ffcontrol.verify.options.VerifyOptions
+            The forward model's elements and steps (None: the kind's defaults) and its integrator's
+            spectral radius.
 
         Returns
         -------

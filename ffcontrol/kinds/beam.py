@@ -249,11 +249,10 @@ class Beam(continuum.Continuum):
             scene, sizes, "beam.elements", 3, True, PlanarBeam.space_quadrature, len(scene["beam.servo"])
         )
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.verify.beam import verify_beam
-        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_beam(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_beam(plan, options)
 
 
 KIND = register(Beam())

@@ -96,11 +96,10 @@ class Carriage(Discrete):
         )
         yield from sequential_lines(st, (("bdf2", "BDF2 on the servo-constrained DAE"),))
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.discrete import verify_carriage
-        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_carriage(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_carriage(plan, options)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import write_discrete_plots

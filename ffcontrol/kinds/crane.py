@@ -186,11 +186,10 @@ class Crane(Discrete):
             ),
         )
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.discrete import verify_crane
-        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_crane(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_crane(plan, options)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import crane_snapshots_figure, write_discrete_plots

@@ -185,11 +185,10 @@ class Membrane(Kind):
             n1, n2, sizes.get("time.elements", scene["time.elements"]), scene["membrane.traction_elements"]
         )
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.verify.membrane import verify_membrane
-        from ffcontrol.verify.options import VerifyOptions
 
-        return verify_membrane(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_membrane(plan, options)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.membrane import write_membrane_plots

@@ -302,11 +302,10 @@ class Rope(continuum.Continuum):
         m = scene.dim
         return continuum.footprint(scene, sizes, "rope.elements", m, False, String.space_quadrature, m)
 
-    def verify(self, plan, scene, elements=None, steps=None):
-        from ffcontrol.verify.options import VerifyOptions
+    def verify(self, plan, options):
         from ffcontrol.verify.rope import verify_rope
 
-        return verify_rope(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_rope(plan, options)
 
 
 KIND = register(Rope())

@@ -353,11 +353,10 @@ class Transport(Kind):
 
         return footprint(resized(from_scene(scene), sizes), parallel)
 
-    def verify(self, plan, scene, elements=None, steps=None):
-        from ffcontrol.verify.options import VerifyOptions
+    def verify(self, plan, options):
         from ffcontrol.verify.transport import verify_transport
 
-        return verify_transport(plan, VerifyOptions.from_scene(scene, elements, steps))
+        return verify_transport(plan, options)
 
     def verification_report(self, plan, verification):
         from ffcontrol.kinds import continuum

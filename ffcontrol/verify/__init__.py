@@ -15,6 +15,7 @@ from ffcontrol import kinds
 from ffcontrol.verify.arm import verify_arm
 from ffcontrol.verify.beam import verify_beam
 from ffcontrol.verify.result import Verification
+from ffcontrol.verify.options import VerifyOptions
 from ffcontrol.verify.rope import verify_rope
 from ffcontrol.verify.transport import verify_transport
 
@@ -49,7 +50,7 @@ def tolerance(kind, scene):
     ----------
     kind : str
         Name of the plan's kind.
-    scene : ffcontrol.scene.Scene
+    scene : ffcontrol.scene.Scene or None
         Its ``verify.tolerance``, when set, wins.
 
     Returns
@@ -57,33 +58,46 @@ def tolerance(kind, scene):
     float
         The relative tolerance.
     """
-    value = scene.get("verify.tolerance")
+    value = (scene or {}).get("verify.tolerance")
     return default_tolerance(kind) if value is None else float(value)
 
 
-def verify(result, scene, elements=None, steps=None):
-    """Verify a plan by forward simulation and judge it against ``verify.tolerance``.
+def verify(result, scene=None, elements=None, steps=None, options=None):
+    """Verify a plan by forward simulation and judge it against its tolerance.
 
     Parameters
     ----------
     result : Plan
-        A plan of any kind; its kind's verifier (:meth:`ffcontrol.kinds.Kind.verify`) simulates it.
-    scene : ffcontrol.scene.Scene
-        Supplies the verification settings (``verify.*``).
+        A plan of any kind; its kind's verifier (:meth:`ffcontrol.kinds.Kind.verify`) simulates what
+        the plan holds.
+    scene : ffcontrol.scene.Scene, optional
+        The scene it was planned from: its ``verify.*`` keys are the settings, when ``options`` are
+        not given.
     elements, steps : int, optional
-        Override ``verify.elements`` and ``verify.steps``.
+        Override the forward model's elements and steps.
+    options : ffcontrol.verify.options.VerifyOptions, optional
+        The settings in Python; without them and without a scene, the defaults.
 
     Returns
     -------
     Verification
-        With ``tolerance`` set; ``passed`` says whether the plan tracked within it.
+        With ``tolerance`` set (``options.tolerance``, else the kind's); ``passed`` says whether the
+        plan tracked within it.
     """
+    from ffcontrol.verify.options import VerifyOptions
+
+    if options is None:
+        options = VerifyOptions.from_scene(scene, elements, steps)
+    elif elements or steps:
+        options = options.with_(elements=elements or options.elements, steps=steps or options.steps)
     kind = kinds.of(result)
-    return kind.verify(result, scene, elements=elements, steps=steps).judge(tolerance(kind.name, scene))
+    limit = kind.tolerance if options.tolerance is None else float(options.tolerance)
+    return kind.verify(result, options).judge(limit)
 
 
 __all__ = [
     "Verification",
+    "VerifyOptions",
     "default_tolerance",
     "tolerance",
     "verify",

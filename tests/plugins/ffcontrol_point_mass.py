@@ -21,6 +21,8 @@ class PointMassPlan(PlanMethods):
     u: np.ndarray
     u_names: list
     trajectory: object
+    mass: float = 1.0
+    gravity: tuple = (0.0, 0.0, 0.0)
     stats: dict = field(default_factory=dict)
     verification: object = None
     kind: str = "point_mass"
@@ -57,7 +59,14 @@ class PointMass(Kind):
         u = scene["mass.m"] * (acc - np.asarray(scene["gravity"]))
         d = u.shape[1]
         return PointMassPlan(
-            scene["scene.name"], t, u, [f"mass.f{c}" for c in "xyz"[:d]], traj, stats={"runtime_s": 0.0}
+            scene["scene.name"],
+            t,
+            u,
+            [f"mass.f{c}" for c in "xyz"[:d]],
+            traj,
+            mass=scene["mass.m"],
+            gravity=tuple(scene["gravity"]),
+            stats={"runtime_s": 0.0},
         )
 
     def report(self, plan, scene):
@@ -77,10 +86,10 @@ class PointMass(Kind):
             notes=[],
         )
 
-    def verify(self, plan, scene, elements=None, steps=None):
+    def verify(self, plan, options):
         from ffcontrol.verify.result import Verification
 
-        m, g = scene["mass.m"], np.asarray(scene["gravity"])
+        m, g = plan.mass, np.asarray(plan.gravity)
         t, u = plan.t, plan.u
         pos, vel, _ = plan.trajectory.evaluate(t[:1])
         x, v = pos[0].copy(), vel[0].copy()
