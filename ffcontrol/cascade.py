@@ -486,7 +486,6 @@ def plan_transport(problem):
         The dask scheduler does not answer within the executor's timeout.
     """
     t_wall = time.perf_counter()
-    from ffcontrol.kinds.transport import require_fits
 
     require_fits(problem)  # from the mesh sizes, before anything is built
     # the executor first: an unreachable dask scheduler is refused before any work
@@ -522,3 +521,33 @@ def plan_transport(problem):
         stats=stats,
         problem=problem,
     )
+
+
+def require_fits(problem, available=None, out=None):
+    """Refuse a transport that cannot fit in memory, from its mesh sizes alone; warn when it might not.
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    available : int, optional
+        Bytes available (default :func:`ffcontrol.memory.available_bytes`).
+    out : file, optional
+        Where to write the warning line; default a :class:`~ffcontrol.memory.MemoryWarning`.
+
+    Returns
+    -------
+    ffcontrol.memory.MemoryEstimate
+        Its ``key`` is the mesh key whose doubling grows the estimate most, as for a scene.
+
+    Raises
+    ------
+    ffcontrol.errors.PlanError
+        As :func:`ffcontrol.memory.require_fits`.
+    """
+    from ffcontrol.memory import footprint_estimate, require_estimate_fits
+
+    sizes = {"rope.elements": problem.rope.elements, "time.elements": problem.time_elements}
+    from ffcontrol.transport_problem import footprint, resized
+
+    est = footprint_estimate(lambda changes: footprint(resized(problem, changes)), sizes)
+    return require_estimate_fits(est, available, out)

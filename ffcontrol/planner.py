@@ -157,38 +157,6 @@ class ContinuumPlan(PlanMethods):
         return out
 
 
-def build_model(scene, end_force=None):
-    """The continuum model of a rope or beam scene, from its kind.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A rope or beam scene.
-    end_force : Trajectory, optional
-        Prescribed force at ``s = L`` of a rope's ``force`` end, in place of the scene's table.
-
-    Returns
-    -------
-    flexible.models.string.String or flexible.models.beam.PlanarBeam
-    """
-    return kinds.get(scene["scene.kind"]).model(scene, end_force)
-
-
-def components(scene):
-    """Indices of the servo-constrained fields at ``s = L`` and of the actuated ones at ``s = 0``.
-
-    Parameters
-    ----------
-    scene : ffcontrol.scene.Scene
-        A rope or beam scene.
-
-    Returns
-    -------
-    servo, actuated : list of int
-    """
-    return kinds.get(scene["scene.kind"]).components(scene)
-
-
 def _window(traj, t_start, t_end):
     w = traj.motion_window(t_start, t_end)
     return None if w is None else (float(w[0]), float(w[1]))

@@ -274,3 +274,83 @@ def from_scene(scene, pose=None, stress=None, workers=None, executor=None):
         solver=SolverOptions.from_scene(scene),
         executor=ExecutorOptions.from_scene(scene, workers, executor),
     )
+
+
+def resized(problem, sizes):
+    """The problem with other mesh sizes.
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    sizes : dict
+        ``rope.elements`` and ``time.elements`` by key, in place of the problem's.
+
+    Returns
+    -------
+    ffcontrol.transport_problem.TransportProblem
+    """
+    from dataclasses import replace
+
+    if "rope.elements" in sizes:
+        problem = replace(problem, rope=replace(problem.rope, elements=sizes["rope.elements"]))
+    if "time.elements" in sizes:
+        problem = replace(problem, time_elements=sizes["time.elements"])
+    return problem
+
+
+def footprint(problem, parallel=None):
+    """The memory estimate of a transport's plan, from its mesh sizes and solver options (see
+    :mod:`ffcontrol.footprint`).
+
+    Parameters
+    ----------
+    problem : ffcontrol.transport_problem.TransportProblem
+    parallel : int, optional
+        Rope solves at once; default what the problem's executor runs.
+
+    Returns
+    -------
+    dict
+        The estimate: ``total``, ``items``, ``solver``, ``how``, ``lower``, ``lower_items``, ``unknowns``,
+        ``nonzeros``, ``phase``, ``notes``.
+    """
+    from ffcontrol.footprint import F8, estimate_1d
+    from flexible.models.string import String
+
+    n_s, n_t, solver = problem.rope.elements, problem.time_elements, problem.solver
+    one = estimate_1d(
+        n_s=n_s,
+        n_t=n_t,
+        m=3,
+        R=String.space_quadrature * solver.time_quadrature,
+        fields=False,
+        method=solver.method,
+        linear_solver=solver.linear_solver,
+        n_servo=3,
+    )
+    if parallel is None:
+        parallel = problem.executor.parallel
+    result = F8 * (n_s + 1) * (n_t + 1) * 3 * 3 + F8 * (n_t + 1) * n_s * 2
+    items = {
+        f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
+        "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
+        # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
+        # (6) and the rows of its quadratic programme (18)
+        "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60,
+    }
+    where = (
+        f"each in its own worker process, {parallel} at once" if parallel > 1 else "one after the other in this process"
+    )
+    total = sum(items.values())
+    return dict(
+        total=total,
+        items=items,
+        solver=f"transport: four ropes, {one['solver']}",
+        how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
+        lower=total - parallel * (one["total"] - one["lower"]),
+        lower_items=items,
+        unknowns=one["unknowns"],
+        nonzeros=one["nonzeros"],
+        phase=one["phase"],
+        notes=one["notes"],
+    )

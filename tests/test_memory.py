@@ -324,7 +324,7 @@ def test_api_entry_points_refuse_before_building(example, nothing_built):
 def test_a_transport_problem_is_estimated_as_its_scene(example, sets):
     """The problem's own estimate (what plan_transport checks) is the scene's: the same figures, the same
     dominant key, the same refusal; the ropes' solver.method is what both count."""
-    from ffcontrol.kinds.transport import require_fits as problem_fits
+    from ffcontrol.cascade import require_fits as problem_fits
     from ffcontrol.transport_problem import from_scene
 
     scene = load_scene(example("ex5_3_cooperative"), sets)

@@ -139,114 +139,6 @@ def check_body(scene):
         )
 
 
-def resized(problem, sizes):
-    """The problem with other mesh sizes.
-
-    Parameters
-    ----------
-    problem : ffcontrol.transport_problem.TransportProblem
-    sizes : dict
-        ``rope.elements`` and ``time.elements`` by key, in place of the problem's.
-
-    Returns
-    -------
-    ffcontrol.transport_problem.TransportProblem
-    """
-    from dataclasses import replace
-
-    if "rope.elements" in sizes:
-        problem = replace(problem, rope=replace(problem.rope, elements=sizes["rope.elements"]))
-    if "time.elements" in sizes:
-        problem = replace(problem, time_elements=sizes["time.elements"])
-    return problem
-
-
-def footprint(problem, parallel=None):
-    """The memory estimate of a transport's plan, from its mesh sizes and solver options (see
-    :mod:`ffcontrol.footprint`).
-
-    Parameters
-    ----------
-    problem : ffcontrol.transport_problem.TransportProblem
-    parallel : int, optional
-        Rope solves at once; default what the problem's executor runs.
-
-    Returns
-    -------
-    dict
-        The estimate: ``total``, ``items``, ``solver``, ``how``, ``lower``, ``lower_items``, ``unknowns``,
-        ``nonzeros``, ``phase``, ``notes``.
-    """
-    from ffcontrol.footprint import F8, estimate_1d
-    from flexible.models.string import String
-
-    n_s, n_t, solver = problem.rope.elements, problem.time_elements, problem.solver
-    one = estimate_1d(
-        n_s=n_s,
-        n_t=n_t,
-        m=3,
-        R=String.space_quadrature * solver.time_quadrature,
-        fields=False,
-        method=solver.method,
-        linear_solver=solver.linear_solver,
-        n_servo=3,
-    )
-    if parallel is None:
-        parallel = problem.executor.parallel
-    result = F8 * (n_s + 1) * (n_t + 1) * 3 * 3 + F8 * (n_t + 1) * n_s * 2
-    items = {
-        f"{parallel} rope solve{'s' if parallel > 1 else ''} at once ({one['phase']})": parallel * one["total"],
-        "results of the four ropes (x, v, contact forces, stretch)": 4 * result,
-        # pose and its acceleration (24 numbers per time node), contact forces (12), the internal stress
-        # (6) and the rows of its quadratic programme (18)
-        "body: pose, contact forces and internal stress on the time grid": F8 * (n_t + 1) * 60,
-    }
-    where = (
-        f"each in its own worker process, {parallel} at once" if parallel > 1 else "one after the other in this process"
-    )
-    total = sum(items.values())
-    return dict(
-        total=total,
-        items=items,
-        solver=f"transport: four ropes, {one['solver']}",
-        how=f"four rope problems of {one['unknowns']} unknowns, {where}; per rope: {one['how']}",
-        lower=total - parallel * (one["total"] - one["lower"]),
-        lower_items=items,
-        unknowns=one["unknowns"],
-        nonzeros=one["nonzeros"],
-        phase=one["phase"],
-        notes=one["notes"],
-    )
-
-
-def require_fits(problem, available=None, out=None):
-    """Refuse a transport that cannot fit in memory, from its mesh sizes alone; warn when it might not.
-
-    Parameters
-    ----------
-    problem : ffcontrol.transport_problem.TransportProblem
-    available : int, optional
-        Bytes available (default :func:`ffcontrol.memory.available_bytes`).
-    out : file, optional
-        Where to write the warning line; default a :class:`~ffcontrol.memory.MemoryWarning`.
-
-    Returns
-    -------
-    ffcontrol.memory.MemoryEstimate
-        Its ``key`` is the mesh key whose doubling grows the estimate most, as for a scene.
-
-    Raises
-    ------
-    ffcontrol.errors.PlanError
-        As :func:`ffcontrol.memory.require_fits`.
-    """
-    from ffcontrol.memory import footprint_estimate, require_estimate_fits
-
-    sizes = {"rope.elements": problem.rope.elements, "time.elements": problem.time_elements}
-    est = footprint_estimate(lambda changes: footprint(resized(problem, changes)), sizes)
-    return require_estimate_fits(est, available, out)
-
-
 class Transport(Kind):
     """The cooperative transport of a rigid body by four ropes, planned in space-time.
 
@@ -349,7 +241,7 @@ class Transport(Kind):
         return ExecutorOptions.from_scene(scene, workers, executor).parallel
 
     def footprint(self, scene, sizes, parallel=None):
-        from ffcontrol.transport_problem import from_scene
+        from ffcontrol.transport_problem import footprint, from_scene, resized
 
         return footprint(resized(from_scene(scene), sizes), parallel)
 
