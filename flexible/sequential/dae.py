@@ -296,7 +296,8 @@ def sequential_string(model, n_elements, servo, times, X0, blowup=1e6):
         return (internal_force(model, s, q.reshape(-1, d)) - external_force(model, s, 0.0 if t is None else t)).ravel()
 
     def prescribed(tt):
-        return servo.position(tt), servo.acceleration(tt)
+        position, _, acceleration = servo.evaluate(tt)  # one call for both
+        return position, acceleration
 
     u, info = reduced_forward(M, B, c, force, prescribed, np.asarray(X0, float).ravel(), times, blowup)
     info["runtime_s"] = time.perf_counter() - t_wall

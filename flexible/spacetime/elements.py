@@ -18,6 +18,7 @@ equation.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +36,16 @@ def gauss_01(n):
     Returns
     -------
     x, w : ndarray, shape (n,)
+        Fresh arrays: a caller may change them.
     """
+    x, w = _gauss_01(n)
+    return x.copy(), w.copy()
+
+
+@functools.cache
+def _gauss_01(n):
+    # numpy's leggauss solves an eigenproblem each time, and a semi-discrete force asks for it on every
+    # call of an ODE right-hand side
     x, w = np.polynomial.legendre.leggauss(n)
     return 0.5 * (x + 1), 0.5 * w
 
