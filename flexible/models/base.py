@@ -49,6 +49,10 @@ class Continuum1D:
     n_fields: int = 1
     field_names: tuple = ("x",)
     space_quadrature: int = 1
+    #: whether the kinetic energy is ``1/2 v . A v`` with the constant diagonal :attr:`inertia`; a model
+    #: whose inertia depends on its configuration (rotations in space) overrides :meth:`kinetic_energy`
+    #: and sets it False
+    constant_inertia: bool = True
 
     def energy(self, x, p):
         """Stored energy ``W(x, p)`` per unit reference length.
@@ -64,6 +68,74 @@ class Continuum1D:
             The scalar energy [J/m].
         """
         raise NotImplementedError
+
+    def kinetic_energy(self, x, v):
+        """Kinetic energy ``T(x, v)`` per unit reference length.
+
+        The default is ``1/2 v . A v`` with the constant diagonal :attr:`inertia`.
+
+        Parameters
+        ----------
+        x, v : casadi.SX, shape (m,)
+            Symbols of the fields and of their rates.
+
+        Returns
+        -------
+        casadi.SX
+            The scalar energy [J/m].
+        """
+        return 0.5 * ca.dot(ca.DM(np.asarray(self.inertia, float)) * v, v)
+
+    def momentum(self, x, v):
+        """Generalised momenta ``dT/dv`` and the force ``dT/dx`` at N points.
+
+        Parameters
+        ----------
+        x, v : ndarray, shape (N, m)
+            Fields and their rates at N points.
+
+        Returns
+        -------
+        pi, tx : ndarray, shape (N, m)
+            ``dT/dv`` (``A v`` for a constant inertia) and ``dT/dx`` (zero for a constant inertia).
+        """
+        pi, tx = self._kinetic_evaluator("momentum")(x, v)
+        return pi[:, :, 0], tx[:, :, 0]
+
+    def momentum_tangent(self, x, v):
+        """Momenta, the force ``dT/dx`` and their four derivative blocks at N points.
+
+        Parameters
+        ----------
+        x, v : ndarray, shape (N, m)
+            Fields and their rates at N points.
+
+        Returns
+        -------
+        pi, tx : ndarray, shape (N, m)
+        pi_v, pi_x, tx_v, tx_x : ndarray, shape (N, m, m)
+            ``pi_v[k, i, j] = d pi_i / d v_j`` (the mass matrix) at point ``k``, and likewise.
+        """
+        pi, tx, *blocks = self._kinetic_evaluator("momentum_tangent")(x, v)
+        return (pi[:, :, 0], tx[:, :, 0], *blocks)
+
+    def _kinetic_evaluator(self, which):
+        """The :class:`PointwiseFunction` of the momenta (``which``: "momentum" or "momentum_tangent")."""
+        if getattr(self, "_kinetic", None) is None:
+            m = self.n_fields
+            x = ca.SX.sym("x", m)
+            v = ca.SX.sym("v", m)
+            T = self.kinetic_energy(x, v)
+            pi, tx = ca.gradient(T, v), ca.gradient(T, x)
+            self._kinetic = {
+                "momentum": PointwiseFunction("momentum", [x, v], [pi, tx]),
+                "momentum_tangent": PointwiseFunction(
+                    "momentum_tangent",
+                    [x, v],
+                    [pi, tx, ca.jacobian(pi, v), ca.jacobian(pi, x), ca.jacobian(tx, v), ca.jacobian(tx, x)],
+                ),
+            }
+        return self._kinetic[which]
 
     # -- derived, shared machinery -------------------------------------
     def _evaluator(self, which):
