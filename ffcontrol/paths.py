@@ -14,14 +14,6 @@ from ffcontrol.time_profiles import _interval, _profile, composite_step
 from ffcontrol.trajectory import Trajectory
 
 
-def _rotation(axis, angle):
-    """Rotation matrix about a unit axis (Rodrigues), CasADi angle."""
-    a = np.asarray(axis, float)
-    a = a / np.linalg.norm(a)
-    K = ca.DM([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return ca.DM.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * (K @ K)
-
-
 def pose(
     start,
     displacement,
@@ -64,21 +56,25 @@ def pose(
     -------
     Trajectory
         Directors ``d_i = R(t) R0 e_i`` with ``R(t)`` the rotation by
-        ``angle y(t)`` about ``axis``; accelerations are exact by AD.
+        ``angle y(t)`` about ``axis``; accelerations are exact by AD.  The frame's motion of
+        :func:`ffcontrol.rigid_motion.frame_motion` (which also gives the rotation vector form).
     """
-    t = ca.SX.sym("t") if t is None else t
-    start = _vector(start, "start", 3)
-    displacement = _vector(displacement, "displacement", 3)
-    R0 = np.eye(3) if orientation is None else np.asarray(orientation, float)
-    if R0.shape != (3, 3) or not np.allclose(R0.T @ R0, np.eye(3), atol=1e-9) or np.linalg.det(R0) < 0:
-        raise ValueError("orientation must be a rotation matrix")
-    if not np.linalg.norm(np.asarray(axis, float)) > 0:
-        raise ValueError("axis must be non-zero")
-    y_rot = _profile(profile, t, t0, tf, smoothness)
-    y_tr = _profile(translation_profile or profile, t, t0, tf, smoothness)
-    R = _rotation(axis, angle * y_rot) @ ca.DM(R0)
-    x = ca.DM(start) + y_tr * ca.DM(displacement)
-    return Trajectory(ca.vertcat(x, R[:, 0], R[:, 1], R[:, 2]), t, t0=t0, tf=tf, name=f"pose/{profile}")
+    from ffcontrol.rigid_motion import frame_motion
+
+    return frame_motion(
+        start,
+        displacement,
+        axis=axis,
+        angle=angle,
+        orientation=orientation,
+        profile=profile,
+        translation_profile=translation_profile,
+        t0=t0,
+        tf=tf,
+        smoothness=smoothness,
+        t=t,
+        name=f"pose/{profile}",
+    )
 
 
 def _vector(value, name, dim=None):
