@@ -329,7 +329,8 @@ def check_value(key, value, dim):
         if not isinstance(value, list):
             raise SceneError(f"{p}: must be a list of numbers (got {value!r})")
         value = [number(v, "a list of numbers") for v in value]
-        n = 3 if p.endswith(".axis") else dim
+        # a frame's motion is in space, whatever the fields of the kind that moves it
+        n = 3 if p.endswith(".axis") or p.startswith("pose.") else dim
         if p == "gravity":
             if len(value) not in (1, 2, 3):
                 raise SceneError(f"{p}: must have 1, 2 or 3 components (got {len(value)})")
@@ -369,8 +370,50 @@ HEAD = [
 
 # the keys after the kinds' own: the trajectory of the tracked point, the solver, checks,
 # verification and output
+#: the rest-to-rest motion of a frame (ffcontrol.rigid_motion): a rigid body's pose, a beam's tip pose
+POSE_KEYS = [
+    Key(
+        "pose.displacement",
+        "vector",
+        [0.0, 0.0, 0.0],
+        "Translation of the moving frame's point: a body's centre of mass, a beam's tip.",
+        "m",
+    ),
+    Key("pose.axis", "vector", [0.0, 0.0, 1.0], "World axis of the rotation."),
+    Key("pose.angle", "float", 0.0, "Rotation about pose.axis.", "rad"),
+    Key(
+        "pose.profile",
+        "choice",
+        "composite_step",
+        "Time profile of the rotation (and of the translation unless pose.translation_profile is set).",
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
+    ),
+    Key(
+        "pose.translation_profile",
+        "choice",
+        None,
+        "Time profile of the translation; Ex. 5.3 (5.11) uses "
+        "`double_composite_step` = (1 - cos(pi y))/2, y the composite step.",
+        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
+    ),
+    Key(
+        "pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1, maximum=MAX_SMOOTHNESS
+    ),
+    Key("pose.t0", "float", None, "Start of the maneuver.", "s", required=True),
+    Key("pose.tf", "float", None, "End of the maneuver.", "s", required=True),
+    Key(
+        "pose.center",
+        "vector",
+        None,
+        "A point of the rotation axis: the frame's point turns about it (an arc; with a displacement along the "
+        "axis, a helix); default the frame's own point, which then only turns.",
+        "m",
+    ),
+]
+
 TAIL = [
     *trajectory_keys("trajectory", "m"),
+    *POSE_KEYS,
     Key(
         "solver.method",
         "choice",
@@ -467,6 +510,7 @@ CONTINUUM_1D = (
 )
 GRAVITY = ("gravity",)
 TRAJECTORY = ("trajectory",)
+POSE = ("pose",)
 
 
 def matches(path, pattern):

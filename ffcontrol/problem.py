@@ -112,6 +112,80 @@ class TablePath:
 
 
 @dataclass(frozen=True)
+class PosePath:
+    """A frame's rest-to-rest motion described by a scene's ``[pose]`` table (:mod:`ffcontrol.rigid_motion`).
+
+    Parameters
+    ----------
+    table : dict
+        The table's keys (``pose.displacement``, ``pose.axis``, ``pose.angle``, ``pose.center``, ...).
+    form : {"directors", "rotation_vector"}
+        The orientation as directors (12 components with the point) or as rotation vector (6).
+    """
+
+    table: dict
+    form: str = "directors"
+
+    @classmethod
+    def from_scene(cls, scene, form="directors"):
+        """The motion of a scene's ``[pose]`` table.
+
+        Parameters
+        ----------
+        scene : ffcontrol.scene.Scene
+        form : {"directors", "rotation_vector"}, optional
+
+        Returns
+        -------
+        PosePath
+        """
+        return cls({k: v for k, v in scene.items() if k.startswith("pose.")}, form)
+
+    def __call__(self, start, orientation=None):
+        """The motion of a frame at rest at ``start`` with ``orientation`` before it moves.
+
+        Parameters
+        ----------
+        start : array_like, shape (3,)
+            The frame's point [m].
+        orientation : array_like, shape (3, 3), optional
+            Its rotation matrix; default identity.
+
+        Returns
+        -------
+        ffcontrol.trajectories.Trajectory
+
+        Raises
+        ------
+        SceneError
+            A turn the rotation vector cannot follow (near a full turn from identity).
+        """
+        from ffcontrol.rigid_motion import frame_motion
+
+        p = self.table
+        try:
+            return frame_motion(
+                start,
+                p["pose.displacement"],
+                axis=p["pose.axis"],
+                angle=p["pose.angle"],
+                center=p["pose.center"],
+                orientation=orientation,
+                profile=p["pose.profile"],
+                translation_profile=p["pose.translation_profile"],
+                t0=p["pose.t0"],
+                tf=p["pose.tf"],
+                smoothness=p["pose.smoothness"],
+                form=self.form,
+                name=f"pose/{p['pose.profile']}",
+            )
+        except ValueError as exc:
+            # the motion names its argument; in a scene it is the key of the [pose] table
+            text = str(exc)
+            raise SceneError(f"pose.{text}" if text.startswith(("angle:", "axis")) else text) from None
+
+
+@dataclass(frozen=True)
 class GivenPath:
     """A trajectory given in Python: absolute, or relative to the start point it is given.
 

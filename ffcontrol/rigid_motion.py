@@ -148,7 +148,7 @@ def frame_motion(
         raise ValueError("orientation must be a rotation matrix")
     n = np.asarray(axis, float)
     if n.shape != (3,) or not np.linalg.norm(n) > 0:
-        raise ValueError("axis must be a non-zero 3-vector")
+        raise ValueError("axis: must be a non-zero 3-vector")
     if form not in FORMS:
         raise ValueError(f"form must be one of {FORMS} (got {form!r})")
     y_rot = _profile(profile, t, t0, tf, smoothness)

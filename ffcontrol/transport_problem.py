@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ffcontrol import trajectories as tr
 from ffcontrol.errors import SceneError
-from ffcontrol.problem import SolverOptions
+from ffcontrol.problem import PosePath, SolverOptions
 from multibody.cosserat import DegenerateAttachmentError, RigidBody
 
 #: the rope solves of a transport: one per rope, so more workers than this only idle
@@ -236,17 +235,7 @@ def from_scene(scene, pose=None, stress=None, workers=None, executor=None):
     except DegenerateAttachmentError as exc:
         raise SceneError(f"body.attachments: {exc}") from None
     if pose is None:
-        pose = tr.pose(
-            scene["body.start"],
-            scene["pose.displacement"],
-            axis=scene["pose.axis"],
-            angle=scene["pose.angle"],
-            profile=scene["pose.profile"],
-            translation_profile=scene["pose.translation_profile"],
-            t0=scene["pose.t0"],
-            tf=scene["pose.tf"],
-            smoothness=scene["pose.smoothness"],
-        )
+        pose = PosePath.from_scene(scene)(scene["body.start"])
     return TransportProblem(
         scene_name=scene["scene.name"],
         body=body,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ffcontrol.errors import SceneError
 from ffcontrol.executors import check_executor
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, MAX_SMOOTHNESS, PLANNED, SMALLEST, SPACE_TIME, Key
+from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, POSE, SMALLEST, SPACE_TIME, Key
 from ffcontrol.kinds import register, rope
 from ffcontrol.kinds.base import Kind
 
@@ -28,29 +28,6 @@ KEYS = [
         required=True,
     ),
     Key("body.start", "vector", [0.0, 0.0, 0.0], "Centre of mass at time.start.", "m"),
-    Key("pose.displacement", "vector", [0.0, 0.0, 0.0], "Translation of the centre of mass.", "m"),
-    Key("pose.axis", "vector", [0.0, 0.0, 1.0], "World axis of the rotation."),
-    Key("pose.angle", "float", 0.0, "Rotation about pose.axis.", "rad"),
-    Key(
-        "pose.profile",
-        "choice",
-        "composite_step",
-        "Time profile of the rotation (and of the translation unless pose.translation_profile is set).",
-        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
-    ),
-    Key(
-        "pose.translation_profile",
-        "choice",
-        None,
-        "Time profile of the translation; Ex. 5.3 (5.11) uses "
-        "`double_composite_step` = (1 - cos(pi y))/2, y the composite step.",
-        choices=("smooth_step", "composite_step", "polynomial", "double_composite_step"),
-    ),
-    Key(
-        "pose.smoothness", "int", 3, "Vanishing derivatives of a polynomial profile.", minimum=1, maximum=MAX_SMOOTHNESS
-    ),
-    Key("pose.t0", "float", None, "Start of the maneuver.", "s", required=True),
-    Key("pose.tf", "float", None, "End of the maneuver.", "s", required=True),
     Key(
         "stress.kind",
         "choice",
@@ -147,7 +124,7 @@ class Transport(Kind):
 
     name = "transport"
     summary = "the cooperative `transport` of a rigid body by four ropes (Sec. 5.1)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + rope.SHARED
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED
     tables = ("body",)
     plan_modules = ("ffcontrol.cascade",)
     figure_family = "ffcontrol.viz.transport_figures"
