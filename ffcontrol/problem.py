@@ -259,8 +259,7 @@ def from_scene(scene, trajectory=None, end_force=None):
     scene : ffcontrol.scene.Scene
         A scene of a continuum kind (one with ``model`` and ``components``, such as a rope or beam).
     trajectory : Trajectory or (casadi.SX, casadi.SX), optional
-        Replaces the scene's ``trajectory`` table; absolute or relative to the equilibrium position of
-        ``s = L`` as ``trajectory.origin`` says.
+        Replaces the scene's path of ``s = L`` (see the kind's ``servo_path``).
     end_force : Trajectory, optional
         Replaces the table of a rope's prescribed end force.
 
@@ -273,20 +272,14 @@ def from_scene(scene, trajectory=None, end_force=None):
     continuum = kinds.get(scene["scene.kind"])
     model = continuum.model(scene, end_force)
     servo, actuated = continuum.components(scene)
-    absolute = scene["trajectory.origin"] == "absolute"
-    if trajectory is not None:
-        traj = as_trajectory(trajectory, model.n_fields)
-        path = GivenPath(traj, relative=not absolute)
-        start = tuple(traj.position(np.array([scene["time.start"]]))[0]) if absolute else None
-    else:
-        path = TablePath.from_scene(scene)
-        start = tuple(scene["trajectory.start"]) if absolute else None
+    path, start = continuum.servo_path(scene, model, trajectory)
+    table = continuum.table
     return ContinuumProblem(
         kind=continuum.name,
-        name=scene[f"{continuum.name}.name"],
+        name=scene[f"{table}.name"],
         scene_name=scene["scene.name"],
         model=model,
-        elements=scene[f"{continuum.name}.elements"],
+        elements=scene[f"{table}.elements"],
         t_start=scene["time.start"],
         t_end=scene["time.end"],
         time_elements=scene["time.elements"],
@@ -297,6 +290,32 @@ def from_scene(scene, trajectory=None, end_force=None):
         equilibrium=continuum.equilibrium_options(scene, actuated),
         solver=SolverOptions.from_scene(scene),
     )
+
+
+def table_path(scene, model, trajectory=None):
+    """The path of ``s = L`` of a scene's ``[trajectory]`` table, or of a trajectory given in Python.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+    model : flexible.models.base.Continuum1D
+        The continuum (its number of fields).
+    trajectory : Trajectory or (casadi.SX, casadi.SX), optional
+        Replaces the table; absolute or relative to the equilibrium position of ``s = L`` as
+        ``trajectory.origin`` says.
+
+    Returns
+    -------
+    path : TablePath or GivenPath
+    start : tuple of float or None
+        Where ``s = L`` is at ``time.start`` for an absolute path; None: where the equilibrium puts it.
+    """
+    absolute = scene["trajectory.origin"] == "absolute"
+    if trajectory is not None:
+        traj = as_trajectory(trajectory, model.n_fields)
+        start = tuple(traj.position(np.array([scene["time.start"]]))[0]) if absolute else None
+        return GivenPath(traj, relative=not absolute), start
+    return TablePath.from_scene(scene), tuple(scene["trajectory.start"]) if absolute else None
 
 
 def build_trajectory(scene, prefix, start, gravity):

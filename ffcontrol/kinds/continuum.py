@@ -220,6 +220,34 @@ class Continuum(Kind):
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
     verify_unit = "segments"
 
+    @property
+    def table(self):
+        """The scene table of the continuum's own keys (``<table>.elements``, ``<table>.name``): its name."""
+        return self.name
+
+    def servo_path(self, scene, model, trajectory=None):
+        """The prescribed path of ``s = L`` and where it starts: the ``[trajectory]`` table by default.
+
+        Parameters
+        ----------
+        scene : Scene
+            The loaded scene.
+        model : flexible.models.base.Continuum1D
+            Its model.
+        trajectory : Trajectory, optional
+            A path given in Python instead.
+
+        Returns
+        -------
+        path : callable
+            ``path(start)`` is the trajectory of ``s = L`` when it starts at ``start``.
+        start : tuple of float or None
+            Its start for an absolute path; None: the equilibrium's end.
+        """
+        from ffcontrol.problem import table_path
+
+        return table_path(scene, model, trajectory)
+
     def plan(self, scene, workers=None, executor=None, **options):
         from ffcontrol.planner import plan
 
@@ -251,7 +279,7 @@ class Continuum(Kind):
         return check(prob, estimate, prep, self.model_line(prep))
 
     def mesh_keys(self, scene):
-        return [f"{self.name}.elements", "time.elements"]
+        return [f"{self.table}.elements", "time.elements"]
 
     def verification_report(self, plan, verification):
         return exudyn_report(verification, self.verify_unit)
