@@ -7,6 +7,8 @@ them together into the schema.
 from __future__ import annotations
 
 import math
+
+import numpy as np
 import re
 from dataclasses import dataclass, field
 
@@ -24,8 +26,8 @@ class Key:
     kind : str
         Type of the value, as :func:`check_value` checks it: ``float``, ``int``, ``bool``, ``str``,
         ``choice``, ``names`` (distinct names from ``choices``), ``vector`` (a position-sized list;
-        three components for an ``.axis``), ``vector2``, ``vector6``, ``int2`` or ``points``
-        (four points in 3-D).
+        three components for an ``.axis``), ``vector2``, ``vector6``, ``int2``, ``points`` (four
+        points in 3-D), ``pair`` (a number or two) or ``inertia`` (a number or a 3 x 3 tensor).
     default : object
         Value of an absent key that is not required (None: no value).
     doc : str
@@ -321,6 +323,31 @@ def check_value(key, value, dim):
             or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)
         ):
             raise SceneError(f"{p}: must be two integers >= 1 (got {value!r})")
+    elif key.kind == "pair":
+        # one number, or one per cross-section axis of a spatial beam
+        items = value if isinstance(value, list) else [value]
+        if len(items) not in (1, 2):
+            raise SceneError(f"{p}: must be a number or a list of two numbers (got {value!r})")
+        items = [number(v, "a number or a list of two numbers") for v in items]
+        for v in items:
+            if key.positive and not v > 0:
+                raise SceneError(f"{p}: must be > 0 (got {value!r})")
+            if key.positive and v < SMALLEST:
+                raise SceneError(f"{p}: must be at least {SMALLEST:g}, in SI units (got {value!r})")
+        value = items[0] if not isinstance(value, list) else items
+    elif key.kind == "inertia":
+        # a moment of inertia, or a 3 x 3 inertia tensor in a body's frame
+        if isinstance(value, list):
+            if len(value) != 3 or not all(isinstance(r, list) and len(r) == 3 for r in value):
+                raise SceneError(f"{p}: must be a number or a 3 x 3 matrix [[..], [..], [..]] (got {value!r})")
+            value = [[number(v, "a 3 x 3 matrix of numbers") for v in r] for r in value]
+            J = np.array(value)
+            if not np.allclose(J, J.T, rtol=1e-12, atol=0.0) or np.linalg.eigvalsh(0.5 * (J + J.T)).min() < 0:
+                raise SceneError(f"{p}: an inertia tensor must be symmetric and positive semi-definite (got {value!r})")
+        else:
+            value = number(value)
+            if not value >= 0:
+                raise SceneError(f"{p}: must be >= 0 (got {value!r})")
     elif key.kind == "vector2":
         if not isinstance(value, list) or len(value) != 2:
             raise SceneError(f"{p}: must be a list of 2 numbers (got {value!r})")

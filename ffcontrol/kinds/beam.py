@@ -9,10 +9,35 @@ from ffcontrol.kinds import continuum, register
 KEYS = [
     Key("beam.name", "str", "beam", "Name of the beam in result keys (`<name>.x`, `<name>.m`).", identifier=True),
     Key("beam.EA", "float", None, "Axial stiffness (2.57).", "N", required=True, positive=True),
-    Key("beam.GA", "float", None, "Shear stiffness.", "N", required=True, positive=True),
-    Key("beam.EI", "float", None, "Bending stiffness.", "N m^2", required=True, positive=True),
+    Key(
+        "beam.GA",
+        "pair",
+        None,
+        "Shear stiffness; a spatial beam takes one per cross-section axis (y, z) or one for both.",
+        "N",
+        required=True,
+        positive=True,
+    ),
+    Key(
+        "beam.EI",
+        "pair",
+        None,
+        "Bending stiffness; a spatial beam takes one about each cross-section axis (y, z) or one for both.",
+        "N m^2",
+        required=True,
+        positive=True,
+    ),
     Key("beam.rhoA", "float", None, "Mass per unit reference length.", "kg/m", required=True, positive=True),
-    Key("beam.rhoI", "float", None, "Rotary inertia per unit reference length.", "kg m", required=True, positive=True),
+    Key(
+        "beam.rhoI",
+        "pair",
+        None,
+        "Rotary inertia of the cross-section per unit reference length; a spatial beam takes one about each "
+        "cross-section axis (y, z) or one for both.",
+        "kg m",
+        required=True,
+        positive=True,
+    ),
     Key(
         "beam.L",
         "float",
@@ -47,11 +72,11 @@ KEYS = [
     Key("beam.end.mass", "float", 0.0, "Mass of a rigid body at s = L.", "kg", nonnegative=True),
     Key(
         "beam.end.inertia",
-        "float",
+        "inertia",
         0.0,
-        "Rotational inertia of that body about the beam end.",
+        "Rotational inertia of that body about the beam end; a spatial beam takes the 3 x 3 tensor in the "
+        "frame of the beam's end cross-section (axis first), or one number for an isotropic body.",
         "kg m^2",
-        nonnegative=True,
     ),
 ]
 #: the components of the actuation at s = 0: the force (fx, fy) and the torque m on the beam
@@ -83,7 +108,19 @@ class Beam(continuum.Continuum):
 
     def validate(self, scene):
         if len(scene["gravity"]) != 2:
-            raise SceneError(f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])})")
+            raise SceneError(
+                f"gravity: a planar beam needs 2 components (got {len(scene['gravity'])}; three select the "
+                f"spatial beam, scene.kind = 'beam3d')"
+            )
+        for key, what in (
+            ("beam.GA", "shear stiffness"),
+            ("beam.EI", "bending stiffness"),
+            ("beam.rhoI", "rotary inertia"),
+        ):
+            if isinstance(scene[key], list):
+                raise SceneError(f"{key}: a planar beam has one {what} (got {scene[key]!r})")
+        if isinstance(scene["beam.end.inertia"], list):
+            raise SceneError("beam.end.inertia: a planar beam's end body has one moment of inertia (got a tensor)")
         if len(scene["beam.servo"]) != len(scene["beam.actuation"]):
             raise SceneError(
                 f"beam.actuation: {len(scene['beam.servo'])} servo fields need as many actuated "
