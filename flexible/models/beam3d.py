@@ -267,6 +267,11 @@ class SpatialBeam(Continuum1D):
     Space integrals use one Gauss point per element, as for the planar beam: a full rule makes the
     shear terms lock for slender beams with linear elements.  The inertia depends on the rotation
     (``constant_inertia`` is False); :attr:`inertia` is its diagonal at the reference, for scales.
+
+    The energy density is frame invariant, but an element that interpolates ``psi`` linearly is so
+    only up to its discretisation error: a bent element turned rigidly changes its energy at second
+    order in its length (the known property of interpolated total rotation vectors).  Planar states
+    are not affected.
     """
 
     n_fields = 6
