@@ -28,9 +28,11 @@ class PointwiseFunction:
         Expressions of ``inputs``; they are densified, since the buffer
         interface writes nonzeros only.
     chunk : int
-        Points per mapped call.  Points go in chunks of this size (the last
-        one padded), so one mapped function serves every number of points:
-        building a map of a new size costs about as much as evaluating it.
+        Points per mapped call.  Points go in chunks of this size; what is
+        left goes through the smallest of the maps of ``chunk / 4^k`` points
+        (at least 16) that holds it, padded, so a few maps serve every number
+        of points: building a map of a new size costs about as much as
+        evaluating it.
 
     Notes
     -----
@@ -46,20 +48,27 @@ class PointwiseFunction:
         f = self.function
         self._in = [(f.size1_in(k), f.size2_in(k)) for k in range(f.n_in())]
         self._out = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
-        self._mapped = None
+        self._mapped = {}
 
     def __getstate__(self):
         """The picklable state: everything but the buffer of the mapped function."""
         # the buffer of the mapped function cannot be pickled: it is rebuilt at the first call
         state = self.__dict__.copy()
-        state["_mapped"] = None
+        state["_mapped"] = {}
         return state
 
-    def _buffer(self):
-        if self._mapped is None:
-            mapped = self.function.map(self.chunk, "serial")
-            self._mapped = (mapped, *mapped.buffer())  # the buffer needs its Function alive
-        return self._mapped[1:]
+    def _buffer(self, size):
+        if size not in self._mapped:
+            mapped = self.function.map(size, "serial")
+            self._mapped[size] = (mapped, *mapped.buffer())  # the buffer needs its Function alive
+        return self._mapped[size][1:]
+
+    def _size(self, count):
+        """The map size for ``count`` remaining points: the full chunk, or the smallest that holds them."""
+        size = self.chunk
+        while size // 4 >= max(count, 16):
+            size //= 4
+        return size
 
     def __call__(self, *args):
         """Evaluate at N points.
@@ -80,11 +89,14 @@ class PointwiseFunction:
             for a, (r, c) in zip(args, self._in)
         ]
         count = len(cols[0])
-        buf, run = self._buffer()
         sizes = [r * c for r, c in self._out]
         outs = [np.empty((count, n)) for n in sizes]
-        C = self.chunk
-        for lo in range(0, count, C):
+        lo = 0
+        while lo < count:
+            # a few points (one line of a slab) go through a small map: padding them to the full chunk
+            # would cost as much as evaluating the chunk
+            C = self._size(count - lo)
+            buf, run = self._buffer(C)
             hi = min(lo + C, count)
             if hi - lo == C:
                 ins, res = [a[lo:hi] for a in cols], [o[lo:hi] for o in outs]
@@ -99,4 +111,5 @@ class PointwiseFunction:
             if hi - lo != C:
                 for o, oc in zip(outs, res):
                     o[lo:hi] = oc[: hi - lo]
+            lo = hi
         return [o.reshape(count, c, r).transpose(0, 2, 1) for o, (r, c) in zip(outs, self._out)]
