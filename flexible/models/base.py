@@ -2,11 +2,13 @@
 
 A model is a stored-energy density ``W(x, p)`` per unit reference length, where
 ``x`` are the ``m`` fields and ``p = d x / d s`` their derivative along the
-reference arc length ``s``, plus a constant diagonal inertia ``A`` and a
-constant body force ``C`` per unit reference length.  Internal forces and
-their tangents come from CasADi automatic differentiation of ``W``, evaluated
-for all quadrature points at once (:class:`~flexible.models.pointwise.PointwiseFunction`),
-so a new model is a few lines of energy and nothing else.
+reference arc length ``s``, plus a kinetic energy density ``T(x, v)`` (by
+default ``1/2 v . A v`` with a constant diagonal inertia ``A``) and a
+constant body force ``C`` per unit reference length.  Internal forces, momenta
+and their tangents come from CasADi automatic differentiation of ``W`` and
+``T``, evaluated for all quadrature points or nodes at once
+(:class:`~flexible.models.pointwise.PointwiseFunction`), so a new model is a
+few lines of energy and nothing else.
 """
 
 from __future__ import annotations
@@ -15,6 +17,45 @@ import casadi as ca
 import numpy as np
 
 from flexible.models.pointwise import PointwiseFunction
+
+
+class _SizedPointwise:
+    """One :class:`PointwiseFunction` mapped twice: a short chunk for few points, a long one for many.
+
+    The recursive solver evaluates one slab (``O(n_t)`` points) at a time, which a long chunk would
+    pad many times over; whole meshes go in long chunks.  Every point is evaluated on its own, so
+    the values do not depend on the chunk.
+
+    Parameters
+    ----------
+    name : str
+        Name of the CasADi functions.
+    inputs, outputs : list of casadi.SX
+        As :class:`PointwiseFunction`.
+    short, long : int, optional
+        The two chunk sizes; calls of at least ``long`` points take the long one.
+    """
+
+    def __init__(self, name, inputs, outputs, short=256, long=4096):
+        self._width = int(inputs[0].numel())
+        self._long = int(long)
+        self._functions = [PointwiseFunction(name, inputs, outputs, chunk=c) for c in (short, long)]
+
+    def __call__(self, *args):
+        """Evaluate at N points (see :meth:`PointwiseFunction.__call__`).
+
+        Parameters
+        ----------
+        *args : ndarray
+            One array per input, the N points first.
+
+        Returns
+        -------
+        list of ndarray
+            One array per output, shape ``(N, r, c)``.
+        """
+        count = np.size(args[0]) // self._width
+        return self._functions[count >= self._long](*args)
 
 
 class Continuum1D:
@@ -28,7 +69,8 @@ class Continuum1D:
     n_fields : int
         Number of fields ``m`` (the spatial dimension ``d`` for a string).
     inertia : ndarray, shape (m,)
-        Diagonal of the inertia matrix ``A`` per unit reference length.
+        Diagonal of the inertia matrix ``A`` per unit reference length (the solvers use it only
+        with :attr:`constant_inertia`; otherwise the momenta of :meth:`kinetic_energy`).
     body_force : ndarray, shape (m,)
         Body force ``C`` per unit reference length (gravity for a string).
     length : float
@@ -119,27 +161,76 @@ class Continuum1D:
         pi, tx, *blocks = self._kinetic_evaluator("momentum_tangent")(x, v)
         return (pi[:, :, 0], tx[:, :, 0], *blocks)
 
+    def end_kinetic_energy(self, x, v):
+        """Kinetic energy of the body attached at ``s = L``, given the fields ``x`` and rates ``v`` there.
+
+        The default is ``1/2 v . diag(end_inertia()) v``: point inertias per field.
+
+        Parameters
+        ----------
+        x, v : casadi.SX, shape (m,)
+            Symbols of the end's fields and of their rates.
+
+        Returns
+        -------
+        casadi.SX
+            The scalar energy [J].
+        """
+        return 0.5 * ca.dot(ca.DM(np.asarray(self.end_inertia(), float)) * v, v)
+
+    def end_momentum(self, x, v):
+        """Momenta ``dT_end/dv`` and the force ``dT_end/dx`` of the end body at N instants.
+
+        Parameters
+        ----------
+        x, v : ndarray, shape (N, m)
+            Fields and rates of ``s = L`` at N instants.
+
+        Returns
+        -------
+        pi, tx : ndarray, shape (N, m)
+        """
+        pi, tx = self._kinetic_evaluator("end_momentum")(x, v)
+        return pi[:, :, 0], tx[:, :, 0]
+
+    def end_momentum_tangent(self, x, v):
+        """The end body's momenta, ``dT_end/dx`` and their derivative blocks at N instants.
+
+        Parameters
+        ----------
+        x, v : ndarray, shape (N, m)
+            Fields and rates of ``s = L`` at N instants.
+
+        Returns
+        -------
+        pi, tx : ndarray, shape (N, m)
+        pi_v, pi_x, tx_v, tx_x : ndarray, shape (N, m, m)
+            As :meth:`momentum_tangent`.
+        """
+        pi, tx, *blocks = self._kinetic_evaluator("end_momentum_tangent")(x, v)
+        return (pi[:, :, 0], tx[:, :, 0], *blocks)
+
     def _kinetic_evaluator(self, which):
-        """The :class:`PointwiseFunction` of the momenta (``which``: "momentum" or "momentum_tangent")."""
+        """The pointwise evaluator ``which``: "momentum", "momentum_tangent" or their "end_" twins."""
         if getattr(self, "_kinetic", None) is None:
+            self._kinetic = {}
+        if which not in self._kinetic:
+            end = which.startswith("end_")
             m = self.n_fields
             x = ca.SX.sym("x", m)
             v = ca.SX.sym("v", m)
-            T = self.kinetic_energy(x, v)
+            T = (self.end_kinetic_energy if end else self.kinetic_energy)(x, v)
             pi, tx = ca.gradient(T, v), ca.gradient(T, x)
-            self._kinetic = {
-                "momentum": PointwiseFunction("momentum", [x, v], [pi, tx]),
-                "momentum_tangent": PointwiseFunction(
-                    "momentum_tangent",
-                    [x, v],
-                    [pi, tx, ca.jacobian(pi, v), ca.jacobian(pi, x), ca.jacobian(tx, v), ca.jacobian(tx, x)],
-                ),
-            }
+            if which.endswith("tangent"):
+                outputs = [pi, tx, ca.jacobian(pi, v), ca.jacobian(pi, x), ca.jacobian(tx, v), ca.jacobian(tx, x)]
+            else:
+                outputs = [pi, tx]
+            self._kinetic[which] = _SizedPointwise(which, [x, v], outputs)
         return self._kinetic[which]
 
     # -- derived, shared machinery -------------------------------------
     def _evaluator(self, which):
-        """The :class:`PointwiseFunction` of ``which`` ("stress" or "tangent"), built at its first use."""
+        """The pointwise evaluator of ``which`` ("stress" or "tangent"), built at its first use."""
         if getattr(self, "_evaluators", None) is None:
             m = self.n_fields
             x = ca.SX.sym("x", m)
@@ -148,8 +239,8 @@ class Continuum1D:
             n = ca.gradient(w, p)
             mx = ca.gradient(w, x)
             self._evaluators = {
-                "stress": PointwiseFunction("stress", [x, p], [n, mx]),
-                "tangent": PointwiseFunction(
+                "stress": _SizedPointwise("stress", [x, p], [n, mx]),
+                "tangent": _SizedPointwise(
                     "tangent",
                     [x, p],
                     [n, mx, ca.jacobian(n, p), ca.jacobian(n, x), ca.jacobian(mx, p), ca.jacobian(mx, x)],
@@ -278,6 +369,10 @@ class Continuum1D:
     def squared_wave_speeds(self, x, p):
         """Eigenvalues of ``A^{-1/2} (dn/dp) A^{-1/2}`` at N points, ascending.
 
+        With a configuration-dependent inertia ``A`` is the mass matrix ``d pi / d v`` of the state
+        ``x`` at rest (the generalised eigenvalues of ``dn/dp`` relative to it, through its Cholesky
+        factor); the speeds are those of the waves linearised about ``(x, p)``.
+
         Parameters
         ----------
         x, p : ndarray, shape (N, m)
@@ -289,8 +384,15 @@ class Continuum1D:
             Squared wave speeds; a negative one means the state is not hyperbolic.
         """
         n_p = self.tangent(x, p)[2]
+        sym = 0.5 * (n_p + n_p.transpose(0, 2, 1))
+        if not self.constant_inertia:
+            x = np.asarray(x, float).reshape(-1, self.n_fields)
+            mass = self.momentum_tangent(x, np.zeros_like(x))[2]
+            L = np.linalg.cholesky(0.5 * (mass + mass.transpose(0, 2, 1)))
+            half = np.linalg.solve(L, sym)  # L^-1 S, then (L^-1 (L^-1 S)^T) = L^-1 S L^-T
+            return np.linalg.eigvalsh(np.linalg.solve(L, half.transpose(0, 2, 1)))
         scale = 1.0 / np.sqrt(np.asarray(self.inertia, float))
-        sym = 0.5 * (n_p + n_p.transpose(0, 2, 1)) * scale[None, :, None] * scale[None, None, :]
+        sym = sym * scale[None, :, None] * scale[None, None, :]
         return np.linalg.eigvalsh(sym)
 
 
