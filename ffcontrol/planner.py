@@ -379,6 +379,8 @@ def _solve_moc(options, prep):
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     if not isinstance(model, String):
         raise PlanError(f"solver.method: 'moc' solves ropes and bars only (this is a {prep['kind']})")
+    if not model.constant_inertia:
+        raise PlanError(f"solver.method: 'moc' needs a constant inertia ({prep['kind']} '{name}' has none)")
     try:
         r = solve_characteristics(
             model,

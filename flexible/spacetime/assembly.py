@@ -69,6 +69,16 @@ class SpaceTimeSystem:
     The point mass of Ex. 4.25 enters the momentum equation only; adding it
     to the matrix of the kinematic equation as well, as the thesis's wording
     could suggest, would break ``v = x_t`` at the end point.
+
+    A model whose inertia depends on its configuration (``constant_inertia``
+    False, kinetic energy ``T(x, v)``) has the momentum equation of
+    Lagrange's ``d/dt (dT/dv) - dT/dx``:
+    ``(M_s (x) C_t) Pi - (M_s (x) M_t) T_x + F_int(Q) + ... = ...``, with the
+    nodal momenta ``Pi = dT/dv(Q, V)`` and forces ``T_x = dT/dx(Q, V)`` (and
+    likewise ``C_t Pi_end - M_t T_x,end`` of the end body's
+    ``end_kinetic_energy`` at ``s = L``); see :meth:`inertia_terms`.  For
+    ``T = 1/2 v . A v`` this is the constant-inertia equation above, which
+    constant models keep using unchanged.
     """
 
     def __init__(
@@ -101,6 +111,7 @@ class SpaceTimeSystem:
         )
         self.f_ext[-1] += mesh.time_load(model.end_load)
         self.end_inertia = model.end_inertia()
+        self.constant_inertia = bool(model.constant_inertia)
         self._pattern_built = False  # the recursive solver never needs the whole matrix
         self.size_full = self.size
         if not self.complete:
@@ -297,13 +308,80 @@ class SpaceTimeSystem:
         """
         return self._residual(*self.unpack(z))
 
-    def _residual(self, X, V, F, Fint=None):
+    def inertia_terms(self, X, V, with_tangent=False):
+        """Inertia of the momentum equations of a model whose inertia depends on its configuration.
+
+        The momenta and the forces ``dT/dx`` are interpolated from their nodal values, like the
+        velocities: ``pi^h = sum_b N_b pi(Q_b, V_b)``, ``T_x^h = sum_b N_b T_x(Q_b, V_b)``.  The
+        weak form's ``int N_a (d pi/dt - T_x)`` is then ``(M_s (x) C_t) Pi - (M_s (x) M_t) T_x``,
+        which is the constant-inertia term ``A (M_s (x) C_t) V`` when ``pi = A v``.  The force is
+        lumped to the nodes with the interpolation of the momentum rather than integrated at the
+        Gauss points, so that both parts of Lagrange's ``d/dt (dT/dv) - dT/dx`` share one
+        discretisation, second order like the bilinear fields; and each node's values depend on
+        that node only, so the momentum equation of line ``i + 1`` still involves lines
+        ``i .. i + 2`` only, and its tangent is the fixed stencils times one ``m x m`` block per node.
+
+        Parameters
+        ----------
+        X, V : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields and rates of the whole mesh.
+        with_tangent : bool, optional
+            Also return the stencil blocks.
+
+        Returns
+        -------
+        mom : ndarray, shape (n_s + 1, n_t, m)
+            ``(M_s (x) C_t) Pi - (M_s (x) M_t) T_x`` plus, on the line ``s = L``, the end body's
+            ``C_t Pi_end - M_t T_x,end`` (its ``end_kinetic_energy``).
+        SQ, SV : ndarray, shape (n_s + 1, n_t, 3, 3, m, m), if ``with_tangent``
+            Its derivatives by the fields and by the rates of the column node ``(i + di, j + dj)``
+            of the row node ``(i, j)``, ``j = 1 .. n_t``, in the layout of :meth:`_stencil`.
+        """
+        mesh, model, m = self.mesh, self.model, self.m
+        pts = (X.reshape(-1, m), V.reshape(-1, m))
+        out = model.momentum_tangent(*pts) if with_tangent else model.momentum(*pts)
+        end = model.end_momentum_tangent(X[-1], V[-1]) if with_tangent else model.end_momentum(X[-1], V[-1])
+        pi, tx = out[0].reshape(X.shape), out[1].reshape(X.shape)
+        mom = mesh.time_derivative(mesh.space_mass(pi)) - mesh.time_mass(mesh.space_mass(tx))
+        mom[-1] += mesh.time_derivative(end[0]) - mesh.time_mass(end[1])
+        if not with_tangent:
+            return mom
+        ns, nt = mesh.n_s, mesh.n_t
+        # rows t_1 .. t_n of C_t and M_t, and row i of M_s, against the column offsets -1, 0, 1
+        C_t, M_t = difference_bands(nt)[1:], mass_bands(mesh.h_t, nt)[1:]
+        M_s = mass_bands(mesh.h_s, ns)
+        # per node: d(pi^h)/dy folded with C_t and d(T_x^h)/dy with M_t, for y = the fields, the rates
+        blocks = [(out[3], out[5]), (out[2], out[4])]
+        end_blocks = [(end[3], end[5]), (end[2], end[4])]
+        stencils = []
+        for (d_pi, d_tx), (e_pi, e_tx) in zip(blocks, end_blocks):
+            d_pi, d_tx = d_pi.reshape(X.shape + (m,)), d_tx.reshape(X.shape + (m,))
+            S = np.zeros((ns + 1, nt, 3, 3, m, m))
+            for dj in (-1, 0, 1):
+                # time node j + dj of the rows j = 1 .. n_t (t_{n+1} lies outside: C_t, M_t vanish there)
+                lo, hi = 1 + dj, min(nt + 1 + dj, nt + 1)
+                k = hi - lo
+                ct = C_t[:k, dj + 1][:, None, None]
+                mt = M_t[:k, dj + 1][:, None, None]
+                node = ct * d_pi[:, lo:hi] - mt * d_tx[:, lo:hi]  # (n_s + 1, k, m, m)
+                for di in (-1, 0, 1):
+                    # space node i + di of the rows i: row i of M_s against its column offset di
+                    r0, r1 = max(0, -di), min(ns + 1, ns + 1 - di)
+                    S[r0:r1, :k, di + 1, dj + 1] = M_s[r0:r1, di + 1][:, None, None, None] * node[r0 + di : r1 + di]
+                S[-1, :k, 1, dj + 1] += ct * e_pi[lo:hi] - mt * e_tx[lo:hi]
+            stencils.append(S)
+        return mom, stencils[0], stencils[1]
+
+    def _residual(self, X, V, F, Fint=None, inertia=None):
         mesh = self.mesh
         if Fint is None:
             Fint = self.internal_force(X)
         kin = mesh.time_derivative(X) - mesh.time_mass(V)
-        mom = self.model.inertia * mesh.time_derivative(mesh.space_mass(V)) + Fint[:, 1:] - self.f_ext
-        mom[-1] += self.end_inertia * mesh.time_derivative(V[-1])
+        if self.constant_inertia:
+            mom = self.model.inertia * mesh.time_derivative(mesh.space_mass(V)) + Fint[:, 1:] - self.f_ext
+            mom[-1] += self.end_inertia * mesh.time_derivative(V[-1])
+        else:
+            mom = (self.inertia_terms(X, V) if inertia is None else inertia) + Fint[:, 1:] - self.f_ext
         mom[0] += mesh.time_mass(F)
         servo = mesh.time_mass(X[-1]) - self.gamma_load
         # block ordering: [servo, kin_N], [mom_{i+1}, kin_i] ..., mom_0
@@ -348,7 +426,8 @@ class SpaceTimeSystem:
             jl = np.clip(jl, 1, nt)
             cf = coef[None, :, None]
             add(self._kin(I, Jj, C), self._q(I, jl, C), cf, ok)  # C_t Q_i
-            for di in (-1, 0, 1):  # A (M_s x C_t) V
+            # A (M_s x C_t) V; a configuration-dependent inertia has its own stencil of the rates below
+            for di in (-1, 0, 1) if self.constant_inertia else ():
                 i2 = I + di
                 mass = M_s[:, di + 1][:, None, None] * self.model.inertia[None, None, :]
                 if di == 0:  # the point mass at s = L joins the diagonal of the last line
@@ -378,6 +457,10 @@ class SpaceTimeSystem:
         q = np.broadcast_to(self._q(np.clip(i_ + di, 0, ns), np.clip(j_ + dj, 1, nt), d_), sh).ravel()
         rows.append(r)
         cols.append(q[self._stencil_keep])
+        if not self.constant_inertia:  # the same stencil on the rates: d mom / d V
+            v = np.broadcast_to(self._v(np.clip(i_ + di, 0, ns), np.clip(j_ + dj, 1, nt), d_), sh).ravel()
+            rows.append(r)
+            cols.append(v[self._stencil_keep])
 
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
@@ -423,12 +506,18 @@ class SpaceTimeSystem:
             self._build_pattern()
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
-        vals = np.concatenate([self._const_vals, self._stencil(Ke).ravel()[self._stencil_keep]])
+        inertia = None
+        if self.constant_inertia:
+            vals = np.concatenate([self._const_vals, self._stencil(Ke).ravel()[self._stencil_keep]])
+        else:
+            inertia, SQ, SV = self.inertia_terms(X, V, with_tangent=True)
+            keep = self._stencil_keep
+            vals = np.concatenate([self._const_vals, (self._stencil(Ke) + SQ).ravel()[keep], SV.ravel()[keep]])
         n = self.size_full
         J = sp.csr_matrix((vals[self._order], self._indices, self._indptr), shape=(n, n))
         if not self.complete:
             J = J[self._rows_keep][:, self._cols_keep]
-        return J, self._residual(X, V, F, Fint)
+        return J, self._residual(X, V, F, Fint, inertia)
 
     def block_ranges(self):
         """Row/column ranges of the diagonal blocks of the block-triangular Jacobian.

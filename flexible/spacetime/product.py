@@ -447,18 +447,21 @@ class Continuum1DModel:
     Parameters
     ----------
     model : flexible.models.base.Continuum1D
-        A continuum whose energy does not depend on ``x`` and whose inertia is the same
+        A continuum whose energy does not depend on ``x`` and whose constant inertia is the same
         for every field.
 
     Raises
     ------
     ValueError
-        The energy depends on ``x``, or the inertia differs between fields.
+        The energy depends on ``x``, or the inertia depends on the configuration or differs
+        between fields.
     """
 
     def __init__(self, model):
         if model.uses_fields():
             raise ValueError("the product assembly takes energies of the deformation gradient only")
+        if not model.constant_inertia:
+            raise ValueError("the product assembly needs a constant inertia")
         inertia = np.asarray(model.inertia, float)
         if not np.allclose(inertia, inertia[0]):
             raise ValueError("the product assembly needs the same inertia for every field")

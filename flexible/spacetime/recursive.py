@@ -135,10 +135,14 @@ class SpaceStepping:
         F2, Ke = out if with_tangent else (out, None)
         up = i + 1
         below, on, above = self.S[up]  # row up of the space mass M_s
-        smass = below * V[i] + on * V[up] + (above * V[up + 1] if up < ns else 0.0)
-        mom = self.model.inertia * mesh.time_derivative(smass) + F2[1, 1:] + fixed
-        if up == ns:
-            mom += sysm.end_inertia * mesh.time_derivative(V[ns])
+        if sysm.constant_inertia:
+            smass = below * V[i] + on * V[up] + (above * V[up + 1] if up < ns else 0.0)
+            mom = self.model.inertia * mesh.time_derivative(smass) + F2[1, 1:] + fixed
+            if up == ns:
+                mom += sysm.end_inertia * mesh.time_derivative(V[ns])
+        else:  # the lines above are in fixed (_known_inertia); line i's own momenta are unknown
+            nodal = (self.model.momentum_tangent if with_tangent else self.model.momentum)(X[i], V[i])
+            mom = below * (mesh.time_derivative(nodal[0]) - mesh.time_mass(nodal[1])) + F2[1, 1:] + fixed
         kin = mesh.time_derivative(X[i]) - mesh.time_mass(V[i])
         R = np.concatenate([mom, kin], axis=1).ravel()
         if not with_tangent:
@@ -153,9 +157,46 @@ class SpaceStepping:
         blocks = np.zeros((nt, 3, 2 * m, 2 * m))
         blocks[:, :, :m, :m] = K[1:]
         blocks[:, 0, :m, :m] *= (np.arange(1, nt + 1) > 1)[:, None, None]  # t_0 is known
-        blocks[:, :, :m, m:] = (below * self.C)[:, :, None, None] * np.diag(self.model.inertia)
+        if sysm.constant_inertia:
+            blocks[:, :, :m, m:] = (below * self.C)[:, :, None, None] * np.diag(self.model.inertia)
+        else:
+            pi_v, pi_x, tx_v, tx_x = (self._by_column(d) for d in nodal[2:])
+            C, M = (below * self.C)[:, :, None, None], (below * self.M)[:, :, None, None]
+            blocks[:, :, :m, :m] += C * pi_x - M * tx_x
+            blocks[:, :, :m, m:] = C * pi_v - M * tx_v
         self._kinematics_blocks(blocks)
         return R, blocks
+
+    def _by_column(self, D):
+        """Nodal blocks ``D`` (n_t + 1, m, m) of one line at the column time node of every slab block.
+
+        Block ``(j, k)`` of :meth:`_band` is row ``t_{j+1}`` against ``t_{j+k}``; ``t_{n+1}`` lies
+        outside (zero, where ``C_t`` and ``M_t`` vanish too), ``t_0`` is the known line (the stencils
+        have zeros there).
+        """
+        nt = self.mesh.n_t
+        pad = np.concatenate([D, np.zeros((1,) + D.shape[1:])])
+        return pad[np.arange(nt)[:, None] + np.arange(3)[None, :]]
+
+    def _known_inertia(self, i, X, V):
+        """What the lines ``i + 1`` and ``i + 2`` (and the end body) add to the inertia of line ``i + 1``.
+
+        A configuration-dependent inertia only (:meth:`SpaceTimeSystem.inertia_terms`): those lines
+        are known while slab ``i`` is solved, so their momenta are evaluated once per slab.
+        """
+        mesh, model, ns = self.mesh, self.model, self.mesh.n_s
+        up = i + 1
+        _, on, above = self.S[up]
+        pi, tx = model.momentum(X[up], V[up])
+        pi, tx = on * pi, on * tx
+        if up < ns:
+            pi_a, tx_a = model.momentum(X[up + 1], V[up + 1])
+            pi, tx = pi + above * pi_a, tx + above * tx_a
+        out = mesh.time_derivative(pi) - mesh.time_mass(tx)
+        if up == ns:
+            pi_e, tx_e = model.end_momentum(X[ns], V[ns])
+            out += mesh.time_derivative(pi_e) - mesh.time_mass(tx_e)
+        return out
 
     def _force_guess(self, i, X, V):
         """Start slab ``i`` from the contact force at line ``i + 1``, through the inverse law.
@@ -178,14 +219,26 @@ class SpaceStepping:
         slope = getattr(self.model, "slope_for_force", None)
         if slope is None:
             return False
-        mesh, ns = self.mesh, self.mesh.n_s
-        acc = np.gradient(V[i + 1], mesh.t, axis=0, edge_order=2)
+        mesh, ns, model = self.mesh, self.mesh.n_s, self.model
+        if self.system.constant_inertia:
+            acc = np.gradient(V[i + 1], mesh.t, axis=0, edge_order=2)
+            inertia = model.inertia * acc
+        else:  # d/dt (dT/dv) - dT/dx, per unit length along the line and of the end body
+
+            def rate(pi, tx):
+                return np.gradient(pi, mesh.t, axis=0, edge_order=2) - tx
+
+            inertia = rate(*model.momentum(X[i + 1], V[i + 1]))
         if i == ns - 1:
-            n_line = self.model.end_load(mesh.t) - self.system.end_inertia * acc
+            if self.system.constant_inertia:
+                end_inertia = self.system.end_inertia * acc
+            else:
+                end_inertia = rate(*model.end_momentum(X[ns], V[ns]))
+            n_line = model.end_load(mesh.t) - end_inertia
         else:
             n_line = contact_forces(self.system, X, V, lines=[i + 1])[:, 0]
         # the force at the element's middle: half the element's weight and inertia more
-        n_mid = n_line + 0.5 * mesh.h_s * (self.model.body_force - self.model.inertia * acc)
+        n_mid = n_line + 0.5 * mesh.h_s * (model.body_force - inertia)
         p = slope(n_mid)
         if not np.all(np.isfinite(p[1:])):
             return False
@@ -243,6 +296,8 @@ class SpaceStepping:
             fixed = -body[i + 1]
             if i + 2 <= ns:
                 fixed = fixed + sysm.internal_force(X[i + 1 : i + 3])[0, 1:]
+            if not sysm.constant_inertia:
+                fixed = fixed + self._known_inertia(i, X, V)
             R, blocks = self._line_residual(i, X, V, fixed, True)
             r = float(np.max(np.abs(R)))
             it = 0
@@ -320,7 +375,15 @@ def contact_forces(system, X, V, lines=None):
         e = i if lower else ns - 1
         node = 0 if lower else 1
         row = system.internal_force(X[e : e + 2])[node, 1:]
-        inertia = model.inertia * mesh.time_derivative(apply_mass(V[e : e + 2], hs)[node])
+        if model.constant_inertia:
+            inertia = model.inertia * mesh.time_derivative(apply_mass(V[e : e + 2], hs)[node])
+        else:  # the nodal momenta of SpaceTimeSystem.inertia_terms
+            m = model.n_fields
+            pi, tx = (
+                a.reshape(2, nt + 1, m)
+                for a in model.momentum(X[e : e + 2].reshape(-1, m), V[e : e + 2].reshape(-1, m))
+            )
+            inertia = mesh.time_derivative(apply_mass(pi, hs)[node]) - mesh.time_mass(apply_mass(tx, hs)[node])
         static = semidiscrete_force(model, s_el, X[e : e + 2, 0], per_element=True)[0, node]
         if lower:
             rhs.append(-(inertia + row - own_body))
