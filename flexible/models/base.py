@@ -19,45 +19,6 @@ import numpy as np
 from flexible.models.pointwise import PointwiseFunction
 
 
-class _SizedPointwise:
-    """One :class:`PointwiseFunction` mapped twice: a short chunk for few points, a long one for many.
-
-    The recursive solver evaluates one slab (``O(n_t)`` points) at a time, which a long chunk would
-    pad many times over; whole meshes go in long chunks.  Every point is evaluated on its own, so
-    the values do not depend on the chunk.
-
-    Parameters
-    ----------
-    name : str
-        Name of the CasADi functions.
-    inputs, outputs : list of casadi.SX
-        As :class:`PointwiseFunction`.
-    short, long : int, optional
-        The two chunk sizes; calls of at least ``long`` points take the long one.
-    """
-
-    def __init__(self, name, inputs, outputs, short=256, long=4096):
-        self._width = int(inputs[0].numel())
-        self._long = int(long)
-        self._functions = [PointwiseFunction(name, inputs, outputs, chunk=c) for c in (short, long)]
-
-    def __call__(self, *args):
-        """Evaluate at N points (see :meth:`PointwiseFunction.__call__`).
-
-        Parameters
-        ----------
-        *args : ndarray
-            One array per input, the N points first.
-
-        Returns
-        -------
-        list of ndarray
-            One array per output, shape ``(N, r, c)``.
-        """
-        count = np.size(args[0]) // self._width
-        return self._functions[count >= self._long](*args)
-
-
 class Continuum1D:
     """Base class of 1-D continua ``A x_tt - d/ds(dW/dp) + dW/dx = C``.
 
@@ -225,7 +186,7 @@ class Continuum1D:
                 outputs = [pi, tx, ca.jacobian(pi, v), ca.jacobian(pi, x), ca.jacobian(tx, v), ca.jacobian(tx, x)]
             else:
                 outputs = [pi, tx]
-            self._kinetic[which] = _SizedPointwise(which, [x, v], outputs)
+            self._kinetic[which] = PointwiseFunction(which, [x, v], outputs)
         return self._kinetic[which]
 
     # -- derived, shared machinery -------------------------------------
@@ -239,8 +200,8 @@ class Continuum1D:
             n = ca.gradient(w, p)
             mx = ca.gradient(w, x)
             self._evaluators = {
-                "stress": _SizedPointwise("stress", [x, p], [n, mx]),
-                "tangent": _SizedPointwise(
+                "stress": PointwiseFunction("stress", [x, p], [n, mx]),
+                "tangent": PointwiseFunction(
                     "tangent",
                     [x, p],
                     [n, mx, ca.jacobian(n, p), ca.jacobian(n, x), ca.jacobian(mx, p), ca.jacobian(mx, x)],
