@@ -495,7 +495,11 @@ def plan_problem(prob, linear_solver=None):
                 c_all.reshape(len(mesh.t), -1)[j], mesh, amplification, f"at t = {mesh.t[j]:.4g} s of the solution"
             )
         )
-    u = solved["u"]
+    # the solver's actuation and contact forces are conjugate to the fields; the plan reports them as the
+    # model's physical stresses (a spatial beam's moment in the world frame, not conjugate to its rotation vector)
+    u = model.physical_stress(x[:, 0], solved["u"])
+    if contact is not None:
+        contact = model.physical_stress(x, contact)
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(x))):
         raise PlanError(f"{prep['kind']} '{name}': the solution is not finite")
     gamma = prep["servo"].position(mesh.t)
@@ -535,7 +539,7 @@ def plan_problem(prob, linear_solver=None):
         linear_solver=solved["linear_solver"],
         equilibrium=EquilibriumStats(
             length=prep["length0"],
-            u0=(-prep["f0"]).tolist(),
+            u0=(-model.physical_stress(prep["X0"][0], prep["f0"])).tolist(),
             load_steps=prep["equilibrium"]["load_steps"],
             iterations=prep["equilibrium"]["iterations"],
             min_stretch=float(prep["stretch0"].min()),

@@ -189,6 +189,22 @@ class Continuum1D:
             self._kinetic[which] = PointwiseFunction(which, [x, v], outputs)
         return self._kinetic[which]
 
+    def physical_stress(self, x, n):
+        """Contact stresses conjugate to the fields, in the components a user reads (the default: as they are).
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., m)
+            Fields where the stresses act.
+        n : ndarray, shape (..., m)
+            Stresses conjugate to the fields (``dW/dp``, the actuation of the solver).
+
+        Returns
+        -------
+        ndarray, shape (..., m)
+        """
+        return n
+
     # -- derived, shared machinery -------------------------------------
     def _evaluator(self, which):
         """The pointwise evaluator of ``which`` ("stress" or "tangent"), built at its first use."""

@@ -361,6 +361,31 @@ class SpatialBeam(Continuum1D):
         omega = material_rate(x[3:], v[3:], ca)
         return 0.5 * self.end_mass * ca.dot(v[:3], v[:3]) + 0.5 * ca.dot(omega, ca.DM(self.end_rot_inertia) @ omega)
 
+    def physical_stress(self, x, n):
+        """Force and moment in the world frame from the stresses conjugate to ``(x, psi)``.
+
+        The force is conjugate to the position as it is.  The moment ``m`` does the work ``m . delta theta``
+        on a spatial virtual rotation ``delta theta = T(psi) delta psi``, so the stress conjugate to the
+        rotation vector is ``T^T m`` and ``m = T^-T n_psi``.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., 6)
+            Fields where the stresses act.
+        n : ndarray, shape (..., 6)
+            Stresses conjugate to the fields.
+
+        Returns
+        -------
+        ndarray, shape (..., 6)
+            Force [N] and moment [N m], world frame.
+        """
+        x, n = np.asarray(x, float), np.asarray(n, float)
+        T = tangent_operator(x[..., 3:])
+        out = n.copy()
+        out[..., 3:] = np.linalg.solve(np.swapaxes(T, -1, -2), n[..., 3:, None])[..., 0]
+        return out
+
     def uses_fields(self):
         return True
 
