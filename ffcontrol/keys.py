@@ -362,7 +362,7 @@ def check_value(key, value, dim):
             if len(value) not in (1, 2, 3):
                 raise SceneError(f"{p}: must have 1, 2 or 3 components (got {len(value)})")
         elif len(value) != n:
-            raise SceneError(f"{p}: must have {n} components like gravity (got {len(value)})")
+            raise SceneError(f"{p}: must have {n} components, one per field of this scene (got {len(value)})")
     if key.kind in ("float", "int"):
         if key.positive and not value > 0:
             raise SceneError(f"{p}: must be > 0 (got {value!r})")

@@ -245,7 +245,8 @@ def test_partial_servo_pinned_beam():
         ("beam.elements=0", "beam.elements: must be >= 1"),
         ('beam.servo=["x", "q"]', "beam.servo: must be distinct names"),
         ('beam.servo=["x", "y"]', "beam.actuation: 2 servo fields need as many"),
-        ("gravity=[0.0, 0.0, -9.81]", "gravity: a planar beam needs 2 components"),
+        # three components make it a spatial beam, whose anchor pose has six
+        ("gravity=[0.0, 0.0, -9.81]", "beam.anchor: must have 6 components"),
         ("rope.EA=1.0", "rope.EA: does not apply"),
         ("trajectory.sweep=inf", "trajectory.sweep: must be finite"),
     ],
@@ -255,3 +256,13 @@ def test_bad_beam_input(override, text):
 
     with pytest.raises(SceneError, match=text.replace("[", r"\[")):
         load_scene(EXAMPLES / "ex4_29_beam_circle.toml", [override])
+
+
+def test_a_planar_beam_named_so_refuses_a_spatial_gravity_and_spatial_data():
+    from ffcontrol.scene import SceneError
+
+    planar = ['scene.kind="beam"']
+    with pytest.raises(SceneError, match="^gravity: a planar beam needs 2 components .* scene.kind = 'beam3d'"):
+        load_scene(EXAMPLES / "ex4_29_beam_circle.toml", planar + ["gravity=[0.0, 0.0, -9.81]"])
+    with pytest.raises(SceneError, match=r"^beam.EI: a planar beam has one bending stiffness"):
+        load_scene(EXAMPLES / "ex4_29_beam_circle.toml", planar + ["beam.EI=[1.0, 2.0]"])

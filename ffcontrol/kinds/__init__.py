@@ -19,7 +19,7 @@ from ffcontrol.errors import SceneError
 from ffcontrol.kinds.base import Kind
 
 #: the modules of the built-in kinds, in the order of ``scene.kind``'s choices and of the schema
-BUILTIN = ("rope", "beam", "transport", "arm", "membrane", "crane", "carriage", "pendulum")
+BUILTIN = ("rope", "beam", "beam3d", "transport", "arm", "membrane", "crane", "carriage", "pendulum")
 #: the entry-point group through which other packages register kinds
 ENTRY_POINTS = "ffcontrol.kinds"
 
