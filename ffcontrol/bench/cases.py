@@ -32,6 +32,9 @@ CASES = {
     # the membrane of Ex. 4.31 at the thesis's mesh and its forward check
     "ex4_31_10x10x80": ("ex4_31_membrane", [], 30.0, "plan"),
     "ex4_31_verify": ("ex4_31_membrane", [], 30.0, "verify"),
+    # the spatial beam under gravity at its example's mesh, and its forward check
+    "beam3d_spatial_20x100": ("beam3d_spatial", [], 1.0, "plan"),
+    "beam3d_spatial_verify": ("beam3d_spatial", [], 5.0, "verify"),
     # the discrete examples of Ch. 3
     "ex3_17_crane": ("ex3_17_crane", [], 1.0, "plan"),
     "ex3_15_carriage": ("ex3_15_carriage", [], 2.0, "plan"),
