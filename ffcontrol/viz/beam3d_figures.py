@@ -114,8 +114,8 @@ def snapshots_figure(plan, count=9, frames=5):
     ax.plot(*plan.gamma[:, :3].T, color="k", lw=0.9, ls="--", label="prescribed tip path")
     equal_box_3d(ax, x.reshape(-1, 3), 2)
     ax.legend(loc="upper left", fontsize=8)
-    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, label="t [s]")
-    ax.set_title(title(plan, "centre line and cross-section frames (d2 green, d3 blue)"))
+    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.6, pad=0.12, label="t [s]")
+    ax.set_title(title(plan, "centre line, cross-sections d2 (green), d3 (blue)"), fontsize=10)
     return fig
 
 
