@@ -80,8 +80,8 @@ class Beam3D(continuum.Continuum):
     tables = ("beam",)
     infer_rank = 45  # before the planar beam, which claims the [beam] table too
     tolerance = 0.05
-    animated = False
     nodal_fields = ("x", "y", "z", "psi_x", "psi_y", "psi_z")
+    page_family = "ffcontrol.viz.beam3d_page"
 
     @property
     def table(self):

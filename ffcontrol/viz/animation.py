@@ -1,7 +1,8 @@
 """Self-contained HTML animation of a feedforward plan (meshcat viewer).
 
 One page family draws each kind of plan: a rope or a planar beam
-(:mod:`ffcontrol.viz.continuum_page`), a cooperative transport
+(:mod:`ffcontrol.viz.continuum_page`), a spatial beam
+(:mod:`ffcontrol.viz.beam3d_page`), a cooperative transport
 (:mod:`ffcontrol.viz.transport_page`) and a rotational arm
 (:mod:`ffcontrol.viz.arm_page`).  Each checks the plan's arrays, builds the
 animated scene from the parts in :mod:`ffcontrol.viz.primitives` and writes
@@ -56,7 +57,11 @@ def animation_html(plan, fps=30, duration=None, title=None, contact=True):
         ``end_mass`` (a sphere, for a beam a cube, is drawn at ``s = L``
         if it is positive) and ``stats`` (its ``"servo"`` and
         ``"actuation"`` lists say which components of a beam are enforced
-        and actuated; all if missing).  Or a cooperative transport
+        and actuated; all if missing).  Or a spatial beam (kind
+        ``"beam3d"``) with ``x`` (n_t + 1, n_s + 1, 6) the nodal fields
+        x, y, z, psi_x, psi_y, psi_z, ``u`` (n_t + 1, 6) the force and
+        moment at ``s = 0`` in the world frame and ``gamma`` (n_t + 1, 6)
+        the prescribed tip fields.  Or a cooperative transport
         (kind ``"transport"``, e.g.
         :class:`ffcontrol.cascade.TransportPlan`) with ``t``, ``pose``
         (n_t + 1, 12), ``contact`` (n_t + 1, 4, 3), ``body`` (with
