@@ -16,7 +16,7 @@ from matplotlib.image import imread
 
 from ffcontrol import load_scene, plan
 from ffcontrol.viz.animation import animation_html
-from ffcontrol.viz.beam3d_page import MAX_FRAMES, frame_nodes, quaternion_of_rotation_vector
+from ffcontrol.viz.beam3d_page import MAX_SECTIONS, frame_nodes, quaternion_of_rotation_vector
 from ffcontrol.viz.geometry import matrix
 from flexible.models.beam3d import rotation_matrix
 
@@ -68,7 +68,7 @@ def test_frames_are_drawn_at_both_ends_and_at_most_twelve_nodes():
     for n in (2, 5, 12, 13, 21, 101):
         nodes = frame_nodes(n)
         assert nodes[0] == 0 and nodes[-1] == n - 1
-        assert len(nodes) == min(n, MAX_FRAMES) and np.all(np.diff(nodes) > 0)
+        assert len(nodes) == min(n, MAX_SECTIONS) and np.all(np.diff(nodes) > 0)
 
 
 def test_page_is_self_contained_and_captioned(spatial, page):
@@ -112,6 +112,22 @@ def test_invalid_plans_are_refused(spatial):
     # a duck-typed plan without statistics is drawn with all of its fields enforced and actuated
     plain = types.SimpleNamespace(**{k: v for k, v in good.items() if k not in ("stats", "field_names")})
     assert "actuated at s = 0: fx, fy, fz, mx, my, mz" in animation_html(plain, fps=2)
+
+
+def test_round_off_is_not_drawn_as_a_full_arrow():
+    """A pure twist needs a moment only: its force is round-off (about 1e-14 N), which its own scale would
+    draw a quarter of the scene long in no particular direction; the page leaves it out and says so."""
+    from ffcontrol.viz import beam3d_page
+
+    p = plan(load_scene(EXAMPLES / "beam3d_twist.toml", ["beam.elements=4", "time.elements=16"]))
+    assert 0 < np.abs(p.u[:, :3]).max() < 1e-9 * np.abs(p.u[:, 3]).max()
+    data = beam3d_page.checked(p)
+    lowered, facts = beam3d_page.scene(data, 5, 2.0)
+    paths = {c.get("path", "") for c in lowered}
+    assert not any(path.startswith("/plan/force") for path in paths)
+    assert {"/plan/moment/shaft", "/plan/moment/head", "/plan/moment/head2"} <= paths
+    assert facts["force_scale"] == 0 and facts["moment_scale"] > 0
+    assert "force f: negligible, not drawn (|f| &le; " in beam3d_page.legend(data, facts)
 
 
 @pytest.mark.slow

@@ -4,7 +4,7 @@ The cross-section at a node turns by ``R = exp(psi x)``, whose columns are the d
 beam's axis), ``d2`` and ``d3`` (in the cross-section).  The page shows:
 
 * the centre line, drawn as a rope is (one animated cylinder per element);
-* the cross-section frames at up to :data:`MAX_FRAMES` nodes (both ends always): a bar along ``d2`` and one
+* the cross-section frames at up to :data:`MAX_SECTIONS` nodes (both ends always): a bar along ``d2`` and one
   along ``d3`` in two colours, each from the node outwards, so that bending shows as the frames tilting
   against the centre line and torsion as them turning about it;
 * the prescribed path of the tip ``s = L`` as a static line, and the prescribed tip frame at time t (the
@@ -12,7 +12,8 @@ beam's axis), ``d2`` and ``d3`` (in the cross-section).  The page shows:
   bars lie along them;
 * the end body, if ``end_mass > 0``, as a cube turning with the tip's frame;
 * the force and the moment the actuator applies at ``s = 0`` (world frame) as two arrows, each scaled by its
-  own peak; the moment's arrow, along the moment vector (right-hand rule), has a second head.
+  own peak; the moment's arrow, along the moment vector (right-hand rule), has a second head.  One that is
+  only round-off against the other (the force of a pure twist) is left out rather than drawn at full length.
 
 The page family offers :func:`checked`, :func:`scene`, :func:`subtitle` and :func:`legend`, as the other
 pages do.
@@ -51,7 +52,9 @@ FIELDS = 6
 #: The actuated components at s = 0 a plan without statistics stands for.
 ACTUATION = ("fx", "fy", "fz", "mx", "my", "mz")
 #: At most this many cross-section frames are drawn; more would crowd the view of a fine mesh.
-MAX_FRAMES = 12
+MAX_SECTIONS = 12
+#: A force (times the scene size) or moment below this fraction of the other is round-off and not drawn.
+_NEGLIGIBLE = 1e-9
 
 # Sizes relative to the scene size S (diagonal of the box the motion spans).
 _BEAM_RADIUS = 0.009
@@ -156,7 +159,7 @@ def quaternion_of_rotation_vector(psi):
 
 
 def frame_nodes(n_nodes):
-    """The nodes whose cross-section frames are drawn: at most :data:`MAX_FRAMES`, evenly spread, both ends.
+    """The nodes whose cross-section frames are drawn: at most :data:`MAX_SECTIONS`, evenly spread, both ends.
 
     Parameters
     ----------
@@ -168,7 +171,7 @@ def frame_nodes(n_nodes):
     ndarray of int
         Their indices, increasing.
     """
-    return np.unique(np.linspace(0, n_nodes - 1, min(n_nodes, MAX_FRAMES)).round().astype(int))
+    return np.unique(np.linspace(0, n_nodes - 1, min(n_nodes, MAX_SECTIONS)).round().astype(int))
 
 
 # ---------------------------------------------------------------- scene
@@ -267,7 +270,8 @@ def scene(data, frames, fps, contact=True):
         The commands, see :func:`ffcontrol.viz.page.finish`.
     facts : dict
         Playback timing, ``frames``, ``size``, the drawn ``frame_nodes``, the peaks ``f_max`` [N] and
-        ``m_max`` [N m] and the arrow scales ``force_scale`` [m/N] and ``moment_scale`` [m/(N m)].
+        ``m_max`` [N m] and the arrow scales ``force_scale`` [m/N] and ``moment_scale`` [m/(N m)], zero for
+        an arrow not drawn (zero, or below :data:`_NEGLIGIBLE` of the other as a moment over the scene size).
     """
     import meshcat.geometry as g
     from meshcat.commands import SetObject
@@ -316,21 +320,25 @@ def scene(data, frames, fps, contact=True):
         out.clip(Path((ROOT, "end_mass")), position=("vector3", x[:, -1]), quaternion=("quaternion", q[:, -1]))
         extent += [x[:, -1].max(axis=0) + r_mass, x[:, -1].min(axis=0) - r_mass]
 
-    # force and moment at s = 0, each on its own scale: their units differ
-    facts = dict(frame_nodes=nodes)
-    for name, cols, material, double in (
-        ("force", slice(0, 3), force_material(), False),
-        ("moment", slice(3, 6), g.MeshPhongMaterial(color=TORQUE_COLOR, emissive=0x4A0060), True),
+    # force and moment at s = 0, each on its own scale: their units differ.  One that is only round-off
+    # (the force of a pure twist) would be blown up to full length on its own scale, pointing anywhere:
+    # it is left out below a tiny fraction of the other, compared as moments over the scene size
+    force, moment = s["u"][:, :3], s["u"][:, 3:]
+    f_max, m_max = (float(np.linalg.norm(v, axis=-1).max()) for v in (force, moment))
+    floor = _NEGLIGIBLE * max(f_max * size, m_max)
+    facts = dict(frame_nodes=nodes, f_max=f_max, m_max=m_max)
+    for name, vec, peak, as_moment, material, double in (
+        ("force", force, f_max, f_max * size, force_material(), False),
+        ("moment", moment, m_max, m_max, g.MeshPhongMaterial(color=TORQUE_COLOR, emissive=0x4A0060), True),
     ):
-        vec = s["u"][:, cols]
-        peak = float(np.linalg.norm(vec, axis=-1).max())
-        scale = ARROW_LENGTH * size / peak if peak > 0 else 0.0
-        if peak > 0:
+        drawn = as_moment > floor
+        scale = ARROW_LENGTH * size / peak if drawn else 0.0
+        if drawn:
             tips = add_arrow(out, (ROOT, name), x[:, 0], vec, scale, size, material)
             if double:
                 _add_second_head(out, (ROOT, name), vec, scale, size, material)
             extent += [tips.max(axis=0), tips.min(axis=0)]
-        facts.update({f"{name[0]}_max": peak, f"{name}_scale": scale})
+        facts[f"{name}_scale"] = scale
 
     lowered = finish(out, extent, 3, size)
     facts.update(playback(t, frames, fps), frames=frames, size=size)
@@ -365,6 +373,11 @@ def subtitle(data, facts):
     )
 
 
+def _not_drawn(what, peak, unit):
+    """The caption of an arrow left out: zero, or negligible against the other arrow."""
+    return f"{what}: zero" if peak == 0 else f"{what}: negligible, not drawn (|{what[-1]}| &le; {peak:.3g} {unit})"
+
+
 def legend(data, facts):
     """Caption lines explaining the colours and the arrow scales (HTML).
 
@@ -387,15 +400,15 @@ def legend(data, facts):
     )
     if data["end_mass"] > 0:
         shapes += f" &nbsp; {key(_MASS_COLOR)}end body"
-    if facts["f_max"] > 0:
+    if facts["force_scale"] > 0:
         force = f"{key(FORCE_COLOR)}force f (arrow {facts['force_scale']:.3g} m/N, |f| &le; {facts['f_max']:.3g} N)"
     else:
-        force = "force f: zero"
-    if facts["m_max"] > 0:
+        force = _not_drawn("force f", facts["f_max"], "N")
+    if facts["moment_scale"] > 0:
         moment = (
             f"{key(TORQUE_COLOR)}moment m, the double-headed arrow along its vector by the right-hand rule "
             f"({facts['moment_scale']:.3g} m/(N m), |m| &le; {facts['m_max']:.3g} N m)"
         )
     else:
-        moment = "moment m: zero"
+        moment = _not_drawn("moment m", facts["m_max"], "N m")
     return f"<div>{shapes}</div>\n<div><b>applied at s = 0</b> (world frame): {force} &nbsp; {moment}</div>"
