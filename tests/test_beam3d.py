@@ -94,6 +94,31 @@ def test_the_actuation_turns_with_a_rigidly_turned_problem(example):
     assert errors[-1] < 2e-4 and _rates(errors)[0] > 1.8, errors
 
 
+def test_the_twist_verified_in_exudyn_converges_at_order_two(example):
+    """Exudyn's beam (its own SE(3) element, lumped inertia) driven by the plan's moment turns the tip as
+    prescribed: the orientation error falls at order 2 (measured 1.26e-2 and 3.1e-3 rad at 10 x 40 and
+    20 x 80, forward meshes twice as fine)."""
+    from ffcontrol.verify.beam3d import verify_beam3d
+
+    errors = []
+    for n in (10, 20):
+        p = plan(load_scene(example("beam3d_twist"), [f"beam.elements={n}", f"time.elements={4 * n}"]))
+        v = verify_beam3d(p)
+        errors.append(v.settings["max_orientation_error_rad"])
+        assert v.settings["max_position_error_m"] < 1e-9
+    assert _rates(errors)[0] > 1.8 and errors[-1] < 5e-3, errors
+
+
+def test_the_spatial_maneuver_passes_its_forward_check(example):
+    """Under gravity, turning and translating: the forward model tracks the pose within the kind's tolerance
+    (measured 3.3 % of the distance at 20 x 100).  The orientation error does not fall below about 0.03 rad
+    with the mesh, which is not understood yet (docs/beam3d.md)."""
+    p = plan(load_scene(example("beam3d_spatial"), ["beam.elements=10", "time.elements=50"]))
+    v = p.verify()
+    assert v.passed and v.max_error < 0.1 * v.scale
+    assert v.settings["max_position_error_m"] < 5e-3
+
+
 def test_a_turn_near_a_full_one_and_the_characteristics_are_refused(example):
     with pytest.raises(SceneError, match="^pose.angle: the orientation turns"):
         plan(load_scene(example("beam3d_twist"), ["pose.angle=6.2"]))

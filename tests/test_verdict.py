@@ -27,6 +27,9 @@ COARSE = {
     "ex5_3_cooperative_optimal": ["rope.elements=5", "time.elements=60"],
     "ex5_arm": ["beam.elements=10", "time.elements=60"],
     "ex5_arm_horizontal": ["beam.elements=10", "time.elements=60"],
+    "beam3d_planar": ["beam.elements=5", "time.elements=25"],
+    "beam3d_twist": ["beam.elements=5", "time.elements=20"],
+    "beam3d_spatial": ["beam.elements=5", "time.elements=25"],
 }
 
 

@@ -78,8 +78,9 @@ class Beam3D(continuum.Continuum):
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + TAKEN
     verify_unit = "beam elements"
     tables = ("beam",)
+    verify_modules = ("exudyn", "ffcontrol.verify.beam3d")
     infer_rank = 45  # before the planar beam, which claims the [beam] table too
-    tolerance = 0.05
+    tolerance = 0.1  # about three times the spatial example's 3.3 % (docs/beam3d.md)
     nodal_fields = ("x", "y", "z", "psi_x", "psi_y", "psi_z")
     page_family = "ffcontrol.viz.beam3d_page"
 
@@ -269,6 +270,11 @@ class Beam3D(continuum.Continuum):
             f"GJ {m.GJ:g}, end mass {m.end_mass:g}; the tip pose prescribed, force and moment actuated; "
             f"axial stretch {prep['stretch0'].min():.4g} .. {prep['stretch0'].max():.4g}"
         )
+
+    def verify(self, plan, options):
+        from ffcontrol.verify.beam3d import verify_beam3d
+
+        return verify_beam3d(plan, options)
 
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.beam3d_figures import write_beam3d_plots

@@ -134,7 +134,7 @@ def tracking_figure(plan):
     ver = plan.verification
     fig, (ax,) = new_axes(1)
     ax.plot(ver.t, ver.error, color="k", lw=1.4, label="|x(L, t) - gamma(t)| [m]")
-    angle = ver.extra.get("angle_error") if ver.extra else None
+    angle = ver.extra.get("orientation_error") if ver.extra else None
     if angle is not None:
         ax.plot(ver.t, angle, color="tab:purple", lw=1.2, label="orientation error [rad]")
     ax.set_xlabel("t [s]")
