@@ -115,7 +115,7 @@ def test_the_spatial_maneuver_passes_its_forward_check(example):
     with the mesh, which is not understood yet (docs/beam3d.md)."""
     p = plan(load_scene(example("beam3d_spatial"), ["beam.elements=10", "time.elements=50"]))
     v = p.verify()
-    assert v.passed and v.max_error < 0.1 * v.scale
+    assert v.passed and v.max_error < 0.09 * v.scale
     assert v.settings["max_position_error_m"] < 5e-3
 
 
