@@ -119,6 +119,14 @@ def test_the_spatial_maneuver_passes_its_forward_check(example):
     assert v.settings["max_position_error_m"] < 5e-3
 
 
+def test_space_stepping_and_the_simultaneous_newton_solve_the_same_problem(example):
+    mesh = ["beam.elements=5", "time.elements=25"]
+    stepped = plan(load_scene(example("beam3d_spatial"), mesh))
+    simultaneous = plan(load_scene(example("beam3d_spatial"), mesh + ['solver.method="stfem"']))
+    assert (stepped.stats.method, simultaneous.stats.method) == ("stfem-recursive", "stfem")
+    np.testing.assert_allclose(simultaneous.u, stepped.u, rtol=0, atol=1e-9 * np.abs(stepped.u).max())
+
+
 def test_a_turn_near_a_full_one_and_the_characteristics_are_refused(example):
     with pytest.raises(SceneError, match="^pose.angle: the orientation turns"):
         plan(load_scene(example("beam3d_twist"), ["pose.angle=6.2"]))
