@@ -109,14 +109,16 @@ def test_the_twist_verified_in_exudyn_converges_at_order_two(example):
     assert _rates(errors)[0] > 1.8 and errors[-1] < 5e-3, errors
 
 
-def test_the_spatial_maneuver_passes_its_forward_check(example):
-    """Under gravity, turning and translating: the forward model tracks the pose within the kind's tolerance
-    (measured 3.3 % of the distance at 20 x 100).  The orientation error does not fall below about 0.03 rad
-    with the mesh, which is not understood yet (docs/beam3d.md)."""
-    p = plan(load_scene(example("beam3d_spatial"), ["beam.elements=10", "time.elements=50"]))
-    v = p.verify()
-    assert v.passed and v.max_error < 0.09 * v.scale
-    assert v.settings["max_position_error_m"] < 5e-3
+def test_the_spatial_maneuver_verified_in_exudyn_converges_at_order_two(example):
+    """Under gravity, turning and translating with its end body: the forward model tracks the pose, and the
+    orientation error falls at order 2 (measured 8.7e-2 and 2.1e-2 rad at 5 x 25 and 10 x 50)."""
+    errors = []
+    for n in (5, 10):
+        p = plan(load_scene(example("beam3d_spatial"), [f"beam.elements={n}", f"time.elements={5 * n}"]))
+        v = p.verify()
+        assert v.passed
+        errors.append(v.settings["max_orientation_error_rad"])
+    assert _rates(errors)[0] > 1.7 and errors[-1] < 0.04, errors
 
 
 def test_space_stepping_and_the_simultaneous_newton_solve_the_same_problem(example):

@@ -80,7 +80,7 @@ class Beam3D(continuum.Continuum):
     tables = ("beam",)
     verify_modules = ("exudyn", "ffcontrol.verify.beam3d")
     infer_rank = 45  # before the planar beam, which claims the [beam] table too
-    tolerance = 0.09  # about three times the spatial example's 3.3 % (docs/beam3d.md)
+    tolerance = 0.06  # about three times the worst example's 2.0 % (beam3d_planar, docs/beam3d.md)
     nodal_fields = ("x", "y", "z", "psi_x", "psi_y", "psi_z")
     page_family = "ffcontrol.viz.beam3d_page"
 

@@ -82,8 +82,9 @@ class SpatialBeamData:
         beam : object
             Has ``EA``, ``GJ``, ``rhoA``, ``rhoJ``; ``GA2``/``GA3``, ``EI2``/``EI3``, ``rhoI2``/``rhoI3``
             or instead ``GA``, ``EI``, ``rhoI`` (a number for both axes or a pair); ``L`` or ``length``;
-            optionally ``gravity``, ``end_mass`` and a 3 x 3 end inertia as ``end_inertia`` or
-            ``end_inertia_matrix`` (a method of that name is skipped).
+            optionally ``gravity``, ``end_mass`` and the 3 x 3 end inertia as ``end_inertia_matrix``,
+            ``end_rot_inertia`` (the spatial model's name) or ``end_inertia`` (a method of that name is
+            skipped, and refused if no tensor is found).
 
         Returns
         -------
@@ -98,12 +99,18 @@ class SpatialBeamData:
             value = np.broadcast_to(np.asarray(getattr(beam, name), float), (2,))
             return float(value[0]), float(value[1])
 
-        inertia = np.zeros((3, 3))
-        for name in ("end_inertia_matrix", "end_inertia"):
+        inertia = None
+        for name in ("end_inertia_matrix", "end_rot_inertia", "end_inertia"):
             value = getattr(beam, name, None)
             if value is not None and not callable(value):
                 inertia = np.asarray(value, float)
                 break
+        if inertia is None:
+            # an end_inertia method with no tensor beside it is a naming this does not know: dropping the end
+            # body's rotary inertia silently would change the tip's orientation
+            if callable(getattr(beam, "end_inertia", None)):
+                raise ValueError("the beam has an end_inertia() method but no 3 x 3 end_rot_inertia tensor")
+            inertia = np.zeros((3, 3))
         GA2, GA3 = pair("GA")
         EI2, EI3 = pair("EI")
         rhoI2, rhoI3 = pair("rhoI")
