@@ -22,13 +22,12 @@ pages do.
 from __future__ import annotations
 
 import html
-import math
 
 import numpy as np
 
 from ffcontrol.viz.geometry import scene_size, translation
 from ffcontrol.viz.page import finish, key, playback
-from ffcontrol.viz.plan_arrays import kind_fields, plan_array, plan_times, resample, stats_entry
+from ffcontrol.viz.plan_arrays import kind_fields, plan_array, plan_end_mass, plan_times, resample, stats_entry
 from ffcontrol.viz.primitives import (
     ARROW_LENGTH,
     DIRECTOR_COLOR,
@@ -110,12 +109,7 @@ def checked(plan):
     for name, a in (("u", u), ("gamma", gamma)):
         if a.shape != (t.size, FIELDS):
             raise ValueError(f"plan.{name} must have shape {(t.size, FIELDS)}, got {a.shape}")
-    try:
-        end_mass = float(getattr(plan, "end_mass", 0.0))
-    except (TypeError, ValueError):
-        raise ValueError("plan.end_mass must be a number") from None
-    if not (math.isfinite(end_mass) and end_mass >= 0.0):
-        raise ValueError(f"plan.end_mass must be finite and >= 0, got {end_mass}")
+    end_mass = plan_end_mass(plan)
     return dict(
         t=t,
         x=x,

@@ -3,7 +3,35 @@ resampled at the frames."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+
+def plan_end_mass(plan):
+    """The plan's ``end_mass`` (0 if it has none) as a finite, non-negative number [kg].
+
+    Parameters
+    ----------
+    plan : object
+        The plan.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If it is not a number, not finite or negative.
+    """
+    try:
+        end_mass = float(getattr(plan, "end_mass", 0.0))
+    except (TypeError, ValueError):
+        raise ValueError("plan.end_mass must be a number") from None
+    if not (math.isfinite(end_mass) and end_mass >= 0.0):
+        raise ValueError(f"plan.end_mass must be finite and >= 0, got {end_mass}")
+    return end_mass
 
 
 def plan_array(plan, name, ndim):
