@@ -42,3 +42,8 @@ def chromium():
             pytest.fail(message + " [FFCONTROL_REQUIRE_BROWSER is set]")
         pytest.skip(message)
     return exe
+
+
+# The suite interprets the models' CasADi functions: compiling each model's C code in the background
+# would compete with the tests for the machine's cores.  tests/test_native.py covers the compiled path.
+os.environ.setdefault("FFCONTROL_COMPILE", "never")

@@ -254,7 +254,10 @@ def test_wave_speeds_are_the_six_analytic_ones():
     # the mass matrix turns with the state like the stiffness: the same speeds in every state
     x, p = _states(15, seed=9, angles=np.random.default_rng(9).uniform(0, 6, 15))
     analytic = np.sort(np.stack(model.analytic_wave_speeds(model.strain_measure(x, p)), axis=1), axis=1)
-    np.testing.assert_allclose(model.wave_speeds(x, p), analytic, rtol=1e-9)
+    np.testing.assert_allclose(model.wave_speeds(x, p), analytic, rtol=1e-14)
+    # and they are the generalised eigenvalues of the AD tangent against the AD mass matrix
+    generic = Continuum1D.squared_wave_speeds(model, x, p)
+    np.testing.assert_allclose(np.sqrt(generic), analytic, rtol=1e-9)
 
 
 def test_hyperbolicity_measure_and_rotation_margin():

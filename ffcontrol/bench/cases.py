@@ -35,10 +35,14 @@ CASES = {
     # the spatial beam under gravity at its example's mesh, and its forward check
     "beam3d_spatial_20x100": ("beam3d_spatial", [], 1.0, "plan"),
     "beam3d_spatial_verify": ("beam3d_spatial", [], 5.0, "verify"),
+    # the same plan with its model's CasADi functions interpreted, not compiled (FFCONTROL_COMPILE=never)
+    "beam3d_spatial_20x100_interpreted": ("beam3d_spatial", [], 1.0, "plan"),
     # the discrete examples of Ch. 3
     "ex3_17_crane": ("ex3_17_crane", [], 1.0, "plan"),
     "ex3_15_carriage": ("ex3_15_carriage", [], 2.0, "plan"),
 }
+# cases whose workers run with this FFCONTROL_COMPILE (the others: as the bench itself)
+CASE_COMPILE = {"beam3d_spatial_20x100_interpreted": "never"}
 MEMORY_TARGET_MB = 1024
 MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_verify": 4096}
 # a quick run (a first look, and the tests) times one case of each kind of call: a plan, a forward

@@ -18,6 +18,7 @@ from ffcontrol import kinds
 from ffcontrol.bench.cases import (
     BASELINE_MAX_ELEMENTS,
     BASELINES,
+    CASE_COMPILE,
     CASES,
     DIRECT_MAX_UNKNOWNS,
     FORWARD_FACTORS,
@@ -70,6 +71,8 @@ def run_targets(repeat, quick=False, workdir=None, log=print):
         if quick and case in QUICK_SKIP:
             continue
         spec = {"stem": stem, "overrides": overrides, "timed": timed}
+        if case in CASE_COMPILE:
+            spec["compile"] = CASE_COMPILE[case]
         if workdir is not None and case == MEMBRANE_TARGET:  # the membrane study compares its traction
             spec["save"] = str(Path(workdir) / f"target_{case}.npz")
         r = _run_worker(spec, repeat)
@@ -474,6 +477,18 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
     return rows, forward
 
 
+def _compile_setting():
+    """How the workers evaluate the models' CasADi functions, in words."""
+    from flexible.models import native
+
+    chosen = os.environ.get("FFCONTROL_COMPILE", "auto")
+    cc = native.compiler()
+    if chosen == "never" or cc is None:
+        return "interpreted (FFCONTROL_COMPILE=never)" if cc else "interpreted (no C compiler)"
+    flags = " ".join(native.FLAGS)
+    return f"compiled C ({Path(cc).name} {flags}), from the cache: one untimed run per model compiles first"
+
+
 def machine(args, run_s=None):
     """Where and how this run was measured.
 
@@ -490,7 +505,8 @@ def machine(args, run_s=None):
     dict
         ``cpu`` (cores and model), ``memory_gb`` (None where it cannot be read), the 1-minute load
         average at the start (None where there is none), the ``python`` version, the versions of the
-        installed ``libraries``, the ``command``, the ``date`` and ``run_s``.
+        installed ``libraries``, the ``command``, how the models' functions are evaluated (``compile``),
+        the ``date`` and ``run_s``.
     """
     from importlib.metadata import PackageNotFoundError, version
 
@@ -533,6 +549,7 @@ def machine(args, run_s=None):
         "python": platform.python_version(),
         "libraries": ", ".join(versions),
         "command": "ffcontrol bench " + " ".join(options),
+        "compile": _compile_setting(),
         "date": datetime.date.today().isoformat(),
         "run_s": run_s,
     }

@@ -44,6 +44,7 @@ def md_machine(m):
         ("Python", m["python"]),
         ("libraries", m["libraries"]),
         ("command", f"`{m['command']}`"),
+        ("models' CasADi functions", m.get("compile", "interpreted")),
         ("date", m["date"]),
         ("load average (1 min) at the start", _fmt(load, ".2f")),
         ("run time of the whole bench", _fmt(None if m["run_s"] is None else m["run_s"] / 60, ".1f") + " min"),

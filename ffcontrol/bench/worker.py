@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -79,6 +80,8 @@ def measure(spec):
         The row's fields: ``wall_s`` (the timed call), ``peak_rss_mb`` and ``base_rss_mb`` (after the
         imports), and the kind's solver fields.
     """
+    if spec.get("compile"):  # in this process (the quick bench): for the functions built from here on
+        os.environ["FFCONTROL_COMPILE"] = spec["compile"]
     # a study names its method; a target case may set solver.method in its own overrides
     scene = _load(spec["stem"], spec["overrides"] + (METHODS[spec["method"]][0] if spec.get("method") else []))
     timed = spec.get("timed", "plan")
@@ -135,24 +138,48 @@ def _baseline(scene, method):
     }
 
 
+_WARMED = set()
+
+
+def _model_key(spec):
+    """What decides the model's compiled functions: the scene without its mesh and solver choices."""
+    kept = [o for o in spec["overrides"] if not o.split("=")[0].endswith(".elements") and not o.startswith("solver.")]
+    return spec["stem"], tuple(kept), spec.get("method") in BASELINES
+
+
 def _run_worker(spec, repeat, fresh=True):
     """Median over ``repeat`` fresh processes of one measurement.
 
     ``fresh=False`` (the quick bench) measures in this process instead: no process start per row, but
     warm caches and this process's peak memory.
+
+    A spec's ``compile`` sets the workers' ``FFCONTROL_COMPILE`` (default: as in this process).  Unless
+    it is ``never``, the first spec of a model runs once untimed with ``wait``, so that the timed runs
+    find the compiled functions in the cache as every plan after a model's first does.
     """
     if not fresh:
-        runs = [measure(spec) for _ in range(repeat)]
-    else:
-        runs = []
-    for _ in range(repeat if fresh else 0):
-        proc = subprocess.run(
-            [sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)], capture_output=True, text=True
-        )
-        if proc.returncode:
-            last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
-            raise RuntimeError(f"bench worker failed for {spec}: {last}")
-        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+        return _median([measure(spec) for _ in range(repeat)], repeat)
+    env = dict(os.environ)
+    if spec.get("compile"):
+        env["FFCONTROL_COMPILE"] = spec["compile"]
+    key = _model_key(spec)
+    if env.get("FFCONTROL_COMPILE", "auto") != "never" and key not in _WARMED:
+        _fresh_run(spec, {**env, "FFCONTROL_COMPILE": "wait"})
+        _WARMED.add(key)
+    return _median([_fresh_run(spec, env) for _ in range(repeat)], repeat)
+
+
+def _fresh_run(spec, env):
+    proc = subprocess.run(
+        [sys.executable, "-m", "ffcontrol.bench", "--worker", json.dumps(spec)], capture_output=True, text=True, env=env
+    )
+    if proc.returncode:
+        last = (proc.stderr.strip().splitlines() or ["no message"])[-1]
+        raise RuntimeError(f"bench worker failed for {spec}: {last}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _median(runs, repeat):
     med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "peak_rss_mb", "base_rss_mb")}
     med["solve_s"] = None if runs[0]["solve_s"] is None else statistics.median(r["solve_s"] for r in runs)
     return {**runs[0], **med, "runs": repeat}

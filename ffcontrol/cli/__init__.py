@@ -52,6 +52,14 @@ def main(argv=None):
     from ffcontrol.cascade import TransportError
 
     args = build_parser().parse_args(argv)
+    if os.environ.get("FFCONTROL_COMPILE"):  # checked before any work (and only when set: it loads numerics)
+        from flexible.models.native import CompileModeError, mode
+
+        try:
+            mode()
+        except CompileModeError as exc:
+            print(f"ffcontrol: invalid input: {exc}", file=sys.stderr)
+            return EXIT_INPUT
     try:
         return args.func(args)
     except SceneError as exc:

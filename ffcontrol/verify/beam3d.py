@@ -194,18 +194,19 @@ def hold_node(mbs, node, pose):
     int
         The joint's object number.
     """
+    import exudyn as exu
     from exudyn.itemInterface import MarkerBodyRigid, MarkerNodeRigid, ObjectGround, ObjectJointGeneric
 
     pose = np.asarray(pose, float)
     ground = mbs.AddObject(ObjectGround(referencePosition=list(pose[:3])))
+    # the ground marker's frame is the held orientation; the node's is its own material frame
+    held = exu.HT(rotation=rotation_matrix(pose[3:]), translation=np.zeros(3))
     return mbs.AddObject(
         ObjectJointGeneric(
             markerNumbers=[
-                mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground)),
+                mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localHT=held)),
                 mbs.AddMarker(MarkerNodeRigid(nodeNumber=node)),
             ],
-            # the ground's joint frame is the held orientation; the node's is its own material frame
-            rotationMarker0=rotation_matrix(pose[3:]),
         )
     )
 

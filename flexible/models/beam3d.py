@@ -408,7 +408,14 @@ class SpatialBeam(Continuum1D):
 
     # -- wave speeds ---------------------------------------------------------------
     def squared_wave_speeds(self, x, p):
-        """Generalised eigenvalues of ``dn/dp`` against the mass matrix ``d2T/dv2`` of the state.
+        """Squared wave speeds of the states ``(x, p)``, ascending, in closed form.
+
+        ``dn/dp`` is ``blockdiag(R C_G R^T, T C_K T^T)`` with the diagonal material stiffnesses
+        ``C_G = diag(EA/2 (1 + 1/G1^2), GA2, GA3)`` and ``C_K = diag(GJ, EI2, EI3)``, and the mass matrix
+        at rest is ``blockdiag(rhoA I, T diag(rhoJ, rhoI2, rhoI3) T^T)``: ``R`` and ``T`` cancel from
+        the generalised eigenvalues, which are the ratios of :meth:`analytic_wave_speeds`.  The
+        general eigenvalue computation of the base class gives the same numbers (tested) at the cost
+        of a tangent per point.
 
         Parameters
         ----------
@@ -418,14 +425,10 @@ class SpatialBeam(Continuum1D):
         Returns
         -------
         ndarray, shape (N, 6)
-            Squared wave speeds, ascending; a negative one means the state is not hyperbolic.
+            Squared material speeds [m^2/s^2], ascending.
         """
-        x = np.asarray(x, float).reshape(-1, 6)
-        n_p = self.tangent(x, np.asarray(p, float).reshape(-1, 6))[2]
-        chol = np.linalg.cholesky(self.momentum_tangent(x, np.zeros_like(x))[2])
-        half = np.linalg.solve(chol, n_p)
-        sym = np.linalg.solve(chol, half.transpose(0, 2, 1))
-        return np.linalg.eigvalsh(0.5 * (sym + sym.transpose(0, 2, 1)))
+        speeds = self.analytic_wave_speeds(self.strain_measure(np.reshape(x, (-1, 6)), np.reshape(p, (-1, 6))))
+        return np.sort(np.stack(speeds, axis=-1) ** 2, axis=-1)
 
     def analytic_wave_speeds(self, gamma1):
         """Torsion, bending, shear and axial speeds, the spatial form of (4.33).

@@ -6,13 +6,17 @@ deformation gradient for the membrane); its stresses and tangents are
 CasADi derivatives of it.  :class:`PointwiseFunction` turns such expressions
 into one numeric function of arrays of N points: a CasADi ``Function``
 mapped over a fixed number of points and called through CasADi's buffer
-interface, which writes straight into numpy arrays.
+interface, which writes straight into numpy arrays.  Once the compiled C code
+of the function is available (:mod:`flexible.models.native`), the same maps
+run it instead.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+
+from flexible.models.native import NativeBuild
 
 
 class PointwiseFunction:
@@ -29,10 +33,10 @@ class PointwiseFunction:
         interface writes nonzeros only.
     chunk : int
         Points per mapped call.  Points go in chunks of this size; what is
-        left goes through the smallest of the maps of ``chunk / 4^k`` points
-        (at least 16) that holds it, padded, so a few maps serve every number
-        of points: building a map of a new size costs about as much as
-        evaluating it.
+        left goes through the largest of the maps of ``chunk / 4^k`` points
+        (at least 16) that it fills, and the last few points padded to 16, so
+        a few maps serve every number of points: building a map of a new size
+        costs about as much as evaluating it.
 
     Notes
     -----
@@ -50,26 +54,53 @@ class PointwiseFunction:
         self._in = [(f.size1_in(k), f.size2_in(k)) for k in range(f.n_in())]
         self._out = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
         self._mapped = {}
+        self._native = NativeBuild(f)
+        self._evaluated = f  # the interpreted function until the compiled one is there
+
+    @property
+    def compiled(self):
+        """True once the calls run the compiled C code."""
+        return self._evaluated is not self.function
 
     def __getstate__(self):
-        """The picklable state: everything but the buffer of the mapped function."""
-        # the buffer of the mapped function cannot be pickled: it is rebuilt at the first call
+        """The picklable state: the interpreted function, without buffers or the compiled twin."""
+        # buffers and a loaded library cannot be pickled: the receiving process rebuilds the first and
+        # finds the second in the cache
         state = self.__dict__.copy()
         state["_mapped"] = {}
+        state["_evaluated"] = self.function
+        state["_native"] = None
         return state
+
+    def __setstate__(self, state):
+        """Restore a pickled function and look up its compiled twin in this process's cache."""
+        self.__dict__.update(state)
+        self._native = NativeBuild(self.function)
+
+    def _switch(self):
+        """Run the compiled function from now on, if it has appeared."""
+        native = self._native.load()
+        if native is not None:
+            self._evaluated, self._mapped = native, {}
+        if native is not None or self._native.path is None:
+            self._native = None  # nothing more to wait for
 
     def _buffer(self, size):
         if size not in self._mapped:
-            mapped = self.function.map(size, "serial")
+            mapped = self._evaluated.map(size, "serial")
             self._mapped[size] = (mapped, *mapped.buffer())  # the buffer needs its Function alive
         return self._mapped[size][1:]
 
     def _size(self, count):
-        """The map size for ``count`` remaining points: the full chunk, or the smallest that holds them."""
+        """The map size for ``count`` remaining points: the largest that they fill, at least 16.
+
+        Going down the sizes ``chunk / 4^k`` greedily leaves at most three calls per size and pads
+        fewer than 16 points: padding a few hundred points to the next size would double the work.
+        """
         size = self.chunk
-        while size // 4 >= max(count, 16):
+        while size > 16 and size > count:
             size //= 4
-        return size
+        return max(size, 16)
 
     def __call__(self, *args):
         """Evaluate at N points.
@@ -84,6 +115,8 @@ class PointwiseFunction:
         list of ndarray
             One array per output, shape ``(N, r, c)``.
         """
+        if self._native is not None:
+            self._switch()
         # CasADi stores matrices column-major: per point, a (r, c) argument is r * c numbers column by column
         cols = [
             np.ascontiguousarray(np.asarray(a, float).reshape(-1, r, c).transpose(0, 2, 1)).reshape(-1, r * c)
