@@ -84,19 +84,28 @@ class SpaceStepping:
         time node ``j - 1 + k``, then local (equation, unknown) indices with
         positions before velocities.
         """
+        if getattr(self, "_layout", None) is None:
+            self._layout = self._band_layout()
+        source, target, shape = self._layout
+        ab = np.zeros(shape)
+        ab.reshape(-1)[target] = blocks.reshape(-1)[source]
+        return ab
+
+    def _band_layout(self):
+        """Where each entry of the slab blocks goes in band storage: the same for every slab and step."""
         nt, m2 = self.mesh.n_t, 2 * self.m
         kl, ku, n = self.kl, self.ku, self.n
-        ab = np.zeros((2 * kl + ku + 1, n))
+        shape = (nt, 3, m2, m2)
         j = np.arange(nt)[:, None, None, None]
         k = np.arange(3)[None, :, None, None]
         r = np.arange(m2)[None, None, :, None]
         c = np.arange(m2)[None, None, None, :]
-        row = j * m2 + r
-        col = (j + k - 1) * m2 + c
-        ok = np.broadcast_to((col >= 0) & (col < n), blocks.shape)
-        row, col = np.broadcast_to(row, blocks.shape)[ok], np.broadcast_to(col, blocks.shape)[ok]
-        ab[kl + ku + row - col, col] = blocks[ok]
-        return ab
+        row = np.broadcast_to(j * m2 + r, shape)
+        col = np.broadcast_to((j + k - 1) * m2 + c, shape)
+        ok = (col >= 0) & (col < n)
+        source = np.flatnonzero(ok)
+        target = (kl + ku + row[ok] - col[ok]) * n + col[ok]
+        return source, target, (2 * kl + ku + 1, n)
 
     def _kinematics_blocks(self, blocks):
         """Rows of ``C_t Q_i - M_t V_i`` (the second half of every slab's equations)."""
