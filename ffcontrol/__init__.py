@@ -14,12 +14,14 @@ from ffcontrol import trajectories
 from ffcontrol.api import plan, verify, write_results
 from ffcontrol.errors import InputError, PlanError, SceneError
 from ffcontrol.kinds import Kind, register
+from ffcontrol.repeat import Planner
 from ffcontrol.scene import load_scene, scene_from_dict
 
 __all__ = [
     "InputError",
     "Kind",
     "PlanError",
+    "Planner",
     "SceneError",
     "load_scene",
     "plan",

@@ -192,12 +192,17 @@ def prepare(scene, trajectory=None, end_force=None):
     return prepare_problem(problem.from_scene(scene, trajectory, end_force))
 
 
-def prepare_problem(prob):
+def prepare_problem(prob, reuse=None):
     """Everything before the solve of a :class:`~ffcontrol.problem.ContinuumProblem`; see :func:`prepare`.
 
     Parameters
     ----------
     prob : ffcontrol.problem.ContinuumProblem
+    reuse : dict, optional
+        What an earlier call found for the same model, mesh, window and checks (a
+        :class:`~ffcontrol.repeat.Planner` keeps it): the static equilibrium, its wave speeds and the
+        mesh checks do not depend on the path, so they are taken from here, and stored here the first
+        time.
 
     Returns
     -------
@@ -209,30 +214,26 @@ def prepare_problem(prob):
     PlanError
         As :func:`prepare`.
     """
+    key = _path_free_key(prob)
+    if reuse is not None and reuse.get("model") is prob.model and reuse.get("key") == key:
+        fixed = reuse["fixed"]
+    else:
+        fixed = _prepare_path_free(prob)
+        if reuse is not None:  # the model itself is kept: its identity is part of the key
+            reuse.update(model=prob.model, key=key, fixed=fixed)
     continuum = kinds.get(prob.kind)
-    kind, name, model, ns = prob.kind, prob.name, prob.model, prob.elements
+    kind, name, model = prob.kind, prob.name, prob.model
     servo_c, actuated_c = list(prob.servo_components), list(prob.actuated_components)
     t_start, t_end = prob.t_start, prob.t_end
-    try:
-        X0, f0, eq_info = static_equilibrium(model, ns, t=t_start, **prob.equilibrium)
-    except EquilibriumError as exc:
-        raise PlanError(f"{kind} '{name}': {exc}") from None
-    s = np.linspace(0.0, model.length, ns + 1)
-    stretch0 = element_measure(model, s, X0)
-    check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
-    if prob.start is not None:
-        X0 = X0 - X0[-1] + np.asarray(prob.start, float)
-        servo = prob.path(prob.start)
-    else:
-        servo = prob.path(X0[-1])
+    X0 = fixed["X0"]
+    servo = prob.path(prob.start if prob.start is not None else X0[-1])
     g0 = servo.position(np.array([t_start]))[0]
     if np.max(np.abs(g0 - X0[-1])[servo_c]) > 1e-9 * (1 + np.max(np.abs(X0))):
         raise PlanError(
             f"trajectory: at time.start = {t_start:g} s it is at {np.round(g0, 6).tolist()}, not at "
             f"the {kind}'s end {np.round(X0[-1], 6).tolist()} (start the motion later)"
         )
-    c2 = element_wave_speeds(model, s, X0)
-    tau = travel_time(model, s, X0)
+    tau = fixed["travel_time"]
     window = _window(servo, t_start, t_end)
     if model.end.kind == "force":
         wf = _window(model.end._force, t_start, t_end)
@@ -249,30 +250,64 @@ def prepare_problem(prob):
                 f"{tau:.4g} s between s = L and s = 0 (Rem. 4.9); set time.start <= {need0:.4g} and "
                 f"time.end >= {need1:.4g}"
             )
-    mesh = SpaceTimeMesh(model.length, ns, prob.time_elements, t_start, t_end)
+    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, : continuum.positions(model)], axis=0), axis=1)))
+    return dict(
+        fixed,
+        name=name,
+        kind=kind,
+        model=model,
+        servo=servo,
+        window=window,
+        length0=length0,
+        servo_components=servo_c,
+        actuated_components=actuated_c,
+    )
+
+
+def _path_free_key(prob):
+    """What the path-free part of a preparation depends on, besides the model object itself."""
+    return (
+        prob.elements,
+        prob.time_elements,
+        prob.t_start,
+        prob.t_end,
+        prob.start,
+        repr(sorted(prob.equilibrium.items())),
+        prob.solver.check_mesh,
+        prob.solver.method,
+    )
+
+
+def _prepare_path_free(prob):
+    """Static equilibrium, its wave speeds, travel time and the mesh check: none depends on the path."""
+    kind, name, model, ns = prob.kind, prob.name, prob.model, prob.elements
+    t_start = prob.t_start
+    try:
+        X0, f0, eq_info = static_equilibrium(model, ns, t=t_start, **prob.equilibrium)
+    except EquilibriumError as exc:
+        raise PlanError(f"{kind} '{name}': {exc}") from None
+    s = np.linspace(0.0, model.length, ns + 1)
+    stretch0 = element_measure(model, s, X0)
+    check_stretch(name, model, s, stretch0[None, :], np.array([t_start]), "in its initial equilibrium")
+    if prob.start is not None:
+        X0 = X0 - X0[-1] + np.asarray(prob.start, float)
+    c2 = element_wave_speeds(model, s, X0)
+    tau = travel_time(model, s, X0)
+    mesh = SpaceTimeMesh(model.length, ns, prob.time_elements, t_start, prob.t_end)
     c_slow = np.sqrt(np.clip(c2[:, 0], 0, None))
     amplification = float(np.prod(march_amplification(c_slow, mesh.h_s, mesh.h_t)))
     # the reverse Courant condition belongs to the space-time FEM; characteristics have none
     if prob.solver.check_mesh and prob.solver.method != "moc" and amplification > MAX_AMPLIFICATION:
         raise PlanError(mesh_message(c_slow, mesh, amplification, "along the initial configuration"))
-    length0 = float(np.sum(np.linalg.norm(np.diff(X0[:, : continuum.positions(model)], axis=0), axis=1)))
     return dict(
         amplification=amplification,
-        name=name,
-        kind=kind,
-        model=model,
         mesh=mesh,
         X0=X0,
         f0=f0,
-        servo=servo,
-        window=window,
         travel_time=tau,
         wave_speeds=np.sqrt(np.clip(c2, 0, None)),
         equilibrium=eq_info,
-        length0=length0,
         stretch0=stretch0,
-        servo_components=servo_c,
-        actuated_components=actuated_c,
     )
 
 
@@ -448,7 +483,7 @@ def plan(scene, linear_solver=None, trajectory=None, end_force=None):
     return plan_problem(problem.from_scene(scene, trajectory, end_force), linear_solver)
 
 
-def plan_problem(prob, linear_solver=None):
+def plan_problem(prob, linear_solver=None, reuse=None):
     """Solve the inverse dynamics of a :class:`~ffcontrol.problem.ContinuumProblem`; see :func:`plan`.
 
     Parameters
@@ -456,6 +491,8 @@ def plan_problem(prob, linear_solver=None):
     prob : ffcontrol.problem.ContinuumProblem
     linear_solver : {"march", "direct"}, optional
         Overrides ``prob.solver.linear_solver``.
+    reuse : dict, optional
+        What does not depend on the path, kept between plans (see :func:`prepare_problem`).
 
     Returns
     -------
@@ -467,7 +504,7 @@ def plan_problem(prob, linear_solver=None):
         As :func:`plan`.
     """
     t_wall = time.perf_counter()
-    prep = prepare_problem(prob)
+    prep = prepare_problem(prob, reuse)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]
     t_setup = time.perf_counter()
     solver = prob.solver

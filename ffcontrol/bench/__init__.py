@@ -58,11 +58,13 @@ from ffcontrol.bench.cases import (
     MARCH,
     MEMBRANE_LEVELS,
     PLOT,
+    REPEAT,
     QUICK_ACCURACY_LEVELS,
     QUICK_COURANT,
     QUICK_DISCRETE_STEPS,
     QUICK_MARCH,
     QUICK_MEMBRANE_LEVELS,
+    QUICK_REPEAT,
     QUICK_SCALING,
     QUICK_SKIP,
     QUICK_STUDY,
@@ -76,9 +78,10 @@ from ffcontrol.bench.method_studies import (
     run_courant,
     run_discrete,
     run_march,
+    run_repeat,
     run_values,
 )
-from ffcontrol.bench.method_tables import md_accuracy, md_courant, md_discrete, md_march, md_values
+from ffcontrol.bench.method_tables import md_accuracy, md_courant, md_discrete, md_march, md_repeat, md_values
 from ffcontrol.bench.report import _plot, _write_csv, marker_problems, replace_blocks
 from ffcontrol.bench.studies import (
     machine,
@@ -233,6 +236,11 @@ def main(args):
             )
             phase("linear solves", lambda: run_march(args.repeat, QUICK_MARCH if quick else MARCH), "march")
             phase(
+                "repeat plans",
+                lambda: run_repeat(1 if quick else study_repeat, QUICK_REPEAT if quick else REPEAT, fresh=not quick),
+                "repeat",
+            )
+            phase(
                 "accuracy of the bar",
                 lambda: run_accuracy(QUICK_ACCURACY_LEVELS if quick else ACCURACY_LEVELS),
                 "accuracy",
@@ -254,6 +262,7 @@ def main(args):
                         "membrane-solve": md_membrane(data["membrane"], data["membrane_forward"], study_repeat),
                         "discrete": md_discrete(data["discrete_routes"], data["discrete_forward"]),
                         "march": md_march(data["march"], args.repeat),
+                        "repeat": md_repeat(data["repeat"], 1 if quick else study_repeat),
                         "accuracy": md_accuracy(data["accuracy"]),
                         "courant": md_courant(data["courant"]),
                         "values": md_values(data["equilibria"], data["unknown_counts"]),

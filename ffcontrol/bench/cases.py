@@ -172,6 +172,16 @@ COURANT = [
     ("Ex. 4.26", "ex4_26_string_helix", 15, 1200, []),
 ]
 QUICK_COURANT = COURANT[:3]
+# a second plan in the same process, same model and mesh, another path:
+# label -> (example, overrides of both plans, overrides that give the second its path)
+REPEAT = {
+    "Ex. 4.24": ("ex4_24_string_line", [], ["trajectory.displacement=[0.8, 1.2]"]),
+    "Ex. 4.26": ("ex4_26_string_helix", [], ["trajectory.radius=0.8"]),
+    "Ex. 4.29": ("ex4_29_beam_circle", [], ["trajectory.sweep=1.2"]),
+    "spatial beam": ("beam3d_spatial", [], ["pose.angle=0.8"]),
+}
+QUICK_REPEAT = {"Ex. 4.24": ("ex4_24_string_line", ["rope.elements=12", "time.elements=36"], REPEAT["Ex. 4.24"][2])}
+REPEAT_TARGET = 0.4  # the second plan's wall time at most this fraction of the first's
 # static equilibrium and travel time: (label, example, elements)
 EQUILIBRIA = [
     ("Ex. 4.23 (bar)", "ex4_23_bar", 10),
@@ -199,6 +209,7 @@ SECTIONS = {
     "membrane-solve": "The membrane of Ex. 4.31",
     "discrete": "The discrete examples of Ch. 3",
     "march": "Why it is fast: the space march",
+    "repeat": "Repeat plans: another path in the same process",
     "accuracy": "Accuracy: convergence of the actuation for the linear bar (Ex. 4.23)",
     "courant": "The reverse Courant condition",
     "values": "Other measured values",

@@ -13,6 +13,7 @@ from ffcontrol import kinds
 from ffcontrol.bench.cases import (
     EQUILIBRIA,
     PROFILES,
+    REPEAT_TARGET,
     ROUTES,
     THESIS_BAR_MESH,
     THESIS_LENGTH,
@@ -20,6 +21,7 @@ from ffcontrol.bench.cases import (
     _load,
 )
 from ffcontrol.bench.studies import _median_time
+from ffcontrol.bench.worker import _run_worker
 from ffcontrol.bench.tables import _short
 
 
@@ -116,6 +118,38 @@ def _first_newton_matrix(stem, ns, nt):
     pose, rate, _ = prep["servo"].evaluate(prep["mesh"].t)
     J, R = system.jacobian(system.initial_guess(pose, rate))
     return system, J, R
+
+
+def run_repeat(repeat, cases, log=print, fresh=True):
+    """A second plan in the same process, with another path: its wall time against the first plan's.
+
+    Each case runs in fresh processes: a :class:`~ffcontrol.repeat.Planner` plans the example, then the
+    same model and mesh on the path the case's ``second`` overrides give.
+
+    Parameters
+    ----------
+    repeat : int
+        Fresh processes per case; the medians are reported.
+    cases : dict
+        Case label -> (example stem, overrides of both plans, overrides of the second path).
+    log : callable, optional
+        Receives the progress lines; :func:`print` by default.
+    fresh : bool, optional
+        False (the quick bench): in the bench's own process, where the first plan is not a first.
+
+    Returns
+    -------
+    list of dict
+        One row per case: ``first_s``, ``wall_s`` (the second plan), ``ratio``, ``met`` (against
+        :data:`~ffcontrol.bench.cases.REPEAT_TARGET`), the mesh and unknowns.
+    """
+    rows = []
+    for label, (stem, overrides, second) in cases.items():
+        r = _run_worker({"stem": stem, "overrides": overrides, "timed": "repeat", "second": second}, repeat, fresh)
+        ratio = r["wall_s"] / r["first_s"]
+        rows.append({**r, "case": label, "change": ", ".join(second), "ratio": ratio, "met": ratio <= REPEAT_TARGET})
+        log(f"  {label}: first {r['first_s']:.3f} s, second {r['wall_s']:.3f} s, ratio {ratio:.2f}")
+    return rows
 
 
 def run_march(repeat, cases, log=print):

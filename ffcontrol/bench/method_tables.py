@@ -64,6 +64,49 @@ def md_discrete(routes, forward):
     return out
 
 
+def md_repeat(rows, repeat):
+    """The section of repeat plans: a second plan of the same model and mesh with another path.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_repeat`.
+    repeat : int
+        Fresh processes per case, as the caption tells.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
+    from ffcontrol.bench.cases import REPEAT_TARGET
+
+    met = sum(r["met"] for r in rows)
+    out = [
+        "A `ffcontrol.Planner` plans the example in a fresh process (*first*, imports excluded), then the "
+        "same model and mesh on another path (*second*, the change in the table): the model's functions, "
+        "its static equilibrium and the mesh checks are reused. Median of "
+        f"{repeat} fresh processes; target: second at most {REPEAT_TARGET:g} x first ({met} of {len(rows)} met).",
+        "",
+    ]
+    out += _table(
+        ["case", "mesh", "second path", "first [s]", "second [s]", "second / first", "met"],
+        [
+            (
+                r["case"],
+                r["mesh"],
+                f"`{r['change']}`",
+                f"{r['first_s']:.3f}",
+                f"{r['wall_s']:.3f}",
+                f"{r['ratio']:.2f}",
+                "met" if r["met"] else "missed",
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
 def md_march(rows, repeat):
     """The section of one linear solve of a Newton step: the block march against the sparse LU.
 

@@ -91,6 +91,8 @@ def measure(spec):
     base = _rss_mb()
     if spec.get("method") in BASELINES:
         return {**_baseline(scene, spec["method"]), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
+    if timed == "repeat":
+        return {**_repeat(scene, spec), "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
     t0 = time.perf_counter()
     result, out = _plan_kind(scene, timed)
     wall = time.perf_counter() - t0
@@ -114,6 +116,22 @@ def measure(spec):
         field = kinds.get(scene["scene.kind"]).actuation_field
         np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
     return {**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
+
+
+def _repeat(scene, spec):
+    """Two plans of a :class:`~ffcontrol.repeat.Planner`: the scene's path, then the path of ``spec["second"]``."""
+    from ffcontrol import kinds, problem
+    from ffcontrol.repeat import Planner
+
+    other = problem.from_scene(_load(spec["stem"], spec["overrides"] + spec["second"])).path
+    planner = Planner.from_scene(scene)
+    t0 = time.perf_counter()
+    first = planner.plan()
+    t1 = time.perf_counter()
+    second = planner.plan(path=other)
+    t2 = time.perf_counter()
+    fields = kinds.get(scene["scene.kind"]).bench_fields(second, scene)
+    return {**fields, "first_s": t1 - t0, "wall_s": t2 - t1, "differs": float(abs(second.u - first.u).max())}
 
 
 def _baseline(scene, method):
@@ -180,6 +198,7 @@ def _fresh_run(spec, env):
 
 
 def _median(runs, repeat):
-    med = {k: statistics.median(r[k] for r in runs) for k in ("wall_s", "peak_rss_mb", "base_rss_mb")}
+    keys = ("wall_s", "peak_rss_mb", "base_rss_mb") + (("first_s",) if "first_s" in runs[0] else ())
+    med = {k: statistics.median(r[k] for r in runs) for k in keys}
     med["solve_s"] = None if runs[0]["solve_s"] is None else statistics.median(r["solve_s"] for r in runs)
     return {**runs[0], **med, "runs": repeat}

@@ -362,17 +362,24 @@ def _stencil_sum(terms):
 def _apply_pattern(pattern, factor, y, axis, first_row):
     """``factor * (A y)`` along ``axis``, ``A`` assembled from the 2 x 2 ``pattern`` on a uniform line."""
     y = np.asarray(y, float)
-    y0 = np.moveaxis(y, axis, 0)
+    # slices along the axis by index tuples: the solvers call this thousands of times on small arrays,
+    # where moving the axis costs more than the arithmetic
+    pre = (slice(None),) * (axis % y.ndim)
+
+    def along(index):
+        return pre + (index,)
+
+    n = y.shape[axis]
     shape = list(y.shape)
     shape[axis] -= first_row
     out = np.empty(shape)
-    o = np.moveaxis(out, axis, 0)
     (p00, p01), (p10, p11) = pattern
     if first_row == 0:
-        o[0] = factor * _stencil_sum(((p00, y0[0]), (p01, y0[1])))
-    if len(y0) > 2:
-        o[1 - first_row : -1] = factor * _stencil_sum(((p10, y0[:-2]), (p00 + p11, y0[1:-1]), (p01, y0[2:])))
-    o[-1] = factor * _stencil_sum(((p10, y0[-2]), (p11, y0[-1])))
+        out[along(0)] = factor * _stencil_sum(((p00, y[along(0)]), (p01, y[along(1)])))
+    if n > 2:
+        inner = ((p10, y[along(slice(0, -2))]), (p00 + p11, y[along(slice(1, -1))]), (p01, y[along(slice(2, None))]))
+        out[along(slice(1 - first_row, -1))] = factor * _stencil_sum(inner)
+    out[along(-1)] = factor * _stencil_sum(((p10, y[along(n - 2)]), (p11, y[along(n - 1)])))
     return out
 
 

@@ -30,6 +30,7 @@ for ``i = 0`` that is the actuation ``f(t) = n(0, t)``.
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -47,6 +48,26 @@ def _time_stencils(mesh):
     M = mass_bands(mesh.h_t, mesh.n_t)[1:]
     C[0, 0] = M[0, 0] = 0.0  # the column t_0 is the known initial line
     return C, M
+
+
+@functools.lru_cache(maxsize=16)
+def _band_layout(nt, m):
+    """Where each entry of the slab blocks goes in band storage: the same for every slab, step and plan."""
+    m2 = 2 * m
+    kl = ku = 4 * m - 1
+    n = 2 * nt * m
+    shape = (nt, 3, m2, m2)
+    j = np.arange(nt)[:, None, None, None]
+    k = np.arange(3)[None, :, None, None]
+    r = np.arange(m2)[None, None, :, None]
+    c = np.arange(m2)[None, None, None, :]
+    row = np.broadcast_to(j * m2 + r, shape)
+    col = np.broadcast_to((j + k - 1) * m2 + c, shape)
+    ok = (col >= 0) & (col < n)
+    source = np.flatnonzero(ok)
+    target = (kl + ku + row[ok] - col[ok]) * n + col[ok]
+    source.flags.writeable = target.flags.writeable = False  # shared by every caller
+    return source, target, (2 * kl + ku + 1, n)
 
 
 class SpaceStepping:
@@ -84,28 +105,10 @@ class SpaceStepping:
         time node ``j - 1 + k``, then local (equation, unknown) indices with
         positions before velocities.
         """
-        if getattr(self, "_layout", None) is None:
-            self._layout = self._band_layout()
-        source, target, shape = self._layout
+        source, target, shape = _band_layout(self.mesh.n_t, self.m)
         ab = np.zeros(shape)
         ab.reshape(-1)[target] = blocks.reshape(-1)[source]
         return ab
-
-    def _band_layout(self):
-        """Where each entry of the slab blocks goes in band storage: the same for every slab and step."""
-        nt, m2 = self.mesh.n_t, 2 * self.m
-        kl, ku, n = self.kl, self.ku, self.n
-        shape = (nt, 3, m2, m2)
-        j = np.arange(nt)[:, None, None, None]
-        k = np.arange(3)[None, :, None, None]
-        r = np.arange(m2)[None, None, :, None]
-        c = np.arange(m2)[None, None, None, :]
-        row = np.broadcast_to(j * m2 + r, shape)
-        col = np.broadcast_to((j + k - 1) * m2 + c, shape)
-        ok = (col >= 0) & (col < n)
-        source = np.flatnonzero(ok)
-        target = (kl + ku + row[ok] - col[ok]) * n + col[ok]
-        return source, target, (2 * kl + ku + 1, n)
 
     def _kinematics_blocks(self, blocks):
         """Rows of ``C_t Q_i - M_t V_i`` (the second half of every slab's equations)."""
@@ -347,6 +350,19 @@ class SpaceStepping:
         }
 
 
+def _static_element_forces(system, x0):
+    """Each element's static internal forces at its two nodes on the initial line, shape (n_s, 2, m).
+
+    The initial line is the same for every slab of a stepping, so they are computed once per system.
+    """
+    cached = getattr(system, "_static_forces", None)
+    if cached is not None and np.array_equal(cached[0], x0):
+        return cached[1]
+    forces = semidiscrete_force(system.model, system.mesh.s, x0, per_element=True)
+    system._static_forces = (np.array(x0), forces)
+    return forces
+
+
 def contact_forces(system, X, V, lines=None):
     """Contact forces ``f_i(t) = n(s_i, t)`` along the slab boundaries (Rem. 4.19, Fig. 4.42).
 
@@ -377,7 +393,6 @@ def contact_forces(system, X, V, lines=None):
     lines = np.arange(ns + 1) if lines is None else np.asarray(lines)
     share = element_weights(hs)[0]  # int N_a ds of one node of an element
     own_body = share * model.body_force[None, :] * mesh.time_weights()[:, None]
-    s_el = np.array([0.0, hs])
     rhs, f0 = [], []
     for i in lines:  # one element row each: O(n_t)
         lower = i < ns
@@ -393,7 +408,7 @@ def contact_forces(system, X, V, lines=None):
                 for a in model.momentum(X[e : e + 2].reshape(-1, m), V[e : e + 2].reshape(-1, m))
             )
             inertia = mesh.time_derivative(apply_mass(pi, hs)[node]) - mesh.time_mass(apply_mass(tx, hs)[node])
-        static = semidiscrete_force(model, s_el, X[e : e + 2, 0], per_element=True)[0, node]
+        static = _static_element_forces(system, X[:, 0])[e, node]
         if lower:
             rhs.append(-(inertia + row - own_body))
             f0.append(system.f0 if i == 0 else share * model.body_force - static)
