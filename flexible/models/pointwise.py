@@ -102,13 +102,17 @@ class PointwiseFunction:
             size //= 4
         return max(size, 16)
 
-    def __call__(self, *args):
+    def __call__(self, *args, exact=False):
         """Evaluate at N points.
 
         Parameters
         ----------
         *args : ndarray
             One array per input, the N points first (see the class notes).
+        exact : bool, optional
+            Use maps of exactly the points given (up to ``chunk`` each) instead of the few standard
+            sizes: for a caller that evaluates the same number of points many times, where one
+            call without padding is worth a map of its own.
 
         Returns
         -------
@@ -129,7 +133,7 @@ class PointwiseFunction:
         while lo < count:
             # a few points (one line of a slab) go through a small map: padding them to the full chunk
             # would cost as much as evaluating the chunk
-            C = self._size(count - lo)
+            C = min(count - lo, self.chunk) if exact else self._size(count - lo)
             buf, run = self._buffer(C)
             hi = min(lo + C, count)
             if hi - lo == C:

@@ -239,6 +239,52 @@ class SpaceTimeSystem:
         out[1:, 1:] += Fe[:, :, 3]
         return out
 
+    def _element_forces(self, corners, with_tangent=False):
+        """Element forces (E, 4, m) from corner values (E, 4, m), and the model's pointwise outputs."""
+        m = self.m
+        R = self.nq_s * self.nq_t
+        N = self.N.reshape(4, R)
+        G = self.G.reshape(4, R)
+        Wt = self.W.reshape(R)
+        # quadrature-point values as matrix products over all elements at once
+        p = np.matmul(G.T, corners)  # (E, R, m)
+        x = np.matmul(N.T, corners) if self.with_fields else np.zeros_like(p)
+        pts = (x.reshape(-1, m), p.reshape(-1, m))
+        out = self.model.tangent(*pts) if with_tangent else self.model.stress(*pts)
+        n, mx = out[0].reshape(p.shape), out[1].reshape(p.shape)
+        Fe = np.matmul(G * Wt, n)  # (E, 4, m)
+        if self.with_fields:
+            Fe += np.matmul(N * Wt, mx)
+        return Fe, out
+
+    def row_forces(self, X, rows):
+        """The internal force of element rows on their lower and on their upper line.
+
+        Parameters
+        ----------
+        X : ndarray, shape (n_s + 1, n_t + 1, m)
+            Nodal fields.
+        rows : array_like of int
+            Element rows ``e`` (between lines ``e`` and ``e + 1``); the rows between the first and
+            the last are integrated in one evaluation.
+
+        Returns
+        -------
+        on_lower, on_upper : ndarray, shape (len(rows), n_t + 1, m)
+            Row ``e``'s nodal forces on line ``e`` and on line ``e + 1``.
+        """
+        rows = np.asarray(rows)
+        first, last = int(rows.min()), int(rows.max())
+        nt = self.mesh.n_t
+        Fe = self._element_forces(self._corners(X[first : last + 2]))[0].reshape(last - first + 1, nt, 4, -1)
+        on_lower = np.zeros((len(Fe), nt + 1, self.m))
+        on_upper = np.zeros_like(on_lower)
+        on_lower[:, :-1] += Fe[:, :, 0]
+        on_lower[:, 1:] += Fe[:, :, 2]
+        on_upper[:, :-1] += Fe[:, :, 1]
+        on_upper[:, 1:] += Fe[:, :, 3]
+        return on_lower[rows - first], on_upper[rows - first]
+
     def internal_force(self, X, with_tangent=False):
         """``F_int`` of (4.82)_3 at all nodes, optionally the element tangents (4.85).
 
@@ -267,15 +313,7 @@ class SpaceTimeSystem:
         G = self.G.reshape(4, R)
         Wt = self.W.reshape(R)
         corners = self._corners(X)
-        # quadrature-point values as matrix products over all elements at once
-        p = np.matmul(G.T, corners)  # (E, R, m)
-        x = np.matmul(N.T, corners) if self.with_fields else np.zeros_like(p)
-        pts = (x.reshape(-1, m), p.reshape(-1, m))
-        out = self.model.tangent(*pts) if with_tangent else self.model.stress(*pts)
-        n, mx = out[0].reshape(p.shape), out[1].reshape(p.shape)
-        Fe = np.matmul(G * Wt, n)  # (E, 4, m)
-        if self.with_fields:
-            Fe += np.matmul(N * Wt, mx)
+        Fe, out = self._element_forces(corners, with_tangent)
         F = self._scatter(Fe)
         if not with_tangent:
             return F

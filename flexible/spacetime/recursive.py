@@ -38,8 +38,9 @@ from scipy.linalg import solve_banded
 from scipy.linalg.lapack import dgbsv
 
 from flexible.semidiscrete import internal_force as semidiscrete_force
-from flexible.spacetime.elements import apply_mass, difference_bands, element_weights, lapack_bands, mass_bands
+from flexible.spacetime.elements import difference_bands, element_weights, lapack_bands, mass_bands
 from flexible.spacetime.newton import NewtonError
+from flexible.spacetime.slab_kernel import slab_kernel
 
 
 def _time_stencils(mesh):
@@ -91,6 +92,7 @@ class SpaceStepping:
         self.S = mass_bands(self.mesh.h_s, self.mesh.n_s)  # space mass, rows = lines 0..n_s
         self.n = 2 * self.mesh.n_t * self.m
         self.kl = self.ku = 4 * self.m - 1
+        self.kernel = slab_kernel(self.model, system.nq_s, system.nq_t)
 
     @property
     def slab_size(self):
@@ -140,55 +142,35 @@ class SpaceStepping:
         return np.concatenate([servo, kin], axis=1).ravel()
 
     def _line_residual(self, i, X, V, fixed, with_tangent):
-        """Equations of the slab that finds line ``i``: momentum of line ``i + 1``, kinematics of line ``i``."""
-        mesh, sysm, m = self.mesh, self.system, self.m
-        ns = mesh.n_s
-        out = sysm.internal_force(X[i : i + 2], with_tangent=with_tangent)
-        F2, Ke = out if with_tangent else (out, None)
-        up = i + 1
-        below, on, above = self.S[up]  # row up of the space mass M_s
-        if sysm.constant_inertia:
-            smass = below * V[i] + on * V[up] + (above * V[up + 1] if up < ns else 0.0)
-            mom = self.model.inertia * mesh.time_derivative(smass) + F2[1, 1:] + fixed
-            if up == ns:
-                mom += sysm.end_inertia * mesh.time_derivative(V[ns])
-        else:  # the lines above are in fixed (_known_inertia); line i's own momenta are unknown
-            nodal = (self.model.momentum_tangent if with_tangent else self.model.momentum)(X[i], V[i])
-            mom = below * (mesh.time_derivative(nodal[0]) - mesh.time_mass(nodal[1])) + F2[1, 1:] + fixed
-        kin = mesh.time_derivative(X[i]) - mesh.time_mass(V[i])
-        R = np.concatenate([mom, kin], axis=1).ravel()
-        if not with_tangent:
-            return R, None
-        nt = mesh.n_t
-        # d mom_{i+1} / d Q_i from the element row between lines i and i + 1: its upper corners
-        # (1: t_k, 3: t_{k+1}) against its lower ones (0: t_k, 2: t_{k+1})
-        K = np.zeros((nt + 1, 3, m, m))
-        for a, ja in ((1, 0), (3, 1)):
-            for b, jb in ((0, 0), (2, 1)):
-                K[ja : ja + nt, jb - ja + 1] += Ke[:, a, b]
-        blocks = np.zeros((nt, 3, 2 * m, 2 * m))
-        blocks[:, :, :m, :m] = K[1:]
-        blocks[:, 0, :m, :m] *= (np.arange(1, nt + 1) > 1)[:, None, None]  # t_0 is known
-        if sysm.constant_inertia:
-            blocks[:, :, :m, m:] = (below * self.C)[:, :, None, None] * np.diag(self.model.inertia)
-        else:
-            pi_v, pi_x, tx_v, tx_x = (self._by_column(d) for d in nodal[2:])
-            C, M = (below * self.C)[:, :, None, None], (below * self.M)[:, :, None, None]
-            blocks[:, :, :m, :m] += C * pi_x - M * tx_x
-            blocks[:, :, :m, m:] = C * pi_v - M * tx_v
-        self._kinematics_blocks(blocks)
-        return R, blocks
+        """Equations of the slab that finds line ``i``: momentum of line ``i + 1``, kinematics of line ``i``.
 
-    def _by_column(self, D):
-        """Nodal blocks ``D`` (n_t + 1, m, m) of one line at the column time node of every slab block.
-
-        Block ``(j, k)`` of :meth:`_band` is row ``t_{j+1}`` against ``t_{j+k}``; ``t_{n+1}`` lies
-        outside (zero, where ``C_t`` and ``M_t`` vanish too), ``t_0`` is the known line (the stencils
-        have zeros there).
+        ``fixed`` holds what does not depend on line ``i`` (:meth:`_fixed_terms`).  The internal force
+        of the element row on line ``i`` is kept in ``self.lower``: the next slab's known force.
         """
-        nt = self.mesh.n_t
-        pad = np.concatenate([D, np.zeros((1,) + D.shape[1:])])
-        return pad[np.arange(nt)[:, None] + np.arange(3)[None, :]]
+        mesh, m = self.mesh, self.m
+        rows, blocks, self.lower = self.kernel(X[i], V[i], X[i + 1], mesh.h_s, mesh.h_t, self.S[i + 1][0], with_tangent)
+        rows[:, :m] += fixed
+        return rows.ravel(), blocks
+
+    def _fixed_terms(self, i, X, V, above_force):
+        """What the lines above line ``i`` (known while slab ``i`` is solved) add to the momentum of line ``i + 1``.
+
+        The body force, the internal force of the element row above (``above_force``, None for the
+        last line), and the inertia of the lines ``i + 1`` and ``i + 2`` and of the end body.
+        """
+        mesh, sysm, ns = self.mesh, self.system, self.mesh.n_s
+        up = i + 1
+        fixed = -sysm.f_ext[up]
+        if above_force is not None:
+            fixed = fixed + above_force
+        if not sysm.constant_inertia:
+            return fixed + self._known_inertia(i, X, V)
+        _, on, above = self.S[up]
+        known = on * V[up] + (above * V[up + 1] if up < ns else 0.0)
+        fixed = fixed + self.model.inertia * mesh.time_derivative(known)
+        if up == ns:
+            fixed = fixed + sysm.end_inertia * mesh.time_derivative(V[ns])
+        return fixed
 
     def _known_inertia(self, i, X, V):
         """What the lines ``i + 1`` and ``i + 2`` (and the end body) add to the inertia of line ``i + 1``.
@@ -210,7 +192,7 @@ class SpaceStepping:
             out += mesh.time_derivative(pi_e) - mesh.time_mass(tx_e)
         return out
 
-    def _force_guess(self, i, X, V):
+    def _force_guess(self, i, X, V, above=None):
         """Start slab ``i`` from the contact force at line ``i + 1``, through the inverse law.
 
         The lines found so far give the contact force at line ``i + 1`` (the
@@ -248,7 +230,7 @@ class SpaceStepping:
                 end_inertia = rate(*model.end_momentum(X[ns], V[ns]))
             n_line = model.end_load(mesh.t) - end_inertia
         else:
-            n_line = contact_forces(self.system, X, V, lines=[i + 1])[:, 0]
+            n_line = contact_forces(self.system, X, V, lines=[i + 1], lower_force=above)[:, 0]
         # the force at the element's middle: half the element's weight and inertia more
         n_mid = n_line + 0.5 * mesh.h_s * (model.body_force - inertia)
         p = slope(n_mid)
@@ -299,17 +281,13 @@ class SpaceStepping:
         self._unpack(self._pack(X[ns], V[ns]) - self._solve(blocks, R), X[ns], V[ns])
         worst = max(worst, float(np.max(np.abs(self._servo_residual(X, V)))))
         iterations.append(1)
-        body = sysm.f_ext
+        above = None
         for i in range(ns - 1, -1, -1):
-            if extrapolate and not self._force_guess(i, X, V) and i <= ns - 2:
+            if extrapolate and not self._force_guess(i, X, V, above) and i <= ns - 2:
                 X[i, 1:] = 2 * X[i + 1, 1:] - X[i + 2, 1:]
                 V[i, 1:] = 2 * V[i + 1, 1:] - V[i + 2, 1:]
             # what the lines already found contribute to the momentum balance of line i + 1
-            fixed = -body[i + 1]
-            if i + 2 <= ns:
-                fixed = fixed + sysm.internal_force(X[i + 1 : i + 3])[0, 1:]
-            if not sysm.constant_inertia:
-                fixed = fixed + self._known_inertia(i, X, V)
+            fixed = self._fixed_terms(i, X, V, None if i == ns - 1 else above)
             R, blocks = self._line_residual(i, X, V, fixed, True)
             r = float(np.max(np.abs(R)))
             it = 0
@@ -340,7 +318,8 @@ class SpaceStepping:
                     R, blocks = self._line_residual(i, X, V, fixed, True)
             iterations.append(it)
             worst = max(worst, r)
-        F = contact_forces(sysm, X, V, lines=[0])[:, 0]
+            above = self.lower  # the force of this slab's element row on line i, at its solution
+        F = contact_forces(sysm, X, V, lines=[0], lower_force=above)[:, 0]
         return F, {
             "iterations": iterations,
             "residual_abs": worst,
@@ -363,7 +342,7 @@ def _static_element_forces(system, x0):
     return forces
 
 
-def contact_forces(system, X, V, lines=None):
+def contact_forces(system, X, V, lines=None, lower_force=None):
     """Contact forces ``f_i(t) = n(s_i, t)`` along the slab boundaries (Rem. 4.19, Fig. 4.42).
 
     The slab between lines ``i`` and ``i + 1`` balances, at its lower line,
@@ -381,6 +360,9 @@ def contact_forces(system, X, V, lines=None):
         A solution (from either solver).
     lines : sequence of int, optional
         Lines ``0 .. n_s`` to evaluate (default all).
+    lower_force : ndarray, shape (n_t, m), optional
+        For a single line ``i < n_s``: the internal force of the element row above it on that line
+        at ``t_1 .. t_n``, if the caller has it (the space stepping does); else it is integrated here.
 
     Returns
     -------
@@ -389,33 +371,32 @@ def contact_forces(system, X, V, lines=None):
         ``s' < s_i``.
     """
     mesh, model = system.mesh, system.model
-    hs, nt, ns = mesh.h_s, mesh.n_t, mesh.n_s
+    hs, nt, ns, m = mesh.h_s, mesh.n_t, mesh.n_s, model.n_fields
     lines = np.arange(ns + 1) if lines is None else np.asarray(lines)
     share = element_weights(hs)[0]  # int N_a ds of one node of an element
     own_body = share * model.body_force[None, :] * mesh.time_weights()[:, None]
-    rhs, f0 = [], []
-    for i in lines:  # one element row each: O(n_t)
-        lower = i < ns
-        e = i if lower else ns - 1
-        node = 0 if lower else 1
-        row = system.internal_force(X[e : e + 2])[node, 1:]
-        if model.constant_inertia:
-            inertia = model.inertia * mesh.time_derivative(apply_mass(V[e : e + 2], hs)[node])
-        else:  # the nodal momenta of SpaceTimeSystem.inertia_terms
-            m = model.n_fields
-            pi, tx = (
-                a.reshape(2, nt + 1, m)
-                for a in model.momentum(X[e : e + 2].reshape(-1, m), V[e : e + 2].reshape(-1, m))
-            )
-            inertia = mesh.time_derivative(apply_mass(pi, hs)[node]) - mesh.time_mass(apply_mass(tx, hs)[node])
-        static = _static_element_forces(system, X[:, 0])[e, node]
-        if lower:
-            rhs.append(-(inertia + row - own_body))
-            f0.append(system.f0 if i == 0 else share * model.body_force - static)
-        else:
-            rhs.append(inertia + row - own_body)
-            f0.append(static - share * model.body_force)
-    rhs, f0 = np.stack(rhs, axis=1), np.stack(f0)  # (n_t, k, m), (k, m)
+    # every line at once: line i < n_s by the element row above it (its lower node), line n_s by the
+    # last row (its upper node)
+    lower = lines < ns
+    e = np.where(lower, lines, ns - 1)
+    if lower_force is not None and len(lines) == 1 and lower[0]:
+        row = lower_force[None]
+    else:
+        on_lower, on_upper = system.row_forces(X, e)
+        row = np.where(lower[:, None, None], on_lower, on_upper)[:, 1:]
+    # the consistent space mass of the row, at its lower node (2, 1) h/6 or its upper node (1, 2) h/6
+    a = np.where(lower, 2.0, 1.0)[:, None, None] * hs / 6
+    b = np.where(lower, 1.0, 2.0)[:, None, None] * hs / 6
+    if model.constant_inertia:
+        inertia = model.inertia * mesh.time_derivative(a * V[e] + b * V[e + 1])
+    else:  # the nodal momenta of SpaceTimeSystem.inertia_terms
+        pi, tx = (q.reshape(X.shape) for q in model.momentum(X.reshape(-1, m), V.reshape(-1, m)))
+        inertia = mesh.time_derivative(a * pi[e] + b * pi[e + 1]) - mesh.time_mass(a * tx[e] + b * tx[e + 1])
+    static = _static_element_forces(system, X[:, 0])[e, np.where(lower, 0, 1)]
+    sign = np.where(lower, -1.0, 1.0)[:, None, None]
+    rhs = (sign * (inertia + row - own_body)).transpose(1, 0, 2)  # (n_t, k, m)
+    f0 = -sign[:, 0] * (share * model.body_force - static)
+    f0[lines == 0] = system.f0
     M_t = mass_bands(mesh.h_t, nt)[1:]  # rows t_1 .. t_n; the column t_0 holds the known f0
     rhs[0] -= M_t[0, 0] * f0
     f = solve_banded((1, 1), lapack_bands(M_t), rhs.reshape(nt, -1)).reshape(rhs.shape)
