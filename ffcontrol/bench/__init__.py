@@ -94,6 +94,7 @@ from ffcontrol.bench.studies import (
 )
 from ffcontrol.bench.tables import (
     md_forward,
+    md_hardware,
     md_machine,
     md_membrane,
     md_scaling,
@@ -250,7 +251,11 @@ def main(args):
         data["machine"]["run_s"] = time.perf_counter() - t_run
 
         def blocks(image):
-            out = {"machine": md_machine(data["machine"]), "targets": md_targets(data["targets"], args.repeat)}
+            out = {
+                "machine": md_machine(data["machine"]),
+                "targets": md_targets(data["targets"], args.repeat),
+                "hardware": md_hardware(data["targets"], data["machine"]),
+            }
             if not args.targets_only:
                 out.update(
                     {

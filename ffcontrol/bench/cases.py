@@ -202,6 +202,7 @@ UNKNOWN_COUNTS = [
 SECTIONS = {
     "machine": "Machine and run",
     "targets": "Targets",
+    "hardware": "Distance to the hardware",
     "work-precision": "Work-precision: error against run time",
     "scaling": "Growth of run time and memory with the mesh",
     "stability": "Stability suite",
@@ -214,7 +215,7 @@ SECTIONS = {
     "courant": "The reverse Courant condition",
     "values": "Other measured values",
 }
-TARGET_SECTIONS = ("machine", "targets")  # what --targets-only produces
+TARGET_SECTIONS = ("machine", "targets", "hardware")  # what --targets-only produces
 PLOT = "error_vs_runtime.png"
 
 

@@ -477,6 +477,13 @@ def run_membrane(repeat, levels, targets, workdir, log=print):
     return rows, forward
 
 
+def machine_peaks():
+    """The numpy matrix product's and copy's speed on this machine (:func:`ffcontrol.bench.work.machine_peaks`)."""
+    from ffcontrol.bench.work import machine_peaks as measure
+
+    return measure()
+
+
 def _compile_setting():
     """How the workers evaluate the models' CasADi functions, in words."""
     from flexible.models import native
@@ -506,6 +513,7 @@ def machine(args, run_s=None):
         ``cpu`` (cores and model), ``memory_gb`` (None where it cannot be read), the 1-minute load
         average at the start (None where there is none), the ``python`` version, the versions of the
         installed ``libraries``, the ``command``, how the models' functions are evaluated (``compile``),
+        the speed of a matrix product and of a copy (``peaks``),
         the ``date`` and ``run_s``.
     """
     from importlib.metadata import PackageNotFoundError, version
@@ -550,6 +558,7 @@ def machine(args, run_s=None):
         "libraries": ", ".join(versions),
         "command": "ffcontrol bench " + " ".join(options),
         "compile": _compile_setting(),
+        "peaks": machine_peaks(),
         "date": datetime.date.today().isoformat(),
         "run_s": run_s,
     }

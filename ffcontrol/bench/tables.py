@@ -114,6 +114,63 @@ def md_targets(targets, repeat):
     return out
 
 
+def md_hardware(targets, machine):
+    """The section of the distance to the hardware: each space stepping's counted work against the peaks.
+
+    Parameters
+    ----------
+    targets : list of dict
+        The rows of :func:`~ffcontrol.bench.studies.run_targets`; those with counted work are shown.
+    machine : dict
+        What :func:`~ffcontrol.bench.studies.machine` returns (its ``peaks``).
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
+    peaks = machine["peaks"]
+    out = [
+        f"This machine's numpy reaches {peaks['gemm_gflops']:.1f} GFLOP/s in a 1000 x 1000 matrix product and "
+        f"{peaks['copy_gbs']:.1f} GB/s (read plus write) in a 128 MB copy (best of 3). The space stepping's work "
+        "is counted from its operations (`ffcontrol.bench.work.counted_work`): per Newton step the slab kernel "
+        "with and without its Jacobian (CasADi instructions per time element times the elements), the banded "
+        "LU and its solve; per slab one more kernel evaluation. It is an estimate of the dominant work: a CasADi "
+        "instruction is not always an arithmetic operation, and what a slab does besides (its start, the contact "
+        "forces, the checks) is not counted. *wall* is the target's median above.",
+        "",
+    ]
+    rows = [r for r in targets if r.get("work_flops")]
+    out += _table(
+        [
+            "case",
+            "mesh",
+            "wall [s]",
+            "counted work [Mflop]",
+            "GFLOP/s",
+            "of the product",
+            "traffic [MB]",
+            "GB/s",
+            "of the copy",
+        ],
+        [
+            (
+                r["case"],
+                r["mesh"],
+                f"{r['wall_s']:.3f}",
+                f"{r['work_flops'] / 1e6:.1f}",
+                f"{r['work_flops'] / r['wall_s'] / 1e9:.3f}",
+                f"{100 * r['work_flops'] / r['wall_s'] / 1e9 / peaks['gemm_gflops']:.2f} %",
+                f"{r['work_bytes'] / 1e6:.0f}",
+                f"{r['work_bytes'] / r['wall_s'] / 1e9:.2f}",
+                f"{100 * r['work_bytes'] / r['wall_s'] / 1e9 / peaks['copy_gbs']:.1f} %",
+            )
+            for r in rows
+        ],
+    )
+    return out
+
+
 def md_study(rows, repeat, image, baselines):
     """The work-precision section: the plot, and every method's run time and error on every mesh.
 

@@ -96,6 +96,10 @@ def measure(spec):
     t0 = time.perf_counter()
     result, out = _plan_kind(scene, timed)
     wall = time.perf_counter() - t0
+    if timed == "plan":
+        from ffcontrol.bench.work import counted_work
+
+        out.update(counted_work(result))
     if timed == "verify":
         from ffcontrol.verify import verify
 

@@ -34,8 +34,7 @@ import functools
 import time
 
 import numpy as np
-from scipy.linalg import solve_banded
-from scipy.linalg.lapack import dgbsv
+from scipy.linalg.lapack import dgbsv, dgttrf, dgttrs
 
 from flexible.semidiscrete import internal_force as semidiscrete_force
 from flexible.spacetime.elements import difference_bands, element_weights, lapack_bands, mass_bands
@@ -215,12 +214,12 @@ class SpaceStepping:
             return False
         mesh, ns, model = self.mesh, self.mesh.n_s, self.model
         if self.system.constant_inertia:
-            acc = np.gradient(V[i + 1], mesh.t, axis=0, edge_order=2)
+            acc = _rate(V[i + 1], mesh.h_t)
             inertia = model.inertia * acc
         else:  # d/dt (dT/dv) - dT/dx, per unit length along the line and of the end body
 
             def rate(pi, tx):
-                return np.gradient(pi, mesh.t, axis=0, edge_order=2) - tx
+                return _rate(pi, mesh.h_t) - tx
 
             inertia = rate(*model.momentum(X[i + 1], V[i + 1]))
         if i == ns - 1:
@@ -237,7 +236,7 @@ class SpaceStepping:
         if not np.all(np.isfinite(p[1:])):
             return False
         X[i, 1:] = X[i + 1, 1:] - mesh.h_s * p[1:]
-        V[i, 1:] = np.gradient(X[i], mesh.t, axis=0, edge_order=2)[1:]
+        V[i, 1:] = _rate(X[i], mesh.h_t)[1:]
         return True
 
     # -- the stepping ----------------------------------------------------------
@@ -329,6 +328,24 @@ class SpaceStepping:
         }
 
 
+def _rate(y, h):
+    """Time derivative of nodal values along axis 0 by second-order differences (one-sided at the ends)."""
+    out = np.empty_like(y)
+    out[1:-1] = (y[2:] - y[:-2]) / (2 * h)
+    out[0] = (-1.5 * y[0] + 2 * y[1] - 0.5 * y[2]) / h
+    out[-1] = (1.5 * y[-1] - 2 * y[-2] + 0.5 * y[-3]) / h
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _time_mass_lu(h_t, nt):
+    """LU factors of ``M_t`` (rows and columns ``t_1 .. t_n``), and its coefficient of the column ``t_0``."""
+    M_t = mass_bands(h_t, nt)[1:]
+    ab = lapack_bands(M_t)
+    dl, d, du, du2, ipiv, info = dgttrf(ab[2, :-1].copy(), ab[1].copy(), ab[0, 1:].copy())
+    return (dl, d, du, du2, ipiv), M_t[0, 0]
+
+
 def _static_element_forces(system, x0):
     """Each element's static internal forces at its two nodes on the initial line, shape (n_s, 2, m).
 
@@ -397,7 +414,8 @@ def contact_forces(system, X, V, lines=None, lower_force=None):
     rhs = (sign * (inertia + row - own_body)).transpose(1, 0, 2)  # (n_t, k, m)
     f0 = -sign[:, 0] * (share * model.body_force - static)
     f0[lines == 0] = system.f0
-    M_t = mass_bands(mesh.h_t, nt)[1:]  # rows t_1 .. t_n; the column t_0 holds the known f0
-    rhs[0] -= M_t[0, 0] * f0
-    f = solve_banded((1, 1), lapack_bands(M_t), rhs.reshape(nt, -1)).reshape(rhs.shape)
+    lu, first = _time_mass_lu(mesh.h_t, nt)
+    rhs[0] -= first * f0  # the column t_0 of M_t holds the known f0
+    f, info = dgttrs(*lu, rhs.reshape(nt, -1))
+    f = f.reshape(rhs.shape)
     return np.concatenate([f0[None], f], axis=0)
