@@ -162,10 +162,10 @@ def test_a_compiled_plan_is_the_interpreted_plan(cache, monkeypatch, example):
     import ffcontrol
     from ffcontrol.scene import load_scene
 
-    scene = load_scene(example("beam3d_spatial"), ["beam.elements=4", "time.elements=40"])
+    scene = load_scene(example("ex4_29_beam_circle"), ["beam.elements=5", "time.elements=25"])
     plans = {}
     for mode in ("never", "wait"):
         monkeypatch.setenv("FFCONTROL_COMPILE", mode)
         plans[mode] = ffcontrol.plan(scene)
-    assert list(cache.glob("tangent-*.so"))
+    assert list(cache.glob("slab_tangent-*.so"))
     np.testing.assert_array_equal(plans["wait"].u, plans["never"].u)
