@@ -8,7 +8,51 @@ state before the time window (see :mod:`flexible.characteristics`).
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.linalg import solve_banded
+
+
+class _ClampedCubic:
+    """The cubic spline through ``(x_i, y_i)`` with zero slope at both ends, and its first derivative.
+
+    The same arithmetic as ``scipy.interpolate.CubicSpline(x, y, axis=0, bc_type="clamped")`` (the
+    tridiagonal system for the nodal slopes, the local power basis, intervals closed on the left), without
+    importing ``scipy.interpolate``, which brings ``scipy.optimize`` and ``scipy.special`` and costs a
+    method-of-characteristics plan more than its solve on a small mesh.
+    """
+
+    def __init__(self, x, y):
+        n = len(x)
+        dx = np.diff(x)
+        dxr = dx.reshape((n - 1,) + (1,) * (y.ndim - 1))
+        slope = np.diff(y, axis=0) / dxr
+        A = np.zeros((3, n))  # the banded storage of solve_banded((1, 1), ...)
+        b = np.empty(y.shape, dtype=float)
+        A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
+        A[0, 2:] = dx[:-1]
+        A[-1, :-2] = dx[1:]
+        b[1:-1] = 3 * (dxr[1:] * slope[:-1] + dxr[:-1] * slope[1:])
+        A[1, 0] = A[1, -1] = 1.0  # clamped: the end slopes are given, and zero
+        b[0] = b[-1] = 0.0
+        m = slope.shape[0] + 1
+        s = solve_banded((1, 1), A, b.reshape(m, -1), overwrite_ab=True, overwrite_b=True, check_finite=False)
+        s = s.reshape(b.shape)
+        t = (s[:-1] + s[1:] - 2 * slope) / dxr
+        self._x = x
+        self._c = (t / dxr, (slope - s[:-1]) / dxr - t, s[:-1], y[:-1])
+
+    def __call__(self, xi, nu=0):
+        """Values (``nu = 0``) or first derivatives (``nu = 1``) at ``xi`` (any shape) -> ``xi.shape + y.shape[1:]``."""
+        xi = np.asarray(xi, dtype=float)
+        flat = xi.ravel()
+        i = np.clip(np.searchsorted(self._x, flat, side="right") - 1, 0, len(self._x) - 2)
+        h = (flat - self._x[i]).reshape((-1,) + (1,) * (self._c[0].ndim - 1))
+        c3, c2, c1, c0 = (c[i] for c in self._c)
+        # ascending powers, as the evaluation of scipy's piecewise polynomials sums them
+        if nu == 0:
+            out = c0 + c1 * h + c2 * (h * h) + c3 * (h * h * h)
+        else:
+            out = c1 + c2 * h * 2.0 + c3 * (h * h) * 3.0
+        return out.reshape(xi.shape + self._c[0].shape[1:])
 
 
 class _Material:
@@ -73,7 +117,7 @@ class _Line:
         self.lo, self.hi = tt[0], tt[-1]
         self.kind = kind
         if kind == "cubic":
-            self._spline = CubicSpline(tt, ZZ, axis=0, bc_type="clamped")
+            self._spline = _ClampedCubic(tt, ZZ)
         else:
             self._tt, self._ZZ, self._h = tt, ZZ, h
 
