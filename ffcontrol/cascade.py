@@ -21,15 +21,12 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from ffcontrol.errors import TransportError
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
 from ffcontrol.transport_problem import ROPES
 from ffcontrol.transport_statistics import TransportStats
 from multibody.cosserat import RigidBody
-
-
-class TransportError(RuntimeError):
-    """The transport cannot be planned as posed; the message says why."""
 
 
 @dataclass

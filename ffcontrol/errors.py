@@ -2,7 +2,7 @@
 
 * :class:`InputError` — the user's input is wrong (a scene value, an option, an output path):
   exit code 2, nothing written.
-* :class:`PlanError` (and ``ffcontrol.cascade.TransportError``) — the input is valid but
+* :class:`PlanError` (and :class:`TransportError`) — the input is valid but
   the problem cannot be solved as posed (causality, slack rope, limits, memory): exit code 3,
   nothing written.
 * A plan whose forward verification misses its tolerance is written as evidence and the CLI
@@ -21,3 +21,7 @@ class PlanError(RuntimeError):
 
 class SceneError(InputError):
     """A scene file or override is invalid; the message names the key."""
+
+
+class TransportError(RuntimeError):
+    """The transport cannot be planned as posed; the message says why (also ``ffcontrol.cascade.TransportError``)."""

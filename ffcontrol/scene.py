@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ffcontrol import kinds
 from ffcontrol.errors import SceneError
-from ffcontrol.keys import HEAD, TAIL, UNIVERSAL, Key, check_value, matches, LARGEST, SMALLEST
+from ffcontrol.keys import HEAD, TAIL, UNIVERSAL, Key, check_value, LARGEST, SMALLEST
 
 __all__ = [
     "Scene",
@@ -55,8 +55,9 @@ def schema():
         keys = [*HEAD[:2], _kind_key(registered), *HEAD[2:], *(key for _, key in own), *TAIL]
         owner = {key.path: k for k, key in own}
         out = []
+        universal = tuple(u + "." for u in UNIVERSAL)  # as keys.matches, one startswith for all of them
         for key in keys:
-            if key.path != "scene.kind" and not any(matches(key.path, u) for u in UNIVERSAL):
+            if key.path != "scene.kind" and not (key.path + ".").startswith(universal):
                 taking = tuple(k.name for k in registered if k is owner.get(key.path) or k.takes(key.path))
                 key = dataclasses.replace(key, when={"scene.kind": taking, **key.when})
             out.append(key)

@@ -46,10 +46,8 @@ def main(argv=None):
     int
         The exit code (see the module docstring).
     """
-    from ffcontrol.errors import InputError
-    from ffcontrol.errors import SceneError
-    from ffcontrol.planner import PlanError
-    from ffcontrol.cascade import TransportError
+    # the error classes come from ffcontrol.errors: the planner and the transport load when a command needs them
+    from ffcontrol.errors import InputError, PlanError, SceneError, TransportError
 
     args = build_parser().parse_args(argv)
     if os.environ.get("FFCONTROL_COMPILE"):  # checked before any work (and only when set: it loads numerics)

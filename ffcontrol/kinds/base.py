@@ -2,8 +2,15 @@
 
 from __future__ import annotations
 
+import functools
+
 from ffcontrol.errors import PlanError, SceneError
-from ffcontrol.keys import matches
+
+
+@functools.cache
+def _tables_of(patterns):
+    # ``path`` matches ``p`` (see ffcontrol.keys.matches) exactly when ``path + "."`` starts with ``p + "."``
+    return tuple(p + "." for p in patterns)
 
 
 class Kind:
@@ -56,7 +63,8 @@ class Kind:
         bool
             True if ``path`` matches one of :attr:`uses`.
         """
-        return any(matches(path, p) for p in self.uses)
+        # one str.startswith for all patterns: the scene schema asks this for every key and kind
+        return (path + ".").startswith(_tables_of(tuple(self.uses)))
 
     def claims(self, data, flat):
         """Whether a scene without ``scene.kind`` is of this kind.

@@ -24,6 +24,10 @@ class _LawNames(Sequence):
     def __len__(self):
         return len(law_names())
 
+    def __contains__(self, value):
+        # a built-in law is known without reading the installed packages' entry points
+        return value in self.documented or value in law_names()
+
 
 def check_law(scene):
     """Make the rope's law once, so that a bad parameter or a broken plugin is refused with the scene.

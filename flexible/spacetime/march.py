@@ -24,7 +24,6 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.linalg.lapack import dgbsv
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 
 class SingularBlockError(RuntimeError):
@@ -53,6 +52,8 @@ class BlockForwardSubstitution:
         self._pattern = None
 
     def _prepare(self, J):
+        from scipy.sparse.csgraph import reverse_cuthill_mckee  # only this solver orders blocks: load it here
+
         indptr, indices = J.indptr, J.indices
         self._blocks = []
         orderings = {}  # interior blocks share one pattern: order it once
