@@ -3,13 +3,17 @@ methods, the published values it compares with, and the sections of its report."
 
 from __future__ import annotations
 
-# case -> (example stem, overrides, target wall time [s], what is timed)
+# case -> (example stem, overrides, target wall time [s], what is timed: plan, verify, command or an executor)
 CASES = {
     # the default solver (recursive space stepping) against the simultaneous Newton
     "ex4_24_50x150": ("ex4_24_string_line", [], 0.2, "plan"),
+    # what a user waits for: the whole `ffcontrol plan` process (interpreter, imports, scene, plan, files)
+    "ex4_24_50x150_command": ("ex4_24_string_line", [], 0.4, "command"),
     "ex4_24_50x150_simultaneous": ("ex4_24_string_line", ["solver.method='stfem'"], 1.0, "plan"),
     "ex4_26_15x149": ("ex4_26_string_helix", [], 1.0, "plan"),
     "bar_80x400": ("ex4_23_bar", ["rope.elements=80", "time.elements=400"], 0.2, "plan"),
+    # the method of characteristics on a tiny mesh: its cost beyond the nodes, its modules' import included
+    "moc_fixed_cost": ("ex4_23_bar", ["solver.method='moc'", "rope.elements=4", "time.elements=8"], 0.03, "plan"),
     "bar_80x400_simultaneous": (
         "ex4_23_bar",
         ["rope.elements=80", "time.elements=400", "solver.method='stfem'"],

@@ -74,8 +74,12 @@ def md_targets(targets, repeat):
         "`plan_transport()` for Ex. 5.3 (*Newton*: the rope solves), `plan_arm()` for the arm (the whole "
         "cascade; *Newton*: the beam's), the planners of the membrane and of the discrete examples, or, for "
         "the `_verify` cases, `verify()` at the scene's default settings after an untimed plan in the same "
-        "process. *peak RSS* is the whole process (`VmHWM`); *RSS after imports* is the process before the "
-        f"timed call. {met} of {len(targets)} targets met.",
+        "process. A `_command` case times the whole `python -m ffcontrol plan` process from its start to its "
+        "exit (the interpreter, every import, the scene, the plan and its files), as a user waits for it; its "
+        "*Newton* is the solve inside it and its *peak RSS* the child's own. `moc_fixed_cost` is a plan of the "
+        "method of characteristics on a 4 x 8 mesh, the import of the method's modules included: what such a plan "
+        "costs beyond its nodes. *peak RSS* is the whole process (`VmHWM`); *RSS after imports* is the process "
+        f"before the timed call. {met} of {len(targets)} targets met.",
         "",
     ]
     out += _table(
@@ -102,7 +106,7 @@ def md_targets(targets, repeat):
                 f"{r['wall_s']:.3f}",
                 _fmt(r["solve_s"], ".3f"),
                 f"{r['peak_rss_mb']:.0f}",
-                f"{r['base_rss_mb']:.0f}",
+                _fmt(r["base_rss_mb"], ".0f"),
                 _fmt(r["tracking_error_m"], ".2e"),
                 f"< {r['target_s']:g}",
                 f"< {r['memory_target_mb']}",

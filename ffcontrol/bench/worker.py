@@ -72,14 +72,17 @@ def measure(spec):
     ----------
     spec : dict
         ``stem`` and ``overrides`` of the scene, and optionally ``method``, ``timed`` (``plan``,
-        ``verify`` or an executor) and ``save`` (where the actuation is saved).
+        ``verify``, ``command`` or an executor) and ``save`` (where the actuation is saved).
 
     Returns
     -------
     dict
         The row's fields: ``wall_s`` (the timed call), ``peak_rss_mb`` and ``base_rss_mb`` (after the
-        imports), and the kind's solver fields.
+        imports), and the kind's solver fields.  For ``timed = "command"`` the timed call is the whole
+        ``ffcontrol plan`` process (see :func:`command`).
     """
+    if spec.get("timed") == "command":
+        return command(spec)
     if spec.get("compile"):  # in this process (the quick bench): for the functions built from here on
         os.environ["FFCONTROL_COMPILE"] = spec["compile"]
     # a study names its method; a target case may set solver.method in its own overrides
@@ -120,6 +123,63 @@ def measure(spec):
         field = kinds.get(scene["scene.kind"]).actuation_field
         np.savez(spec["save"], t=result.t, **{field: getattr(result, field)})
     return {**out, "wall_s": wall, "peak_rss_mb": _rss_mb(), "base_rss_mb": base}
+
+
+def command(spec):
+    """The whole ``python -m ffcontrol plan`` of a case, in a child process: start, imports, plan, files.
+
+    Parameters
+    ----------
+    spec : dict
+        ``stem`` and ``overrides`` of the scene (given to the command as ``--set``), optionally
+        ``compile`` (the child's ``FFCONTROL_COMPILE``).
+
+    Returns
+    -------
+    dict
+        ``wall_s`` from starting the child to its exit, ``peak_rss_mb`` its peak resident memory (its
+        own ``ru_maxrss``), ``base_rss_mb`` None (the child has no "after the imports" here), and from
+        its ``summary.json``: ``unknowns``, ``iterations``, ``mesh`` and ``solve_s`` (the solve inside it).
+
+    Raises
+    ------
+    RuntimeError
+        If the command fails.
+    """
+    import tempfile
+
+    from ffcontrol.scene import examples_dir
+
+    env = dict(os.environ)
+    if spec.get("compile"):
+        env["FFCONTROL_COMPILE"] = spec["compile"]
+    sets = [a for o in spec["overrides"] for a in ("--set", o)]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
+        argv = [sys.executable, "-m", "ffcontrol", "plan", str(examples_dir() / f"{spec['stem']}.toml")]
+        with open(Path(tmp) / "log", "w+") as log:
+            t0 = time.perf_counter()
+            child = subprocess.Popen([*argv, "--out", str(out), *sets], stdout=log, stderr=log, env=env)
+            # wait4 reaps this child alone and gives its own rusage (RUSAGE_CHILDREN is the peak of all)
+            _, status, usage = os.wait4(child.pid, 0)
+            wall = time.perf_counter() - t0
+            child.returncode = os.waitstatus_to_exitcode(status)
+            if child.returncode:
+                log.seek(0)
+                last = (log.read().strip().splitlines() or ["no message"])[-1]
+                raise RuntimeError(f"ffcontrol plan failed for {spec}: {last}")
+        summary = json.loads((out / "summary.json").read_text())
+    parts = [p for p in summary.get("subsystems", {}).values() if isinstance(p, dict) and "mesh" in p]
+    mesh = parts[0]["mesh"] if parts else None
+    return {
+        "wall_s": wall,
+        "peak_rss_mb": usage.ru_maxrss / 1024,  # kB on Linux
+        "base_rss_mb": None,
+        "solve_s": parts[0].get("solve_s") if parts else None,
+        "unknowns": summary.get("unknowns"),
+        "iterations": summary.get("newton_iterations"),
+        "mesh": f"{mesh['n_s']}x{mesh['n_t']}" if isinstance(mesh, dict) and "n_s" in mesh else "",
+    }
 
 
 def _repeat(scene, spec):
@@ -203,6 +263,6 @@ def _fresh_run(spec, env):
 
 def _median(runs, repeat):
     keys = ("wall_s", "peak_rss_mb", "base_rss_mb") + (("first_s",) if "first_s" in runs[0] else ())
-    med = {k: statistics.median(r[k] for r in runs) for k in keys}
+    med = {k: None if runs[0][k] is None else statistics.median(r[k] for r in runs) for k in keys}
     med["solve_s"] = None if runs[0]["solve_s"] is None else statistics.median(r["solve_s"] for r in runs)
     return {**runs[0], **med, "runs": repeat}
