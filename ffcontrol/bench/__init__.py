@@ -24,7 +24,9 @@ fresh process the Python packages the call needs (numpy, SciPy, CasADi, and
 Exudyn, Pinocchio or python-control where used) are imported before the clock
 starts, and the first call is timed; in the bench's own process (the forward
 comparison, the linear solves) every call is timed warm, after one untimed
-call of the same kind.
+call of the same kind.  A target timed as ``command`` is the exception: its
+clock spans a whole ``python -m ffcontrol plan`` process, the interpreter's
+start and every import included.
 
 ``--out`` receives ``bench.md`` (every section under its heading),
 ``bench.json`` (every row of every section), ``targets.csv``, ``bench.csv``,
