@@ -184,3 +184,17 @@ def test_bad_out_is_refused_before_anything_is_measured(tmp_path, capsys, where)
     assert "targets" not in err.out  # nothing was measured
     assert f.read_text() == "mine\n" and sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "results.txt"]
+
+
+def test_a_command_target_times_the_whole_plan_process_and_fills_its_row():
+    from ffcontrol.bench.tables import md_targets
+    from ffcontrol.bench.worker import measure
+
+    spec = {"stem": "ex4_24_string_line", "overrides": ["rope.elements=12", "time.elements=36"], "timed": "command"}
+    r = measure(spec)
+    assert r["mesh"] == "12x36" and r["unknowns"] > 0 and r["iterations"] >= 1
+    # the whole process (the interpreter, numpy, SciPy, CasADi) outlasts and outweighs the solve inside it
+    assert r["wall_s"] > r["solve_s"] > 0 and r["peak_rss_mb"] > 30 and r["base_rss_mb"] is None
+    row = {**r, "case": "x_command", "target_s": 0.4, "memory_target_mb": 1024, "met": False}
+    line = [ln for ln in md_targets([{**row, "tracking_error_m": None}], 1) if ln.startswith("| x_command ")]
+    assert len(line) == 1 and "| 12x36 |" in line[0] and line[0].endswith("| missed |")

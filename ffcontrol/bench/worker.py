@@ -137,7 +137,8 @@ def command(spec):
     Returns
     -------
     dict
-        ``wall_s`` from starting the child to its exit, ``peak_rss_mb`` its peak resident memory (its
+        ``wall_s`` from starting the child to its exit (after one untimed run that leaves the byte-code of
+        the modules written, as an installed package has it), ``peak_rss_mb`` its peak resident memory (its
         own ``ru_maxrss``), ``base_rss_mb`` None (the child has no "after the imports" here), and from
         its ``summary.json``: ``unknowns``, ``iterations``, ``mesh`` and ``solve_s`` (the solve inside it).
 
@@ -157,6 +158,10 @@ def command(spec):
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out"
         argv = [sys.executable, "-m", "ffcontrol", "plan", str(examples_dir() / f"{spec['stem']}.toml")]
+        # an installed package has its byte-code: one untimed run writes it, whatever PYTHONDONTWRITEBYTECODE
+        # says, so that the timed run does not compile every module from source (and finds warm file caches)
+        warm = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        subprocess.run([*argv, "--out", str(Path(tmp) / "warm"), *sets], capture_output=True, env=warm)
         with open(Path(tmp) / "log", "w+") as log:
             t0 = time.perf_counter()
             child = subprocess.Popen([*argv, "--out", str(out), *sets], stdout=log, stderr=log, env=env)
