@@ -457,9 +457,11 @@ TAIL = [
         "solver.linear_solver",
         "choice",
         "march",
-        "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); `direct`: sparse LU "
-        "of the whole system (for checks; fills badly on large meshes).",
-        choices=("march", "direct"),
+        "`march`: block forward substitution from s = L to s = 0 (O(n_s n_t)); a membrane marches line "
+        "by line from its prescribed edge when membrane.traction_elements = membrane.elements[1], and uses "
+        "`chord` otherwise; `direct`: sparse LU of the whole system (for checks; fills badly on large meshes); "
+        "`chord` (membrane only): one sparse LU kept across Newton's steps.",
+        choices=("march", "direct", "chord"),
     ),
     Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1, maximum=10),
     Key(

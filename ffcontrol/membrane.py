@@ -6,7 +6,10 @@ edge ``s_1 = origin_1`` is actuated by an unknown traction field, the edge
 from the reference configuration) and stays straight, and the edges
 ``s_2 = const`` are free.  The space-time problem is the product assembly
 of :mod:`flexible.spacetime.product` on trilinear hexahedra, solved by
-Newton with a kept factorisation (:class:`flexible.spacetime.march.ChordSolver`).
+Newton.  Its linear steps march in space from the prescribed edge to the actuated one
+(:class:`flexible.spacetime.lines.LineMarch`) when the traction has one piece per element of the edge,
+and otherwise keep one sparse LU (:class:`flexible.spacetime.march.ChordSolver`): a coarser traction
+couples both edges.
 
 Why the traction is interpolated coarsely along the edge
 (``membrane.traction_elements``, default 1): with data on the whole
@@ -233,15 +236,73 @@ def _loss_of_hyperbolicity(system, model, mesh, t, X):
     )
 
 
-def _linear_solver(name):
-    """The sparse LU of the membrane's Newton: kept across steps (``"chord"``) or new at each (``"direct"``)."""
+#: the linear solvers of the membrane's Newton steps (``solver.linear_solver``)
+LINEAR_SOLVERS = ("march", "chord", "direct")
+
+
+def _known_linear_solver(name):
+    if name not in LINEAR_SOLVERS:
+        raise ValueError(
+            f"solver.linear_solver: the membrane is solved with {', '.join(repr(n) for n in LINEAR_SOLVERS)} "
+            f"(got {name!r})"
+        )
+
+
+def linear_solver(name, system):
+    """The linear solver of the membrane's Newton steps, and its name.
+
+    Parameters
+    ----------
+    name : {"march", "chord", "direct"}
+        ``"march"``: block forward substitution in the line order of
+        :func:`flexible.spacetime.lines.line_ordering`, from the prescribed edge to the actuated one
+        (``"chord"`` when the system has no such ordering: a traction with fewer pieces than the edge
+        has elements); ``"chord"``: one sparse LU kept across the steps; ``"direct"``: a new one at
+        every step.
+    system : flexible.spacetime.product.ProductSystem
+        The membrane's space-time system.
+
+    Returns
+    -------
+    solver : object
+        With ``factor``, ``solve`` and ``factorisations``.
+    which : str
+        The solver that runs.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``name``.
+    """
+    from flexible.spacetime.lines import LineMarch, line_ordering
     from flexible.spacetime.march import ChordSolver
 
+    _known_linear_solver(name)
+    if name == "march":
+        try:
+            return LineMarch(line_ordering(system)), "march"
+        except ValueError:
+            name = "chord"  # a coarse traction couples both edges: nothing to march along
     if name == "chord":
-        return ChordSolver()
-    if name == "direct":
-        return ChordSolver(slow=0.0)  # refactors whenever the residual is not zero: Newton's own tangent
-    raise ValueError(f"solver.linear_solver: the membrane is solved with 'chord' or 'direct' (got {name!r})")
+        return ChordSolver(), "chord"
+    return ChordSolver(slow=0.0), "direct"  # refactors whenever the residual is not zero: Newton's own tangent
+
+
+def marches(problem):
+    """Whether ``solver.linear_solver = "march"`` marches on this problem (else the chord method runs).
+
+    Parameters
+    ----------
+    problem : ffcontrol.membrane_problem.MembraneProblem
+        The membrane's inverse problem.
+
+    Returns
+    -------
+    bool
+        True when the traction has one piece per element of the edge (then every line block is square);
+        :func:`flexible.spacetime.lines.line_ordering` checks the system itself.
+    """
+    return problem.traction_elements == problem.elements[1]
 
 
 def plan_membrane(problem):
@@ -263,13 +324,13 @@ def plan_membrane(problem):
         The window is too short for the waves, the mesh too fine in time,
         Newton fails, or the law stops being hyperbolic somewhere.
     ValueError
-        A linear solver other than ``"chord"`` or ``"direct"``.
+        A linear solver other than ``"march"``, ``"chord"`` or ``"direct"``.
     """
     from flexible.spacetime.newton import NewtonError, newton
     from flexible.spacetime.product import ProductSystem
 
     t_wall = time.perf_counter()
-    solver = _linear_solver(problem.solver.linear_solver)
+    _known_linear_solver(problem.solver.linear_solver)  # before any work
     prep = prepare_membrane(problem)
     model, mesh, t, traj = prep["model"], prep["mesh"], prep["t"], prep["trajectory"]
     n1, n2 = mesh.shape
@@ -282,6 +343,7 @@ def plan_membrane(problem):
     system = ProductSystem(
         model, mesh, t, x0, np.zeros_like(x0), np.zeros((len(prep["knots"]), 2)), "left", "right", gamma, basis=basis
     )
+    solver, which = linear_solver(problem.solver.linear_solver, system)
     d = traj.position(t)
 
     def tangent(z):
@@ -358,6 +420,7 @@ def plan_membrane(problem):
         peak_traction_N_per_m=float(np.abs(F).max()),
         law="St. Venant-Kirchhoff, plane stress",
         runtime_s=time.perf_counter() - t_wall,
+        linear_solver=which,
     )
     s1 = np.unique(mesh.nodes[:, 0])
     s2 = np.unique(mesh.nodes[:, 1])

@@ -12,8 +12,9 @@ from dataclasses import dataclass, replace
 
 from ffcontrol.problem import SolverOptions, as_trajectory, build_trajectory
 
-#: the membrane's Newton keeps one sparse LU across its steps (the chord method)
-SOLVER = SolverOptions(linear_solver="chord")
+#: the membrane's Newton marches in space line by line, or keeps one sparse LU across its steps (the chord
+#: method) where the traction is coarser than the mesh and the lines do not decouple
+SOLVER = SolverOptions(linear_solver="march")
 
 
 @dataclass(frozen=True)
@@ -46,9 +47,11 @@ class MembraneProblem:
         Displacement of the prescribed edge from its reference position [m], two components, zero
         and at rest at ``t_start``.
     solver : ffcontrol.problem.SolverOptions
-        Newton's ``tolerance`` and ``max_iterations``; ``linear_solver`` ``"chord"`` (one sparse LU
-        kept while Newton converges fast) or ``"direct"`` (a new LU every step); ``check_causality``
-        and ``check_mesh``.  ``method`` and ``time_quadrature`` do not apply.
+        Newton's ``tolerance`` and ``max_iterations``; ``linear_solver`` ``"march"`` (block forward
+        substitution line by line from the prescribed edge, the default; ``"chord"`` by itself unless
+        the traction has one piece per element of the edge), ``"chord"`` (one sparse LU kept while Newton
+        converges fast) or ``"direct"`` (a new LU every step); ``check_causality`` and ``check_mesh``.
+        ``method`` and ``time_quadrature`` do not apply.
     """
 
     scene_name: str
@@ -105,6 +108,7 @@ def from_scene(scene, trajectory=None):
             SOLVER,
             tolerance=scene["solver.tolerance"],
             max_iterations=scene["solver.max_iterations"],
+            linear_solver=scene["solver.linear_solver"],
             check_causality=scene["checks.causality"],
             check_mesh=scene["checks.mesh"],
         ),

@@ -111,6 +111,9 @@ class MembraneStats:
         The material law.
     runtime_s : float
         Wall time of the whole plan [s].
+    linear_solver : str
+        The linear solver of Newton's steps that ran: ``"march"``, ``"chord"`` or ``"direct"``
+        (``"chord"`` when ``"march"`` was asked for and the system has no line ordering).
     """
 
     unknowns: int
@@ -127,6 +130,7 @@ class MembraneStats:
     peak_traction_N_per_m: float
     law: str
     runtime_s: float
+    linear_solver: str = "chord"
 
     def to_dict(self):
         """The record as ``summary.json`` holds it.

@@ -260,7 +260,13 @@ def _cross_checks(scene):
         )
     if scene.get("trajectory.noise.amplitude", 0) > 0 and scene.get("trajectory.kind") == "constant":
         raise SceneError("trajectory.noise.amplitude: needs a moving trajectory (kind line or helix)")
-    kinds.get(scene["scene.kind"]).validate(scene)
+    kind = kinds.get(scene["scene.kind"])
+    if scene.get("solver.linear_solver") is not None and scene["solver.linear_solver"] not in kind.linear_solvers:
+        raise SceneError(
+            f"solver.linear_solver: must be one of {', '.join(kind.linear_solvers)} for scene.kind = {kind.name!r} "
+            f"(got {scene['solver.linear_solver']!r})"
+        )
+    kind.validate(scene)
     if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
         raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")
 

@@ -29,8 +29,10 @@ CASES = {
     # a finer mesh shows what the parallel rope solves gain once they outweigh starting the workers
     "ex5_3_40x480_serial": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "serial"),
     "ex5_3_40x480_2workers": ("ex5_3_cooperative", ["rope.elements=40", "time.elements=480"], 10.0, "process"),
-    # the membrane of Ex. 4.31 at the thesis's mesh and its forward check
+    # the membrane of Ex. 4.31 at the thesis's mesh (its default solver, and a new sparse LU at every
+    # Newton step) and its forward check
     "ex4_31_10x10x80": ("ex4_31_membrane", [], 30.0, "plan"),
+    "ex4_31_10x10x80_direct": ("ex4_31_membrane", ["solver.linear_solver='direct'"], 30.0, "plan"),
     "ex4_31_verify": ("ex4_31_membrane", [], 30.0, "verify"),
     # the spatial beam under gravity at its example's mesh, and its forward check
     "beam3d_spatial_20x100": ("beam3d_spatial", [], 1.0, "plan"),
@@ -44,7 +46,7 @@ CASES = {
 # cases whose workers run with this FFCONTROL_COMPILE (the others: as the bench itself)
 CASE_COMPILE = {"beam3d_spatial_20x100_interpreted": "never"}
 MEMORY_TARGET_MB = 1024
-MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_verify": 4096}
+MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_10x10x80_direct": 4096, "ex4_31_verify": 4096}
 # a quick run (a first look, and the tests) times one case of each kind of call: a plan, a forward
 # check, a beam, a discrete example; each costs a fresh process
 QUICK_TARGETS = ("ex4_24_50x150", "ex4_24_verify", "ex4_29_10x50", "ex3_17_crane")

@@ -27,6 +27,8 @@ class Kind:
         Whether it has an animation page (``--animate``).
     planned : bool
         Whether its scenes are planned (``ffcontrol plan``) rather than only simulated.
+    linear_solvers : tuple of str
+        The values of ``solver.linear_solver`` it accepts, if it takes that key.
     """
 
     name = ""
@@ -37,6 +39,7 @@ class Kind:
     tolerance = 0.01
     animated = True
     planned = True
+    linear_solvers = ("march", "direct")
 
     # -- the scene --------------------------------------------------------------------------------
     def keys(self):

@@ -72,7 +72,8 @@ class Membrane(Kind):
 
     name = "membrane"
     summary = "the plane-stress `membrane` of Ex. 4.31"
-    uses = PLANNED + SPACE_TIME + TRAJECTORY
+    uses = PLANNED + SPACE_TIME + TRAJECTORY + ("solver.linear_solver",)
+    linear_solvers = ("march", "chord", "direct")
     tables = ("membrane",)
     plan_modules = ("ffcontrol.membrane", "ffcontrol.membrane_problem", "flexible.spacetime.product")
     verify_modules = ("ffcontrol.verify.membrane",)
@@ -208,6 +209,7 @@ class Membrane(Kind):
             "iterations": st.newton.iterations,
             "mesh": f"{st.mesh.n1}x{st.mesh.n2}x{st.mesh.n_t}",
             "factorisations": int(st.newton.factorisations),
+            "linear_solver": st.linear_solver,
             "jacobian_nonzeros": int(st.jacobian_nonzeros),
             "peak_traction_N_per_m": float(st.peak_traction_N_per_m),
             "max_green_strain": float(st.max_green_strain),
