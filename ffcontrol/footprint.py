@@ -165,6 +165,37 @@ def product_counts(n_1, n_2, n_t, p, m=2):
     }
 
 
+def _march_membrane(N, nnz, n_2, n_t, m, phases, system, vectors, acoustic):
+    """The membrane's phases when Newton's steps march line by line (:class:`flexible.spacetime.lines.LineMarch`)."""
+    n_b = 2 * m * n_t * (n_2 + 1)  # unknowns of a line: its nodes' positions and velocities at every time node
+    band = 4 * m * (n_2 + 1) + 4  # half-bandwidth of a line block after reverse Cuthill-McKee (measured)
+    maps = {
+        f"line order: the permuted pattern of {nnz:.2g} entries (gather map, columns)": (I8 + I4) * nnz + I8 * 3 * N,
+        "block forward substitution: index maps of the line blocks": (3 * I8 + I4) * nnz,
+    }
+    J = {f"Jacobian of {nnz:.2g} nonzeros (CSR values) and its permuted copy": 2 * F8 * nnz}
+    phases["Newton: line order (first step)"] = {
+        **system,
+        **vectors,
+        **J,
+        "permutation of the pattern (row numbers, columns, masks)": (4 * I8 + 1) * nnz + I8 * 3 * N,
+    }
+    banded = {f"banded LU of one line block ({n_b} unknowns, half-bandwidth {band})": F8 * (3 * band + 1) * n_b}
+    phases["Newton: space march"] = {**system, **vectors, **J, **maps, **banded}
+    phases["checks on the solution (the march's maps are still held)"] = {**system, **maps, **acoustic}
+    how = (
+        f"simultaneous Newton on {N} unknowns, each step marched line by line from the prescribed edge: "
+        f"{n_2 + 1} nodes x {n_t} time nodes a line, banded LU of {n_b} unknowns (half-bandwidth {band})"
+    )
+    return dict(
+        solver="membrane: simultaneous Newton, space march",
+        how=how,
+        unknowns=N,
+        nonzeros=nnz,
+        **_bounds(phases),
+    )
+
+
 # -- phases ------------------------------------------------------------------------
 def _largest(phases):
     """The phase with the largest sum: (its name, its items)."""
@@ -440,8 +471,8 @@ def estimate_1d(n_s, n_t, m, R, fields, method, linear_solver, n_servo):
     return dict(solver=solver, how=how, unknowns=unknowns, nonzeros=nonzeros, **_bounds(phases, lu))
 
 
-def estimate_membrane(n_1, n_2, n_t, p):
-    """Phases of a membrane plan (simultaneous Newton with one sparse LU) and their items.
+def estimate_membrane(n_1, n_2, n_t, p, linear_solver="chord"):
+    """Phases of a membrane plan (simultaneous Newton, marched line by line or with one sparse LU) and their items.
 
     Parameters
     ----------
@@ -451,6 +482,8 @@ def estimate_membrane(n_1, n_2, n_t, p):
         Time elements.
     p : int
         Linear pieces of the traction.
+    linear_solver : {"march", "chord", "direct"}, optional
+        ``solver.linear_solver``; ``"march"`` marches only with ``p = n_2`` (else the chord method runs).
 
     Returns
     -------
@@ -500,7 +533,6 @@ def estimate_membrane(n_1, n_2, n_t, p):
     J = {f"Jacobian of {nnz:.2g} nonzeros (CSR values)": F8 * nnz, "its CSC copy for SuperLU": 12 * nnz + I4 * (N + 1)}
     lu_name = f"sparse LU of {N} unknowns (band bound, half-bandwidth {c['bandwidth']})"
     phases["Newton: assembly"] = {**system, **vectors, **jac}
-    phases["Newton: factorisation"] = {**system, **vectors, **J, lu_name: lu_hi}
     acoustic = {
         f"hyperbolicity check: acoustic tensors at {pts:.2g} quadrature points in 36 directions": F8
         * pts
@@ -508,6 +540,9 @@ def estimate_membrane(n_1, n_2, n_t, p):
         + F8 * pts * ((m * dim) ** 2 + 2 * m * dim)
         + fields
     }
+    if linear_solver == "march" and p == n_2:
+        return _march_membrane(N, nnz, n_2, n_t, m, phases, system, vectors, acoustic)
+    phases["Newton: factorisation"] = {**system, **vectors, **J, lu_name: lu_hi}
     phases["checks on the solution (the LU is still held)"] = {**system, **acoustic, lu_name: lu_hi}
     how = (
         f"simultaneous Newton on {N} unknowns, one sparse LU (SuperLU, COLAMD) of the Jacobian's {nnz:.3g} "

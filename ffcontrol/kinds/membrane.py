@@ -183,7 +183,11 @@ class Membrane(Kind):
 
         n1, n2 = sizes.get("membrane.elements", scene["membrane.elements"])
         return estimate_membrane(
-            n1, n2, sizes.get("time.elements", scene["time.elements"]), scene["membrane.traction_elements"]
+            n1,
+            n2,
+            sizes.get("time.elements", scene["time.elements"]),
+            scene["membrane.traction_elements"],
+            scene["solver.linear_solver"],
         )
 
     def verify(self, plan, options):

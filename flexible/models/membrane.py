@@ -167,11 +167,20 @@ class Membrane:
             Its minimum over 36 directions at each point; a value <= 0 means
             that the equations have stopped being hyperbolic there.
         """
-        _, A = self.piola_tangent(Fg)
         ang = np.linspace(0.0, np.pi, 36, endpoint=False)
         n = np.stack([np.cos(ang), np.sin(ang)], axis=1)
-        Q = np.einsum("kiajb,da,db->kdij", A, n, n) / self.density
-        return np.linalg.eigvalsh(0.5 * (Q + Q.transpose(0, 1, 3, 2)))[..., 0].min(axis=1)
+        nn = (n[:, :, None] * n[:, None, :]).reshape(len(ang), 4)  # n_a n_b per direction
+        out = np.empty(len(Fg))
+        chunk = 8192  # points at a time: the tensors of every direction stay small
+        for k0 in range(0, len(Fg), chunk):
+            _, A = self.piola_tangent(Fg[k0 : k0 + chunk])
+            # Q_ij(n) for every direction at once: one product with the (a, b) pairs
+            Q = (A.transpose(0, 1, 3, 2, 4).reshape(-1, 4) @ nn.T).reshape(len(A), 2, 2, len(ang))
+            q11, q22, q12 = Q[:, 0, 0], Q[:, 1, 1], 0.5 * (Q[:, 0, 1] + Q[:, 1, 0])
+            # least eigenvalue of the symmetric 2 x 2 tensor in closed form
+            least = 0.5 * (q11 + q22) - np.hypot(0.5 * (q11 - q22), q12)
+            out[k0 : k0 + chunk] = least.min(axis=1) / self.density
+        return out
 
 
 class LinearMembrane(Membrane):

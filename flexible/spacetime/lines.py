@@ -192,8 +192,8 @@ class LineMarch:
 
     Each Newton step permutes the Jacobian by :class:`LineOrdering`, and
     :class:`flexible.spacetime.march.BlockForwardSubstitution` solves one line after the other, each a
-    banded system of its nodes at all time nodes.  The permuted pattern is fixed, so the entries are
-    gathered by one index map.
+    banded system of its nodes at all time nodes.  The permuted pattern is fixed: the march reads the
+    Jacobian's own values through index maps built at the first step.
 
     Parameters
     ----------
@@ -232,6 +232,7 @@ class LineMarch:
         ValueError
             ``J`` has a nonzero entry above its diagonal line blocks.
         """
+        self.march.take_values(None)  # the last step's values go before the next tangent is built
         J = sp.csr_matrix(J() if callable(J) else J)
         key = (J.shape, J.nnz, hash(J.indices.tobytes()), hash(J.indptr.tobytes()))
         if key != self._key:
@@ -248,15 +249,23 @@ class LineMarch:
             # a stored zero of the pattern may lie above the blocks (sparse Kronecker products keep
             # small dense blocks whole): it must stay zero, and the march leaves it out
             keep = o.block_of()[columns] <= row_block
-            self._gather, self._above = source[keep], source[~keep]
+            self._above = source[~keep]
             index = np.int32 if J.nnz < 2**31 else np.int64  # one index type: scipy then keeps the arrays
-            self._indices = columns[keep].astype(index)
             kept = np.bincount(np.repeat(np.arange(n), counts)[keep], minlength=n)
-            self._indptr = np.concatenate([[0], np.cumsum(kept)]).astype(index)
+            P = sp.csr_matrix(
+                (
+                    J.data[source[keep]],
+                    columns[keep].astype(index),
+                    np.concatenate([[0], np.cumsum(kept)]).astype(index),
+                ),
+                shape=J.shape,
+            )
+            # the march reads J's own values from now on: no permuted copy at each step
+            self.march.factor(P).renumber(source[keep])
             self._key = key
         if np.any(J.data[self._above] != 0):
             raise ValueError("the Jacobian has nonzero entries above its diagonal line blocks")
-        self.march.factor(sp.csr_matrix((J.data[self._gather], self._indices, self._indptr), shape=J.shape))
+        self.march.take_values(J.data)
         self.factorisations += 1
         return self
 

@@ -110,6 +110,44 @@ class BlockForwardSubstitution:
         self._data = J.data
         return self
 
+    def renumber(self, positions):
+        """Read the values of later steps from another array, in which entry ``e`` of the factored ``J`` is ``positions[e]``.
+
+        A caller that permutes its own matrix into the block order gives its values directly to
+        :meth:`take_values` then, with no permuted copy.
+
+        Parameters
+        ----------
+        positions : ndarray of int (nnz,)
+            For every stored entry of the last factored ``J``, its place in the other array.
+
+        Returns
+        -------
+        BlockForwardSubstitution
+            This solver.
+        """
+        for blk in self._blocks:
+            blk["diag_pos"], blk["off_pos"] = positions[blk["diag_pos"]], positions[blk["off_pos"]]
+        self._pattern = None  # a later factor() of a matrix prepares its pattern anew
+        self._data = None
+        return self
+
+    def take_values(self, data):
+        """The values for the next solves, in the numbering given to :meth:`renumber`.
+
+        Parameters
+        ----------
+        data : ndarray
+            The values.
+
+        Returns
+        -------
+        BlockForwardSubstitution
+            This solver.
+        """
+        self._data = data
+        return self
+
     def solve(self, rhs):
         """Solve ``J x = rhs`` by block forward substitution with the last factored ``J``.
 

@@ -291,19 +291,24 @@ class ProductSystem:
         comp = np.broadcast_to(ii, (n_t, E, 2, k, m))
         glob = self._q(jn, node, comp).reshape(n_t, E, 2 * k * m)
         valid = (jn >= 1).reshape(n_t, E, 2 * k * m)
-        R = np.broadcast_to(glob[:, :, :, None], glob.shape + (glob.shape[-1],))
-        Cc = np.broadcast_to(glob[:, :, None, :], R.shape)
         ok = (valid[:, :, :, None] & valid[:, :, None, :]).ravel()
         self._tan_keep = ok
-        rows, cols = R.ravel()[ok], Cc.ravel()[ok]
         Jc = self.J_const.tocoo()
-        all_r = np.concatenate([Jc.row, rows])
-        all_c = np.concatenate([Jc.col, cols])
-        key = all_r.astype(np.int64) * self.size + all_c
-        uniq, inv = np.unique(key, return_inverse=True)
-        self._slot = inv
-        self._nnz = len(uniq)
         self._const_vals = Jc.data
+        # one key row * size + column per entry, with no separate row and column arrays: this is the set-up's
+        # peak of memory
+        glob = glob.astype(np.int64)
+        key = np.concatenate(
+            [
+                Jc.row.astype(np.int64) * self.size + Jc.col,
+                (glob[:, :, :, None] * self.size + glob[:, :, None, :]).ravel()[ok],
+            ]
+        )
+        del Jc
+        uniq, inv = np.unique(key, return_inverse=True)
+        del key
+        self._slot = inv.astype(np.int32) if len(uniq) < 2**31 else inv
+        self._nnz = len(uniq)
         r_u = (uniq // self.size).astype(np.int64)
         self._indices = (uniq % self.size).astype(np.int32)
         self._indptr = np.concatenate([[0], np.cumsum(np.bincount(r_u, minlength=self.size))])
@@ -432,6 +437,7 @@ class ProductSystem:
         X, V, F = self.unpack(z)
         Fint, Ke = self.internal_force(X, with_tangent=True)
         vals = np.concatenate([self._const_vals, Ke.ravel()[self._tan_keep]])
+        del Ke  # its entries are in vals
         data = np.bincount(self._slot, weights=vals, minlength=self._nnz)
         J = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.size, self.size))
         return J, self._residual(X, V, F, Fint)
