@@ -117,7 +117,9 @@ def test_the_problem_in_python_is_the_scenes(plan4):
     np.testing.assert_allclose(plan4.x, from_file.x, rtol=0, atol=1e-12)
     assert from_file.problem is problem and plan4.scene_name == "python"
     assert from_file.scene_name == "ex4_31_membrane" and problem.elements == (4, 4)
-    assert problem.solver.linear_solver == "chord" and problem.solver.tolerance == scene["solver.tolerance"]
+    assert problem.solver.linear_solver == "march" and problem.solver.tolerance == scene["solver.tolerance"]
+    # one traction piece for four elements of the edge: nothing to march along, the chord method runs
+    assert plan4.stats.linear_solver == from_file.stats.linear_solver == "chord"
 
 
 def test_a_python_trajectory_replaces_the_scenes_table():
@@ -139,13 +141,14 @@ def test_a_python_trajectory_replaces_the_scenes_table():
 def test_direct_and_chord_newton_solve_the_same_equations():
     """A new LU at every Newton step (``linear_solver="direct"``) reaches the traction of the kept LU to the
     Newton tolerance, with one factorisation per iteration; an unknown linear solver is refused."""
-    chord = plan_membrane(membrane_problem(2, 20))
+    chord = plan_membrane(membrane_problem(2, 20, linear_solver="chord"))
     direct = plan_membrane(membrane_problem(2, 20, linear_solver="direct"))
     assert chord.stats.newton.factorisations == 1
     assert direct.stats.newton.factorisations == direct.stats.newton.iterations > 1
     np.testing.assert_allclose(direct.traction, chord.traction, rtol=0, atol=1e-8 * np.abs(chord.traction).max())
-    with pytest.raises(ValueError, match="'chord' or 'direct'"):
-        plan_membrane(membrane_problem(2, 20, linear_solver="march"))
+    assert (chord.stats.linear_solver, direct.stats.linear_solver) == ("chord", "direct")
+    with pytest.raises(ValueError, match="'march', 'chord', 'direct'"):
+        plan_membrane(membrane_problem(2, 20, linear_solver="banded"))
 
 
 def test_discrete_momentum_balance(plan4):
