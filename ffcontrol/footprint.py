@@ -510,7 +510,9 @@ def estimate_membrane(n_1, n_2, n_t, p, linear_solver="chord"):
     phases = {
         "system set-up (pattern of the tangents)": {
             "system: loads and element data": system["system: loads and element data"],
-            "tangent rows and columns": I8 * 2 * c["tangent"] + I8 * loc * te + loc * te + loc * loc * te,
+            "keys of the tangent entries, before and after the mask": I8 * c["tangent"]
+            + I8 * loc * loc * te
+            + loc * loc * te,
             f"keys of {T:.2g} entries and their sort (np.unique)": I8 * 3 * T + 49 * T + I4 * c["constant"],
         }
     }
@@ -533,11 +535,12 @@ def estimate_membrane(n_1, n_2, n_t, p, linear_solver="chord"):
     J = {f"Jacobian of {nnz:.2g} nonzeros (CSR values)": F8 * nnz, "its CSC copy for SuperLU": 12 * nnz + I4 * (N + 1)}
     lu_name = f"sparse LU of {N} unknowns (band bound, half-bandwidth {c['bandwidth']})"
     phases["Newton: assembly"] = {**system, **vectors, **jac}
+    chunk = min(pts, 8192)  # points at a time in flexible.models.membrane.Membrane.acoustic_check
     acoustic = {
         f"hyperbolicity check: acoustic tensors at {pts:.2g} quadrature points in 36 directions": F8
-        * pts
-        * (2 * 36 * 4 + 36 * 2)
-        + F8 * pts * ((m * dim) ** 2 + 2 * m * dim)
+        * chunk
+        * (2 * (m * dim) ** 2 + 300)  # the tangents, and Q and its eigenvalues in every direction (measured)
+        + F8 * pts * (2 * m * dim + 1)
         + fields
     }
     if linear_solver == "march" and p == n_2:

@@ -160,6 +160,7 @@ def _warm_then_trace(scene, plan):
             warm[key] = 2
     if "membrane.elements" in warm:
         warm["membrane.elements"] = [2, 2]
+        warm["membrane.traction_elements"] = min(warm["membrane.traction_elements"], 2)  # the same solver
     warm["time.elements"] = 8
     warm["checks.mesh"] = False
     plan(warm)
@@ -178,6 +179,11 @@ TRACED = [  # (example, overrides); solvers whose every mesh-sized array is a nu
     ("ex4_23_bar", ["rope.elements=40", "time.elements=200", "solver.method=moc"]),  # Riemann invariants
     ("ex4_30_beam_line", ["beam.elements=20", "time.elements=100", "solver.method=stfem"]),
     ("ex4_26_string_helix", ["rope.elements=30", "time.elements=150"]),
+    # the membrane's space march (a nodal traction on a strip)
+    (
+        "ex4_31_membrane",
+        ["membrane.elements=[6,6]", "membrane.traction_elements=6", "membrane.size=[0.1,0.5]", "time.elements=40"],
+    ),
 ]
 
 
@@ -187,11 +193,11 @@ def test_estimate_is_what_the_solver_allocates(example, stem, sets):
     array): the estimate counts those arrays, so it must come within 10 % below (the small objects of a plan,
     some 100 kB, are not counted) and at most twice above (where it counts generously, e.g. temporaries
     that numpy's temporary elision saves)."""
-    from ffcontrol.planner import plan
+    from ffcontrol import kinds
 
     scene = load_scene(example(stem), sets)
     est = estimate(scene)
-    traced = _warm_then_trace(scene, plan)
+    traced = _warm_then_trace(scene, kinds.get(scene["scene.kind"]).plan)
     assert 0.9 * traced <= est.total <= 2.0 * traced, (est.total, traced, est.items)
 
 
