@@ -67,7 +67,7 @@ class MembraneProblem:
     solver: SolverOptions = SOLVER
 
 
-def from_scene(scene, trajectory=None):
+def from_scene(scene, trajectory=None, linear_solver=None):
     """The inverse problem of a membrane scene.
 
     Parameters
@@ -76,6 +76,8 @@ def from_scene(scene, trajectory=None):
         ``scene.kind = "membrane"``.
     trajectory : Trajectory or (casadi.SX, casadi.SX), optional
         Displacement of the prescribed edge (2 components) instead of the scene's trajectory table.
+    linear_solver : {"march", "chord", "direct"}, optional
+        Replaces ``solver.linear_solver``.
 
     Returns
     -------
@@ -108,7 +110,7 @@ def from_scene(scene, trajectory=None):
             SOLVER,
             tolerance=scene["solver.tolerance"],
             max_iterations=scene["solver.max_iterations"],
-            linear_solver=scene["solver.linear_solver"],
+            linear_solver=linear_solver or scene["solver.linear_solver"],
             check_causality=scene["checks.causality"],
             check_mesh=scene["checks.mesh"],
         ),

@@ -125,10 +125,16 @@ def test_a_coarse_traction_falls_back_to_the_chord_method(tmp_path, capsys):
 
 
 def test_the_linear_solver_key_of_a_membrane(capsys, tmp_path):
-    """``solver.linear_solver`` takes march, chord and direct for a membrane, and chord for no other kind."""
+    """``solver.linear_solver`` takes march, chord and direct for a membrane (or ``plan(scene, linear_solver=...)``),
+    and chord for no other kind."""
+    from ffcontrol import load_scene, plan
+
     argv = ["check", str(EXAMPLE), "--set", "membrane.elements=[2, 2]", "--set", "solver.linear_solver=chord"]
     assert main(argv) == 0
     capsys.readouterr()
+    scene = load_scene(EXAMPLE, ["membrane.elements=[2, 2]", "time.elements=20", "solver.linear_solver='direct'"])
+    assert plan(scene).stats.linear_solver == "direct"
+    assert plan(scene, linear_solver="chord").stats.linear_solver == "chord"
     bar = examples_dir() / "ex4_23_bar.toml"
     assert main(["check", str(bar), "--set", "solver.linear_solver=chord"]) == 2
     assert "solver.linear_solver: must be one of march, direct" in capsys.readouterr().err

@@ -113,7 +113,8 @@ class Membrane(Kind):
         from ffcontrol.membrane_problem import from_scene
         from ffcontrol.memory import require_fits
 
-        require_fits(scene)  # from the mesh sizes, before the spatial mesh or the system is built
+        # from the mesh sizes, before the spatial mesh or the system is built
+        require_fits(scene, linear_solver=options.get("linear_solver"))
         return plan_membrane(from_scene(scene, **options))
 
     def report(self, plan, scene):
@@ -122,7 +123,8 @@ class Membrane(Kind):
         yield (
             f"{scene['scene.name']}: membrane {st.mesh.n1} x {st.mesh.n2} x {st.mesh.n_t} "
             f"space-time elements, {st.unknowns} unknowns, {nw.iterations} Newton iterations "
-            f"({nw.factorisations} factorisation{'s' if nw.factorisations != 1 else ''}), relative residual "
+            f"({st.linear_solver}, {nw.factorisations} factorisation{'s' if nw.factorisations != 1 else ''}), "
+            f"relative residual "
             f"{nw.residual:.1e}, {st.runtime_s:.3f} s"
         )
         cL, cT = st.wave_speeds.plane_stress
