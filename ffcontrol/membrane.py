@@ -288,23 +288,6 @@ def linear_solver(name, system):
     return ChordSolver(slow=0.0), "direct"  # refactors whenever the residual is not zero: Newton's own tangent
 
 
-def marches(problem):
-    """Whether ``solver.linear_solver = "march"`` marches on this problem (else the chord method runs).
-
-    Parameters
-    ----------
-    problem : ffcontrol.membrane_problem.MembraneProblem
-        The membrane's inverse problem.
-
-    Returns
-    -------
-    bool
-        True when the traction has one piece per element of the edge (then every line block is square);
-        :func:`flexible.spacetime.lines.line_ordering` checks the system itself.
-    """
-    return problem.traction_elements == problem.elements[1]
-
-
 def plan_membrane(problem):
     """Traction on the actuated edge of a membrane (Ex. 4.31).
 
