@@ -34,6 +34,8 @@ class Kind:
         Whether it has an animation page (``--animate``).
     planned : bool
         Whether its scenes are planned (``ffcontrol plan``) rather than only simulated.
+    linear_solvers : tuple of str
+        The values of ``solver.linear_solver`` it accepts, if it takes that key.
     """
 
     name = ""
@@ -44,6 +46,7 @@ class Kind:
     tolerance = 0.01
     animated = True
     planned = True
+    linear_solvers = ("march", "direct")
 
     # -- the scene --------------------------------------------------------------------------------
     def keys(self):

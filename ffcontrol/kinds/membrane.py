@@ -72,7 +72,8 @@ class Membrane(Kind):
 
     name = "membrane"
     summary = "the plane-stress `membrane` of Ex. 4.31"
-    uses = PLANNED + SPACE_TIME + TRAJECTORY
+    uses = PLANNED + SPACE_TIME + TRAJECTORY + ("solver.linear_solver",)
+    linear_solvers = ("march", "chord", "direct")
     tables = ("membrane",)
     plan_modules = ("ffcontrol.membrane", "ffcontrol.membrane_problem", "flexible.spacetime.product")
     verify_modules = ("ffcontrol.verify.membrane",)
@@ -112,7 +113,8 @@ class Membrane(Kind):
         from ffcontrol.membrane_problem import from_scene
         from ffcontrol.memory import require_fits
 
-        require_fits(scene)  # from the mesh sizes, before the spatial mesh or the system is built
+        # from the mesh sizes, before the spatial mesh or the system is built
+        require_fits(scene, linear_solver=options.get("linear_solver"))
         return plan_membrane(from_scene(scene, **options))
 
     def report(self, plan, scene):
@@ -121,7 +123,8 @@ class Membrane(Kind):
         yield (
             f"{scene['scene.name']}: membrane {st.mesh.n1} x {st.mesh.n2} x {st.mesh.n_t} "
             f"space-time elements, {st.unknowns} unknowns, {nw.iterations} Newton iterations "
-            f"({nw.factorisations} factorisation{'s' if nw.factorisations != 1 else ''}), relative residual "
+            f"({st.linear_solver}, {nw.factorisations} factorisation{'s' if nw.factorisations != 1 else ''}), "
+            f"relative residual "
             f"{nw.residual:.1e}, {st.runtime_s:.3f} s"
         )
         cL, cT = st.wave_speeds.plane_stress
@@ -182,7 +185,11 @@ class Membrane(Kind):
 
         n1, n2 = sizes.get("membrane.elements", scene["membrane.elements"])
         return estimate_membrane(
-            n1, n2, sizes.get("time.elements", scene["time.elements"]), scene["membrane.traction_elements"]
+            n1,
+            n2,
+            sizes.get("time.elements", scene["time.elements"]),
+            scene["membrane.traction_elements"],
+            scene["solver.linear_solver"],
         )
 
     def verify(self, plan, options):
@@ -208,6 +215,7 @@ class Membrane(Kind):
             "iterations": st.newton.iterations,
             "mesh": f"{st.mesh.n1}x{st.mesh.n2}x{st.mesh.n_t}",
             "factorisations": int(st.newton.factorisations),
+            "linear_solver": st.linear_solver,
             "jacobian_nonzeros": int(st.jacobian_nonzeros),
             "peak_traction_N_per_m": float(st.peak_traction_N_per_m),
             "max_green_strain": float(st.max_green_strain),
