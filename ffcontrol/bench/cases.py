@@ -37,6 +37,13 @@ CASES = {
     # Newton step) and its forward check
     "ex4_31_10x10x80": ("ex4_31_membrane", [], 30.0, "plan"),
     "ex4_31_10x10x80_direct": ("ex4_31_membrane", ["solver.linear_solver='direct'"], 30.0, "plan"),
+    # the membrane's space march, where it applies: a nodal traction on a strip short along s1
+    "ex4_31_strip_march": (
+        "ex4_31_membrane",
+        ["membrane.traction_elements=10", "membrane.size=[0.05, 0.5]"],
+        30.0,
+        "plan",
+    ),
     "ex4_31_verify": ("ex4_31_membrane", [], 30.0, "verify"),
     # the spatial beam under gravity at its example's mesh, and its forward check
     "beam3d_spatial_20x100": ("beam3d_spatial", [], 1.0, "plan"),
