@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+from scipy.linalg.lapack import dgbtrf, dgbtrs
 
 from flexible.spacetime.elements import gauss_01
 from flexible.spacetime.newton import newton, NewtonError
@@ -20,7 +20,7 @@ class EquilibriumError(RuntimeError):
     """The static equilibrium could not be found."""
 
 
-def internal_force(model, s, X, with_tangent=False, per_element=False):
+def internal_force(model, s, X, with_tangent=False, per_element=False, free=None):
     """Semi-discrete internal force (3.7)_2 at the nodes, optionally the tangent.
 
     Parameters
@@ -36,12 +36,16 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     per_element : bool
         Return the forces of each element on its two nodes, shape (n, 2, m),
         before they are summed (no tangent).
+    free : ndarray of bool, shape ((n + 1) m,), optional
+        With the tangent: return it for these degrees of freedom only, in LAPACK band storage
+        (:class:`BandedTangent`), instead of the whole sparse matrix.  The held ones must be at
+        ``s = 0``, so that the band keeps its width.
 
     Returns
     -------
     F : ndarray, shape (n + 1, m)
         Internal nodal forces [N].
-    K : scipy.sparse.csr_matrix, shape ((n + 1) m, (n + 1) m), if requested
+    K : scipy.sparse.csr_matrix, shape ((n + 1) m, (n + 1) m), or BandedTangent, if requested
         Their tangent, node-major.
     """
     m = model.n_fields
@@ -84,8 +88,40 @@ def internal_force(model, s, X, with_tangent=False, per_element=False):
     rows = np.broadcast_to((e + a) * m + c, Ke.shape).ravel()
     cols = np.broadcast_to((e + b) * m + d, Ke.shape).ravel()
     size = (n_el + 1) * m
+    if free is not None:
+        return F, BandedTangent(Ke.ravel(), rows, cols, free, 2 * m - 1)
     K = sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(size, size))
     return F, K
+
+
+class BandedTangent:
+    """The semi-discrete tangent on the free degrees of freedom, in LAPACK ``gbtrf`` band storage.
+
+    A 1-D mesh couples neighbouring nodes only, so the tangent has ``2m - 1`` diagonals on each side;
+    the equilibrium's Newton solves it by banded LU instead of a sparse LU, which on the few hundred
+    unknowns of a line costs more to set up than to factor.
+
+    Parameters
+    ----------
+    values, rows, cols : ndarray
+        The element tangents' entries and their global indices.
+    free : ndarray of bool
+        The degrees of freedom kept.
+    width : int
+        Diagonals below and above the main one.
+    """
+
+    def __init__(self, values, rows, cols, free, width):
+        position = np.cumsum(free) - 1
+        keep = free[rows] & free[cols]
+        r, c = position[rows[keep]], position[cols[keep]]
+        self.n, self.kl = int(free.sum()), int(width)
+        self.ab = np.zeros((3 * self.kl + 1, self.n))
+        np.add.at(self.ab, (2 * self.kl + r - c, c), values[keep])
+
+    def diagonal(self):
+        """The main diagonal."""
+        return self.ab[2 * self.kl]
 
 
 def external_force(model, s, t):
@@ -114,7 +150,7 @@ def external_force(model, s, t):
 
 
 class _RegularisedLU:
-    """Sparse LU of ``K + mu I``; ``mu`` is tiny and only keeps the first
+    """Banded LU of ``K + mu I``; ``mu`` is tiny and only keeps the first
     step well defined when a string starts unstretched, where its transverse
     stiffness ``N / v`` vanishes.  It does not change the converged state."""
 
@@ -123,11 +159,17 @@ class _RegularisedLU:
 
     def factor(self, K):
         mu = self.mu_rel * max(abs(K.diagonal()).max(), 1e-300)
-        self._lu = spla.splu(sp.csc_matrix(K + mu * sp.identity(K.shape[0])))
+        ab = K.ab.copy()
+        ab[2 * K.kl] += mu
+        self._lu, self._piv, info = dgbtrf(ab, K.kl, K.kl)
+        if info < 0:
+            raise RuntimeError(f"LAPACK gbtrf: argument {-info} is invalid")
+        self._kl = K.kl
         return self
 
     def solve(self, rhs):
-        return self._lu.solve(rhs)
+        x, info = dgbtrs(self._lu, self._kl, self._kl, rhs, self._piv)
+        return x
 
 
 def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12, max_load_steps=64, held=None):
@@ -185,7 +227,7 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
     free = np.ones((n_elements + 1) * m, bool)
     free[held] = False
     # forces scale with the load, or with the stiffness when there is none
-    K_ref = internal_force(model, s, X, with_tangent=True)[1]
+    K_ref = internal_force(model, s, X, with_tangent=True, free=np.ones_like(free))[1]
     force_scale = max(np.abs(F_ext).max(), np.abs(K_ref.diagonal()).max() * (s[1] - s[0]))
 
     # loads split into the part along the starting line and the rest: the
@@ -206,8 +248,8 @@ def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, to
             return out.reshape(-1, m)
 
         def jac(z):
-            F, K = internal_force(model, s, fill(z), with_tangent=True)
-            return K[free][:, free].tocsr(), (F - loads).ravel()[free]
+            F, K = internal_force(model, s, fill(z), with_tangent=True, free=free)
+            return K, (F - loads).ravel()[free]
 
         def res(z):
             with np.errstate(all="ignore"):
