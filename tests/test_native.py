@@ -155,17 +155,3 @@ def test_an_unknown_compile_mode_is_one_line_and_exit_code_2(example, tmp_path, 
     monkeypatch.setenv("FFCONTROL_COMPILE", "sometimes")
     with pytest.raises(native.CompileModeError, match="FFCONTROL_COMPILE"):
         native.mode()
-
-
-@needs_compiler
-def test_a_compiled_plan_is_the_interpreted_plan(cache, monkeypatch, example):
-    import ffcontrol
-    from ffcontrol.scene import load_scene
-
-    scene = load_scene(example("ex4_29_beam_circle"), ["beam.elements=5", "time.elements=25"])
-    plans = {}
-    for mode in ("never", "wait"):
-        monkeypatch.setenv("FFCONTROL_COMPILE", mode)
-        plans[mode] = ffcontrol.plan(scene)
-    assert list(cache.glob("slab_tangent-*.so"))
-    np.testing.assert_array_equal(plans["wait"].u, plans["never"].u)

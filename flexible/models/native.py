@@ -70,12 +70,16 @@ def compiler():
     return shutil.which(os.environ.get("CC", "gcc"))
 
 
-def library_path(function):
+def library_path(function, extra="", name=None):
     """Where the library of ``function`` is cached: a name that changes with anything it depends on.
 
     Parameters
     ----------
-    function : casadi.Function
+    function : casadi.Function or list of casadi.Function
+    extra : str, optional
+        C code compiled with the functions.
+    name : str, optional
+        The library's name (default the function's).
 
     Returns
     -------
@@ -83,10 +87,11 @@ def library_path(function):
     """
     import casadi as ca
 
+    functions = function if isinstance(function, (list, tuple)) else [function]
     key = hashlib.sha256()
-    for part in (function.serialize(), ca.__version__, " ".join(FLAGS), sys.platform):
+    for part in [f.serialize() for f in functions] + [extra, ca.__version__, " ".join(FLAGS), sys.platform]:
         key.update(part.encode())
-    return cache_dir() / f"{function.name()}-{key.hexdigest()[:24]}.so"
+    return cache_dir() / f"{name or functions[0].name()}-{key.hexdigest()[:24]}.so"
 
 
 class NativeBuild:
@@ -151,6 +156,60 @@ class NativeBuild:
         return state
 
 
+class LibraryBuild(NativeBuild):
+    """A library of several CasADi functions and C code of ours that calls them, built as :class:`NativeBuild`.
+
+    Parameters
+    ----------
+    name : str
+        The library's name in the cache.
+    functions : list of casadi.Function
+        Functions whose generated C comes first; the extra code calls them by their names.
+    extra : str
+        C code appended to the generated file.
+    """
+
+    def __init__(self, name, functions, extra):
+        self.name = name
+        self.path = None
+        self._process = None
+        chosen = mode()
+        if chosen == "never":
+            return
+        path = library_path(functions, extra, name)
+        if path.with_suffix(".so.failed").exists():
+            return
+        if not path.exists():
+            cc = compiler()
+            if cc is None or not _writable(path.parent):
+                return
+            self._process = _start(functions, path, cc, extra)
+            if chosen == "wait":
+                self._process.wait()
+                self._process = None
+        self.path = path
+
+    def load_library(self):
+        """The loaded shared library once it exists, else None.
+
+        Returns
+        -------
+        ctypes.CDLL or None
+        """
+        if self.path is None:
+            return None
+        if self._process is not None:
+            if self._process.poll() is None:
+                return None
+            self._process = None
+        if not self.path.exists():
+            self.path = None
+            return None
+        import ctypes
+
+        return ctypes.CDLL(str(self.path))
+
+
 def _writable(folder):
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -159,15 +218,20 @@ def _writable(folder):
     return os.access(folder, os.W_OK)
 
 
-def _start(function, path, cc):
+def _start(function, path, cc, extra=""):
     """Write the C file and start the compiler, detached: it finishes even if this process ends first."""
     import casadi as ca
 
+    functions = function if isinstance(function, (list, tuple)) else [function]
     work = Path(tempfile.mkdtemp(prefix="build-", dir=path.parent))
-    source = work / f"{function.name()}.c"
+    source = work / f"{functions[0].name()}.c"
     generator = ca.CodeGenerator(source.name, {"with_header": False})
-    generator.add(function)
+    for f in functions:
+        generator.add(f)
     generator.generate(f"{work}{os.sep}")
+    if extra:
+        with open(source, "a") as out:
+            out.write(extra)
     # the library appears under its final name only when complete (os.replace is atomic): a second
     # process compiling the same function at the same time writes the same bytes
     script = (

@@ -39,6 +39,7 @@ from scipy.linalg.lapack import dgbsv, dgttrf, dgttrs
 from flexible.semidiscrete import internal_force as semidiscrete_force
 from flexible.spacetime.elements import difference_bands, element_weights, lapack_bands, mass_bands
 from flexible.spacetime.newton import NewtonError
+from flexible.spacetime.compiled_slab import compiled_slab
 from flexible.spacetime.slab_kernel import slab_kernel
 
 
@@ -48,6 +49,18 @@ def _time_stencils(mesh):
     M = mass_bands(mesh.h_t, mesh.n_t)[1:]
     C[0, 0] = M[0, 0] = 0.0  # the column t_0 is the known initial line
     return C, M
+
+
+def _failure(status, slab, s, iterations, residual, limit):
+    """The message of a compiled slab's Newton failure, worded as the Python loop words it."""
+    if status == 1:
+        return (
+            f"Newton did not converge in slab {slab} (line s = {s:.4g}): "
+            f"residual {residual:.3e} after {iterations} iterations (limit {limit:.1e})"
+        )
+    if status == 2:
+        return f"slab {slab}: Newton step {iterations} is not finite (the slab matrix is singular)"
+    return f"slab {slab}: Newton step {iterations} found no decrease of the residual ({residual:.3e})"
 
 
 @functools.lru_cache(maxsize=16)
@@ -287,34 +300,41 @@ class SpaceStepping:
                 V[i, 1:] = 2 * V[i + 1, 1:] - V[i + 2, 1:]
             # what the lines already found contribute to the momentum balance of line i + 1
             fixed = self._fixed_terms(i, X, V, None if i == ns - 1 else above)
-            R, blocks = self._line_residual(i, X, V, fixed, True)
-            r = float(np.max(np.abs(R)))
-            it = 0
-            while r > limit:
-                if it >= max_iterations:
-                    raise NewtonError(
-                        f"Newton did not converge in slab {ns - i} (line s = {mesh.s[i]:.4g}): "
-                        f"residual {r:.3e} after {it} iterations (limit {limit:.1e})"
-                    )
-                it += 1
-                y = self._pack(X[i], V[i])
-                dy = self._solve(blocks, R)
-                if not np.all(np.isfinite(dy)):
-                    raise NewtonError(f"slab {ns - i}: Newton step {it} is not finite")
-                step, r_old = 1.0, r
-                for _ in range(9):  # backtracking, as in the simultaneous Newton
-                    self._unpack(y - step * dy, X[i], V[i])
-                    R_try, _ = self._line_residual(i, X, V, fixed, False)
-                    r = float(np.max(np.abs(R_try)))
-                    if np.isfinite(r) and (r < r_old or r <= limit):
-                        break
-                    step *= 0.5
-                else:
-                    raise NewtonError(
-                        f"slab {ns - i}: Newton step {it} found no decrease of the residual ({r_old:.3e})"
-                    )
-                if r > limit:
-                    R, blocks = self._line_residual(i, X, V, fixed, True)
+            compiled = compiled_slab(self.kernel)
+            if compiled.ready:  # the whole Newton iteration of the slab in one compiled call
+                par = np.array([mesh.h_s, mesh.h_t, self.S[i + 1][0]])
+                status, it, r, self.lower = compiled.solve(X[i], V[i], X[i + 1], fixed, par, limit, max_iterations)
+                if status:
+                    raise NewtonError(_failure(status, ns - i, mesh.s[i], it, r, limit))
+            else:
+                R, blocks = self._line_residual(i, X, V, fixed, True)
+                r = float(np.max(np.abs(R)))
+                it = 0
+                while r > limit:
+                    if it >= max_iterations:
+                        raise NewtonError(
+                            f"Newton did not converge in slab {ns - i} (line s = {mesh.s[i]:.4g}): "
+                            f"residual {r:.3e} after {it} iterations (limit {limit:.1e})"
+                        )
+                    it += 1
+                    y = self._pack(X[i], V[i])
+                    dy = self._solve(blocks, R)
+                    if not np.all(np.isfinite(dy)):
+                        raise NewtonError(f"slab {ns - i}: Newton step {it} is not finite")
+                    step, r_old = 1.0, r
+                    for _ in range(9):  # backtracking, as in the simultaneous Newton
+                        self._unpack(y - step * dy, X[i], V[i])
+                        R_try, _ = self._line_residual(i, X, V, fixed, False)
+                        r = float(np.max(np.abs(R_try)))
+                        if np.isfinite(r) and (r < r_old or r <= limit):
+                            break
+                        step *= 0.5
+                    else:
+                        raise NewtonError(
+                            f"slab {ns - i}: Newton step {it} found no decrease of the residual ({r_old:.3e})"
+                        )
+                    if r > limit:
+                        R, blocks = self._line_residual(i, X, V, fixed, True)
             iterations.append(it)
             worst = max(worst, r)
             above = self.lower  # the force of this slab's element row on line i, at its solution
