@@ -94,19 +94,21 @@ def test_example_swings_and_its_rope_goes_slack():
     assert sm["max_relative_energy_drift"] < 2e-4
 
 
-@pytest.mark.parametrize("case, speed, moved", [("cube", 1e-13, 2e-14), ("tilted", 3e-8, 2e-13)])
+@pytest.mark.parametrize("case, speed, moved", [("cube", 1e-13, 2e-14), ("tilted", 1.5e-7, 7e-13)])
 def test_equilibrium_is_exact(case, speed, moved):
     """Without initial velocity nothing moves.  Measured over 2 s (400 steps): the cube hanging on the
     z axis moves by 1.8e-15 m, its rope masses by 3.6e-15 m at speeds below 1.4e-14 m/s.  An
     off-centre attachment under an inclined gravity, where the body first has to be turned so that
-    its centre hangs below the joint: positions change by 5.8e-14 m and the rotation by 3.1e-14, but
-    the speeds of the body and of the rope mass joined to it reach 8.7e-9 m/s (growing with time and
+    its centre hangs below the joint: positions change by up to 4.1e-13 m and the rotation by 2.2e-13, but
+    the speeds of the body and of the rope mass joined to it reach 4.8e-8 m/s (growing with time and
     as the step shrinks; the other rope masses stay below 1e-14 m/s), with the energy constant to
     3.4e-14 J.  That is the tolerance of Exudyn's modified Newton iteration, not the equilibrium:
     what each step leaves of the residual piles up in the velocities (over 8 s in 6400 steps they
     reach 3.3e-5 m/s with Exudyn's defaults and 6e-10 m/s with a full Newton to 1e-12, while a
     tighter static equilibrium changes nothing); the shared integrator keeps Exudyn's defaults.
-    The bounds are 2 to 6 times these measurements."""
+    These tilted figures change by a factor of five with the round-off of the static equilibrium (a banded
+    against a sparse LU in its Newton iteration gave 5.8e-14 m and 8.7e-9 m/s), which Exudyn's iteration
+    then amplifies.  The bounds are 2 to 6 times the larger measurements."""
     if case == "cube":
         scene = _pendulum()
     else:
