@@ -102,13 +102,13 @@ def test_equilibrium_is_exact(case, speed, moved):
     its centre hangs below the joint: positions change by up to 4.1e-13 m and the rotation by 2.2e-13, but
     the speeds of the body and of the rope mass joined to it reach 4.8e-8 m/s (growing with time and
     as the step shrinks; the other rope masses stay below 1e-14 m/s), with the energy constant to
-    3.4e-14 J.  That is the tolerance of Exudyn's modified Newton iteration, not the equilibrium:
+    1.8e-13 J.  That is the tolerance of Exudyn's modified Newton iteration, not the equilibrium:
     what each step leaves of the residual piles up in the velocities (over 8 s in 6400 steps they
     reach 3.3e-5 m/s with Exudyn's defaults and 6e-10 m/s with a full Newton to 1e-12, while a
     tighter static equilibrium changes nothing); the shared integrator keeps Exudyn's defaults.
     These tilted figures change by a factor of five with the round-off of the static equilibrium (a banded
-    against a sparse LU in its Newton iteration gave 5.8e-14 m and 8.7e-9 m/s), which Exudyn's iteration
-    then amplifies.  The bounds are 2 to 6 times the larger measurements."""
+    against a sparse LU in its Newton iteration gave 5.8e-14 m, 8.7e-9 m/s and 3.4e-14 J; one more Newton
+    step on the equilibrium changes nothing), which Exudyn's iteration then amplifies.  The bounds are 2 to 6 times the larger measurements."""
     if case == "cube":
         scene = _pendulum()
     else:
@@ -125,7 +125,7 @@ def test_equilibrium_is_exact(case, speed, moved):
     assert np.abs(sim.rope_v).max() < speed and np.abs(sim.body_velocity).max() < speed
     np.testing.assert_allclose(sim.rope_x[0, 0], scene["pendulum.top"], atol=1e-14)
     sm = sim.summary()
-    assert sm["max_relative_energy_drift"] is None and sm["max_energy_drift"] < 1e-13
+    assert sm["max_relative_energy_drift"] is None and sm["max_energy_drift"] < (5e-13 if case == "tilted" else 1e-13)
     if case == "tilted":
         # the centre lies on the rope's line, below the joint
         joint = sim.body_position[0] + sim.body_rotation[0] @ np.array([0.3, -0.2, 0.8])
