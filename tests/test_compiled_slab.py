@@ -48,6 +48,22 @@ def test_the_compiled_loop_makes_the_python_loops_plan(stem, overrides, example,
 
 
 @needs_compiler
+def test_a_model_with_a_compiled_loop_goes_to_another_process(example, tmp_path, monkeypatch):
+    import pickle
+
+    monkeypatch.setenv("FFCONTROL_CACHE", str(tmp_path))
+    monkeypatch.setenv("FFCONTROL_COMPILE", "wait")
+    prob = P.from_scene(load_scene(example("ex4_24_string_line"), ["rope.elements=8", "time.elements=24"]))
+    first = plan_problem(prob)
+    # what a process pool or a cluster does with the problem of a rope: the library is not pickled
+    again = pickle.loads(pickle.dumps(prob))
+    second = plan_problem(again)
+    kernel = next(iter(again.model._slab_kernels.values()))
+    assert kernel._compiled.ready
+    np.testing.assert_array_equal(second.u, first.u)
+
+
+@needs_compiler
 def test_the_compiled_loop_fails_as_the_python_loop_does(example, tmp_path, monkeypatch):
     monkeypatch.setenv("FFCONTROL_CACHE", str(tmp_path))
     messages = {}

@@ -237,6 +237,12 @@ class CompiledSlab:
         if all(f.sz_arg() <= 16 and f.sz_res() <= 16 for f in functions):  # the loop's pointer arrays
             self._build = LibraryBuild("slab_newton", functions, _NEWTON)
 
+    def __getstate__(self):
+        """The picklable state: without the loaded library's function (the receiver loads it from the cache)."""
+        state = self.__dict__.copy()
+        state["_function"] = None
+        return state
+
     @property
     def ready(self):
         """True once the library is loaded (it is looked for at every call until then)."""
