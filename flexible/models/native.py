@@ -95,46 +95,47 @@ def library_path(function, extra="", name=None):
 
 
 class NativeBuild:
-    """The compiled twin of one CasADi function: looked up, built in the background, loaded.
+    """The compiled twin of CasADi functions: looked up, built in the background, loaded.
 
     Parameters
     ----------
-    function : casadi.Function
-        A function of one point.
+    function : casadi.Function or list of casadi.Function
+        A function of one point, or several that ``extra`` calls by their names.
+    extra : str, optional
+        C code of ours appended to the generated file.
+    name : str, optional
+        The library's name in the cache (default the first function's).
 
     Attributes
     ----------
     path : pathlib.Path or None
-        The cached library (None: this function is interpreted, see :func:`mode`).
+        The cached library (None: the functions are interpreted, see :func:`mode`).
     """
 
-    def __init__(self, function):
-        self.name = function.name()
+    def __init__(self, function, extra="", name=None):
+        functions = function if isinstance(function, (list, tuple)) else [function]
+        self.name = name or functions[0].name()
         self.path = None
         self._process = None
         chosen = mode()
-        if chosen == "never" or function.n_instructions() < MIN_INSTRUCTIONS:
+        # a lone small function runs as fast in the interpreter as the call around it costs
+        if chosen == "never" or (not extra and functions[0].n_instructions() < MIN_INSTRUCTIONS):
             return
-        path = library_path(function)
+        path = library_path(functions, extra, name)
         if path.with_suffix(".so.failed").exists():
-            return  # this compiler failed on this function before: do not retry in every process
+            return  # this compiler failed on this code before: do not retry in every process
         if not path.exists():
             cc = compiler()
             if cc is None or not _writable(path.parent):
                 return  # no compiler or no cache: the interpreter it is
-            self._process = _start(function, path, cc)
+            self._process = _start(functions, path, cc, extra)
             if chosen == "wait":
                 self._process.wait()
                 self._process = None
         self.path = path
 
-    def load(self):
-        """The compiled function once its library exists, else None (still compiling, or failed).
-
-        Returns
-        -------
-        casadi.Function or None
-        """
+    def _ready(self):
+        """The library's path once it exists, else None (still compiling, or failed)."""
         if self.path is None:
             return None
         if self._process is not None:
@@ -144,9 +145,35 @@ class NativeBuild:
         if not self.path.exists():
             self.path = None  # the compiler failed: interpret from now on
             return None
+        return self.path
+
+    def load(self):
+        """The compiled function once its library exists, else None (still compiling, or failed).
+
+        Returns
+        -------
+        casadi.Function or None
+        """
+        path = self._ready()
+        if path is None:
+            return None
         import casadi as ca
 
-        return ca.external(self.name, str(self.path))
+        return ca.external(self.name, str(path))
+
+    def load_library(self):
+        """The loaded shared library once it exists, else None (for code of ours called through ctypes).
+
+        Returns
+        -------
+        ctypes.CDLL or None
+        """
+        path = self._ready()
+        if path is None:
+            return None
+        import ctypes
+
+        return ctypes.CDLL(str(path))
 
     def __getstate__(self):
         """The picklable state: without the compiler's process handle."""
@@ -154,60 +181,6 @@ class NativeBuild:
         state = self.__dict__.copy()
         state["_process"] = None
         return state
-
-
-class LibraryBuild(NativeBuild):
-    """A library of several CasADi functions and C code of ours that calls them, built as :class:`NativeBuild`.
-
-    Parameters
-    ----------
-    name : str
-        The library's name in the cache.
-    functions : list of casadi.Function
-        Functions whose generated C comes first; the extra code calls them by their names.
-    extra : str
-        C code appended to the generated file.
-    """
-
-    def __init__(self, name, functions, extra):
-        self.name = name
-        self.path = None
-        self._process = None
-        chosen = mode()
-        if chosen == "never":
-            return
-        path = library_path(functions, extra, name)
-        if path.with_suffix(".so.failed").exists():
-            return
-        if not path.exists():
-            cc = compiler()
-            if cc is None or not _writable(path.parent):
-                return
-            self._process = _start(functions, path, cc, extra)
-            if chosen == "wait":
-                self._process.wait()
-                self._process = None
-        self.path = path
-
-    def load_library(self):
-        """The loaded shared library once it exists, else None.
-
-        Returns
-        -------
-        ctypes.CDLL or None
-        """
-        if self.path is None:
-            return None
-        if self._process is not None:
-            if self._process.poll() is None:
-                return None
-            self._process = None
-        if not self.path.exists():
-            self.path = None
-            return None
-        import ctypes
-
-        return ctypes.CDLL(str(self.path))
 
 
 def _writable(folder):

@@ -18,7 +18,7 @@ import ctypes
 
 import numpy as np
 
-from flexible.models.native import LibraryBuild
+from flexible.models.native import NativeBuild
 
 # The Newton loop of one slab.  Unknowns per time node j = 1..nt: (q, v) of the line, 2m numbers;
 # element k (k = 0..nt-1) joins nodes k and k+1.  The band matrix is LAPACK's gbtrf storage, column
@@ -235,7 +235,7 @@ class CompiledSlab:
         self._function = None
         self._build = None
         if all(f.sz_arg() <= 16 and f.sz_res() <= 16 for f in functions):  # the loop's pointer arrays
-            self._build = LibraryBuild("slab_newton", functions, _NEWTON)
+            self._build = NativeBuild(functions, _NEWTON, "slab_newton")
 
     def __getstate__(self):
         """The picklable state: without the loaded library's function (the receiver loads it from the cache)."""
