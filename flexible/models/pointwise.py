@@ -37,6 +37,9 @@ class PointwiseFunction:
         (at least 16) that it fills, and the last few points padded to 16, so
         a few maps serve every number of points: building a map of a new size
         costs about as much as evaluating it.
+    compiled : bool, optional
+        Look for (and build) its compiled twin (:mod:`flexible.models.native`); False for a
+        function whose compiled code lives in a library of its own caller.
 
     Notes
     -----
@@ -46,7 +49,7 @@ class PointwiseFunction:
     order.
     """
 
-    def __init__(self, name, inputs, outputs, chunk=4096):
+    def __init__(self, name, inputs, outputs, chunk=4096, compiled=True):
         # common subexpressions evaluated once: a quarter fewer instructions for a beam's tangent
         self.function = ca.Function(name, list(inputs), [ca.densify(o) for o in outputs], {"cse": True})
         self.chunk = int(chunk)
@@ -54,7 +57,8 @@ class PointwiseFunction:
         self._in = [(f.size1_in(k), f.size2_in(k)) for k in range(f.n_in())]
         self._out = [(f.size1_out(k), f.size2_out(k)) for k in range(f.n_out())]
         self._mapped = {}
-        self._native = NativeBuild(f)
+        self._compiled = bool(compiled)
+        self._native = NativeBuild(f) if compiled else None
         self._evaluated = f  # the interpreted function until the compiled one is there
 
     @property
@@ -75,7 +79,7 @@ class PointwiseFunction:
     def __setstate__(self, state):
         """Restore a pickled function and look up its compiled twin in this process's cache."""
         self.__dict__.update(state)
-        self._native = NativeBuild(self.function)
+        self._native = NativeBuild(self.function) if self._compiled else None
 
     def _switch(self):
         """Run the compiled function from now on, if it has appeared."""

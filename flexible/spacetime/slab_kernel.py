@@ -7,8 +7,9 @@ contributions of the time elements ``[t_k, t_k+1]``: the space-time element betw
 ``M_t`` are assembled from the same elements.  :class:`SlabKernel` writes one time element's share
 — residual rows at ``t_k`` and ``t_k+1`` and their derivatives with respect to the unknown line's
 positions and velocities at both nodes — as CasADi expressions of the model's energies, so that a
-Newton step of a slab is one call of this function mapped over the time elements (compiled, see
-:mod:`flexible.models.native`) and a few array additions, instead of many small array operations.
+Newton step of a slab is one call of this function mapped over the time elements and a few array
+additions, instead of many small array operations.  Compiled, the whole Newton iteration of a slab,
+these functions included, runs in C (:mod:`flexible.spacetime.compiled_slab`).
 
 The internal force of an element at corner ``a`` is ``F_a = sum_r w_r (G_a n + N_a m)`` at the Gauss
 points ``r`` (thesis (4.82)_3), with the stresses ``n = dW/dp`` and ``m = dW/dx`` by AD; its tangent
@@ -123,8 +124,10 @@ class SlabKernel:
             for b, col in ((0, 0), (2, 2 * m)):
                 jacobian[row : row + m, col : col + m] += stiffness[a, b]
         inputs = [lo, hi, up, par]
-        self.residual = PointwiseFunction("slab_residual", inputs, [rows, lower])
-        self.tangent = PointwiseFunction("slab_tangent", inputs, [rows, jacobian, lower])
+        # not compiled on their own: the compiled slab iteration (flexible.spacetime.compiled_slab) holds
+        # their C code, and once it is there the kernel is no longer called from Python
+        self.residual = PointwiseFunction("slab_residual", inputs, [rows, lower], compiled=False)
+        self.tangent = PointwiseFunction("slab_tangent", inputs, [rows, jacobian, lower], compiled=False)
 
     def __call__(self, X, V, up, h_s, h_t, below, with_tangent):
         """The slab's residual rows ``t_1 .. t_n`` (without the known terms), and its band blocks.
