@@ -23,10 +23,8 @@ from flexible.spacetime import (
     SpaceTimeSystem,
     newton,
     NewtonError,
-    BlockForwardSubstitution,
-    DirectSolver,
 )
-from flexible.spacetime.march import SingularBlockError
+from flexible.spacetime.newton import SingularBlockError
 from flexible.spacetime.recursive import SpaceStepping, contact_forces
 from flexible.waves import element_wave_speeds, march_amplification, travel_time
 
@@ -361,6 +359,8 @@ def _solve_stfem(options, prep, linear_solver=None):
                 "total_iterations": int(sum(slabs["iterations"])),
             }
         else:
+            from flexible.spacetime.march import BlockForwardSubstitution, DirectSolver
+
             solver = BlockForwardSubstitution(system.block_ranges()) if which == "march" else DirectSolver()
             z, info = newton(
                 system.jacobian,

@@ -9,9 +9,8 @@ exactly by the space-time solution.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.linalg.lapack import dgbtrf, dgbtrs
 
+from flexible.banded import BandLU
 from flexible.spacetime.elements import gauss_01
 from flexible.spacetime.newton import newton, NewtonError
 
@@ -90,6 +89,8 @@ def internal_force(model, s, X, with_tangent=False, per_element=False, free=None
     size = (n_el + 1) * m
     if free is not None:
         return F, BandedTangent(Ke.ravel(), rows, cols, free, 2 * m - 1)
+    import scipy.sparse as sp  # the banded tangent above is what the equilibrium takes
+
     K = sp.csr_matrix((Ke.ravel(), (rows, cols)), shape=(size, size))
     return F, K
 
@@ -161,15 +162,11 @@ class _RegularisedLU:
         mu = self.mu_rel * max(abs(K.diagonal()).max(), 1e-300)
         ab = K.ab.copy()
         ab[2 * K.kl] += mu
-        self._lu, self._piv, info = dgbtrf(ab, K.kl, K.kl)
-        if info < 0:
-            raise RuntimeError(f"LAPACK gbtrf: argument {-info} is invalid")
-        self._kl = K.kl
+        self._lu = BandLU(ab, K.kl, K.kl)
         return self
 
     def solve(self, rhs):
-        x, info = dgbtrs(self._lu, self._kl, self._kl, rhs, self._piv)
-        return x
+        return self._lu.solve(rhs)
 
 
 def static_equilibrium(model, n_elements, anchor=None, direction=None, t=0.0, tol=1e-12, max_load_steps=64, held=None):

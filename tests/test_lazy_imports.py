@@ -35,7 +35,7 @@ NOT_FOR_A_PLAN = (
     "flexible.characteristics",
     "flexible.spacetime.product",
     "flexible.sequential",
-    "scipy.sparse.csgraph",  # the block march orders its blocks; space stepping does not
+    "scipy.sparse",  # the simultaneous solvers' sparse LU; the space stepping works on bands
 )
 # no rope plan needs them; the method of characteristics interpolates its known line itself
 NOT_FOR_MOC = ("scipy.interpolate", "scipy.optimize", "scipy.special", "scipy.spatial")
@@ -77,7 +77,7 @@ def test_a_rope_plan_loads_only_what_it_uses(tmp_path, method):
         tmp_path, "ex4_24_string_line", "rope.elements=12", "time.elements=36", f"solver.method='{method}'"
     )
     modules = set(out["modules"])
-    assert {"ffcontrol.planner", "casadi", "scipy.sparse"} <= modules
+    assert {"ffcontrol.planner", "casadi", "flexible.spacetime.recursive"} <= modules
     unwanted = NOT_FOR_A_PLAN if method != "moc" else tuple(n for n in NOT_FOR_A_PLAN if "characteristics" not in n)
     assert _loaded(modules, unwanted) == []
     assert _loaded(modules, NOT_FOR_MOC) == []

@@ -219,9 +219,9 @@ class Continuum(Kind):
 
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY
     verify_unit = "segments"
-    # the planner's own imports bring the rest; the block march of solver.method = "stfem" loads this
-    # when it first orders its blocks, so the bench imports it before the clock as it did before
-    plan_modules = ("scipy.sparse.csgraph",)
+    # the simultaneous solvers (solver.method = "stfem") load SciPy's sparse LU and graph ordering when
+    # they first run, an interpreted space stepping LAPACK; the bench imports them before the clock
+    plan_modules = ("flexible.spacetime.march", "scipy.sparse.csgraph", "scipy.linalg.lapack")
 
     @property
     def table(self):

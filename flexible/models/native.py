@@ -76,6 +76,7 @@ def library_path(function, extra="", name=None):
     Parameters
     ----------
     function : casadi.Function or list of casadi.Function
+        May be empty for a library of ``extra`` alone.
     extra : str, optional
         C code compiled with the functions.
     name : str, optional
@@ -85,11 +86,14 @@ def library_path(function, extra="", name=None):
     -------
     pathlib.Path
     """
-    import casadi as ca
-
     functions = function if isinstance(function, (list, tuple)) else [function]
     key = hashlib.sha256()
-    for part in [f.serialize() for f in functions] + [extra, ca.__version__, " ".join(FLAGS), sys.platform]:
+    parts = [f.serialize() for f in functions]
+    if functions:  # generated code changes with CasADi's version; code of ours alone does not
+        import casadi as ca
+
+        parts.append(ca.__version__)
+    for part in parts + [extra, " ".join(FLAGS), sys.platform]:
         key.update(part.encode())
     return cache_dir() / f"{name or functions[0].name()}-{key.hexdigest()[:24]}.so"
 
@@ -100,11 +104,12 @@ class NativeBuild:
     Parameters
     ----------
     function : casadi.Function or list of casadi.Function
-        A function of one point, or several that ``extra`` calls by their names.
+        A function of one point, or several that ``extra`` calls by their names, or none (an empty
+        list) for a library of ``extra`` alone.
     extra : str, optional
         C code of ours appended to the generated file.
     name : str, optional
-        The library's name in the cache (default the first function's).
+        The library's name in the cache (default the first function's; required without functions).
 
     Attributes
     ----------
@@ -114,6 +119,8 @@ class NativeBuild:
 
     def __init__(self, function, extra="", name=None):
         functions = function if isinstance(function, (list, tuple)) else [function]
+        if not functions and not (extra and name):
+            raise ValueError("a library without CasADi functions needs its C code and a name")
         self.name = name or functions[0].name()
         self.path = None
         self._process = None
@@ -193,15 +200,16 @@ def _writable(folder):
 
 def _start(function, path, cc, extra=""):
     """Write the C file and start the compiler, detached: it finishes even if this process ends first."""
-    import casadi as ca
-
     functions = function if isinstance(function, (list, tuple)) else [function]
     work = Path(tempfile.mkdtemp(prefix="build-", dir=path.parent))
-    source = work / f"{functions[0].name()}.c"
-    generator = ca.CodeGenerator(source.name, {"with_header": False})
-    for f in functions:
-        generator.add(f)
-    generator.generate(f"{work}{os.sep}")
+    source = work / f"{path.stem.rsplit('-', 1)[0]}.c"
+    if functions:
+        import casadi as ca
+
+        generator = ca.CodeGenerator(source.name, {"with_header": False})
+        for f in functions:
+            generator.add(f)
+        generator.generate(f"{work}{os.sep}")
     if extra:
         with open(source, "a") as out:
             out.write(extra)

@@ -26,7 +26,6 @@ stepping (:mod:`flexible.spacetime.recursive`) exploit.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
 from flexible.spacetime.elements import difference_bands, mass_bands
 
@@ -552,6 +551,8 @@ class SpaceTimeSystem:
             keep = self._stencil_keep
             vals = np.concatenate([self._const_vals, (self._stencil(Ke) + SQ).ravel()[keep], SV.ravel()[keep]])
         n = self.size_full
+        import scipy.sparse as sp  # only the simultaneous solvers assemble the whole matrix
+
         J = sp.csr_matrix((vals[self._order], self._indices, self._indptr), shape=(n, n))
         if not self.complete:
             J = J[self._rows_keep][:, self._cols_keep]

@@ -6,7 +6,7 @@ a banded LU and a dozen small array operations, each costing more in call overhe
 arithmetic.  :func:`compiled_slab` puts the whole iteration of a slab into C: the C code CasADi
 generates for the kernel's two functions (one time element, with and without its Jacobian) and a
 short Newton loop of ours that calls them for every time element, assembles the slab's residual and
-its band matrix, factors it by LU with partial pivoting and backtracks as the Python loop does.  It is
+its band matrix, factors it by LU with partial pivoting (:data:`flexible.banded.BAND_LU_C`) and backtracks as the Python loop does.  It is
 compiled and cached like the model's other functions (:mod:`flexible.models.native`), and until it is
 there, and without a compiler, the Python loop runs.  Both loops make the same decisions on the same
 equations; their results agree to round-off (tested).
@@ -18,12 +18,13 @@ import ctypes
 
 import numpy as np
 
+from flexible.banded import BAND_LU_C
 from flexible.models.native import NativeBuild
 
 # The Newton loop of one slab.  Unknowns per time node j = 1..nt: (q, v) of the line, 2m numbers;
 # element k (k = 0..nt-1) joins nodes k and k+1.  The band matrix is LAPACK's gbtrf storage, column
 # major, kl = ku = 4m - 1, ldab = 2 kl + ku + 1.
-_NEWTON = r"""
+_NEWTON = BAND_LU_C + r"""
 #include <math.h>
 #include <string.h>
 
@@ -95,46 +96,6 @@ static double slab_eval(slab_t* s, double* R, double* ab, int with_tangent) {
     if (!isfinite(worst)) break;
   }
   return worst;
-}
-
-/* LU with partial pivoting of a band matrix in gbtrf storage (LAPACK's gbtf2); 0, or 1 if singular */
-static int band_lu(double* ab, int n, int kl, int ku, int* ipiv) {
-  int ldab = 2 * kl + ku + 1, kv = ku + kl, j, i, c, ju = 0, singular = 0;
-#define AB(row, col) ab[(kv + (row) - (col)) + (col) * ldab]
-  for (j = 0; j < n; j++) {
-    int km = (kl < n - 1 - j) ? kl : n - 1 - j, jp = 0;
-    double big = fabs(AB(j, j));
-    for (i = 1; i <= km; i++)
-      if (fabs(AB(j + i, j)) > big) { big = fabs(AB(j + i, j)); jp = i; }
-    ipiv[j] = j + jp;
-    if (AB(j + jp, j) == 0.0) { singular = 1; continue; }
-    int last = j + ku + jp; if (last > n - 1) last = n - 1; if (last > ju) ju = last;
-    if (jp != 0)
-      for (c = j; c <= ju; c++) { double t = AB(j, c); AB(j, c) = AB(j + jp, c); AB(j + jp, c) = t; }
-    double piv = AB(j, j);
-    for (i = 1; i <= km; i++) AB(j + i, j) /= piv;
-    for (c = j + 1; c <= ju; c++) {
-      double u = AB(j, c);
-      if (u != 0.0)
-        for (i = 1; i <= km; i++) AB(j + i, c) -= AB(j + i, j) * u;
-    }
-  }
-  return singular;
-}
-
-static void band_solve(const double* ab, int n, int kl, int ku, const int* ipiv, double* b) {
-  int ldab = 2 * kl + ku + 1, kv = ku + kl, j, i;
-  for (j = 0; j < n; j++) {
-    int km = (kl < n - 1 - j) ? kl : n - 1 - j;
-    if (ipiv[j] != j) { double t = b[j]; b[j] = b[ipiv[j]]; b[ipiv[j]] = t; }
-    for (i = 1; i <= km; i++) b[j + i] -= AB(j + i, j) * b[j];
-  }
-  for (j = n - 1; j >= 0; j--) {
-    b[j] /= AB(j, j);
-    int top = j - kv; if (top < 0) top = 0;
-    for (i = top; i < j; i++) b[i] -= AB(i, j) * b[j];
-  }
-#undef AB
 }
 
 /* Newton with backtracking on one slab (as SpaceStepping.solve).  Q, V: (nt + 1) x m, the line t_0

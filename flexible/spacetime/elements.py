@@ -22,7 +22,6 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 
 def gauss_01(n):
@@ -312,6 +311,8 @@ def band_matrix(bands, first_row=0):
     -------
     scipy.sparse.csr_matrix, shape (n + 1 - first_row, n + 1)
     """
+    import scipy.sparse as sp  # the simultaneous solvers' matrices; the space stepping works on bands
+
     n = len(bands) - 1
     node = np.arange(first_row, n + 1)
     rows, cols, vals = [], [], []

@@ -25,9 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.linalg.lapack import dgbsv
 
-
-class SingularBlockError(RuntimeError):
-    """A diagonal block of the block forward substitution could not be factorised."""
+from flexible.spacetime.newton import SingularBlockError
 
 
 class BlockForwardSubstitution:

@@ -26,6 +26,10 @@ class NewtonError(RuntimeError):
         self.z = z
 
 
+class SingularBlockError(RuntimeError):
+    """A diagonal block of the block forward substitution could not be factorised."""
+
+
 def newton(jacobian, residual, z0, linear_solver, tol=1e-10, max_iterations=25, backtrack=8, atol=0.0, scale=None):
     """Solve ``R(z) = 0`` by Newton's method with backtracking.
 

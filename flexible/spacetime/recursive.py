@@ -34,8 +34,8 @@ import functools
 import time
 
 import numpy as np
-from scipy.linalg.lapack import dgbsv, dgttrf, dgttrs
 
+from flexible.banded import BandLU
 from flexible.semidiscrete import internal_force as semidiscrete_force
 from flexible.spacetime.elements import difference_bands, element_weights, lapack_bands, mass_bands
 from flexible.spacetime.newton import NewtonError
@@ -132,11 +132,10 @@ class SpaceStepping:
         blocks[:, :, m:, m:] = -self.M[:, :, None, None] * eye
 
     def _solve(self, blocks, rhs):
-        ab = self._band(blocks)
-        _, _, y, info = dgbsv(self.kl, self.ku, ab, rhs, overwrite_ab=1, overwrite_b=0)
-        if info != 0:
-            raise NewtonError(f"the slab matrix is singular (LAPACK gbsv info {info})")
-        return y
+        lu = BandLU(self._band(blocks), self.kl, self.ku)
+        if lu.singular:
+            raise NewtonError("the slab matrix is singular (a zero pivot in its LU factors)")
+        return lu.solve(rhs)
 
     # -- residuals of one slab -----------------------------------------------
     def _pack(self, Q, V):
@@ -361,9 +360,8 @@ def _rate(y, h):
 def _time_mass_lu(h_t, nt):
     """LU factors of ``M_t`` (rows and columns ``t_1 .. t_n``), and its coefficient of the column ``t_0``."""
     M_t = mass_bands(h_t, nt)[1:]
-    ab = lapack_bands(M_t)
-    dl, d, du, du2, ipiv, info = dgttrf(ab[2, :-1].copy(), ab[1].copy(), ab[0, 1:].copy())
-    return (dl, d, du, du2, ipiv), M_t[0, 0]
+    ab = np.vstack([np.zeros((1, nt)), lapack_bands(M_t)])  # gbtrf storage: one row for the fill-in
+    return BandLU(ab, 1, 1), M_t[0, 0]
 
 
 def _static_element_forces(system, x0):
@@ -436,6 +434,6 @@ def contact_forces(system, X, V, lines=None, lower_force=None):
     f0[lines == 0] = system.f0
     lu, first = _time_mass_lu(mesh.h_t, nt)
     rhs[0] -= first * f0  # the column t_0 of M_t holds the known f0
-    f, info = dgttrs(*lu, rhs.reshape(nt, -1))
+    f = lu.solve(rhs.reshape(nt, -1))
     f = f.reshape(rhs.shape)
     return np.concatenate([f0[None], f], axis=0)
