@@ -96,17 +96,14 @@ def _library():
         lib = _build().load_library()
         if lib is None:
             return None
-        d, i, ip = ctypes.POINTER(ctypes.c_double), ctypes.c_int, ctypes.POINTER(ctypes.c_int)
-        lib.ff_band_lu.argtypes = [d, i, i, i, ip]
+        # raw addresses: the solves are small, and typed pointers would cost more than some of them
+        v, i = ctypes.c_void_p, ctypes.c_int
+        lib.ff_band_lu.argtypes = [v, i, i, i, v]
         lib.ff_band_lu.restype = i
-        lib.ff_band_solve.argtypes = [d, i, i, i, ip, d, i]
+        lib.ff_band_solve.argtypes = [v, i, i, i, v, v, i]
         lib.ff_band_solve.restype = None
         _functions = (lib.ff_band_lu, lib.ff_band_solve)
     return _functions
-
-
-def _doubles(a):
-    return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
 class BandLU:
@@ -136,7 +133,7 @@ class BandLU:
         if self.compiled:
             self._lu = np.array(ab, dtype=float, order="F")
             self._piv = np.empty(self.n, dtype=np.intc)
-            flag = functions[0](_doubles(self._lu), self.n, self.kl, self.ku, self._piv.ctypes.data_as(ctypes.POINTER(ctypes.c_int)))
+            flag = functions[0](self._lu.ctypes.data, self.n, self.kl, self.ku, self._piv.ctypes.data)
             self.singular = bool(flag)
         else:
             from scipy.linalg.lapack import dgbtrf
@@ -165,13 +162,5 @@ class BandLU:
             return x
         # each right-hand side contiguous: the transpose of b in C order
         x = np.array(b.reshape(self.n, -1).T, order="C")
-        _library()[1](
-            _doubles(self._lu),
-            self.n,
-            self.kl,
-            self.ku,
-            self._piv.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-            _doubles(x),
-            x.shape[0],
-        )
+        _library()[1](self._lu.ctypes.data, self.n, self.kl, self.ku, self._piv.ctypes.data, x.ctypes.data, x.shape[0])
         return x.T.reshape(b.shape)

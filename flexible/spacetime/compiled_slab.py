@@ -15,6 +15,7 @@ equations; their results agree to round-off (tested).
 from __future__ import annotations
 
 import ctypes
+import threading
 
 import numpy as np
 
@@ -24,7 +25,9 @@ from flexible.models.native import NativeBuild
 # The Newton loop of one slab.  Unknowns per time node j = 1..nt: (q, v) of the line, 2m numbers;
 # element k (k = 0..nt-1) joins nodes k and k+1.  The band matrix is LAPACK's gbtrf storage, column
 # major, kl = ku = 4m - 1, ldab = 2 kl + ku + 1.
-_NEWTON = BAND_LU_C + r"""
+_NEWTON = (
+    BAND_LU_C
+    + r"""
 #include <math.h>
 #include <string.h>
 
@@ -140,6 +143,7 @@ CASADI_SYMBOL_EXPORT int slab_newton(int nt, int m, const double* par, double* Q
   return status;
 }
 """
+)
 
 
 def compiled_slab(kernel):
@@ -195,6 +199,7 @@ class CompiledSlab:
         functions = [kernel.tangent.function, kernel.residual.function]
         self._function = None
         self._build = None
+        self._work = {}
         if all(f.sz_arg() <= 16 and f.sz_res() <= 16 for f in functions):  # the loop's pointer arrays
             self._build = NativeBuild(functions, _NEWTON, "slab_newton")
 
@@ -202,6 +207,7 @@ class CompiledSlab:
         """The picklable state: without the loaded library's function (the receiver loads it from the cache)."""
         state = self.__dict__.copy()
         state["_function"] = None
+        state["_work"] = {}
         return state
 
     @property
@@ -211,26 +217,30 @@ class CompiledSlab:
             lib = self._build.load_library()
             if lib is not None:
                 fn = lib.slab_newton
-                d, i = ctypes.POINTER(ctypes.c_double), ctypes.c_int
-                fn.argtypes = [
-                    i,
-                    i,
-                    d,
-                    d,
-                    d,
-                    d,
-                    d,
-                    ctypes.c_double,
-                    i,
-                    d,
-                    d,
-                    ctypes.POINTER(ctypes.c_int),
-                    ctypes.POINTER(ctypes.c_longlong),
-                    d,
-                ]
+                # raw addresses (c_void_p) for the arrays: a slab is solved in well under a
+                # millisecond, and building typed pointers for every argument costs a noticeable part
+                v, i = ctypes.c_void_p, ctypes.c_int
+                fn.argtypes = [i, i, v, v, v, v, v, ctypes.c_double, i, v, v, v, v, v]
                 fn.restype = ctypes.c_int
                 self._function = fn
         return self._function is not None
+
+    def _buffers(self, nt):
+        """The work arrays of ``nt`` time elements, made once per size and thread (a stepping reuses them
+        in every slab; ropes planned in threads at once must not share them)."""
+        key = (nt, threading.get_ident())
+        cached = self._work.get(key)
+        if cached is None:
+            m = self.kernel.m
+            doubles, ints = workspace(self.kernel, nt)
+            arrays = (
+                np.empty(doubles),
+                np.empty(2 * nt * m, dtype=np.intc),
+                np.empty(max(ints, 1), dtype=np.longlong),
+                np.empty(2),
+            )
+            cached = self._work[key] = (arrays, tuple(a.ctypes.data for a in arrays))
+        return cached
 
     def solve(self, Q, V, up, fixed, par, limit, max_iterations):
         """Newton on one slab, with the Python loop's stopping rule and backtracking.
@@ -262,33 +272,25 @@ class CompiledSlab:
             The element row's force on the line at its solution.
         """
         nt, m = len(Q) - 1, self.kernel.m
-        doubles, ints = workspace(self.kernel, nt)
-        work = np.empty(doubles)
-        ipiv = np.empty(2 * nt * m, dtype=np.intc)
-        iw = np.empty(max(ints, 1), dtype=np.longlong)
+        for a in (Q, V):
+            if not (a.flags.c_contiguous and a.dtype == np.float64):
+                raise ValueError("Q and V are overwritten in place: they must be C-contiguous float arrays")
+        (work, ipiv, iw, out), addresses = self._buffers(nt)
         lower = np.empty((nt, m))
-        out = np.empty(2)
         up = np.ascontiguousarray(up, float)
         fixed = np.ascontiguousarray(fixed, float)
         par = np.ascontiguousarray(par, float)
-
-        def p(a):
-            return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
-
         status = self._function(
             nt,
             m,
-            p(par),
-            p(Q),
-            p(V),
-            p(up),
-            p(fixed),
+            par.ctypes.data,
+            Q.ctypes.data,
+            V.ctypes.data,
+            up.ctypes.data,
+            fixed.ctypes.data,
             float(limit),
             int(max_iterations),
-            p(lower),
-            p(work),
-            ipiv.ctypes.data_as(ctypes.POINTER(ctypes.c_int)),
-            iw.ctypes.data_as(ctypes.POINTER(ctypes.c_longlong)),
-            p(out),
+            lower.ctypes.data,
+            *addresses,
         )
         return status, int(out[0]), float(out[1]), lower

@@ -364,17 +364,36 @@ def _time_mass_lu(h_t, nt):
     return BandLU(ab, 1, 1), M_t[0, 0]
 
 
-def _static_element_forces(system, x0):
-    """Each element's static internal forces at its two nodes on the initial line, shape (n_s, 2, m).
+class _ContactTerms:
+    """What the contact forces of a system share for every line and every slab: the body force's
+    share of a node, the time mass's LU, and the static balance of each element on the initial line."""
 
-    The initial line is the same for every slab of a stepping, so they are computed once per system.
-    """
-    cached = getattr(system, "_static_forces", None)
-    if cached is not None and np.array_equal(cached[0], x0):
-        return cached[1]
-    forces = semidiscrete_force(system.model, system.mesh.s, x0, per_element=True)
-    system._static_forces = (np.array(x0), forces)
-    return forces
+    def __init__(self, system):
+        mesh, model = system.mesh, system.model
+        share = element_weights(mesh.h_s)[0]  # int N_a ds of one node of an element
+        self.share_body = share * model.body_force
+        self.own_body = self.share_body[None, :] * mesh.time_weights()[:, None]
+        self.lu, self.first = _time_mass_lu(mesh.h_t, mesh.n_t)
+        self._x0 = None
+
+    @classmethod
+    def of(cls, system):
+        """The terms of ``system``, made at its first contact force."""
+        terms = system.__dict__.get("_contact_terms")
+        if terms is None:
+            terms = system.__dict__["_contact_terms"] = cls(system)
+        return terms
+
+    def static_balance(self, system, x0):
+        """``share * b - F_static`` at both nodes of each element on the initial line, shape (n_s, 2, m).
+
+        The initial line is the same for every slab of a stepping, so it is computed once per line ``x0``.
+        """
+        if self._x0 is None or not np.array_equal(self._x0, x0):
+            forces = semidiscrete_force(system.model, system.mesh.s, x0, per_element=True)
+            self._balance = self.share_body - forces
+            self._x0 = np.array(x0)
+        return self._balance
 
 
 def contact_forces(system, X, V, lines=None, lower_force=None):
@@ -406,10 +425,9 @@ def contact_forces(system, X, V, lines=None, lower_force=None):
         ``s' < s_i``.
     """
     mesh, model = system.mesh, system.model
-    hs, nt, ns, m = mesh.h_s, mesh.n_t, mesh.n_s, model.n_fields
+    hs, ns, m = mesh.h_s, mesh.n_s, model.n_fields
     lines = np.arange(ns + 1) if lines is None else np.asarray(lines)
-    share = element_weights(hs)[0]  # int N_a ds of one node of an element
-    own_body = share * model.body_force[None, :] * mesh.time_weights()[:, None]
+    k = _ContactTerms.of(system)
     # every line at once: line i < n_s by the element row above it (its lower node), line n_s by the
     # last row (its upper node)
     lower = lines < ns
@@ -427,13 +445,11 @@ def contact_forces(system, X, V, lines=None, lower_force=None):
     else:  # the nodal momenta of SpaceTimeSystem.inertia_terms
         pi, tx = (q.reshape(X.shape) for q in model.momentum(X.reshape(-1, m), V.reshape(-1, m)))
         inertia = mesh.time_derivative(a * pi[e] + b * pi[e + 1]) - mesh.time_mass(a * tx[e] + b * tx[e + 1])
-    static = _static_element_forces(system, X[:, 0])[e, np.where(lower, 0, 1)]
     sign = np.where(lower, -1.0, 1.0)[:, None, None]
-    rhs = (sign * (inertia + row - own_body)).transpose(1, 0, 2)  # (n_t, k, m)
-    f0 = -sign[:, 0] * (share * model.body_force - static)
+    rhs = (sign * (inertia + row - k.own_body)).transpose(1, 0, 2)  # (n_t, k, m)
+    f0 = -sign[:, 0] * k.static_balance(system, X[:, 0])[e, np.where(lower, 0, 1)]
     f0[lines == 0] = system.f0
-    lu, first = _time_mass_lu(mesh.h_t, nt)
-    rhs[0] -= first * f0  # the column t_0 of M_t holds the known f0
-    f = lu.solve(rhs.reshape(nt, -1))
+    rhs[0] -= k.first * f0  # the column t_0 of M_t holds the known f0
+    f = k.lu.solve(rhs.reshape(mesh.n_t, -1))
     f = f.reshape(rhs.shape)
     return np.concatenate([f0[None], f], axis=0)
