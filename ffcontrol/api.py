@@ -28,7 +28,9 @@ def plan(scene, **options):
     -------
     Plan
         With the members of :class:`ffcontrol.plan_protocol.Plan` (``t``, ``u``, ``u_names``,
-        ``stats``, ``arrays()``, ``summary()``, ``verification``).
+        ``stats``, ``arrays()``, ``summary()``, ``verification``) and ``limits``: how it meets the
+        scene's ``[limits]`` (:class:`ffcontrol.limits.LimitReport`, None without limits).  A plan
+        that violates a limit is returned all the same; ``plan.limits.passed`` says so.
 
     Raises
     ------
@@ -47,7 +49,11 @@ def plan(scene, **options):
         executor=options.get("executor"),
         linear_solver=options.get("linear_solver"),
     )
-    return kind.plan(scene, **options)
+    result = kind.plan(scene, **options)
+    from ffcontrol.limits import judge
+
+    result.limits = judge(kind, result, scene)
+    return result
 
 
 def verify(result, scene=None, elements=None, steps=None, options=None):

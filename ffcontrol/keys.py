@@ -27,7 +27,8 @@ class Key:
         Type of the value, as :func:`check_value` checks it: ``float``, ``int``, ``bool``, ``str``,
         ``choice``, ``names`` (distinct names from ``choices``), ``vector`` (a position-sized list;
         three components for an ``.axis``), ``vector2``, ``vector6``, ``int2``, ``points`` (four
-        points in 3-D), ``pair`` (a number or two) or ``inertia`` (a number or a 3 x 3 tensor).
+        points in 3-D), ``pair`` (a number or two), ``triple`` (a number or three) or ``inertia`` (a
+        number or a 3 x 3 tensor).
     default : object
         Value of an absent key that is not required (None: no value).
     doc : str
@@ -335,6 +336,16 @@ def check_value(key, value, dim):
             if key.positive and v < SMALLEST:
                 raise SceneError(f"{p}: must be at least {SMALLEST:g}, in SI units (got {value!r})")
         value = items[0] if not isinstance(value, list) else items
+    elif key.kind == "triple":
+        # one number for all three (joints of the arm), or one each
+        items = value if isinstance(value, list) else [value]
+        if len(items) not in (1, 3):
+            raise SceneError(f"{p}: must be a number or a list of three numbers (got {value!r})")
+        items = [number(v, "a number or a list of three numbers") for v in items]
+        for v in items:
+            if key.positive and not v >= SMALLEST:
+                raise SceneError(f"{p}: must be > 0, at least {SMALLEST:g} in SI units (got {value!r})")
+        value = items[0] if not isinstance(value, list) else items
     elif key.kind == "inertia":
         # a moment of inertia, or a 3 x 3 inertia tensor in a body's frame
         if isinstance(value, list):
@@ -515,6 +526,44 @@ TAIL = [
     Key("output.snapshots", "int", 9, "Rope configurations in the snapshot plot.", minimum=2, maximum=100),
     Key("output.verify", "bool", False, "Verify the plan by forward simulation (same as --verify)."),
     Key("output.animate", "bool", False, "Write animation.html (same as --animate)."),
+    *[
+        Key(path, kind, None, doc, unit, positive=kind != "float" or not path.endswith("_min"), nonnegative=True)
+        for path, kind, unit, doc in (
+            (
+                "limits.force_max",
+                "float",
+                "N",
+                "Largest magnitude of each applied force (each rope's top, a beam's end force); a larger "
+                "peak refuses the plan (exit code 3; `--keep-infeasible` writes it).",
+            ),
+            (
+                "limits.tension_min",
+                "float",
+                "N",
+                "Least tension anywhere in each rope, at every time node; above 0 it keeps a margin against slack.",
+            ),
+            ("limits.tension_max", "float", "N", "Largest tension anywhere in each rope."),
+            (
+                "limits.pull_min",
+                "float",
+                "N",
+                "Least pull of each rope on the body (the force at its attachment), at every time node.",
+            ),
+            ("limits.moment_max", "float", "N m", "Largest magnitude of the moment applied at a beam's end."),
+            (
+                "limits.torque_max",
+                "triple",
+                "N m",
+                "Largest magnitude of each joint torque of the arm (A, B, C): one value for all, or three.",
+            ),
+            (
+                "limits.joint_speed_max",
+                "triple",
+                "rad/s",
+                "Largest magnitude of each joint speed of the arm (A, B, C): one value for all, or three.",
+            ),
+        )
+    ],
 ]
 
 #: the keys of every kind
@@ -538,6 +587,9 @@ CONTINUUM_1D = (
     "verify.spectral_radius",
 )
 GRAVITY = ("gravity",)
+# the limits a plan of a kind is judged against (ffcontrol.limits), by what its actuators and ropes do
+ROPE_LIMITS = ("limits.force_max", "limits.tension_min", "limits.tension_max")
+BEAM_LIMITS = ("limits.force_max", "limits.moment_max")
 TRAJECTORY = ("trajectory",)
 POSE = ("pose",)
 

@@ -103,7 +103,16 @@ class Plan(Protocol):
 
 
 class PlanMethods:
-    """What every plan class does the same way: verify itself and write its folder."""
+    """What every plan class does the same way: verify itself and write its folder.
+
+    Attributes
+    ----------
+    limits : ffcontrol.limits.LimitReport or None
+        How the plan meets the scene's ``[limits]`` (None: the scene sets none, or the plan was not
+        judged); ``summary.json`` holds it under ``"limits"``.
+    """
+
+    limits = None
 
     def verify(self, scene=None, elements=None, steps=None, options=None):
         """Prove the plan by its kind's forward simulation and judge it against its tolerance.

@@ -60,7 +60,10 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     verified = result.verification is not None and result.verification.failure is None
     evidence = _finite("verification.npz", result.verification.arrays()) if verified else None
     try:
-        summary = json.dumps(result.summary(), indent=2, allow_nan=False) + "\n"
+        summary = result.summary()
+        if getattr(result, "limits", None) is not None:
+            summary["limits"] = result.limits.summary()
+        summary = json.dumps(summary, indent=2, allow_nan=False) + "\n"
     except ValueError:
         raise PlanError("the plan's summary holds a value that is not finite; nothing written") from None
     with atomic_directory(directory) as (tmp, written):

@@ -88,6 +88,12 @@ def build_parser():
     )
     pp.add_argument("--animate", action="store_true", help="write animation.html (self-contained, offline)")
     pp.add_argument(
+        "--keep-infeasible",
+        action="store_true",
+        help="write a plan that violates a limit of the scene's [limits] anyway (summary.json says "
+        "limits.passed = false; the exit code is still 3)",
+    )
+    pp.add_argument(
         "--workers", type=_integer(1), help="parallel rope solves of a transport scene, >= 1 (solver.workers)"
     )
     pp.add_argument(

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ffcontrol.cli import EXIT_VERIFY
+from ffcontrol.cli import EXIT_PLAN, EXIT_VERIFY
 
 
 def _out_dir(args, scene):
@@ -111,7 +111,9 @@ def plan_command(args):
     Returns
     -------
     int
-        0, or 4 if the forward verification failed (the results are written all the same).
+        0; 4 if the forward verification failed (the results are written all the same); 3 if the
+        plan violates a limit of the scene (raised before anything is written, or returned after
+        writing with ``--keep-infeasible``).
     """
     from ffcontrol import kinds
     from ffcontrol.memory import require_fits
@@ -126,14 +128,32 @@ def plan_command(args):
     if args.animate or scene.get("output.animate"):
         kind.refuse_animation()
     result = kind.plan(scene, workers=args.workers, executor=args.executor)
+    from ffcontrol.limits import LimitError, judge
+
+    result.limits = judge(kind, result, scene)
+    infeasible = result.limits is not None and not result.limits.passed
+    if infeasible and not args.keep_infeasible:
+        for line in result.limits.lines():
+            print(line)
+        raise LimitError(f"{result.limits.violation()}; nothing written (--keep-infeasible writes the plan)")
     written = _verify_and_write(result, scene, args)
     for line in kind.report(result, scene):
         print(line)
+    if result.limits is not None:
+        for line in result.limits.lines():
+            print(line)
     ver = result.verification
     if ver is not None and ver.failure is None:
         for line in kind.verification_report(result, ver):
             print(line)
-    return _finish(result, written)
+    code = _finish(result, written)
+    if infeasible:
+        print(
+            f"ffcontrol: cannot plan within the limits: {result.limits.violation()}; written all the same",
+            file=sys.stderr,
+        )
+        return EXIT_PLAN
+    return code
 
 
 def check_command(args):

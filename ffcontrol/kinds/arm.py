@@ -85,6 +85,22 @@ class Arm(Kind):
     name = "arm"
     summary = "the rotational `arm` of Sec. 5.2 (two rigid links and a beam)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED
+    uses += ("limits.torque_max", "limits.joint_speed_max")
+
+    def limit_measures(self, plan):
+        import numpy as np
+
+        from ffcontrol.limits import Measure
+
+        out = []
+        for j, joint in enumerate("ABC"):
+            torque, speed = np.abs(plan.u[:, j]), np.abs(plan.qd[:, j])
+            out.append(Measure("limits.torque_max", f"the torque at joint {joint}", "N m", plan.t, torque, component=j))
+            out.append(
+                Measure("limits.joint_speed_max", f"the speed of joint {joint}", "rad/s", plan.t, speed, component=j)
+            )
+        return out
+
     tables = ("arm",)
     plan_modules = ("ffcontrol.arm", "ffcontrol.arm_problem", "pinocchio")
     figure_family = "ffcontrol.viz.arm_figures"

@@ -176,6 +176,21 @@ class Kind:
         """
         return []
 
+    def limit_measures(self, plan):
+        """What the scene's ``[limits]`` bound in a plan of this kind (:mod:`ffcontrol.limits`).
+
+        A kind that takes a limit key (in :attr:`uses`) returns at least one measure for it.
+
+        Parameters
+        ----------
+        plan : Plan
+
+        Returns
+        -------
+        list of ffcontrol.limits.Measure
+        """
+        return []
+
     def check(self, scene, estimate):
         """Lines ``ffcontrol check`` prints; builds nothing of the size of the plan.
 

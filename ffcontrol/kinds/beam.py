@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ffcontrol.errors import SceneError
-from ffcontrol.keys import Key
+from ffcontrol.keys import BEAM_LIMITS, Key
 from ffcontrol.kinds import continuum, register
 
 KEYS = [
@@ -98,6 +98,13 @@ class Beam(continuum.Continuum):
     tables = ("beam",)
     infer_rank = 50
     tolerance = 0.05
+    uses = continuum.Continuum.uses + BEAM_LIMITS
+
+    def limit_measures(self, plan):
+        from ffcontrol.limits import end_load_measures
+
+        return end_load_measures(plan, forces=2)
+
     nodal_fields = ("x", "y", "theta")  # the cross-section angle tells a beam from a rope
 
     def keys(self):

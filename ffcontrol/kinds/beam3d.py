@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffcontrol.errors import SceneError
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, POSE, SPACE_TIME, Key
+from ffcontrol.keys import BEAM_LIMITS, CONTINUUM_1D, GRAVITY, PLANNED, POSE, SPACE_TIME, Key
 from ffcontrol.kinds import beam, continuum, register
 
 KEYS = [
@@ -75,7 +75,13 @@ class Beam3D(continuum.Continuum):
 
     name = "beam3d"
     summary = "a spatial `beam3d` (geometrically exact, Sec. 2.2), its tip pose prescribed"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + TAKEN
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + TAKEN + BEAM_LIMITS
+
+    def limit_measures(self, plan):
+        from ffcontrol.limits import end_load_measures
+
+        return end_load_measures(plan, forces=3)
+
     verify_unit = "beam elements"
     tables = ("beam",)
     verify_modules = ("exudyn", "ffcontrol.verify.beam3d")

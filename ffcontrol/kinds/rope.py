@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from flexible.models.laws import BUILTIN_LAWS, law_factory, law_names, make_law
-from ffcontrol.keys import Key, trajectory_keys
+from ffcontrol.keys import ROPE_LIMITS, Key, trajectory_keys
 from ffcontrol.errors import SceneError
 from ffcontrol.kinds import continuum, register
 
@@ -133,6 +133,12 @@ class Rope(continuum.Continuum):
     infer_rank = 1000  # what a scene is when no other kind claims it
     tolerance = 0.03
     nodal_fields = ("x", "y", "z")  # the first d of them, for a plan that does not name its fields
+    uses = continuum.Continuum.uses + ROPE_LIMITS
+
+    def limit_measures(self, plan):
+        from ffcontrol.limits import rope_measures
+
+        return rope_measures(plan)
 
     def keys(self):
         return KEYS

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ffcontrol.errors import SceneError
 from ffcontrol.executors import check_executor
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, POSE, SMALLEST, SPACE_TIME, Key
+from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, POSE, ROPE_LIMITS, SMALLEST, SPACE_TIME, Key
 from ffcontrol.kinds import register, rope
 from ffcontrol.kinds.base import Kind
 
@@ -124,7 +124,20 @@ class Transport(Kind):
 
     name = "transport"
     summary = "the cooperative `transport` of a rigid body by four ropes (Sec. 5.1)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED + ROPE_LIMITS + ("limits.pull_min",)
+
+    def limit_measures(self, plan):
+        import numpy as np
+
+        from ffcontrol.limits import Measure, rope_measures
+
+        out = []
+        for k, r in enumerate(plan.ropes):
+            out += rope_measures(r)
+            pull = np.linalg.norm(plan.contact[:, k], axis=1)  # the force rope k applies to the body
+            out.append(Measure("limits.pull_min", f"the pull of {r.name} on the body", "N", plan.t, pull, lower=True))
+        return out
+
     tables = ("body",)
     plan_modules = ("ffcontrol.cascade",)
     figure_family = "ffcontrol.viz.transport_figures"
