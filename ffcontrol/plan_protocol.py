@@ -110,9 +110,13 @@ class PlanMethods:
     limits : ffcontrol.limits.LimitReport or None
         How the plan meets the scene's ``[limits]`` (None: the scene sets none, or the plan was not
         judged); ``summary.json`` holds it under ``"limits"``.
+    fastest : ffcontrol.fastest.Fastest or None
+        The search that found this plan's duration (``ffcontrol fastest``); ``summary.json`` holds
+        it under ``"fastest"``.
     """
 
     limits = None
+    fastest = None
 
     def verify(self, scene=None, elements=None, steps=None, options=None):
         """Prove the plan by its kind's forward simulation and judge it against its tolerance.

@@ -61,8 +61,9 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     evidence = _finite("verification.npz", result.verification.arrays()) if verified else None
     try:
         summary = result.summary()
-        if getattr(result, "limits", None) is not None:
-            summary["limits"] = result.limits.summary()
+        for part in ("limits", "fastest"):  # what judged the plan, and the search that chose it
+            if getattr(result, part, None) is not None:
+                summary[part] = getattr(result, part).summary()
         summary = json.dumps(summary, indent=2, allow_nan=False) + "\n"
     except ValueError:
         raise PlanError("the plan's summary holds a value that is not finite; nothing written") from None

@@ -10,6 +10,7 @@ from ffcontrol.cli.baseline import baseline_command
 from ffcontrol.cli.bench import bench_command
 from ffcontrol.cli.diagnose import diagnose_command
 from ffcontrol.cli.examples import examples_command
+from ffcontrol.cli.fastest import fastest_command
 from ffcontrol.cli.plan import check_command, plan_command
 from ffcontrol.cli.simulate import simulate_command
 
@@ -109,6 +110,19 @@ def build_parser():
         help="override a scene value by its dotted key (repeatable)",
     )
     pp.set_defaults(func=plan_command)
+    pf = sub.add_parser(
+        "fastest",
+        help="the shortest motion duration at which every limit of [limits] holds (to 1 %%), and its plan",
+    )
+    pf.add_argument("scene")
+    pf.add_argument("--out", help="result directory (default results/<scene name>)")
+    pf.add_argument("--plots", action="store_true", help="write PNG plots of the plan found")
+    pf.add_argument("--verify", action="store_true", help="prove the plan found by an Exudyn forward simulation")
+    pf.add_argument("--animate", action="store_true", help="write animation.html of the plan found")
+    pf.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene value (repeatable)"
+    )
+    pf.set_defaults(func=fastest_command)
     pc = sub.add_parser("check", help="validate a scene; print wave speeds, travel time, unknowns")
     pc.add_argument("scene")
     pc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")

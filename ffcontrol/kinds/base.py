@@ -36,6 +36,8 @@ class Kind:
         Whether its scenes are planned (``ffcontrol plan``) rather than only simulated.
     linear_solvers : tuple of str
         The values of ``solver.linear_solver`` it accepts, if it takes that key.
+    motion_keys : tuple of str
+        The keys of the prescribed motion's start and end (``ffcontrol fastest`` moves the end).
     """
 
     name = ""
@@ -47,6 +49,7 @@ class Kind:
     animated = True
     planned = True
     linear_solvers = ("march", "direct")
+    motion_keys = ("trajectory.t0", "trajectory.tf")
 
     # -- the scene --------------------------------------------------------------------------------
     def keys(self):

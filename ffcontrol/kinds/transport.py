@@ -125,6 +125,7 @@ class Transport(Kind):
     name = "transport"
     summary = "the cooperative `transport` of a rigid body by four ropes (Sec. 5.1)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED + ROPE_LIMITS + ("limits.pull_min",)
+    motion_keys = ("pose.t0", "pose.tf")
 
     def limit_measures(self, plan):
         import numpy as np
