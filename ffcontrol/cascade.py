@@ -118,9 +118,7 @@ class TransportPlan(PlanMethods):
             "units": "SI (m, s, kg, N)",
             "u_convention": "force applied by each actuator to the top (s = 0) of its rope, u = -n(0, t)",
             "body": {k: v for k, v in st.to_dict().items() if k != "runtime_s"},
-            "subsystems": {
-                r.name: {k: v for k, v in r.stats.to_dict().items() if k != "runtime_s"} for r in self.ropes
-            },
+            "subsystems": {r.name: r.subsystem_summary() for r in self.ropes},
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()

@@ -557,6 +557,18 @@ TAIL = [
                 "Largest magnitude of each joint torque of the arm (A, B, C): one value for all, or three.",
             ),
             (
+                "limits.carrier_speed_max",
+                "float",
+                "m/s",
+                "Largest speed of each rope's top, the path its carrier must follow (`rope.carrier.mass`).",
+            ),
+            (
+                "limits.carrier_accel_max",
+                "float",
+                "m/s^2",
+                "Largest acceleration of each rope's top, the path its carrier must follow.",
+            ),
+            (
                 "limits.joint_speed_max",
                 "triple",
                 "rad/s",
@@ -589,6 +601,7 @@ CONTINUUM_1D = (
 GRAVITY = ("gravity",)
 # the limits a plan of a kind is judged against (ffcontrol.limits), by what its actuators and ropes do
 ROPE_LIMITS = ("limits.force_max", "limits.tension_min", "limits.tension_max")
+CARRIER_LIMITS = ("limits.carrier_speed_max", "limits.carrier_accel_max")
 BEAM_LIMITS = ("limits.force_max", "limits.moment_max")
 TRAJECTORY = ("trajectory",)
 POSE = ("pose",)

@@ -250,7 +250,8 @@ def judge(kind, plan, scene):
 
 
 def rope_measures(rope, label=None):
-    """The limit measures of one rope plan: its applied force and its tension over its elements.
+    """The limit measures of one rope plan: its applied force, its tension over its elements and its
+    carrier's speed and acceleration.
 
     Parameters
     ----------
@@ -263,14 +264,19 @@ def rope_measures(rope, label=None):
     -------
     list of Measure
     """
+    from ffcontrol.carrier import Carrier
+
     name = label or rope.name
     tension = rope.problem.model.tension(rope.stretch)
     middle = 0.5 * (rope.s[1:] + rope.s[:-1])
     force = np.linalg.norm(rope.u, axis=1)
+    # the carrier's path is the top's, whatever its mass
+    carrier = rope.carrier if rope.carrier is not None else Carrier.of(rope, 0.0, np.zeros(rope.u.shape[1]))
     return [
         Measure("limits.force_max", f"the applied force of {name}", "N", rope.t, force),
         Measure("limits.tension_min", f"the tension of {name}", "N", rope.t, tension, middle, lower=True),
         Measure("limits.tension_max", f"the tension of {name}", "N", rope.t, tension, middle),
+        *carrier.measures(name),
     ]
 
 

@@ -94,6 +94,8 @@ class ContinuumPlan(PlanMethods):
         Set by :func:`ffcontrol.verify.verify` (``--verify``).
     problem : ffcontrol.problem.ContinuumProblem
         The problem it solves (its model is what the forward check simulates).
+    carrier : ffcontrol.carrier.Carrier or None
+        The carrier that moves a rope's top (``rope.carrier.mass``), if the scene has one.
     """
 
     name: str
@@ -117,6 +119,7 @@ class ContinuumPlan(PlanMethods):
     stats: ContinuumStats = None
     verification: object = None
     problem: object = None
+    carrier: object = None
 
     def arrays(self):
         """Arrays for ``result.npz``."""
@@ -134,6 +137,15 @@ class ContinuumPlan(PlanMethods):
             out[f"{self.name}.u_analytic"] = self.u_analytic
         if self.contact is not None:
             out[f"{self.name}.contact"] = self.contact
+        if self.carrier is not None:
+            out.update(self.carrier.arrays(self.name))
+        return out
+
+    def subsystem_summary(self):
+        """Its entry under ``"subsystems"`` of ``summary.json``: its statistics and checks, its carrier."""
+        out = {k: v for k, v in self.stats.to_dict().items() if k != "runtime_s"}
+        if self.carrier is not None:
+            out["carrier"] = self.carrier.summary()
         return out
 
     def summary(self):
@@ -148,7 +160,7 @@ class ContinuumPlan(PlanMethods):
             "units": "SI (m, s, kg, N)",
             "u_convention": "force (and for a beam torque) applied by the actuator at s = 0, "
             "u = -n(0, t) (and -m(0, t))",
-            "subsystems": {self.name: {k: v for k, v in st.to_dict().items() if k != "runtime_s"}},
+            "subsystems": {self.name: self.subsystem_summary()},
         }
         if self.verification is not None:
             out["verification"] = self.verification.summary()

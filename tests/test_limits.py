@@ -158,19 +158,9 @@ def test_every_limit_a_kind_takes_is_measured(stem):
     """The seam: a kind that takes a limit key measures it in its plans."""
     scene = _scene(stem)
     kind = kinds.get(scene["scene.kind"])
-    taken = {
-        k
-        for k in (
-            "limits.force_max",
-            "limits.tension_min",
-            "limits.tension_max",
-            "limits.pull_min",
-            "limits.moment_max",
-            "limits.torque_max",
-            "limits.joint_speed_max",
-        )
-        if kind.takes(k)
-    }
+    from ffcontrol.scene import SCHEMA
+
+    taken = {k.path for k in SCHEMA if k.path.startswith("limits.") and kind.takes(k.path)}
     assert taken
     plan = ffcontrol.plan(scene)
     measured = {m.key for m in kind.limit_measures(plan)}

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from flexible.models.laws import BUILTIN_LAWS, law_factory, law_names, make_law
-from ffcontrol.keys import ROPE_LIMITS, Key, trajectory_keys
+from ffcontrol.keys import CARRIER_LIMITS, ROPE_LIMITS, Key, trajectory_keys
 from ffcontrol.errors import SceneError
 from ffcontrol.kinds import continuum, register
 
 #: the rope's keys the cooperative transport and the pendulum take for their ropes
-SHARED = ("rope.law", "rope.law_parameters", "rope.EA", "rope.rhoA", "rope.L", "rope.elements")
+SHARED = ("rope.law", "rope.law_parameters", "rope.EA", "rope.rhoA", "rope.L", "rope.elements", "rope.carrier.mass")
 
 
 class _LawNames(Sequence):
@@ -114,7 +114,28 @@ KEYS = [
         when={"rope.end.kind": ("mass",)},
     ),
     *trajectory_keys("rope.end.force", "N", force=True),
+    Key(
+        "rope.carrier.mass",
+        "float",
+        None,
+        "Mass of the carrier (crane trolley, winch carriage, drone) that moves the rope's top: the result "
+        "adds its path, velocity, acceleration and drive force `<rope>.carrier.x`, `.v`, `.a`, `.f` "
+        "(docs/usage.md); 0 for a massless one.",
+        "kg",
+        nonnegative=True,
+    ),
 ]
+
+
+def attach_carrier(rope_plan, scene):
+    """Give a rope plan the carrier of ``rope.carrier.mass`` (:mod:`ffcontrol.carrier`), if the scene has one."""
+    mass = scene.get("rope.carrier.mass")
+    if mass is not None:
+        from ffcontrol.carrier import Carrier
+
+        rope_plan.carrier = Carrier.of(rope_plan, mass, scene["gravity"])
+
+
 # the force keys of the end only apply to a force end
 for _k in KEYS:
     if _k.path.startswith("rope.end.force."):
@@ -133,7 +154,12 @@ class Rope(continuum.Continuum):
     infer_rank = 1000  # what a scene is when no other kind claims it
     tolerance = 0.03
     nodal_fields = ("x", "y", "z")  # the first d of them, for a plan that does not name its fields
-    uses = continuum.Continuum.uses + ROPE_LIMITS
+    uses = continuum.Continuum.uses + ROPE_LIMITS + CARRIER_LIMITS
+
+    def plan(self, scene, workers=None, executor=None, **options):
+        result = super().plan(scene, workers=workers, executor=executor, **options)
+        attach_carrier(result, scene)
+        return result
 
     def limit_measures(self, plan):
         from ffcontrol.limits import rope_measures

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ffcontrol.errors import SceneError
 from ffcontrol.executors import check_executor
-from ffcontrol.keys import CONTINUUM_1D, GRAVITY, PLANNED, POSE, ROPE_LIMITS, SMALLEST, SPACE_TIME, Key
+from ffcontrol.keys import CARRIER_LIMITS, CONTINUUM_1D, GRAVITY, PLANNED, POSE, ROPE_LIMITS, SMALLEST, SPACE_TIME, Key
 from ffcontrol.kinds import register, rope
 from ffcontrol.kinds.base import Kind
 
@@ -124,7 +124,8 @@ class Transport(Kind):
 
     name = "transport"
     summary = "the cooperative `transport` of a rigid body by four ropes (Sec. 5.1)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED + ROPE_LIMITS + ("limits.pull_min",)
+    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED + ROPE_LIMITS + CARRIER_LIMITS
+    uses += ("limits.pull_min",)
     motion_keys = ("pose.t0", "pose.tf")
 
     def limit_measures(self, plan):
@@ -176,7 +177,10 @@ class Transport(Kind):
         from ffcontrol.cascade import plan_transport
         from ffcontrol.transport_problem import from_scene
 
-        return plan_transport(from_scene(scene, workers=workers, executor=executor, **options))
+        result = plan_transport(from_scene(scene, workers=workers, executor=executor, **options))
+        for r in result.ropes:
+            rope.attach_carrier(r, scene)
+        return result
 
     def report(self, plan, scene):
         st, sm = plan.stats, plan.summary()
