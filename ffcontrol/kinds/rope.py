@@ -128,7 +128,14 @@ KEYS = [
 
 
 def attach_carrier(rope_plan, scene):
-    """Give a rope plan the carrier of ``rope.carrier.mass`` (:mod:`ffcontrol.carrier`), if the scene has one."""
+    """Give a rope plan the carrier of ``rope.carrier.mass`` (:mod:`ffcontrol.carrier`), if the scene has one.
+
+    Parameters
+    ----------
+    rope_plan : ffcontrol.planner.ContinuumPlan
+        A rope's plan (of a rope scene, or one of a transport's); its ``carrier`` is set.
+    scene : ffcontrol.scene.Scene
+    """
     mass = scene.get("rope.carrier.mass")
     if mass is not None:
         from ffcontrol.carrier import Carrier
