@@ -13,15 +13,14 @@ rope problems are independent: they run through a
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from ffcontrol.errors import TransportError
+from ffcontrol.executors import open_pool
 from ffcontrol.plan_protocol import PlanMethods
 from ffcontrol import trajectories as tr
 from ffcontrol.transport_problem import ROPES
@@ -338,54 +337,6 @@ def _solve_rope(problem):
     return plan_problem(problem)
 
 
-def _executor(options, jobs=ROPES):
-    """The pool for the rope solves: ``(executor or None for serial, description, close)``.
-
-    ``options`` is an :class:`~ffcontrol.transport_problem.ExecutorOptions`; an executor in its ``spec``
-    is used as it is (and left open).  A dask scheduler that does not answer within ``options.timeout``
-    seconds is refused with a :class:`SceneError` naming the key the spec came from.
-    """
-    from ffcontrol.errors import SceneError
-
-    spec, key = options.spec, options.key
-    if not isinstance(spec, str):
-        return spec, type(spec).__name__, lambda: None
-    # more processes than ropes would only idle (and a fork per worker is not free)
-    n = min(options.workers, jobs)
-    if spec == "serial" or n == 1:
-        return None, "serial", lambda: None
-    if spec == "process":
-        pool = cf.ProcessPoolExecutor(max_workers=n)
-        return pool, f"process pool ({n} workers)", pool.shutdown
-    try:
-        from distributed import Client  # dask is optional: only a scene that asks for it needs it
-    except ImportError:
-        raise SceneError(f"{key}: {spec} needs dask.distributed (pip install 'ffcontrol[dask]')") from None
-    if spec.startswith("dask://"):
-        address = f"tcp://{spec[len('dask://') :]}"
-    else:  # a scheduler file, checked when the scene was read; read it once, never wait for it
-        import json
-
-        try:
-            address = json.loads(Path(spec).read_text())["address"]
-        except (OSError, ValueError, KeyError, TypeError):
-            raise SceneError(f"{key}: {spec} is no longer a readable dask scheduler file") from None
-    timeout = options.timeout
-    try:
-        client = Client(address, timeout=timeout, set_as_default=False)
-    except OSError:  # refused, unreachable, unknown host, or no answer in time
-        raise SceneError(
-            f"{key}: no dask scheduler answers at {address} within {timeout:g} s (solver.executor_timeout)"
-        ) from None
-    pool = client.get_executor()
-
-    def close():
-        pool.shutdown()
-        client.close()
-
-    return pool, f"dask ({spec})", close
-
-
 def prepare_transport(problem):
     """Everything before the rope solves: pose, internal stress, contact forces, rope jobs.
 
@@ -484,7 +435,7 @@ def plan_transport(problem):
 
     require_fits(problem)  # from the mesh sizes, before anything is built
     # the executor first: an unreachable dask scheduler is refused before any work
-    pool, how, close = _executor(problem.executor)
+    pool, how, close = open_pool(problem.executor, jobs=ROPES)
     try:
         prep = prepare_transport(problem)
         jobs, up = prep["jobs"], prep["up"]

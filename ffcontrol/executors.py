@@ -88,3 +88,65 @@ def check_executor(value, key="solver.executor"):
     if problem is not None:
         raise SceneError(f"{key}: {problem}")
     return value
+
+
+def open_pool(options, jobs):
+    """The pool for independent jobs: ``(executor or None for serial, description, close)``.
+
+    Parameters
+    ----------
+    options : object
+        With ``spec`` (``"serial"``, ``"process"``, ``"dask://HOST:PORT"``, a scheduler file, or an
+        executor to use as it is, which is left open), ``workers`` (jobs at once), ``timeout``
+        (seconds a dask scheduler has to answer) and ``key`` (where the spec came from, for the
+        messages); :class:`ffcontrol.transport_problem.ExecutorOptions` is one.
+    jobs : int
+        How many jobs there are: more processes would only idle (and a fork per worker is not free).
+
+    Returns
+    -------
+    executor : concurrent.futures.Executor or None
+    description : str
+    close : callable
+
+    Raises
+    ------
+    SceneError
+        dask is not installed, or no scheduler answers within the timeout, naming ``options.key``.
+    """
+    import concurrent.futures as cf
+
+    spec, key = options.spec, options.key
+    if not isinstance(spec, str):
+        return spec, type(spec).__name__, lambda: None
+    n = min(options.workers, jobs)
+    if spec == "serial" or n == 1:
+        return None, "serial", lambda: None
+    if spec == "process":
+        pool = cf.ProcessPoolExecutor(max_workers=n)
+        return pool, f"process pool ({n} workers)", pool.shutdown
+    try:
+        from distributed import Client  # dask is optional: only a scene that asks for it needs it
+    except ImportError:
+        raise SceneError(f"{key}: {spec} needs dask.distributed (pip install 'ffcontrol[dask]')") from None
+    if spec.startswith("dask://"):
+        address = f"tcp://{spec[len('dask://') :]}"
+    else:  # a scheduler file, checked when the scene was read; read it once, never wait for it
+        try:
+            address = json.loads(Path(spec).read_text())["address"]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise SceneError(f"{key}: {spec} is no longer a readable dask scheduler file") from None
+    timeout = options.timeout
+    try:
+        client = Client(address, timeout=timeout, set_as_default=False)
+    except OSError:  # refused, unreachable, unknown host, or no answer in time
+        raise SceneError(
+            f"{key}: no dask scheduler answers at {address} within {timeout:g} s (solver.executor_timeout)"
+        ) from None
+    pool = client.get_executor()
+
+    def close():
+        pool.shutdown()
+        client.close()
+
+    return pool, f"dask ({spec})", close

@@ -169,14 +169,14 @@ def test_dask_scheduler_that_does_not_answer_is_refused_quickly(capfd, tmp_path,
 
 def test_dask_scheduler_file_reaches_the_cluster(example, tmp_path):
     distributed = pytest.importorskip("distributed")
-    from ffcontrol.cascade import _executor
+    from ffcontrol.executors import open_pool
     from ffcontrol.transport_problem import ExecutorOptions
 
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cl:
         sched = tmp_path / "scheduler.json"
         sched.write_text(json.dumps({"address": cl.scheduler_address}))
         scene = load_scene(example(TRANSPORT), [f'solver.executor="{sched}"'])
-        pool, how, close = _executor(ExecutorOptions.from_scene(scene))
+        pool, how, close = open_pool(ExecutorOptions.from_scene(scene), jobs=4)
         try:
             assert list(pool.map(abs, [-1, -2, 3])) == [1, 2, 3] and how == f"dask ({sched})"
         finally:
