@@ -113,10 +113,13 @@ class PlanMethods:
     fastest : ffcontrol.fastest.Fastest or None
         The search that found this plan's duration (``ffcontrol fastest``); ``summary.json`` holds
         it under ``"fastest"``.
+    perturbed : ffcontrol.perturb.Perturbation or None
+        Its forward check on a perturbed model (``--perturb``), under ``"perturbed"``.
     """
 
     limits = None
     fastest = None
+    perturbed = None
 
     def verify(self, scene=None, elements=None, steps=None, options=None):
         """Prove the plan by its kind's forward simulation and judge it against its tolerance.

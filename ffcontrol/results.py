@@ -61,7 +61,7 @@ def write_results(result, directory, plots=False, snapshots=9, animate=False):
     evidence = _finite("verification.npz", result.verification.arrays()) if verified else None
     try:
         summary = result.summary()
-        for part in ("limits", "fastest"):  # what judged the plan, and the search that chose it
+        for part in ("limits", "fastest", "perturbed"):  # what judged the plan, the search, the model error
             if getattr(result, part, None) is not None:
                 summary[part] = getattr(result, part).summary()
         summary = json.dumps(summary, indent=2, allow_nan=False) + "\n"

@@ -13,6 +13,7 @@ from ffcontrol.cli.examples import examples_command
 from ffcontrol.cli.fastest import fastest_command
 from ffcontrol.cli.plan import check_command, plan_command
 from ffcontrol.cli.simulate import simulate_command
+from ffcontrol.cli.sweep import sweep_command
 
 # diagnose: from 41 elements on the controllability matrices of the bar overflow double precision; 30 keeps a margin
 MAX_DIAGNOSE_ELEMENTS = 30
@@ -89,6 +90,14 @@ def build_parser():
     )
     pp.add_argument("--animate", action="store_true", help="write animation.html (self-contained, offline)")
     pp.add_argument(
+        "--perturb",
+        action="append",
+        default=[],
+        metavar="KEY=FACTOR",
+        help="with --verify: also drive a forward model whose parameter KEY is multiplied by FACTOR "
+        "(repeatable; the plan stays nominal); its tracking error joins the summary",
+    )
+    pp.add_argument(
         "--keep-infeasible",
         action="store_true",
         help="write a plan that violates a limit of the scene's [limits] anyway (summary.json says "
@@ -123,6 +132,37 @@ def build_parser():
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene value (repeatable)"
     )
     pf.set_defaults(func=fastest_command)
+    pw = sub.add_parser(
+        "sweep",
+        help="plan a grid of scene values in parallel; writes sweep.csv (one row per point) and sweep.png",
+    )
+    pw.add_argument("scene")
+    pw.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="KEY=V1,V2,...",
+        help="a scene key and its values (repeatable: the grid is every combination, the first varying slowest)",
+    )
+    pw.add_argument(
+        "--perturb",
+        action="append",
+        default=[],
+        metavar="KEY=F1,F2,...",
+        help="with --verify: factors of a model parameter of the forward check only (repeatable, part of the grid)",
+    )
+    pw.add_argument("--verify", action="store_true", help="verify every point by an Exudyn forward simulation")
+    pw.add_argument(
+        "--executor",
+        type=_executor_option,
+        help="process (default: a pool of --workers processes), serial, dask://HOST:PORT or a dask scheduler file",
+    )
+    pw.add_argument("--workers", type=_integer(1), help="points at once in the process pool (default: the CPU count)")
+    pw.add_argument("--out", help="result directory (default results/<scene name>_sweep)")
+    pw.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene value (repeatable)"
+    )
+    pw.set_defaults(func=sweep_command)
     pc = sub.add_parser("check", help="validate a scene; print wave speeds, travel time, unknowns")
     pc.add_argument("scene")
     pc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")

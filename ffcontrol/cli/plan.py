@@ -44,11 +44,26 @@ def checked_out_dir(args, scene):
     return out
 
 
-def _verify_and_write(result, scene, args):
+def _perturbed_scene(args, scene):
+    """The scene of ``--perturb`` (None without it), refused with one line if it cannot be made."""
+    perturb = getattr(args, "perturb", None)
+    if not perturb:
+        return None
+    from ffcontrol.errors import InputError
+    from ffcontrol.perturb import parse_factor, perturbed_scene
+
+    if not (args.verify or scene["output.verify"]):
+        raise InputError("--perturb: a perturbation acts on the forward check only; add --verify")
+    factors = dict(parse_factor(p) for p in perturb)
+    return factors, perturbed_scene(args.scene, args.set, factors)
+
+
+def _verify_and_write(result, scene, args, perturbed=None):
     """Verify the plan if asked (by the flag or the scene), then write its files; returns their paths.
 
     A forward simulation that cannot run to the end is a failed verification, not a failed plan:
-    the plan is written with ``passed: false`` and the reason.
+    the plan is written with ``passed: false`` and the reason.  ``perturbed`` (factors and scene of
+    ``--perturb``) adds the forward check on the perturbed model.
     """
     from ffcontrol.results import write_results
 
@@ -59,6 +74,14 @@ def _verify_and_write(result, scene, args):
             result.verification = verify(result, scene)
         except RuntimeError as exc:
             result.verification = Verification.failed(exc).judge(tolerance(result.kind, scene))
+        if perturbed is not None:
+            from ffcontrol import kinds
+            from ffcontrol.perturb import Perturbation, perturbed_verification
+
+            factors, pscene = perturbed
+            kind = kinds.of(result)
+            values = {k: pscene[k] for k in factors}
+            result.perturbed = Perturbation(factors, values, perturbed_verification(kind, result, scene, pscene))
     return write_results(
         result,
         _out_dir(args, scene),
@@ -122,6 +145,7 @@ def plan_command(args):
     scene = load_scene(args.scene, args.set)
     kind = kinds.get(scene["scene.kind"])
     kind.refuse_plan(scene)
+    perturbed = _perturbed_scene(args, scene)  # refused before anything is planned, as the folder is
     # a destination that cannot take the results is refused before anything is planned
     checked_out_dir(args, scene)
     require_fits(scene, out=sys.stdout, workers=args.workers, executor=args.executor)  # before anything is built
@@ -136,7 +160,7 @@ def plan_command(args):
         for line in result.limits.lines():
             print(line)
         raise LimitError(f"{result.limits.violation()}; nothing written (--keep-infeasible writes the plan)")
-    written = _verify_and_write(result, scene, args)
+    written = _verify_and_write(result, scene, args, perturbed)
     for line in kind.report(result, scene):
         print(line)
     if result.limits is not None:
@@ -146,6 +170,8 @@ def plan_command(args):
     if ver is not None and ver.failure is None:
         for line in kind.verification_report(result, ver):
             print(line)
+    if result.perturbed is not None:
+        print(result.perturbed.line())
     code = _finish(result, written)
     if infeasible:
         print(

@@ -38,6 +38,8 @@ class Kind:
         The values of ``solver.linear_solver`` it accepts, if it takes that key.
     motion_keys : tuple of str
         The keys of the prescribed motion's start and end (``ffcontrol fastest`` moves the end).
+    perturbable : tuple of str
+        The model parameters ``--perturb`` can scale in the forward check (:mod:`ffcontrol.perturb`).
     """
 
     name = ""
@@ -50,6 +52,7 @@ class Kind:
     planned = True
     linear_solvers = ("march", "direct")
     motion_keys = ("trajectory.t0", "trajectory.tf")
+    perturbable: tuple = ()
 
     # -- the scene --------------------------------------------------------------------------------
     def keys(self):
@@ -178,6 +181,30 @@ class Kind:
             The lines, without line ends; the default prints none.
         """
         return []
+
+    def perturbed(self, plan, scene):
+        """The plan's actuation on the model of another scene, for the forward check (``--perturb``).
+
+        Parameters
+        ----------
+        plan : Plan
+            A plan of this kind.
+        scene : ffcontrol.scene.Scene
+            The scene with perturbed model parameters (:func:`ffcontrol.perturb.perturbed_scene`).
+
+        Returns
+        -------
+        Plan
+            A copy whose forward check simulates the perturbed model.
+
+        Raises
+        ------
+        ffcontrol.errors.InputError
+            The default: this kind's forward check has no perturbed model.
+        """
+        from ffcontrol.errors import InputError
+
+        raise InputError(f"--perturb: a {self.name} plan has no perturbed forward check")
 
     def limit_measures(self, plan):
         """What the scene's ``[limits]`` bound in a plan of this kind (:mod:`ffcontrol.limits`).

@@ -99,6 +99,7 @@ class Beam(continuum.Continuum):
     infer_rank = 50
     tolerance = 0.05
     uses = continuum.Continuum.uses + BEAM_LIMITS
+    perturbable = ("beam.EA", "beam.GA", "beam.EI", "beam.rhoA", "beam.rhoI", "beam.L", "beam.end.mass")
 
     def limit_measures(self, plan):
         from ffcontrol.limits import end_load_measures

@@ -77,6 +77,7 @@ class Beam3D(continuum.Continuum):
     summary = "a spatial `beam3d` (geometrically exact, Sec. 2.2), its tip pose prescribed"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + TAKEN + BEAM_LIMITS
     motion_keys = ("pose.t0", "pose.tf")
+    perturbable = beam.Beam.perturbable + ("beam.GJ", "beam.rhoJ")
 
     def limit_measures(self, plan):
         from ffcontrol.limits import end_load_measures

@@ -256,6 +256,14 @@ class Continuum(Kind):
 
         return plan(scene, **options)
 
+    def perturbed(self, plan, scene):
+        import dataclasses
+
+        from ffcontrol import problem
+
+        # the verifier simulates the plan's problem and tracks the plan's own (absolute) trajectory
+        return dataclasses.replace(plan, problem=problem.from_scene(scene), verification=None)
+
     def report(self, plan, scene):
         return report(plan, scene)
 

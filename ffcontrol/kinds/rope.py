@@ -162,6 +162,7 @@ class Rope(continuum.Continuum):
     tolerance = 0.03
     nodal_fields = ("x", "y", "z")  # the first d of them, for a plan that does not name its fields
     uses = continuum.Continuum.uses + ROPE_LIMITS + CARRIER_LIMITS
+    perturbable = ("rope.EA", "rope.rhoA", "rope.L", "rope.end.mass")
 
     def plan(self, scene, workers=None, executor=None, **options):
         result = super().plan(scene, workers=workers, executor=executor, **options)
