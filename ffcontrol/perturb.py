@@ -109,7 +109,9 @@ class Perturbation:
         ver = self.verification
         if ver.failure is not None:
             return f"  perturbed ({what}): the forward simulation could not finish: {ver.failure}"
-        return f"  perturbed ({what}): max tracking error {ver.max_error:.3e} m"
+        start = ver.settings.get("initial_offset")
+        at_start = "" if start is None else f", {start:.3e} m of it at the start (the perturbed equilibrium)"
+        return f"  perturbed ({what}): max tracking error {ver.max_error:.3e} m{at_start}"
 
 
 def perturbed_verification(kind, plan, scene, perturbed):

@@ -158,6 +158,8 @@ def run_point(job):
                 pscene = perturbed_scene(job.scene_path, job.sets, job.perturb)
                 pver = perturbed_verification(kind, plan, scene, pscene)
                 row["tracking_error_perturbed_m"] = pver.max_error if pver.failure is None else float("nan")
+                # how much of it is the start: the perturbed model's equilibrium against the planned one
+                row["initial_offset_perturbed_m"] = pver.settings.get("initial_offset", float("nan"))
                 if pver.failure is not None:
                     row["perturbed_failure"] = str(pver.failure)
     except (PlanError, TransportError, SceneError) as exc:
