@@ -110,7 +110,7 @@ class Perturbation:
         if ver.failure is not None:
             return f"  perturbed ({what}): the forward simulation could not finish: {ver.failure}"
         start = ver.settings.get("initial_offset")
-        at_start = "" if start is None else f", {start:.3e} m of it at the start (the perturbed equilibrium)"
+        at_start = "" if start is None else f", {start:.3e} m of it at the start"
         return f"  perturbed ({what}): max tracking error {ver.max_error:.3e} m{at_start}"
 
 

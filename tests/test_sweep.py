@@ -125,3 +125,29 @@ def test_a_dask_cluster_gives_the_serial_rows(tmp_path):
         {k: v for k, v in r.items() if k not in drop} for r in b
     ]
     assert all(r["status"] == "ok" for r in a)
+
+
+@pytest.mark.parametrize(
+    "stem, mesh, key",
+    [
+        ("ex5_3_cooperative", ["rope.elements=4", "time.elements=60"], "body.mass"),
+        ("ex5_arm", ["beam.elements=6", "time.elements=60"], "beam.EI"),
+        ("ex4_29_beam_circle", ["beam.elements=6", "time.elements=30"], "beam.rhoA"),
+    ],
+)
+def test_every_kind_perturbs_its_forward_model(tmp_path, stem, mesh, key):
+    """Factor 1 reproduces the nominal forward check exactly; 10 % more raises its error."""
+    from ffcontrol import api, kinds
+    from ffcontrol.perturb import perturbed_scene, perturbed_verification
+    from ffcontrol.scene import load_scene
+    from ffcontrol.verify import verify
+
+    path = examples_dir() / f"{stem}.toml"
+    scene = load_scene(path, mesh)
+    kind = kinds.get(scene["scene.kind"])
+    plan = api.plan(scene)
+    nominal = verify(plan, scene).max_error
+    same = perturbed_verification(kind, plan, scene, perturbed_scene(path, mesh, {key: 1.0}))
+    assert same.max_error == pytest.approx(nominal, rel=1e-12)
+    more = perturbed_verification(kind, plan, scene, perturbed_scene(path, mesh, {key: 1.1}))
+    assert more.failure is None and more.max_error > 2 * nominal

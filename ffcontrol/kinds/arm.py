@@ -86,6 +86,31 @@ class Arm(Kind):
     summary = "the rotational `arm` of Sec. 5.2 (two rigid links and a beam)"
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED
     uses += ("limits.torque_max", "limits.joint_speed_max")
+    # the lengths fix the planned joint angles' geometry, so only masses, inertias and the beam's
+    # stiffnesses and densities are perturbed
+    perturbable = (
+        "arm.link1.mass",
+        "arm.link2.mass",
+        "arm.link1.inertia",
+        "arm.link2.inertia",
+        "arm.hub.mass",
+        "arm.hub.inertia",
+        "beam.EA",
+        "beam.GA",
+        "beam.EI",
+        "beam.rhoA",
+        "beam.rhoI",
+        "beam.end.mass",
+    )
+
+    def perturbed(self, plan, scene):
+        import dataclasses
+
+        from ffcontrol.arm_problem import from_scene
+
+        problem = from_scene(scene)
+        beam = dataclasses.replace(plan.beam, problem=dataclasses.replace(plan.beam.problem, model=problem.beam))
+        return dataclasses.replace(plan, problem=problem, beam=beam, verification=None)
 
     def limit_measures(self, plan):
         import numpy as np

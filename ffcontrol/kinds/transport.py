@@ -127,6 +127,17 @@ class Transport(Kind):
     uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + POSE + rope.SHARED + ROPE_LIMITS + CARRIER_LIMITS
     uses += ("limits.pull_min",)
     motion_keys = ("pose.t0", "pose.tf")
+    perturbable = ("rope.EA", "rope.rhoA", "rope.L", "body.mass")
+
+    def perturbed(self, plan, scene):
+        import dataclasses
+
+        from ffcontrol.transport_problem import from_scene
+
+        # the verifier builds the body and the ropes from these; the body starts at its planned pose,
+        # on ropes in equilibrium with the planned contact forces
+        problem = from_scene(scene, workers=1, executor="serial")
+        return dataclasses.replace(plan, problem=problem, body=problem.body, verification=None)
 
     def limit_measures(self, plan):
         import numpy as np
