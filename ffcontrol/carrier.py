@@ -86,34 +86,3 @@ class Carrier:
             "peak_acceleration_m_s2": float(np.linalg.norm(self.a, axis=1).max()),
             "peak_force_N": float(np.linalg.norm(self.f, axis=1).max()),
         }
-
-    def measures(self, name):
-        """Its limit measures (:mod:`ffcontrol.limits`): the magnitudes of its speed and acceleration.
-
-        Parameters
-        ----------
-        name : str
-            The rope's name, for messages.
-
-        Returns
-        -------
-        list of ffcontrol.limits.Measure
-        """
-        from ffcontrol.limits import Measure
-
-        return [
-            Measure(
-                "limits.carrier_speed_max",
-                f"the speed of {name}'s carrier",
-                "m/s",
-                self.t,
-                np.linalg.norm(self.v, axis=1),
-            ),
-            Measure(
-                "limits.carrier_accel_max",
-                f"the acceleration of {name}'s carrier",
-                "m/s^2",
-                self.t,
-                np.linalg.norm(self.a, axis=1),
-            ),
-        ]

@@ -276,7 +276,27 @@ def rope_measures(rope, label=None):
         Measure("limits.force_max", f"the applied force of {name}", "N", rope.t, force),
         Measure("limits.tension_min", f"the tension of {name}", "N", rope.t, tension, middle, lower=True),
         Measure("limits.tension_max", f"the tension of {name}", "N", rope.t, tension, middle),
-        *carrier.measures(name),
+        *carrier_measures(carrier, name),
+    ]
+
+
+def carrier_measures(carrier, name):
+    """The limit measures of a rope's carrier: the magnitudes of its speed and acceleration.
+
+    Parameters
+    ----------
+    carrier : ffcontrol.carrier.Carrier
+    name : str
+        The rope's name, for messages.
+
+    Returns
+    -------
+    list of Measure
+    """
+    speed, accel = np.linalg.norm(carrier.v, axis=1), np.linalg.norm(carrier.a, axis=1)
+    return [
+        Measure("limits.carrier_speed_max", f"the speed of {name}'s carrier", "m/s", carrier.t, speed),
+        Measure("limits.carrier_accel_max", f"the acceleration of {name}'s carrier", "m/s^2", carrier.t, accel),
     ]
 
 
