@@ -118,9 +118,9 @@ KEYS = [
         "rope.carrier.mass",
         "float",
         None,
-        "Mass of the carrier (crane trolley, winch carriage, drone) that moves the rope's top: the result "
-        "adds its path, velocity, acceleration and drive force `<rope>.carrier.x`, `.v`, `.a`, `.f` "
-        "(docs/usage.md); 0 for a massless one.",
+        "Mass of the carrier (crane trolley, winch carriage, drone) that moves the rope's top (in a "
+        "transport, each rope's): the result adds its path, velocity, acceleration and drive force "
+        "`<rope>.carrier.x`, `.v`, `.a`, `.f` (docs/usage.md); 0 for a massless one.",
         "kg",
         nonnegative=True,
     ),
