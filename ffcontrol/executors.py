@@ -140,9 +140,8 @@ def open_pool(options, jobs):
     try:
         client = Client(address, timeout=timeout, set_as_default=False)
     except OSError:  # refused, unreachable, unknown host, or no answer in time
-        raise SceneError(
-            f"{key}: no dask scheduler answers at {address} within {timeout:g} s (solver.executor_timeout)"
-        ) from None
+        hint = " (solver.executor_timeout)" if key == "solver.executor" else ""
+        raise SceneError(f"{key}: no dask scheduler answers at {address} within {timeout:g} s{hint}") from None
     pool = client.get_executor()
 
     def close():

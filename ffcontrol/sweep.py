@@ -228,6 +228,7 @@ def validate(scene_path, user_sets, grid, verify):
         raise InputError("--perturb: a perturbation acts on the forward check only; add --verify")
     if grid.size() > MAX_POINTS:
         raise InputError(f"--vary: {grid.size()} points is more than {MAX_POINTS}; split the sweep")
+    load_scene(scene_path, list(user_sets))  # the file and the user's own overrides, before any point
     first = None
     for values, sets, factors in grid.points():
         try:

@@ -114,3 +114,10 @@ def test_a_scene_that_cannot_be_planned_is_not_searched(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == EXIT_PLAN and not out.exists()
     assert "cannot be planned at its own duration" in err and "too fine in time" in err
+
+
+def test_a_kind_without_limits_is_refused_before_any_plan(tmp_path, capsys):
+    args = ["fastest", str(examples_dir() / "ex3_17_crane.toml"), "--out", str(tmp_path / "c")]
+    assert main(args) == EXIT_INPUT and not (tmp_path / "c").exists()
+    captured = capsys.readouterr()
+    assert "a crane scene takes no limits" in captured.err and captured.out == ""

@@ -34,6 +34,13 @@ def fastest_command(args):
         raise InputError(
             f"fastest: a {kind.name} scene without {t0_key} and {tf_key} has no motion duration to shorten"
         )
+    from ffcontrol.limits import limits_of
+    from ffcontrol.scene import SCHEMA
+
+    if not any(kind.takes(k.path) for k in SCHEMA if k.path.startswith("limits.")):
+        raise InputError(f"fastest: a {kind.name} scene takes no limits to search against (docs/usage.md)")
+    if not limits_of(scene):
+        raise InputError("fastest: the scene sets no limit; add a [limits] table (docs/usage.md)")
     checked_out_dir(args, scene)
     require_fits(scene, out=sys.stdout)
     if args.animate or scene.get("output.animate"):
