@@ -133,12 +133,15 @@ def _at_rest_at_start(traj, t):
         )
 
 
-def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index):
-    """Run the BDF2 route on a DAE of index ``index``; its actuation and its record (None and why it failed)."""
+def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index, method="bdf2"):
+    """Run a route (``"bdf2"``, or ``"cg"`` the continuous Galerkin method of Rem. 4.21) on a DAE of index
+    ``index``; its actuation and its record (None and why it failed)."""
     from flexible.sequential.bdf import DAEError, bdf_dae
+    from flexible.sequential.galerkin import continuous_galerkin
 
+    solver = {"bdf2": bdf_dae, "cg": continuous_galerkin}[method]
     try:
-        _, w, info = bdf_dae(residual, n_q, n_w, t, q0, w0=w_exact[0])
+        _, w, info = solver(residual, n_q, n_w, t, q0, w0=w_exact[0])
     except DAEError as exc:
         return None, SequentialRoute(index=index, failed=str(exc))
     u = w[:, columns]
@@ -147,7 +150,7 @@ def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index):
     return u, SequentialRoute(
         index=index,
         max_relative_difference=diff.tolist(),
-        step_condition=info["step_condition"],
+        step_condition=info.get("step_condition"),
         newton_iterations=info["iterations"],
         runtime_s=info["runtime_s"],
     )
@@ -204,6 +207,10 @@ def plan_crane(problem):
         u, seq[name] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], 3 if extended else r["index"])
         if u is not None:
             u_seq["bdf2_" + name] = u
+        if not extended:  # the global Galerkin method in time on the index-5 original
+            u, seq["cg_index5"] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], r["index"], method="cg")
+            if u is not None:
+                u_seq["cg_index5"] = u
     realisation = {}
     for coords in ("redundant", "generalised"):
         rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)
@@ -290,6 +297,7 @@ def plan_carriage(problem):
         [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)],
     )
     u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index)
+    u_g, seq_g = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index, method="cg")
     zeros = [[float(z.real), float(z.imag)] for z in d.zeros]
     stats = CarriageStats(
         realisation=Realisation(rank=d.rank, of=1, class_=d.realisation, norm_P=float(np.abs(d.P).max())),
@@ -299,7 +307,7 @@ def plan_carriage(problem):
         internal_dynamics_size=info["internal_dynamics_size"],
         zeros=zeros,
         derivatives_of_path=info["derivatives"],
-        sequential={"bdf2": seq},
+        sequential={"bdf2": seq, "cg": seq_g},
         time_steps=len(t) - 1,
         peak_force_N=float(np.abs(f).max()),
         angle_rad=problem.parameters.angle,
@@ -315,7 +323,7 @@ def plan_carriage(problem):
         q_names=["x1", "s", "x2"],
         u=f[:, None],
         u_names=["carriage.F"],
-        u_sequential={} if u_b is None else {"bdf2": u_b},
+        u_sequential={k: u for k, u in (("bdf2", u_b), ("cg", u_g)) if u is not None},
         gamma=gamma,
         trajectory=world,
         stats=stats,

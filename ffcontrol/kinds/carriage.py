@@ -50,7 +50,7 @@ class Carriage(Discrete):
     summary = "the oscillator on a `carriage` of Ex. 3.15"
     what = "oscillator on a carriage"
     tables = ("carriage",)
-    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "control")
+    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "control", "scipy.sparse.linalg")
     verify_modules = ()
     infer_rank = 40
 
@@ -94,7 +94,13 @@ class Carriage(Discrete):
             f"{st.relative_degree}, index {st.index}; internal dynamics {st.internal_dynamics} "
             f"({st.internal_dynamics_size} states, zeros: {zeros}); peak force {st.peak_force_N:.4g} N"
         )
-        yield from sequential_lines(st, (("bdf2", "BDF2 on the servo-constrained DAE"),))
+        yield from sequential_lines(
+            st,
+            (
+                ("bdf2", "BDF2 on the servo-constrained DAE"),
+                ("cg", "continuous Galerkin in time (Rem. 4.21) on the same DAE"),
+            ),
+        )
 
     def verify(self, plan, options):
         from ffcontrol.discrete import verify_carriage

@@ -50,10 +50,8 @@ def sequential_lines(st, routes):
             yield f"  sequential route, {what}: failed: {route.failed}"
         else:
             diff = ", ".join(f"{d:.2e}" for d in route.max_relative_difference)
-            yield (
-                f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative), "
-                f"step-matrix condition {route.step_condition:.1e}"
-            )
+            cond = "" if route.step_condition is None else f", step-matrix condition {route.step_condition:.1e}"
+            yield f"  sequential route, {what}: largest difference to the exact actuation {diff} (relative){cond}"
 
 
 class Discrete(Kind):
@@ -122,7 +120,7 @@ class Crane(Discrete):
     what = "overhead crane"
     uses = GRAVITY + PLANNED + TRAJECTORY
     tables = ("crane",)
-    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "multibody.crane")
+    plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "multibody.crane", "scipy.sparse.linalg")
     verify_modules = ()
     infer_rank = 20
 
@@ -183,6 +181,7 @@ class Crane(Discrete):
             (
                 ("minimal_extension", "BDF2 on the minimal extension (index 3)"),
                 ("index5", "BDF2 on (3.64) as it stands (index 5)"),
+                ("cg_index5", "continuous Galerkin in time (Rem. 4.21) on (3.64), index 5"),
             ),
         )
 
