@@ -93,3 +93,30 @@ def test_the_plans_record_the_galerkin_route(stem, route):
     rec = plan.stats.sequential[route]
     assert rec.failed is None and max(rec.max_relative_difference) < 2e-3
     assert route in plan.u_sequential
+
+
+@pytest.mark.parametrize("elements, steps", [(10, 50), (20, 100)])
+def test_on_the_semi_discrete_bar_it_is_the_space_time_method(elements, steps):
+    """Rem. 4.21: with continuous weights M_A = L_A, the Galerkin method in time of the semi-discrete
+    bar (consistent masses, linear elements) gives the space-time finite elements' equations on the
+    tensor-product mesh.  With the quadrature of the space-time servo term (3 Gauss points in time) the
+    actuations agree to the Newton tolerance (measured 5e-12 and 7e-11); with 2 points they differ by
+    that quadrature's error (7.5e-3 at 10 x 50)."""
+    import ffcontrol
+    from flexible.sequential.diagnostics import bar_matrices
+
+    sets = [f"rope.elements={elements}", f"time.elements={steps}", "solver.method='stfem'"]
+    plan = ffcontrol.plan(load_scene(examples_dir() / "ex4_23_bar.toml", sets))
+    M, K, B, H = bar_matrices(elements, "consistent")
+    n = M.shape[0]
+    tt, q, qd, qa, w = (ca.SX.sym(s, k) for s, k in (("t", 1), ("q", n), ("qd", n), ("qa", n), ("w", 1)))
+    traj = plan.trajectory
+    gamma = ca.substitute(traj.expr[0], traj.t, tt) - float(traj.position(plan.t[:1])[0, 0])  # displacement
+    R = ca.Function(
+        "bar", [tt, q, qd, qa, w], [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ q - ca.DM(B.T) @ w, ca.DM(H) @ q - gamma)]
+    )
+    _, u, _ = continuous_galerkin(R, n, 1, plan.t, np.zeros(n), w0=np.zeros(1), points=3)
+    assert np.abs(u[:, 0] - plan.u[:, 0]).max() < 1e-9 * np.abs(plan.u).max()
+    _, u2, _ = continuous_galerkin(R, n, 1, plan.t, np.zeros(n), w0=np.zeros(1), points=2)
+    if elements == 10:
+        assert np.abs(u2[:, 0] - plan.u[:, 0]).max() > 1e-4 * np.abs(plan.u).max()  # the test can tell them apart
