@@ -85,6 +85,21 @@ class Fastest:
         }
 
 
+def time_step(scene):
+    """The scene's time step, which every trial keeps.
+
+    Parameters
+    ----------
+    scene : ffcontrol.scene.Scene
+
+    Returns
+    -------
+    float
+        ``(time.end - time.start) / time.elements`` [s].
+    """
+    return (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
+
+
 def window_overrides(scene, kind, duration):
     """The ``--set`` items that give ``scene`` the motion duration ``duration``.
 
@@ -103,7 +118,7 @@ def window_overrides(scene, kind, duration):
     t0_key, tf_key = kind.motion_keys
     t0, tf = scene[t0_key], scene[tf_key]
     start, end = scene["time.start"], scene["time.end"]
-    h = (end - start) / scene["time.elements"]
+    h = time_step(scene)
     new_end = t0 + duration + (end - tf)
     elements = max(1, math.ceil((new_end - start) / h - 1e-9))
     return [f"{tf_key}={t0 + duration!r}", f"time.end={new_end!r}", f"time.elements={elements}"]
@@ -149,7 +164,7 @@ def fastest(plan_at, scene, kind, rtol=0.01, factor=1.5, max_plans=60, log=None)
     t0_key, tf_key = kind.motion_keys
     trials = []
 
-    h = (scene["time.end"] - scene["time.start"]) / scene["time.elements"]
+    h = time_step(scene)
 
     def trial(duration):
         if len(trials) >= max_plans:

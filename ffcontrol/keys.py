@@ -324,27 +324,18 @@ def check_value(key, value, dim):
             or not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in value)
         ):
             raise SceneError(f"{p}: must be two integers >= 1 (got {value!r})")
-    elif key.kind == "pair":
-        # one number, or one per cross-section axis of a spatial beam
+    elif key.kind in ("pair", "triple"):
+        # one number, or one per cross-section axis of a spatial beam (pair) or per joint of the arm (triple)
+        count, word = (2, "two") if key.kind == "pair" else (3, "three")
         items = value if isinstance(value, list) else [value]
-        if len(items) not in (1, 2):
-            raise SceneError(f"{p}: must be a number or a list of two numbers (got {value!r})")
-        items = [number(v, "a number or a list of two numbers") for v in items]
+        if len(items) not in (1, count):
+            raise SceneError(f"{p}: must be a number or a list of {word} numbers (got {value!r})")
+        items = [number(v, f"a number or a list of {word} numbers") for v in items]
         for v in items:
             if key.positive and not v > 0:
                 raise SceneError(f"{p}: must be > 0 (got {value!r})")
             if key.positive and v < SMALLEST:
                 raise SceneError(f"{p}: must be at least {SMALLEST:g}, in SI units (got {value!r})")
-        value = items[0] if not isinstance(value, list) else items
-    elif key.kind == "triple":
-        # one number for all three (joints of the arm), or one each
-        items = value if isinstance(value, list) else [value]
-        if len(items) not in (1, 3):
-            raise SceneError(f"{p}: must be a number or a list of three numbers (got {value!r})")
-        items = [number(v, "a number or a list of three numbers") for v in items]
-        for v in items:
-            if key.positive and not v >= SMALLEST:
-                raise SceneError(f"{p}: must be > 0, at least {SMALLEST:g} in SI units (got {value!r})")
         value = items[0] if not isinstance(value, list) else items
     elif key.kind == "inertia":
         # a moment of inertia, or a 3 x 3 inertia tensor in a body's frame

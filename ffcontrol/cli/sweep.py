@@ -19,9 +19,9 @@ def sweep_command(args):
         0, whatever the points' status (each row says it); input errors raise before any plan.
     """
     import os
-    from dataclasses import dataclass
 
     from ffcontrol.executors import check_executor, open_pool
+    from ffcontrol.transport_problem import ExecutorOptions
     from ffcontrol.output import atomic_directory, check_destination
     from ffcontrol import sweep
 
@@ -39,15 +39,8 @@ def sweep_command(args):
     check_destination(out, "--out" if args.out else "results folder")
     spec = check_executor(args.executor or "process", "--executor")
 
-    @dataclass
-    class _Options:  # the pool's options, as open_pool reads them
-        spec: object
-        workers: int
-        timeout: float = 10.0
-        key: str = "--executor"
-
     workers = args.workers or os.cpu_count() or 1
-    pool, how, close = open_pool(_Options(spec, workers), jobs=grid.size())
+    pool, how, close = open_pool(ExecutorOptions(spec, workers, key="--executor"), jobs=grid.size())
     print(f"{first['scene.name']}: sweep of {grid.size()} points over {', '.join(grid.columns)} ({how})")
     try:
         rows = sweep.run(grid, args.scene, args.set, verify=args.verify, pool=pool, progress=sweep.ProgressBar())
