@@ -133,15 +133,18 @@ def _at_rest_at_start(traj, t):
         )
 
 
-def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index, method="bdf2"):
-    """Run a route (``"bdf2"``, or ``"cg"`` the continuous Galerkin method of Rem. 4.21) on a DAE of index
-    ``index``; its actuation and its record (None and why it failed)."""
+def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index, method="bdf2", degree=None):
+    """Run a route on a DAE of index ``index``: ``"bdf2"``, ``"cg"`` (the continuous Galerkin method of
+    Rem. 4.21) or ``"dg"`` (the discontinuous one of Rem. 4.22, of ``degree``); its actuation and its
+    record (None and why it failed)."""
     from flexible.sequential.bdf import DAEError, bdf_dae
-    from flexible.sequential.galerkin import continuous_galerkin
+    from flexible.sequential.continuous_galerkin import continuous_galerkin
+    from flexible.sequential.discontinuous_galerkin import discontinuous_galerkin
 
-    solver = {"bdf2": bdf_dae, "cg": continuous_galerkin}[method]
+    solver = {"bdf2": bdf_dae, "cg": continuous_galerkin, "dg": discontinuous_galerkin}[method]
+    extra = {} if degree is None else {"degree": degree}
     try:
-        _, w, info = solver(residual, n_q, n_w, t, q0, w0=w_exact[0])
+        _, w, info = solver(residual, n_q, n_w, t, q0, w0=w_exact[0], **extra)
     except DAEError as exc:
         return None, SequentialRoute(index=index, failed=str(exc))
     u = w[:, columns]
@@ -153,7 +156,34 @@ def _sequential(residual, n_q, n_w, t, q0, w_exact, columns, index, method="bdf2
         step_condition=info.get("step_condition"),
         newton_iterations=info["iterations"],
         runtime_s=info["runtime_s"],
+        degree=info.get("degree"),
     )
+
+
+def _chosen(problem, exact, u_sequential, route, record):
+    """The actuation of the problem's method: the exact inverse, or the route ``route`` of
+    ``u_sequential`` (``record`` its record); the exact inverse joins the routes when it is not the
+    plan's own."""
+    if problem.method == "exact":
+        return exact
+    if u_sequential.get(route) is None:
+        raise PlanError(f"solver.method: {problem.method!r} failed on this grid: {record.failed}")
+    u_sequential["exact"] = exact
+    return u_sequential[route]
+
+
+def _dg_degree(problem, index):
+    """The discontinuous Galerkin method's degree: the problem's, or the index (order 2); a degree too
+    low for the actuation to converge is refused."""
+    from flexible.sequential.discontinuous_galerkin import lowest_degree
+
+    degree = index if problem.degree is None else problem.degree
+    if degree < lowest_degree(index):
+        raise PlanError(
+            f"solver.degree: the discontinuous Galerkin method's actuation converges at order degree + 2 - "
+            f"index; on these index-{index} equations it needs degree >= {lowest_degree(index)} (got {degree})"
+        )
+    return degree
 
 
 def _z_down(traj):
@@ -204,13 +234,19 @@ def plan_crane(problem):
         w_ref = np.column_stack([w_exact, np.zeros((len(t), na - 3))]) if extended else w_exact
         if extended:
             w_ref[:, 3:] = path.acceleration(t)
-        u, seq[name] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], 3 if extended else r["index"])
-        if u is not None:
-            u_seq["bdf2_" + name] = u
+        index = 3 if extended else r["index"]
+        routes = [("bdf2_" + name, "bdf2", None)]
         if not extended:  # the global Galerkin method in time on the index-5 original
-            u, seq["cg_index5"] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], r["index"], method="cg")
+            routes.append(("cg_index5", "cg", None))
+        elif problem.method == "dg":  # and the discontinuous one on the minimal extension
+            routes.append(("dg_minimal_extension", "dg", _dg_degree(problem, index)))
+        for key, method, degree in routes:
+            record = key.removeprefix("bdf2_")
+            u, seq[record] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], index, method=method, degree=degree)
             if u is not None:
-                u_seq["cg_index5"] = u
+                u_seq[key] = u
+    route = {"bdf2": "bdf2_minimal_extension", "cg": "cg_index5", "dg": "dg_minimal_extension"}.get(problem.method)
+    u = _chosen(problem, np.column_stack([r["F"], r["M"]]), u_seq, route, seq.get(str(route).removeprefix("bdf2_")))
     realisation = {}
     for coords in ("redundant", "generalised"):
         rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)
@@ -222,6 +258,7 @@ def plan_crane(problem):
         derivatives_of_path=r["derivatives"],
         reduced_index=3,
         sequential=seq,
+        method=problem.method,
         time_steps=len(t) - 1,
         rope_tension_min_N=TimedValue(value=float(tension.min()), t=float(t[np.argmin(tension)])),
         peak_force_N=float(np.abs(r["F"]).max()),
@@ -236,7 +273,7 @@ def plan_crane(problem):
         t=t,
         q=q,
         q_names=["s", "l", "phi", "x", "y"],
-        u=np.column_stack([r["F"], r["M"]]),
+        u=u,
         u_names=["crane.F", "crane.M"],
         u_sequential=u_seq,
         gamma=gamma,
@@ -296,8 +333,13 @@ def plan_carriage(problem):
         [tt, qs, qd, qa, w],
         [ca.vertcat(ca.DM(M) @ qa + ca.DM(K) @ qs - ca.DM(B.T) @ w, ca.DM(H) @ qs - g)],
     )
-    u_b, seq = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index)
-    u_g, seq_g = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index, method="cg")
+    routes = [("bdf2", None), ("cg", None)] + ([("dg", _dg_degree(problem, d.index))] if problem.method == "dg" else [])
+    seq, u_seq = {}, {}
+    for method, degree in routes:
+        u, seq[method] = _sequential(R, 2, 1, t, np.zeros(2), f[:, None], [0], d.index, method=method, degree=degree)
+        if u is not None:
+            u_seq[method] = u
+    u = _chosen(problem, f[:, None], u_seq, problem.method, seq.get(problem.method))
     zeros = [[float(z.real), float(z.imag)] for z in d.zeros]
     stats = CarriageStats(
         realisation=Realisation(rank=d.rank, of=1, class_=d.realisation, norm_P=float(np.abs(d.P).max())),
@@ -307,7 +349,8 @@ def plan_carriage(problem):
         internal_dynamics_size=info["internal_dynamics_size"],
         zeros=zeros,
         derivatives_of_path=info["derivatives"],
-        sequential={"bdf2": seq, "cg": seq_g},
+        sequential=seq,
+        method=problem.method,
         time_steps=len(t) - 1,
         peak_force_N=float(np.abs(f).max()),
         angle_rad=problem.parameters.angle,
@@ -321,9 +364,9 @@ def plan_carriage(problem):
         t=t,
         q=np.column_stack([x1, q[:, 1], gamma[:, 0]]),
         q_names=["x1", "s", "x2"],
-        u=f[:, None],
+        u=u,
         u_names=["carriage.F"],
-        u_sequential={k: u for k, u in (("bdf2", u_b), ("cg", u_g)) if u is not None},
+        u_sequential=u_seq,
         gamma=gamma,
         trajectory=world,
         stats=stats,

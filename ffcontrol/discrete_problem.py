@@ -12,11 +12,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ffcontrol.keys import DISCRETE_METHODS as METHODS
 from ffcontrol.problem import build_trajectory
 
 
 class _TimeWindow:
-    """The uniform time grid of a problem with ``t_start``, ``t_end`` and ``time_elements``."""
+    """The uniform time grid of a problem with ``t_start``, ``t_end`` and ``time_elements``, and the
+    method its actuation comes from (``method``, ``degree``)."""
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"method: must be one of {', '.join(METHODS)} (got {self.method!r})")
+        if self.degree is not None and self.method != "dg":
+            raise ValueError(f"degree: only the method 'dg' has a degree (method {self.method!r})")
 
     def grid(self):
         """The time nodes [s]: ``time_elements + 1`` uniform points on the window.
@@ -46,6 +54,12 @@ class CraneProblem(_TimeWindow):
         Time steps of the uniform grid on the window.
     scene_name : str, optional
         The name of the scene it stands for (the plan's ``scene_name``).
+    method : {"exact", "bdf2", "cg", "dg"}, optional
+        Where the plan's actuation comes from: the exact inverse by AD (default), BDF2 on the DAE, the
+        continuous Galerkin method in time (Rem. 4.21) or the discontinuous one (Rem. 4.22); the exact
+        inverse is the reference the others are measured against.
+    degree : int, optional
+        The discontinuous Galerkin method's polynomial degree (default: the index of its equations).
     """
 
     parameters: object
@@ -54,6 +68,8 @@ class CraneProblem(_TimeWindow):
     t_end: float
     time_elements: int
     scene_name: str = "python"
+    method: str = "exact"
+    degree: int | None = None
 
     @classmethod
     def from_scene(cls, scene, trajectory=None):
@@ -93,6 +109,8 @@ class CraneProblem(_TimeWindow):
             t_end=scene["time.end"],
             time_elements=scene["time.elements"],
             scene_name=scene["scene.name"],
+            method=scene["solver.method"],
+            degree=scene["solver.degree"],
         )
 
 
@@ -147,6 +165,12 @@ class CarriageProblem(_TimeWindow):
         Time steps of the uniform grid on the window.
     scene_name : str, optional
         The name of the scene it stands for (the plan's ``scene_name``).
+    method : {"exact", "bdf2", "cg", "dg"}, optional
+        Where the plan's actuation comes from: the exact inverse by AD (default), BDF2 on the DAE, the
+        continuous Galerkin method in time (Rem. 4.21) or the discontinuous one (Rem. 4.22); the exact
+        inverse is the reference the others are measured against.
+    degree : int, optional
+        The discontinuous Galerkin method's polynomial degree (default: the index of its equations).
     """
 
     parameters: CarriageParameters
@@ -155,6 +179,8 @@ class CarriageProblem(_TimeWindow):
     t_end: float
     time_elements: int
     scene_name: str = "python"
+    method: str = "exact"
+    degree: int | None = None
 
     @classmethod
     def from_scene(cls, scene, trajectory=None):
@@ -187,4 +213,6 @@ class CarriageProblem(_TimeWindow):
             t_end=scene["time.end"],
             time_elements=scene["time.elements"],
             scene_name=scene["scene.name"],
+            method=scene["solver.method"],
+            degree=scene["solver.degree"],
         )

@@ -87,6 +87,8 @@ class SequentialRoute:
         Wall time of the route [s].
     failed : str or None
         Why the route failed; None when it ran.
+    degree : int or None
+        The polynomial degree in time of the discontinuous Galerkin route (None for the others).
     """
 
     index: int
@@ -95,6 +97,7 @@ class SequentialRoute:
     newton_iterations: int | None = None
     runtime_s: float | None = None
     failed: str | None = None
+    degree: int | None = None
 
     def to_dict(self):
         """The record as ``summary.json`` holds it: the results of the route, or only why it failed.
@@ -105,13 +108,16 @@ class SequentialRoute:
         """
         if self.failed is not None:
             return {"failed": self.failed, "index": self.index}
-        return {
+        out = {
             "max_relative_difference": self.max_relative_difference,
             "step_condition": self.step_condition,
             "newton_iterations": self.newton_iterations,
             "runtime_s": self.runtime_s,
             "index": self.index,
         }
+        if self.degree is not None:
+            out["degree"] = self.degree
+        return out
 
 
 @dataclass
@@ -149,7 +155,10 @@ class CraneStats:
     reduced_index : int
         Index after the minimal extension (Ex. 3.22).
     sequential : dict of str to SequentialRoute
-        The routes that ran (``minimal_extension``, ``index5``).
+        The routes that ran (``minimal_extension``, ``index5``, ``cg_index5``, and with ``method = "dg"``
+        ``dg_minimal_extension``).
+    method : str
+        Where the plan's actuation comes from (``exact``, ``bdf2``, ``cg``, ``dg``).
     time_steps : int
         Time steps of the grid.
     rope_tension_min_N : TimedValue
@@ -169,6 +178,7 @@ class CraneStats:
     derivatives_of_path: int
     reduced_index: int
     sequential: dict
+    method: str
     time_steps: int
     rope_tension_min_N: TimedValue
     peak_force_N: float
@@ -210,7 +220,9 @@ class CarriageStats:
     derivatives_of_path : int
         Highest derivative of the path the actuation needs.
     sequential : dict of str to SequentialRoute
-        The route that ran (``bdf2``).
+        The routes that ran (``bdf2``, ``cg``, and with ``method = "dg"`` ``dg``).
+    method : str
+        Where the plan's actuation comes from (``exact``, ``bdf2``, ``cg``, ``dg``).
     time_steps : int
         Time steps of the grid.
     peak_force_N : float
@@ -229,6 +241,7 @@ class CarriageStats:
     zeros: list
     derivatives_of_path: int
     sequential: dict
+    method: str
     time_steps: int
     peak_force_N: float
     angle_rad: float

@@ -440,18 +440,35 @@ POSE_KEYS = [
     ),
 ]
 
+#: how a discrete system (crane, carriage) can be solved; the first is the default of ``solver.method``
+DISCRETE_METHODS = ("exact", "bdf2", "cg", "dg")
+
 TAIL = [
     *trajectory_keys("trajectory", "m"),
     *POSE_KEYS,
     Key(
         "solver.method",
         "choice",
-        "stfem-recursive",
-        "`stfem-recursive`: space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each "
-        "slab a small banded Newton solve (the default: the fastest, same solution); `stfem`: Newton on all "
-        "unknowns at once (solver.linear_solver chooses its linear solver; used by itself when only some "
-        "fields are prescribed at s = L); `moc`: method of characteristics (ropes and bars).",
-        choices=("stfem-recursive", "stfem", "moc"),
+        None,
+        "How the inverse problem is solved (default: the kind's first). Continua: `stfem-recursive`: "
+        "space-time FEM solved by space stepping, slab by slab from s = L (Tab. 4.1), each slab a small banded "
+        "Newton solve (the fastest, same solution); `stfem`: Newton on all unknowns at once "
+        "(solver.linear_solver chooses its linear solver; used by itself when only some fields are prescribed "
+        "at s = L); `moc`: method of characteristics (ropes and bars). Crane and carriage: `exact`: the flat "
+        "or normal-form inverse by AD; `bdf2`: BDF2 on the servo-constrained DAE (the crane's minimal "
+        "extension); `cg`: continuous Galerkin in time (Rem. 4.21; the crane's (3.64) as it stands); `dg`: "
+        "discontinuous Galerkin in time with the backward servo flux (Rem. 4.22; the crane's minimal "
+        "extension), of degree solver.degree.",
+        choices=("stfem-recursive", "stfem", "moc", "exact", "bdf2", "cg", "dg"),
+    ),
+    Key(
+        "solver.degree",
+        "int",
+        None,
+        'Polynomial degree in time of `solver.method = "dg"` (default: the index of its equations, the '
+        "least degree of order 2; the actuation converges at order degree + 2 - index).",
+        minimum=1,
+        maximum=8,
     ),
     Key("solver.tolerance", "float", 1e-10, "Newton stops at this relative residual.", positive=True),
     Key("solver.max_iterations", "int", 25, "Newton iterations before giving up.", minimum=1, maximum=1000),

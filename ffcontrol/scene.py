@@ -267,6 +267,14 @@ def _cross_checks(scene):
             f"solver.linear_solver: must be one of {', '.join(kind.linear_solvers)} for scene.kind = {kind.name!r} "
             f"(got {scene['solver.linear_solver']!r})"
         )
+    if "solver.method" in scene:
+        if scene["solver.method"] is None:
+            scene["solver.method"] = kind.methods[0]
+        elif scene["solver.method"] not in kind.methods:
+            raise SceneError(
+                f"solver.method: must be one of {', '.join(kind.methods)} for scene.kind = {kind.name!r} "
+                f"(got {scene['solver.method']!r})"
+            )
     kind.validate(scene)
     if scene.get("trajectory.kind") == "helix" and scene.dim != 3:
         raise SceneError(f"trajectory.kind: helix needs a 3-D scene (gravity has {scene.dim} components)")

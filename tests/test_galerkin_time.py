@@ -10,7 +10,7 @@ from ffcontrol.discrete import _z_down
 from ffcontrol.discrete_problem import CarriageProblem, CraneProblem
 from ffcontrol.scene import examples_dir, load_scene
 from flexible.sequential.bdf import bdf_dae
-from flexible.sequential.galerkin import continuous_galerkin
+from flexible.sequential.continuous_galerkin import continuous_galerkin
 
 STEPS = (100, 200, 400)
 

@@ -36,6 +36,8 @@ class Kind:
         Whether its scenes are planned (``ffcontrol plan``) rather than only simulated.
     linear_solvers : tuple of str
         The values of ``solver.linear_solver`` it accepts, if it takes that key.
+    methods : tuple of str
+        The values of ``solver.method`` it accepts, if it takes that key; the first is the default.
     motion_keys : tuple of str
         The keys of the prescribed motion's start and end (``ffcontrol fastest`` moves the end).
     perturbable : tuple of str
@@ -51,6 +53,7 @@ class Kind:
     animated = True
     planned = True
     linear_solvers = ("march", "direct")
+    methods = ("stfem-recursive", "stfem", "moc")
     motion_keys = ("trajectory.t0", "trajectory.tf")
     perturbable: tuple = ()
 

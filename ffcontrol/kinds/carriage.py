@@ -61,6 +61,7 @@ class Carriage(Discrete):
         return 1  # the mass's position along the rail
 
     def validate(self, scene):
+        super().validate(scene)
         if scene["trajectory.kind"] not in ("constant", "line"):
             raise SceneError(
                 f"trajectory.kind: the carriage's mass moves along x only; use 'line' "
@@ -99,6 +100,7 @@ class Carriage(Discrete):
             (
                 ("bdf2", "BDF2 on the servo-constrained DAE"),
                 ("cg", "continuous Galerkin in time (Rem. 4.21) on the same DAE"),
+                ("dg", "discontinuous Galerkin in time (Rem. 4.22), degree {degree}, on the same DAE"),
             ),
         )
 
@@ -110,7 +112,12 @@ class Carriage(Discrete):
     def write_figures(self, plan, directory, snapshots=9):
         from ffcontrol.viz.discrete import write_discrete_plots
 
-        return write_discrete_plots(plan, directory, "normal-form inverse (AD)", plan.stats.realisation.class_)
+        return write_discrete_plots(
+            plan,
+            directory,
+            "normal-form inverse (AD)" if plan.stats.method == "exact" else f"solver.method = {plan.stats.method!r}",
+            plan.stats.realisation.class_,
+        )
 
 
 KIND = register(Carriage())

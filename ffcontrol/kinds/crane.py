@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from ffcontrol.errors import SceneError
-from ffcontrol.keys import GRAVITY, PLANNED, TRAJECTORY, Key
+from ffcontrol.keys import DISCRETE_METHODS, GRAVITY, PLANNED, TRAJECTORY, Key
 from ffcontrol.kinds import register
 from ffcontrol.kinds.base import Kind
+
+DISCRETE_SOLVER = ("solver.method", "solver.degree")
 
 KEYS = [
     Key("crane.trolley_mass", "float", 1.0, "Mass of the trolley on the rail (m_1 of Ex. 3.11).", "kg", positive=True),
@@ -30,22 +32,29 @@ KEYS = [
 
 
 def sequential_lines(st, routes):
-    """The lines about the sequential BDF2 routes against the exact actuation.
+    """The lines about the sequential routes against the exact actuation, and where the plan's comes from.
 
     Parameters
     ----------
     st : ffcontrol.discrete_statistics.CraneStats or ffcontrol.discrete_statistics.CarriageStats
         The plan's statistics, with the record of each route in ``st.sequential``.
     routes : iterable of (str, str)
-        The name of each route in ``st.sequential`` and what to call it.
+        The name of each route in ``st.sequential`` and what to call it (``{degree}`` stands for its
+        degree); a route that did not run is left out.
 
     Yields
     ------
     str
         One line per route, without line end.
     """
+    if st.method != "exact":
+        yield f"  the plan's actuation: solver.method = {st.method!r} (the exact inverse is the reference below)"
     for key, what in routes:
-        route = st.sequential[key]
+        route = st.sequential.get(key)
+        if route is None:  # a route of a method the scene did not choose
+            continue
+        if route.degree is not None:
+            what = what.format(degree=route.degree)
         if route.failed is not None:
             yield f"  sequential route, {what}: failed: {route.failed}"
         else:
@@ -59,9 +68,16 @@ class Discrete(Kind):
     sequential BDF2 routes, and a forward check in other coordinates."""
 
     what = ""
-    uses = PLANNED + TRAJECTORY
+    uses = PLANNED + TRAJECTORY + DISCRETE_SOLVER
+    methods = DISCRETE_METHODS
     animated = False
     tolerance = 0.005
+
+    def validate(self, scene):
+        if scene["solver.degree"] is not None and scene["solver.method"] != "dg":
+            raise SceneError(
+                f"solver.degree: only solver.method = 'dg' has a degree (solver.method = {scene['solver.method']!r})"
+            )
 
     def lines(self, plan):
         """What a plan says about the realisation, the index and the sequential routes (none by default).
@@ -118,7 +134,7 @@ class Crane(Discrete):
     name = "crane"
     summary = "the overhead `crane` of Ex. 3.11, 3.17 and 3.22"
     what = "overhead crane"
-    uses = GRAVITY + PLANNED + TRAJECTORY
+    uses = GRAVITY + PLANNED + TRAJECTORY + DISCRETE_SOLVER
     tables = ("crane",)
     plan_modules = ("ffcontrol.discrete", "ffcontrol.discrete_problem", "multibody.crane", "scipy.sparse.linalg")
     verify_modules = ()
@@ -131,6 +147,7 @@ class Crane(Discrete):
         return "crane" in data or super().claims(data, flat)
 
     def validate(self, scene):
+        super().validate(scene)
         g = scene["gravity"]
         if len(g) != 2 or g[0] != 0 or not g[1] < 0:
             raise SceneError(
@@ -182,6 +199,10 @@ class Crane(Discrete):
                 ("minimal_extension", "BDF2 on the minimal extension (index 3)"),
                 ("index5", "BDF2 on (3.64) as it stands (index 5)"),
                 ("cg_index5", "continuous Galerkin in time (Rem. 4.21) on (3.64), index 5"),
+                (
+                    "dg_minimal_extension",
+                    "discontinuous Galerkin in time (Rem. 4.22), degree {degree}, on the minimal extension",
+                ),
             ),
         )
 
@@ -196,7 +217,7 @@ class Crane(Discrete):
         return write_discrete_plots(
             plan,
             directory,
-            "flat inverse (AD)",
+            "flat inverse (AD)" if plan.stats.method == "exact" else f"solver.method = {plan.stats.method!r}",
             plan.stats.realisation.redundant.class_,
             extra=[("crane_snapshots", crane_snapshots_figure)],
         )

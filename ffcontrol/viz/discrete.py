@@ -24,6 +24,11 @@ _ROUTES = {
     "bdf2_minimal_extension": "BDF2, minimal extension (index 3)",
     "bdf2_index5": "BDF2 on (3.64) (index 5)",
     "bdf2": "BDF2 on the DAE",
+    "cg_index5": "continuous Galerkin on (3.64) (index 5)",
+    "cg": "continuous Galerkin in time",
+    "dg_minimal_extension": "discontinuous Galerkin, minimal extension",
+    "dg": "discontinuous Galerkin in time",
+    "exact": "exact inverse (AD)",
 }
 
 

@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from flexible.models.pointwise import PointwiseFunction
 from flexible.sequential.bdf import DAEError
 
 
@@ -59,7 +60,6 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
     """
     import casadi as ca
     import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
 
     t_wall = time.perf_counter()
     t = np.asarray(times, float)
@@ -74,8 +74,7 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
     weight = np.tile(wg, N) * h
     args = [ca.MX.sym(name, k) for name, k in (("t", 1), ("q", n_q), ("v", n_q), ("a", n_q), ("w", n_w))]
     out = residual(*args)
-    jac = ca.Function("cg_point", args, [out, *(ca.jacobian(out, a) for a in args[1:])])
-    jac_map = jac.map(len(tq))
+    point = PointwiseFunction("cg_point", args, [out, *(ca.jacobian(out, a) for a in args[1:])], compiled=False)
 
     Y = np.zeros((N + 1, n))
     Y[:, :n_q] = q0
@@ -93,8 +92,8 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
         wh = L_lo[:, None] * w[lo] + L_hi[:, None] * w[lo + 1]
         ah = (v[lo + 1] - v[lo]) / h
         qdot = (q[lo + 1] - q[lo]) / h
-        res = jac_map(tq[None, :], qh.T, vh.T, ah.T, wh.T)
-        Rq = np.asarray(res[0]).T  # (points, m)
+        res = point(tq, qh, vh, ah, wh, exact=True)
+        Rq = res[0][:, :, 0]  # (points, m)
         kin = qdot - vh  # (points, n_q)
         F = np.zeros((N + 1, rows_per_node))
         for Lw, node in ((L_lo, lo), (L_hi, lo + 1)):
@@ -102,7 +101,7 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
         if not with_jacobian:
             return F[1:].ravel(), None
         # d/d(unknowns of node lo) and of node lo + 1, per quadrature point: (points, rows, n)
-        dq, dv, da, dw = (np.asarray(r).reshape(m, len(tq), -1).transpose(1, 0, 2) for r in res[1:])
+        dq, dv, da, dw = res[1:]  # (points, m, n_q or n_w)
         blocks = []
         for L_s, d_dt in ((L_lo, -1.0 / h), (L_hi, 1.0 / h)):
             J = np.zeros((len(tq), rows_per_node, n))
@@ -129,23 +128,10 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
         J = sp.csc_matrix((np.concatenate(data), (np.concatenate(ii), np.concatenate(jj))), shape=(size, size))
         return F[1:].ravel(), J
 
-    F, J = assemble(Y, True)
-    scale = max(np.abs(F).max(), 1e-300)
-    it = 0
-    while np.abs(F).max() > tol * scale:
-        if it >= max_iterations:
-            raise DAEError(
-                f"continuous Galerkin: Newton did not converge in {it} iterations (residual {np.abs(F).max():.3e})"
-            )
-        try:
-            dY = spla.splu(J).solve(F)
-        except RuntimeError as exc:
-            raise DAEError(f"continuous Galerkin: the system matrix is singular ({exc})") from None
-        if not np.all(np.isfinite(dY)):
-            raise DAEError("continuous Galerkin: a Newton step is not finite")
+    def step(dY):
         Y[1:] -= dY.reshape(N, n)
-        F, J = assemble(Y, True)
-        it += 1
+
+    it, F = global_newton(lambda: assemble(Y, True), step, tol, max_iterations, "continuous Galerkin")
     return (
         Y[:, :n_q],
         Y[:, 2 * n_q :],
@@ -155,3 +141,49 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
             "runtime_s": time.perf_counter() - t_wall,
         },
     )
+
+
+def global_newton(assemble, update, tol, max_iterations, what):
+    """Newton on a whole time grid at once, with one sparse LU per step.
+
+    Parameters
+    ----------
+    assemble : callable
+        ``assemble() -> (F, J)``: the residual and its sparse Jacobian at the current unknowns.
+    update : callable
+        ``update(dY)`` subtracts the step ``dY`` from the unknowns.
+    tol : float
+        Stop when the residual's largest entry is below ``tol`` times the first residual's.
+    max_iterations : int
+    what : str
+        The method's name, for the error message.
+
+    Returns
+    -------
+    iterations : int
+    F : ndarray
+        The last residual.
+
+    Raises
+    ------
+    DAEError
+        Newton does not converge, the matrix is singular or a step is not finite.
+    """
+    import scipy.sparse.linalg as spla
+
+    F, J = assemble()
+    scale = max(np.abs(F).max(), 1e-300)
+    it = 0
+    while np.abs(F).max() > tol * scale:
+        if it >= max_iterations:
+            raise DAEError(f"{what}: Newton did not converge in {it} iterations (residual {np.abs(F).max():.3e})")
+        try:
+            dY = spla.splu(J).solve(F)
+        except RuntimeError as exc:
+            raise DAEError(f"{what}: the system matrix is singular ({exc})") from None
+        if not np.all(np.isfinite(dY)):
+            raise DAEError(f"{what}: a Newton step is not finite")
+        update(dY)
+        F, J = assemble()
+        it += 1
+    return it, F
