@@ -146,19 +146,24 @@ def string_problem(problem):
     return prepare_problem(problem), plan_problem(problem)
 
 
-def run(problem, method, discretisation="consistent", prepared=None):
-    """One baseline on a bar or string at its mesh: ``method`` is ``"sequential"`` or ``"ocp"``.
+def run(problem, method, discretisation="consistent", prepared=None, degree=None, backward_flux=True):
+    """One baseline on a bar or string at its mesh: ``method`` is ``"sequential"``, ``"ocp"``, or a
+    Galerkin method in time on the same semi-discrete DAE, ``"cg"`` (Rem. 4.21) or ``"dg"`` (Rem. 4.22).
 
     Parameters
     ----------
     problem : ffcontrol.problem.ContinuumProblem
         A rope: the linear bar (``d = 1``, the linear law) or a string.
-    method : {"sequential", "ocp"}
+    method : {"sequential", "ocp", "cg", "dg"}
     discretisation : {"consistent", "trigonometric", "lumped"}
-        Of the bar; a string has consistent masses only.
+        Of the bar; a string, and the Galerkin methods, have consistent masses only.
     prepared : tuple, optional
         :func:`string_problem` of it, if already at hand (a string only; it saves the space-time
         solve).
+    degree : int, optional
+        The discontinuous Galerkin method's degree (default 3, the index of the semi-discrete DAE).
+    backward_flux : bool
+        Whether it has the backward servo flux (4.100).
 
     Returns
     -------
@@ -168,15 +173,27 @@ def run(problem, method, discretisation="consistent", prepared=None):
         The analytic actuation (2.22) of the bar; the space-time plan's actuation of a string.
     info : dict
         From :func:`flexible.sequential.dae.sequential_bar`, :func:`flexible.sequential.optimal_control.ocp_bar`,
-        :func:`flexible.sequential.dae.sequential_string` or
-        :func:`flexible.sequential.optimal_control.ocp_string`.
+        :func:`flexible.sequential.dae.sequential_string`,
+        :func:`flexible.sequential.optimal_control.ocp_string` or
+        :func:`flexible.sequential.galerkin_routes.galerkin_route`.
     """
-    if method not in ("sequential", "ocp"):
-        raise ValueError(f"method must be 'sequential' or 'ocp' (got {method!r})")
+    if method not in ("sequential", "ocp", "cg", "dg"):
+        raise ValueError(f"method must be 'sequential', 'ocp', 'cg' or 'dg' (got {method!r})")
+    if method in ("cg", "dg") and discretisation != "consistent":
+        raise ValueError(f"the Galerkin baselines have consistent masses only (got {discretisation!r})")
     if not is_bar(problem):
         if discretisation != "consistent":
             raise ValueError(f"the string baselines have consistent masses only (got {discretisation!r})")
         prep, ref = prepared if prepared is not None else string_problem(problem)
+        if method in ("cg", "dg"):
+            from flexible.sequential.galerkin_routes import galerkin_route, string_residual
+
+            R, n = string_residual(prep["model"], problem.elements, prep["servo"])
+            t = prep["mesh"].t
+            u, info = galerkin_route(
+                R, n, ref.u.shape[1], t, prep["X0"].ravel(), ref.u[0], method, degree, backward_flux
+            )
+            return u, ref.u, info
         args = (prep["model"], problem.elements, prep["servo"], prep["mesh"].t, prep["X0"])
         if method == "sequential":
             from flexible.sequential.dae import sequential_string
@@ -189,6 +206,12 @@ def run(problem, method, discretisation="consistent", prepared=None):
         return u, ref.u, info
     model, t, displacement, exact = bar_problem(problem)
     p = problem.elements
+    if method in ("cg", "dg"):
+        from flexible.sequential.galerkin_routes import bar_residual, galerkin_route
+
+        R, n = bar_residual(p, prepare_problem(problem)["servo"], t[0], model.EA, model.rhoA, model.length)
+        u, info = galerkin_route(R, n, 1, t, np.zeros(n), np.zeros(1), method, degree, backward_flux)
+        return u[:, 0], exact, info
     if method == "sequential":
         from flexible.sequential.dae import sequential_bar
 

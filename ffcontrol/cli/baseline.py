@@ -21,7 +21,7 @@ def baseline_command(args):
     Parameters
     ----------
     args : argparse.Namespace
-        ``scene``, ``set``, ``ocp`` and ``verify``.
+        ``scene``, ``set``, ``ocp``, ``galerkin``, ``degree`` and ``verify``.
 
     Returns
     -------
@@ -88,6 +88,17 @@ def baseline_command(args):
             f"  {label}: " + ("no actuation" if np.isnan(err) else f"{err:.3e}") + f" in {info['runtime_s']:.3f} s{how}"
         )
         runs.append((label, u, info))
+    if args.galerkin:
+        from flexible.sequential.galerkin_routes import ROUTES
+
+        for method in ("cg", "dg"):
+            u, _, info = run(rope, method, prepared=problem, degree=args.degree)
+            label = ROUTES[method] + (f", degree {info['degree']}" if method == "dg" else "") + ", consistent mass"
+            if info["failed"] is not None:
+                print(f"  {label}: failed: {info['failed']} ({info['runtime_s']:.3f} s)")
+            else:
+                print(f"  {label}: {_relative_error(u, reference):.3e} in {info['runtime_s']:.3f} s")
+            runs.append((label, None if info["failed"] else u, info))
     if args.ocp:
         u, _, info = run(rope, "ocp", prepared=problem)
         label = "optimal control (IPOPT, consistent mass)"
@@ -120,7 +131,7 @@ def _verify_baselines(scene, ref, runs):
     print(f"  space-time FEM: {ver.max_error:.3e} m")
     for label, u, info in runs:
         if u is None:
-            print(f"  {label}: not verifiable: refused")
+            print(f"  {label}: not verifiable: {'failed' if info.get('failed') else 'refused'}")
             continue
         u = np.asarray(u, float).reshape(ref.u.shape)
         if not np.all(np.isfinite(u)):

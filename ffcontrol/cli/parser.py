@@ -213,6 +213,19 @@ def build_parser():
     pl.add_argument("scene")
     pl.add_argument("--ocp", action="store_true", help="also the optimal-control baseline (IPOPT; slow on fine meshes)")
     pl.add_argument(
+        "--galerkin",
+        action="store_true",
+        help="also the Galerkin methods in time on the same semi-discrete DAE: continuous (Rem. 4.21) and "
+        "discontinuous with the backward servo flux (Rem. 4.22)",
+    )
+    pl.add_argument(
+        "--degree",
+        type=_integer(1, 8),
+        default=3,
+        metavar="K",
+        help="polynomial degree of the discontinuous Galerkin method (default 3, the DAE's index)",
+    )
+    pl.add_argument(
         "--verify",
         action="store_true",
         help="drive the Exudyn verifier with the space-time plan's and "

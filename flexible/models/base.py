@@ -401,6 +401,29 @@ class EndCondition:
         self.mass = float(mass) if kind == "mass" else 0.0
         self._force = force
 
+    def force_expression(self, t, m):
+        """The prescribed force ``eta`` as a CasADi expression of the symbol ``t``.
+
+        Parameters
+        ----------
+        t : casadi.SX
+            The time symbol.
+        m : int
+            Fields per node.
+
+        Returns
+        -------
+        casadi.SX (m,) or None
+            Zero without a force; None when the force is a plain function of time, not a trajectory.
+        """
+        import casadi as ca
+
+        if self._force is None:
+            return ca.SX.zeros(m)
+        if not hasattr(self._force, "expr"):
+            return None
+        return ca.substitute(self._force.expr, self._force.t, t)
+
     def force(self, times, m):
         """Prescribed force ``eta(t)`` at the given times (zero without a force function).
 

@@ -143,6 +143,10 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
     )
 
 
+#: a residual this many times the first one: Newton has diverged
+DIVERGED = 1e6
+
+
 def global_newton(assemble, update, tol, max_iterations, what):
     """Newton on a whole time grid at once, with one sparse LU per step.
 
@@ -177,6 +181,10 @@ def global_newton(assemble, update, tol, max_iterations, what):
     while np.abs(F).max() > tol * scale:
         if it >= max_iterations:
             raise DAEError(f"{what}: Newton did not converge in {it} iterations (residual {np.abs(F).max():.3e})")
+        if np.abs(F).max() > DIVERGED * scale:  # no use going on: the linear solves are ill-posed
+            raise DAEError(
+                f"{what}: Newton diverges (residual {np.abs(F).max():.3e} after {it} iterations, from {scale:.3e})"
+            )
         try:
             dY = spla.splu(J).solve(F)
         except RuntimeError as exc:
