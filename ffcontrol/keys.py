@@ -484,6 +484,15 @@ TAIL = [
     ),
     Key("solver.time_quadrature", "int", 2, "Gauss points per element along t.", minimum=1, maximum=10),
     Key(
+        "solver.extrapolate",
+        "bool",
+        False,
+        "Plan also on the mesh refined twice in s and t and combine the two by Richardson extrapolation, "
+        "(4 u_{h/2} - u_h) / 3 at the scene's nodes: order 4 instead of 2 on smooth paths, for about five "
+        "times the plan's solve; the console and summary.json give the difference of the two plans as an "
+        "error estimate. Space-time FEM only.",
+    ),
+    Key(
         "checks.causality",
         "bool",
         True,
@@ -604,6 +613,7 @@ CONTINUUM_1D = (
     "solver.method",
     "solver.linear_solver",
     "solver.time_quadrature",
+    "solver.extrapolate",
     "verify.spectral_radius",
 )
 GRAVITY = ("gravity",)

@@ -204,9 +204,11 @@ def estimate(scene, workers=None, executor=None, linear_solver=None):
         scene = type(scene)(scene)
         scene["solver.linear_solver"] = linear_solver
     parallel = kind.parallel(scene, workers, executor)
-    return footprint_estimate(
-        lambda changes: kind.footprint(scene, changes, parallel), {k: scene[k] for k in kind.mesh_keys(scene)}
-    )
+    sizes = {k: scene[k] for k in kind.mesh_keys(scene)}
+    refined = {}
+    if scene.get("solver.extrapolate"):  # the plan on the refined mesh is what has to fit
+        refined = sizes = {k: 2 * v for k, v in sizes.items()}
+    return footprint_estimate(lambda changes: kind.footprint(scene, {**refined, **changes}, parallel), sizes)
 
 
 def describe(est, available=None):

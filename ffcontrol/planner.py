@@ -515,6 +515,10 @@ def plan_problem(prob, linear_solver=None, reuse=None):
     PlanError
         As :func:`plan`.
     """
+    if prob.solver.extrapolate:  # two plans, combined (ffcontrol.extrapolation)
+        from ffcontrol.extrapolation import extrapolated
+
+        return extrapolated(prob, lambda p, r: plan_problem(p, linear_solver, r), reuse)
     t_wall = time.perf_counter()
     prep = prepare_problem(prob, reuse)
     model, mesh, name = prep["model"], prep["mesh"], prep["name"]

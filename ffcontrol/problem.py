@@ -36,6 +36,9 @@ class SolverOptions:
     check_causality, check_mesh : bool
         Refuse a window shorter than motion plus travel time (Rem. 4.9), and a mesh whose march
         amplifies high temporal frequencies.
+    extrapolate : bool
+        Plan also on the mesh refined twice in ``s`` and ``t`` and combine the two by Richardson
+        extrapolation (:func:`ffcontrol.planner.plan_problem`).
     """
 
     method: str = "stfem-recursive"
@@ -45,6 +48,7 @@ class SolverOptions:
     time_quadrature: int = 2
     check_causality: bool = True
     check_mesh: bool = True
+    extrapolate: bool = False
 
     @classmethod
     def from_scene(cls, scene, **changes):
@@ -68,6 +72,7 @@ class SolverOptions:
             "time_quadrature": scene["solver.time_quadrature"],
             "check_causality": scene["checks.causality"],
             "check_mesh": scene["checks.mesh"],
+            "extrapolate": scene.get("solver.extrapolate", False),
         }
         options.update(changes)
         return cls(**options)

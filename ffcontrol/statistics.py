@@ -148,6 +148,33 @@ class Amplification:
 
 
 @dataclass
+class Extrapolation:
+    """Richardson extrapolation of a plan from its mesh and the mesh refined twice in s and t.
+
+    Parameters
+    ----------
+    fine_mesh : list of int
+        Elements ``[n_s, n_t]`` of the refined plan.
+    fine_unknowns : int
+        Its unknowns.
+    fine_runtime_s : float
+        Its wall time [s].
+    difference : float
+        Largest difference of the two plans' actuations at the common time nodes, relative to the
+        largest actuation.
+    fine_error_estimate : float
+        Richardson's estimate of the refined plan's own error, ``difference / 3`` (relative); the
+        extrapolated actuation is of higher order.
+    """
+
+    fine_mesh: list
+    fine_unknowns: int
+    fine_runtime_s: float
+    difference: float
+    fine_error_estimate: float
+
+
+@dataclass
 class ContinuumStats:
     """The solve and the checks of a rope or beam plan.
 
@@ -187,6 +214,9 @@ class ContinuumStats:
         A beam's prescribed fields at ``s = L`` and actuated components at ``s = 0``.
     analytic_relative_error_max : float or None
         Largest error against the analytic bar solution (2.22), where it applies.
+    extrapolation : Extrapolation or None
+        With ``solver.extrapolate``: the refined plan and the estimate; the plan's other entries
+        are those of the scene's own mesh.
     """
 
     runtime_s: float
@@ -211,6 +241,7 @@ class ContinuumStats:
     servo: list | None = None
     actuation: list | None = None
     analytic_relative_error_max: float | None = None
+    extrapolation: Extrapolation | None = None
 
     def to_dict(self):
         """The record as ``summary.json`` holds it (the optional entries only where they apply).
@@ -221,7 +252,7 @@ class ContinuumStats:
         """
         out = asdict(self)
         out["newton"] = self.newton.to_dict()
-        for key in ("servo", "actuation", "analytic_relative_error_max"):
+        for key in ("servo", "actuation", "analytic_relative_error_max", "extrapolation"):
             if out[key] is None:
                 del out[key]
         return out

@@ -84,8 +84,10 @@ class Arm(Kind):
 
     name = "arm"
     summary = "the rotational `arm` of Sec. 5.2 (two rigid links and a beam)"
-    uses = GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D + TRAJECTORY + beam.SHARED
-    uses += ("limits.torque_max", "limits.joint_speed_max")
+    # not solver.extrapolate: the joint torques come from the clamp's motion differentiated twice, and
+    # the extrapolated torques drive the open-loop arm off its path in the forward check (measured)
+    uses = tuple(k for k in GRAVITY + PLANNED + SPACE_TIME + CONTINUUM_1D if k != "solver.extrapolate")
+    uses += TRAJECTORY + beam.SHARED + ("limits.torque_max", "limits.joint_speed_max")
     # the lengths fix the planned joint angles' geometry, so only masses, inertias and the beam's
     # stiffnesses and densities are perturbed
     perturbable = (

@@ -38,6 +38,13 @@ def report(plan, scene):
         f"  equilibrium length {st.equilibrium.length:.4f} m, travel time {st.travel_time_s:.4g} s, "
         f"min {st.measure} {st.min_stretch.value:.4g}"
     )
+    if st.extrapolation is not None:
+        ex = st.extrapolation
+        yield (
+            f"  extrapolated (Richardson) with the plan on {ex.fine_mesh[0]} x {ex.fine_mesh[1]} elements "
+            f"({ex.fine_unknowns} unknowns, {ex.fine_runtime_s:.3f} s): the two actuations differ by "
+            f"{ex.difference:.2e} of the largest, the finer one's error estimate {ex.fine_error_estimate:.1e}"
+        )
     if st.analytic_relative_error_max is not None:
         yield (f"  max relative error against the analytic bar solution (2.22): {st.analytic_relative_error_max:.3e}")
 
