@@ -64,6 +64,7 @@ def test_the_study_solves_each_discrete_problem_alike_and_converges(quick):
         "moc",
         "sequential-dae",
         "optimal-control",
+        "stfem-extrapolated",
     }  # baselines by default
     # the sequential DAE of the consistent-mass bar runs away; the space-time plan converges
     assert all(float(r["error"]) > 1.0 for r in rows if r["method"] == "sequential-dae")
@@ -89,8 +90,16 @@ def test_the_studies_measure_what_their_captions_claim(quick):
     _, _, data = quick
     for r in data["march"]:  # the march and the sparse LU solve the same linear system
         assert r["difference"] < 1e-9 and r["lu_factor_nonzeros"] > r["jacobian_nonzeros"]
-    composite = [r for r in data["accuracy"] if r["trajectory"].startswith("composite")]
+    composite = [r for r in data["accuracy"] if r["trajectory"].startswith("composite") and r["plan"] == "bilinear"]
     assert all(r["max_error_order"] > 1.8 for r in composite[1:])  # order 2 for C3 data
+    smooth = {
+        p: [r["max_error"] for r in data["accuracy"] if "(C5)" in r["trajectory"] and r["plan"] == p]
+        for p in ("bilinear", "extrapolated")
+    }
+    assert all(e < 0.2 * b for e, b in zip(smooth["extrapolated"][1:], smooth["bilinear"][1:]))
+    degree = {r["degree"]: r for r in data["degree"] if r["n_s"] == max(q["n_s"] for q in data["degree"])}
+    assert degree["1 x 1"]["determined_error_order"] > 1.0  # the bilinear elements converge ...
+    assert degree["2 x 2"]["whole_error_order"] < 0.5  # ... degree 2 does not at the end of the window
     for r in data["courant"]:  # the check refuses exactly the meshes the estimate condemns
         assert (r["check"] == "refused") == (r["amplification"] > r["limit"])
     bad = max(data["courant"], key=lambda r: r["amplification"])

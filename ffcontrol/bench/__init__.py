@@ -56,6 +56,8 @@ from ffcontrol.bench.cases import (
     ACCURACY_LEVELS,
     CASES,
     COURANT,
+    DEGREE_LEVELS,
+    DEGREES,
     DISCRETE_STEPS,
     MARCH,
     MEMBRANE_LEVELS,
@@ -63,6 +65,8 @@ from ffcontrol.bench.cases import (
     REPEAT,
     QUICK_ACCURACY_LEVELS,
     QUICK_COURANT,
+    QUICK_DEGREE_LEVELS,
+    QUICK_DEGREES,
     QUICK_DISCRETE_STEPS,
     QUICK_MARCH,
     QUICK_MEMBRANE_LEVELS,
@@ -78,12 +82,21 @@ from ffcontrol.bench.cases import (
 from ffcontrol.bench.method_studies import (
     run_accuracy,
     run_courant,
+    run_degree,
     run_discrete,
     run_march,
     run_repeat,
     run_values,
 )
-from ffcontrol.bench.method_tables import md_accuracy, md_courant, md_discrete, md_march, md_repeat, md_values
+from ffcontrol.bench.method_tables import (
+    md_accuracy,
+    md_courant,
+    md_degree,
+    md_discrete,
+    md_march,
+    md_repeat,
+    md_values,
+)
 from ffcontrol.bench.report import _plot, _write_csv, marker_problems, replace_blocks
 from ffcontrol.bench.studies import (
     machine,
@@ -249,6 +262,11 @@ def main(args):
                 "accuracy",
             )
             phase("reverse Courant condition", lambda: run_courant(QUICK_COURANT if quick else COURANT), "courant")
+            phase(
+                "elements of higher degree",
+                lambda: run_degree(*((QUICK_DEGREES, QUICK_DEGREE_LEVELS) if quick else (DEGREES, DEGREE_LEVELS))),
+                "degree",
+            )
             phase("other measured values", run_values, "equilibria", "unknown_counts")
         data["machine"]["run_s"] = time.perf_counter() - t_run
 
@@ -272,6 +290,7 @@ def main(args):
                         "repeat": md_repeat(data["repeat"], 1 if quick else study_repeat),
                         "accuracy": md_accuracy(data["accuracy"]),
                         "courant": md_courant(data["courant"]),
+                        "degree": md_degree(data["degree"]),
                         "values": md_values(data["equilibria"], data["unknown_counts"]),
                     }
                 )

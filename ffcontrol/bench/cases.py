@@ -63,35 +63,56 @@ MEMORY_TARGETS_MB = {"ex4_31_10x10x80": 4096, "ex4_31_10x10x80_direct": 4096, "e
 QUICK_TARGETS = ("ex4_24_50x150", "ex4_24_verify", "ex4_29_10x50", "ex3_17_crane")
 QUICK_SKIP = tuple(c for c in CASES if c not in QUICK_TARGETS)
 
-# study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind
+SMOOTH = ["trajectory.profile='polynomial'", "trajectory.smoothness=5"]
+# study case -> example, mesh levels (n_s, n_t), reference mesh, methods, error kind; optionally the
+# scene overrides of the case and those of its reference plan
 STUDY = {
     "bar": dict(
         stem="ex4_23_bar",
         levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
         reference=None,
-        methods=("recursive", "march", "direct", "moc"),
+        methods=("recursive", "march", "direct", "moc", "extrapolated"),
         error="analytic (2.22)",
     ),
     "ex4_24": dict(
         stem="ex4_24_string_line",
         levels=[(12, 36), (25, 75), (50, 150)],
         reference=(150, 450),
-        methods=("recursive", "march", "direct", "moc"),
+        methods=("recursive", "march", "direct", "moc", "extrapolated"),
         error="fine-mesh reference",
     ),
     "ex4_26": dict(
         stem="ex4_26_string_helix",
         levels=[(8, 75), (15, 149), (30, 298)],
         reference=(60, 596),
-        methods=("recursive", "march", "direct"),
+        methods=("recursive", "march", "direct", "extrapolated"),
         error="fine-mesh reference",
     ),
     "ex4_29": dict(
         stem="ex4_29_beam_circle",
         levels=[(5, 25), (10, 50), (20, 100), (40, 200)],
         reference=(80, 400),
-        methods=("recursive", "march", "direct"),
+        methods=("recursive", "march", "direct", "extrapolated"),
         error="fine-mesh reference",
+    ),
+    # the examples on a smooth path (a polynomial step of smoothness 5), where the extrapolation is of order 4
+    "bar smooth": dict(
+        stem="ex4_23_bar",
+        overrides=SMOOTH,
+        levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
+        reference=None,
+        methods=("recursive", "extrapolated"),
+        error="analytic (2.22)",
+    ),
+    "ex4_26 smooth": dict(
+        stem="ex4_26_string_helix",
+        overrides=SMOOTH,
+        levels=[(8, 75), (16, 150), (32, 300), (64, 600)],
+        reference=(128, 1200),
+        reference_overrides=["solver.extrapolate=true"],  # of order 4: far below the rows' errors
+        forward=False,  # the forward comparison is the ex4_26 case's
+        methods=("recursive", "extrapolated"),
+        error="fine-mesh reference (extrapolated)",
     ),
 }
 # a small version of every section that exercises every step (for tests and a first look)
@@ -119,6 +140,8 @@ METHODS = {
     "march": (["solver.method='stfem'", "solver.linear_solver='march'"], "stfem-march"),
     "direct": (["solver.method='stfem'", "solver.linear_solver='direct'"], "stfem-direct"),
     "moc": (["solver.method='moc'"], "moc"),
+    # the same plan on the mesh refined twice, Richardson-extrapolated (solver.extrapolate)
+    "extrapolated": (["solver.method='stfem-recursive'", "solver.extrapolate=true"], "stfem-extrapolated"),
     # the sequential routes of docs/why_spacetime.md (bar only)
     "sequential": ([], "sequential-dae"),
     "ocp": ([], "optimal-control"),
@@ -166,10 +189,17 @@ QUICK_MARCH = {"Ex. 4.24": ("ex4_24_string_line", 12, 36), "bar (Ex. 4.23)": ("e
 # the bar's convergence: meshes n_s x 4 n_s on [0, 4] s (c h_t / h_s = 1)
 ACCURACY_LEVELS = (5, 10, 20, 40, 80)
 QUICK_ACCURACY_LEVELS = (5, 10, 20)
+# space-time elements of higher degree (flexible.spacetime.lagrange) on the analytic bar: (space, time)
+# degrees, and the meshes n x 3 n on [0, 6] s (c h_t / h_s = 2 with the element sizes)
+DEGREES = ((1, 1), (2, 1), (2, 2), (2, 3))
+DEGREE_LEVELS = (10, 20, 40)
+QUICK_DEGREES = ((1, 1), (2, 2))
+QUICK_DEGREE_LEVELS = (5, 10)
 PROFILES = {
     "composite step (4.105), C3": ["trajectory.profile='composite_step'"],
     "smooth step (4.101), C1": ["trajectory.profile='smooth_step'"],
     "polynomial step, smoothness 3 (C3)": ["trajectory.profile='polynomial'", "trajectory.smoothness=3"],
+    "polynomial step, smoothness 5 (C5)": SMOOTH,
 }
 THESIS_BAR_MESH = (10, 50)
 _COMPOSITE = ["trajectory.profile='composite_step'"]
@@ -226,6 +256,7 @@ SECTIONS = {
     "repeat": "Repeat plans: another path in the same process",
     "accuracy": "Accuracy: convergence of the actuation for the linear bar (Ex. 4.23)",
     "courant": "The reverse Courant condition",
+    "degree": "Space-time elements of higher degree",
     "values": "Other measured values",
 }
 TARGET_SECTIONS = ("machine", "targets", "hardware")  # what --targets-only produces

@@ -217,8 +217,8 @@ def run_accuracy(levels, log=print):
     Returns
     -------
     list of dict
-        One row per trajectory and mesh (the smooth step on the thesis's mesh is a trajectory of its
-        own): unknowns, Newton iterations, the max and RMS errors of the actuation against (2.22) at the
+        One row per trajectory, plan (``bilinear``, or ``extrapolated`` with ``solver.extrapolate``) and
+        mesh (the smooth step on the thesis's mesh is a trajectory of its own): unknowns, Newton iterations, the max and RMS errors of the actuation against (2.22) at the
         time nodes, relative to its maximum, and their orders in n_s, ``max_error_order`` and
         ``rms_error_order`` (None for a trajectory's first mesh).
     """
@@ -230,23 +230,26 @@ def run_accuracy(levels, log=print):
         ("smooth step (4.101), C1, the thesis's mesh", PROFILES["smooth step (4.101), C1"], [THESIS_BAR_MESH])
     )
     for name, overrides, meshes in groups:
-        for ns, nt in meshes:
-            p = plan(_load("ex4_23_bar", overrides + [f"rope.elements={ns}", f"time.elements={nt}"]))
-            scale = np.abs(p.u_analytic).max()
-            rows.append(
-                {
-                    "trajectory": name,
-                    "mesh": f"{ns}x{nt}",
-                    "n_s": ns,
-                    "unknowns": p.stats.unknowns,
-                    "newton_iterations": p.stats.newton.iterations,
-                    "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
-                    "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale),
-                }
-            )
+        for extrapolate in ("false", "true"):
+            for ns, nt in meshes:
+                sets = overrides + [f"rope.elements={ns}", f"time.elements={nt}", f"solver.extrapolate={extrapolate}"]
+                p = plan(_load("ex4_23_bar", sets))
+                scale = np.abs(p.u_analytic).max()
+                rows.append(
+                    {
+                        "trajectory": name,
+                        "plan": "extrapolated" if extrapolate == "true" else "bilinear",
+                        "mesh": f"{ns}x{nt}",
+                        "n_s": ns,
+                        "unknowns": p.stats.unknowns,
+                        "newton_iterations": p.stats.newton.iterations,
+                        "max_error": float(np.abs(p.u - p.u_analytic).max() / scale),
+                        "rms_error": float(np.sqrt(np.mean((p.u - p.u_analytic) ** 2)) / scale),
+                    }
+                )
         log(f"  accuracy {name}: {len(meshes)} meshes")
-    _orders(rows, "max_error", ("trajectory",), "n_s")
-    _orders(rows, "rms_error", ("trajectory",), "n_s")
+    _orders(rows, "max_error", ("trajectory", "plan"), "n_s")
+    _orders(rows, "rms_error", ("trajectory", "plan"), "n_s")
     return rows
 
 
@@ -383,3 +386,93 @@ def run_values(log=print):
         )
     log("  static equilibria, travel times and unknown counts")
     return equilibria, counts
+
+
+def _degree_bar(degree, elements, steps, t_end=6.0):
+    """The analytic bar (c = L = 1) moved by a polynomial step of smoothness 5 from 1 s to 3 s, with
+    elements of ``degree``: the actuation's errors on the window without its last travel time (where
+    the data determine the solution) and on the whole window, the unknowns and the solve's time."""
+    import casadi as ca
+
+    from ffcontrol.time_profiles import polynomial_step
+    from flexible.models.string import String
+    from flexible.spacetime.lagrange import LagrangeSystem
+    from flexible.spacetime.march import DirectSolver
+    from flexible.spacetime.newton import NewtonError, newton
+
+    T = ca.SX.sym("t")
+    G = polynomial_step(T, 1.0, 3.0, 5)
+    g = ca.Function("g", [T], [G, ca.gradient(G, T)])
+
+    def step(t, k=0):
+        return np.asarray(g(np.atleast_1d(t)[None, :])[k]).ravel()
+
+    model = String(1.0, 1.0, 1.0, [0.0], law="linear")
+    t0 = time.perf_counter()
+    system = LagrangeSystem(
+        model,
+        elements,
+        steps,
+        0.0,
+        t_end,
+        degree,
+        np.linspace(0.0, 1.0, degree[0] * elements + 1)[:, None],
+        np.zeros(1),
+        lambda t: (1 + step(t))[:, None],
+    )
+    t = system.t
+    guess = system.initial_guess((1 + step(t))[:, None], step(t, 1)[:, None])
+    try:
+        z, _ = newton(system.jacobian, system.residual, guess, DirectSolver(), atol=1e-13, max_iterations=4)
+    except NewtonError as exc:
+        return {"unknowns": system.size, "solve_s": time.perf_counter() - t0, "failed": str(exc)}
+    solve_s = time.perf_counter() - t0
+    _, _, F = system.unpack(z)
+    exact = 0.5 * (step(t - 1, 1) - step(t + 1, 1))  # EA u_s(0, t) of d'Alembert's solution
+    error = np.abs(F[:, 0] - exact) / np.abs(exact).max()
+    return {
+        "unknowns": system.size,
+        "solve_s": solve_s,
+        "determined_error": float(error[t <= t_end - 1.0 + 1e-9].max()),
+        "whole_error": float(error.max()),
+        "failed": None,
+    }
+
+
+def run_degree(degrees, levels, log=print):
+    """Space-time elements of higher degree with the thesis's Galerkin weights on the analytic bar.
+
+    Parameters
+    ----------
+    degrees : sequence of (int, int)
+        Degrees in space and time.
+    levels : sequence of int
+        Space elements ``n`` of the meshes ``n x 3 n`` on [0, 6] s.
+    log : callable, optional
+
+    Returns
+    -------
+    list of dict
+        One row per degree and mesh: unknowns, the solve's wall time, the actuation's errors on the
+        determined window and on the whole, their orders, the periodic march amplification per
+        element at the mesh's Courant number, and why a solve failed (None when it ran).
+    """
+    from flexible.spacetime.lagrange import march_amplification_of_degree
+
+    rows = []
+    for degree in degrees:
+        for n in levels:
+            r = _degree_bar(degree, n, 3 * n)
+            r.update(
+                degree=f"{degree[0]} x {degree[1]}",
+                mesh=f"{n}x{3 * n}",
+                n_s=n,
+                amplification=march_amplification_of_degree(degree[0], degree[1], 2.0),
+            )
+            rows.append(r)
+        log(f"  degree {degree}: {len(levels)} meshes")
+    for key in ("determined_error", "whole_error"):
+        for r in rows:
+            r.setdefault(key, None)
+        _orders(rows, key, ("degree",), "n_s")
+    return rows

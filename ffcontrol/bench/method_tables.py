@@ -175,14 +175,17 @@ def md_accuracy(rows):
     out = [
         "Error of the applied force against the analytic solution (2.22), relative to its maximum, at the "
         "time nodes; meshes n_s x 4 n_s on [0, 4] s (c h_t / h_s = 1) and the thesis's mesh; *order*: "
-        "log2 of the ratio of successive errors.",
+        "log2 of the ratio of successive errors; *extrapolated*: `solver.extrapolate = true`, the plan and "
+        "the plan on the mesh refined twice combined by Richardson extrapolation (its unknowns are the "
+        "scene's mesh's; the refined plan has four times as many).",
         "",
     ]
     out += _table(
-        ["trajectory", "mesh", "unknowns", "Newton its", "max error", "order", "RMS error", "RMS order"],
+        ["trajectory", "plan", "mesh", "unknowns", "Newton its", "max error", "order", "RMS error", "RMS order"],
         [
             (
                 r["trajectory"],
+                r["plan"],
                 r["mesh"],
                 r["unknowns"],
                 r["newton_iterations"],
@@ -287,5 +290,47 @@ def md_values(equilibria, counts):
     out += _table(
         ["example", "mesh", "unknowns", "thesis", "the thesis's count"],
         [(r["example"], r["mesh"], r["unknowns"], r["thesis"], r["convention"]) for r in counts],
+    )
+    return out
+
+
+def md_degree(rows):
+    """The section of the space-time elements of higher degree: errors, orders and the march.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows of :func:`~ffcontrol.bench.method_studies.run_degree`.
+
+    Returns
+    -------
+    list of str
+        The lines of the section's markdown: the caption and the table.
+    """
+    out = [
+        "The analytic bar (c = L = 1) moved by a polynomial step of smoothness 5 from 1 s to 3 s, window "
+        "[0, 6] s, meshes n x 3 n (c h_t / h_s = 2 with the element sizes), tensor-product Lagrange "
+        "elements of the degrees given (space x time) with the thesis's Galerkin weights, solved by the "
+        "simultaneous Newton (`flexible/spacetime/lagrange.py`). *determined*: the actuation's error on "
+        "[0, 5] s, where the data determine the solution; *whole*: on [0, 6] s; *march*: growth per element "
+        "of the fastest-growing temporal mode marching along s (periodic analysis) at this Courant number.",
+        "",
+    ]
+    out += _table(
+        ["degree", "mesh", "unknowns", "solve [s]", "determined error", "order", "whole error", "order", "march"],
+        [
+            (
+                r["degree"],
+                r["mesh"],
+                r["unknowns"],
+                f"{r['solve_s']:.3f}",
+                "failed" if r["failed"] else _fmt(r["determined_error"], ".2e"),
+                _fmt(r["determined_error_order"], ".2f"),
+                "failed" if r["failed"] else _fmt(r["whole_error"], ".2e"),
+                _fmt(r["whole_error_order"], ".2f"),
+                f"{r['amplification']:.3f}",
+            )
+            for r in rows
+        ],
     )
     return out

@@ -30,6 +30,7 @@ def _plot(rows, path):
         "moc": "tab:red",
         "sequential-dae": "tab:purple",
         "optimal-control": "tab:brown",
+        "stfem-extrapolated": "tab:cyan",
     }
     marks = {
         "stfem-recursive": "o-",
@@ -38,6 +39,7 @@ def _plot(rows, path):
         "moc": "v-.",
         "sequential-dae": "x--",
         "optimal-control": "P:",
+        "stfem-extrapolated": "*-",
     }
     for k, case in enumerate(cases):
         ax = fig.add_subplot(nrows, cols, k + 1)

@@ -326,14 +326,16 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True, fresh=True
         # the study refines the example's own mesh keys: rope.elements or beam.elements, and time.elements
         ns_key = kinds.get(_load(cfg["stem"], [])["scene.kind"]).mesh_keys(None)[0]
         ref, error_kind = None, cfg["error"]
+        extra = list(cfg.get("overrides", []))
         if cfg["reference"] is not None:
             ns, nt = cfg["reference"]
             log(f"  {case}: reference {ns}x{nt}")
-            ref_result = plan(_load(cfg["stem"], [f"{ns_key}={ns}", f"time.elements={nt}"]))
+            ref_sets = extra + list(cfg.get("reference_overrides", [])) + [f"{ns_key}={ns}", f"time.elements={nt}"]
+            ref_result = plan(_load(cfg["stem"], ref_sets))
             ref = (ref_result.t, ref_result.u)
             error_kind = f"{cfg['error']} {ns}x{nt}"
         for ns, nt in cfg["levels"]:
-            overrides = [f"{ns_key}={ns}", f"time.elements={nt}"]
+            overrides = extra + [f"{ns_key}={ns}", f"time.elements={nt}"]
             scene = _load(cfg["stem"], overrides)
             for method in cfg["methods"]:
                 unknowns = (ns + 1) * 2 * nt * scene.dim + nt * scene.dim
@@ -362,7 +364,7 @@ def run_study(repeat, workdir, study=None, log=print, baselines=True, fresh=True
                 if ref is not None:
                     with np.load(save) as z:
                         row["error"] = _actuation_error(z["t"], z["u"], *ref)
-                if ref is not None and method == "recursive":
+                if ref is not None and method == "recursive" and cfg.get("forward", True):
                     # plan and forward simulations, both warm in this process: the first call of each is
                     # untimed (the plan's warm-up is the result; the forward's is the accurate reference)
                     scene_r = _load(cfg["stem"], overrides + METHODS["recursive"][0])

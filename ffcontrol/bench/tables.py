@@ -233,6 +233,57 @@ def md_study(rows, repeat, image, baselines):
             for r in rows
         ],
     )
+    out += [
+        "",
+        f"Wall time to reach a relative error of {TARGET_ERROR:.0e}, log-log interpolated between the rows "
+        "around it (— where no two rows bracket it):",
+        "",
+    ]
+    out += _table(
+        ["case", "method", f"wall at {TARGET_ERROR:.0e} [s]", "against stfem-recursive"],
+        [
+            (case, method, _fmt(wall, ".3f"), "—" if wall is None or base is None else f"{base / wall:.1f}x")
+            for case, method, wall, base in time_to_error(rows, TARGET_ERROR)
+        ],
+    )
+    return out
+
+
+#: the error at which the work-precision section compares the methods' run times
+TARGET_ERROR = 1e-4
+
+
+def time_to_error(rows, target):
+    """Each case's and method's wall time to reach a relative actuation error, from its rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The work-precision rows (``case``, ``method``, ``wall_s``, ``error``).
+    target : float
+
+    Returns
+    -------
+    list of (str, str, float or None, float or None)
+        Case, method, the interpolated wall time, and the default method's (``stfem-recursive``).
+    """
+    import math
+
+    def at(sel):
+        sel = sorted(
+            (r for r in sel if r["error"] is not None and math.isfinite(r["error"])), key=lambda r: r["wall_s"]
+        )
+        for a, b in zip(sel[:-1], sel[1:]):
+            if (a["error"] - target) * (b["error"] - target) <= 0 and a["error"] != b["error"]:
+                w = math.log(a["error"] / target) / math.log(a["error"] / b["error"])
+                return math.exp((1 - w) * math.log(a["wall_s"]) + w * math.log(b["wall_s"]))
+        return None
+
+    out = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        methods = dict.fromkeys(r["method"] for r in rows if r["case"] == case)
+        times = {m: at([r for r in rows if r["case"] == case and r["method"] == m]) for m in methods}
+        out += [(case, m, times[m], times.get("stfem-recursive")) for m in methods]
     return out
 
 
