@@ -99,7 +99,7 @@ STUDY = {
     "bar smooth": dict(
         stem="ex4_23_bar",
         overrides=SMOOTH,
-        levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320)],
+        levels=[(5, 20), (10, 40), (20, 80), (40, 160), (80, 320), (160, 640)],
         reference=None,
         methods=("recursive", "extrapolated"),
         error="analytic (2.22)",

@@ -4,6 +4,8 @@ the cells and tables every section is written with."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from ffcontrol.bench.cases import BASELINE_MAX_ELEMENTS, DIRECT_MAX_UNKNOWNS, FORWARD_FACTORS, FORWARD_REFERENCE
 
 
@@ -235,15 +237,29 @@ def md_study(rows, repeat, image, baselines):
     )
     out += [
         "",
-        f"Wall time to reach a relative error of {TARGET_ERROR:.0e}, log-log interpolated between the rows "
-        "around it (— where no two rows bracket it):",
+        f"Wall time of the default plan and of the extrapolated one to reach a relative error of "
+        f"{TARGET_ERROR:.0e}, log-log interpolated between the rows around it (— where no two rows bracket "
+        "it; the smallest error reached is given):",
         "",
     ]
+    shown = ("stfem-recursive", "stfem-extrapolated")
+    best = {}
+    for r in rows:
+        if r["method"] in shown and r["error"] is not None and np.isfinite(r["error"]):
+            key = (r["case"], r["method"])
+            best[key] = min(best.get(key, np.inf), r["error"])
     out += _table(
-        ["case", "method", f"wall at {TARGET_ERROR:.0e} [s]", "against stfem-recursive"],
+        ["case", "method", f"wall at {TARGET_ERROR:.0e} [s]", "faster than stfem-recursive", "smallest error"],
         [
-            (case, method, _fmt(wall, ".3f"), "—" if wall is None or base is None else f"{base / wall:.1f}x")
+            (
+                case,
+                method,
+                _fmt(wall, ".3f"),
+                "—" if wall is None or base is None else f"{base / wall:.1f}x",
+                _fmt(best.get((case, method)), ".2e"),
+            )
             for case, method, wall, base in time_to_error(rows, TARGET_ERROR)
+            if method in shown
         ],
     )
     return out
