@@ -103,3 +103,26 @@ def test_summary_and_refusals(tmp_path):
         )
     with pytest.raises(SceneError, match="solver.extrapolate: does not apply"):
         load_scene(examples_dir() / "ex5_arm.toml", ["solver.extrapolate=true"])
+
+
+def test_check_names_the_second_plan(capsys):
+    from ffcontrol.cli import main
+
+    scene = str(examples_dir() / "ex4_24_string_line.toml")
+    assert (
+        main(
+            [
+                "check",
+                scene,
+                "--set",
+                "solver.extrapolate=true",
+                "--set",
+                "rope.elements=5",
+                "--set",
+                "time.elements=15",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "extrapolated: a second plan on 10 x 30 elements (1380 unknowns)" in out  # (n_s + 1) n_t d 2 + n_t d

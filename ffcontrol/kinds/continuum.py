@@ -145,6 +145,12 @@ def check(problem, estimate, prep, model_line, extra=()):
     yield (
         f"  solver: {how}; march stability estimate {prep['amplification']:.3g} (limit 100; keep c h_t / h_s >= 1/2)"
     )
+    if problem.solver.extrapolate:
+        fine = spacetime_counts(2 * mesh.n_s, 2 * mesh.n_t, m, len(prep["servo_components"]))["unknowns"]
+        yield (
+            f"  extrapolated: a second plan on {2 * mesh.n_s} x {2 * mesh.n_t} elements ({fine} unknowns), "
+            f"combined with this one by Richardson extrapolation (the memory below is the second plan's)"
+        )
     yield f"  {describe(estimate)}"
     yield from extra
 
