@@ -1,12 +1,12 @@
 """Space-time finite elements of any degree for the 1-D continua (thesis (4.80)-(4.85), outlook).
 
 The weak form is the one of :mod:`flexible.spacetime.assembly`, written for tensor-product Lagrange
-elements of degree ``k`` in ``s`` and in ``t`` (``k = 1``: the bilinear elements, which this module
-reproduces; tested).  The nodes of an element are equispaced, so a mesh of ``n_s x n_t`` elements
-has ``k n_s + 1`` space lines and ``k n_t + 1`` time nodes; the unknowns are the positions and
+elements of degree ``k_s`` in ``s`` and ``k_t`` in ``t`` (``1 x 1``: the bilinear elements, which this
+module reproduces; tested).  The nodes of an element are equispaced, so a mesh of ``n_s x n_t``
+elements has ``k_s n_s + 1`` space lines and ``k_t n_t + 1`` time nodes; the unknowns are the positions and
 velocities at every space line and every time node after the first, and the actuation at ``s = 0``
 at those time nodes.  With ``(x)`` the Kronecker product and the 1-D matrices ``C_t = int L_j L_l'``,
-``M_t = int L_j L_l``, ``M_s = int N_a N_b`` of degree ``k`` (rows: the test nodes ``t_1 ..``):
+``M_t = int L_j L_l``, ``M_s = int N_a N_b`` of those degrees (rows: the test nodes ``t_1 ..``):
 
 * kinematics, every line ``a``:  ``C_t Q_a - M_t V_a = 0``;
 * momentum, every line ``a``:    ``A (M_s (x) C_t) V + F_int(Q) + delta_a0 M_t f
@@ -16,13 +16,17 @@ at those time nodes.  With ``(x)`` the Kronecker product and the 1-D matrices ``
 Block triangular.  A line's momentum equation couples the lines of the (one or two) elements it
 belongs to.  Marching from the servo end, the momentum equations of an element's last node and of
 its interior nodes involve that element's lines and the ones already known: they determine the
-element's other ``k`` lines.  Ordered line by line from ``s = L`` to ``s = 0``, element by element,
+element's other ``k_s`` lines.  Ordered line by line from ``s = L`` to ``s = 0``, element by element,
 the Jacobian is block lower triangular with one block per element (and one for the servo line and
 one for the actuation), which :class:`flexible.spacetime.march.BlockForwardSubstitution` solves in
 ``O(n_s n_t)``.
 
 Each Newton step evaluates the model's stresses and tangents at all space-time quadrature points
 in one call; the element tangents are gathered into a CSR pattern fixed at construction.
+
+The planner keeps the bilinear elements: with these Galerkin weights, degree 2 in time is of order 2
+and leaves the end of the window undetermined, degree 3 needs a larger Courant number and stalls
+(``docs/solvers.md``, ``tests/test_lagrange_elements.py``).
 """
 
 from __future__ import annotations
@@ -128,7 +132,7 @@ def line_load(degree, times, f, points):
 
 
 class LagrangeSystem:
-    """Residual and exact tangent of the space-time inverse problem with elements of degree ``k``.
+    """Residual and exact tangent of the space-time inverse problem with elements of degree ``k_s x k_t``.
 
     Parameters
     ----------
@@ -138,23 +142,23 @@ class LagrangeSystem:
         Elements along ``s`` and ``t``.
     t_start, t_end : float
         The time window [s].
-    degree : int
-        Polynomial degree ``k`` of the elements in ``s`` and in ``t``.
-    x0 : ndarray (k n_s + 1, m)
+    degree : int or (int, int)
+        Polynomial degrees ``(k_s, k_t)`` of the elements in ``s`` and in ``t`` (one number: both).
+    x0 : ndarray (k_s n_s + 1, m)
         Nodal fields at ``t_start`` (at rest).
     f0 : ndarray (m,)
         Actuation ``f = n(0, t_start)`` (thesis sign).
     servo : callable
         ``servo(times) -> (N, m)``: the prescribed fields at ``s = L``.
     space_quadrature, time_quadrature : int, optional
-        Gauss points per element (default ``k + 1``).
+        Gauss points per element (default ``k_s + 1``, ``k_t + 1``).
     load_quadrature : int, optional
-        Gauss points per time element of the servo and end loads (default ``k + 2``).
+        Gauss points per time element of the servo and end loads (default ``k_t + 2``).
 
     Attributes
     ----------
     s, t : ndarray
-        The node grids, ``k n_s + 1`` and ``k n_t + 1`` points.
+        The node grids, ``k_s n_s + 1`` and ``k_t n_t + 1`` points.
     size : int
         Unknowns.
     """
@@ -215,8 +219,8 @@ class LagrangeSystem:
 
         Returns
         -------
-        X, V : ndarray (k n_s + 1, k n_t + 1, m)
-        F : ndarray (k n_t + 1, m)
+        X, V : ndarray (k_s n_s + 1, k_t n_t + 1, m)
+        F : ndarray (k_t n_t + 1, m)
             The actuation ``f`` (thesis sign).
         """
         nat = np.empty(self.size)
@@ -234,8 +238,8 @@ class LagrangeSystem:
 
         Parameters
         ----------
-        X, V : ndarray (k n_s + 1, k n_t + 1, m)
-        F : ndarray (k n_t + 1, m)
+        X, V : ndarray (k_s n_s + 1, k_t n_t + 1, m)
+        F : ndarray (k_t n_t + 1, m)
 
         Returns
         -------
@@ -249,7 +253,7 @@ class LagrangeSystem:
 
         Parameters
         ----------
-        pose, rate : ndarray (k n_t + 1, m)
+        pose, rate : ndarray (k_t n_t + 1, m)
             The prescribed fields at ``s = L`` and their rates at the time nodes.
 
         Returns
@@ -344,7 +348,7 @@ class LagrangeSystem:
         n, J, m = self.ns, self.nt - 1, self.m
         r_c, c_c, self._d_const = self._constant_coo()
         # element tangents: momentum rows of (line a, time node b >= 1), Q columns of (line a', node b' >= 1)
-        qi = self.q_index.reshape(self.n_s, self.n_t, -1)  # (n_s, n_t, (k+1)^2)
+        qi = self.q_index.reshape(self.n_s, self.n_t, -1)  # (n_s, n_t, (k_s+1)(k_t+1))
         rows = (n * J + qi)[:, :, :, None, None, None] * m + np.arange(m)[None, None, None, :, None, None]
         cols = qi[:, :, None, None, :, None] * m + np.arange(m)[None, None, None, None, None, :]
         shape = (self.n_s, self.n_t, qi.shape[2], m, qi.shape[2], m)
@@ -375,14 +379,14 @@ class LagrangeSystem:
 
         Parameters
         ----------
-        X : ndarray (k n_s + 1, k n_t + 1, m)
+        X : ndarray (k_s n_s + 1, k_t n_t + 1, m)
         with_tangent : bool
 
         Returns
         -------
-        F : ndarray (k n_s + 1, k n_t, m)
+        F : ndarray (k_s n_s + 1, k_t n_t, m)
         Ke : ndarray or None
-            Element tangents ``(n_s, n_t, (k+1)^2, m, (k+1)^2, m)`` (local nodes space-major).
+            Element tangents ``(n_s, n_t, (k_s+1)(k_t+1), m, (k_s+1)(k_t+1), m)`` (local nodes space-major).
         """
         m = self.m
         x, p = self._points(X)
