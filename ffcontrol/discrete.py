@@ -229,24 +229,26 @@ def plan_crane(problem):
     w_exact = np.column_stack([r["lam"], r["F"], r["M"]])
     q0 = np.array([r["s"][0], r["l"][0], gamma[0, 0], -gamma[0, 1]])
     seq, u_seq = {}, {}
+    chosen = (None, None)  # the actuation's key and record of the scene's method (none: the exact inverse)
     for name, extended in (("minimal_extension", True), ("index5", False)):
         R, na = crane.extended_residual(path, p, extended=extended)
         w_ref = np.column_stack([w_exact, np.zeros((len(t), na - 3))]) if extended else w_exact
         if extended:
             w_ref[:, 3:] = path.acceleration(t)
         index = 3 if extended else r["index"]
-        routes = [("bdf2_" + name, "bdf2", None)]
+        # each route: its record in stats.sequential, its actuation's key (crane.u_<key>), method, degree
+        routes = [(name, "bdf2_" + name, "bdf2", None)]
         if not extended:  # the global Galerkin method in time on the index-5 original
-            routes.append(("cg_index5", "cg", None))
+            routes.append(("cg_index5", "cg_index5", "cg", None))
         elif problem.method == "dg":  # and the discontinuous one on the minimal extension
-            routes.append(("dg_minimal_extension", "dg", _dg_degree(problem, index)))
-        for key, method, degree in routes:
-            record = key.removeprefix("bdf2_")
+            routes.append(("dg_minimal_extension", "dg_minimal_extension", "dg", _dg_degree(problem, index)))
+        for record, key, method, degree in routes:
             u, seq[record] = _sequential(R, 4, na, t, q0, w_ref, [1, 2], index, method=method, degree=degree)
             if u is not None:
                 u_seq[key] = u
-    route = {"bdf2": "bdf2_minimal_extension", "cg": "cg_index5", "dg": "dg_minimal_extension"}.get(problem.method)
-    u = _chosen(problem, np.column_stack([r["F"], r["M"]]), u_seq, route, seq.get(str(route).removeprefix("bdf2_")))
+            if method == problem.method and (method != "bdf2" or extended):  # BDF2 plans on the extension
+                chosen = (key, seq[record])
+    u = _chosen(problem, np.column_stack([r["F"], r["M"]]), u_seq, *chosen)
     realisation = {}
     for coords in ("redundant", "generalised"):
         rank, cls = crane.realisation(coords, q=[r["s"][0], r["l"][0], r["phi"][0]], p=p)

@@ -6,8 +6,6 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from ffcontrol.discrete import _z_down
-from ffcontrol.discrete_problem import CraneProblem
 from ffcontrol.errors import PlanError, SceneError
 from ffcontrol.scene import examples_dir, load_scene
 from flexible.sequential.discontinuous_galerkin import discontinuous_galerkin, lowest_degree
@@ -64,22 +62,6 @@ class TestCarriage:
         assert min(_rates(errors)) >= self.rates[degree]
 
 
-def _crane_extension(steps):
-    from multibody import crane
-
-    problem = CraneProblem.from_scene(load_scene(examples_dir() / "ex3_17_crane.toml", [f"time.elements={steps}"]))
-    p, t = problem.parameters, problem.grid()
-    path = _z_down(problem.trajectory)
-    r = crane.inverse(path, t, p)
-    gamma = problem.trajectory.position(t)
-    q0 = np.array([r["s"][0], r["l"][0], gamma[0, 0], -gamma[0, 1]])
-    R, na = crane.extended_residual(path, p, extended=True)  # Ex. 3.22: index 3
-    w = np.zeros((len(t), na))
-    w[:, :3] = np.column_stack([r["lam"], r["F"], r["M"]])
-    w[:, 3:] = path.acceleration(t)
-    return R, na, t, q0, w
-
-
 def _errors(w, w_exact):
     return np.array([np.abs(w[1:, c] - w_exact[1:, c]).max() / np.abs(w_exact[:, c]).max() for c in (1, 2)])
 
@@ -91,7 +73,7 @@ class TestCrane:
     def test_converges_to_the_flat_inverse_on_the_minimal_extension(self):
         errors = []
         for steps in (100, 200, 400):
-            R, na, t, q0, w_exact = _crane_extension(steps)
+            R, na, t, q0, w_exact = _crane(steps, extended=True)
             _, w, info = discontinuous_galerkin(R, 4, na, t, q0, w0=w_exact[0], degree=3)
             errors.append(_errors(w, w_exact))
         for c in range(2):  # F and M

@@ -37,7 +37,9 @@ def _carriage(steps):
     return R, t, f[:, None]
 
 
-def _crane(steps):
+def _crane(steps, extended=False):
+    """The crane's DAE, (3.64) as it stands (index 5) or its minimal extension (Ex. 3.22, index 3), with
+    the flat inverse's algebraic unknowns (the extension's dummies are the load's accelerations)."""
     from multibody import crane
 
     problem = CraneProblem.from_scene(load_scene(examples_dir() / "ex3_17_crane.toml", [f"time.elements={steps}"]))
@@ -46,8 +48,12 @@ def _crane(steps):
     r = crane.inverse(path, t, p)
     gamma = problem.trajectory.position(t)
     q0 = np.array([r["s"][0], r["l"][0], gamma[0, 0], -gamma[0, 1]])
-    R, na = crane.extended_residual(path, p, extended=False)  # (3.64): index 5
-    return R, na, t, q0, np.column_stack([r["lam"], r["F"], r["M"]])
+    R, na = crane.extended_residual(path, p, extended=extended)
+    w = np.zeros((len(t), na))
+    w[:, :3] = np.column_stack([r["lam"], r["F"], r["M"]])
+    if extended:
+        w[:, 3:] = path.acceleration(t)
+    return R, na, t, q0, w
 
 
 class TestCarriage:

@@ -5,17 +5,15 @@ Degree 1 is the planner's system; degree 2 in time reaches only order 2 (the con
 Galerkin derivative of even degree k is of order k, of odd degree k + 1), and leaves an O(1) error
 in the triangle near the end of the window that the data do not determine."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from ffcontrol import problem as P
 from ffcontrol.planner import prepare_problem
 from ffcontrol.scene import examples_dir, load_scene
-from ffcontrol.time_profiles import polynomial_step
 from flexible.models.string import String
 from flexible.spacetime.lagrange import LagrangeSystem, line_matrices, march_amplification_of_degree
-from flexible.spacetime.march import BlockForwardSubstitution, DirectSolver
+from flexible.spacetime.march import BlockForwardSubstitution
 from flexible.spacetime.newton import newton
 from flexible.waves import march_amplification
 
@@ -99,39 +97,13 @@ class TestTimeDerivativeParity:
         assert all(low <= r <= high for r in _rates(errors))
 
 
-def _bar(degree, elements, steps, t_end=6.0):
-    """The analytic bar (c = L = 1) moved by a polynomial step of smoothness 5 from 1 s to 3 s: the
-    actuation's error on the window without its last travel time, and on the whole window."""
-    T = ca.SX.sym("t")
-    G = polynomial_step(T, 1.0, 3.0, 5)
-    g = ca.Function("g", [T], [G, ca.gradient(G, T)])
-    step = lambda t: np.asarray(g(np.atleast_1d(t)[None, :])[0]).ravel()  # noqa: E731
-    rate = lambda t: np.asarray(g(np.atleast_1d(t)[None, :])[1]).ravel()  # noqa: E731
-    model = String(1.0, 1.0, 1.0, [0.0], law="linear")
-    nodes = degree[0] * elements + 1
-    system = LagrangeSystem(
-        model,
-        elements,
-        steps,
-        0.0,
-        t_end,
-        degree,
-        np.linspace(0, 1, nodes)[:, None],
-        np.zeros(1),
-        lambda t: (1 + step(t))[:, None],
-    )
-    t = system.t
-    z, _ = newton(
-        system.jacobian,
-        system.residual,
-        system.initial_guess((1 + step(t))[:, None], rate(t)[:, None]),
-        DirectSolver(),
-        atol=1e-13,
-    )
-    _, _, F = system.unpack(z)
-    exact = 0.5 * (rate(t - 1) - rate(t + 1))  # EA u_s(0, t) of d'Alembert's solution
-    error = np.abs(F[:, 0] - exact) / np.abs(exact).max()
-    return error[t <= t_end - 1.0 + 1e-9].max(), error.max()
+def _bar(degree, elements, steps):
+    """The actuation's errors on the determined window and on the whole one (the bench's study)."""
+    from ffcontrol.bench.method_studies import degree_bar_errors
+
+    r = degree_bar_errors(degree, elements, steps)
+    assert r["failed"] is None
+    return r["determined_error"], r["whole_error"]
 
 
 def test_degree_two_in_time_stays_at_order_two_and_leaves_the_end_undetermined():

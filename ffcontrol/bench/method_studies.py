@@ -388,10 +388,26 @@ def run_values(log=print):
     return equilibria, counts
 
 
-def _degree_bar(degree, elements, steps, t_end=6.0):
-    """The analytic bar (c = L = 1) moved by a polynomial step of smoothness 5 from 1 s to 3 s, with
-    elements of ``degree``: the actuation's errors on the window without its last travel time (where
-    the data determine the solution) and on the whole window, the unknowns and the solve's time."""
+def degree_bar_errors(degree, elements, steps, t_end=6.0):
+    """The analytic bar (c = L = 1) moved by a polynomial step of smoothness 5 from 1 s to 3 s, planned
+    with space-time elements of ``degree`` (:class:`flexible.spacetime.lagrange.LagrangeSystem`).
+
+    Parameters
+    ----------
+    degree : (int, int)
+        Degrees in space and time.
+    elements, steps : int
+        Elements along s and t.
+    t_end : float, optional
+        End of the window [s].
+
+    Returns
+    -------
+    dict
+        ``unknowns``, ``solve_s``, ``failed`` (why Newton failed, or None) and, when it ran, the
+        actuation's relative errors against d'Alembert's solution: ``determined_error`` on the window
+        without its last travel time (where the data determine the solution) and ``whole_error``.
+    """
     import casadi as ca
 
     from ffcontrol.time_profiles import polynomial_step
@@ -462,7 +478,7 @@ def run_degree(degrees, levels, log=print):
     rows = []
     for degree in degrees:
         for n in levels:
-            r = _degree_bar(degree, n, 3 * n)
+            r = degree_bar_errors(degree, n, 3 * n)
             r.update(
                 degree=f"{degree[0]} x {degree[1]}",
                 mesh=f"{n}x{3 * n}",

@@ -131,16 +131,8 @@ def continuous_galerkin(residual, n_q, n_w, times, q0, w0=None, tol=1e-11, max_i
     def step(dY):
         Y[1:] -= dY.reshape(N, n)
 
-    it, F = global_newton(lambda: assemble(Y, True), step, tol, max_iterations, "continuous Galerkin")
-    return (
-        Y[:, :n_q],
-        Y[:, 2 * n_q :],
-        {
-            "iterations": it,
-            "residual": float(np.abs(F).max()),
-            "runtime_s": time.perf_counter() - t_wall,
-        },
-    )
+    info = global_newton(lambda: assemble(Y, True), step, tol, max_iterations, "continuous Galerkin")
+    return Y[:, :n_q], Y[:, 2 * n_q :], {**info, "runtime_s": time.perf_counter() - t_wall}
 
 
 #: a residual this many times the first one: Newton has diverged
@@ -164,9 +156,8 @@ def global_newton(assemble, update, tol, max_iterations, what):
 
     Returns
     -------
-    iterations : int
-    F : ndarray
-        The last residual.
+    dict
+        ``iterations`` and ``residual`` (the last residual's largest entry).
 
     Raises
     ------
@@ -194,4 +185,4 @@ def global_newton(assemble, update, tol, max_iterations, what):
         update(dY)
         F, J = assemble()
         it += 1
-    return it, F
+    return {"iterations": it, "residual": float(np.abs(F).max())}

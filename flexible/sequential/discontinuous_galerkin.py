@@ -200,16 +200,11 @@ def discontinuous_galerkin(
     def step(dU):
         U[...] -= dU.reshape(U.shape)
 
-    it, F = global_newton(assemble, step, tol, max_iterations, f"discontinuous Galerkin (degree {k})")
+    info = global_newton(assemble, step, tol, max_iterations, f"discontinuous Galerkin (degree {k})")
     at_nodes = np.vstack([U[:1, 0], U[:, k]])
-    return (
-        at_nodes[:, :n_q],
-        at_nodes[:, 2 * n_q :],
-        {
-            "iterations": it,
-            "residual": float(np.abs(F).max()),
-            "runtime_s": time.perf_counter() - t_wall,
-            "jump": float(np.abs(U[1:, 0, :n_q] - U[:-1, k, :n_q]).max()) if N > 1 else 0.0,
-            "degree": k,
-        },
+    info.update(
+        runtime_s=time.perf_counter() - t_wall,
+        jump=float(np.abs(U[1:, 0, :n_q] - U[:-1, k, :n_q]).max()) if N > 1 else 0.0,
+        degree=k,
     )
+    return at_nodes[:, :n_q], at_nodes[:, 2 * n_q :], info
